@@ -1,0 +1,178 @@
+//! Calibration of wearable orientation sensors (IMU/MIMU) to the body
+//! segments they are strapped to, and the formulas that turn every later
+//! reading into segment orientations.
+//!
+//! The method is that of Podoprosvetov, Aliseychik, Orlov and Rebrik,
+//! *Calibration Algorithm for MIMU Sensors Group* (Lomonosov Moscow State
+//! University): the person stands in an N-pose (arms down), then a T-pose
+//! (arms out sideways); the arm's rotation between the two gives the body's
+//! forward axis, the world's vertical gives up, and every sensor's fixed
+//! rotation to its segment follows from the N-pose readings. Every formula
+//! is one pure function in [`formulas`], named after its number in the
+//! paper; [`paper_calibration`] runs them all from single samples.
+//!
+//! ```
+//! use mimu_calib::{PaperArm, PaperOptions, Side, Vec3, paper_calibration};
+//! use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global};
+//! use mimu_calib::sim::{Session, SessionConfig, R_UPPER_ARM, PELVIS, R_THIGH};
+//!
+//! // A simulated ten-sensor session with known truth (feature `sim`).
+//! let session = Session::generate(&SessionConfig::default());
+//! let n_frame = session.frame(session.phases.npose.start);
+//! let t_frame = session.frame(session.phases.tpose.start);
+//!
+//! let arm = PaperArm { sensor: R_UPPER_ARM, side: Side::Right, glob_from_arm_t: t_frame[R_UPPER_ARM] };
+//! let cal = paper_calibration(Vec3::Y, arm, n_frame, None, &PaperOptions::default())?;
+//!
+//! // Any later frame: the thigh's orientation relative to the body, (3.11)-(3.13).
+//! let frame = session.frame(session.n_frames() - 1);
+//! let glob_from_body = body_in_global(frame[PELVIS], cal.body_from_sensor[PELVIS]);
+//! let glob_from_thigh = segment_in_global(frame[R_THIGH], cal.seg_from_sensor[R_THIGH]);
+//! let body_from_thigh = segment_in_body(glob_from_body, glob_from_thigh);
+//! # let _ = body_from_thigh;
+//! # Ok::<(), mimu_calib::Error>(())
+//! ```
+//!
+//! # Conventions
+//!
+//! Stated once here; every function links to it.
+//!
+//! - **Frame names.** `a_from_b` is the rotation that maps a vector's
+//!   coordinates in frame `b` to its coordinates in frame `a`:
+//!   `v_a = a_from_b * v_b`. Equivalently, it is the orientation of frame
+//!   `b` seen from frame `a`. Chains cancel visibly, like the paper's index
+//!   rule `aRc = aRb · bRc`: `a_from_c = a_from_b * b_from_c`, and
+//!   `b_from_a = a_from_b.inverse()`. Vectors carry their frame too:
+//!   `up_glob`, `forward_glob`.
+//! - **Quaternions** are Hamilton, unit, scalar `w`, acting on column
+//!   vectors: glam's [`Quat`] (`f32`). `q` and `-q` are the same rotation;
+//!   every rotation this crate returns is canonical (`w >= 0`, see
+//!   [`rotation::canonical`]), and no result depends on the sign of an input.
+//! - **Sensors report `glob_from_sensor`**, the sensor's orientation in the
+//!   world, as the BNO055, Xsens, x-io and Madgwick-style filters do.
+//! - **Frames**: `glob` the world; `body` the person's body frame; `sensor`
+//!   a sensor; `seg` a body segment (link); `scene` the body frame as it was
+//!   at N-pose, for display ((4.2)).
+//! - **The body frame** is x forward, y up, z to the person's right. This is
+//!   also ISB's (X anterior, Y superior, Z right), so joint angles follow ISB
+//!   without relabelling.
+//! - **The world** may be y-up (OpenGL) or z-up (BNO055, Xsens, x-io): every
+//!   calibration takes the world's `up_glob`. (4.1) changes a BNO055 world
+//!   into OpenGL's.
+//! - **Units**: radians inside; degrees at the user-facing edges (options,
+//!   reports), always with `_deg` in the name.
+//!
+//! ```text
+//!    the person, seen from the front            the body frame
+//!
+//!               O                                   y  up
+//!             --+--                                 |
+//!            /  |  \                                |
+//!           |   |   |                               o------ x  forward (out of the page,
+//!               |                                  /            toward you, for the figure)
+//!              / \                                z  right (the figure's right: your left)
+//!             |   |
+//! ```
+//!
+//! # The formulas
+//!
+//! | formula | function | computes |
+//! |---|---|---|
+//! | (3.1) | [`formulas::arm_rotation`] | the arm's N-to-T rotation in the world, `D = q_a(T) q_a(N)^-1` |
+//! | (3.2) | [`formulas::rotation_axis`] | its unit axis and angle |
+//! | (3.3) | [`formulas::forward_from_axis`] | the body's forward direction, sign by arm side |
+//! | (3.4), (3.5) | [`formulas::project_horizontal`] | the horizontal forward axis `x_b` |
+//! | (3.4)–(3.7) | [`formulas::body_frame`] | `glob_from_body` at N-pose |
+//! | (3.8), (3.9) | [`formulas::sensor_offset`] | `body_from_sensor` |
+//! | (3.10) | [`formulas::segment_offset`] | `seg_from_sensor` |
+//! | (3.11) | [`formulas::body_in_global`] | `glob_from_body(C)` from the reference sensor |
+//! | (3.12) | [`formulas::segment_in_global`] | `glob_from_seg(C)` |
+//! | (3.13) | [`formulas::segment_in_body`] | `body_from_seg(C)`, and `parent_from_child` |
+//! | (4.1) | [`formulas::opengl_from_bno055`], [`formulas::bno055_to_opengl`] | BNO055 world to OpenGL world |
+//! | (4.2), (4.3) | [`formulas::to_scene`] | heading-normalised orientation for display |
+//! | (3.1)–(3.10) | [`paper_calibration`] | the paper's whole calibration from single samples |
+//!
+//! # Input checks
+//!
+//! Every function that returns a [`Result`] checks the quaternions and unit
+//! vectors it takes: a NaN or infinite component is [`Error::NonFinite`], a
+//! norm further than [`rotation::NORM_TOLERANCE`] (0.01) from 1 is
+//! [`Error::NotUnit`]; accepted values are normalised. Functions that
+//! return a bare value state their preconditions and never panic, whatever
+//! they are given.
+//!
+//! # Features
+//!
+//! - `std` (default): floating-point math from the standard library.
+//! - `libm`: floating-point math from `libm`, for `no_std` targets (the
+//!   crate needs `alloc`). One of `std` and `libm` must be on.
+//! - `serde`: `Serialize` and `Deserialize` on every public data type.
+//! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
+#![no_std]
+#![cfg_attr(docsrs, feature(doc_cfg))]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "mimu-calib needs floating-point math: enable the `std` feature (the default) \
+     or, for no_std targets, the `libm` feature"
+);
+
+extern crate alloc;
+#[cfg(feature = "std")]
+extern crate std;
+
+mod error;
+pub mod formulas;
+mod math;
+mod paper;
+pub mod rotation;
+#[cfg(feature = "sim")]
+#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
+pub mod sim;
+
+pub use error::{Error, Fault};
+pub use glam;
+pub use glam::{Mat3, Quat, Vec3};
+pub use paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
+
+/// Which side of the body an arm (or any limb) is on.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Side, Vec3, formulas::forward_from_axis};
+///
+/// // Raising the right arm sideways turns it about the body's -x.
+/// assert_eq!(forward_from_axis(-Vec3::X, Side::Right), Vec3::X);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Side {
+    /// The person's left.
+    Left,
+    /// The person's right.
+    Right,
+}
+
+/// A phase of a calibration session.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Phase {
+    /// Standing still, legs together, arms along the body, palms facing the
+    /// thighs.
+    NPose,
+    /// The motion from N-pose to T-pose: arms raised sideways.
+    Raise,
+    /// Standing still, arms straight out sideways, thumbs forward.
+    TPose,
+}
+
+impl core::fmt::Display for Phase {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::NPose => "N-pose",
+            Self::Raise => "raise",
+            Self::TPose => "T-pose",
+        })
+    }
+}

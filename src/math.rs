@@ -1,0 +1,41 @@
+//! Floating-point functions that `core` lacks, from `std` or from `libm`.
+//!
+//! With both features on, `std` is used.
+
+#[cfg(feature = "std")]
+mod imp {
+    #[inline]
+    pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        x.sqrt()
+    }
+    #[inline]
+    pub(crate) fn atan2(y: f32, x: f32) -> f32 {
+        y.atan2(x)
+    }
+}
+
+#[cfg(all(not(feature = "std"), feature = "libm"))]
+mod imp {
+    #[inline]
+    pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        libm::sqrt(x)
+    }
+    #[inline]
+    pub(crate) fn atan2(y: f32, x: f32) -> f32 {
+        libm::atan2f(y, x)
+    }
+}
+
+// Without either feature `lib.rs` stops the build with a `compile_error!`;
+// this stub only keeps that message the first and only one.
+#[cfg(not(any(feature = "std", feature = "libm")))]
+mod imp {
+    pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        x
+    }
+    pub(crate) fn atan2(y: f32, _x: f32) -> f32 {
+        y
+    }
+}
+
+pub(crate) use imp::*;

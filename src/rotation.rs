@@ -1,0 +1,249 @@
+//! Small rotation helpers shared by every formula: input checks, the
+//! canonical sign, and angles that stay accurate for small rotations.
+//!
+//! Frames follow the crate's [conventions](crate#conventions).
+
+use glam::{Quat, Vec3};
+
+use crate::error::{Error, Fault};
+use crate::math;
+
+/// How far from 1 the norm of a quaternion or unit vector taken from a user
+/// may be (absolute) before it is refused with [`Error::NotUnit`].
+///
+/// Accepted values are normalised before use. The tolerance is wide enough
+/// for every real source of slightly-off norms: BNO055 quaternions are
+/// integers scaled by 2^-14, which leaves the norm up to about 2·10^-4 off
+/// 1; text files with four to six decimals leave about 10^-4; a sensor
+/// fusion filter running in `f32` stays within 10^-6. It is narrow enough
+/// to catch what is really wrong: unscaled raw registers (norm 16384), a
+/// quaternion with a lost or duplicated component, a zero quaternion, a
+/// scalar read into the wrong slot of a half-written buffer.
+pub const NORM_TOLERANCE: f32 = 0.01;
+
+/// Returns `q` or `-q`, whichever has `w >= 0`: the canonical form of a
+/// rotation, in which every rotation this crate returns is given.
+///
+/// `q` and `-q` are the same rotation. For `w == 0` (a half turn) the tie is
+/// broken on the first non-zero of `x`, `y`, `z`, so that `canonical(q)` and
+/// `canonical(-q)` are always equal, bit for bit.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, rotation::canonical};
+///
+/// let q = Quat::from_xyzw(0.0, 0.6, 0.0, -0.8);
+/// assert_eq!(canonical(q), Quat::from_xyzw(0.0, -0.6, 0.0, 0.8));
+/// assert_eq!(canonical(q), canonical(-q));
+/// ```
+#[must_use]
+#[inline]
+pub fn canonical(q: Quat) -> Quat {
+    let flip = if q.w == 0.0 {
+        if q.x != 0.0 {
+            q.x < 0.0
+        } else if q.y != 0.0 {
+            q.y < 0.0
+        } else {
+            q.z < 0.0
+        }
+    } else {
+        q.w < 0.0
+    };
+    if flip { -q } else { q }
+}
+
+/// The norm of a 4- or 3-vector computed in `f64`, so that huge `f32`
+/// components do not overflow and tiny ones do not underflow.
+fn norm_f64(components: &[f32]) -> f64 {
+    let sum: f64 = components
+        .iter()
+        .map(|&c| f64::from(c) * f64::from(c))
+        .sum();
+    math::sqrt_f64(sum)
+}
+
+/// Checks one quaternion from a user: finite, norm within
+/// [`NORM_TOLERANCE`] of 1. Returns it normalised and canonical.
+pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
+    if !q.is_finite() {
+        return Err(Fault::NonFinite);
+    }
+    let norm = norm_f64(&q.to_array());
+    // `norm` is finite: every component is finite and f64 does not overflow.
+    #[allow(clippy::cast_possible_truncation)]
+    let norm_f32 = norm as f32;
+    if (norm - 1.0).abs() > f64::from(NORM_TOLERANCE) {
+        return Err(Fault::NotUnit { norm: norm_f32 });
+    }
+    Ok(canonical(q / norm_f32))
+}
+
+/// Checks one unit vector from a user, as [`check_quat`] does.
+pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
+    if !v.is_finite() {
+        return Err(Fault::NonFinite);
+    }
+    let norm = norm_f64(&v.to_array());
+    #[allow(clippy::cast_possible_truncation)]
+    let norm_f32 = norm as f32;
+    if (norm - 1.0).abs() > f64::from(NORM_TOLERANCE) {
+        return Err(Fault::NotUnit { norm: norm_f32 });
+    }
+    Ok(v / norm_f32)
+}
+
+/// Checks a quaternion taken from a user and returns it normalised and
+/// [`canonical`].
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if a component is NaN or infinite;
+/// [`Error::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Error, Quat, rotation::try_unit_quat};
+///
+/// // A BNO055 reading: raw 16-bit integers scaled by 2^-14, slightly off unit.
+/// let q = Quat::from_xyzw(0.0, 0.0, 11584.0, -11586.0) / 16384.0;
+/// let q = try_unit_quat(q)?;
+/// assert!(q.is_normalized() && q.w >= 0.0);
+///
+/// // The same registers, unscaled, are refused.
+/// let raw = Quat::from_xyzw(0.0, 0.0, 11584.0, -11586.0);
+/// assert!(matches!(try_unit_quat(raw), Err(Error::NotUnit { .. })));
+/// # Ok::<(), Error>(())
+/// ```
+pub fn try_unit_quat(q: Quat) -> Result<Quat, Error> {
+    check_quat(q).map_err(Error::from)
+}
+
+/// Checks a unit vector taken from a user and returns it normalised.
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if a component is NaN or infinite;
+/// [`Error::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Error, Vec3, rotation::try_unit_vec3};
+///
+/// assert_eq!(try_unit_vec3(Vec3::Z)?, Vec3::Z);
+/// assert!(matches!(try_unit_vec3(Vec3::ZERO), Err(Error::NotUnit { .. })));
+/// # Ok::<(), Error>(())
+/// ```
+pub fn try_unit_vec3(v: Vec3) -> Result<Vec3, Error> {
+    check_unit_vec3(v).map_err(Error::from)
+}
+
+/// The rotation angle of a unit quaternion, in radians, in `[0, pi]`.
+///
+/// ```text
+/// angle = 2 atan2(|xyz|, |w|)
+/// ```
+///
+/// Unlike `2 acos(w)`, this stays accurate to `f32` precision for small
+/// angles. Independent of the sign of `q`.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, rotation::angle_rad};
+///
+/// let q = Quat::from_rotation_y(0.25);
+/// assert!((angle_rad(q) - 0.25).abs() < 1e-6);
+/// assert!((angle_rad(-q) - 0.25).abs() < 1e-6);
+/// ```
+#[must_use]
+#[inline]
+pub fn angle_rad(q: Quat) -> f32 {
+    2.0 * math::atan2(q.xyz().length(), q.w.abs())
+}
+
+/// The angle of the rotation that takes `a` to `b`, in radians, in
+/// `[0, pi]`: `angle_rad(a.inverse() * b)`. Symmetric in `a` and `b`,
+/// independent of their signs; zero when they are the same rotation.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, rotation::angle_between_rad};
+///
+/// let a = Quat::from_rotation_z(0.5);
+/// let b = Quat::from_rotation_z(0.75);
+/// assert!((angle_between_rad(a, b) - 0.25).abs() < 1e-6);
+/// assert!(angle_between_rad(a, -a) < 1e-6);
+/// ```
+#[must_use]
+#[inline]
+pub fn angle_between_rad(a: Quat, b: Quat) -> f32 {
+    angle_rad(a.conjugate() * b)
+}
+
+/// The elevation of `v` above the plane perpendicular to the unit vector
+/// `up`, in radians, in `[-pi/2, pi/2]` (positive towards `up`).
+///
+/// ```text
+/// elevation = atan2(dot(v, up), |v - up dot(v, up)|)
+/// ```
+///
+/// Zero for a zero vector. `v` need not be unit.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Vec3, rotation::elevation_rad};
+///
+/// let e = elevation_rad(Vec3::new(1.0, 1.0, 0.0), Vec3::Y);
+/// assert!((e - core::f32::consts::FRAC_PI_4).abs() < 1e-6);
+/// ```
+#[must_use]
+#[inline]
+pub fn elevation_rad(v: Vec3, up: Vec3) -> f32 {
+    let vertical = v.dot(up);
+    let horizontal = (v - up * vertical).length();
+    math::atan2(vertical, horizontal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn canonical_breaks_the_half_turn_tie_on_the_vector_part() {
+        for q in [
+            Quat::from_xyzw(1.0, 0.0, 0.0, 0.0),
+            Quat::from_xyzw(0.0, -1.0, 0.0, 0.0),
+            Quat::from_xyzw(0.0, 0.0, 0.0, -1.0),
+            Quat::from_xyzw(0.0, 0.0, -1.0, 0.0),
+            Quat::from_xyzw(0.0, 0.6, -0.8, -0.0),
+        ] {
+            assert_eq!(canonical(q).to_array(), canonical(-q).to_array());
+        }
+    }
+
+    #[test]
+    fn norm_f64_does_not_overflow_or_underflow() {
+        let n = norm_f64(&[f32::MAX, f32::MAX]);
+        assert!(n.is_finite() && n > f64::from(f32::MAX));
+        let n = norm_f64(&[1e-30, 0.0]);
+        assert!((n - 1e-30).abs() < 1e-36);
+    }
+
+    #[test]
+    fn check_quat_normalises_within_tolerance_and_refuses_outside() {
+        let q = Quat::from_xyzw(0.0, 0.0, 0.0, 1.009);
+        assert_eq!(check_quat(q), Ok(Quat::IDENTITY));
+        let q = Quat::from_xyzw(0.0, 0.0, 0.0, -1.011);
+        assert!(matches!(check_quat(q), Err(Fault::NotUnit { .. })));
+        assert_eq!(
+            check_quat(Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0)),
+            Err(Fault::NonFinite)
+        );
+    }
+}
