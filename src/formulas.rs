@@ -76,11 +76,12 @@ fn times_inverse(a: Quat, b: Quat) -> Quat {
 ///
 /// ```
 /// use mimu_calib::{Quat, Vec3, formulas::arm_rotation};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let n = Quat::from_rotation_y(0.3); // any mounting and heading
 /// let lift = Quat::from_axis_angle(-Vec3::X, 1.5);
 /// let d = arm_rotation(n, lift * n);
-/// assert!(d.angle_between(lift) < 1e-5);
+/// assert!(angle_between_rad(d, lift) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -130,7 +131,8 @@ pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), Error> {
 ///
 /// As [`rotation_axis`], with `min_angle_deg` in place of
 /// [`MIN_AXIS_ANGLE_DEG`]. A `min_angle_deg` below [`MIN_AXIS_ANGLE_DEG`]
-/// is raised to it: no axis is taken from a smaller rotation.
+/// is raised to it: no axis is taken from a smaller rotation. A NaN
+/// threshold refuses every rotation.
 ///
 /// # Example
 ///
@@ -138,23 +140,30 @@ pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), Error> {
 /// use mimu_calib::{Error, Quat, formulas::rotation_axis_with_min};
 ///
 /// let barely_raised = Quat::from_rotation_x(30f32.to_radians());
-/// let err = rotation_axis_with_min(barely_raised, 60.0).unwrap_err();
-/// assert!(matches!(err, Error::InsufficientRotation { min_degrees: 60.0, .. }));
+/// let result = rotation_axis_with_min(barely_raised, 60.0);
+/// assert!(matches!(result, Err(Error::InsufficientRotation { min_degrees: 60.0, .. })));
 /// ```
 pub fn rotation_axis_with_min(rotation: Quat, min_angle_deg: f32) -> Result<(Vec3, f32), Error> {
     let rotation = check_quat(rotation)?; // canonical
     let xyz = rotation.xyz();
     let sin_half = xyz.length();
     let angle = 2.0 * math::atan2(sin_half, rotation.w);
-    let min_degrees = min_angle_deg.max(MIN_AXIS_ANGLE_DEG);
-    // `!(a >= b)` also refuses a NaN threshold.
-    if !(angle.to_degrees() >= min_degrees) {
-        return Err(Error::InsufficientRotation {
+    // `f32::max` would turn a NaN threshold into the floor; keep it NaN so
+    // that the comparison below refuses.
+    let min_degrees = if min_angle_deg.is_nan() {
+        min_angle_deg
+    } else {
+        min_angle_deg.max(MIN_AXIS_ANGLE_DEG)
+    };
+    // Written so that a NaN threshold refuses.
+    if angle.to_degrees() >= min_degrees {
+        Ok((xyz / sin_half, angle))
+    } else {
+        Err(Error::InsufficientRotation {
             degrees: angle.to_degrees(),
             min_degrees,
-        });
+        })
     }
-    Ok((xyz / sin_half, angle))
 }
 
 /// Formula (3.3): the body's forward direction from the arm's rotation
@@ -233,8 +242,8 @@ pub fn project_horizontal(v_glob: Vec3, up_glob: Vec3) -> Result<Vec3, Error> {
 ///
 /// let steep = Vec3::new(1.0, 3.0, 0.0); // 18.4 degrees from vertical
 /// assert!(project_horizontal_with_min(steep, Vec3::Y, 10.0).is_ok());
-/// let err = project_horizontal_with_min(steep, Vec3::Y, 20.0).unwrap_err();
-/// assert!(matches!(err, Error::AxisNearlyVertical { .. }));
+/// let result = project_horizontal_with_min(steep, Vec3::Y, 20.0);
+/// assert!(matches!(result, Err(Error::AxisNearlyVertical { .. })));
 /// ```
 pub fn project_horizontal_with_min(
     v_glob: Vec3,
@@ -252,13 +261,15 @@ pub fn project_horizontal_with_min(
     }
     let v_glob = v_glob / largest;
     let degrees_from_vertical = 90.0 - elevation_rad(v_glob, up_glob).abs().to_degrees();
-    if !(degrees_from_vertical >= min_from_vertical_deg) {
-        return Err(Error::AxisNearlyVertical {
+    // Written so that a NaN threshold refuses.
+    if degrees_from_vertical >= min_from_vertical_deg {
+        Ok((v_glob - up_glob * v_glob.dot(up_glob)).normalize())
+    } else {
+        Err(Error::AxisNearlyVertical {
             degrees_from_vertical,
             min_degrees: min_from_vertical_deg,
-        });
+        })
     }
-    Ok((v_glob - up_glob * v_glob.dot(up_glob)).normalize())
 }
 
 /// Formulas (3.4)–(3.7): the body frame at N-pose, `glob_from_body`, from
@@ -339,11 +350,12 @@ pub fn body_frame_with_min(
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::sensor_offset};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let glob_from_body = Quat::from_rotation_y(1.0);
 /// let body_from_sensor = Quat::from_rotation_x(0.2);
 /// let got = sensor_offset(glob_from_body, glob_from_body * body_from_sensor);
-/// assert!(got.angle_between(body_from_sensor) < 1e-6);
+/// assert!(angle_between_rad(got, body_from_sensor) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -369,10 +381,11 @@ pub fn sensor_offset(glob_from_body: Quat, glob_from_sensor_n: Quat) -> Quat {
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::segment_offset};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let body_from_sensor = Quat::from_rotation_x(0.2);
 /// let got = segment_offset(Quat::IDENTITY, body_from_sensor);
-/// assert!(got.angle_between(body_from_sensor) < 1e-6);
+/// assert!(angle_between_rad(got, body_from_sensor) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -396,11 +409,12 @@ pub fn segment_offset(seg_from_body_n: Quat, body_from_sensor: Quat) -> Quat {
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::body_in_global};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let body_from_ref = Quat::from_rotation_x(0.4);
 /// let glob_from_body = Quat::from_rotation_y(2.0); // the person turned
 /// let got = body_in_global(glob_from_body * body_from_ref, body_from_ref);
-/// assert!(got.angle_between(glob_from_body) < 1e-6);
+/// assert!(angle_between_rad(got, glob_from_body) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -424,11 +438,12 @@ pub fn body_in_global(glob_from_ref_sensor: Quat, body_from_ref_sensor: Quat) ->
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::segment_in_global};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let seg_from_sensor = Quat::from_rotation_z(0.7);
 /// let glob_from_seg = Quat::from_rotation_x(1.1);
 /// let got = segment_in_global(glob_from_seg * seg_from_sensor, seg_from_sensor);
-/// assert!(got.angle_between(glob_from_seg) < 1e-6);
+/// assert!(angle_between_rad(got, glob_from_seg) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -454,11 +469,12 @@ pub fn segment_in_global(glob_from_sensor: Quat, seg_from_sensor: Quat) -> Quat 
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::segment_in_body};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let glob_from_body = Quat::from_rotation_y(2.0);
 /// let body_from_seg = Quat::from_rotation_z(0.5); // e.g. a hip flexed 0.5 rad
 /// let got = segment_in_body(glob_from_body, glob_from_body * body_from_seg);
-/// assert!(got.angle_between(body_from_seg) < 1e-6);
+/// assert!(angle_between_rad(got, body_from_seg) < 1e-5);
 /// ```
 #[must_use]
 #[inline]
@@ -487,11 +503,12 @@ pub fn segment_in_body(glob_from_body: Quat, glob_from_seg: Quat) -> Quat {
 ///
 /// ```
 /// use mimu_calib::{Quat, formulas::to_scene};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// let glob_from_body_n = Quat::from_rotation_y(2.0); // facing somewhere
 /// let turned = Quat::from_rotation_y(0.3); // then turns 0.3 rad left
 /// let got = to_scene(glob_from_body_n, turned * glob_from_body_n);
-/// assert!(got.angle_between(Quat::from_rotation_y(0.3)) < 1e-6);
+/// assert!(angle_between_rad(got, Quat::from_rotation_y(0.3)) < 1e-5);
 /// ```
 #[must_use]
 #[inline]

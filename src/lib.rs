@@ -63,15 +63,15 @@
 //!   reports), always with `_deg` in the name.
 //!
 //! ```text
-//!    the person, seen from the front            the body frame
-//!
-//!               O                                   y  up
-//!             --+--                                 |
-//!            /  |  \                                |
-//!           |   |   |                               o------ x  forward (out of the page,
-//!               |                                  /            toward you, for the figure)
-//!              / \                                z  right (the figure's right: your left)
-//!             |   |
+//!    the body frame, seen from above        raising the RIGHT arm sideways turns it
+//!    (y, up, points at you)                 about -x (backward); the LEFT arm about +x
+//!                                           (forward): formula (3.3)
+//!              x  forward
+//!              ^                                   O                 O
+//!              |                                 --+--          -----+-----
+//!      left  ( o )----> z  right                /  |  \              |
+//!              y  up                              / \               / \
+//!                                                N-pose            T-pose
 //! ```
 //!
 //! # The formulas
@@ -176,3 +176,8 @@ impl core::fmt::Display for Phase {
         })
     }
 }
+
+// The README's code blocks are doc tests too.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

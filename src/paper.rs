@@ -117,6 +117,7 @@ pub struct PaperCalibration {
 ///
 /// ```
 /// use mimu_calib::{PaperArm, PaperOptions, Quat, Side, Vec3, paper_calibration};
+/// use mimu_calib::rotation::angle_between_rad;
 ///
 /// // y-up world; the person faces -z. Two sensors: pelvis and right upper arm.
 /// let glob_from_body = Quat::from_rotation_y(core::f32::consts::FRAC_PI_2);
@@ -128,8 +129,8 @@ pub struct PaperCalibration {
 ///
 /// let arm = PaperArm { sensor: 1, side: Side::Right, glob_from_arm_t: arm_t };
 /// let cal = paper_calibration(Vec3::Y, arm, &n_frame, None, &PaperOptions::default())?;
-/// assert!(cal.glob_from_body_n.angle_between(glob_from_body) < 1e-5);
-/// assert!(cal.seg_from_sensor[1].angle_between(mount[1]) < 1e-5);
+/// assert!(angle_between_rad(cal.glob_from_body_n, glob_from_body) < 1e-5);
+/// assert!(angle_between_rad(cal.seg_from_sensor[1], mount[1]) < 1e-5);
 /// assert!((cal.arm_rotation_deg - 90.0).abs() < 1e-3);
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```

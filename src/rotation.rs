@@ -215,6 +215,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::float_cmp)] // bit for bit, on purpose
     fn canonical_breaks_the_half_turn_tie_on_the_vector_part() {
         for q in [
             Quat::from_xyzw(1.0, 0.0, 0.0, 0.0),

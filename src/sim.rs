@@ -499,7 +499,7 @@ impl Session {
                 let mut reading = glob_from_seg * seg_from_sensor[i];
                 if noise_sigma > 0.0 {
                     let r = Vec3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng));
-                    reading = reading * Quat::from_scaled_axis(r * noise_sigma);
+                    reading *= Quat::from_scaled_axis(r * noise_sigma);
                 }
                 if config.random_signs && rng.random::<bool>() {
                     reading = -reading;
@@ -573,6 +573,7 @@ impl Session {
     /// let s = Session::generate(&SessionConfig::default());
     /// assert_eq!(s.frames(s.phases.npose.clone()).count(), 200);
     /// ```
+    #[must_use]
     pub fn frames(&self, range: Range<usize>) -> impl ExactSizeIterator<Item = &[Quat]> + '_ {
         self.readings[range.start * self.n_sensors..range.end * self.n_sensors]
             .chunks_exact(self.n_sensors)

@@ -1,0 +1,110 @@
+//! Shared helpers and proptest strategies for the integration tests.
+#![allow(dead_code, unreachable_pub)]
+
+use mimu_calib::glam::{DQuat, Quat, Vec3};
+use mimu_calib::sim::{L_UPPER_ARM, R_UPPER_ARM, Session};
+use mimu_calib::{PaperArm, PaperCalibration, PaperOptions, Side, paper_calibration};
+use proptest::prelude::*;
+
+/// The angle between two rotations in degrees, computed in f64 so that the
+/// measurement itself adds no f32 rounding (2 atan2(|xyz|, |w|) of a^-1 b).
+pub fn angle_deg(a: Quat, b: Quat) -> f64 {
+    let a = DQuat::from_xyzw(a.x.into(), a.y.into(), a.z.into(), a.w.into()).normalize();
+    let b = DQuat::from_xyzw(b.x.into(), b.y.into(), b.z.into(), b.w.into()).normalize();
+    let d = a.conjugate() * b;
+    (2.0 * d.xyz().length().atan2(d.w.abs())).to_degrees()
+}
+
+/// The angle between two vectors in degrees, in f64.
+pub fn vec_angle_deg(a: Vec3, b: Vec3) -> f64 {
+    let a = a.as_dvec3();
+    let b = b.as_dvec3();
+    a.cross(b).length().atan2(a.dot(b)).to_degrees()
+}
+
+/// Unit quaternions drawn uniformly over rotations, of either sign
+/// (normalised 4D Gaussians).
+pub fn unit_quat() -> impl Strategy<Value = Quat> {
+    (
+        -1.0f32..1.0,
+        -1.0f32..1.0,
+        -1.0f32..1.0,
+        -1.0f32..1.0,
+        any::<bool>(),
+    )
+        .prop_filter_map("too short to normalise", |(x, y, z, w, neg)| {
+            let q = Quat::from_xyzw(x, y, z, w);
+            let len = q.length();
+            (len > 0.05 && len <= 1.0).then(|| if neg { -q / len } else { q / len })
+        })
+}
+
+/// Unit vectors drawn uniformly over the sphere.
+pub fn unit_vec3() -> impl Strategy<Value = Vec3> {
+    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0).prop_filter_map("too short", |(x, y, z)| {
+        let v = Vec3::new(x, y, z);
+        let len = v.length();
+        (len > 0.05 && len <= 1.0).then(|| v / len)
+    })
+}
+
+/// The world ups the crate must serve: y-up (OpenGL), z-up (BNO055), and
+/// any other unit direction.
+pub fn world_up() -> impl Strategy<Value = Vec3> {
+    prop_oneof![Just(Vec3::Y), Just(Vec3::Z), unit_vec3()]
+}
+
+/// Any f32, from its bit pattern: NaN, infinities, subnormals, huge.
+pub fn any_f32_bits() -> impl Strategy<Value = f32> {
+    any::<u32>().prop_map(f32::from_bits)
+}
+
+/// Any quaternion from arbitrary bit patterns, or one of the special
+/// values (zero, huge, tiny, NaN, infinite) that bit patterns rarely hit.
+pub fn garbage_quat() -> impl Strategy<Value = Quat> {
+    let special = prop_oneof![
+        Just(0.0f32),
+        Just(-0.0f32),
+        Just(f32::MAX),
+        Just(f32::MIN),
+        Just(f32::MIN_POSITIVE),
+        Just(1e-30),
+        Just(f32::NAN),
+        Just(f32::INFINITY),
+        Just(f32::NEG_INFINITY),
+        Just(1.0),
+        any_f32_bits(),
+    ];
+    [special.clone(), special.clone(), special.clone(), special]
+        .prop_map(|[x, y, z, w]| Quat::from_xyzw(x, y, z, w))
+}
+
+/// Any vector from arbitrary bit patterns and special values.
+pub fn garbage_vec3() -> impl Strategy<Value = Vec3> {
+    garbage_quat().prop_map(Quat::xyz)
+}
+
+/// Both arm sensors of the simulated ten-link model, with their sides.
+pub const ARMS: [(usize, Side); 2] = [(R_UPPER_ARM, Side::Right), (L_UPPER_ARM, Side::Left)];
+
+/// Runs the paper's pipeline on a simulated session: the first N-pose frame,
+/// the first T-pose frame of the given arm.
+pub fn calibrate_paper(
+    session: &Session,
+    arm_sensor: usize,
+    side: Side,
+    seg_from_body_n: Option<&[Quat]>,
+) -> Result<PaperCalibration, mimu_calib::Error> {
+    let arm = PaperArm {
+        sensor: arm_sensor,
+        side,
+        glob_from_arm_t: session.frame(session.phases.tpose.start)[arm_sensor],
+    };
+    paper_calibration(
+        session.config.up_glob,
+        arm,
+        session.frame(session.phases.npose.start),
+        seg_from_body_n,
+        &PaperOptions::default(),
+    )
+}
