@@ -38,6 +38,21 @@ impl fmt::Display for Fault {
 /// Each variant carries the numbers a user needs to act on it. `Display` is
 /// lowercase, without trailing punctuation, as for the standard library's
 /// errors.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Error, Quat, formulas::rotation_axis};
+///
+/// match rotation_axis(Quat::from_rotation_x(0.001)) {
+///     Err(Error::InsufficientRotation { degrees, min_degrees }) => {
+///         assert!(degrees < min_degrees);
+///     }
+///     other => unreachable!("{other:?}"),
+/// }
+/// let e = rotation_axis(Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)).unwrap_err();
+/// assert_eq!(e.to_string(), "expected unit length, got norm 2 (tolerance 0.01)");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]

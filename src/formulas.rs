@@ -72,6 +72,8 @@ fn times_inverse(a: Quat, b: Quat) -> Quat {
 ///
 /// Precondition: both inputs are unit (see the [module docs](self)).
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -102,6 +104,8 @@ pub fn arm_rotation(glob_from_arm_n: Quat, glob_from_arm_t: Quat) -> Quat {
 /// canonical sign makes `n` the axis about which the rotation turns by
 /// less than half a turn; `rotation` and `-rotation` give the same result.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Errors
 ///
 /// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad quaternion;
@@ -126,6 +130,8 @@ pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), Error> {
 
 /// Formula (3.2) as [`rotation_axis`], with the smallest accepted angle
 /// `min_angle_deg` (degrees) given by the caller.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Errors
 ///
@@ -179,6 +185,8 @@ pub fn rotation_axis_with_min(rotation: Quat, min_angle_deg: f32) -> Result<(Vec
 /// pointing right, turns it about the body's backward axis; the left arm,
 /// about the forward axis. The paper leaves the sign unsaid.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -206,6 +214,8 @@ pub fn forward_from_axis(axis_glob: Vec3, side: Side) -> Vec3 {
 /// where `f` is `v_glob` (any length but zero) and `up` is `up_glob`
 /// (unit). The result is perpendicular to `up`.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Errors
 ///
 /// [`Error::NonFinite`] for a non-finite input; [`Error::NotUnit`] if
@@ -229,6 +239,8 @@ pub fn project_horizontal(v_glob: Vec3, up_glob: Vec3) -> Result<Vec3, Error> {
 /// Formula (3.5) as [`project_horizontal`], with the smallest accepted
 /// angle to the vertical `min_from_vertical_deg` (degrees) given by the
 /// caller.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Errors
 ///
@@ -287,6 +299,8 @@ pub fn project_horizontal_with_min(
 /// coordinates, so `glob_from_body * Vec3::Y == up`: a pure heading
 /// rotation about `up` when `up` is the world's own vertical axis.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Errors
 ///
 /// As [`project_horizontal`].
@@ -309,6 +323,8 @@ pub fn body_frame(forward_glob: Vec3, up_glob: Vec3) -> Result<Quat, Error> {
 
 /// Formulas (3.4)–(3.7) as [`body_frame`], with the smallest accepted
 /// angle of `forward_glob` to the vertical given by the caller.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Errors
 ///
@@ -346,6 +362,8 @@ pub fn body_frame_with_min(
 ///
 /// Precondition: both inputs are unit.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -377,6 +395,8 @@ pub fn sensor_offset(glob_from_body: Quat, glob_from_sensor_n: Quat) -> Quat {
 ///
 /// Precondition: both inputs are unit.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -404,6 +424,8 @@ pub fn segment_offset(seg_from_body_n: Quat, body_from_sensor: Quat) -> Quat {
 /// at `C`, and `body_from_p` is `body_from_ref_sensor` from (3.8).
 ///
 /// Precondition: both inputs are unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///
@@ -433,6 +455,8 @@ pub fn body_in_global(glob_from_ref_sensor: Quat, body_from_ref_sensor: Quat) ->
 /// `seg_from_i` is `seg_from_sensor` from (3.10).
 ///
 /// Precondition: both inputs are unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///
@@ -464,6 +488,8 @@ pub fn segment_in_global(glob_from_sensor: Quat, seg_from_sensor: Quat) -> Quat 
 /// `parent_from_child = glob_from_parent^-1 * glob_from_child`.
 ///
 /// Precondition: both inputs are unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///
@@ -499,6 +525,8 @@ pub fn segment_in_body(glob_from_body: Quat, glob_from_seg: Quat) -> Quat {
 ///
 /// Precondition: both inputs are unit.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -524,6 +552,8 @@ pub fn to_scene(glob_from_body_n: Quat, glob_from_x: Quat) -> Quat {
 /// v_gl  =  [ 0  0  1 ] v_bno        a rotation of -90 degrees about x:
 ///          [ 0 -1  0 ]              up (+z) -> +y, north (+y) -> -z
 /// ```
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///
@@ -557,6 +587,8 @@ pub const fn opengl_from_bno055() -> Quat {
 /// the sensor's reading in its own world. The sensor's frame is unchanged.
 ///
 /// Precondition: `bno_from_sensor` is unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///

@@ -99,6 +99,8 @@ pub struct PaperCalibration {
 /// reading is the one in the frame; the reference (pelvis) sensor is
 /// whichever of them you later use in (3.11).
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Errors
 ///
 /// - [`Error::NonFinite`] or [`Error::NotUnit`] for a bad `up_glob` or a bad

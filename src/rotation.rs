@@ -28,6 +28,8 @@ pub const NORM_TOLERANCE: f32 = 0.01;
 /// broken on the first non-zero of `x`, `y`, `z`, so that `canonical(q)` and
 /// `canonical(-q)` are always equal, bit for bit.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -97,6 +99,8 @@ pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
 /// Checks a quaternion taken from a user and returns it normalised and
 /// [`canonical`].
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Errors
 ///
 /// [`Error::NonFinite`] if a component is NaN or infinite;
@@ -122,6 +126,8 @@ pub fn try_unit_quat(q: Quat) -> Result<Quat, Error> {
 }
 
 /// Checks a unit vector taken from a user and returns it normalised.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Errors
 ///
@@ -150,6 +156,8 @@ pub fn try_unit_vec3(v: Vec3) -> Result<Vec3, Error> {
 /// Unlike `2 acos(w)`, this stays accurate to `f32` precision for small
 /// angles. Independent of the sign of `q`.
 ///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
 /// # Example
 ///
 /// ```
@@ -168,6 +176,8 @@ pub fn angle_rad(q: Quat) -> f32 {
 /// The angle of the rotation that takes `a` to `b`, in radians, in
 /// `[0, pi]`: `angle_rad(a.inverse() * b)`. Symmetric in `a` and `b`,
 /// independent of their signs; zero when they are the same rotation.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///
@@ -193,6 +203,8 @@ pub fn angle_between_rad(a: Quat, b: Quat) -> f32 {
 /// ```
 ///
 /// Zero for a zero vector. `v` need not be unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
 ///
 /// # Example
 ///

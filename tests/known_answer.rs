@@ -5,6 +5,7 @@
 
 mod common;
 
+use approx::assert_abs_diff_eq;
 use common::{ARMS, angle_deg, calibrate_paper, world_up};
 use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global, to_scene};
 use mimu_calib::sim::{Mounting, N_SEGMENTS, PELVIS, Session, SessionConfig};
@@ -113,7 +114,7 @@ proptest! {
 #[test]
 fn right_arm_raised_facing_minus_z_gives_forward_minus_z_and_right_plus_x() {
     let glob_from_body = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
-    assert!((glob_from_body * Vec3::X).abs_diff_eq(-Vec3::Z, 1e-6)); // facing -z
+    assert_abs_diff_eq!(glob_from_body * Vec3::X, -Vec3::Z, epsilon = 1e-6); // facing -z
     let n_frame = [glob_from_body; 3];
     let arm_t = Quat::from_axis_angle(Vec3::Z, std::f32::consts::FRAC_PI_2) * glob_from_body;
     let arm = mimu_calib::PaperArm {
@@ -130,9 +131,9 @@ fn right_arm_raised_facing_minus_z_gives_forward_minus_z_and_right_plus_x() {
     )
     .expect("calibrates");
     let g = cal.glob_from_body_n;
-    assert!((g * Vec3::X).abs_diff_eq(-Vec3::Z, 1e-6));
-    assert!((g * Vec3::Y).abs_diff_eq(Vec3::Y, 1e-6));
-    assert!((g * Vec3::Z).abs_diff_eq(Vec3::X, 1e-6));
+    assert_abs_diff_eq!(g * Vec3::X, -Vec3::Z, epsilon = 1e-6);
+    assert_abs_diff_eq!(g * Vec3::Y, Vec3::Y, epsilon = 1e-6);
+    assert_abs_diff_eq!(g * Vec3::Z, Vec3::X, epsilon = 1e-6);
     for offset in &cal.seg_from_sensor {
         assert!(angle_deg(*offset, Quat::IDENTITY) < 1e-4);
     }
@@ -160,8 +161,8 @@ fn left_arm_raised_facing_north_in_z_up_world_gives_forward_north_and_right_east
         &mimu_calib::PaperOptions::default(),
     )
     .expect("calibrates");
-    assert!((cal.glob_from_body_n * Vec3::X).abs_diff_eq(Vec3::Y, 1e-6));
-    assert!((cal.glob_from_body_n * Vec3::Z).abs_diff_eq(Vec3::X, 1e-6));
+    assert_abs_diff_eq!(cal.glob_from_body_n * Vec3::X, Vec3::Y, epsilon = 1e-6);
+    assert_abs_diff_eq!(cal.glob_from_body_n * Vec3::Z, Vec3::X, epsilon = 1e-6);
     assert!(angle_deg(cal.seg_from_sensor[0], mount) < 1e-3);
     assert!((cal.arm_rotation_deg - 85.0).abs() < 1e-3);
 }
@@ -201,4 +202,28 @@ fn paper_pipeline_heading_is_biased_by_a_trunk_turn_during_the_raise() {
     let cal = calibrate_paper(&session, ARMS[0].0, ARMS[0].1, None).expect("calibrates");
     let err = angle_deg(cal.glob_from_body_n, session.truth.glob_from_body_n);
     assert!(err > 2.0, "heading error {err} degrees");
+}
+
+/// The same recovery, enumerated rather than sampled, so that both arm
+/// sides in both the y-up and the z-up world are always covered.
+#[test]
+fn paper_pipeline_recovers_truth_for_both_sides_in_y_up_and_z_up_worlds() {
+    let mut worst: f64 = 0.0;
+    for up_glob in [Vec3::Y, Vec3::Z] {
+        for (sensor, side) in ARMS {
+            for seed in 0..25u64 {
+                #[allow(clippy::cast_precision_loss)]
+                let tilt_deg = -30.0 + 2.5 * seed as f32;
+                let session = Session::generate(&noiseless(seed, up_glob, tilt_deg));
+                let cal = calibrate_paper(&session, sensor, side, None).expect("calibrates");
+                let truth = &session.truth;
+                worst = worst.max(angle_deg(cal.glob_from_body_n, truth.glob_from_body_n));
+                for i in 0..N_SEGMENTS {
+                    worst = worst.max(angle_deg(cal.seg_from_sensor[i], truth.seg_from_sensor[i]));
+                }
+            }
+        }
+    }
+    // seen: 2e-5 degree
+    assert!(worst < TOL_DEG, "worst error {worst} degrees");
 }
