@@ -66,34 +66,34 @@ fn norm_f64(components: &[f32]) -> f64 {
     math::sqrt_f64(sum)
 }
 
-/// Checks one quaternion from a user: finite, norm within
-/// [`NORM_TOLERANCE`] of 1. Returns it normalised and canonical.
-pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
-    if !q.is_finite() {
+/// The one input rule for every quaternion and unit vector from a user:
+/// finite, norm within [`NORM_TOLERANCE`] of 1. Returns the norm.
+fn check_norm(components: &[f32]) -> Result<f32, Fault> {
+    if !components.iter().all(|c| c.is_finite()) {
         return Err(Fault::NonFinite);
     }
-    let norm = norm_f64(&q.to_array());
-    // `norm` is finite: every component is finite and f64 does not overflow.
+    // Finite: every component is finite and f64 does not overflow.
+    let norm = norm_f64(components);
     #[allow(clippy::cast_possible_truncation)]
     let norm_f32 = norm as f32;
     if (norm - 1.0).abs() > f64::from(NORM_TOLERANCE) {
         return Err(Fault::NotUnit { norm: norm_f32 });
     }
-    Ok(canonical(q / norm_f32))
+    Ok(norm_f32)
 }
 
-/// Checks one unit vector from a user, as [`check_quat`] does.
+/// Checks one quaternion from a user ([`check_norm`]); returns it
+/// normalised and canonical.
+pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
+    let norm = check_norm(&q.to_array())?;
+    Ok(canonical(q / norm))
+}
+
+/// Checks one unit vector from a user ([`check_norm`]); returns it
+/// normalised.
 pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
-    if !v.is_finite() {
-        return Err(Fault::NonFinite);
-    }
-    let norm = norm_f64(&v.to_array());
-    #[allow(clippy::cast_possible_truncation)]
-    let norm_f32 = norm as f32;
-    if (norm - 1.0).abs() > f64::from(NORM_TOLERANCE) {
-        return Err(Fault::NotUnit { norm: norm_f32 });
-    }
-    Ok(v / norm_f32)
+    let norm = check_norm(&v.to_array())?;
+    Ok(v / norm)
 }
 
 /// Checks a quaternion taken from a user and returns it normalised and
