@@ -1,5 +1,6 @@
 //! The crate's one error type.
 
+use alloc::string::String;
 use core::fmt;
 
 use crate::Phase;
@@ -39,6 +40,9 @@ impl fmt::Display for Fault {
 /// lowercase, without trailing punctuation, as for the standard library's
 /// errors.
 ///
+/// Names in the variants are the sensor names given to
+/// [`Calibrator::add_sensor`](crate::Calibrator::add_sensor).
+///
 /// # Example
 ///
 /// ```
@@ -53,7 +57,7 @@ impl fmt::Display for Fault {
 /// let e = rotation_axis(Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)).unwrap_err();
 /// assert_eq!(e.to_string(), "expected unit length, got norm 2 (tolerance 0.01)");
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Error {
@@ -106,6 +110,87 @@ pub enum Error {
         phase: Phase,
         /// The index of the frame within that phase (0 for the first).
         frame: usize,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+    /// Two sensors were given the same name.
+    DuplicateSensor {
+        /// The name.
+        name: String,
+    },
+    /// A second sensor was given [`Role::Reference`](crate::Role::Reference).
+    DuplicateReference {
+        /// The second sensor's name.
+        name: String,
+    },
+    /// A sensor was added after frames were pushed: every frame must have
+    /// the same sensors.
+    SensorAfterFrames {
+        /// The sensor's name.
+        name: String,
+    },
+    /// No sensor has [`Role::Reference`](crate::Role::Reference).
+    NoReference,
+    /// The method needs an [`Role::Arm`](crate::Role::Arm) sensor and there
+    /// is none.
+    NoArm,
+    /// A frame was pushed before any [`Calibrator::begin`](crate::Calibrator::begin).
+    NoPhase,
+    /// A phase the method needs has no frames.
+    EmptyPhase {
+        /// The phase.
+        phase: Phase,
+    },
+    /// A sensor moved during a pose that should be still.
+    NotStill {
+        /// The sensor's index in the frame.
+        sensor: usize,
+        /// The sensor's name.
+        name: String,
+        /// The pose.
+        phase: Phase,
+        /// The RMS angle of its samples to their mean, in degrees.
+        rms_deg: f32,
+        /// The largest accepted, in degrees.
+        max_rms_deg: f32,
+    },
+    /// An arm turned too little between N-pose and T-pose.
+    ArmNotRaised {
+        /// The arm sensor's name.
+        name: String,
+        /// Its N-to-T rotation, in degrees.
+        degrees: f32,
+        /// The smallest accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// An arm's rotation axis is nearly vertical: it was swung forward or
+    /// turned rather than raised sideways.
+    ArmAxisNearlyVertical {
+        /// The arm sensor's name.
+        name: String,
+        /// The axis's angle to the vertical, in degrees.
+        degrees_from_vertical: f32,
+        /// The smallest accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// The two arms give forward directions too far apart.
+    ArmsDisagree {
+        /// The angle between their horizontal forward directions, in degrees.
+        degrees: f32,
+        /// The largest accepted, in degrees.
+        max_degrees: f32,
+    },
+    /// A saved calibration has a format version this build cannot read.
+    UnsupportedFormatVersion {
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+    /// A saved calibration holds an unusable rotation or vector.
+    BadSavedValue {
+        /// Which value (e.g. `sensor "r_thigh" seg_from_sensor`).
+        what: String,
         /// What is wrong with it.
         fault: Fault,
     },
@@ -163,6 +248,61 @@ impl fmt::Display for Error {
                 frame,
                 fault,
             } => write!(f, "sensor {sensor}, {phase} frame {frame}: {fault}"),
+            Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
+            Self::DuplicateReference { name } => write!(
+                f,
+                "sensor {name:?} is a second reference sensor: there must be exactly one"
+            ),
+            Self::SensorAfterFrames { name } => write!(
+                f,
+                "sensor {name:?} was added after frames were pushed: add every sensor first"
+            ),
+            Self::NoReference => f.write_str("no sensor has the reference role"),
+            Self::NoArm => f.write_str("this method needs an arm sensor and there is none"),
+            Self::NoPhase => f.write_str("a frame was pushed before any phase was begun"),
+            Self::EmptyPhase { phase } => write!(f, "the {phase} phase has no frames"),
+            Self::NotStill {
+                sensor,
+                name,
+                phase,
+                rms_deg,
+                max_rms_deg,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}) moved during the {phase}: spread {rms_deg:.2} degrees \
+                 RMS, above the maximum of {max_rms_deg:.2}: hold still and record the {phase} again"
+            ),
+            Self::ArmNotRaised {
+                name,
+                degrees,
+                min_degrees,
+            } => write!(
+                f,
+                "arm {name:?} turned only {degrees:.1} degrees between N-pose and T-pose \
+                 (minimum {min_degrees:.1}): raise the arms fully to the side"
+            ),
+            Self::ArmAxisNearlyVertical {
+                name,
+                degrees_from_vertical,
+                min_degrees,
+            } => write!(
+                f,
+                "arm {name:?} turned about an axis {degrees_from_vertical:.1} degrees from \
+                 vertical (minimum {min_degrees:.1}): raise the arms sideways, not forward"
+            ),
+            Self::ArmsDisagree {
+                degrees,
+                max_degrees,
+            } => write!(
+                f,
+                "the arms disagree on forward by {degrees:.1} degrees (maximum {max_degrees:.1}): \
+                 raise both arms straight out to the sides, in one plane"
+            ),
+            Self::UnsupportedFormatVersion { found, supported } => write!(
+                f,
+                "saved calibration has format version {found}, this build reads version {supported}"
+            ),
+            Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
         }
     }
 }

@@ -413,6 +413,43 @@ pub fn segment_offset(seg_from_body_n: Quat, body_from_sensor: Quat) -> Quat {
     canonical(seg_from_body_n * body_from_sensor)
 }
 
+/// Trunk compensation (not in the paper): an arm reading with the
+/// reference sensor's own rotation since N-pose removed.
+///
+/// ```text
+/// Y  = q_p(C) * q_p(N)^-1          the trunk's rotation since N-pose, in the world
+/// q' = Y^-1 * q_a(C)               the arm reading as if the trunk had not moved
+/// ```
+///
+/// where `q_p(N)` is `glob_from_ref_n`, `q_p(C)` is `glob_from_ref`, and
+/// `q_a(C)` is `glob_from_arm`, all at the same moment `C` but the first.
+/// If the person turns while raising the arms, the arm's rotation of (3.1)
+/// contains that turn; `arm_rotation(q_a(N), q')` does not.
+///
+/// Precondition: all inputs are unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Vec3, formulas::{arm_rotation, trunk_compensated}};
+/// use mimu_calib::rotation::angle_between_rad;
+///
+/// let (ref_n, arm_n) = (Quat::from_rotation_x(0.3), Quat::from_rotation_z(1.0));
+/// let turn = Quat::from_rotation_y(0.4); // the whole body turned
+/// let lift = Quat::from_axis_angle(-Vec3::X, 1.5); // and the arm was raised
+/// let (ref_t, arm_t) = (turn * ref_n, turn * lift * arm_n);
+/// let d = arm_rotation(arm_n, trunk_compensated(ref_n, ref_t, arm_t));
+/// assert!(angle_between_rad(d, lift) < 1e-5);
+/// ```
+#[must_use]
+#[inline]
+pub fn trunk_compensated(glob_from_ref_n: Quat, glob_from_ref: Quat, glob_from_arm: Quat) -> Quat {
+    let trunk_glob = times_inverse(glob_from_ref, glob_from_ref_n);
+    inverse_times(trunk_glob, glob_from_arm)
+}
+
 /// Formula (3.11): the body frame at a later moment `C`, from the
 /// reference sensor.
 ///

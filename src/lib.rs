@@ -121,19 +121,31 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod average;
+pub mod axis_fit;
+mod calibrate;
+mod eigen;
 mod error;
 pub mod formulas;
 mod math;
 mod paper;
+mod report;
 pub mod rotation;
+#[cfg(feature = "serde")]
+mod saved;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 
+pub use calibrate::{
+    CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, Method, Role,
+    SensorId,
+};
 pub use error::{Error, Fault};
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
 pub use paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
+pub use report::{ArmReport, CalibrationReport, SensorReport, Warning};
 
 /// Which side of the body an arm (or any limb) is on.
 ///

@@ -12,6 +12,10 @@ mod imp {
     pub(crate) fn atan2(y: f32, x: f32) -> f32 {
         y.atan2(x)
     }
+    #[inline]
+    pub(crate) fn asin(x: f32) -> f32 {
+        x.asin()
+    }
 }
 
 #[cfg(all(not(feature = "std"), feature = "libm"))]
@@ -24,6 +28,10 @@ mod imp {
     pub(crate) fn atan2(y: f32, x: f32) -> f32 {
         libm::atan2f(y, x)
     }
+    #[inline]
+    pub(crate) fn asin(x: f32) -> f32 {
+        libm::asinf(x)
+    }
 }
 
 // Without either feature `lib.rs` stops the build with a `compile_error!`;
@@ -35,6 +43,9 @@ mod imp {
     }
     pub(crate) fn atan2(y: f32, _x: f32) -> f32 {
         y
+    }
+    pub(crate) fn asin(x: f32) -> f32 {
+        x
     }
 }
 

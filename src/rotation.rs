@@ -222,6 +222,35 @@ pub fn elevation_rad(v: Vec3, up: Vec3) -> f32 {
     math::atan2(vertical, horizontal)
 }
 
+/// The signed angle, in radians in `[-pi, pi]`, of the twist of `q` about
+/// the unit axis `axis`: the part of the rotation about that axis, when `q`
+/// is split into a twist about `axis` and a swing about an axis
+/// perpendicular to it. For `axis = up`, the change of heading.
+///
+/// ```text
+/// twist = 2 atan2(dot(xyz(q), axis), w(q))      with q canonical
+/// ```
+///
+/// Independent of the sign of `q`. Precondition: `q` and `axis` are unit.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Vec3, rotation::twist_angle_rad};
+///
+/// // Turn 0.5 rad to the left about up (y), then lean 0.2 rad forward.
+/// let q = Quat::from_rotation_y(0.5) * Quat::from_rotation_z(-0.2);
+/// assert!((twist_angle_rad(q, Vec3::Y) - 0.5).abs() < 1e-6);
+/// ```
+#[must_use]
+#[inline]
+pub fn twist_angle_rad(q: Quat, axis: Vec3) -> f32 {
+    let q = canonical(q);
+    2.0 * math::atan2(q.xyz().dot(axis), q.w)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -60,6 +60,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use crate::rotation::canonical;
+use crate::{CalibrationOptions, Calibrator, Error, Phase, Role, Side};
 
 /// The number of segments (and sensors) of the paper's ten-link model.
 pub const N_SEGMENTS: usize = 10;
@@ -522,6 +523,65 @@ impl Session {
                 glob_from_body,
             },
         }
+    }
+
+    /// The role of each simulated sensor: the pelvis is the reference, the
+    /// upper arms are the arms, the rest are segments.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Role, Side, sim::{Session, R_UPPER_ARM}};
+    ///
+    /// assert_eq!(Session::role(R_UPPER_ARM), Role::Arm(Side::Right));
+    /// ```
+    #[must_use]
+    pub fn role(sensor: usize) -> Role {
+        match sensor {
+            PELVIS => Role::Reference,
+            R_UPPER_ARM => Role::Arm(Side::Right),
+            L_UPPER_ARM => Role::Arm(Side::Left),
+            _ => Role::Segment,
+        }
+    }
+
+    /// A [`Calibrator`] with this session's ten sensors (named
+    /// [`SEGMENT_NAMES`], roles by [`Session::role`], the model's
+    /// `seg_from_body_n`) and its N-pose, raise and T-pose frames pushed,
+    /// ready to [`finish`](Calibrator::finish).
+    ///
+    /// # Errors
+    ///
+    /// Whatever [`Calibrator::push`] refuses (nothing, for a generated
+    /// session).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibrator = session.calibrator(CalibrationOptions::default())?;
+    /// let calibration = calibrator.finish(Method::Robust)?;
+    /// # let _ = calibration;
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn calibrator(&self, options: CalibrationOptions) -> Result<Calibrator, Error> {
+        let mut cal = Calibrator::new(self.config.up_glob, options);
+        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+            cal.add_sensor_with_npose(name, Self::role(i), self.truth.seg_from_body_n[i])?;
+        }
+        for (phase, range) in [
+            (Phase::NPose, &self.phases.npose),
+            (Phase::Raise, &self.phases.raise),
+            (Phase::TPose, &self.phases.tpose),
+        ] {
+            cal.begin(phase);
+            for frame in self.frames(range.clone()) {
+                cal.push(frame)?;
+            }
+        }
+        Ok(cal)
     }
 
     /// The number of frames.

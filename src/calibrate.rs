@@ -1,0 +1,1038 @@
+//! The calibration session: sensors, phases, frames in; a [`Calibration`]
+//! out, by one of three [`Method`]s.
+//!
+//! Frames follow the crate's [conventions](crate#conventions).
+
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+
+use glam::{Quat, Vec3};
+
+use crate::average::{OutlierRule, WindowStats, robust_mean};
+use crate::axis_fit::fit_axis;
+use crate::error::Error;
+use crate::formulas::{
+    arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
+    rotation_axis_with_min, segment_offset, sensor_offset, trunk_compensated,
+};
+use crate::math;
+use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
+use crate::rotation::{check_quat, elevation_rad, try_unit_vec3, twist_angle_rad};
+use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
+
+/// What a sensor is for in the calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Role {
+    /// The reference sensor (pelvis or waist): its reading gives the body
+    /// frame at every later moment, (3.11). Exactly one.
+    Reference,
+    /// An upper-arm sensor whose N-to-T rotation gives the forward axis.
+    Arm(Side),
+    /// Any other sensor.
+    Segment,
+}
+
+/// A sensor's place in every frame, from [`Calibrator::add_sensor`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SensorId(usize);
+
+impl SensorId {
+    /// The sensor's index in every frame.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// let pelvis = cal.add_sensor("pelvis", Role::Reference)?;
+    /// let thigh = cal.add_sensor("r_thigh", Role::Segment)?;
+    /// assert_eq!((pelvis.index(), thigh.index()), (0, 1));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub const fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// How to turn a calibration session into a [`Calibration`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Method {
+    /// Exactly the paper: the first N-pose frame, the first T-pose frame,
+    /// the first [`Role::Arm`] sensor added, through
+    /// [`paper_calibration`](crate::paper_calibration). For comparison.
+    Paper,
+    /// The recommended method (the default): every still window averaged
+    /// with outliers dropped and its stillness checked; the reference
+    /// sensor's turn removed from the arms' rotation; each arm's axis fitted
+    /// to the whole raise and T-pose; both arms combined.
+    #[default]
+    Robust,
+    /// No T-pose: the body's forward direction is a known axis of the
+    /// reference sensor (unit, in the sensor's frame), taken from its mean
+    /// N-pose orientation and projected onto the horizontal. What OpenSim's
+    /// IMU Placer (`base_heading_axis`) and x-io's IMU-Mocap do.
+    Static {
+        /// The reference sensor's axis that points forward, e.g. `Vec3::Z`
+        /// for a pelvis sensor whose +z points forward.
+        forward_in_reference: Vec3,
+    },
+}
+
+/// Every threshold of a calibration, with units in the names. The errors
+/// stop a calibration; the warnings go into its report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CalibrationOptions {
+    /// Error: the largest spread of a still window, RMS angle to its mean
+    /// in degrees (default 2). Standing sway and sensor noise stay well
+    /// below one degree; a person who moved goes far beyond.
+    pub max_still_rms_deg: f32,
+    /// Warning: a spread above this, in degrees (default 1).
+    pub warn_still_rms_deg: f32,
+    /// The outlier rule of each still window's mean.
+    pub outliers: OutlierRule,
+    /// Warning: more than this fraction of a window dropped as outliers
+    /// (default 0.1).
+    pub warn_dropped_fraction: f32,
+    /// Error: the smallest N-to-T rotation of an arm, in degrees (default
+    /// 60; see [`PaperOptions::min_arm_rotation_deg`]).
+    pub min_arm_rotation_deg: f32,
+    /// Warning: an arm rotation below this, in degrees (default 75).
+    pub warn_arm_rotation_deg: f32,
+    /// Error: the smallest angle between a forward direction (an arm's
+    /// axis, or the static method's reference axis) and the vertical, in
+    /// degrees (default 10).
+    pub min_forward_from_vertical_deg: f32,
+    /// Warning: an arm's forward estimate more than this above or below the
+    /// horizontal, in degrees (default 20).
+    pub warn_forward_elevation_deg: f32,
+    /// Warning: an arm's axis-fit residual above this, in degrees (default
+    /// 5).
+    pub warn_fit_residual_deg: f32,
+    /// Error: the largest angle between the two arms' horizontal forward
+    /// directions, in degrees (default 30).
+    ///
+    /// Each degree an arm is raised in front of the frontal plane turns its
+    /// estimate by a degree, the right arm's one way and the left arm's the
+    /// other: the disagreement is the sum of the two arms' swings, while the
+    /// error of their mean is half their difference. Both arms 10 degrees
+    /// forward disagree by 20 degrees and still give the right heading; the
+    /// threshold is there for grossly wrong poses (an arm raised forward,
+    /// a sensor on the wrong arm).
+    pub max_arm_disagreement_deg: f32,
+    /// Warning: a disagreement above this, in degrees (default 10).
+    pub warn_arm_disagreement_deg: f32,
+    /// Warning: a trunk turn between N-pose and T-pose above this, in
+    /// degrees (default 10).
+    pub warn_trunk_turn_deg: f32,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        Self {
+            max_still_rms_deg: 2.0,
+            warn_still_rms_deg: 1.0,
+            outliers: OutlierRule::default(),
+            warn_dropped_fraction: 0.1,
+            min_arm_rotation_deg: 60.0,
+            warn_arm_rotation_deg: 75.0,
+            min_forward_from_vertical_deg: crate::formulas::MIN_FROM_VERTICAL_DEG,
+            warn_forward_elevation_deg: 20.0,
+            warn_fit_residual_deg: 5.0,
+            max_arm_disagreement_deg: 30.0,
+            warn_arm_disagreement_deg: 10.0,
+            warn_trunk_turn_deg: 10.0,
+        }
+    }
+}
+
+/// One sensor of a [`Calibration`]: its name, role and offsets.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CalibratedSensor {
+    /// The sensor's name.
+    pub name: String,
+    /// Its role.
+    pub role: Role,
+    /// Its segment's `seg_from_body(N)` from the body model (identity where
+    /// the segment frame is the body frame in N-pose).
+    pub seg_from_body_n: Quat,
+    /// Its offset to the body frame, (3.8)/(3.9).
+    pub body_from_sensor: Quat,
+    /// Its offset to its segment, (3.10).
+    pub seg_from_sensor: Quat,
+}
+
+/// The result of a calibration: every sensor's offsets, the body frame at
+/// N-pose, and the [`CalibrationReport`].
+///
+/// With the `serde` feature it is saved and loaded as a versioned document
+/// (see [`FORMAT_VERSION`]): the world's up, `glob_from_body_n`, the
+/// reference sensor's name, every sensor (in frame order) with its name,
+/// role, `seg_from_body_n` and `seg_from_sensor`, and the report. Loading
+/// refuses a missing field, another format version, a non-unit or
+/// non-finite rotation, duplicate names, and a reference that is not one.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        try_from = "crate::saved::SavedCalibration",
+        into = "crate::saved::SavedCalibration"
+    )
+)]
+pub struct Calibration {
+    pub(crate) up_glob: Vec3,
+    pub(crate) glob_from_body_n: Quat,
+    pub(crate) reference: usize,
+    pub(crate) sensors: Vec<CalibratedSensor>,
+    pub(crate) report: CalibrationReport,
+}
+
+/// The version of the saved-calibration format this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+impl Calibration {
+    /// The body frame at N-pose, `glob_from_body(N)`, (3.7).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig { heading_deg: Some(90.0), ..SessionConfig::default() });
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// // heading 90 degrees about y (up) from +x: facing -z
+    /// assert!((cal.glob_from_body_n() * Vec3::X).abs_diff_eq(-Vec3::Z, 1e-4));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn glob_from_body_n(&self) -> Quat {
+        self.glob_from_body_n
+    }
+
+    /// The sensor-to-segment offset `seg_from_sensor` of (3.10).
+    ///
+    /// # Panics
+    ///
+    /// If `id` does not come from the calibrator that made this
+    /// calibration (or one with at least as many sensors).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, R_THIGH}};
+    /// use mimu_calib::rotation::angle_between_rad;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let thigh = cal.sensor_id("r_thigh").expect("named so");
+    /// let err = angle_between_rad(cal.seg_from_sensor(thigh), session.truth.seg_from_sensor[R_THIGH]);
+    /// assert!(err.to_degrees() < 0.01);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn seg_from_sensor(&self, id: SensorId) -> Quat {
+        self.sensors[id.0].seg_from_sensor
+    }
+
+    /// The sensor-to-body offset `body_from_sensor` of (3.8)/(3.9).
+    ///
+    /// # Panics
+    ///
+    /// As [`Calibration::seg_from_sensor`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, formulas::body_in_global, sim::{Session, SessionConfig}};
+    /// use mimu_calib::rotation::angle_between_rad;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pelvis = cal.reference();
+    /// let gfb = body_in_global(session.frame(0)[pelvis.index()], cal.body_from_sensor(pelvis));
+    /// assert!(angle_between_rad(gfb, cal.glob_from_body_n()).to_degrees() < 0.01);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn body_from_sensor(&self, id: SensorId) -> Quat {
+        self.sensors[id.0].body_from_sensor
+    }
+
+    /// The reference sensor.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibration::body_from_sensor`].
+    #[must_use]
+    pub fn reference(&self) -> SensorId {
+        SensorId(self.reference)
+    }
+
+    /// The id of the sensor called `name`.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibration::seg_from_sensor`].
+    #[must_use]
+    pub fn sensor_id(&self, name: &str) -> Option<SensorId> {
+        self.sensors
+            .iter()
+            .position(|s| s.name == name)
+            .map(SensorId)
+    }
+
+    /// Every sensor, in frame order.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// assert_eq!(cal.sensors()[0].name, "pelvis");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn sensors(&self) -> &[CalibratedSensor] {
+        &self.sensors
+    }
+
+    /// The world's up.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig { up_glob: Vec3::Z, ..SessionConfig::default() });
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// assert_eq!(cal.up_glob(), Vec3::Z);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn up_glob(&self) -> Vec3 {
+        self.up_glob
+    }
+
+    /// What the calibration measured, and what to check or redo.
+    ///
+    /// # Example
+    ///
+    /// See [`CalibrationReport::is_clean`].
+    #[must_use]
+    pub fn report(&self) -> &CalibrationReport {
+        &self.report
+    }
+}
+
+#[derive(Debug, Clone)]
+struct SensorEntry {
+    name: String,
+    role: Role,
+    seg_from_body_n: Quat,
+}
+
+/// A calibration session being recorded: add the sensors, then for each
+/// phase [`begin`](Calibrator::begin) it and [`push`](Calibrator::push)
+/// its frames; then [`finish`](Calibrator::finish) with a [`Method`].
+///
+/// Frames are `glob_from_sensor` for every sensor, in the order the
+/// sensors were added. Each is checked when pushed; a refused frame is not
+/// kept and the calibrator stays usable.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Side, Vec3};
+/// use mimu_calib::sim::{Session, SessionConfig};
+///
+/// let session = Session::generate(&SessionConfig { noise_deg: 0.5, ..SessionConfig::default() });
+/// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+/// for (i, name) in mimu_calib::sim::SEGMENT_NAMES.iter().enumerate() {
+///     let role = match i {
+///         0 => Role::Reference,
+///         2 => Role::Arm(Side::Right),
+///         4 => Role::Arm(Side::Left),
+///         _ => Role::Segment,
+///     };
+///     cal.add_sensor(name, role)?;
+/// }
+/// for (phase, range) in [
+///     (Phase::NPose, session.phases.npose.clone()),
+///     (Phase::Raise, session.phases.raise.clone()),
+///     (Phase::TPose, session.phases.tpose.clone()),
+/// ] {
+///     cal.begin(phase);
+///     for frame in session.frames(range) {
+///         cal.push(frame)?;
+///     }
+/// }
+/// let robust = cal.finish(Method::Robust)?;
+/// let paper = cal.finish(Method::Paper)?; // the same session, another method
+/// println!("{}", robust.report());
+/// # let _ = paper;
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Calibrator {
+    up_glob: Vec3,
+    options: CalibrationOptions,
+    sensors: Vec<SensorEntry>,
+    reference: Option<usize>,
+    phase: Option<Phase>,
+    /// Frame-major windows, indexed by [`phase_index`].
+    windows: [Vec<Quat>; 3],
+}
+
+const fn phase_index(phase: Phase) -> usize {
+    match phase {
+        Phase::NPose => 0,
+        Phase::Raise => 1,
+        Phase::TPose => 2,
+    }
+}
+
+impl Calibrator {
+    /// A new session in a world whose up is `up_glob` (unit: `Vec3::Y` for
+    /// a y-up world, `Vec3::Z` for BNO055's). `up_glob` is checked by
+    /// [`finish`](Calibrator::finish).
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    #[must_use]
+    pub fn new(up_glob: Vec3, options: CalibrationOptions) -> Self {
+        Self {
+            up_glob,
+            options,
+            sensors: Vec::new(),
+            reference: None,
+            phase: None,
+            windows: [Vec::new(), Vec::new(), Vec::new()],
+        }
+    }
+
+    /// Adds a sensor whose segment frame coincides with the body frame in
+    /// N-pose (as all do in the paper's model). Returns its place in every
+    /// frame.
+    ///
+    /// # Errors
+    ///
+    /// As [`Calibrator::add_sensor_with_npose`].
+    ///
+    /// # Example
+    ///
+    /// See [`SensorId::index`].
+    pub fn add_sensor(&mut self, name: &str, role: Role) -> Result<SensorId, Error> {
+        self.add_sensor_with_npose(name, role, Quat::IDENTITY)
+    }
+
+    /// Adds a sensor whose segment frame is `seg_from_body_n` away from the
+    /// body frame in N-pose (from the body model, (3.10)).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::DuplicateSensor`] for a name already used;
+    /// [`Error::DuplicateReference`] for a second [`Role::Reference`];
+    /// [`Error::SensorAfterFrames`] once frames have been pushed;
+    /// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad
+    /// `seg_from_body_n`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// // A forearm whose segment frame is turned 90 degrees about its long axis.
+    /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(1.5708))?;
+    /// assert_eq!(forearm.index(), 0);
+    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(Error::DuplicateSensor { .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn add_sensor_with_npose(
+        &mut self,
+        name: &str,
+        role: Role,
+        seg_from_body_n: Quat,
+    ) -> Result<SensorId, Error> {
+        if self.sensors.iter().any(|s| s.name == name) {
+            return Err(Error::DuplicateSensor {
+                name: name.to_string(),
+            });
+        }
+        if role == Role::Reference && self.reference.is_some() {
+            return Err(Error::DuplicateReference {
+                name: name.to_string(),
+            });
+        }
+        if self.windows.iter().any(|w| !w.is_empty()) {
+            return Err(Error::SensorAfterFrames {
+                name: name.to_string(),
+            });
+        }
+        let seg_from_body_n = check_quat(seg_from_body_n)?;
+        let id = self.sensors.len();
+        if role == Role::Reference {
+            self.reference = Some(id);
+        }
+        self.sensors.push(SensorEntry {
+            name: name.to_string(),
+            role,
+            seg_from_body_n,
+        });
+        Ok(SensorId(id))
+    }
+
+    /// Starts recording `phase`. Beginning a phase again discards its
+    /// earlier frames: redo a pose by beginning it anew.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    pub fn begin(&mut self, phase: Phase) {
+        self.windows[phase_index(phase)].clear();
+        self.phase = Some(phase);
+    }
+
+    /// Adds one frame to the current phase: `glob_from_sensor` of every
+    /// sensor, in the order added.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NoPhase`] before any [`begin`](Calibrator::begin);
+    /// [`Error::WrongLength`] for a frame without one quaternion per
+    /// sensor; [`Error::BadReading`] (naming the sensor, the phase and the
+    /// frame's index within it) for a non-finite or non-unit quaternion. A
+    /// refused frame is not kept.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// cal.push(&[Quat::IDENTITY])?;
+    /// let bad = cal.push(&[Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)]);
+    /// assert!(matches!(bad, Err(Error::BadReading { sensor: 0, frame: 1, .. })));
+    /// assert_eq!(cal.frames_in(Phase::NPose), 1); // the bad frame was not kept
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn push(&mut self, frame: &[Quat]) -> Result<(), Error> {
+        let phase = self.phase.ok_or(Error::NoPhase)?;
+        let n = self.sensors.len();
+        if frame.len() != n {
+            return Err(Error::WrongLength {
+                expected: n,
+                got: frame.len(),
+            });
+        }
+        let index = self.frames_in(phase);
+        let window = &mut self.windows[phase_index(phase)];
+        let start = window.len();
+        for (sensor, &q) in frame.iter().enumerate() {
+            match check_quat(q) {
+                Ok(q) => window.push(q),
+                Err(fault) => {
+                    window.truncate(start);
+                    return Err(Error::BadReading {
+                        sensor,
+                        phase,
+                        frame: index,
+                        fault,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// How many frames `phase` holds.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator::push`].
+    #[must_use]
+    pub fn frames_in(&self, phase: Phase) -> usize {
+        match self.sensors.len() {
+            0 => 0,
+            n => self.windows[phase_index(phase)].len() / n,
+        }
+    }
+
+    /// The number of sensors added.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// assert_eq!(cal.n_sensors(), 1);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn n_sensors(&self) -> usize {
+        self.sensors.len()
+    }
+
+    /// Sensor `i`'s samples in `phase`, in order.
+    fn column(&self, phase: Phase, i: usize) -> Vec<Quat> {
+        let n = self.sensors.len();
+        self.windows[phase_index(phase)]
+            .iter()
+            .skip(i)
+            .step_by(n)
+            .copied()
+            .collect()
+    }
+
+    /// Frame `k` of `phase`.
+    fn frame(&self, phase: Phase, k: usize) -> &[Quat] {
+        let n = self.sensors.len();
+        &self.windows[phase_index(phase)][k * n..(k + 1) * n]
+    }
+
+    /// The checked mean of sensor `i`'s window in `phase`, with its stats
+    /// and warnings.
+    fn still_mean(
+        &self,
+        phase: Phase,
+        i: usize,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(Quat, WindowStats), Error> {
+        let o = &self.options;
+        let samples = self.column(phase, i);
+        let (mean, stats) =
+            robust_mean(&samples, &o.outliers).ok_or(Error::EmptyPhase { phase })?;
+        let name = &self.sensors[i].name;
+        // Written so that a NaN threshold refuses.
+        if !(stats.rms_deg <= o.max_still_rms_deg) {
+            return Err(Error::NotStill {
+                sensor: i,
+                name: name.clone(),
+                phase,
+                rms_deg: stats.rms_deg,
+                max_rms_deg: o.max_still_rms_deg,
+            });
+        }
+        if stats.rms_deg > o.warn_still_rms_deg {
+            warnings.push(Warning::Unsteady {
+                name: name.clone(),
+                phase,
+                rms_deg: stats.rms_deg,
+            });
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let dropped_fraction = stats.dropped as f32 / samples.len() as f32;
+        if dropped_fraction > o.warn_dropped_fraction {
+            warnings.push(Warning::Outliers {
+                name: name.clone(),
+                phase,
+                dropped: stats.dropped,
+                total: samples.len(),
+            });
+        }
+        Ok((mean, stats))
+    }
+
+    /// Calibrates the session with `method`. Takes `&self`: the same
+    /// session can be finished with several methods and compared.
+    ///
+    /// # Errors
+    ///
+    /// - [`Error::NonFinite`] or [`Error::NotUnit`] for a bad `up_glob` (or
+    ///   a bad `forward_in_reference` of [`Method::Static`]);
+    /// - [`Error::NoReference`]; [`Error::NoArm`] for [`Method::Paper`] and
+    ///   [`Method::Robust`] without an arm sensor;
+    /// - [`Error::EmptyPhase`] for an N-pose (any method) or a T-pose
+    ///   ([`Method::Paper`], [`Method::Robust`]) without frames;
+    /// - [`Error::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
+    ///   sensor whose N-pose, or (reference and arms) T-pose, spread exceeds
+    ///   `options.max_still_rms_deg`;
+    /// - [`Error::ArmNotRaised`], [`Error::ArmAxisNearlyVertical`] for an
+    ///   arm raised too little or about a nearly vertical axis;
+    /// - [`Error::ArmsDisagree`] ([`Method::Robust`]) for arms more than
+    ///   `options.max_arm_disagreement_deg` apart;
+    /// - [`Error::AxisNearlyVertical`] ([`Method::Static`]) for a reference
+    ///   axis within `options.min_forward_from_vertical_deg` of vertical.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    pub fn finish(&self, method: Method) -> Result<Calibration, Error> {
+        let up_glob = try_unit_vec3(self.up_glob)?;
+        let reference = self.reference.ok_or(Error::NoReference)?;
+        if self.frames_in(Phase::NPose) == 0 {
+            return Err(Error::EmptyPhase {
+                phase: Phase::NPose,
+            });
+        }
+        let arms: Vec<(usize, Side)> = self
+            .sensors
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| match s.role {
+                Role::Arm(side) => Some((i, side)),
+                _ => None,
+            })
+            .collect();
+        let needs_arm = !matches!(method, Method::Static { .. });
+        if needs_arm {
+            if arms.is_empty() {
+                return Err(Error::NoArm);
+            }
+            if self.frames_in(Phase::TPose) == 0 {
+                return Err(Error::EmptyPhase {
+                    phase: Phase::TPose,
+                });
+            }
+        }
+        match method {
+            Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
+            Method::Robust => self.finish_robust(up_glob, reference, &arms),
+            Method::Static {
+                forward_in_reference,
+            } => self.finish_static(up_glob, reference, forward_in_reference),
+        }
+    }
+
+    fn arm_error(&self, arm: usize, e: Error) -> Error {
+        let name = self.sensors[arm].name.clone();
+        match e {
+            Error::InsufficientRotation {
+                degrees,
+                min_degrees,
+            } => Error::ArmNotRaised {
+                name,
+                degrees,
+                min_degrees,
+            },
+            Error::AxisNearlyVertical {
+                degrees_from_vertical,
+                min_degrees,
+            } => Error::ArmAxisNearlyVertical {
+                name,
+                degrees_from_vertical,
+                min_degrees,
+            },
+            other => other,
+        }
+    }
+
+    fn arm_warnings(&self, arm: &ArmReport, warnings: &mut Vec<Warning>) {
+        let o = &self.options;
+        if arm.rotation_deg < o.warn_arm_rotation_deg {
+            warnings.push(Warning::ArmLow {
+                name: arm.name.clone(),
+                rotation_deg: arm.rotation_deg,
+            });
+        }
+        if arm.forward_elevation_deg.abs() > o.warn_forward_elevation_deg {
+            warnings.push(Warning::RaiseTilted {
+                name: arm.name.clone(),
+                forward_elevation_deg: arm.forward_elevation_deg,
+            });
+        }
+        if let Some(r) = arm.fit_residual_deg {
+            if r > o.warn_fit_residual_deg {
+                warnings.push(Warning::RaiseNotPlanar {
+                    name: arm.name.clone(),
+                    residual_deg: r,
+                });
+            }
+        }
+    }
+
+    fn trunk_warning(&self, turn_deg: f32, compensated: bool, warnings: &mut Vec<Warning>) {
+        if turn_deg.abs() > self.options.warn_trunk_turn_deg {
+            warnings.push(Warning::TrunkTurned {
+                degrees: turn_deg,
+                compensated,
+            });
+        }
+    }
+
+    fn finish_paper(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        (arm, side): (usize, Side),
+    ) -> Result<Calibration, Error> {
+        let o = &self.options;
+        let n_frame = self.frame(Phase::NPose, 0);
+        let t_frame = self.frame(Phase::TPose, 0);
+        let seg_from_body_n: Vec<Quat> = self.sensors.iter().map(|s| s.seg_from_body_n).collect();
+        let paper = paper_calibration(
+            up_glob,
+            PaperArm {
+                sensor: arm,
+                side,
+                glob_from_arm_t: t_frame[arm],
+            },
+            n_frame,
+            Some(&seg_from_body_n),
+            &PaperOptions {
+                min_arm_rotation_deg: o.min_arm_rotation_deg,
+                min_axis_from_vertical_deg: o.min_forward_from_vertical_deg,
+            },
+        )
+        .map_err(|e| self.arm_error(arm, e))?;
+        let single = WindowStats {
+            used: 1,
+            dropped: 0,
+            rms_deg: 0.0,
+            max_deg: 0.0,
+        };
+        let mut warnings = Vec::new();
+        let arm_report = ArmReport {
+            name: self.sensors[arm].name.clone(),
+            side,
+            rotation_deg: paper.arm_rotation_deg,
+            forward_elevation_deg: paper.forward_elevation_deg,
+            fit_residual_deg: None,
+            axis_samples: 1,
+        };
+        self.arm_warnings(&arm_report, &mut warnings);
+        let trunk_turn_deg = twist_angle_rad(
+            arm_rotation(n_frame[reference], t_frame[reference]),
+            up_glob,
+        )
+        .to_degrees();
+        self.trunk_warning(trunk_turn_deg, false, &mut warnings);
+        let report = CalibrationReport {
+            method: Method::Paper,
+            sensors: self
+                .sensors
+                .iter()
+                .enumerate()
+                .map(|(i, s)| SensorReport {
+                    name: s.name.clone(),
+                    role: s.role,
+                    npose: single,
+                    tpose: (i == arm || i == reference).then_some(single),
+                })
+                .collect(),
+            forward_elevation_deg: paper.forward_elevation_deg,
+            arms: alloc::vec![arm_report],
+            arm_disagreement_deg: None,
+            trunk_turn_deg: Some(trunk_turn_deg),
+            warnings,
+        };
+        Ok(self.calibration(
+            up_glob,
+            reference,
+            paper.glob_from_body_n,
+            &paper.body_from_sensor,
+            report,
+        ))
+    }
+
+    fn finish_robust(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        arms: &[(usize, Side)],
+    ) -> Result<Calibration, Error> {
+        let o = &self.options;
+        let mut warnings = Vec::new();
+        let (n_means, mut sensor_reports) = self.npose_means(&mut warnings)?;
+        let ref_n = n_means[reference];
+        let (ref_t, ref_t_stats) = self.still_mean(Phase::TPose, reference, &mut warnings)?;
+        sensor_reports[reference].tpose = Some(ref_t_stats);
+        let trunk_turn_deg = twist_angle_rad(arm_rotation(ref_n, ref_t), up_glob).to_degrees();
+        self.trunk_warning(trunk_turn_deg, true, &mut warnings);
+
+        let n_raise = self.frames_in(Phase::Raise);
+        if n_raise == 0 {
+            warnings.push(Warning::NoRaise);
+        }
+        let mut horizontals: Vec<Vec3> = Vec::with_capacity(arms.len());
+        let mut forward_sum = Vec3::ZERO;
+        let mut arm_reports = Vec::with_capacity(arms.len());
+        for &(arm, side) in arms {
+            let arm_n = n_means[arm];
+            let (arm_t, arm_t_stats) = self.still_mean(Phase::TPose, arm, &mut warnings)?;
+            sensor_reports[arm].tpose = Some(arm_t_stats);
+            // (3.1) on the means, trunk-compensated; (3.2) checks the angle.
+            let d_t = arm_rotation(arm_n, trunk_compensated(ref_n, ref_t, arm_t));
+            let (axis_t, angle) = rotation_axis_with_min(d_t, o.min_arm_rotation_deg)
+                .map_err(|e| self.arm_error(arm, e))?;
+            // The paper's future work 3: the axis fitted to the whole motion.
+            let (axis_glob, fit_residual_deg, axis_samples) = if n_raise == 0 {
+                (axis_t, None, arm_t_stats.used)
+            } else {
+                let motion = [Phase::Raise, Phase::TPose].into_iter().flat_map(|phase| {
+                    (0..self.frames_in(phase)).map(move |k| {
+                        let f = self.frame(phase, k);
+                        arm_rotation(arm_n, trunk_compensated(ref_n, f[reference], f[arm]))
+                    })
+                });
+                match fit_axis(motion) {
+                    Some(fit) => (fit.axis, Some(fit.residual_deg), fit.samples),
+                    None => (axis_t, None, arm_t_stats.used),
+                }
+            };
+            let forward_glob = forward_from_axis(axis_glob, side);
+            let horizontal =
+                project_horizontal_with_min(forward_glob, up_glob, o.min_forward_from_vertical_deg)
+                    .map_err(|e| self.arm_error(arm, e))?;
+            let report = ArmReport {
+                name: self.sensors[arm].name.clone(),
+                side,
+                rotation_deg: angle.to_degrees(),
+                forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
+                fit_residual_deg,
+                axis_samples,
+            };
+            self.arm_warnings(&report, &mut warnings);
+            arm_reports.push(report);
+            horizontals.push(horizontal);
+            forward_sum += forward_glob;
+        }
+        // Both arms (the paper's future work 2): the largest disagreement
+        // between two, then the mean horizontal direction.
+        let mut disagreement: Option<f32> = None;
+        for (i, a) in horizontals.iter().enumerate() {
+            for b in &horizontals[i + 1..] {
+                let d = math::atan2(a.cross(*b).length(), a.dot(*b)).to_degrees();
+                disagreement = Some(disagreement.map_or(d, |m| m.max(d)));
+            }
+        }
+        if let Some(d) = disagreement {
+            if !(d <= o.max_arm_disagreement_deg) {
+                return Err(Error::ArmsDisagree {
+                    degrees: d,
+                    max_degrees: o.max_arm_disagreement_deg,
+                });
+            }
+            if d > o.warn_arm_disagreement_deg {
+                warnings.push(Warning::ArmsDisagree { degrees: d });
+            }
+        }
+        let horizontal_sum: Vec3 = horizontals.iter().copied().sum();
+        let glob_from_body_n =
+            body_frame_with_min(horizontal_sum, up_glob, o.min_forward_from_vertical_deg)?;
+        let body_from_sensor: Vec<Quat> = n_means
+            .iter()
+            .map(|&q| sensor_offset(glob_from_body_n, q))
+            .collect();
+        let report = CalibrationReport {
+            method: Method::Robust,
+            sensors: sensor_reports,
+            arms: arm_reports,
+            arm_disagreement_deg: disagreement,
+            trunk_turn_deg: Some(trunk_turn_deg),
+            forward_elevation_deg: elevation_rad(forward_sum, up_glob).to_degrees(),
+            warnings,
+        };
+        Ok(self.calibration(
+            up_glob,
+            reference,
+            glob_from_body_n,
+            &body_from_sensor,
+            report,
+        ))
+    }
+
+    fn finish_static(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        forward_in_reference: Vec3,
+    ) -> Result<Calibration, Error> {
+        let forward_in_reference = try_unit_vec3(forward_in_reference)?;
+        let mut warnings = Vec::new();
+        let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;
+        let forward_glob = n_means[reference] * forward_in_reference;
+        let glob_from_body_n = body_frame_with_min(
+            forward_glob,
+            up_glob,
+            self.options.min_forward_from_vertical_deg,
+        )?;
+        let body_from_sensor: Vec<Quat> = n_means
+            .iter()
+            .map(|&q| sensor_offset(glob_from_body_n, q))
+            .collect();
+        let report = CalibrationReport {
+            method: Method::Static {
+                forward_in_reference,
+            },
+            sensors: sensor_reports,
+            arms: Vec::new(),
+            arm_disagreement_deg: None,
+            trunk_turn_deg: None,
+            forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
+            warnings,
+        };
+        Ok(self.calibration(
+            up_glob,
+            reference,
+            glob_from_body_n,
+            &body_from_sensor,
+            report,
+        ))
+    }
+
+    /// Every sensor's checked N-pose mean, with its report.
+    fn npose_means(
+        &self,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(Vec<Quat>, Vec<SensorReport>), Error> {
+        let mut means = Vec::with_capacity(self.sensors.len());
+        let mut reports = Vec::with_capacity(self.sensors.len());
+        for (i, s) in self.sensors.iter().enumerate() {
+            let (mean, stats) = self.still_mean(Phase::NPose, i, warnings)?;
+            means.push(mean);
+            reports.push(SensorReport {
+                name: s.name.clone(),
+                role: s.role,
+                npose: stats,
+                tpose: None,
+            });
+        }
+        Ok((means, reports))
+    }
+
+    /// Assembles the calibration from the body frame and the body offsets:
+    /// (3.10) for every sensor.
+    fn calibration(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        glob_from_body_n: Quat,
+        body_from_sensor: &[Quat],
+        report: CalibrationReport,
+    ) -> Calibration {
+        let sensors = self
+            .sensors
+            .iter()
+            .zip(body_from_sensor)
+            .map(|(s, &body_from_sensor)| CalibratedSensor {
+                name: s.name.clone(),
+                role: s.role,
+                seg_from_body_n: s.seg_from_body_n,
+                body_from_sensor,
+                seg_from_sensor: segment_offset(s.seg_from_body_n, body_from_sensor),
+            })
+            .collect();
+        Calibration {
+            up_glob,
+            glob_from_body_n,
+            reference,
+            sensors,
+            report,
+        }
+    }
+}

@@ -1,0 +1,312 @@
+//! The calibration report: what each method measured, and what a person
+//! should check or do again.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+use crate::average::WindowStats;
+use crate::{Method, Phase, Role, Side};
+
+/// What a calibration measured, stored inside the
+/// [`Calibration`](crate::Calibration). Its `Display` is a terminal report
+/// a person can act on.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CalibrationReport {
+    /// The method that produced the calibration.
+    pub method: Method,
+    /// Per sensor, in frame order: how its still windows were averaged.
+    pub sensors: Vec<SensorReport>,
+    /// Per arm sensor used, in the order added.
+    pub arms: Vec<ArmReport>,
+    /// The largest angle between two arms' horizontal forward directions, in
+    /// degrees (`None` with fewer than two arms).
+    pub arm_disagreement_deg: Option<f32>,
+    /// How far the reference sensor turned about up between N-pose and
+    /// T-pose, in degrees, positive to the left (`None` without a T-pose).
+    /// [`Method::Robust`] removes it from the arms' rotation;
+    /// [`Method::Paper`] does not.
+    pub trunk_turn_deg: Option<f32>,
+    /// The elevation above the horizontal of the forward direction before
+    /// (3.5) projected it, in degrees: for the arm methods, of the combined
+    /// arm estimate; for [`Method::Static`], of the reference sensor's axis.
+    pub forward_elevation_deg: f32,
+    /// What to check or do again; empty when all is well.
+    pub warnings: Vec<Warning>,
+}
+
+impl CalibrationReport {
+    /// Whether the calibration raised no warning.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    /// use mimu_calib::{CalibrationOptions, Method};
+    ///
+    /// let session = Session::generate(&SessionConfig { noise_deg: 0.2, ..SessionConfig::default() });
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// assert!(cal.report().is_clean(), "{}", cal.report());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn is_clean(&self) -> bool {
+        self.warnings.is_empty()
+    }
+}
+
+/// How one sensor's still windows were averaged.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SensorReport {
+    /// The sensor's name.
+    pub name: String,
+    /// Its role.
+    pub role: Role,
+    /// Its N-pose window.
+    pub npose: WindowStats,
+    /// Its T-pose window, where the method used it (the reference and the
+    /// arms).
+    pub tpose: Option<WindowStats>,
+}
+
+/// What one arm's N-to-T rotation gave.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ArmReport {
+    /// The arm sensor's name.
+    pub name: String,
+    /// Its side.
+    pub side: Side,
+    /// The rotation angle from N-pose to T-pose, in degrees, (3.2).
+    pub rotation_deg: f32,
+    /// The elevation of this arm's raw forward estimate (3.3) above the
+    /// horizontal, in degrees: how far the raise plane was tilted.
+    pub forward_elevation_deg: f32,
+    /// The RMS residual of the axis fit over the raise and the T-pose, in
+    /// degrees (`None` when the axis came from the mean T-pose alone).
+    pub fit_residual_deg: Option<f32>,
+    /// How many samples the axis came from.
+    pub axis_samples: usize,
+}
+
+/// Something a person should check or do again. The calibration was made;
+/// whether it is good enough is the user's call.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum Warning {
+    /// A sensor moved a little during a still pose (below the error
+    /// threshold, above the warning one).
+    Unsteady {
+        /// The sensor's name.
+        name: String,
+        /// The pose.
+        phase: Phase,
+        /// Its spread, in degrees RMS.
+        rms_deg: f32,
+    },
+    /// Many samples of a still window were dropped as outliers.
+    Outliers {
+        /// The sensor's name.
+        name: String,
+        /// The pose.
+        phase: Phase,
+        /// How many were dropped.
+        dropped: usize,
+        /// Out of how many.
+        total: usize,
+    },
+    /// An arm was raised less than a full T-pose.
+    ArmLow {
+        /// The arm sensor's name.
+        name: String,
+        /// Its rotation, in degrees.
+        rotation_deg: f32,
+    },
+    /// An arm's raise plane was tilted far from the frontal plane.
+    RaiseTilted {
+        /// The arm sensor's name.
+        name: String,
+        /// The elevation of its forward estimate, in degrees.
+        forward_elevation_deg: f32,
+    },
+    /// An arm's motion from N to T did not turn about one axis.
+    RaiseNotPlanar {
+        /// The arm sensor's name.
+        name: String,
+        /// The axis-fit residual, in degrees.
+        residual_deg: f32,
+    },
+    /// The arms disagree on forward (below the error threshold).
+    ArmsDisagree {
+        /// The angle between them, in degrees.
+        degrees: f32,
+    },
+    /// The trunk turned while the arms were raised (compensated by
+    /// [`Method::Robust`]; not by [`Method::Paper`]).
+    TrunkTurned {
+        /// The turn about up, in degrees, positive to the left.
+        degrees: f32,
+        /// Whether the method removed it.
+        compensated: bool,
+    },
+    /// No raise was recorded: the arm axis came from the mean T-pose alone.
+    NoRaise,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Unsteady {
+                name,
+                phase,
+                rms_deg,
+            } => write!(
+                f,
+                "{name} moved a little during the {phase} ({rms_deg:.2} deg RMS): stand still \
+                 and record the {phase} again for a better result"
+            ),
+            Self::Outliers {
+                name,
+                phase,
+                dropped,
+                total,
+            } => write!(
+                f,
+                "{name}: {dropped} of {total} {phase} samples were dropped as outliers: check \
+                 the sensor's strap, and the magnetic surroundings"
+            ),
+            Self::ArmLow { name, rotation_deg } => write!(
+                f,
+                "{name} turned only {rotation_deg:.1} deg from N-pose to T-pose: raise the arms \
+                 fully to horizontal"
+            ),
+            Self::RaiseTilted {
+                name,
+                forward_elevation_deg,
+            } => write!(
+                f,
+                "{name} was raised in a plane tilted {forward_elevation_deg:+.1} deg: raise the \
+                 arms straight out to the sides (the heading is still right; this is a check of \
+                 the pose)"
+            ),
+            Self::RaiseNotPlanar { name, residual_deg } => write!(
+                f,
+                "{name} did not turn about one axis ({residual_deg:.1} deg RMS off): raise the \
+                 arm in one smooth sideways motion, elbow straight"
+            ),
+            Self::ArmsDisagree { degrees } => write!(
+                f,
+                "the arms disagree on forward by {degrees:.1} deg: raise both arms in the same \
+                 plane, neither in front of the body"
+            ),
+            Self::TrunkTurned {
+                degrees,
+                compensated: true,
+            } => write!(
+                f,
+                "the trunk turned {degrees:+.1} deg while the arms were raised (compensated): \
+                 keep the hips facing forward"
+            ),
+            Self::TrunkTurned {
+                degrees,
+                compensated: false,
+            } => write!(
+                f,
+                "the trunk turned {degrees:+.1} deg while the arms were raised, and this method \
+                 does not compensate it: the heading is off by about as much; use the robust \
+                 method or redo the T-pose facing forward"
+            ),
+            Self::NoRaise => f.write_str(
+                "no raise was recorded: the arm axis came from the T-pose alone; record the \
+                 N-to-T motion as a raise phase to fit the axis to the whole motion",
+            ),
+        }
+    }
+}
+
+fn fmt_stats(f: &mut fmt::Formatter<'_>, s: Option<&WindowStats>) -> fmt::Result {
+    match s {
+        Some(s) => write!(
+            f,
+            " {:>5}/{:<4} {:>6.2} {:>6.2}",
+            s.used, s.dropped, s.rms_deg, s.max_deg
+        ),
+        None => write!(f, " {:>10} {:>6} {:>6}", "-", "", ""),
+    }
+}
+
+impl fmt::Display for CalibrationReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let method = match self.method {
+            Method::Paper => "paper (single samples, one arm)",
+            Method::Robust => "robust (averaged, both arms, trunk-compensated, axis fit)",
+            Method::Static { .. } => "static (heading from the reference sensor's axis)",
+        };
+        writeln!(f, "calibration report: {method}")?;
+        writeln!(
+            f,
+            "  {:<14} {:<10} {:>10} {:>6} {:>6} {:>10} {:>6} {:>6}",
+            "sensor", "role", "N used/drop", "rms", "max", "T used/drop", "rms", "max"
+        )?;
+        for s in &self.sensors {
+            let role = match s.role {
+                Role::Reference => "reference",
+                Role::Arm(Side::Left) => "left arm",
+                Role::Arm(Side::Right) => "right arm",
+                Role::Segment => "segment",
+            };
+            write!(f, "  {:<14} {:<10}", s.name, role)?;
+            fmt_stats(f, Some(&s.npose))?;
+            fmt_stats(f, s.tpose.as_ref())?;
+            writeln!(f)?;
+        }
+        writeln!(f, "  (angles in degrees, to each window's mean)")?;
+        for a in &self.arms {
+            write!(
+                f,
+                "  arm {} ({}): turned {:.1} deg, forward estimate {:+.1} deg from horizontal",
+                a.name,
+                match a.side {
+                    Side::Left => "left",
+                    Side::Right => "right",
+                },
+                a.rotation_deg,
+                a.forward_elevation_deg
+            )?;
+            match a.fit_residual_deg {
+                Some(r) => writeln!(
+                    f,
+                    ", axis fit residual {r:.2} deg over {} samples",
+                    a.axis_samples
+                )?,
+                None => writeln!(f, ", axis from {} sample(s)", a.axis_samples)?,
+            }
+        }
+        if let Some(d) = self.arm_disagreement_deg {
+            writeln!(f, "  arms disagree on forward by {d:.2} deg")?;
+        }
+        if let Some(t) = self.trunk_turn_deg {
+            writeln!(
+                f,
+                "  trunk turned {t:+.2} deg about up between N-pose and T-pose"
+            )?;
+        }
+        writeln!(
+            f,
+            "  forward direction {:+.1} deg from horizontal before projection",
+            self.forward_elevation_deg
+        )?;
+        if self.warnings.is_empty() {
+            write!(f, "  result: good, nothing to redo")
+        } else {
+            write!(f, "  result: usable, but check:")?;
+            for w in &self.warnings {
+                write!(f, "\n  - {w}")?;
+            }
+            Ok(())
+        }
+    }
+}
