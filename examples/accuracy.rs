@@ -15,38 +15,17 @@ use mimu_calib::rotation::angle_between_rad;
 use mimu_calib::sim::{PELVIS, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Method, Vec3};
 
-/// The distribution of the simulated faults, per session: with `faults`
-/// off, noise alone.
+/// Noise alone, or every fault of [`SessionConfig::realistic`].
 fn config(seed: u64, faults: bool) -> SessionConfig {
-    // A separate stream per session, from the seed: uniform in [lo, hi].
-    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-    let mut uniform = move |lo: f32, hi: f32| {
-        // splitmix64: only to spread the seed over the fault parameters.
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        #[allow(clippy::cast_precision_loss)]
-        let u = (z >> 40) as f32 / (1u64 << 24) as f32;
-        lo + (hi - lo) * u
-    };
-    let base = SessionConfig {
-        seed,
-        up_glob: if seed % 2 == 0 { Vec3::Y } else { Vec3::Z },
-        noise_deg: 0.5,
-        ..SessionConfig::default()
-    };
-    if !faults {
-        return base;
-    }
-    SessionConfig {
-        raise_tilt_deg: uniform(-15.0, 15.0),
-        right_arm_swing_deg: uniform(0.0, 10.0),
-        left_arm_swing_deg: uniform(0.0, 10.0),
-        trunk_turn_deg: uniform(-10.0, 10.0),
-        arm_elevation_deg: uniform(80.0, 95.0),
-        ..base
+    if faults {
+        SessionConfig::realistic(seed)
+    } else {
+        SessionConfig {
+            seed,
+            up_glob: if seed % 2 == 0 { Vec3::Y } else { Vec3::Z },
+            noise_deg: 0.5,
+            ..SessionConfig::default()
+        }
     }
 }
 

@@ -1,94 +1,88 @@
 //! Simulates a ten-sensor N-pose / T-pose session, calibrates it with the
-//! paper's pipeline, and prints the body heading and every sensor's offset
-//! with its error against the simulator's truth.
+//! robust method (and, for comparison, with the paper's single-sample
+//! method), and prints the quality report, the body heading and every
+//! sensor's offset with its error against the simulator's truth.
 //!
 //! ```text
 //! cargo run --release --example quickstart
 //! ```
 
 use mimu_calib::rotation::angle_between_rad;
-use mimu_calib::sim::{PELVIS, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{PaperArm, PaperOptions, Quat, Side, Vec3, paper_calibration};
+use mimu_calib::sim::{Session, SessionConfig};
+use mimu_calib::{Calibration, CalibrationOptions, Method, Quat, Vec3};
 
 fn fmt_quat(q: Quat) -> String {
     format!("{:+.4} {:+.4} {:+.4} {:+.4}", q.w, q.x, q.y, q.z)
 }
 
+fn heading_error_deg(cal: &Calibration, session: &Session) -> f32 {
+    angle_between_rad(cal.glob_from_body_n(), session.truth.glob_from_body_n).to_degrees()
+}
+
 fn main() -> Result<(), mimu_calib::Error> {
-    // A z-up world (BNO055's), a random heading and random sensor mountings,
-    // 0.3 degree of noise per sample, the arms raised in a plane tilted 8
-    // degrees forward.
+    // A z-up world (BNO055's), random heading and sensor mountings, and a
+    // person as people are: 0.5 degree of noise per sample, arms raised a
+    // little in front of the body (right 6, left 2 degrees), the raise
+    // plane tilted 8 degrees, and the trunk turning 7 degrees meanwhile.
     let config = SessionConfig {
         seed: 2024,
         up_glob: Vec3::Z,
-        noise_deg: 0.3,
+        noise_deg: 0.5,
+        right_arm_swing_deg: 6.0,
+        left_arm_swing_deg: 2.0,
         raise_tilt_deg: 8.0,
+        trunk_turn_deg: 7.0,
         ..SessionConfig::default()
     };
     let session = Session::generate(&config);
     let truth = &session.truth;
 
-    // The paper: the first N-pose frame, the right arm's first T-pose reading.
-    let n_frame = session.frame(session.phases.npose.start);
-    let arm = PaperArm {
-        sensor: R_UPPER_ARM,
-        side: Side::Right,
-        glob_from_arm_t: session.frame(session.phases.tpose.start)[R_UPPER_ARM],
-    };
-    let cal = paper_calibration(config.up_glob, arm, n_frame, None, &PaperOptions::default())?;
+    // The session's sensors, phases and frames, ready to finish (see
+    // `Calibrator` for building one by hand).
+    let calibrator = session.calibrator(CalibrationOptions::default())?;
+    let robust = calibrator.finish(Method::Robust)?;
+    let paper = calibrator.finish(Method::Paper)?;
 
-    let forward = cal.glob_from_body_n * Vec3::X;
-    let true_forward = truth.glob_from_body_n * Vec3::X;
-    println!("mimu-calib quickstart: the paper's N/T-pose calibration on a simulated session");
+    println!("mimu-calib quickstart: a simulated ten-sensor N-pose / T-pose session");
     println!(
-        "  world up {:?}, {} sensors, {} frames at {} Hz, noise {} deg",
+        "  world up {:?}, {} sensors, {} frames at {} Hz\n",
         config.up_glob,
         session.n_sensors,
         session.n_frames(),
-        config.rate_hz,
-        config.noise_deg
+        config.rate_hz
+    );
+    println!("{}\n", robust.report());
+
+    let forward = robust.glob_from_body_n() * Vec3::X;
+    let true_forward = truth.glob_from_body_n * Vec3::X;
+    println!(
+        "body forward (world): ({:+.4}, {:+.4}, {:+.4}), truth ({:+.4}, {:+.4}, {:+.4})",
+        forward.x, forward.y, forward.z, true_forward.x, true_forward.y, true_forward.z
     );
     println!(
-        "  arm rotation N->T {:.1} deg; raw forward axis {:+.1} deg above horizontal",
-        cal.arm_rotation_deg, cal.forward_elevation_deg
+        "heading error: robust {:.2} deg, paper {:.2} deg\n",
+        heading_error_deg(&robust, &session),
+        heading_error_deg(&paper, &session)
     );
     println!(
-        "  body heading: forward ({:+.4}, {:+.4}, {:+.4}), truth ({:+.4}, {:+.4}, {:+.4}), error {:.3} deg",
-        forward.x,
-        forward.y,
-        forward.z,
-        true_forward.x,
-        true_forward.y,
-        true_forward.z,
-        angle_between_rad(cal.glob_from_body_n, truth.glob_from_body_n).to_degrees()
+        "  {:<12} {:<31} {:<31} {:>10} {:>10}",
+        "sensor", "seg_from_sensor (w x y z)", "truth (w x y z)", "robust deg", "paper deg"
     );
-    println!();
-    println!(
-        "  {:<12} {:<31} {:<31} {:>9}",
-        "sensor", "seg_from_sensor (w x y z)", "truth (w x y z)", "error deg"
-    );
-    let mut worst: f32 = 0.0;
-    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-        let err = angle_between_rad(cal.seg_from_sensor[i], truth.seg_from_sensor[i]).to_degrees();
-        worst = worst.max(err);
-        let tag = match i {
-            PELVIS => " (reference)",
-            R_UPPER_ARM => " (arm)",
-            _ => "",
-        };
+    for (i, s) in robust.sensors().iter().enumerate() {
+        let t = truth.seg_from_sensor[i];
         println!(
-            "  {:<12} {:<31} {:<31} {:>9.3}{}",
-            name,
-            fmt_quat(cal.seg_from_sensor[i]),
-            fmt_quat(truth.seg_from_sensor[i]),
-            err,
-            tag
+            "  {:<12} {:<31} {:<31} {:>10.2} {:>10.2}",
+            s.name,
+            fmt_quat(s.seg_from_sensor),
+            fmt_quat(t),
+            angle_between_rad(s.seg_from_sensor, t).to_degrees(),
+            angle_between_rad(paper.sensors()[i].seg_from_sensor, t).to_degrees(),
         );
     }
-    println!();
     println!(
-        "  worst offset error {worst:.3} deg (single samples: the error is the per-sample noise, \
-         passed through)"
+        "\nThe robust error left is half the difference of the two arms' forward swings \
+         ((6 - 2) / 2 = 2 deg):\nno arm-based method can see it. The paper's method also \
+         takes in the trunk's turn and the noise of single samples."
     );
     Ok(())
 }

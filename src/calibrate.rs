@@ -453,7 +453,7 @@ impl Calibrator {
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// // A forearm whose segment frame is turned 90 degrees about its long axis.
-    /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(1.5708))?;
+    /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(core::f32::consts::FRAC_PI_2))?;
     /// assert_eq!(forearm.index(), 0);
     /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(Error::DuplicateSensor { .. })));
     /// # Ok::<(), Error>(())

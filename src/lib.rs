@@ -10,13 +10,33 @@
 //! rotation to its segment follows from the N-pose readings. Every formula
 //! is one pure function in [`formulas`], named after its number in the
 //! paper; [`paper_calibration`] runs them all from single samples.
+//! [`Calibrator`] records whole sessions and finishes them with the paper's
+//! method or with what the paper lists as future work and more
+//! ([`Method::Robust`]: averaged still windows, stillness checks, trunk
+//! compensation, an axis fitted to the whole raise, both arms), or from a
+//! known axis of the reference sensor ([`Method::Static`]), and says in a
+//! [`CalibrationReport`] what to redo.
+//!
+//! ```
+//! use mimu_calib::{CalibrationOptions, Method};
+//! use mimu_calib::sim::{Session, SessionConfig};
+//!
+//! // A simulated ten-sensor session with known truth (feature `sim`);
+//! // `Calibrator` shows how to feed one from real sensors.
+//! let session = Session::generate(&SessionConfig { noise_deg: 0.5, ..SessionConfig::default() });
+//! let calibrator = session.calibrator(CalibrationOptions::default())?;
+//! let calibration = calibrator.finish(Method::Robust)?;
+//! println!("{}", calibration.report());
+//! # Ok::<(), mimu_calib::Error>(())
+//! ```
+//!
+//! The paper's pipeline, formula by formula:
 //!
 //! ```
 //! use mimu_calib::{PaperArm, PaperOptions, Side, Vec3, paper_calibration};
 //! use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global};
 //! use mimu_calib::sim::{Session, SessionConfig, R_UPPER_ARM, PELVIS, R_THIGH};
 //!
-//! // A simulated ten-sensor session with known truth (feature `sim`).
 //! let session = Session::generate(&SessionConfig::default());
 //! let n_frame = session.frame(session.phases.npose.start);
 //! let t_frame = session.frame(session.phases.tpose.start);
@@ -91,6 +111,9 @@
 //! | (4.1) | [`formulas::opengl_from_bno055`], [`formulas::bno055_to_opengl`] | BNO055 world to OpenGL world |
 //! | (4.2), (4.3) | [`formulas::to_scene`] | heading-normalised orientation for display |
 //! | (3.1)–(3.10) | [`paper_calibration`] | the paper's whole calibration from single samples |
+//! | future work 1 | [`average::mean_rotation`], [`average::robust_mean`] | the mean of a still window, its spread |
+//! | future work 2, 3 | [`Method::Robust`], [`axis_fit::fit_axis`] | both arms; the axis fitted to the whole motion |
+//! | (trunk) | [`formulas::trunk_compensated`] | the trunk's turn removed from an arm reading |
 //!
 //! # Input checks
 //!

@@ -82,18 +82,31 @@ fn check_norm(components: &[f32]) -> Result<f32, Fault> {
     Ok(norm_f32)
 }
 
+/// Below this distance of the norm from 1, a value counts as unit already
+/// and is kept bit for bit (so that a saved calibration loads exactly as it
+/// was saved); f32 rounding of a normalised value stays within 2.4e-7.
+const ALREADY_UNIT: f32 = 1e-6;
+
 /// Checks one quaternion from a user ([`check_norm`]); returns it
 /// normalised and canonical.
 pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
     let norm = check_norm(&q.to_array())?;
-    Ok(canonical(q / norm))
+    if (norm - 1.0).abs() <= ALREADY_UNIT {
+        Ok(canonical(q))
+    } else {
+        Ok(canonical(q / norm))
+    }
 }
 
 /// Checks one unit vector from a user ([`check_norm`]); returns it
 /// normalised.
 pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
     let norm = check_norm(&v.to_array())?;
-    Ok(v / norm)
+    if (norm - 1.0).abs() <= ALREADY_UNIT {
+        Ok(v)
+    } else {
+        Ok(v / norm)
+    }
 }
 
 /// Checks a quaternion taken from a user and returns it normalised and

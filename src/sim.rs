@@ -186,6 +186,51 @@ impl Default for SessionConfig {
     }
 }
 
+impl SessionConfig {
+    /// A session with the faults a real person brings, drawn from `seed`:
+    ///
+    /// | parameter | distribution |
+    /// |---|---|
+    /// | `noise_deg` | 0.5 |
+    /// | `right_arm_swing_deg`, `left_arm_swing_deg` | uniform 0 to 10, each |
+    /// | `raise_tilt_deg` | uniform -15 to 15 |
+    /// | `trunk_turn_deg` | uniform -10 to 10 |
+    /// | `arm_elevation_deg` | uniform 80 to 95 |
+    /// | `up_glob` | `Vec3::Y` for even seeds, `Vec3::Z` for odd |
+    ///
+    /// and the defaults otherwise (random heading and mountings). The same
+    /// seed gives the same config; the session drawn from it uses `seed`
+    /// too, through a separate stream.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    ///
+    /// let config = SessionConfig::realistic(42);
+    /// assert!((0.0..=10.0).contains(&config.right_arm_swing_deg));
+    /// assert_eq!(config, SessionConfig::realistic(42));
+    /// let session = Session::generate(&config);
+    /// # let _ = session;
+    /// ```
+    #[must_use]
+    pub fn realistic(seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_FA17_0000_0001);
+        let mut uniform = |lo: f32, hi: f32| lo + (hi - lo) * rng.random::<f32>();
+        Self {
+            seed,
+            up_glob: if seed % 2 == 0 { Vec3::Y } else { Vec3::Z },
+            noise_deg: 0.5,
+            right_arm_swing_deg: uniform(0.0, 10.0),
+            left_arm_swing_deg: uniform(0.0, 10.0),
+            raise_tilt_deg: uniform(-15.0, 15.0),
+            trunk_turn_deg: uniform(-10.0, 10.0),
+            arm_elevation_deg: uniform(80.0, 95.0),
+            ..Self::default()
+        }
+    }
+}
+
 /// Which samples (frame indices) belong to which phase. The ranges are
 /// consecutive and cover every frame.
 #[derive(Debug, Clone, PartialEq, Eq)]

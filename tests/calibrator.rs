@@ -1,0 +1,623 @@
+//! The calibrator against simulated truth: every method, every fault the
+//! simulator can put in, every error.
+#![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
+
+mod common;
+
+use common::{angle_deg, garbage_quat, world_up};
+use mimu_calib::sim::{
+    L_UPPER_ARM, N_SEGMENTS, PELVIS, R_THIGH, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
+};
+use mimu_calib::{
+    CalibrationOptions, Calibrator, Error, Method, PaperArm, PaperOptions, Phase, Quat, Role, Side,
+    Vec3, Warning, paper_calibration,
+};
+use proptest::prelude::*;
+
+fn finish(session: &Session, method: Method) -> Result<mimu_calib::Calibration, Error> {
+    session
+        .calibrator(CalibrationOptions::default())
+        .expect("simulated frames are valid")
+        .finish(method)
+}
+
+/// Heading error and worst offset error, in degrees.
+fn errors(session: &Session, cal: &mimu_calib::Calibration) -> (f64, f64) {
+    let t = &session.truth;
+    let heading = angle_deg(cal.glob_from_body_n(), t.glob_from_body_n);
+    let offset = (0..N_SEGMENTS)
+        .map(|i| angle_deg(cal.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]))
+        .fold(0.0, f64::max);
+    (heading, offset)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn p95(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[(v.len() - 1) * 95 / 100]
+}
+
+/// Heading errors of Paper and Robust over `n` sessions made by `config`.
+fn monte_carlo(n: u64, config: impl Fn(u64) -> SessionConfig) -> (Vec<f64>, Vec<f64>) {
+    let mut paper = Vec::new();
+    let mut robust = Vec::new();
+    for seed in 0..n {
+        let s = Session::generate(&config(seed));
+        let c = s.calibrator(CalibrationOptions::default()).expect("valid");
+        paper.push(errors(&s, &c.finish(Method::Paper).expect("paper")).0);
+        robust.push(errors(&s, &c.finish(Method::Robust).expect("robust")).0);
+    }
+    (paper, robust)
+}
+
+fn short(seed: u64) -> SessionConfig {
+    SessionConfig {
+        seed,
+        npose_s: 1.0,
+        raise_s: 1.0,
+        tpose_s: 1.0,
+        movement_s: 0.0,
+        ..SessionConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Noiseless: Robust recovers heading and every offset to 0.01° whatever
+    /// the tilt, the trunk turn and a symmetric forward swing of the arms
+    /// (which the two arms cancel); the report measures them.
+    #[test]
+    fn robust_recovers_truth_despite_tilt_trunk_turn_and_symmetric_swing(
+        seed in any::<u64>(),
+        up_glob in world_up(),
+        tilt in -30.0f32..30.0,
+        turn in -20.0f32..20.0,
+        swing in 0.0f32..12.0,
+        elevation in 70.0f32..110.0,
+    ) {
+        let s = Session::generate(&SessionConfig {
+            up_glob,
+            raise_tilt_deg: tilt,
+            trunk_turn_deg: turn,
+            right_arm_swing_deg: swing,
+            left_arm_swing_deg: swing,
+            arm_elevation_deg: elevation,
+            ..short(seed)
+        });
+        let cal = finish(&s, Method::Robust).expect("calibrates");
+        let (heading, offset) = errors(&s, &cal);
+        prop_assert!(heading < 0.01 && offset < 0.01, "{} {}", heading, offset);
+        let r = cal.report();
+        prop_assert!((r.trunk_turn_deg.expect("T-pose") - turn).abs() < 0.01);
+        prop_assert!((r.arm_disagreement_deg.expect("two arms") - 2.0 * swing).abs() < 0.05);
+        for arm in &r.arms {
+            prop_assert!((arm.rotation_deg - elevation).abs() < 0.01);
+            prop_assert!(arm.fit_residual_deg.expect("raise recorded") < 0.05);
+        }
+    }
+}
+
+/// 60 sessions, 0.5° noise per sample, no other fault. Measured: Paper
+/// heading median 0.20°, Robust median 0.015° and p95 0.05°
+/// (`examples/accuracy.rs` over 300 longer sessions: 0.21°, 0.01°, 0.04°).
+#[test]
+fn robust_heading_under_noise_is_ten_times_better_than_papers() {
+    let (paper, robust) = monte_carlo(60, |seed| SessionConfig {
+        noise_deg: 0.5,
+        ..short(seed)
+    });
+    let (pm, rm, rp) = (median(paper), median(robust.clone()), p95(robust));
+    assert!(rp < 0.1, "robust p95 {rp}");
+    assert!(pm > 0.1, "paper median {pm}");
+    assert!(rm * 10.0 < pm, "robust median {rm} vs paper {pm}");
+}
+
+/// Both arms 8° in front of the frontal plane: each arm's estimate is off
+/// by 8°, in opposite directions; Robust averages them (measured 0.00°),
+/// Paper takes the right arm's (measured 8.0°).
+#[test]
+fn symmetric_forward_swing_cancels_in_robust_and_not_in_paper() {
+    let s = Session::generate(&SessionConfig {
+        right_arm_swing_deg: 8.0,
+        left_arm_swing_deg: 8.0,
+        ..short(3)
+    });
+    let (robust, _) = errors(&s, &finish(&s, Method::Robust).expect("robust"));
+    let (paper, _) = errors(&s, &finish(&s, Method::Paper).expect("paper"));
+    assert!(robust < 0.01, "robust {robust}");
+    assert!((paper - 8.0).abs() < 0.01, "paper {paper}");
+}
+
+/// Right arm 10° forward, left arm 2°: the combined error is half the
+/// difference, 4° (measured 4.00°); Paper's is the right arm's 10°.
+#[test]
+fn asymmetric_forward_swing_leaves_half_the_difference_in_robust() {
+    let s = Session::generate(&SessionConfig {
+        right_arm_swing_deg: 10.0,
+        left_arm_swing_deg: 2.0,
+        ..short(4)
+    });
+    let (robust, _) = errors(&s, &finish(&s, Method::Robust).expect("robust"));
+    let (paper, _) = errors(&s, &finish(&s, Method::Paper).expect("paper"));
+    assert!((robust - 4.0).abs() < 0.05, "robust {robust}");
+    assert!((paper - 10.0).abs() < 0.05, "paper {paper}");
+}
+
+/// A 15° trunk turn while the arms go up: Robust removes it (measured
+/// 0.00°); Paper's heading is off by degrees and its report says why.
+#[test]
+fn trunk_turn_is_compensated_by_robust_and_reported_by_paper() {
+    let s = Session::generate(&SessionConfig {
+        trunk_turn_deg: 15.0,
+        ..short(5)
+    });
+    let robust = finish(&s, Method::Robust).expect("robust");
+    let paper = finish(&s, Method::Paper).expect("paper");
+    assert!(errors(&s, &robust).0 < 0.01);
+    assert!(errors(&s, &paper).0 > 3.0, "paper {}", errors(&s, &paper).0);
+    assert!(paper.report().warnings.iter().any(|w| matches!(
+        w,
+        Warning::TrunkTurned {
+            compensated: false,
+            ..
+        }
+    )));
+    assert!(paper.report().to_string().contains("does not compensate"));
+    assert!(robust.report().warnings.iter().any(|w| matches!(
+        w,
+        Warning::TrunkTurned {
+            compensated: true,
+            ..
+        }
+    )));
+}
+
+/// All faults at once (`SessionConfig::realistic`), 100 sessions: noise
+/// 0.5°, swings 0–10° per arm, tilt ±15°, trunk turn ±10°, arms raised
+/// 80–95°. Measured (seeds 0..100): Paper heading median 5.6°, Robust
+/// median 1.8° and p95 3.7° (`examples/accuracy.rs` over 300 sessions:
+/// 5.02°, 1.63°, 3.85°). Robust's error left is half the difference of the
+/// two arms' forward swings, which no arm-based method can see.
+#[test]
+fn robust_beats_paper_on_sessions_with_every_fault() {
+    let (paper, robust) = monte_carlo(100, |seed| SessionConfig {
+        npose_s: 1.0,
+        raise_s: 1.0,
+        tpose_s: 1.0,
+        movement_s: 0.0,
+        ..SessionConfig::realistic(seed)
+    });
+    let (pm, rm, rp) = (median(paper), median(robust.clone()), p95(robust));
+    assert!(rm < 2.0, "robust median {rm}");
+    assert!(rp < 5.5, "robust p95 {rp}");
+    assert!(pm > 3.5, "paper median {pm}");
+    assert!(rm * 2.0 < pm, "robust median {rm} vs paper {pm}");
+}
+
+#[test]
+fn without_a_raise_the_axis_comes_from_the_mean_t_pose_and_the_report_says_so() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.3,
+        ..short(6)
+    });
+    let mut c = s.calibrator(CalibrationOptions::default()).expect("valid");
+    c.begin(Phase::Raise); // discards the raise
+    let cal = c.finish(Method::Robust).expect("calibrates");
+    assert!(errors(&s, &cal).0 < 0.1);
+    assert!(cal.report().warnings.contains(&Warning::NoRaise));
+    assert!(
+        cal.report()
+            .arms
+            .iter()
+            .all(|a| a.fit_residual_deg.is_none())
+    );
+}
+
+#[test]
+fn one_arm_is_enough_for_robust() {
+    let s = Session::generate(&SessionConfig {
+        trunk_turn_deg: 8.0,
+        ..short(7)
+    });
+    let mut c = Calibrator::new(s.config.up_glob, CalibrationOptions::default());
+    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+        let role = if i == R_UPPER_ARM {
+            Role::Segment // only the left arm counts
+        } else {
+            Session::role(i)
+        };
+        c.add_sensor(name, role).expect("distinct");
+    }
+    for (phase, range) in [
+        (Phase::NPose, s.phases.npose.clone()),
+        (Phase::Raise, s.phases.raise.clone()),
+        (Phase::TPose, s.phases.tpose.clone()),
+    ] {
+        c.begin(phase);
+        for f in s.frames(range) {
+            c.push(f).expect("valid");
+        }
+    }
+    let cal = c.finish(Method::Robust).expect("calibrates");
+    assert!(errors(&s, &cal).0 < 0.01);
+    assert_eq!(cal.report().arms.len(), 1);
+    assert_eq!(cal.report().arm_disagreement_deg, None);
+}
+
+/// `Method::Paper` through the calibrator is exactly `paper_calibration` on
+/// the first N-pose frame and the first T-pose frame of the first arm.
+#[test]
+fn method_paper_is_exactly_paper_calibration_on_the_first_frames() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.5,
+        ..short(8)
+    });
+    let cal = finish(&s, Method::Paper).expect("calibrates");
+    let direct = paper_calibration(
+        s.config.up_glob,
+        PaperArm {
+            sensor: R_UPPER_ARM,
+            side: Side::Right,
+            glob_from_arm_t: s.frame(s.phases.tpose.start)[R_UPPER_ARM],
+        },
+        s.frame(0),
+        None,
+        &PaperOptions::default(),
+    )
+    .expect("calibrates");
+    assert!(angle_deg(cal.glob_from_body_n(), direct.glob_from_body_n) < 1e-4);
+    for i in 0..N_SEGMENTS {
+        assert!(angle_deg(cal.sensors()[i].seg_from_sensor, direct.seg_from_sensor[i]) < 1e-4);
+    }
+}
+
+#[test]
+fn static_method_with_the_true_pelvis_axis_recovers_the_heading() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.5,
+        up_glob: Vec3::Z,
+        ..short(9)
+    });
+    let forward_in_reference = s.truth.seg_from_sensor[PELVIS].inverse() * Vec3::X;
+    let cal = finish(
+        &s,
+        Method::Static {
+            forward_in_reference,
+        },
+    )
+    .expect("calibrates");
+    let (heading, offset) = errors(&s, &cal);
+    assert!(heading < 0.1 && offset < 0.2, "{heading} {offset}");
+    assert!(cal.report().arms.is_empty());
+}
+
+// ---- stillness and outliers ----
+
+/// Turns sensor `i`'s readings in `range` progressively, by up to `deg`
+/// degrees about the world's up.
+fn drift(s: &mut Session, i: usize, range: std::ops::Range<usize>, deg: f32) {
+    let n = s.n_sensors;
+    let len = range.len();
+    for (j, k) in range.enumerate() {
+        #[allow(clippy::cast_precision_loss)]
+        let a = deg.to_radians() * j as f32 / len as f32;
+        let q = &mut s.readings[k * n + i];
+        *q = Quat::from_axis_angle(s.config.up_glob, a) * *q;
+    }
+}
+
+#[test]
+fn a_sensor_that_moved_during_the_n_pose_is_refused_by_name() {
+    let mut s = Session::generate(&short(10));
+    let range = s.phases.npose.clone();
+    drift(&mut s, R_THIGH, range, 10.0);
+    let err = finish(&s, Method::Robust).expect_err("moved");
+    match &err {
+        Error::NotStill {
+            sensor,
+            name,
+            phase,
+            rms_deg,
+            max_rms_deg,
+        } => {
+            assert_eq!(
+                (*sensor, name.as_str(), *phase),
+                (R_THIGH, "r_thigh", Phase::NPose)
+            );
+            // a ramp of 10°: RMS about the mean 10 / sqrt(12) = 2.9°
+            assert!(
+                (rms_deg - 2.89).abs() < 0.1 && rms_deg > max_rms_deg,
+                "{rms_deg}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(err.to_string().contains("record the N-pose again"));
+    // Paper does not look: it takes one sample and succeeds.
+    assert!(finish(&s, Method::Paper).is_ok());
+}
+
+#[test]
+fn an_arm_that_moved_during_the_t_pose_is_refused() {
+    let mut s = Session::generate(&short(11));
+    let range = s.phases.tpose.clone();
+    drift(&mut s, L_UPPER_ARM, range, 12.0);
+    assert!(matches!(
+        finish(&s, Method::Robust),
+        Err(Error::NotStill {
+            sensor: L_UPPER_ARM,
+            phase: Phase::TPose,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_little_sway_is_a_warning_not_an_error() {
+    let mut s = Session::generate(&short(12));
+    let range = s.phases.npose.clone();
+    drift(&mut s, R_THIGH, range, 4.5); // RMS 1.3°
+    let cal = finish(&s, Method::Robust).expect("calibrates");
+    assert!(cal.report().warnings.iter().any(|w| matches!(
+        w,
+        Warning::Unsteady { name, phase: Phase::NPose, .. } if name == "r_thigh"
+    )));
+    assert!(cal.report().to_string().contains("r_thigh moved a little"));
+}
+
+#[test]
+fn a_few_bad_samples_are_dropped_and_do_not_move_the_offset() {
+    let mut s = Session::generate(&SessionConfig {
+        noise_deg: 0.2,
+        ..short(13)
+    });
+    let n = s.n_sensors;
+    let bump = Quat::from_rotation_x(30f32.to_radians());
+    for k in [3, 17, 40, 41, 42] {
+        s.readings[k * n + R_THIGH] = bump * s.readings[k * n + R_THIGH];
+    }
+    let cal = finish(&s, Method::Robust).expect("calibrates");
+    let stats = cal.report().sensors[R_THIGH].npose;
+    assert_eq!(stats.dropped, 5);
+    assert!(stats.max_deg < 1.5);
+    let err = angle_deg(
+        cal.sensors()[R_THIGH].seg_from_sensor,
+        s.truth.seg_from_sensor[R_THIGH],
+    );
+    assert!(err < 0.1, "{err}");
+    // 5 of 100 is below the 10% warning
+    assert!(
+        !cal.report()
+            .warnings
+            .iter()
+            .any(|w| matches!(w, Warning::Outliers { .. }))
+    );
+}
+
+// ---- the errors of a bad session ----
+
+#[test]
+fn arms_raised_in_front_of_the_body_disagree_beyond_the_threshold() {
+    let s = Session::generate(&SessionConfig {
+        right_arm_swing_deg: 20.0,
+        left_arm_swing_deg: 18.0,
+        ..short(14)
+    });
+    match finish(&s, Method::Robust) {
+        Err(Error::ArmsDisagree {
+            degrees,
+            max_degrees,
+        }) => assert!((degrees - 38.0).abs() < 0.1 && (max_degrees - 30.0).abs() < 1e-6),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn arms_barely_raised_are_refused_by_name() {
+    let s = Session::generate(&SessionConfig {
+        arm_elevation_deg: 40.0,
+        ..short(15)
+    });
+    for method in [Method::Robust, Method::Paper] {
+        match finish(&s, method) {
+            Err(Error::ArmNotRaised { name, degrees, .. }) => {
+                assert_eq!(name, "r_upper_arm");
+                assert!((degrees - 40.0).abs() < 0.1);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    // 70°: accepted, with a warning
+    let s = Session::generate(&SessionConfig {
+        arm_elevation_deg: 70.0,
+        ..short(15)
+    });
+    let cal = finish(&s, Method::Robust).expect("calibrates");
+    assert!(
+        cal.report()
+            .warnings
+            .iter()
+            .any(|w| matches!(w, Warning::ArmLow { .. }))
+    );
+}
+
+/// Two sensors; the arm "raised" by turning it 90° about the vertical.
+fn swung_about_vertical() -> Calibrator {
+    let mut c = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    c.add_sensor("pelvis", Role::Reference).expect("new");
+    c.add_sensor("arm", Role::Arm(Side::Right)).expect("new");
+    c.begin(Phase::NPose);
+    c.push(&[Quat::IDENTITY; 2]).expect("valid");
+    c.begin(Phase::TPose);
+    c.push(&[
+        Quat::IDENTITY,
+        Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+    ])
+    .expect("valid");
+    c
+}
+
+#[test]
+fn an_arm_turned_about_the_vertical_is_refused() {
+    let c = swung_about_vertical();
+    for method in [Method::Robust, Method::Paper] {
+        assert!(
+            matches!(c.finish(method), Err(Error::ArmAxisNearlyVertical { ref name, .. }) if name == "arm"),
+        );
+    }
+}
+
+#[test]
+fn session_structure_errors_are_typed() {
+    let mut c = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    assert_eq!(
+        c.finish(Method::Robust).expect_err("empty"),
+        Error::NoReference
+    );
+    c.add_sensor("pelvis", Role::Reference).expect("new");
+    assert_eq!(
+        c.add_sensor("pelvis", Role::Segment),
+        Err(Error::DuplicateSensor {
+            name: "pelvis".into()
+        })
+    );
+    assert_eq!(
+        c.add_sensor("waist", Role::Reference),
+        Err(Error::DuplicateReference {
+            name: "waist".into()
+        })
+    );
+    assert!(matches!(
+        c.add_sensor_with_npose("x", Role::Segment, Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)),
+        Err(Error::NotUnit { .. })
+    ));
+    assert_eq!(c.push(&[Quat::IDENTITY]), Err(Error::NoPhase));
+    c.begin(Phase::NPose);
+    assert_eq!(
+        c.finish(Method::Robust).expect_err("no frames"),
+        Error::EmptyPhase {
+            phase: Phase::NPose
+        }
+    );
+    assert_eq!(
+        c.push(&[Quat::IDENTITY; 2]),
+        Err(Error::WrongLength {
+            expected: 1,
+            got: 2
+        })
+    );
+    c.push(&[Quat::IDENTITY]).expect("valid");
+    assert_eq!(
+        c.add_sensor("late", Role::Segment),
+        Err(Error::SensorAfterFrames {
+            name: "late".into()
+        })
+    );
+    assert_eq!(c.finish(Method::Robust).expect_err("no arm"), Error::NoArm);
+    assert_eq!(c.finish(Method::Paper).expect_err("no arm"), Error::NoArm);
+    assert!(
+        c.finish(Method::Static {
+            forward_in_reference: Vec3::X
+        })
+        .is_ok()
+    );
+    assert!(matches!(
+        c.finish(Method::Static {
+            forward_in_reference: Vec3::Y
+        }),
+        Err(Error::AxisNearlyVertical { .. })
+    ));
+    assert!(matches!(
+        c.finish(Method::Static {
+            forward_in_reference: Vec3::ZERO
+        }),
+        Err(Error::NotUnit { .. })
+    ));
+    let bad_up = Calibrator::new(Vec3::new(0.0, 2.0, 0.0), CalibrationOptions::default());
+    assert!(matches!(
+        bad_up.finish(Method::Robust),
+        Err(Error::NotUnit { .. })
+    ));
+}
+
+#[test]
+fn a_missing_t_pose_is_an_empty_phase_for_the_arm_methods() {
+    let s = Session::generate(&short(16));
+    let mut c = s.calibrator(CalibrationOptions::default()).expect("valid");
+    c.begin(Phase::TPose);
+    for m in [Method::Robust, Method::Paper] {
+        assert_eq!(
+            c.finish(m).expect_err("no T-pose"),
+            Error::EmptyPhase {
+                phase: Phase::TPose
+            }
+        );
+    }
+}
+
+#[test]
+fn a_refused_frame_is_not_kept_and_the_calibrator_stays_usable() {
+    let s = Session::generate(&short(17));
+    let mut c = s.calibrator(CalibrationOptions::default()).expect("valid");
+    let before = c.frames_in(Phase::TPose);
+    let mut bad = s.frame(s.phases.tpose.start).to_vec();
+    bad[4] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
+    assert_eq!(
+        c.push(&bad),
+        Err(Error::BadReading {
+            sensor: 4,
+            phase: Phase::TPose,
+            frame: before,
+            fault: mimu_calib::Fault::NonFinite
+        })
+    );
+    assert_eq!(c.frames_in(Phase::TPose), before);
+    assert!(errors(&s, &c.finish(Method::Robust).expect("still calibrates")).0 < 0.01);
+}
+
+#[test]
+fn report_names_every_sensor_and_says_good_when_nothing_is_wrong() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.3,
+        ..short(18)
+    });
+    let cal = finish(&s, Method::Robust).expect("calibrates");
+    let text = cal.report().to_string();
+    for name in SEGMENT_NAMES {
+        assert!(text.contains(name), "{name} missing from\n{text}");
+    }
+    assert!(text.contains("result: good"), "{text}");
+    assert!(cal.report().is_clean());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Nothing pushed, however broken, makes the calibrator panic, and every
+    /// method either calibrates or says why.
+    #[test]
+    fn no_frame_makes_the_calibrator_panic(
+        frames in proptest::collection::vec(proptest::collection::vec(garbage_quat(), 0..4), 0..12),
+        phases in proptest::collection::vec(0u8..3, 12),
+    ) {
+        let mut c = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+        c.add_sensor("pelvis", Role::Reference).expect("new");
+        c.add_sensor("r", Role::Arm(Side::Right)).expect("new");
+        c.add_sensor("l", Role::Arm(Side::Left)).expect("new");
+        for (f, p) in frames.iter().zip(&phases) {
+            c.begin([Phase::NPose, Phase::Raise, Phase::TPose][usize::from(*p)]);
+            let _ = c.push(f);
+        }
+        for m in [Method::Robust, Method::Paper, Method::Static { forward_in_reference: Vec3::X }] {
+            if let Ok(cal) = c.finish(m) {
+                prop_assert!(cal.glob_from_body_n().is_finite());
+                prop_assert!(cal.sensors().iter().all(|s| s.seg_from_sensor.is_normalized()));
+            }
+        }
+    }
+}
