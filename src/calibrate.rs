@@ -192,6 +192,33 @@ pub struct Calibration {
     pub(crate) reference: usize,
     pub(crate) sensors: Vec<CalibratedSensor>,
     pub(crate) report: CalibrationReport,
+    /// `seg_from_sensor^-1` of every sensor, for the run-time path:
+    /// derived, kept so that `apply` does not recompute it.
+    pub(crate) sensor_from_seg: Vec<Quat>,
+}
+
+impl Calibration {
+    /// Assembles a calibration, deriving the run-time constants.
+    pub(crate) fn new(
+        up_glob: Vec3,
+        glob_from_body_n: Quat,
+        reference: usize,
+        sensors: Vec<CalibratedSensor>,
+        report: CalibrationReport,
+    ) -> Self {
+        let sensor_from_seg = sensors
+            .iter()
+            .map(|s| s.seg_from_sensor.conjugate())
+            .collect();
+        Self {
+            up_glob,
+            glob_from_body_n,
+            reference,
+            sensors,
+            report,
+            sensor_from_seg,
+        }
+    }
 }
 
 /// The version of the saved-calibration format this build reads and writes.
@@ -1027,12 +1054,6 @@ impl Calibrator {
                 seg_from_sensor: segment_offset(s.seg_from_body_n, body_from_sensor),
             })
             .collect();
-        Calibration {
-            up_glob,
-            glob_from_body_n,
-            reference,
-            sensors,
-            report,
-        }
+        Calibration::new(up_glob, glob_from_body_n, reference, sensors, report)
     }
 }

@@ -113,6 +113,22 @@ pub enum Error {
         /// What is wrong with it.
         fault: Fault,
     },
+    /// One sample of a run-time frame is unusable.
+    BadSample {
+        /// The index of the frame (0 for [`Calibration::apply`](crate::Calibration::apply)).
+        frame: usize,
+        /// The sensor (its index in the frame).
+        sensor: usize,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+    /// A batch of frames does not hold a whole number of frames.
+    NotWholeFrames {
+        /// The number of quaternions given.
+        len: usize,
+        /// The number of sensors per frame.
+        n_sensors: usize,
+    },
     /// Two sensors were given the same name.
     DuplicateSensor {
         /// The name.
@@ -248,6 +264,15 @@ impl fmt::Display for Error {
                 frame,
                 fault,
             } => write!(f, "sensor {sensor}, {phase} frame {frame}: {fault}"),
+            Self::BadSample {
+                frame,
+                sensor,
+                fault,
+            } => write!(f, "frame {frame}, sensor {sensor}: {fault}"),
+            Self::NotWholeFrames { len, n_sensors } => write!(
+                f,
+                "{len} quaternions are not whole frames of {n_sensors} sensors"
+            ),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
             Self::DuplicateReference { name } => write!(
                 f,

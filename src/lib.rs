@@ -114,6 +114,7 @@
 //! | future work 1 | [`average::mean_rotation`], [`average::robust_mean`] | the mean of a still window, its spread |
 //! | future work 2, 3 | [`Method::Robust`], [`axis_fit::fit_axis`] | both arms; the axis fitted to the whole motion |
 //! | (trunk) | [`formulas::trunk_compensated`] | the trunk's turn removed from an arm reading |
+//! | (3.11)–(3.13) | [`Calibration::apply`], [`Calibration::apply_batch`] | the run-time path, checked and allocation-free |
 //!
 //! # Input checks
 //!
@@ -123,6 +124,33 @@
 //! [`Error::NotUnit`]; accepted values are normalised. Functions that
 //! return a bare value state their preconditions and never panic, whatever
 //! they are given.
+//!
+//! # The hot loop
+//!
+//! After calibration, every frame goes through (3.11)–(3.13):
+//! [`Calibration::apply`] for one live frame into a reusable [`Pose`], and
+//! [`Calibration::apply_batch`] for many frames at once.
+//!
+//! - **Checked**: every sample, with the [input rule](#input-checks) (finite,
+//!   norm within 0.01 of 1), as part of the kernel; a bad one is
+//!   [`Error::BadSample`] naming its frame and sensor. Lengths are checked
+//!   first ([`Error::WrongLength`], [`Error::NotWholeFrames`]).
+//! - **Written on error**: `apply` leaves the pose's results as they were;
+//!   `apply_batch` has written every frame before the one named, and
+//!   nothing of it or after it (with more than 32 sensors, some of the named
+//!   frame's entries may have been written).
+//! - **Results**: normalised (accepted inputs are near-unit, not assumed
+//!   unit) and canonical; equal to the pure formulas composed on the
+//!   normalised inputs to within 1e-6.
+//! - **Allocated**: nothing. [`Calibration::new_pose`] allocates the pose's
+//!   buffers once; `apply_batch` uses about 2 KiB of stack.
+//! - **Layouts**: a frame is `&[Quat]`, `glob_from_sensor` of every sensor in
+//!   the order the sensors were added; a batch is whole frames back to back
+//!   (frame-major: sample `f * n + i` is sensor `i` of frame `f`), and its
+//!   output has the same layout. Inside, four samples at a time are
+//!   transposed to one SIMD vector per quaternion component (glam's `Vec4`:
+//!   SSE2, NEON, or scalar), multiplied, checked, normalised and signed in
+//!   lanes, and transposed back.
 //!
 //! # Features
 //!
@@ -144,6 +172,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+mod apply;
 pub mod average;
 pub mod axis_fit;
 mod calibrate;
@@ -160,6 +189,7 @@ mod saved;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 
+pub use apply::Pose;
 pub use calibrate::{
     CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, Method, Role,
     SensorId,

@@ -114,12 +114,12 @@ impl TryFrom<SavedCalibration> for Calibration {
             Some(r) if sensors[r].name == s.reference => r,
             _ => return Err(Error::NoReference),
         };
-        Ok(Self {
+        Ok(Self::new(
             up_glob,
             glob_from_body_n,
             reference,
             sensors,
-            report: s.report,
-        })
+            s.report,
+        ))
     }
 }
