@@ -20,6 +20,15 @@ use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::rotation::{check_quat, elevation_rad, try_unit_vec3, twist_angle_rad};
 use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
 
+/// (3.8)/(3.9) for every sensor: `body_from_sensor` from its mean N-pose
+/// reading.
+fn body_offsets(glob_from_body_n: Quat, glob_from_sensor_n: &[Quat]) -> Vec<Quat> {
+    glob_from_sensor_n
+        .iter()
+        .map(|&q| sensor_offset(glob_from_body_n, q))
+        .collect()
+}
+
 /// What a sensor is for in the calibration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -951,10 +960,7 @@ impl Calibrator {
         let horizontal_sum: Vec3 = horizontals.iter().copied().sum();
         let glob_from_body_n =
             body_frame_with_min(horizontal_sum, up_glob, o.min_forward_from_vertical_deg)?;
-        let body_from_sensor: Vec<Quat> = n_means
-            .iter()
-            .map(|&q| sensor_offset(glob_from_body_n, q))
-            .collect();
+        let body_from_sensor = body_offsets(glob_from_body_n, &n_means);
         let report = CalibrationReport {
             method: Method::Robust,
             sensors: sensor_reports,
@@ -988,10 +994,7 @@ impl Calibrator {
             up_glob,
             self.options.min_forward_from_vertical_deg,
         )?;
-        let body_from_sensor: Vec<Quat> = n_means
-            .iter()
-            .map(|&q| sensor_offset(glob_from_body_n, q))
-            .collect();
+        let body_from_sensor = body_offsets(glob_from_body_n, &n_means);
         let report = CalibrationReport {
             method: Method::Static {
                 forward_in_reference,
