@@ -44,13 +44,20 @@ fn mul(a: Lanes4, b: Lanes4) -> Lanes4 {
     ]
 }
 
-/// `1 / sqrt(x)` for `x` near 1, by its Taylor series to third order:
-/// relative error below 7e-7 for `x` in `[0.96, 1.04]` (the product of two
-/// accepted squared norms), exact to `f32` for `|x - 1| < 1e-3`.
+/// `1 / sqrt(x)` for `x` near 1, by its Taylor series to fourth order:
+///
+/// ```text
+/// 1 / sqrt(1 + d) = 1 - d/2 + 3d^2/8 - 5d^3/16 + 35d^4/128 - ...
+/// ```
+///
+/// Relative error below 3e-8 for `x` in `[0.96, 1.04]` (the product of two
+/// accepted squared norms), so that rounding dominates; no square root, no
+/// division.
 #[inline(always)]
 fn inv_sqrt_near_one(x: Vec4) -> Vec4 {
     let d = x - Vec4::ONE;
-    Vec4::ONE + d * (Vec4::splat(-0.5) + d * (Vec4::splat(0.375) - Vec4::splat(0.3125) * d))
+    let c = |v: f32| Vec4::splat(v);
+    Vec4::ONE + d * (c(-0.5) + d * (c(0.375) + d * (c(-0.3125) + d * c(0.273_437_5))))
 }
 
 /// `q` scaled by `scale` (positive) and made canonical, lane by lane: the

@@ -74,20 +74,26 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// apply = (3.11), (3.12), (3.13) composed from the pure formulas, to
-    /// 1e-6 per component, for random calibrations and frames (w < 0 and
-    /// slightly non-unit inputs included); every result unit and canonical.
+    /// 1e-6 rad of rotation (measured in f64), for random calibrations and
+    /// frames (w < 0 and slightly non-unit inputs included); every result
+    /// unit and canonical. Seen over 20 000 cases: at most 6e-7 rad; per
+    /// component at most 1.1e-6 (two f32 products rounded in another order
+    /// on each side, at the tolerance's edge), checked to 2e-6.
     #[test]
     fn apply_equals_the_pure_formulas_composed(seed in 0u64..32, f in frame(10)) {
         let (_, cal) = calibration(seed);
         let mut pose = cal.new_pose();
         cal.apply(&f, &mut pose).expect("valid frame");
         let (gfb, gfs, bfs) = expected(&cal, &f);
-        prop_assert!(agree(pose.glob_from_body(), gfb, 1e-6), "{} vs {}", pose.glob_from_body(), gfb);
+        prop_assert!(common::angle_deg(pose.glob_from_body(), gfb).to_radians() < 1e-6);
+        prop_assert!(agree(pose.glob_from_body(), gfb, 2e-6), "{} vs {}", pose.glob_from_body(), gfb);
         for i in 0..10 {
             let a = pose.glob_from_seg_all()[i];
             let b = pose.body_from_seg_all()[i];
-            prop_assert!(agree(a, gfs[i], 1e-6), "glob_from_seg {}: {} vs {}", i, a, gfs[i]);
-            prop_assert!(agree(b, bfs[i], 1e-6), "body_from_seg {}: {} vs {}", i, b, bfs[i]);
+            prop_assert!(common::angle_deg(a, gfs[i]).to_radians() < 1e-6, "glob_from_seg {}: {} vs {}", i, a, gfs[i]);
+            prop_assert!(common::angle_deg(b, bfs[i]).to_radians() < 1e-6, "body_from_seg {}: {} vs {}", i, b, bfs[i]);
+            prop_assert!(agree(a, gfs[i], 2e-6), "glob_from_seg {}: {} vs {}", i, a, gfs[i]);
+            prop_assert!(agree(b, bfs[i], 2e-6), "body_from_seg {}: {} vs {}", i, b, bfs[i]);
             prop_assert!((a.length() - 1.0).abs() < 1e-6 && (b.length() - 1.0).abs() < 1e-6);
         }
     }
@@ -277,7 +283,11 @@ fn a_calibration_with_forty_sensors_gives_the_pure_formulas_results() {
         cal.apply(frame, &mut pose).expect("valid");
         let (_, _, bfs) = expected(&cal, frame);
         for i in 0..40 {
-            assert!(agree(out[f * 40 + i], bfs[i], 1e-6), "{f} {i}");
+            assert!(agree(out[f * 40 + i], bfs[i], 2e-6), "{f} {i}");
+            assert!(
+                common::angle_deg(out[f * 40 + i], bfs[i]).to_radians() < 1e-6,
+                "{f} {i}"
+            );
             assert_eq!(out[f * 40 + i], pose.body_from_seg_all()[i]);
         }
     }
