@@ -129,6 +129,13 @@ pub enum Error {
         /// The number of sensors per frame.
         n_sensors: usize,
     },
+    /// BNO055 axis-remap registers that do not describe a rotation.
+    InvalidAxisRemap {
+        /// The `AXIS_MAP_CONFIG` value.
+        axis_map_config: u8,
+        /// The `AXIS_MAP_SIGN` value.
+        axis_map_sign: u8,
+    },
     /// Two sensors were given the same name.
     DuplicateSensor {
         /// The name.
@@ -272,6 +279,14 @@ impl fmt::Display for Error {
             Self::NotWholeFrames { len, n_sensors } => write!(
                 f,
                 "{len} quaternions are not whole frames of {n_sensors} sensors"
+            ),
+            Self::InvalidAxisRemap {
+                axis_map_config,
+                axis_map_sign,
+            } => write!(
+                f,
+                "the BNO055 axis remap 0x{axis_map_config:02x} / sign 0x{axis_map_sign:02x} is not a \
+                 rotation of the chip's axes"
             ),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
             Self::DuplicateReference { name } => write!(

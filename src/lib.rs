@@ -110,6 +110,7 @@
 //! | (3.13) | [`formulas::segment_in_body`] | `body_from_seg(C)`, and `parent_from_child` |
 //! | (4.1) | [`formulas::opengl_from_bno055`], [`formulas::bno055_to_opengl`] | BNO055 world to OpenGL world |
 //! | (4.2), (4.3) | [`formulas::to_scene`] | heading-normalised orientation for display |
+//! | (4.1), generalised | [`world::convert_orientation`], [`world::World`] | any world to any other, mirrors included |
 //! | (3.1)–(3.10) | [`paper_calibration`] | the paper's whole calibration from single samples |
 //! | future work 1 | [`average::mean_rotation`], [`average::robust_mean`] | the mean of a still window, its spread |
 //! | future work 2, 3 | [`Method::Robust`], [`axis_fit::fit_axis`] | both arms; the axis fitted to the whole motion |
@@ -188,6 +189,7 @@ mod saved;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+pub mod world;
 
 pub use apply::Pose;
 pub use calibrate::{
