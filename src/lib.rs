@@ -110,6 +110,7 @@
 //! | (3.13) | [`formulas::segment_in_body`] | `body_from_seg(C)`, and `parent_from_child` |
 //! | (4.1) | [`formulas::opengl_from_bno055`], [`formulas::bno055_to_opengl`] | BNO055 world to OpenGL world |
 //! | (4.2), (4.3) | [`formulas::to_scene`] | heading-normalised orientation for display |
+//! | (3.13), parent to child | [`joints`] | ISB joint angles: hip, knee, lumbar, shoulder, elbow |
 //! | (4.1), generalised | [`world::convert_orientation`], [`world::World`] | any world to any other, mirrors included |
 //! | (3.1)–(3.10) | [`paper_calibration`] | the paper's whole calibration from single samples |
 //! | future work 1 | [`average::mean_rotation`], [`average::robust_mean`] | the mean of a still window, its spread |
@@ -180,6 +181,7 @@ mod calibrate;
 mod eigen;
 mod error;
 pub mod formulas;
+pub mod joints;
 mod math;
 mod paper;
 mod report;

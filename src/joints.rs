@@ -1,0 +1,265 @@
+//! Joint angles by the ISB conventions (Wu et al. 2002 for the hip and knee,
+//! the spine by the same Cardan sequence; Wu et al. 2005 for the shoulder
+//! and elbow), for the joints of the paper's ten-link model.
+//!
+//! Every function takes a joint's `parent_from_child` rotation ((3.13)
+//! applied to a parent segment instead of the body) for segment frames laid
+//! out as the body frame in N-pose: x anterior, y superior (the segment's
+//! long axis), z to the person's right, so that N-pose is the neutral
+//! position (every angle zero). Frames follow the crate's
+//! [conventions](crate#conventions).
+//!
+//! The decompositions are written for the right side. A left joint is
+//! first mirrored onto the right through the sagittal plane (`z -> -z`,
+//! which takes the quaternion `(w, x, y, z)` to `(w, -x, -y, z)`), so that
+//! every angle has the same clinical sign on both sides: flexion,
+//! abduction, internal rotation and elevation are positive on the left as
+//! on the right.
+//!
+//! ```text
+//! joint              parent -> child          sequence  angles (right side, from q = R1(a) R2(b) R3(c))
+//! lumbar             pelvis -> thorax         Z-X-Y     flexion = -a, lateral bending (right) = b, axial rotation (left) = c
+//! hip                pelvis -> thigh          Z-X-Y     flexion = a, abduction = -b, internal rotation = c
+//! knee               thigh -> shank           Z-X-Y     flexion = -a, abduction (valgus) = -b, internal rotation = c
+//! elbow              upper arm -> forearm     Z-X-Y     flexion = a, abduction = -b, pronation = c
+//! shoulder           thorax -> upper arm      Y-X-Y     on the mirrored (left-hand) rotation:
+//!                                                       plane of elevation = -a, elevation = b, internal rotation = -c
+//! ```
+//!
+//! Gimbal lock: a Z-X-Y sequence locks at 90 degrees of its middle angle
+//! (abduction, or lateral bending), far outside these joints' range; the
+//! shoulder's Y-X-Y locks at zero elevation, the arm hanging down, where
+//! the plane of elevation is not defined. Each result says when its
+//! decomposition is within [`GIMBAL_LOCK_DEG`] of its lock, and then puts
+//! the whole turn about the segment's long axis into the last angle.
+
+use glam::{EulerRot, Quat};
+
+use crate::Side;
+use crate::rotation::canonical;
+
+/// How close, in degrees, a decomposition may come to its gimbal lock
+/// before the result is flagged (default decompositions stay exact; the
+/// flag says the first and last angles are then mixed).
+pub const GIMBAL_LOCK_DEG: f32 = 5.0;
+
+/// Mirrors a right-side rotation onto the left or back (through the
+/// sagittal plane, `z -> -z`).
+#[inline]
+fn mirrored(q: Quat) -> Quat {
+    Quat::from_xyzw(-q.x, -q.y, q.z, q.w)
+}
+
+/// The rotation in right-side form.
+#[inline]
+fn right_side(q: Quat, side: Side) -> Quat {
+    match side {
+        Side::Right => canonical(q),
+        Side::Left => canonical(mirrored(q)),
+    }
+}
+
+/// Three Cardan angles (degrees) of `q = Rz(a) Rx(b) Ry(c)`, and whether `b`
+/// is within [`GIMBAL_LOCK_DEG`] of +-90 degrees.
+fn zxy_deg(q: Quat) -> ([f32; 3], bool) {
+    let (a, b, c) = q.to_euler(EulerRot::ZXY);
+    let locked = 90.0 - b.to_degrees().abs() < GIMBAL_LOCK_DEG;
+    ([a.to_degrees(), b.to_degrees(), c.to_degrees()], locked)
+}
+
+/// The angles of a hip, a knee, an elbow or the lumbar joint (degrees).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CardanAngles {
+    /// About the parent's mediolateral axis (z): flexion positive (for the
+    /// lumbar joint, forward bending; for the knee, the shank moving back).
+    pub flexion_deg: f32,
+    /// About the floating anterior axis: abduction positive (for the knee,
+    /// valgus; for the lumbar joint, bending toward the right).
+    pub abduction_deg: f32,
+    /// About the child's long axis: internal rotation positive (for the
+    /// elbow, pronation; for the lumbar joint, rotation toward the left).
+    pub internal_rotation_deg: f32,
+    /// Within [`GIMBAL_LOCK_DEG`] of the sequence's lock (abduction of 90
+    /// degrees): the flexion and rotation are then mixed.
+    pub gimbal_lock: bool,
+}
+
+/// The lumbar joint (thorax relative to pelvis), Z-X-Y: forward flexion,
+/// lateral bending toward the right (in `abduction_deg`), and axial rotation
+/// toward the left (in `internal_rotation_deg`).
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, joints::lumbar_angles};
+///
+/// // bending forward 20 degrees: the thorax turns about -z (its top moves forward)
+/// let a = lumbar_angles(Quat::from_rotation_z(-20f32.to_radians()));
+/// assert!((a.flexion_deg - 20.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn lumbar_angles(pelvis_from_thorax: Quat) -> CardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(canonical(pelvis_from_thorax));
+    CardanAngles {
+        flexion_deg: -a,
+        abduction_deg: b,
+        internal_rotation_deg: c,
+        gimbal_lock,
+    }
+}
+
+/// The hip (thigh relative to pelvis), Z-X-Y after Wu et al. (2002):
+/// flexion, abduction, internal rotation.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, joints::hip_angles};
+///
+/// // the thigh swung forward 30 degrees: a turn about +z, on either side
+/// let q = Quat::from_rotation_z(30f32.to_radians());
+/// assert!((hip_angles(q, Side::Right).flexion_deg - 30.0).abs() < 1e-3);
+/// assert!((hip_angles(q, Side::Left).flexion_deg - 30.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn hip_angles(pelvis_from_thigh: Quat, side: Side) -> CardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(right_side(pelvis_from_thigh, side));
+    CardanAngles {
+        flexion_deg: a,
+        abduction_deg: -b,
+        internal_rotation_deg: c,
+        gimbal_lock,
+    }
+}
+
+/// The knee (shank relative to thigh), Z-X-Y after Wu et al. (2002) and
+/// Grood and Suntay: flexion (the shank moving back) positive, abduction
+/// (valgus), internal rotation.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, joints::knee_angles};
+///
+/// let bent = Quat::from_rotation_z(-60f32.to_radians()); // the shank swings back
+/// assert!((knee_angles(bent, Side::Left).flexion_deg - 60.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn knee_angles(thigh_from_shank: Quat, side: Side) -> CardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(right_side(thigh_from_shank, side));
+    CardanAngles {
+        flexion_deg: -a,
+        abduction_deg: -b,
+        internal_rotation_deg: c,
+        gimbal_lock,
+    }
+}
+
+/// The elbow (forearm relative to upper arm), Z-X-Y after Wu et al.
+/// (2005): flexion, abduction (the carrying angle), and pronation (in
+/// `internal_rotation_deg`; from the N-pose's palms-on-thighs neutral).
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, joints::elbow_angles};
+///
+/// let bent = Quat::from_rotation_z(90f32.to_radians()); // the forearm swings forward
+/// assert!((elbow_angles(bent, Side::Right).flexion_deg - 90.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn elbow_angles(upper_arm_from_forearm: Quat, side: Side) -> CardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(right_side(upper_arm_from_forearm, side));
+    CardanAngles {
+        flexion_deg: a,
+        abduction_deg: -b,
+        internal_rotation_deg: c,
+        gimbal_lock,
+    }
+}
+
+/// The shoulder's angles (degrees), Y-X-Y after Wu et al. (2005).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ShoulderAngles {
+    /// The plane in which the arm is raised: 0 is abduction (the frontal
+    /// plane), 90 is forward flexion. 0 under gimbal lock.
+    pub plane_of_elevation_deg: f32,
+    /// How far the arm is raised from hanging down, 0 to 180.
+    pub elevation_deg: f32,
+    /// The turn about the humerus, internal rotation positive.
+    pub internal_rotation_deg: f32,
+    /// The elevation is within [`GIMBAL_LOCK_DEG`] of 0 (or 180): the plane
+    /// of elevation is not defined, and the whole turn about the humerus is
+    /// in `internal_rotation_deg`.
+    pub gimbal_lock: bool,
+}
+
+/// The shoulder (upper arm relative to thorax), Y-X-Y after Wu et al.
+/// (2005): plane of elevation, elevation, internal rotation; with the
+/// gimbal-lock flag of the arm hanging down.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, Vec3, joints::shoulder_angles};
+///
+/// // T-pose: the right arm raised 90 degrees sideways (about -x)
+/// let t = shoulder_angles(Quat::from_axis_angle(-Vec3::X, 90f32.to_radians()), Side::Right);
+/// assert!((t.elevation_deg - 90.0).abs() < 1e-3 && t.plane_of_elevation_deg.abs() < 1e-3);
+/// // arm hanging down: the plane of elevation is undefined
+/// assert!(shoulder_angles(Quat::IDENTITY, Side::Right).gimbal_lock);
+/// ```
+#[must_use]
+pub fn shoulder_angles(thorax_from_upper_arm: Quat, side: Side) -> ShoulderAngles {
+    // Written on the left-hand form, where raising the arm is a positive
+    // turn about x, so that the elevation lands in the sequence's [0, 180].
+    let q = match side {
+        Side::Left => canonical(thorax_from_upper_arm),
+        Side::Right => canonical(mirrored(thorax_from_upper_arm)),
+    };
+    let (a, b, c) = q.to_euler(EulerRot::YXY);
+    let elevation_deg = b.to_degrees();
+    let gimbal_lock = elevation_deg < GIMBAL_LOCK_DEG || 180.0 - elevation_deg < GIMBAL_LOCK_DEG;
+    if gimbal_lock {
+        // Only the sum (at 0) or the difference (at 180) of the two turns
+        // about y is defined: all of it into the rotation.
+        let turn = if elevation_deg < 90.0 { a + c } else { c - a };
+        let turn = wrap_deg(-turn.to_degrees());
+        return ShoulderAngles {
+            plane_of_elevation_deg: 0.0,
+            elevation_deg,
+            internal_rotation_deg: turn,
+            gimbal_lock,
+        };
+    }
+    ShoulderAngles {
+        plane_of_elevation_deg: -a.to_degrees(),
+        elevation_deg,
+        internal_rotation_deg: -c.to_degrees(),
+        gimbal_lock,
+    }
+}
+
+/// An angle in degrees wrapped to `(-180, 180]`.
+fn wrap_deg(d: f32) -> f32 {
+    let w = d % 360.0;
+    if w > 180.0 {
+        w - 360.0
+    } else if w <= -180.0 {
+        w + 360.0
+    } else {
+        w
+    }
+}
