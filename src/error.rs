@@ -136,6 +136,45 @@ pub enum Error {
         /// The `AXIS_MAP_SIGN` value.
         axis_map_sign: u8,
     },
+    /// Two skeleton segments were given the same name.
+    DuplicateSegment {
+        /// The name.
+        name: String,
+    },
+    /// A segment name that the skeleton does not have (a parent not yet
+    /// added, or a binding to a segment that is not there).
+    UnknownSegment {
+        /// The name.
+        name: String,
+    },
+    /// A second segment without a parent: a skeleton has one root.
+    SecondRoot {
+        /// The second root's name.
+        name: String,
+    },
+    /// A segment with an unusable number.
+    BadSegment {
+        /// The segment's name.
+        name: String,
+        /// What is wrong (e.g. `length_m is negative or not finite`).
+        what: String,
+    },
+    /// A sensor name that the calibration does not have.
+    NoSuchSensorName {
+        /// The name.
+        name: String,
+    },
+    /// Two sensors were bound to one segment.
+    SegmentHasTwoSensors {
+        /// The segment's name.
+        segment: String,
+    },
+    /// A sensor was calibrated with another `seg_from_body_n` than the
+    /// skeleton gives its segment.
+    ModelMismatch {
+        /// The sensor's name.
+        sensor: String,
+    },
     /// Two sensors were given the same name.
     DuplicateSensor {
         /// The name.
@@ -287,6 +326,21 @@ impl fmt::Display for Error {
                 f,
                 "the BNO055 axis remap 0x{axis_map_config:02x} / sign 0x{axis_map_sign:02x} is not a \
                  rotation of the chip's axes"
+            ),
+            Self::DuplicateSegment { name } => write!(f, "segment name {name:?} is used twice"),
+            Self::UnknownSegment { name } => write!(f, "there is no segment {name:?}"),
+            Self::SecondRoot { name } => write!(
+                f,
+                "segment {name:?} has no parent, but the skeleton already has a root"
+            ),
+            Self::BadSegment { name, what } => write!(f, "segment {name:?}: {what}"),
+            Self::NoSuchSensorName { name } => write!(f, "the calibration has no sensor {name:?}"),
+            Self::SegmentHasTwoSensors { segment } => {
+                write!(f, "segment {segment:?} is given two sensors")
+            }
+            Self::ModelMismatch { sensor } => write!(
+                f,
+                "sensor {sensor:?} was calibrated with another seg_from_body_n than its segment has"
             ),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
             Self::DuplicateReference { name } => write!(

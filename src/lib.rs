@@ -191,6 +191,7 @@ mod saved;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+pub mod skeleton;
 pub mod world;
 
 pub use apply::Pose;

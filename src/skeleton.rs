@@ -1,0 +1,550 @@
+//! Skeletons: a tree of named segments with lengths and rest directions, the
+//! paper's ten-link model, a calibration bound to a skeleton, and per frame
+//! every joint's rotation and every joint's position by forward kinematics.
+//!
+//! Frames follow the crate's [conventions](crate#conventions). Every length
+//! and direction is given in the body frame at N-pose (x forward, y up,
+//! z right); positions come out in the scene frame of (4.2), the body frame
+//! as it was at N-pose, in metres.
+
+use alloc::string::{String, ToString};
+use alloc::vec;
+use alloc::vec::Vec;
+
+use glam::{Quat, Vec3};
+
+use crate::apply::Pose;
+use crate::calibrate::Calibration;
+use crate::error::Error;
+use crate::formulas::to_scene;
+use crate::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};
+
+/// One segment of a [`Skeleton`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Segment {
+    /// Its name.
+    pub name: String,
+    /// Its parent's index (`None` for the root).
+    pub parent: Option<usize>,
+    /// Where its proximal joint is, from its parent's proximal joint (for
+    /// the root: from the root position), in metres, body frame at N-pose.
+    pub origin_m: Vec3,
+    /// The unit direction in which it extends from its proximal joint, body
+    /// frame at N-pose.
+    pub direction: Vec3,
+    /// Its length in metres.
+    pub length_m: f32,
+    /// `seg_from_body(N)`: the body frame seen from the segment's frame at
+    /// N-pose (identity where the two coincide, as in the paper's model).
+    pub seg_from_body_n: Quat,
+}
+
+/// What to add to a [`SkeletonBuilder`]: a segment, naming its parent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentSpec<'a> {
+    /// The segment's name, unique in the skeleton.
+    pub name: &'a str,
+    /// Its parent's name, already added; `None` for the root.
+    pub parent: Option<&'a str>,
+    /// See [`Segment::origin_m`].
+    pub origin_m: Vec3,
+    /// See [`Segment::direction`] (unit).
+    pub direction: Vec3,
+    /// See [`Segment::length_m`] (finite, not negative).
+    pub length_m: f32,
+    /// See [`Segment::seg_from_body_n`] (unit).
+    pub seg_from_body_n: Quat,
+}
+
+/// Builds a [`Skeleton`] segment by segment. A parent must be added before
+/// its children, so no cycle can form; every number is checked.
+#[derive(Debug, Clone, Default)]
+pub struct SkeletonBuilder {
+    segments: Vec<Segment>,
+}
+
+impl SkeletonBuilder {
+    /// An empty builder.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, Vec3, skeleton::{SegmentSpec, SkeletonBuilder}};
+    ///
+    /// let mut b = SkeletonBuilder::new();
+    /// b.add(SegmentSpec { name: "thigh", parent: None, origin_m: Vec3::ZERO,
+    ///     direction: -Vec3::Y, length_m: 0.43, seg_from_body_n: Quat::IDENTITY })?;
+    /// b.add(SegmentSpec { name: "shank", parent: Some("thigh"), origin_m: Vec3::new(0.0, -0.43, 0.0),
+    ///     direction: -Vec3::Y, length_m: 0.43, seg_from_body_n: Quat::IDENTITY })?;
+    /// let leg = b.build()?;
+    /// assert_eq!(leg.segments()[1].parent, Some(0));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a segment; returns its index.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::DuplicateSegment`] for a name already used;
+    /// [`Error::UnknownSegment`] for a parent not yet added;
+    /// [`Error::SecondRoot`] for a second segment without a parent;
+    /// [`Error::BadSegment`] for a non-finite origin, a non-unit direction
+    /// or rotation, or a length that is negative or not finite.
+    ///
+    /// # Example
+    ///
+    /// See [`SkeletonBuilder::new`].
+    pub fn add(&mut self, spec: SegmentSpec<'_>) -> Result<usize, Error> {
+        if self.segments.iter().any(|s| s.name == spec.name) {
+            return Err(Error::DuplicateSegment {
+                name: spec.name.to_string(),
+            });
+        }
+        let parent =
+            match spec.parent {
+                None => {
+                    if self.segments.iter().any(|s| s.parent.is_none()) {
+                        return Err(Error::SecondRoot {
+                            name: spec.name.to_string(),
+                        });
+                    }
+                    None
+                }
+                Some(p) => Some(self.segments.iter().position(|s| s.name == p).ok_or_else(
+                    || Error::UnknownSegment {
+                        name: p.to_string(),
+                    },
+                )?),
+            };
+        let bad = |what: &str| Error::BadSegment {
+            name: spec.name.to_string(),
+            what: what.to_string(),
+        };
+        if !spec.origin_m.is_finite() {
+            return Err(bad("origin_m is not finite"));
+        }
+        let direction =
+            check_unit_vec3(spec.direction).map_err(|_| bad("direction is not a unit vector"))?;
+        let seg_from_body_n = check_quat(spec.seg_from_body_n)
+            .map_err(|_| bad("seg_from_body_n is not a unit quaternion"))?;
+        if !(spec.length_m.is_finite() && spec.length_m >= 0.0) {
+            return Err(bad("length_m is negative or not finite"));
+        }
+        self.segments.push(Segment {
+            name: spec.name.to_string(),
+            parent,
+            origin_m: spec.origin_m,
+            direction,
+            length_m: spec.length_m,
+            seg_from_body_n,
+        });
+        Ok(self.segments.len() - 1)
+    }
+
+    /// The skeleton.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSegment`] if no segment was added (there is no root).
+    ///
+    /// # Example
+    ///
+    /// See [`SkeletonBuilder::new`].
+    pub fn build(self) -> Result<Skeleton, Error> {
+        if self.segments.is_empty() {
+            return Err(Error::UnknownSegment {
+                name: String::from("(root)"),
+            });
+        }
+        Ok(Skeleton {
+            segments: self.segments,
+        })
+    }
+}
+
+/// A tree of segments, parents before children, the root first.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Skeleton {
+    segments: Vec<Segment>,
+}
+
+/// Proportions of the paper's ten-link model as fractions of body height,
+/// after Winter, *Biomechanics and Motor Control of Human Movement* (4th
+/// ed., 2009), figure 4.1 (segment lengths from the heights of the joints):
+/// shoulder 0.818, hip 0.530, knee 0.285, ankle 0.039, elbow 0.630, wrist
+/// 0.485 of the height; shoulder width 0.259, hip width 0.191.
+pub mod winter {
+    /// Upper arm: shoulder to elbow, 0.818 - 0.630 (Winter rounds to 0.186).
+    pub const UPPER_ARM: f32 = 0.186;
+    /// Forearm: elbow to wrist, 0.630 - 0.485 (Winter rounds to 0.146).
+    pub const FOREARM: f32 = 0.146;
+    /// Thigh: hip to knee, 0.530 - 0.285.
+    pub const THIGH: f32 = 0.245;
+    /// Shank: knee to ankle, 0.285 - 0.039.
+    pub const SHANK: f32 = 0.246;
+    /// Trunk: hip joints to shoulder joints, 0.818 - 0.530.
+    pub const TRUNK: f32 = 0.288;
+    /// The pelvis link's share of the trunk (hip joints to the lumbar
+    /// joint): not in Winter; taken as about the L5/S1-to-L1 height.
+    pub const PELVIS: f32 = 0.100;
+    /// Shoulder width (between the shoulder joints).
+    pub const SHOULDER_WIDTH: f32 = 0.259;
+    /// Hip width (between the hip joints).
+    pub const HIP_WIDTH: f32 = 0.191;
+}
+
+impl Skeleton {
+    /// The paper's ten-link model for a person 1.75 m tall: see
+    /// [`Skeleton::paper_ten_link_for_height`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let s = Skeleton::paper_ten_link();
+    /// assert_eq!(s.segments().len(), 10);
+    /// assert_eq!(s.segment_index("r_shank"), Some(7));
+    /// ```
+    #[must_use]
+    pub fn paper_ten_link() -> Self {
+        // 1.75 is a valid height: the model builds.
+        Self::paper_ten_link_for_height(1.75).unwrap_or(Self {
+            segments: Vec::new(),
+        })
+    }
+
+    /// The paper's ten-link model scaled to `height_m`, with [`winter`]'s
+    /// proportions: pelvis (the root, at the midpoint of the hip joints,
+    /// pointing up), thorax, and per side upper arm, forearm (hanging from
+    /// the shoulders), thigh and shank (hanging from the hips). Segment
+    /// frames coincide with the body frame in N-pose. Indices follow
+    /// [`sim::SEGMENT_NAMES`](crate::sim) order: `pelvis`, `thorax`,
+    /// `r_upper_arm`, `r_forearm`, `l_upper_arm`, `l_forearm`, `r_thigh`,
+    /// `r_shank`, `l_thigh`, `l_shank`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let s = Skeleton::paper_ten_link_for_height(1.60)?;
+    /// assert!((s.segments()[6].length_m - 0.245 * 1.60).abs() < 1e-6); // r_thigh
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn paper_ten_link_for_height(height_m: f32) -> Result<Self, Error> {
+        use winter::{FOREARM, HIP_WIDTH, PELVIS, SHANK, SHOULDER_WIDTH, THIGH, TRUNK, UPPER_ARM};
+        let h = height_m;
+        let up = Vec3::Y;
+        let down = -Vec3::Y;
+        let thorax = TRUNK - PELVIS;
+        let table: [(&str, Option<&str>, Vec3, Vec3, f32); 10] = [
+            ("pelvis", None, Vec3::ZERO, up, PELVIS * h),
+            ("thorax", Some("pelvis"), up * PELVIS * h, up, thorax * h),
+            (
+                "r_upper_arm",
+                Some("thorax"),
+                Vec3::new(0.0, thorax, SHOULDER_WIDTH / 2.0) * h,
+                down,
+                UPPER_ARM * h,
+            ),
+            (
+                "r_forearm",
+                Some("r_upper_arm"),
+                down * UPPER_ARM * h,
+                down,
+                FOREARM * h,
+            ),
+            (
+                "l_upper_arm",
+                Some("thorax"),
+                Vec3::new(0.0, thorax, -SHOULDER_WIDTH / 2.0) * h,
+                down,
+                UPPER_ARM * h,
+            ),
+            (
+                "l_forearm",
+                Some("l_upper_arm"),
+                down * UPPER_ARM * h,
+                down,
+                FOREARM * h,
+            ),
+            (
+                "r_thigh",
+                Some("pelvis"),
+                Vec3::new(0.0, 0.0, HIP_WIDTH / 2.0) * h,
+                down,
+                THIGH * h,
+            ),
+            (
+                "r_shank",
+                Some("r_thigh"),
+                down * THIGH * h,
+                down,
+                SHANK * h,
+            ),
+            (
+                "l_thigh",
+                Some("pelvis"),
+                Vec3::new(0.0, 0.0, -HIP_WIDTH / 2.0) * h,
+                down,
+                THIGH * h,
+            ),
+            (
+                "l_shank",
+                Some("l_thigh"),
+                down * THIGH * h,
+                down,
+                SHANK * h,
+            ),
+        ];
+        let mut b = SkeletonBuilder::new();
+        for (name, parent, origin_m, direction, length_m) in table {
+            b.add(SegmentSpec {
+                name,
+                parent,
+                origin_m,
+                direction,
+                length_m,
+                seg_from_body_n: Quat::IDENTITY,
+            })?;
+        }
+        b.build()
+    }
+
+    /// The segments, parents before children, the root first.
+    ///
+    /// # Example
+    ///
+    /// See [`Skeleton::paper_ten_link`].
+    #[must_use]
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The index of the segment called `name`.
+    ///
+    /// # Example
+    ///
+    /// See [`Skeleton::paper_ten_link`].
+    #[must_use]
+    pub fn segment_index(&self, name: &str) -> Option<usize> {
+        self.segments.iter().position(|s| s.name == name)
+    }
+
+    /// Binds a calibration to this skeleton: `sensor_on_segment` pairs
+    /// each sensor's name with its segment's name. Segments without a
+    /// sensor follow their parent rigidly (as they were in N-pose); a root
+    /// without one follows the body frame of (3.11).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSegment`] / [`Error::NoSuchSensorName`] for a name
+    /// that is not there; [`Error::SegmentHasTwoSensors`] for a segment
+    /// named twice; [`Error::ModelMismatch`] if a sensor was calibrated with
+    /// another `seg_from_body_n` than its segment has here (more than 0.01
+    /// degree apart).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// # let _ = rig;
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn bind(
+        &self,
+        calibration: &Calibration,
+        sensor_on_segment: &[(&str, &str)],
+    ) -> Result<Rig, Error> {
+        let mut sensor_of: Vec<Option<usize>> = vec![None; self.segments.len()];
+        for &(sensor, segment) in sensor_on_segment {
+            let s = calibration
+                .sensor_id(sensor)
+                .ok_or_else(|| Error::NoSuchSensorName {
+                    name: sensor.to_string(),
+                })?;
+            let g = self
+                .segment_index(segment)
+                .ok_or_else(|| Error::UnknownSegment {
+                    name: segment.to_string(),
+                })?;
+            if sensor_of[g].is_some() {
+                return Err(Error::SegmentHasTwoSensors {
+                    segment: segment.to_string(),
+                });
+            }
+            let calibrated = calibration.sensors()[s.index()].seg_from_body_n;
+            if angle_between_rad(calibrated, self.segments[g].seg_from_body_n).to_degrees() > 0.01 {
+                return Err(Error::ModelMismatch {
+                    sensor: sensor.to_string(),
+                });
+            }
+            sensor_of[g] = Some(s.index());
+        }
+        Ok(Rig {
+            skeleton: self.clone(),
+            sensor_of,
+            glob_from_body_n: calibration.glob_from_body_n(),
+        })
+    }
+}
+
+/// A calibration bound to a skeleton: turns each [`Pose`] into a
+/// [`SkeletonPose`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rig {
+    skeleton: Skeleton,
+    sensor_of: Vec<Option<usize>>,
+    glob_from_body_n: Quat,
+}
+
+/// One frame of a skeleton: every segment's orientation in the scene and
+/// relative to its parent, and where its joints are. Reusable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonPose {
+    /// `scene_from_seg` of every segment, (4.2).
+    pub scene_from_seg: Vec<Quat>,
+    /// `parent_from_child` of every segment (for the root, `scene_from_seg`).
+    pub parent_from_child: Vec<Quat>,
+    /// Every segment's proximal joint, in metres in the scene frame.
+    pub joint_m: Vec<Vec3>,
+    /// Every segment's distal end, in metres in the scene frame.
+    pub end_m: Vec<Vec3>,
+}
+
+impl Rig {
+    /// The skeleton.
+    ///
+    /// # Example
+    ///
+    /// See [`Rig::solve`].
+    #[must_use]
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Buffers for [`Rig::solve`]; allocates, `solve` does not.
+    ///
+    /// # Example
+    ///
+    /// See [`Rig::solve`].
+    #[must_use]
+    pub fn new_skeleton_pose(&self) -> SkeletonPose {
+        let n = self.skeleton.segments.len();
+        SkeletonPose {
+            scene_from_seg: vec![Quat::IDENTITY; n],
+            parent_from_child: vec![Quat::IDENTITY; n],
+            joint_m: vec![Vec3::ZERO; n],
+            end_m: vec![Vec3::ZERO; n],
+        }
+    }
+
+    /// One frame: orientations from the calibrated `pose` (see
+    /// [`Calibration::apply`]), positions by forward kinematics from the
+    /// root at `root_m` (metres, scene frame).
+    ///
+    /// ```text
+    /// scene_from_seg   = glob_from_body(N)^-1 * glob_from_seg                (4.2)
+    ///                    (no sensor: scene_from_parent * seg_p_from_seg_c(N))
+    /// parent_from_child = scene_from_parent^-1 * scene_from_child          (3.13)
+    /// joint   = joint_parent + scene_from_parent * seg_from_body_p(N) * origin
+    /// end     = joint + scene_from_seg * seg_from_body(N) * direction * length
+    /// ```
+    ///
+    /// No allocation.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::WrongLength`] if `out` was made by another rig.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+    /// calibration.apply(session.frame(0), &mut pose)?; // N-pose
+    /// rig.solve(&pose, Vec3::ZERO, &mut body)?;
+    /// let ankle = body.end_m[rig.skeleton().segment_index("r_shank").expect("there")];
+    /// assert!((ankle.y + 0.491 * 1.75).abs() < 1e-3); // hip to ankle, straight down
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn solve(&self, pose: &Pose, root_m: Vec3, out: &mut SkeletonPose) -> Result<(), Error> {
+        let n = self.skeleton.segments.len();
+        for len in [
+            out.scene_from_seg.len(),
+            out.parent_from_child.len(),
+            out.joint_m.len(),
+            out.end_m.len(),
+        ] {
+            if len != n {
+                return Err(Error::WrongLength {
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        let glob_from_seg = pose.glob_from_seg_all();
+        for (i, seg) in self.skeleton.segments.iter().enumerate() {
+            let sensor = self.sensor_of[i].filter(|&s| s < glob_from_seg.len());
+            let scene_from_seg = match (sensor, seg.parent) {
+                (Some(s), _) => to_scene(self.glob_from_body_n, glob_from_seg[s]),
+                (None, Some(p)) => {
+                    // rigid to the parent, as in N-pose: seg_p_from_seg_c(N)
+                    let parent = &self.skeleton.segments[p];
+                    canonical(
+                        out.scene_from_seg[p]
+                            * parent.seg_from_body_n
+                            * seg.seg_from_body_n.conjugate(),
+                    )
+                }
+                (None, None) => to_scene(
+                    self.glob_from_body_n,
+                    pose.glob_from_body() * seg.seg_from_body_n.conjugate(),
+                ),
+            };
+            out.scene_from_seg[i] = scene_from_seg;
+            let (joint, parent_from_child) = match seg.parent {
+                None => (
+                    root_m + scene_from_seg * seg.seg_from_body_n * seg.origin_m,
+                    scene_from_seg,
+                ),
+                Some(p) => {
+                    let parent = &self.skeleton.segments[p];
+                    let scene_from_parent = out.scene_from_seg[p];
+                    (
+                        out.joint_m[p] + scene_from_parent * parent.seg_from_body_n * seg.origin_m,
+                        canonical(scene_from_parent.conjugate() * scene_from_seg),
+                    )
+                }
+            };
+            out.joint_m[i] = joint;
+            out.parent_from_child[i] = parent_from_child;
+            out.end_m[i] =
+                joint + scene_from_seg * seg.seg_from_body_n * seg.direction * seg.length_m;
+        }
+        Ok(())
+    }
+}
