@@ -177,6 +177,7 @@ extern crate std;
 mod apply;
 pub mod average;
 pub mod axis_fit;
+pub mod bvh;
 mod calibrate;
 mod eigen;
 mod error;
