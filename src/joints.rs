@@ -263,3 +263,92 @@ fn wrap_deg(d: f32) -> f32 {
         w
     }
 }
+
+/// Every joint angle of the paper's ten-link model, in degrees, from one
+/// [`SkeletonPose`](crate::skeleton::SkeletonPose).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TenLinkAngles {
+    /// Thorax relative to pelvis.
+    pub lumbar: CardanAngles,
+    /// Right hip.
+    pub r_hip: CardanAngles,
+    /// Left hip.
+    pub l_hip: CardanAngles,
+    /// Right knee.
+    pub r_knee: CardanAngles,
+    /// Left knee.
+    pub l_knee: CardanAngles,
+    /// Right shoulder.
+    pub r_shoulder: ShoulderAngles,
+    /// Left shoulder.
+    pub l_shoulder: ShoulderAngles,
+    /// Right elbow.
+    pub r_elbow: CardanAngles,
+    /// Left elbow.
+    pub l_elbow: CardanAngles,
+}
+
+impl TenLinkAngles {
+    /// The angles of every joint of a skeleton that has the ten-link
+    /// model's segment names (see
+    /// [`Skeleton::paper_ten_link`](crate::skeleton::Skeleton::paper_ten_link)),
+    /// from each segment's `parent_from_child`. The shoulders are measured
+    /// against the thorax, the hips against the pelvis.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSegment`](crate::Error::UnknownSegment) for a segment
+    /// name the skeleton lacks; [`Error::WrongLength`](crate::Error::WrongLength)
+    /// if `pose` has another number of segments.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::{joints::TenLinkAngles, skeleton::Skeleton};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+    /// calibration.apply(session.frame(session.phases.tpose.start), &mut pose)?;
+    /// rig.solve(&pose, Vec3::ZERO, &mut body)?;
+    /// let angles = TenLinkAngles::from_pose(rig.skeleton(), &body)?;
+    /// assert!((angles.r_shoulder.elevation_deg - 90.0).abs() < 0.1); // T-pose
+    /// assert!(angles.r_knee.flexion_deg.abs() < 0.1);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn from_pose(
+        skeleton: &crate::skeleton::Skeleton,
+        pose: &crate::skeleton::SkeletonPose,
+    ) -> Result<Self, crate::Error> {
+        let n = skeleton.segments().len();
+        if pose.parent_from_child.len() != n {
+            return Err(crate::Error::WrongLength {
+                expected: n,
+                got: pose.parent_from_child.len(),
+            });
+        }
+        let rel = |name: &str| {
+            skeleton
+                .segment_index(name)
+                .map(|i| pose.parent_from_child[i])
+                .ok_or_else(|| crate::Error::UnknownSegment {
+                    name: alloc::string::String::from(name),
+                })
+        };
+        Ok(Self {
+            lumbar: lumbar_angles(rel("thorax")?),
+            r_hip: hip_angles(rel("r_thigh")?, Side::Right),
+            l_hip: hip_angles(rel("l_thigh")?, Side::Left),
+            r_knee: knee_angles(rel("r_shank")?, Side::Right),
+            l_knee: knee_angles(rel("l_shank")?, Side::Left),
+            r_shoulder: shoulder_angles(rel("r_upper_arm")?, Side::Right),
+            l_shoulder: shoulder_angles(rel("l_upper_arm")?, Side::Left),
+            r_elbow: elbow_angles(rel("r_forearm")?, Side::Right),
+            l_elbow: elbow_angles(rel("l_forearm")?, Side::Left),
+        })
+    }
+}

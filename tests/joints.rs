@@ -287,3 +287,64 @@ fn a_simulated_movement_gives_the_angles_it_was_built_from() {
     assert!(hip_range > 20.0, "hip flexion range {hip_range}");
     assert!(knee_max > 15.0, "knee flexion max {knee_max}");
 }
+
+/// The whole ten-link set from a solved skeleton equals the joint functions
+/// applied to each segment's `parent_from_child`, and refuses a skeleton
+/// without the ten-link names.
+#[test]
+fn ten_link_angles_collect_every_joint_of_the_model() {
+    use mimu_calib::joints::TenLinkAngles;
+    use mimu_calib::sim::SEGMENT_NAMES;
+    use mimu_calib::skeleton::{SegmentSpec, Skeleton, SkeletonBuilder};
+    let s = Session::generate(&SessionConfig {
+        movement_s: 2.0,
+        ..SessionConfig::default()
+    });
+    let cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("ok");
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let rig = Skeleton::paper_ten_link()
+        .bind(&cal, &pairs)
+        .expect("binds");
+    let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
+    cal.apply(s.frame(s.phases.movement.end - 1), &mut pose)
+        .expect("valid");
+    rig.solve(&pose, Vec3::ZERO, &mut body).expect("same rig");
+    let a = TenLinkAngles::from_pose(rig.skeleton(), &body).expect("ten-link names");
+    assert_eq!(
+        a.r_knee,
+        knee_angles(body.parent_from_child[R_SHANK], Side::Right)
+    );
+    assert_eq!(
+        a.l_hip,
+        hip_angles(body.parent_from_child[L_THIGH], Side::Left)
+    );
+    assert_eq!(
+        a.l_shoulder,
+        shoulder_angles(body.parent_from_child[L_UPPER_ARM], Side::Left)
+    );
+    let mut b = SkeletonBuilder::new();
+    b.add(SegmentSpec {
+        name: "pelvis",
+        parent: None,
+        origin_m: Vec3::ZERO,
+        direction: Vec3::Y,
+        length_m: 0.1,
+        seg_from_body_n: Quat::IDENTITY,
+    })
+    .expect("valid");
+    let tiny = b.build().expect("one segment");
+    let one = mimu_calib::skeleton::SkeletonPose {
+        scene_from_seg: vec![Quat::IDENTITY],
+        parent_from_child: vec![Quat::IDENTITY],
+        joint_m: vec![Vec3::ZERO],
+        end_m: vec![Vec3::ZERO],
+    };
+    assert!(matches!(
+        TenLinkAngles::from_pose(&tiny, &one),
+        Err(mimu_calib::Error::UnknownSegment { .. })
+    ));
+}
