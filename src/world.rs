@@ -258,6 +258,28 @@ pub fn bno055_quat_from_bytes(bytes: [u8; 8]) -> Result<Quat, Error> {
     bno055_quat_from_registers([r(0), r(1), r(2), r(3)])
 }
 
+/// A BNO055 reading straight from its registers to `glob_from_sensor` in
+/// the world `world`: [`bno055_quat_from_registers`], then
+/// [`convert_orientation`] from [`World::Bno055`].
+///
+/// # Errors
+///
+/// As [`bno055_quat_from_registers`].
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Vec3, world::{World, bno055_glob_from_sensor}};
+///
+/// // A chip lying flat, its x axis to the east: identity in the BNO055 world.
+/// let gl = bno055_glob_from_sensor([16384, 0, 0, 0], World::OpenGl)?;
+/// assert!((gl * Vec3::Z).abs_diff_eq(Vec3::Y, 1e-6)); // the chip's z is OpenGL's up
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn bno055_glob_from_sensor(raw: [i16; 4], world: World) -> Result<Quat, Error> {
+    convert_orientation(bno055_quat_from_registers(raw)?, World::Bno055, world)
+}
+
 /// The BNO055's axis-remap placements P0 to P7 (datasheet, section 3.4),
 /// as written to `AXIS_MAP_CONFIG` (0x41) and `AXIS_MAP_SIGN` (0x42). P1 is
 /// the power-on default. Each is a rotation from the chip's own axes to
