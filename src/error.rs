@@ -175,6 +175,14 @@ pub enum Error {
         /// The sensor's name.
         sensor: String,
     },
+    /// A clock-synchronisation exchange whose timestamps cannot be (a
+    /// response before its request, or a negative round trip).
+    BadExchange,
+    /// A received packet is unusable.
+    BadPacket {
+        /// What is wrong with it.
+        fault: crate::wire::PacketFault,
+    },
     /// Two sensors were given the same name.
     DuplicateSensor {
         /// The name.
@@ -267,6 +275,12 @@ impl From<Fault> for Error {
     }
 }
 
+impl From<crate::wire::PacketFault> for Error {
+    fn from(fault: crate::wire::PacketFault) -> Self {
+        Self::BadPacket { fault }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -342,6 +356,11 @@ impl fmt::Display for Error {
                 f,
                 "sensor {sensor:?} was calibrated with another seg_from_body_n than its segment has"
             ),
+            Self::BadExchange => f.write_str(
+                "clock exchange timestamps are impossible (a response before its request, or a \
+                 negative round trip)",
+            ),
+            Self::BadPacket { fault } => write!(f, "bad packet: {fault}"),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
             Self::DuplicateReference { name } => write!(
                 f,

@@ -179,6 +179,7 @@ pub mod average;
 pub mod axis_fit;
 pub mod bvh;
 mod calibrate;
+pub mod clock;
 mod eigen;
 mod error;
 pub mod formulas;
@@ -193,6 +194,7 @@ mod saved;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 pub mod skeleton;
+pub mod wire;
 pub mod world;
 
 pub use apply::Pose;
