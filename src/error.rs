@@ -175,6 +175,8 @@ pub enum Error {
         /// The sensor's name.
         sensor: String,
     },
+    /// A frame rate or latency that is not positive and finite.
+    BadRate,
     /// A clock-synchronisation exchange whose timestamps cannot be (a
     /// response before its request, or a negative round trip).
     BadExchange,
@@ -356,6 +358,7 @@ impl fmt::Display for Error {
                 f,
                 "sensor {sensor:?} was calibrated with another seg_from_body_n than its segment has"
             ),
+            Self::BadRate => f.write_str("a rate or latency is not positive and finite"),
             Self::BadExchange => f.write_str(
                 "clock exchange timestamps are impossible (a response before its request, or a \
                  negative round trip)",

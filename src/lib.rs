@@ -194,6 +194,7 @@ mod saved;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 pub mod skeleton;
+pub mod stream;
 pub mod wire;
 pub mod world;
 
