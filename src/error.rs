@@ -175,6 +175,18 @@ pub enum Error {
         /// The sensor's name.
         sensor: String,
     },
+    /// A malformed line of a CSV recording.
+    BadCsvLine {
+        /// The line, 1-based (the header is line 1).
+        line: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    Io {
+        /// The underlying error, as text.
+        reason: String,
+    },
     /// A frame rate or latency that is not positive and finite.
     BadRate,
     /// A clock-synchronisation exchange whose timestamps cannot be (a
@@ -358,6 +370,8 @@ impl fmt::Display for Error {
                 f,
                 "sensor {sensor:?} was calibrated with another seg_from_body_n than its segment has"
             ),
+            Self::BadCsvLine { line, reason } => write!(f, "line {line}: {reason}"),
+            Self::Io { reason } => write!(f, "input/output failed: {reason}"),
             Self::BadRate => f.write_str("a rate or latency is not positive and finite"),
             Self::BadExchange => f.write_str(
                 "clock exchange timestamps are impossible (a response before its request, or a \

@@ -161,6 +161,7 @@
 //!   crate needs `alloc`). One of `std` and `libm` must be on.
 //! - `serde`: `Serialize` and `Deserialize` on every public data type.
 //! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
+//! - `csv`: recordings as CSV files, [`record`] (needs `std`).
 #![no_std]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
@@ -186,6 +187,9 @@ pub mod formulas;
 pub mod joints;
 mod math;
 mod paper;
+#[cfg(feature = "csv")]
+#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+pub mod record;
 mod report;
 pub mod rotation;
 #[cfg(feature = "serde")]

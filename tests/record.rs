@@ -1,0 +1,154 @@
+//! CSV recordings: a session written and read back calibrates the same;
+//! the real recording in tests/data reads; every malformed line is named.
+
+use mimu_calib::record::{PhaseMark, Recording};
+use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase};
+use proptest::prelude::*;
+
+fn recording_of(s: &Session) -> Recording {
+    let rate = f64::from(s.config.rate_hz);
+    let t = |k: usize| k as f64 / rate;
+    let mark = |phase, r: &std::ops::Range<usize>| PhaseMark {
+        phase,
+        start_s: t(r.start),
+        end_s: t(r.end),
+    };
+    Recording {
+        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
+        frames: (0..s.n_frames())
+            .map(|k| (t(k), s.frame(k).to_vec()))
+            .collect(),
+        phases: vec![
+            mark(Some(Phase::NPose), &s.phases.npose),
+            mark(Some(Phase::Raise), &s.phases.raise),
+            mark(Some(Phase::TPose), &s.phases.tpose),
+            mark(None, &s.phases.movement),
+        ],
+    }
+}
+
+#[test]
+fn a_written_session_reads_back_and_calibrates_the_same() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.4,
+        movement_s: 1.0,
+        ..SessionConfig::default()
+    });
+    let rec = recording_of(&s);
+    let (mut samples, mut phases) = (Vec::new(), Vec::new());
+    rec.write_samples(&mut samples).expect("in memory");
+    rec.write_phases(&mut phases).expect("in memory");
+    let mut back = Recording::read_samples(samples.as_slice()).expect("valid");
+    back.read_phases(phases.as_slice()).expect("valid");
+    assert_eq!(back, rec); // f32 and f64 print and parse back exactly
+
+    let direct = s
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("ok");
+    let mut cal = Calibrator::new(s.config.up_glob, CalibrationOptions::default());
+    for (i, name) in back.sensors.iter().enumerate() {
+        cal.add_sensor(name, Session::role(i)).expect("distinct");
+    }
+    back.replay_into(&mut cal).expect("valid frames");
+    let replayed = cal.finish(Method::Robust).expect("ok");
+    assert_eq!(replayed.glob_from_body_n(), direct.glob_from_body_n());
+    assert_eq!(replayed.sensors(), direct.sensors());
+}
+
+#[test]
+fn the_real_opensense_recording_reads() {
+    let r =
+        Recording::read_samples(include_str!("data/opensense/orientations_0_2s.csv").as_bytes())
+            .expect("the shared layout");
+    assert_eq!(r.sensors.len(), 8);
+    assert_eq!(r.sensors[4], "pelvis_imu");
+    assert_eq!(r.frames.len(), 200);
+    assert!((r.frames[199].0 - 1.99).abs() < 1e-9);
+    assert!(
+        r.frames
+            .iter()
+            .all(|(_, f)| f.iter().all(|q| (q.length() - 1.0).abs() < 1e-5))
+    );
+}
+
+fn line_of(e: Result<Recording, Error>) -> (usize, String) {
+    match e {
+        Err(Error::BadCsvLine { line, reason }) => (line, reason),
+        other => unreachable!("expected a bad line: {other:?}"),
+    }
+}
+
+#[test]
+fn every_malformed_line_is_named() {
+    let h = "t_s,sensor,w,x,y,z\n";
+    let cases: [(String, usize, &str); 9] = [
+        ("t,sensor,w,x,y,z\n0,a,1,0,0,0\n".into(), 1, "header"),
+        (format!("{h}0,a,1,0,0\n"), 2, "5 fields"),
+        (
+            format!("{h}0,a,1,0,0,0\n0,b,1,0,zero,0\n"),
+            3,
+            "not a number",
+        ),
+        (format!("{h}0,a,1,0,0,NaN\n"), 2, "not finite"),
+        (
+            format!("{h}0.1,a,1,0,0,0\n0.05,a,1,0,0,0\n"),
+            3,
+            "goes back",
+        ),
+        (format!("{h}0,a,1,0,0,0\n0,a,1,0,0,0\n"), 3, "twice"),
+        (
+            format!("{h}0,a,1,0,0,0\n0,b,1,0,0,0\n0.1,a,1,0,0,0\n0.1,c,1,0,0,0\n"),
+            5,
+            "unknown sensor",
+        ),
+        (
+            format!("{h}0,a,1,0,0,0\n0,b,1,0,0,0\n0.1,a,1,0,0,0\n0.2,a,1,0,0,0\n"),
+            4,
+            "lacks sensor",
+        ),
+        (
+            format!("{h}0,a,1,0,0,0\n0,b,1,0,0,0\n0.1,b,1,0,0,0\n"),
+            4,
+            "lacks sensor",
+        ),
+    ];
+    for (text, line, what) in cases {
+        let (got, reason) = line_of(Recording::read_samples(text.as_bytes()));
+        assert_eq!(got, line, "{what}: {reason}");
+        assert!(reason.contains(what), "{what}: {reason}");
+    }
+    let mut r = Recording::default();
+    for (text, line) in [
+        ("t_start_s,t_end_s,phase\n0,1,npose\n1,2,sideways\n", 3),
+        ("t_start_s,t_end_s,phase\n2,1,npose\n", 2),
+        ("t_start_s,t_end_s,phase\n0,x,npose\n", 2),
+        ("t_start_s,t_end_s\n", 1),
+    ] {
+        assert!(
+            matches!(r.read_phases(text.as_bytes()), Err(Error::BadCsvLine { line: l, .. }) if l == line),
+            "{text}"
+        );
+    }
+}
+
+proptest! {
+    /// Any bytes, or a valid file with one byte changed: read or refused,
+    /// never a panic.
+    #[test]
+    fn no_file_makes_the_reader_panic(
+        junk in proptest::collection::vec(any::<u8>(), 0..200),
+        at in any::<proptest::sample::Index>(),
+        byte in any::<u8>(),
+    ) {
+        let _ = Recording::read_samples(junk.as_slice());
+        let mut valid = b"t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0,b,0,1,0,0\n0.01,a,1,0,0,0\n0.01,b,0,1,0,0\n".to_vec();
+        let i = at.index(valid.len());
+        valid[i] = byte;
+        let _ = Recording::read_samples(valid.as_slice());
+        let mut r = Recording::default();
+        let _ = r.read_phases(junk.as_slice());
+    }
+}
