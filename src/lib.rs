@@ -185,6 +185,9 @@ mod eigen;
 mod error;
 pub mod formulas;
 pub mod joints;
+#[cfg(feature = "std")]
+#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
+pub mod live;
 mod math;
 mod paper;
 #[cfg(feature = "csv")]

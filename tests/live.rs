@@ -1,0 +1,142 @@
+//! The live system end to end on loopback: ten simulated boards, each with
+//! its own clock offset, drift, jitter and packet losses, streaming a
+//! simulated session over UDP to the host, which synchronises their clocks,
+//! assembles frames, and calibrates from them.
+
+#![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
+
+mod common;
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use common::angle_deg;
+use mimu_calib::live::{BoardSim, Host, spawn_simulated_board};
+use mimu_calib::record::{PhaseMark, Recording};
+use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat};
+
+#[test]
+fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
+    let session = Arc::new(Session::generate(&SessionConfig {
+        seed: 3,
+        noise_deg: 0.3,
+        npose_s: 1.5,
+        raise_s: 1.2,
+        tpose_s: 1.5,
+        movement_s: 0.5,
+        ..SessionConfig::default()
+    }));
+    let mut host = Host::bind("127.0.0.1:0", N_SEGMENTS, 100.0, 0.06).expect("a loopback port");
+    let start_after = Duration::from_millis(500); // time for the clocks to sync first
+    let boards: Vec<_> = (0..N_SEGMENTS)
+        .map(|i| {
+            let sim = BoardSim {
+                offset_s: 1000.0 * (i as f64 + 1.0),
+                drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
+                jitter_ms: 0.5,
+                lose_every: if i % 3 == 0 { 41 } else { 0 },
+            };
+            let id = u16::try_from(i).expect("ten");
+            spawn_simulated_board(
+                id,
+                Arc::clone(&session),
+                sim,
+                host.local_addr().expect("bound"),
+                host.epoch(),
+                start_after,
+            )
+            .expect("a loopback port")
+        })
+        .collect();
+
+    let duration = start_after + Duration::from_secs_f64(session.n_frames() as f64 / 100.0 + 0.3);
+    let end = host.epoch() + duration;
+    let mut frames: Vec<(f64, Vec<Quat>)> = Vec::new();
+    let mut frame = vec![Quat::IDENTITY; N_SEGMENTS];
+    while Instant::now() < end {
+        host.poll_until(Instant::now() + Duration::from_millis(5))
+            .expect("socket");
+        while let Some(t) = host.next_frame(&mut frame) {
+            // the session's own time of this host time
+            let s = (t - start_after.as_secs_f64() * 1e6) / 1e6;
+            frames.push((s, frame.clone()));
+        }
+    }
+    let simulated_losses: u64 = boards
+        .into_iter()
+        .map(|b| b.join().expect("board thread"))
+        .sum();
+    let seen_losses: u64 = (0..N_SEGMENTS)
+        .map(|i| host.status(i).expect("board").lost)
+        .sum();
+    assert_eq!(
+        seen_losses, simulated_losses,
+        "losses beyond the simulated ones"
+    );
+    assert!(simulated_losses > 0);
+    assert_eq!(host.bad_packets, 0);
+    for i in 0..N_SEGMENTS {
+        let st = host.status(i).expect("board");
+        assert!(st.synced && st.dropped == 0, "board {i}: {st:?}");
+    }
+
+    // The phases, by the session's clock, 0.1 s inside each window.
+    let rate = 100.0;
+    let window =
+        |r: &std::ops::Range<usize>| (r.start as f64 / rate + 0.1, r.end as f64 / rate - 0.1);
+    let p = &session.phases;
+    let marks = [
+        (Phase::NPose, window(&p.npose)),
+        (Phase::Raise, window(&p.raise)),
+        (Phase::TPose, window(&p.tpose)),
+    ];
+    let recording = Recording {
+        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
+        frames,
+        phases: marks
+            .iter()
+            .map(|&(phase, (a, b))| PhaseMark {
+                phase: Some(phase),
+                start_s: a,
+                end_s: b,
+            })
+            .collect(),
+    };
+    let calibrate = |r: &Recording| {
+        let mut cal = Calibrator::new(session.config.up_glob, CalibrationOptions::default());
+        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+            cal.add_sensor(name, Session::role(i)).expect("distinct");
+        }
+        r.replay_into(&mut cal).expect("valid frames");
+        cal.finish(Method::Robust).expect("calibrates")
+    };
+    let live = calibrate(&recording);
+    assert!(
+        live.report().sensors.iter().all(|s| s.npose.used > 50),
+        "{}",
+        live.report()
+    );
+
+    // Against the truth: 0.3 degree of noise per sample averaged over 100 or
+    // more samples, the BNO055's 2^-14 steps (0.007 degree) and sub-
+    // millisecond clock errors during still poses leave a few hundredths of
+    // a degree; 0.5 degree leaves room for a slow thread.
+    let t = &session.truth;
+    let heading = angle_deg(live.glob_from_body_n(), t.glob_from_body_n);
+    assert!(heading < 0.5, "heading {heading}");
+    for i in 0..N_SEGMENTS {
+        let e = angle_deg(live.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]);
+        assert!(e < 0.5, "{}: {e}", SEGMENT_NAMES[i]);
+    }
+
+    // The recording, written and read back, calibrates to the same.
+    let (mut samples, mut phases) = (Vec::new(), Vec::new());
+    recording.write_samples(&mut samples).expect("in memory");
+    recording.write_phases(&mut phases).expect("in memory");
+    let mut back = Recording::read_samples(samples.as_slice()).expect("valid");
+    back.read_phases(phases.as_slice()).expect("valid");
+    let offline = calibrate(&back);
+    assert_eq!(offline.sensors(), live.sensors());
+    assert_eq!(offline.glob_from_body_n(), live.glob_from_body_n());
+}
