@@ -55,6 +55,60 @@ fn bad(line: usize, reason: impl ToString) -> Error {
     }
 }
 
+/// Reads CSV rows: checks the header (line 1), then hands every row with
+/// exactly `header.len()` fields to `row` with its line number. Returns the
+/// last line's number.
+fn for_each_row(
+    input: impl Read,
+    header: &[&str],
+    mut row: impl FnMut(usize, &csv::StringRecord) -> Result<(), Error>,
+) -> Result<usize, Error> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(input);
+    let mut record = csv::StringRecord::new();
+    let mut line = 0usize;
+    loop {
+        match r.read_record(&mut record) {
+            Ok(false) => return Ok(line),
+            Ok(true) => line += 1,
+            Err(e) => return Err(bad(line + 1, e)),
+        }
+        if line == 1 {
+            if record.iter().collect::<Vec<_>>() != header {
+                return Err(bad(
+                    1,
+                    format_args!("the header is not {}", header.join(",")),
+                ));
+            }
+            continue;
+        }
+        if record.len() != header.len() {
+            return Err(bad(
+                line,
+                format_args!("{} fields, expected {}", record.len(), header.len()),
+            ));
+        }
+        row(line, &record)?;
+    }
+}
+
+/// Field `i` of `record` (on `line`) as a finite number.
+fn finite_field(record: &csv::StringRecord, i: usize, line: usize) -> Result<f64, Error> {
+    let v: f64 = record[i].trim().parse().map_err(|_| {
+        bad(
+            line,
+            format_args!("field {} ({:?}) is not a number", i + 1, &record[i]),
+        )
+    })?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(line, format_args!("field {} is not finite", i + 1)))
+    }
+}
+
 impl Recording {
     /// Writes the samples, `t_s,sensor,w,x,y,z`.
     ///
@@ -159,105 +213,75 @@ impl Recording {
     /// # Ok::<(), Error>(())
     /// ```
     pub fn read_samples(input: impl Read) -> Result<Self, Error> {
-        let mut r = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .from_reader(input);
         let mut rec = Self::default();
         let mut current: Option<(f64, Vec<Option<Quat>>)> = None;
         let mut first_frame_done = false;
         let mut names_first: Vec<String> = Vec::new();
-        let mut record = csv::StringRecord::new();
-        let mut line = 0usize;
-        loop {
-            match r.read_record(&mut record) {
-                Ok(false) => break,
-                Ok(true) => line += 1,
-                Err(e) => return Err(bad(line + 1, e)),
-            }
-            if line == 1 {
-                if record.iter().collect::<Vec<_>>() != ["t_s", "sensor", "w", "x", "y", "z"] {
-                    return Err(bad(1, "the header is not t_s,sensor,w,x,y,z"));
+        let last = for_each_row(
+            input,
+            &["t_s", "sensor", "w", "x", "y", "z"],
+            |line, record| {
+                let num = |i: usize| finite_field(record, i, line);
+                let t = num(0)?;
+                let name = record[1].to_string();
+                #[allow(clippy::cast_possible_truncation)]
+                let q = Quat::from_xyzw(
+                    num(3)? as f32,
+                    num(4)? as f32,
+                    num(5)? as f32,
+                    num(2)? as f32,
+                );
+                // A new frame at a new time.
+                let new_frame = match &current {
+                    None => true,
+                    Some((ct, _)) => {
+                        if t < *ct {
+                            return Err(bad(line, format_args!("time {t} goes back from {ct}")));
+                        }
+                        t > *ct
+                    }
+                };
+                if new_frame {
+                    if let Some(done) = current.take() {
+                        if !first_frame_done {
+                            rec.sensors = core::mem::take(&mut names_first);
+                            first_frame_done = true;
+                        }
+                        // an incomplete frame is named by its last line
+                        rec.push_frame(done, line - 1)?;
+                    }
+                    current = Some((t, Vec::new()));
                 }
-                continue;
-            }
-            if record.len() != 6 {
-                return Err(bad(
-                    line,
-                    format_args!("{} fields, expected 6", record.len()),
-                ));
-            }
-            let num = |i: usize| -> Result<f64, Error> {
-                let v: f64 = record[i].trim().parse().map_err(|_| {
-                    bad(
-                        line,
-                        format_args!("field {} ({:?}) is not a number", i + 1, &record[i]),
-                    )
-                })?;
-                if v.is_finite() {
-                    Ok(v)
+                let Some((_, slots)) = current.as_mut() else {
+                    return Ok(());
+                };
+                if first_frame_done {
+                    let i = rec
+                        .sensors
+                        .iter()
+                        .position(|n| *n == name)
+                        .ok_or_else(|| bad(line, format_args!("unknown sensor {name:?}")))?;
+                    if slots.len() < rec.sensors.len() {
+                        slots.resize(rec.sensors.len(), None);
+                    }
+                    if slots[i].replace(q).is_some() {
+                        return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
+                    }
                 } else {
-                    Err(bad(line, format_args!("field {} is not finite", i + 1)))
-                }
-            };
-            let t = num(0)?;
-            let name = record[1].to_string();
-            #[allow(clippy::cast_possible_truncation)]
-            let q = Quat::from_xyzw(
-                num(3)? as f32,
-                num(4)? as f32,
-                num(5)? as f32,
-                num(2)? as f32,
-            );
-            // A new frame at a new time.
-            let new_frame = match &current {
-                None => true,
-                Some((ct, _)) => {
-                    if t < *ct {
-                        return Err(bad(line, format_args!("time {t} goes back from {ct}")));
+                    if names_first.contains(&name) {
+                        return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
                     }
-                    t > *ct
+                    names_first.push(name);
+                    slots.push(Some(q));
                 }
-            };
-            if new_frame {
-                if let Some(done) = current.take() {
-                    if !first_frame_done {
-                        rec.sensors = core::mem::take(&mut names_first);
-                        first_frame_done = true;
-                    }
-                    // an incomplete frame is named by its last line
-                    rec.push_frame(done, line - 1)?;
-                }
-                current = Some((t, Vec::new()));
-            }
-            let Some((_, slots)) = current.as_mut() else {
-                continue;
-            };
-            if first_frame_done {
-                let i = rec
-                    .sensors
-                    .iter()
-                    .position(|n| *n == name)
-                    .ok_or_else(|| bad(line, format_args!("unknown sensor {name:?}")))?;
-                if slots.len() < rec.sensors.len() {
-                    slots.resize(rec.sensors.len(), None);
-                }
-                if slots[i].replace(q).is_some() {
-                    return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
-                }
-            } else {
-                if names_first.contains(&name) {
-                    return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
-                }
-                names_first.push(name);
-                slots.push(Some(q));
-            }
-        }
+                Ok(())
+            },
+        )?;
         if let Some(done) = current.take() {
             if !first_frame_done {
                 rec.sensors = names_first;
             }
-            rec.push_frame(done, line)?;
+            rec.push_frame(done, last)?;
         }
         Ok(rec)
     }
@@ -309,42 +333,12 @@ impl Recording {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn read_phases(&mut self, input: impl Read) -> Result<(), Error> {
-        let mut r = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .from_reader(input);
-        let mut record = csv::StringRecord::new();
-        let mut line = 0usize;
         let mut phases = Vec::new();
-        loop {
-            match r.read_record(&mut record) {
-                Ok(false) => break,
-                Ok(true) => line += 1,
-                Err(e) => return Err(bad(line + 1, e)),
-            }
-            if line == 1 {
-                if record.iter().collect::<Vec<_>>() != ["t_start_s", "t_end_s", "phase"] {
-                    return Err(bad(1, "the header is not t_start_s,t_end_s,phase"));
-                }
-                continue;
-            }
-            if record.len() != 3 {
-                return Err(bad(
-                    line,
-                    format_args!("{} fields, expected 3", record.len()),
-                ));
-            }
-            let num = |i: usize| -> Result<f64, Error> {
-                record[i]
-                    .trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        bad(line, format_args!("field {} is not a finite number", i + 1))
-                    })
-            };
-            let (start_s, end_s) = (num(0)?, num(1)?);
+        for_each_row(input, &["t_start_s", "t_end_s", "phase"], |line, record| {
+            let (start_s, end_s) = (
+                finite_field(record, 0, line)?,
+                finite_field(record, 1, line)?,
+            );
             if end_s < start_s {
                 return Err(bad(line, "the phase ends before it starts"));
             }
@@ -360,7 +354,8 @@ impl Recording {
                 start_s,
                 end_s,
             });
-        }
+            Ok(())
+        })?;
         self.phases = phases;
         Ok(())
     }
