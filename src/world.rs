@@ -179,6 +179,11 @@ pub fn convert_vector(v: Vec3, from: World, to: World) -> Vec3 {
 /// rotation even where `M` is a mirror: with `P = -M`, a rotation, it equals
 /// `P * R * P^-1`.
 ///
+/// Going from a right-handed world to another right-handed one by way of
+/// a left-handed one relabels the sensor frame (twice mirrored, by
+/// different relabellings), so it differs from the direct conversion by a
+/// fixed rotation on the right; a round trip `a -> b -> a` is exact.
+///
 /// # Errors
 ///
 /// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad quaternion.
