@@ -6,9 +6,9 @@ mod common;
 use common::angle_deg;
 use mimu_calib::bvh::{rest_from_child, write_frame, write_hierarchy, write_motion_header};
 use mimu_calib::glam::EulerRot;
-use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::skeleton::{Skeleton, SkeletonPose};
-use mimu_calib::{CalibrationOptions, Method, Quat, Vec3};
+use mimu_calib::{Quat, Vec3};
 
 /// A minimal BVH reader: joint names and offsets in file order, channel
 /// counts, and the motion's values.
@@ -93,12 +93,8 @@ fn a_written_bvh_parses_back_to_its_skeleton_and_every_frames_rotations() {
         movement_s: 2.0,
         ..SessionConfig::default()
     });
-    let cal = s
-        .calibrator(CalibrationOptions::default())
-        .expect("valid")
-        .finish(Method::Robust)
-        .expect("ok");
-    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let cal = common::robust(&s);
+    let pairs = common::all_sensors();
     let skeleton = Skeleton::paper_ten_link();
     let rig = skeleton.bind(&cal, &pairs).expect("binds");
     let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
@@ -168,12 +164,8 @@ fn a_written_bvh_parses_back_to_its_skeleton_and_every_frames_rotations() {
 #[test]
 fn the_n_pose_frame_is_all_zero_angles() {
     let s = Session::generate(&SessionConfig::default());
-    let cal = s
-        .calibrator(CalibrationOptions::default())
-        .expect("valid")
-        .finish(Method::Robust)
-        .expect("ok");
-    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let cal = common::robust(&s);
+    let pairs = common::all_sensors();
     let skeleton = Skeleton::paper_ten_link();
     let rig = skeleton.bind(&cal, &pairs).expect("binds");
     let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());

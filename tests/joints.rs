@@ -294,18 +294,13 @@ fn a_simulated_movement_gives_the_angles_it_was_built_from() {
 #[test]
 fn ten_link_angles_collect_every_joint_of_the_model() {
     use mimu_calib::joints::TenLinkAngles;
-    use mimu_calib::sim::SEGMENT_NAMES;
     use mimu_calib::skeleton::{SegmentSpec, Skeleton, SkeletonBuilder};
     let s = Session::generate(&SessionConfig {
         movement_s: 2.0,
         ..SessionConfig::default()
     });
-    let cal = s
-        .calibrator(CalibrationOptions::default())
-        .expect("valid")
-        .finish(Method::Robust)
-        .expect("ok");
-    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let cal = common::robust(&s);
+    let pairs = common::all_sensors();
     let rig = Skeleton::paper_ten_link()
         .bind(&cal, &pairs)
         .expect("binds");

@@ -3,12 +3,12 @@
 
 mod common;
 
-use common::angle_deg;
+use common::{all_sensors, angle_deg};
 use mimu_calib::sim::{
     L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };
 use mimu_calib::skeleton::{SegmentSpec, Skeleton, SkeletonBuilder, winter};
-use mimu_calib::{Calibration, CalibrationOptions, Error, Method, Quat, Vec3};
+use mimu_calib::{Calibration, Error, Quat, Vec3};
 
 fn spec<'a>(name: &'a str, parent: Option<&'a str>) -> SegmentSpec<'a> {
     SegmentSpec {
@@ -100,16 +100,8 @@ fn the_ten_link_model_has_winters_proportions_at_any_height() {
 
 fn calibrated(config: &SessionConfig) -> (Session, Calibration) {
     let s = Session::generate(config);
-    let c = s
-        .calibrator(CalibrationOptions::default())
-        .expect("valid")
-        .finish(Method::Robust)
-        .expect("calibrates");
+    let c = common::robust(&s);
     (s, c)
-}
-
-fn all_sensors() -> Vec<(&'static str, &'static str)> {
-    SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect()
 }
 
 /// In N-pose every joint is where the model puts it, and every joint

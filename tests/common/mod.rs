@@ -108,3 +108,20 @@ pub fn calibrate_paper(
         &PaperOptions::default(),
     )
 }
+
+/// The session calibrated with the robust method.
+pub fn robust(session: &Session) -> mimu_calib::Calibration {
+    session
+        .calibrator(mimu_calib::CalibrationOptions::default())
+        .expect("simulated frames are valid")
+        .finish(mimu_calib::Method::Robust)
+        .expect("calibrates")
+}
+
+/// Every simulated sensor on the segment of its name.
+pub fn all_sensors() -> Vec<(&'static str, &'static str)> {
+    mimu_calib::sim::SEGMENT_NAMES
+        .iter()
+        .map(|n| (*n, *n))
+        .collect()
+}
