@@ -235,6 +235,26 @@ impl<const N: usize> ClockSync<N> {
         })
     }
 
+    /// A host time turned into the board's clock, in microseconds, with the
+    /// current estimate; `None` before the first exchange.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::clock::{ClockSync, Exchange};
+    ///
+    /// let mut sync: ClockSync<8> = ClockSync::new();
+    /// sync.push(Exchange { host_send_us: 0, device_receive_us: 500_010, device_send_us: 500_020, host_receive_us: 30 })?;
+    /// let device = sync.host_to_device_us(100_000.0).expect("one exchange");
+    /// assert!((device - 600_000.0).abs() < 20.0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn host_to_device_us(&self, host_us: f64) -> Option<f64> {
+        let e = self.estimate()?;
+        Some(host_us + e.offset_us + e.drift_ppm * 1e-6 * (host_us - e.at_host_us))
+    }
+
     /// A board timestamp turned into host time, in microseconds, with the
     /// current estimate; `None` before the first exchange.
     ///

@@ -197,12 +197,40 @@ pub struct SensorStatus {
     pub synced: bool,
 }
 
+/// One board: its samples, kept on its own clock (monotonic by nature, so
+/// that a change of the clock estimate never reorders them), and the
+/// clock's estimate to go between host and board time.
 struct SensorStream {
     resampler: Resampler,
     clock: ClockSync,
+    /// Before the first clock exchange: board time minus host arrival time
+    /// of the newest sample (network delay included).
+    unsynced_offset_us: Option<f64>,
     last_seq: Option<u32>,
     recent: VecDeque<f64>,
     status: SensorStatus,
+}
+
+impl SensorStream {
+    fn host_to_device(&self, host_us: f64) -> Option<f64> {
+        self.clock
+            .host_to_device_us(host_us)
+            .or_else(|| self.unsynced_offset_us.map(|o| host_us + o))
+    }
+
+    #[allow(clippy::cast_possible_truncation)]
+    fn device_to_host(&self, device_us: f64) -> Option<f64> {
+        self.clock
+            .device_to_host_us(device_us as i64)
+            .or_else(|| self.unsynced_offset_us.map(|o| device_us - o))
+    }
+
+    /// The newest sample's time, on the host clock.
+    fn newest_host(&self) -> Option<f64> {
+        self.resampler
+            .newest_us()
+            .and_then(|d| self.device_to_host(d))
+    }
 }
 
 /// Many sensors' streams, each on its own clock and rate, into frames on
@@ -264,6 +292,7 @@ impl Assembler {
             .map(|_| SensorStream {
                 resampler: Resampler::new(options),
                 clock: ClockSync::new(),
+                unsynced_offset_us: None,
                 last_seq: None,
                 recent: VecDeque::new(),
                 status: SensorStatus {
@@ -345,19 +374,25 @@ impl Assembler {
             }
         }
         s.last_seq = Some(seq);
-        let t = i64::try_from(device_time_us)
-            .ok()
-            .and_then(|d| s.clock.device_to_host_us(d))
-            .unwrap_or(host_receive_us);
-        if emitted_until.is_some_and(|e| t < e) {
+        #[allow(clippy::cast_precision_loss)]
+        let device_us = device_time_us as f64;
+        if !s.status.synced {
+            s.unsynced_offset_us = Some(device_us - host_receive_us);
+        }
+        if s.device_to_host(device_us)
+            .zip(emitted_until)
+            .is_some_and(|(t, e)| t < e)
+        {
             s.status.late += 1;
         }
-        if s.resampler.push(t, q) != Pushed::Accepted {
+        // Kept on the board's own clock: only a real reordering or a repeat
+        // of the board's timestamps is dropped.
+        if s.resampler.push(device_us, q) != Pushed::Accepted {
             s.status.dropped += 1;
             return Ok(());
         }
-        s.recent.push_back(t);
-        while s.recent.front().is_some_and(|&f| f < t - 1e6) {
+        s.recent.push_back(device_us);
+        while s.recent.front().is_some_and(|&f| f < device_us - 1e6) {
             s.recent.pop_front();
         }
         s.status.rate_hz = s.recent.len() as f64;
@@ -381,7 +416,10 @@ impl Assembler {
             let start = self
                 .sensors
                 .iter()
-                .map(|s| s.resampler.samples.front().map(|&(t, _)| t))
+                .map(|s| {
+                    let &(first, _) = s.resampler.samples.front()?;
+                    s.device_to_host(first)
+                })
                 .try_fold(f64::MIN, |m, t| t.map(|t| m.max(t)))?;
             self.next_us = Some(start);
         }
@@ -394,7 +432,7 @@ impl Assembler {
             // Wait while a sensor has nothing at or after t yet but may still
             // send it (a late or lost sample): until its hold has run out.
             let waiting = self.sensors.iter().any(|s| {
-                s.resampler.newest_us().is_some_and(|newest| {
+                s.newest_host().is_some_and(|newest| {
                     newest < t && ready_until < newest + s.resampler.options.max_hold_s * 1e6
                 })
             });
@@ -404,7 +442,7 @@ impl Assembler {
             self.next_us = Some(t + self.period_us);
             let mut complete = true;
             for (slot, s) in frame.iter_mut().zip(&self.sensors) {
-                match s.resampler.at(t) {
+                match s.host_to_device(t).and_then(|d| s.resampler.at(d)) {
                     Some(q) => *slot = q,
                     None => complete = false,
                 }
@@ -453,7 +491,7 @@ impl Assembler {
     /// ```
     pub fn status_at(&self, sensor: usize, now_us: f64) -> Result<SensorStatus, Error> {
         let mut status = self.status(sensor)?;
-        if let Some(t) = self.sensors[sensor].resampler.newest_us() {
+        if let Some(t) = self.sensors[sensor].newest_host() {
             status.age_s = (now_us - t) / 1e6;
         }
         Ok(status)

@@ -191,9 +191,10 @@ fn a_silent_board_delays_then_skips_frames_and_late_samples_are_counted() {
     let mut a = Assembler::new(2, 100.0, 0.01, ResampleOptions::default()).expect("valid");
     for k in 0..100u32 {
         let t = f64::from(k) * 10_000.0;
-        a.push_sample(0, k, 0, truth(t), t).expect("board");
+        let device = u64::from(k) * 10_000; // the boards' clocks: the host's
+        a.push_sample(0, k, device, truth(t), t).expect("board");
         if k < 50 {
-            a.push_sample(1, k, 0, truth(t), t).expect("board"); // then silence
+            a.push_sample(1, k, device, truth(t), t).expect("board"); // then silence
         }
     }
     let mut frame = [Quat::IDENTITY; 2];
