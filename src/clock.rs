@@ -114,6 +114,9 @@ pub struct ClockSync<const N: usize = 32> {
     window: [Exchange; N],
     len: usize,
     next: usize,
+    /// The estimate from the window, refreshed by `push` (queries, made for
+    /// every frame, are far more frequent than exchanges).
+    current: Option<ClockEstimate>,
 }
 
 impl<const N: usize> Default for ClockSync<N> {
@@ -146,6 +149,7 @@ impl<const N: usize> ClockSync<N> {
             window: [Exchange::default(); N],
             len: 0,
             next: 0,
+            current: None,
         }
     }
 
@@ -174,6 +178,7 @@ impl<const N: usize> ClockSync<N> {
         self.window[self.next] = e;
         self.next = (self.next + 1) % N;
         self.len = (self.len + 1).min(N);
+        self.current = self.fit();
         Ok(())
     }
 
@@ -184,6 +189,11 @@ impl<const N: usize> ClockSync<N> {
     /// See [`ClockSync::new`].
     #[must_use]
     pub fn estimate(&self) -> Option<ClockEstimate> {
+        self.current
+    }
+
+    /// The estimate from the window, as the module docs describe.
+    fn fit(&self) -> Option<ClockEstimate> {
         let all = &self.window[..self.len];
         if all.is_empty() {
             return None;
