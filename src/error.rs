@@ -187,16 +187,8 @@ pub enum Error {
         /// The underlying error, as text.
         reason: String,
     },
-    /// A frame rate or latency that is not positive and finite.
-    BadRate,
-    /// A clock-synchronisation exchange whose timestamps cannot be (a
-    /// response before its request, or a negative round trip).
-    BadExchange,
-    /// A received packet is unusable.
-    BadPacket {
-        /// What is wrong with it.
-        fault: crate::wire::PacketFault,
-    },
+    /// The live system failed: see [`LiveError`](crate::live::LiveError).
+    Live(crate::live::LiveError),
     /// Two sensors were given the same name.
     DuplicateSensor {
         /// The name.
@@ -289,12 +281,6 @@ impl From<Fault> for Error {
     }
 }
 
-impl From<crate::wire::PacketFault> for Error {
-    fn from(fault: crate::wire::PacketFault) -> Self {
-        Self::BadPacket { fault }
-    }
-}
-
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -372,12 +358,7 @@ impl fmt::Display for Error {
             ),
             Self::BadCsvLine { line, reason } => write!(f, "line {line}: {reason}"),
             Self::Io { reason } => write!(f, "input/output failed: {reason}"),
-            Self::BadRate => f.write_str("a rate or latency is not positive and finite"),
-            Self::BadExchange => f.write_str(
-                "clock exchange timestamps are impossible (a response before its request, or a \
-                 negative round trip)",
-            ),
-            Self::BadPacket { fault } => write!(f, "bad packet: {fault}"),
+            Self::Live(e) => write!(f, "{e}"),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
             Self::DuplicateReference { name } => write!(
                 f,

@@ -180,19 +180,13 @@ pub mod average;
 pub mod axis_fit;
 pub mod bvh;
 mod calibrate;
-pub mod clock;
 mod eigen;
 mod error;
 pub mod formulas;
 pub mod joints;
-#[cfg(feature = "std")]
-#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
 pub mod live;
 mod math;
 mod paper;
-#[cfg(feature = "csv")]
-#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
-pub mod record;
 mod report;
 pub mod rotation;
 #[cfg(feature = "serde")]
@@ -201,8 +195,6 @@ mod saved;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 pub mod skeleton;
-pub mod stream;
-pub mod wire;
 pub mod world;
 
 pub use apply::Pose;

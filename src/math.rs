@@ -16,6 +16,14 @@ mod imp {
     pub(crate) fn asin(x: f32) -> f32 {
         x.asin()
     }
+    #[inline]
+    pub(crate) fn floor_f64(x: f64) -> f64 {
+        x.floor()
+    }
+    #[inline]
+    pub(crate) fn round(x: f32) -> f32 {
+        x.round()
+    }
 }
 
 #[cfg(all(not(feature = "std"), feature = "libm"))]
@@ -32,6 +40,14 @@ mod imp {
     pub(crate) fn asin(x: f32) -> f32 {
         libm::asinf(x)
     }
+    #[inline]
+    pub(crate) fn floor_f64(x: f64) -> f64 {
+        libm::floor(x)
+    }
+    #[inline]
+    pub(crate) fn round(x: f32) -> f32 {
+        libm::roundf(x)
+    }
 }
 
 // Without either feature `lib.rs` stops the build with a `compile_error!`;
@@ -45,6 +61,12 @@ mod imp {
         y
     }
     pub(crate) fn asin(x: f32) -> f32 {
+        x
+    }
+    pub(crate) fn floor_f64(x: f64) -> f64 {
+        x
+    }
+    pub(crate) fn round(x: f32) -> f32 {
         x
     }
 }

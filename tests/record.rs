@@ -1,7 +1,7 @@
 //! CSV recordings: a session written and read back calibrates the same;
 //! the real recording in tests/data reads; every malformed line is named.
 
-use mimu_calib::record::{PhaseMark, Recording};
+use mimu_calib::live::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase};
 use proptest::prelude::*;

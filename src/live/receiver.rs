@@ -1,0 +1,1235 @@
+//! The host's whole protocol logic, sans-IO: packets in, frames and packets
+//! to send out. No socket and no clock is read inside: every call takes the
+//! bytes, the address they came from and the current time, so every fault
+//! is a reproducible test. [`Host`](super::host::Host) is the thin UDP
+//! wrapper over it (as quinn is over quinn-proto).
+//!
+//! ```text
+//!  handle(bytes, from, now) ──> decode ──> admission ──> board ──┬─ sample   ──> resampler (board clock)
+//!                                 │          │             │     ├─ response ──> clock sync
+//!                                 │          │             │     └─ hello    ──> bind, ask for the clock
+//!                            refused and counted, nothing sent back
+//!  poll_transmit(now)  <── sync requests: only to bound boards, at a bounded rate
+//!  next_frame(now)     <── every board resampled at the frame's host time
+//!  status(i, now)      <── one BoardState per board, with counters
+//! ```
+//!
+//! **Admission.** Only the boards given to [`Receiver::new`] exist: a packet
+//! for any other id is counted and gets no reply, and never enters the
+//! board table. A board is bound to the first source address it is heard
+//! from, with its boot id. A packet for it from another source is refused
+//! and counted (and the board's state says so), unless it carries a new
+//! boot id while the bound source has been silent for
+//! [`ReceiverOptions::rebind_silence_s`]: then the board rebooted onto a new
+//! port, and it is rebound. A new boot id from the bound source is a reboot
+//! on the same port. With a [`Key`], every packet must carry a valid tag,
+//! and a binding (first, after a reboot, or onto a new port) only takes
+//! effect once the board answers a fresh sync request, so a replayed
+//! packet cannot bind anyone.
+//!
+//! **Samples.** Each board's sequence numbers pass a window of
+//! [`REORDER_WINDOW`]: a repeat is a duplicate (dropped, counted), a sample
+//! arriving late within the window is put in its place (not a loss), and a
+//! sample counts as lost once that many newer ones have arrived without it.
+//! Samples are kept on the board's own clock. Once the board's clock is
+//! established, a sample whose time, on the host clock, lies in the future
+//! or more than [`ReceiverOptions::max_sample_age_s`] in the past is refused
+//! and counted; before, samples are counted and not used.
+//!
+//! **Frames** are due every `1 / rate_hz` on the host clock, `latency_s`
+//! behind it. A frame holds every board whose clock is established, whose
+//! bound is within [`ReceiverOptions::max_clock_bound_us`] and which has a
+//! value at the frame's time; the others are marked absent, so one bad or
+//! silent board never stops the frames of the rest. With each value comes
+//! its clock's bound at the frame's time: the true time of the value is
+//! within that many microseconds of the frame's.
+
+use alloc::vec::Vec;
+use core::net::SocketAddr;
+
+use glam::Quat;
+
+use crate::error::Error;
+use crate::live::LiveError;
+use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
+use crate::live::clock::{ClockOptions, ClockSync, Exchange, MAX_TIME_US, Update};
+use crate::live::wire::{Body, Decoded, Key, MAX_PACKET, Packet, PacketFault};
+use crate::rotation::check_quat;
+
+/// How many sequence numbers back a late sample is still put in its place.
+pub const REORDER_WINDOW: u32 = 128;
+
+/// How many sync requests to one board may await an answer at once.
+const OUTSTANDING: usize = 4;
+
+/// How the receiver works, with units.
+#[derive(Debug, Clone)]
+pub struct ReceiverOptions {
+    /// Frames per second on the host clock (default 100).
+    pub rate_hz: f64,
+    /// How far behind the host clock frames are made, seconds (default
+    /// 0.06: enough for Wi-Fi), so that every board's samples around a
+    /// frame's time have arrived.
+    pub latency_s: f64,
+    /// Gaps and holds of each board's samples.
+    pub resample: ResampleOptions,
+    /// The clock model.
+    pub clock: ClockOptions,
+    /// How often each board is asked for its clock, seconds (default 0.2).
+    pub sync_period_s: f64,
+    /// The shortest time between two requests to one board, seconds
+    /// (default 0.05): the rate bound when a board asks to be (re)bound.
+    pub min_sync_interval_s: f64,
+    /// A board whose clock bound exceeds this is unsynced and left out of
+    /// frames, microseconds (default 5000).
+    pub max_clock_bound_us: f64,
+    /// A board silent this long is stale, seconds (default 0.25).
+    pub stale_after_s: f64,
+    /// A sample older than this on arrival is refused, seconds (default 2).
+    pub max_sample_age_s: f64,
+    /// How long a bound source must be silent before another may take its
+    /// board with a new boot id, seconds (default 0.5).
+    pub rebind_silence_s: f64,
+    /// How long a refused source keeps a board's state at
+    /// [`BoardState::SourceRefused`], seconds (default 2).
+    pub refused_shown_s: f64,
+    /// The pre-shared key: when set, every packet must carry a valid tag.
+    pub key: Option<Key>,
+    /// Seeds the request ids, which a forger would have to guess.
+    pub seed: u64,
+}
+
+impl Default for ReceiverOptions {
+    fn default() -> Self {
+        Self {
+            rate_hz: 100.0,
+            latency_s: 0.06,
+            resample: ResampleOptions::default(),
+            clock: ClockOptions::default(),
+            sync_period_s: 0.2,
+            min_sync_interval_s: 0.05,
+            max_clock_bound_us: 5000.0,
+            stale_after_s: 0.25,
+            max_sample_age_s: 2.0,
+            rebind_silence_s: 0.5,
+            refused_shown_s: 2.0,
+            key: None,
+            seed: 0x6d69_6d75_2d63_616c,
+        }
+    }
+}
+
+/// One board's state, as a UI shows it. See [`Receiver::status`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum BoardState {
+    /// Never heard from.
+    Silent,
+    /// Samples arriving, clock established and within its bound: in frames.
+    Live,
+    /// No sample for [`ReceiverOptions::stale_after_s`]: out of frames.
+    Stale,
+    /// Samples arriving, but the clock is not (yet) established, or its
+    /// bound is too large: out of frames.
+    Unsynced,
+    /// The board rebooted (a new boot id) and its clock is being
+    /// established again: out of frames.
+    Rebooted,
+    /// Another source sent packets as this board lately; they were
+    /// refused. The board's own samples still go into frames.
+    SourceRefused,
+    /// The board sends faster than its buffer holds: samples are being
+    /// dropped (counted in `overflowed`).
+    TooFast,
+}
+
+impl core::fmt::Display for BoardState {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Silent => "silent",
+            Self::Live => "live",
+            Self::Stale => "stale",
+            Self::Unsynced => "unsynced",
+            Self::Rebooted => "rebooted",
+            Self::SourceRefused => "source refused",
+            Self::TooFast => "too fast",
+        })
+    }
+}
+
+/// One board's counters. Every sample received is counted once in
+/// `received` and, if it was not used, once more in exactly one of the
+/// reasons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BoardCounters {
+    /// Samples admitted (from the bound source, with the current boot).
+    pub received: u64,
+    /// Samples never received: gaps in the sequence numbers, counted once
+    /// [`REORDER_WINDOW`] newer samples have arrived.
+    pub lost: u64,
+    /// Samples received again (the same sequence number): dropped.
+    pub duplicates: u64,
+    /// Samples that arrived out of order within the window, and were used.
+    pub reordered: u64,
+    /// Samples older than the window: dropped.
+    pub too_old: u64,
+    /// Samples whose device time is impossible for the board's clock (in
+    /// the future, or long past): dropped.
+    pub bad_time: u64,
+    /// Samples whose quaternion is not finite and unit: dropped.
+    pub invalid: u64,
+    /// Samples that arrived before the board's clock was established: not
+    /// used.
+    pub before_sync: u64,
+    /// Samples that arrived after the frames of their time had been made.
+    pub late: u64,
+    /// Samples dropped from a full buffer.
+    pub overflowed: u64,
+    /// Packets for this board from another source, refused.
+    pub source_refused: u64,
+    /// Reboots seen (a new boot id).
+    pub reboots: u64,
+    /// Clock exchanges used.
+    pub exchanges: u64,
+    /// Sync responses refused: unknown request, wrong boot, impossible
+    /// timestamps.
+    pub bad_responses: u64,
+    /// Steps of the board's clock detected (the filter restarted).
+    pub clock_steps: u64,
+    /// Sync requests sent to this board.
+    pub requests_sent: u64,
+}
+
+/// What [`Receiver::status`] says of one board.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BoardStatus {
+    /// The board's id.
+    pub board: u16,
+    /// Its state now.
+    pub state: BoardState,
+    /// Its counters.
+    pub counters: BoardCounters,
+    /// Samples received over the last whole second, Hz.
+    pub rate_hz: f64,
+    /// Seconds since its newest sample arrived: never negative, infinite
+    /// before the first.
+    pub age_s: f64,
+    /// The clock's error bound now, microseconds (infinite while unsynced).
+    pub clock_bound_us: f64,
+    /// The source it is bound to.
+    pub source: Option<SocketAddr>,
+    /// Its boot id.
+    pub boot: Option<u32>,
+}
+
+/// The receiver's own counters: packets that never reached a board.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ReceiverCounters {
+    /// Datagrams handled.
+    pub packets: u64,
+    /// Not ours, or of another version.
+    pub foreign: u64,
+    /// Failed the CRC: corrupted on the way.
+    pub corrupted: u64,
+    /// Well formed by the CRC but malformed (size, kind, flags, encoding).
+    pub malformed: u64,
+    /// Without a valid tag while a key is set, or with a tag and no key.
+    pub unauthenticated: u64,
+    /// For a board id not configured: no reply.
+    pub unknown_board: u64,
+    /// A kind the host never receives (a sync request).
+    pub unexpected: u64,
+}
+
+/// Why [`Receiver::handle`] did not use a packet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// It does not decode.
+    Malformed(PacketFault),
+    /// A key is set and it has no valid tag.
+    Unauthenticated,
+    /// The board id is not configured.
+    UnknownBoard(u16),
+    /// Another source is bound to the board.
+    SourceRefused,
+    /// A new binding waits for the board to answer a sync request.
+    AwaitingChallenge,
+    /// A repeated sample.
+    Duplicate,
+    /// A sample older than the reorder window.
+    TooOld,
+    /// A sample time impossible for the board's clock.
+    BadTime,
+    /// A quaternion that is not finite and unit.
+    Invalid,
+    /// A sample before the board's clock is established.
+    BeforeSync,
+    /// A sync response to no outstanding request, or with impossible
+    /// timestamps.
+    BadResponse,
+    /// A kind the host does not take.
+    Unexpected,
+}
+
+/// What [`Receiver::handle`] did with a packet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Handled {
+    /// A sample, kept for frames (board index).
+    Sample(usize),
+    /// A clock exchange, used (board index).
+    Exchange(usize),
+    /// A hello (board index).
+    Hello(usize),
+    /// Refused, and counted.
+    Refused(Refusal),
+}
+
+/// A packet to send: `len` bytes at the front of the buffer given to
+/// [`Receiver::poll_transmit`], to `to`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Transmit {
+    /// The destination.
+    pub to: SocketAddr,
+    /// The packet's length.
+    pub len: usize,
+}
+
+/// One frame: every board's `glob_from_sensor` at one host time, with
+/// which are present and how well their clocks are known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// The frame's host time, microseconds.
+    pub t_us: f64,
+    /// Every board's orientation, in the receiver's board order (a stale
+    /// value where the board is absent).
+    pub glob_from_sensor: Vec<Quat>,
+    /// Whether each board has a value in this frame.
+    pub present: Vec<bool>,
+    /// Each present board's clock bound at the frame's time, microseconds:
+    /// its value is the board's orientation at a true time within this of
+    /// `t_us`.
+    pub clock_bound_us: Vec<f64>,
+}
+
+impl Frame {
+    /// An empty frame for `n` boards.
+    #[must_use]
+    pub fn new(n: usize) -> Self {
+        Self {
+            t_us: f64::NAN,
+            glob_from_sensor: alloc::vec![Quat::IDENTITY; n],
+            present: alloc::vec![false; n],
+            clock_bound_us: alloc::vec![f64::INFINITY; n],
+        }
+    }
+
+    /// Whether every board is present.
+    #[must_use]
+    pub fn is_complete(&self) -> bool {
+        self.present.iter().all(|&p| p)
+    }
+
+    /// How many boards are present.
+    #[must_use]
+    pub fn n_present(&self) -> usize {
+        self.present.iter().filter(|&&p| p).count()
+    }
+}
+
+/// The sequence window of one boot: which of the last [`REORDER_WINDOW`]
+/// numbers have arrived.
+#[derive(Debug, Clone, Copy, Default)]
+struct SeqWindow {
+    /// The highest number seen.
+    top: Option<u32>,
+    /// Bit `i`: number `top - i` has arrived.
+    seen: u128,
+}
+
+enum SeqCheck {
+    New { lost: u64, reordered: bool },
+    Duplicate,
+    TooOld,
+}
+
+impl SeqWindow {
+    fn check(&mut self, seq: u32) -> SeqCheck {
+        let Some(top) = self.top else {
+            // Numbers before the first are not ours to count.
+            self.top = Some(seq);
+            self.seen = u128::MAX;
+            return SeqCheck::New {
+                lost: 0,
+                reordered: false,
+            };
+        };
+        let ahead = seq.wrapping_sub(top);
+        if ahead == 0 {
+            return SeqCheck::Duplicate;
+        }
+        if ahead < u32::MAX / 2 {
+            // Newer: the window slides by `ahead`; the numbers that leave it
+            // without having arrived are lost.
+            let lost = if ahead >= 128 {
+                u64::from(self.seen.count_zeros()) + u64::from(ahead - 128)
+            } else {
+                let leaving = self.seen >> (128 - ahead);
+                u64::from(ahead - leaving.count_ones())
+            };
+            self.seen = if ahead >= 128 { 0 } else { self.seen << ahead };
+            self.seen |= 1;
+            self.top = Some(seq);
+            return SeqCheck::New {
+                lost,
+                reordered: false,
+            };
+        }
+        let behind = top.wrapping_sub(seq);
+        if behind >= REORDER_WINDOW {
+            return SeqCheck::TooOld;
+        }
+        let bit = 1u128 << behind;
+        if self.seen & bit != 0 {
+            return SeqCheck::Duplicate;
+        }
+        self.seen |= bit;
+        SeqCheck::New {
+            lost: 0,
+            reordered: true,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Request {
+    id: u32,
+    boot: u32,
+    to: SocketAddr,
+    t1_us: u64,
+}
+
+/// A binding that waits for its challenge (keyed mode).
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    source: SocketAddr,
+    boot: u32,
+    /// The request sent to it, and when, once sent.
+    request: Option<(u32, u64)>,
+}
+
+struct Board {
+    id: u16,
+    source: Option<SocketAddr>,
+    boot: Option<u32>,
+    clock: ClockSync,
+    samples: Resampler,
+    window: SeqWindow,
+    outstanding: [Option<Request>; OUTSTANDING],
+    next_outstanding: usize,
+    next_sync_us: u64,
+    last_request_us: Option<u64>,
+    pending: Option<Pending>,
+    /// Host time of the newest packet from the bound source.
+    last_heard_us: Option<u64>,
+    /// Host arrival time of the newest sample admitted.
+    last_sample_us: Option<u64>,
+    rebooted: bool,
+    refused_at_us: Option<u64>,
+    overflowed_at_us: Option<u64>,
+    rate_bucket_start_us: u64,
+    rate_bucket: u64,
+    rate_hz: f64,
+    counters: BoardCounters,
+}
+
+impl Board {
+    fn new(id: u16, options: &ReceiverOptions) -> Self {
+        Self {
+            id,
+            source: None,
+            boot: None,
+            clock: ClockSync::with_options(options.clock),
+            samples: Resampler::new(options.resample),
+            window: SeqWindow::default(),
+            outstanding: [None; OUTSTANDING],
+            next_outstanding: 0,
+            next_sync_us: 0,
+            last_request_us: None,
+            pending: None,
+            last_heard_us: None,
+            last_sample_us: None,
+            rebooted: false,
+            refused_at_us: None,
+            overflowed_at_us: None,
+            rate_bucket_start_us: 0,
+            rate_bucket: 0,
+            rate_hz: 0.0,
+            counters: BoardCounters::default(),
+        }
+    }
+
+    /// Binds the board to `source` with `boot`, forgetting the old boot's
+    /// clock, samples and sequence numbers.
+    fn bind(&mut self, source: SocketAddr, boot: u32, now_us: u64) {
+        if self.boot.is_some() {
+            self.counters.reboots += 1;
+            self.rebooted = true;
+        }
+        self.source = Some(source);
+        self.boot = Some(boot);
+        self.clock.reset();
+        self.samples.clear();
+        self.window = SeqWindow::default();
+        self.outstanding = [None; OUTSTANDING];
+        self.pending = None;
+        self.next_sync_us = now_us;
+        self.last_heard_us = Some(now_us);
+    }
+
+    /// The clock, if it may be used for frames at host time `t_us`.
+    fn usable_clock(
+        &self,
+        t_us: f64,
+        max_bound_us: f64,
+    ) -> Option<crate::live::clock::ClockEstimate> {
+        if !self.clock.is_established() {
+            return None;
+        }
+        let est = self.clock.estimate()?;
+        (est.bound_at_us(t_us) <= max_bound_us).then_some(est)
+    }
+}
+
+/// The host's protocol logic for a set of boards. See the
+/// [module docs](self).
+pub struct Receiver {
+    boards: Vec<Board>,
+    options: ReceiverOptions,
+    counters: ReceiverCounters,
+    rng: u64,
+    /// The next frame's host time.
+    next_frame_us: Option<f64>,
+    /// Frames made so far.
+    frames: u64,
+    /// Where the search for a due request starts (fair among boards).
+    sync_cursor: usize,
+}
+
+/// Host microseconds as `f64` (exact below 2^53).
+#[allow(clippy::cast_precision_loss)]
+fn us(t: u64) -> f64 {
+    t as f64
+}
+
+/// Seconds to whole microseconds, saturating.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn s_to_us(s: f64) -> u64 {
+    (s.max(0.0) * 1e6) as u64
+}
+
+impl Receiver {
+    /// A receiver for the boards `board_ids`, in the order of every frame.
+    ///
+    /// # Errors
+    ///
+    /// [`LiveError::BadRate`] for a rate, latency or period that is not
+    /// positive and finite; [`LiveError::DuplicateBoard`] for an id given
+    /// twice (both inside [`Error::Live`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::receiver::{BoardState, Receiver, ReceiverOptions};
+    ///
+    /// let rx = Receiver::new(&[0, 1, 2], ReceiverOptions::default())?;
+    /// assert_eq!(rx.status(1, 0)?.state, BoardState::Silent);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn new(board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !(positive(options.rate_hz)
+            && options.latency_s.is_finite()
+            && options.latency_s >= 0.0
+            && positive(options.sync_period_s)
+            && positive(options.min_sync_interval_s)
+            && positive(options.stale_after_s)
+            && positive(options.max_sample_age_s)
+            && options.rebind_silence_s >= 0.0
+            && positive(options.max_clock_bound_us))
+        {
+            return Err(LiveError::BadRate.into());
+        }
+        let mut boards: Vec<Board> = Vec::with_capacity(board_ids.len());
+        for &id in board_ids {
+            if boards.iter().any(|b| b.id == id) {
+                return Err(LiveError::DuplicateBoard { board: id }.into());
+            }
+            boards.push(Board::new(id, &options));
+        }
+        let rng = options.seed | 1;
+        Ok(Self {
+            boards,
+            options,
+            counters: ReceiverCounters::default(),
+            rng,
+            next_frame_us: None,
+            frames: 0,
+            sync_cursor: 0,
+        })
+    }
+
+    /// The board ids, in frame order.
+    #[must_use]
+    pub fn board_ids(&self) -> Vec<u16> {
+        self.boards.iter().map(|b| b.id).collect()
+    }
+
+    /// How many boards.
+    #[must_use]
+    pub fn n_boards(&self) -> usize {
+        self.boards.len()
+    }
+
+    /// An empty frame of the right size for [`Receiver::next_frame`].
+    #[must_use]
+    pub fn new_frame(&self) -> Frame {
+        Frame::new(self.boards.len())
+    }
+
+    /// The receiver's own counters.
+    #[must_use]
+    pub fn counters(&self) -> ReceiverCounters {
+        self.counters
+    }
+
+    /// Frames made so far.
+    #[must_use]
+    pub fn frames_made(&self) -> u64 {
+        self.frames
+    }
+
+    fn index_of(&self, id: u16) -> Option<usize> {
+        self.boards.iter().position(|b| b.id == id)
+    }
+
+    fn next_request_id(&mut self) -> u32 {
+        // xorshift64*: request ids a forger cannot guess from the last one
+        // without the seed.
+        self.rng ^= self.rng >> 12;
+        self.rng ^= self.rng << 25;
+        self.rng ^= self.rng >> 27;
+        #[allow(clippy::cast_possible_truncation)]
+        let id = (self.rng.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 32) as u32;
+        id
+    }
+
+    /// Handles one datagram `bytes` that arrived from `from` at host time
+    /// `now_us` (microseconds of a monotonic clock).
+    ///
+    /// Never panics and never allocates for a refused packet, whatever the
+    /// bytes; nothing is sent in answer to a packet (requests come from
+    /// [`Receiver::poll_transmit`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Quat;
+    /// use mimu_calib::live::receiver::{Handled, Receiver, ReceiverOptions, Refusal};
+    /// use mimu_calib::live::wire::{Body, MAX_PACKET, Packet, Payload};
+    ///
+    /// let mut rx = Receiver::new(&[0], ReceiverOptions::default())?;
+    /// let from = "127.0.0.1:40000".parse().expect("an address");
+    /// let sample = |board| Packet { board, boot: 7, seq: 0, body: Body::Sample {
+    ///     device_time_us: 1_000, payload: Payload::F32([1.0, 0.0, 0.0, 0.0]) } };
+    /// let mut buf = [0u8; MAX_PACKET];
+    /// let n = sample(0).encode(&mut buf, None)?;
+    /// // the clock is not known yet: counted, not used
+    /// assert_eq!(rx.handle(&buf[..n], from, 10), Handled::Refused(Refusal::BeforeSync));
+    /// let n = sample(9).encode(&mut buf, None)?;
+    /// assert_eq!(rx.handle(&buf[..n], from, 20), Handled::Refused(Refusal::UnknownBoard(9)));
+    /// assert_eq!(rx.counters().unknown_board, 1);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn handle(&mut self, bytes: &[u8], from: SocketAddr, now_us: u64) -> Handled {
+        self.counters.packets += 1;
+        let Decoded {
+            packet,
+            authenticated,
+        } = match Packet::decode(bytes, self.options.key.as_ref()) {
+            Ok(d) => d,
+            Err(fault) => {
+                match fault {
+                    PacketFault::BadMagic | PacketFault::UnsupportedVersion { .. } => {
+                        self.counters.foreign += 1;
+                    }
+                    PacketFault::BadChecksum => self.counters.corrupted += 1,
+                    PacketFault::KeyNeeded | PacketFault::BadTag => {
+                        self.counters.unauthenticated += 1;
+                    }
+                    _ => self.counters.malformed += 1,
+                }
+                return Handled::Refused(Refusal::Malformed(fault));
+            }
+        };
+        if self.options.key.is_some() && !authenticated {
+            self.counters.unauthenticated += 1;
+            return Handled::Refused(Refusal::Unauthenticated);
+        }
+        let Some(i) = self.index_of(packet.board) else {
+            self.counters.unknown_board += 1;
+            return Handled::Refused(Refusal::UnknownBoard(packet.board));
+        };
+        match packet.body {
+            Body::Sample {
+                device_time_us,
+                payload,
+            } => self.sample(
+                i,
+                from,
+                packet.boot,
+                packet.seq,
+                device_time_us,
+                payload.quat(),
+                now_us,
+            ),
+            Body::SyncResponse {
+                device_receive_us,
+                device_send_us,
+                ..
+            } => self.response(
+                i,
+                from,
+                packet.boot,
+                packet.seq,
+                device_receive_us,
+                device_send_us,
+                now_us,
+            ),
+            Body::Hello { .. } => match self.admit(i, from, packet.boot, now_us) {
+                Ok(()) => Handled::Hello(i),
+                Err(r) => Handled::Refused(r),
+            },
+            Body::SyncRequest { .. } => {
+                self.counters.unexpected += 1;
+                Handled::Refused(Refusal::Unexpected)
+            }
+        }
+    }
+
+    /// Admission of a packet for board `i` from `from` with `boot`: binds,
+    /// rebinds, or refuses, as the [module docs](self) say.
+    fn admit(&mut self, i: usize, from: SocketAddr, boot: u32, now_us: u64) -> Result<(), Refusal> {
+        let keyed = self.options.key.is_some();
+        let silence = s_to_us(self.options.rebind_silence_s);
+        let b = &mut self.boards[i];
+        let same_source = b.source == Some(from);
+        let same_boot = b.boot == Some(boot);
+        if same_source && same_boot {
+            b.last_heard_us = Some(now_us);
+            return Ok(());
+        }
+        let bound = b.source.is_some();
+        let silent = b
+            .last_heard_us
+            .is_none_or(|t| now_us.saturating_sub(t) >= silence);
+        // Another source, with the bound boot, or while the bound source
+        // still speaks: refused.
+        if bound && !same_source && (same_boot || !silent) {
+            b.counters.source_refused += 1;
+            b.refused_at_us = Some(now_us);
+            return Err(Refusal::SourceRefused);
+        }
+        if keyed {
+            // Binds once the board answers a fresh request.
+            match b.pending {
+                Some(p) if p.source == from && p.boot == boot => {}
+                _ => {
+                    b.pending = Some(Pending {
+                        source: from,
+                        boot,
+                        request: None,
+                    });
+                }
+            }
+            return Err(Refusal::AwaitingChallenge);
+        }
+        b.bind(from, boot, now_us);
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn sample(
+        &mut self,
+        i: usize,
+        from: SocketAddr,
+        boot: u32,
+        seq: u32,
+        device_time_us: u64,
+        q: Quat,
+        now_us: u64,
+    ) -> Handled {
+        if let Err(r) = self.admit(i, from, boot, now_us) {
+            return Handled::Refused(r);
+        }
+        let max_age_us = self.options.max_sample_age_s * 1e6;
+        let emitted_until = self.next_frame_us.map(|t| t - 1e6 / self.options.rate_hz);
+        let b = &mut self.boards[i];
+        b.counters.received += 1;
+        // the rate over whole seconds of arrival
+        if now_us.saturating_sub(b.rate_bucket_start_us) >= 1_000_000 {
+            let elapsed = now_us.saturating_sub(b.rate_bucket_start_us);
+            #[allow(clippy::cast_precision_loss)]
+            let rate = if elapsed < 2_000_000 {
+                b.rate_bucket as f64 * 1e6 / elapsed as f64
+            } else {
+                0.0
+            };
+            b.rate_hz = rate;
+            b.rate_bucket_start_us = now_us;
+            b.rate_bucket = 0;
+        }
+        b.rate_bucket += 1;
+        let reordered = match b.window.check(seq) {
+            SeqCheck::Duplicate => {
+                b.counters.duplicates += 1;
+                return Handled::Refused(Refusal::Duplicate);
+            }
+            SeqCheck::TooOld => {
+                b.counters.too_old += 1;
+                return Handled::Refused(Refusal::TooOld);
+            }
+            SeqCheck::New { lost, reordered } => {
+                b.counters.lost += lost;
+                reordered
+            }
+        };
+        b.last_sample_us = Some(now_us);
+        if check_quat(q).is_err() {
+            b.counters.invalid += 1;
+            return Handled::Refused(Refusal::Invalid);
+        }
+        let in_range = i64::try_from(device_time_us).is_ok_and(|d| d <= MAX_TIME_US);
+        let Some(est) = b.clock.estimate().filter(|_| b.clock.is_established()) else {
+            b.counters.before_sync += 1;
+            return Handled::Refused(Refusal::BeforeSync);
+        };
+        let now = us(now_us);
+        let device = us(device_time_us);
+        let host = b.clock.device_to_host_us(device).unwrap_or(f64::NAN);
+        // From the future (beyond the clock's bound and a millisecond), or
+        // long past: a board's clock cannot say that.
+        if !in_range
+            || !(host <= now + est.bound_at_us(now) + 1000.0)
+            || !(host >= now - max_age_us)
+        {
+            b.counters.bad_time += 1;
+            return Handled::Refused(Refusal::BadTime);
+        }
+        if emitted_until.is_some_and(|e| host < e) {
+            b.counters.late += 1;
+        }
+        match b.samples.push(device, q) {
+            Pushed::Accepted | Pushed::Reordered => {}
+            Pushed::Duplicate => {
+                b.counters.duplicates += 1;
+                return Handled::Refused(Refusal::Duplicate);
+            }
+            Pushed::OutOfOrder => {
+                b.counters.too_old += 1;
+                return Handled::Refused(Refusal::TooOld);
+            }
+            Pushed::Invalid => {
+                b.counters.invalid += 1;
+                return Handled::Refused(Refusal::Invalid);
+            }
+        }
+        if reordered {
+            b.counters.reordered += 1;
+        }
+        if b.samples.overflowed > b.counters.overflowed {
+            b.counters.overflowed = b.samples.overflowed;
+            b.overflowed_at_us = Some(now_us);
+        }
+        Handled::Sample(i)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn response(
+        &mut self,
+        i: usize,
+        from: SocketAddr,
+        boot: u32,
+        request: u32,
+        t2: u64,
+        t3: u64,
+        now_us: u64,
+    ) -> Handled {
+        let keyed = self.options.key.is_some();
+        let b = &mut self.boards[i];
+        // The answer to a challenge binds (keyed mode).
+        let challenge = b.pending.filter(|p| {
+            p.source == from && p.boot == boot && p.request.is_some_and(|(id, _)| id == request)
+        });
+        if challenge.is_none() {
+            if let Err(r) = self.admit(i, from, boot, now_us) {
+                return Handled::Refused(r);
+            }
+        }
+        let b = &mut self.boards[i];
+        let Some(slot) = b
+            .outstanding
+            .iter()
+            .position(|r| r.is_some_and(|r| r.id == request && r.boot == boot && r.to == from))
+        else {
+            b.counters.bad_responses += 1;
+            return Handled::Refused(Refusal::BadResponse);
+        };
+        let Some(sent) = b.outstanding[slot].take() else {
+            return Handled::Refused(Refusal::BadResponse);
+        };
+        let to_i64 = |t: u64| i64::try_from(t).unwrap_or(i64::MAX);
+        let e = Exchange {
+            // our own record of t1: a forged echo cannot move it
+            host_send_us: to_i64(sent.t1_us),
+            device_receive_us: to_i64(t2),
+            device_send_us: to_i64(t3),
+            host_receive_us: to_i64(now_us),
+        };
+        if e.check(self.options.clock.max_round_trip_us).is_err() {
+            b.counters.bad_responses += 1;
+            return Handled::Refused(Refusal::BadResponse);
+        }
+        if keyed && challenge.is_some() {
+            b.bind(from, boot, now_us);
+        }
+        match b.clock.push(e) {
+            Ok(Update::Kept) => {}
+            Ok(Update::Step) => {
+                // The board's clock jumped: its samples and numbers are of
+                // another timeline.
+                b.counters.clock_steps += 1;
+                b.samples.clear();
+                b.window = SeqWindow::default();
+            }
+            Err(_) => {
+                b.counters.bad_responses += 1;
+                return Handled::Refused(Refusal::BadResponse);
+            }
+        }
+        b.counters.exchanges += 1;
+        if b.clock.is_established() {
+            b.rebooted = false;
+        } else {
+            // confirm soon
+            b.next_sync_us = b.next_sync_us.min(now_us);
+        }
+        Handled::Exchange(i)
+    }
+
+    /// The next packet to send at host time `now_us`, encoded into the
+    /// front of `buf` (at least [`MAX_PACKET`] bytes): a sync request to a
+    /// bound board (or to a source that asks to be bound, in keyed mode)
+    /// whose time has come. Call until `None`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::receiver::{Receiver, ReceiverOptions};
+    /// use mimu_calib::live::wire::MAX_PACKET;
+    ///
+    /// let mut rx = Receiver::new(&[0], ReceiverOptions::default())?;
+    /// let mut buf = [0u8; MAX_PACKET];
+    /// assert_eq!(rx.poll_transmit(0, &mut buf), None); // no board is bound: nothing to send
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn poll_transmit(&mut self, now_us: u64, buf: &mut [u8]) -> Option<Transmit> {
+        let n = self.boards.len();
+        let period = s_to_us(self.options.sync_period_s);
+        let min_interval = s_to_us(self.options.min_sync_interval_s);
+        let max_rt = u64::try_from(self.options.clock.max_round_trip_us).unwrap_or(u64::MAX);
+        for k in 0..n {
+            let i = (self.sync_cursor + k) % n;
+            let b = &mut self.boards[i];
+            // Requests unanswered for longer than a round trip may be are gone.
+            for slot in &mut b.outstanding {
+                if slot.is_some_and(|r| now_us.saturating_sub(r.t1_us) > max_rt) {
+                    *slot = None;
+                }
+            }
+            let spaced = b
+                .last_request_us
+                .is_none_or(|t| now_us.saturating_sub(t) >= min_interval);
+            if !spaced {
+                continue;
+            }
+            // A challenge first, then the bound source's periodic request.
+            let (to, boot, challenge) = match b.pending {
+                Some(p)
+                    if p.request
+                        .is_none_or(|(_, sent)| now_us.saturating_sub(sent) > period) =>
+                {
+                    (p.source, p.boot, true)
+                }
+                _ => match (b.source, b.boot) {
+                    (Some(s), Some(boot)) if now_us >= b.next_sync_us => (s, boot, false),
+                    _ => continue,
+                },
+            };
+            let id = self.next_request_id();
+            let packet = Packet {
+                board: self.boards[i].id,
+                boot,
+                seq: id,
+                body: Body::SyncRequest {
+                    host_send_us: now_us,
+                },
+            };
+            let Ok(len) = packet.encode(buf, self.options.key.as_ref()) else {
+                return None;
+            };
+            let b = &mut self.boards[i];
+            if challenge {
+                if let Some(p) = b.pending.as_mut() {
+                    p.request = Some((id, now_us));
+                }
+            } else {
+                b.next_sync_us = now_us + period;
+            }
+            b.outstanding[b.next_outstanding] = Some(Request {
+                id,
+                boot,
+                to,
+                t1_us: now_us,
+            });
+            b.next_outstanding = (b.next_outstanding + 1) % OUTSTANDING;
+            b.last_request_us = Some(now_us);
+            b.counters.requests_sent += 1;
+            self.sync_cursor = (i + 1) % n;
+            return Some(Transmit { to, len });
+        }
+        None
+    }
+
+    /// The next host time at which [`Receiver::poll_transmit`] or
+    /// [`Receiver::next_frame`] may have something, microseconds; `None`
+    /// while no board is bound.
+    #[must_use]
+    pub fn poll_timeout(&self) -> Option<u64> {
+        let min_interval = s_to_us(self.options.min_sync_interval_s);
+        let sync = self
+            .boards
+            .iter()
+            .filter(|b| b.source.is_some() || b.pending.is_some())
+            .map(|b| {
+                let spaced = b.last_request_us.map_or(0, |t| t + min_interval);
+                let due = match b.pending {
+                    Some(Pending { request: None, .. }) => 0,
+                    Some(Pending {
+                        request: Some((_, sent)),
+                        ..
+                    }) => sent + s_to_us(self.options.sync_period_s),
+                    None => b.next_sync_us,
+                };
+                due.max(spaced)
+            })
+            .min();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let frame = self
+            .next_frame_us
+            .map(|t| (t + self.options.latency_s * 1e6).max(0.0) as u64);
+        match (sync, frame) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The next frame, if host time `now_us` is far enough past it, into
+    /// `frame` (from [`Receiver::new_frame`]); `false` if none is due.
+    ///
+    /// A frame is due `latency_s` after its time, and waits (up to each
+    /// board's hold) for a live board that has nothing at or after its
+    /// time yet. Absent boards are marked in [`Frame::present`]; a frame in
+    /// which no board is present is not made. After a pause, the frames
+    /// missed are made in order, from the data kept.
+    ///
+    /// # Example
+    ///
+    /// See the tests in `tests/live_receiver.rs`, and
+    /// [`Host`](super::host::Host) for the loop around it.
+    pub fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool {
+        if frame.present.len() != self.boards.len()
+            || frame.glob_from_sensor.len() != self.boards.len()
+            || frame.clock_bound_us.len() != self.boards.len()
+        {
+            return false;
+        }
+        let period = 1e6 / self.options.rate_hz;
+        let ready_until = us(now_us) - self.options.latency_s * 1e6;
+        let max_bound = self.options.max_clock_bound_us;
+        let hold_us = self.options.resample.max_hold_s * 1e6;
+        let stale_us = self.options.stale_after_s * 1e6;
+        let now = us(now_us);
+        loop {
+            let t = match self.next_frame_us {
+                Some(t) => t,
+                None => {
+                    // Start at the earliest time any usable board has data for.
+                    let Some(start) = self.earliest_after(f64::NEG_INFINITY, ready_until) else {
+                        return false;
+                    };
+                    self.next_frame_us = Some(start);
+                    start
+                }
+            };
+            if t > ready_until {
+                return false;
+            }
+            // Wait for a live board with nothing at or after t yet, while its
+            // hold lasts (a late or lost sample).
+            let waiting = self.boards.iter().any(|b| {
+                let (Some(est), Some(newest), Some(heard)) = (
+                    b.usable_clock(t, max_bound),
+                    b.samples.newest_us(),
+                    b.last_sample_us,
+                ) else {
+                    return false;
+                };
+                let newest_host = newest - est.offset_at_us(t);
+                now - us(heard) <= stale_us
+                    && newest_host < t
+                    && ready_until < newest_host + hold_us
+            });
+            if waiting {
+                return false;
+            }
+            self.next_frame_us = Some(t + period);
+            let mut any = false;
+            for (i, b) in self.boards.iter_mut().enumerate() {
+                frame.present[i] = false;
+                frame.clock_bound_us[i] = f64::INFINITY;
+                let Some(est) = b.usable_clock(t, max_bound) else {
+                    continue;
+                };
+                let device_t = t + est.offset_at_us(t);
+                if let Some(q) = b.samples.at(device_t) {
+                    frame.glob_from_sensor[i] = q;
+                    frame.present[i] = true;
+                    frame.clock_bound_us[i] = est.bound_at_us(t);
+                    any = true;
+                }
+                // What no later frame needs (a little slack for the estimate
+                // moving within its bound).
+                b.samples.prune_before(device_t - 2.0 * max_bound - period);
+            }
+            if any {
+                frame.t_us = t;
+                self.frames += 1;
+                return true;
+            }
+            // Nobody has anything at t: on to the grid point at the next data.
+            match self.earliest_after(t, ready_until) {
+                Some(next) if next > t + period => {
+                    self.next_frame_us =
+                        Some(t + crate::math::floor_f64((next - t) / period) * period);
+                }
+                Some(_) => {}
+                None => return false,
+            }
+        }
+    }
+
+    /// The host time of the earliest sample after host time `t_us`, among
+    /// the boards whose clocks are usable at `at_us`.
+    fn earliest_after(&self, t_us: f64, at_us: f64) -> Option<f64> {
+        let max_bound = self.options.max_clock_bound_us;
+        self.boards
+            .iter()
+            .filter_map(|b| {
+                let est = b.usable_clock(at_us, max_bound)?;
+                let offset = est.offset_at_us(at_us);
+                let device = b.samples.first_after(t_us + offset)?;
+                Some(device - offset)
+            })
+            .reduce(f64::min)
+    }
+
+    /// Board `index`'s status at host time `now_us`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NoSuchSensor`] for an index past the boards.
+    ///
+    /// # Example
+    ///
+    /// See [`Receiver::new`].
+    pub fn status(&self, index: usize, now_us: u64) -> Result<BoardStatus, Error> {
+        let b = self.boards.get(index).ok_or(Error::NoSuchSensor {
+            sensor: index,
+            n_sensors: self.boards.len(),
+        })?;
+        let o = &self.options;
+        let now = us(now_us);
+        let age_s = b
+            .last_sample_us
+            .map_or(f64::INFINITY, |t| us(now_us.saturating_sub(t)) / 1e6);
+        let clock_bound_us = if b.clock.is_established() {
+            b.clock
+                .estimate()
+                .map_or(f64::INFINITY, |e| e.bound_at_us(now))
+        } else {
+            f64::INFINITY
+        };
+        let within =
+            |at: Option<u64>, s: f64| at.is_some_and(|t| us(now_us.saturating_sub(t)) <= s * 1e6);
+        let state = if within(b.refused_at_us, o.refused_shown_s) {
+            BoardState::SourceRefused
+        } else if b.source.is_none() || b.last_sample_us.is_none() {
+            BoardState::Silent
+        } else if age_s > o.stale_after_s {
+            BoardState::Stale
+        } else if within(b.overflowed_at_us, 1.0) {
+            BoardState::TooFast
+        } else if !(clock_bound_us <= o.max_clock_bound_us) {
+            if b.rebooted {
+                BoardState::Rebooted
+            } else {
+                BoardState::Unsynced
+            }
+        } else {
+            BoardState::Live
+        };
+        // 0 once the last second's bucket is more than a second old
+        let rate_hz = if now_us.saturating_sub(b.rate_bucket_start_us) > 2_000_000 {
+            0.0
+        } else {
+            b.rate_hz
+        };
+        Ok(BoardStatus {
+            board: b.id,
+            state,
+            counters: b.counters,
+            rate_hz,
+            age_s,
+            clock_bound_us,
+            source: b.source,
+            boot: b.boot,
+        })
+    }
+}
+
+impl core::fmt::Debug for Receiver {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Receiver")
+            .field("boards", &self.board_ids())
+            .field("counters", &self.counters)
+            .field("frames", &self.frames)
+            .finish_non_exhaustive()
+    }
+}
+
+// A buffer of this size takes any packet the receiver sends.
+const _: () = assert!(MAX_PACKET >= 16 + 8 + 16 + 4);

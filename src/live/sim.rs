@@ -1,0 +1,247 @@
+//! Simulated sensor boards (feature `sim`): a sans-IO [`SimBoard`] that
+//! makes the packets a real board would (its own clock offset and drift,
+//! boot id, sequence numbers, optional key) for deterministic tests, and
+//! the same board on the loopback interface in a thread,
+//! [`spawn_simulated_board`], playing a simulated session in real time.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::string::ToString;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use glam::Quat;
+
+use crate::error::Error;
+use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
+
+/// One simulated board, sans-IO: its clock reads
+/// `offset_us + host_us * (1 + drift_ppm 1e-6)` at host time `host_us`.
+#[derive(Debug, Clone)]
+pub struct SimBoard {
+    /// Its id.
+    pub id: u16,
+    /// Its boot id.
+    pub boot: u32,
+    /// Its clock at host time 0, microseconds.
+    pub offset_us: f64,
+    /// Its clock's drift, ppm.
+    pub drift_ppm: f64,
+    /// The next sample's number.
+    pub seq: u32,
+    /// Its key, if packets are authenticated.
+    pub key: Option<Key>,
+}
+
+impl SimBoard {
+    /// A board with its id, boot id, clock offset (µs) and drift (ppm).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::sim::SimBoard;
+    ///
+    /// let b = SimBoard::new(3, 0xb007, 5e6, 20.0);
+    /// assert_eq!(b.device_us(1e6), 6_000_020); // 5 s ahead, 20 ppm fast
+    /// ```
+    #[must_use]
+    pub fn new(id: u16, boot: u32, offset_us: f64, drift_ppm: f64) -> Self {
+        Self {
+            id,
+            boot,
+            offset_us,
+            drift_ppm,
+            seq: 0,
+            key: None,
+        }
+    }
+
+    /// The board's clock at host time `host_us` (the truth).
+    #[must_use]
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    pub fn device_us(&self, host_us: f64) -> u64 {
+        (self.offset_us + host_us * (1.0 + self.drift_ppm * 1e-6)).max(0.0) as u64
+    }
+
+    /// The host time at which the board's clock reads `device_us` (the
+    /// truth).
+    #[must_use]
+    pub fn host_us_of(&self, device_us: f64) -> f64 {
+        (device_us - self.offset_us) / (1.0 + self.drift_ppm * 1e-6)
+    }
+
+    /// Powers the board up again: a new boot id and clock offset; its
+    /// sample numbers start from 0.
+    pub fn reboot(&mut self, boot: u32, offset_us: f64) {
+        self.boot = boot;
+        self.offset_us = offset_us;
+        self.seq = 0;
+    }
+
+    fn encode(&self, seq: u32, body: Body, buf: &mut [u8]) -> usize {
+        let p = Packet {
+            board: self.id,
+            boot: self.boot,
+            seq,
+            body,
+        };
+        p.encode(buf, self.key.as_ref()).unwrap_or(0)
+    }
+
+    /// The sample `q` taken at host time `host_us` (BNO055 raw payload),
+    /// encoded into `buf`; returns its length. The sample number advances.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Quat;
+    /// use mimu_calib::live::{sim::SimBoard, wire::{MAX_PACKET, Packet}};
+    ///
+    /// let mut b = SimBoard::new(0, 1, 0.0, 0.0);
+    /// let mut buf = [0u8; MAX_PACKET];
+    /// let n = b.sample(10_000.0, Quat::IDENTITY, &mut buf);
+    /// assert_eq!(Packet::decode(&buf[..n], None).map(|d| d.packet.seq), Ok(0));
+    /// ```
+    pub fn sample(&mut self, host_us: f64, q: Quat, buf: &mut [u8]) -> usize {
+        let body = Body::Sample {
+            device_time_us: self.device_us(host_us),
+            payload: Payload::bno055_from_quat(q),
+        };
+        let n = self.encode(self.seq, body, buf);
+        self.seq = self.seq.wrapping_add(1);
+        n
+    }
+
+    /// A hello at host time `host_us`, into `buf`; returns its length.
+    pub fn hello(&self, host_us: f64, rate_hz: u16, buf: &mut [u8]) -> usize {
+        let body = Body::Hello {
+            rate_hz,
+            device_time_us: self.device_us(host_us),
+        };
+        self.encode(0, body, buf)
+    }
+
+    /// The answer to `request` (the bytes the host sent), received at host
+    /// time `receive_host_us` and answered at `send_host_us`, into `buf`;
+    /// `None` for anything but a valid request for this board and boot.
+    pub fn answer(
+        &self,
+        request: &[u8],
+        receive_host_us: f64,
+        send_host_us: f64,
+        buf: &mut [u8],
+    ) -> Option<usize> {
+        let d = Packet::decode(request, self.key.as_ref()).ok()?;
+        if self.key.is_some() && !d.authenticated {
+            return None;
+        }
+        let Body::SyncRequest { host_send_us } = d.packet.body else {
+            return None;
+        };
+        if d.packet.board != self.id || (d.packet.boot != 0 && d.packet.boot != self.boot) {
+            return None;
+        }
+        let body = Body::SyncResponse {
+            host_send_us,
+            device_receive_us: self.device_us(receive_host_us),
+            device_send_us: self.device_us(send_host_us),
+        };
+        Some(self.encode(d.packet.seq, body, buf))
+    }
+}
+
+/// A simulated sensor board's imperfections, for
+/// [`spawn_simulated_board`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardSim {
+    /// Its clock's offset from the host's, seconds.
+    pub offset_s: f64,
+    /// Its clock's drift, ppm.
+    pub drift_ppm: f64,
+    /// Up to this much random delay before each packet, milliseconds.
+    pub jitter_ms: f64,
+    /// Every `lose_every`-th sample is not sent (0: none lost).
+    pub lose_every: u32,
+}
+
+fn io(e: &std::io::Error) -> Error {
+    Error::Io {
+        reason: e.to_string(),
+    }
+}
+
+/// Starts a simulated board on the loopback interface: it plays sensor
+/// `sensor` of `session` in real time from `start_after` past `epoch`
+/// (the host's clock), sending samples (BNO055 raw payloads) to `host` and
+/// answering clock requests, until the session ends or `stop` is set.
+/// Returns the thread, which returns the number of samples it did not
+/// send.
+///
+/// # Errors
+///
+/// [`Error::Io`] if its socket cannot be bound.
+pub fn spawn_simulated_board(
+    sensor: u16,
+    session: Arc<crate::sim::Session>,
+    sim: BoardSim,
+    host: SocketAddr,
+    epoch: Instant,
+    start_after: Duration,
+    stop: Arc<AtomicBool>,
+) -> Result<std::thread::JoinHandle<u64>, Error> {
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(|e| io(&e))?;
+    Ok(std::thread::spawn(move || {
+        let boot = 0x5eed_0000 | u32::from(sensor) | 1;
+        let board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
+        let mut board = board;
+        let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
+        let period = Duration::from_secs_f64(1.0 / f64::from(session.config.rate_hz));
+        let start = epoch + start_after;
+        let mut lost = 0u64;
+        let mut buf = [0u8; MAX_PACKET + 1];
+        let mut out = [0u8; MAX_PACKET];
+        let mut jitter_state = u64::from(sensor) * 0x9E37_79B9 + 1;
+        // Announce itself until the session starts.
+        let n = board.hello(host_us(Instant::now()), 100, &mut out);
+        let _ = socket.send_to(&out[..n], host);
+        for k in 0..session.n_frames() {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+            let due = start + period * u32::try_from(k).unwrap_or(u32::MAX);
+            // Answer clock requests until the sample is due.
+            loop {
+                let now = Instant::now();
+                if now >= due {
+                    break;
+                }
+                let _ = socket.set_read_timeout(Some((due - now).max(Duration::from_micros(50))));
+                if let Ok((n, from)) = socket.recv_from(&mut buf) {
+                    let t2 = host_us(Instant::now());
+                    if let Some(len) =
+                        board.answer(&buf[..n], t2, host_us(Instant::now()), &mut out)
+                    {
+                        let _ = socket.send_to(&out[..len], from);
+                    }
+                }
+            }
+            let q = session.frame(k)[usize::from(sensor)];
+            if sim.lose_every > 0 && board.seq % sim.lose_every == sim.lose_every / 2 {
+                lost += 1;
+                board.seq = board.seq.wrapping_add(1);
+                continue;
+            }
+            // stamped at its nominal moment, as a sensor's sample clock would
+            let len = board.sample(host_us(due), q, &mut out);
+            // network jitter: a short random wait before sending
+            jitter_state ^= jitter_state << 13;
+            jitter_state ^= jitter_state >> 7;
+            jitter_state ^= jitter_state << 17;
+            #[allow(clippy::cast_precision_loss)]
+            let wait = (jitter_state % 1000) as f64 / 1000.0 * sim.jitter_ms;
+            std::thread::sleep(Duration::from_secs_f64(wait / 1e3));
+            let _ = socket.send_to(&out[..len], host);
+        }
+        lost
+    }))
+}

@@ -1,0 +1,623 @@
+//! The sans-IO receiver under every fault the probes found, reproducibly:
+//! simulated boards and a simulated network (delay, jitter, loss,
+//! duplication, reordering, corruption, spoofing), with the receiver fed
+//! bytes, addresses and times. Every test checks the same four things:
+//!
+//! - the healthy boards keep producing frames;
+//! - no frame carries another source's data;
+//! - no frame's time error exceeds the clock bound it reports;
+//! - the counters equal what was injected.
+//!
+//! The truth: board `i` turns at 10 rad/s about its own axis, so a clock
+//! error of 1 ms is 0.01 rad in the frame, and a spoofer's orientation is
+//! half a turn off.
+
+#![allow(clippy::cast_precision_loss, clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+
+use std::net::SocketAddr;
+
+use mimu_calib::live::receiver::{BoardState, Frame, Receiver, ReceiverOptions};
+use mimu_calib::live::sim::SimBoard;
+use mimu_calib::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
+use mimu_calib::{Quat, Vec3};
+
+const OMEGA: f64 = 10.0; // rad/s
+
+fn truth(board: usize, host_us: f64) -> Quat {
+    let axis = Vec3::new(0.2 + board as f32 * 0.1, 1.0, -0.3).normalize();
+    Quat::from_axis_angle(axis, (OMEGA * host_us / 1e6) as f32) * Quat::from_rotation_x(0.5)
+}
+
+fn addr(port: u16) -> SocketAddr {
+    SocketAddr::from(([127, 0, 0, 1], port))
+}
+
+enum To {
+    Host,
+    Board(usize),
+}
+
+struct Flight {
+    at: u64,
+    bytes: Vec<u8>,
+    from: SocketAddr,
+    to: To,
+}
+
+struct Sim {
+    board: SimBoard,
+    addr: SocketAddr,
+    period_us: f64,
+    next_us: f64,
+    on: bool,
+}
+
+/// What the network does to one sample packet of board `i` at `now`:
+/// the copies delivered, each with its extra delay.
+type Fault = Box<dyn FnMut(u64, usize, Vec<u8>) -> Vec<(Vec<u8>, u64)>>;
+
+struct Net {
+    rx: Receiver,
+    sims: Vec<Sim>,
+    flights: Vec<Flight>,
+    now: u64,
+    host: SocketAddr,
+    frames: Vec<Frame>,
+    /// The host handles nothing before this (a stall).
+    stall_until: u64,
+    /// Packets the receiver sent to addresses that are no board's.
+    sent_elsewhere: u64,
+    fault: Fault,
+    rng: u64,
+}
+
+impl Net {
+    fn new(n: usize, options: ReceiverOptions) -> Self {
+        let ids: Vec<u16> = (0..n as u16).collect();
+        let sims = (0..n)
+            .map(|i| Sim {
+                board: SimBoard::new(i as u16, 0x1000 + i as u32, 1e9 * (i as f64 + 1.0), 40.0 - 20.0 * i as f64),
+                addr: addr(40_000 + i as u16),
+                period_us: 10_000.0,
+                next_us: 1_000.0 + 137.0 * i as f64,
+                on: true,
+            })
+            .collect();
+        Self {
+            rx: Receiver::new(&ids, options).expect("valid options"),
+            sims,
+            flights: Vec::new(),
+            now: 0,
+            host: addr(5555),
+            frames: Vec::new(),
+            stall_until: 0,
+            sent_elsewhere: 0,
+            fault: Box::new(|_, _, b| vec![(b, 0)]),
+            rng: 0x9e37_79b9_7f4a_7c15,
+        }
+    }
+
+    fn keyed(n: usize, key: &Key) -> Self {
+        let mut net = Self::new(n, ReceiverOptions { key: Some(key.clone()), ..ReceiverOptions::default() });
+        for s in &mut net.sims {
+            s.board.key = Some(key.clone());
+        }
+        net
+    }
+
+    fn rand(&mut self) -> u64 {
+        self.rng ^= self.rng << 13;
+        self.rng ^= self.rng >> 7;
+        self.rng ^= self.rng << 17;
+        self.rng
+    }
+
+    /// One-way delay: 300 us plus up to 100 us of jitter.
+    fn delay(&mut self) -> u64 {
+        300 + self.rand() % 100
+    }
+
+    fn send_to_host(&mut self, bytes: Vec<u8>, from: SocketAddr, extra: u64) {
+        let at = self.now + self.delay() + extra;
+        self.flights.push(Flight { at, bytes, from, to: To::Host });
+    }
+
+    /// Runs the world until host time `until_us`.
+    fn run(&mut self, until_us: u64) {
+        let mut frame = self.rx.new_frame();
+        let mut buf = [0u8; MAX_PACKET];
+        while self.now < until_us {
+            let next_flight = self.flights.iter().map(|f| f.at).min().unwrap_or(u64::MAX);
+            let next_sample = self
+                .sims
+                .iter()
+                .filter(|s| s.on)
+                .map(|s| s.next_us.ceil() as u64)
+                .min()
+                .unwrap_or(u64::MAX);
+            let next_tick = (self.now / 1000 + 1) * 1000;
+            self.now = next_flight.min(next_sample).min(next_tick).min(until_us).max(self.now);
+            let stalled = self.now < self.stall_until;
+            // deliveries
+            let mut due: Vec<Flight> = Vec::new();
+            let mut k = 0;
+            while k < self.flights.len() {
+                let host_bound = matches!(self.flights[k].to, To::Host);
+                if self.flights[k].at <= self.now && !(stalled && host_bound) {
+                    due.push(self.flights.remove(k));
+                } else {
+                    k += 1;
+                }
+            }
+            due.sort_by_key(|f| f.at);
+            for f in due {
+                match f.to {
+                    To::Host => {
+                        self.rx.handle(&f.bytes, f.from, self.now);
+                    }
+                    To::Board(i) => {
+                        let t = self.now as f64;
+                        if let Some(n) = self.sims[i].board.answer(&f.bytes, t, t + 50.0, &mut buf) {
+                            let (bytes, from) = (buf[..n].to_vec(), self.sims[i].addr);
+                            self.now += 0; // the answer leaves 50 us later
+                            let at = self.now + 50 + self.delay();
+                            self.flights.push(Flight { at, bytes, from, to: To::Host });
+                        }
+                    }
+                }
+            }
+            // samples
+            for i in 0..self.sims.len() {
+                while self.sims[i].on && self.sims[i].next_us <= self.now as f64 {
+                    let t = self.sims[i].next_us;
+                    self.sims[i].next_us += self.sims[i].period_us;
+                    let n = self.sims[i].board.sample(t, truth(i, t), &mut buf);
+                    let from = self.sims[i].addr;
+                    for (bytes, extra) in (self.fault)(self.now, i, buf[..n].to_vec()) {
+                        self.send_to_host(bytes, from, extra);
+                    }
+                }
+            }
+            if stalled {
+                continue;
+            }
+            // the host's turn: requests out, frames
+            while let Some(t) = self.rx.poll_transmit(self.now, &mut buf) {
+                let bytes = buf[..t.len].to_vec();
+                match self.sims.iter().position(|s| s.addr == t.to && s.on) {
+                    Some(i) => {
+                        let at = self.now + self.delay();
+                        self.flights.push(Flight { at, bytes, from: self.host, to: To::Board(i) });
+                    }
+                    None => self.sent_elsewhere += 1,
+                }
+            }
+            while self.rx.next_frame(self.now, &mut frame) {
+                self.frames.push(frame.clone());
+            }
+        }
+    }
+
+    /// Every present value is board i's own truth at the frame's time,
+    /// within what its reported clock bound allows (plus the BNO055's
+    /// 2^-14 steps): a spoofer's data or a wrong clock shows.
+    fn check_frames(&self) {
+        for f in &self.frames {
+            for i in 0..self.sims.len() {
+                if !f.present[i] {
+                    continue;
+                }
+                let err = f64::from(f.glob_from_sensor[i].angle_between(truth(i, f.t_us)));
+                let allowed = OMEGA * f.clock_bound_us[i] * 1e-6 + 4e-4;
+                assert!(
+                    err <= allowed,
+                    "board {i} at {:.0} us: {err:.5} rad off, the bound allows {allowed:.5}",
+                    f.t_us
+                );
+            }
+        }
+    }
+
+    /// Frames in which board `i` is present, between `from_us` and `to_us`.
+    fn present(&self, i: usize, from_us: f64, to_us: f64) -> usize {
+        self.frames
+            .iter()
+            .filter(|f| f.t_us >= from_us && f.t_us < to_us && f.present[i])
+            .count()
+    }
+
+    /// Every board is in at least 95% of the frames of the last second.
+    fn check_healthy(&self, boards: &[usize]) {
+        let end = self.now as f64 - 100_000.0;
+        for &i in boards {
+            let n = self.present(i, end - 1e6, end);
+            assert!(n >= 95, "board {i}: in {n} of the last second's 100 frames");
+            let st = self.rx.status(i, self.now).expect("board");
+            assert_eq!(st.state, BoardState::Live, "board {i}: {st:?}");
+        }
+    }
+}
+
+#[test]
+fn clean_network_every_board_live_every_frame_complete_nothing_counted() {
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    for i in 0..3 {
+        let c = net.rx.status(i, net.now).expect("board").counters;
+        assert_eq!((c.lost, c.duplicates, c.too_old, c.bad_time, c.reboots, c.clock_steps), (0, 0, 0, 0, 0, 0));
+        assert!(c.before_sync <= 2, "{c:?}");
+        let st = net.rx.status(i, net.now).expect("board");
+        assert!(st.clock_bound_us < 500.0, "{st:?}");
+        assert!((st.rate_hz - 100.0).abs() < 2.0, "{st:?}");
+    }
+    let complete = net.frames.iter().filter(|f| f.is_complete()).count();
+    assert!(complete >= 280, "{complete} complete frames in 3 s");
+    assert_eq!(net.sent_elsewhere, 0);
+}
+
+#[test]
+fn bit_flips_are_counted_as_corrupted_and_lost_never_used() {
+    let mut net = Net::new(3, ReceiverOptions::default());
+    let mut k = 0u64;
+    net.fault = Box::new(move |_, i, mut b| {
+        k += 1;
+        if i == 0 && k % 7 == 0 {
+            let bit = (k * 31) as usize % (b.len() * 8);
+            b[bit / 8] ^= 1 << (bit % 8);
+        }
+        vec![(b, 0)]
+    });
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    let c = net.rx.counters();
+    assert!(c.corrupted + c.foreign > 100, "{c:?}");
+    let lost = net.rx.status(0, net.now).expect("board").counters.lost;
+    // every flipped packet is a sample never received (the last second's
+    // not yet counted: the window is 128 samples)
+    assert!(lost + 128 / 7 + 1 >= c.corrupted + c.foreign && lost <= c.corrupted + c.foreign, "{lost} {c:?}");
+}
+
+#[test]
+fn truncated_and_padded_packets_are_malformed_and_counted() {
+    let mut net = Net::new(2, ReceiverOptions::default());
+    let mut k = 0u64;
+    net.fault = Box::new(move |_, i, mut b| {
+        k += 1;
+        if i == 1 && k % 10 == 0 {
+            if k % 20 == 0 { b.truncate(b.len() - 3) } else { b.push(0) }
+        }
+        vec![(b, 0)]
+    });
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.counters();
+    // a cut or padded packet fails its CRC first
+    assert_eq!(c.corrupted + c.malformed, 300 / 10, "{c:?}");
+}
+
+#[test]
+fn duplicates_are_dropped_and_counted_exactly_and_are_not_loss() {
+    let mut net = Net::new(2, ReceiverOptions::default());
+    let mut k = 0u64;
+    net.fault = Box::new(move |_, i, b| {
+        k += 1;
+        if i == 0 && k % 5 == 0 { vec![(b.clone(), 0), (b, 2_000)] } else { vec![(b, 0)] }
+    });
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    let sent = (3_000_000 - 1_000) / 10_000 + 1;
+    let dups = (1..=2 * sent).filter(|k| k % 5 == 0 && k % 2 == 1).count() as u64;
+    assert_eq!((c.duplicates, c.lost), (dups, 0), "{c:?}");
+}
+
+#[test]
+fn reordering_within_the_window_is_neither_loss_nor_a_drop() {
+    // the probe's 0,1,3,2,4 reported "lost 2"
+    let mut net = Net::new(2, ReceiverOptions::default());
+    let mut k = 0u64;
+    net.fault = Box::new(move |_, i, b| {
+        k += 1;
+        // every third packet of board 0 overtaken by the next two (25 ms late)
+        let extra = if i == 0 && k % 6 == 0 { 25_000 } else { 0 };
+        vec![(b, extra)]
+    });
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    assert_eq!((c.lost, c.duplicates, c.too_old), (0, 0, 0), "{c:?}");
+    assert!(c.reordered >= 140, "{c:?}");
+}
+
+#[test]
+fn losses_are_counted_exactly() {
+    let mut net = Net::new(3, ReceiverOptions::default());
+    let dropped = std::rc::Rc::new(std::cell::Cell::new(0u64));
+    let counter = std::rc::Rc::clone(&dropped);
+    let mut k = [0u64; 3];
+    net.fault = Box::new(move |now, i, b| {
+        k[i] += 1;
+        // every 37th sample of board 2 lost, until 0.5 s before the end
+        if i == 2 && k[i] % 37 == 0 && now < 2_500_000 {
+            counter.set(counter.get() + 1);
+            return vec![];
+        }
+        vec![(b, 0)]
+    });
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    let c = net.rx.status(2, net.now).expect("board").counters;
+    assert_eq!(c.lost, dropped.get());
+    assert!(c.lost > 5);
+}
+
+#[test]
+fn a_150_ms_stall_loses_nothing_and_ages_are_never_negative() {
+    // the probe's stall reported "lost 210" with nothing lost
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(2_000_000);
+    net.stall_until = 2_150_000;
+    net.run(2_150_000);
+    for i in 0..3 {
+        let st = net.rx.status(i, net.now).expect("board");
+        assert!(st.age_s >= 0.0 && st.age_s < 0.2, "{st:?}");
+    }
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    for i in 0..3 {
+        let st = net.rx.status(i, net.now).expect("board");
+        assert_eq!(st.counters.lost, 0, "{st:?}");
+        // the frames of the stall are made afterwards, from the data kept
+        assert!(net.present(i, 2_000_000.0, 2_150_000.0) >= 14, "board {i}");
+        // a status asked for an earlier time than the newest sample: 0, not negative
+        assert_eq!(net.rx.status(i, 0).expect("board").age_s, 0.0);
+    }
+}
+
+#[test]
+fn a_reboot_on_the_same_port_is_recognised_and_its_clock_established_again() {
+    for clock_after in [1_000.0, 5e12, -2.0e6] {
+        // near the host's clock (the probe's 3.14 s of silent error), far
+        // ahead, and behind the old one
+        let mut net = Net::new(3, ReceiverOptions::default());
+        net.run(2_000_000);
+        let offset = clock_after - 2_000_000.0;
+        net.sims[0].board.reboot(0xbeef, if clock_after < 0.0 { 3.0e6 } else { offset });
+        net.run(4_000_000);
+        net.check_frames();
+        net.check_healthy(&[0, 1, 2]);
+        let c = net.rx.status(0, net.now).expect("board").counters;
+        assert_eq!((c.reboots, c.lost), (1, 0), "{c:?}");
+        assert!(net.present(0, 2_600_000.0, 4_000_000.0) >= 130);
+        assert_eq!(net.rx.status(0, net.now).expect("board").boot, Some(0xbeef));
+    }
+}
+
+#[test]
+fn a_reboot_onto_a_new_port_rebinds_after_the_old_port_falls_silent() {
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(2_000_000);
+    // the board is off for 1 s, then back with a new boot id on a new port
+    net.sims[0].on = false;
+    net.run(3_000_000);
+    assert_eq!(net.rx.status(0, net.now).expect("board").state, BoardState::Stale);
+    net.sims[0].board.reboot(0xb007, 12_345.0);
+    net.sims[0].addr = addr(41_234);
+    net.sims[0].next_us = net.now as f64;
+    net.sims[0].on = true;
+    net.run(5_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    let st = net.rx.status(0, net.now).expect("board");
+    assert_eq!((st.source, st.counters.reboots), (Some(addr(41_234)), 1));
+    // back in frames within 0.3 s (the probe: 0 frames for 11 s)
+    assert!(net.present(0, 3_300_000.0, 4_300_000.0) >= 95);
+}
+
+#[test]
+fn a_spoofed_source_is_refused_shown_and_never_in_a_frame() {
+    for new_boot in [false, true] {
+        let mut net = Net::new(2, ReceiverOptions::default());
+        net.run(1_000_000);
+        // a second source sends as board 0, half a turn off the truth
+        let mut spoofer = SimBoard::new(0, if new_boot { 0x666 } else { 0x1000 }, 1e9, 0.0);
+        let mut buf = [0u8; MAX_PACKET];
+        let mut sent = 0;
+        for k in 0..200 {
+            net.run(1_000_000 + k * 10_000);
+            let t = net.now as f64;
+            let n = spoofer.sample(t, truth(0, t) * Quat::from_rotation_y(std::f32::consts::PI), &mut buf);
+            net.send_to_host(buf[..n].to_vec(), addr(6666), 0);
+            sent += 1;
+        }
+        net.run(3_200_000);
+        let st = net.rx.status(0, net.now).expect("board");
+        assert_eq!(st.counters.source_refused, sent, "{st:?}");
+        assert_eq!(st.state, BoardState::SourceRefused);
+        assert_eq!(st.source, Some(addr(40_000)));
+        net.check_frames();
+        assert!(net.present(0, 2_000_000.0, 3_000_000.0) >= 95);
+        assert_eq!(net.sent_elsewhere, 0, "nothing is sent to the spoofer");
+    }
+}
+
+#[test]
+fn forged_sync_responses_from_another_socket_are_refused() {
+    let mut net = Net::new(2, ReceiverOptions::default());
+    net.run(1_000_000);
+    let mut buf = [0u8; MAX_PACKET];
+    for k in 0..100u32 {
+        net.run(1_000_000 + u64::from(k) * 20_000);
+        let p = Packet {
+            board: 1,
+            boot: 0x1001,
+            seq: k,
+            body: Body::SyncResponse { host_send_us: net.now, device_receive_us: 1, device_send_us: 2 },
+        };
+        let n = p.encode(&mut buf, None).expect("fits");
+        net.send_to_host(buf[..n].to_vec(), addr(7777), 0);
+        // and from the board's own address, guessing request ids
+        net.send_to_host(buf[..n].to_vec(), addr(40_001), 0);
+    }
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(1, net.now).expect("board").counters;
+    assert_eq!((c.source_refused, c.bad_responses, c.clock_steps), (100, 100, 0), "{c:?}");
+}
+
+#[test]
+fn a_sweep_of_unknown_ids_gets_no_reply_and_no_table_entry() {
+    // the probe: one sample per id 10..65535 made the host send 1.0 M requests
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(1_000_000);
+    let mut buf = [0u8; MAX_PACKET];
+    for id in 3..=u16::MAX {
+        let mut b = SimBoard::new(id, 1, 0.0, 0.0);
+        let n = b.sample(net.now as f64, Quat::IDENTITY, &mut buf);
+        net.rx.handle(&buf[..n], addr(9000 + id % 100), net.now);
+    }
+    let before = (0..3).map(|i| net.rx.status(i, net.now).expect("board").counters.requests_sent).sum::<u64>();
+    net.run(3_000_000);
+    assert_eq!(net.rx.counters().unknown_board, u64::from(u16::MAX) - 2);
+    assert_eq!(net.sent_elsewhere, 0);
+    let after = (0..3).map(|i| net.rx.status(i, net.now).expect("board").counters.requests_sent).sum::<u64>();
+    // 3 boards, one request every 0.2 s each
+    assert!(after - before <= 3 * 11, "{} requests in 2 s", after - before);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+}
+
+#[test]
+fn a_clock_step_without_a_reboot_is_detected_and_never_gives_wrong_frames() {
+    let mut net = Net::new(2, ReceiverOptions::default());
+    net.run(2_000_000);
+    net.sims[1].board.offset_us += 2.0e6; // the board's clock jumps 2 s ahead
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(1, net.now).expect("board").counters;
+    assert_eq!(c.clock_steps, 1, "{c:?}");
+    assert!(c.bad_time > 0, "{c:?}"); // samples from "the future" until the step was seen
+}
+
+#[test]
+fn overflowing_and_absurd_timestamps_are_refused_and_stop_nothing() {
+    // the probe: one sample with bit 55 of its time flipped stopped every frame
+    let mut net = Net::new(2, ReceiverOptions::default());
+    net.run(1_000_000);
+    let mut buf = [0u8; MAX_PACKET];
+    let sample = |t: u64| Packet {
+        board: 0,
+        boot: 0x1000,
+        seq: 50_000,
+        body: Body::Sample { device_time_us: t, payload: Payload::F32([1.0, 0.0, 0.0, 0.0]) },
+    };
+    for (k, t) in [1u64 << 55 | 1_000_000_000, u64::MAX, 0].into_iter().enumerate() {
+        let mut p = sample(t);
+        p.seq += k as u32;
+        let n = p.encode(&mut buf, None).expect("fits");
+        net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
+    }
+    for (t2, t3) in [(i64::MIN as u64, i64::MAX as u64), (u64::MAX, u64::MAX), (1 << 63, 1 << 63)] {
+        let p = Packet { board: 0, boot: 0x1000, seq: 1, body: Body::SyncResponse { host_send_us: 1 << 63, device_receive_us: t2, device_send_us: t3 } };
+        let n = p.encode(&mut buf, None).expect("fits");
+        net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
+    }
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    assert_eq!((c.bad_time, c.bad_responses), (3, 3), "{c:?}");
+}
+
+#[test]
+fn a_5_khz_board_works_beside_100_hz_boards() {
+    // the probe: 0 frames, the 256-sample buffer held less than the latency
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.sims[2].period_us = 200.0;
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    let st = net.rx.status(2, net.now).expect("board");
+    assert!((st.rate_hz - 5000.0).abs() < 50.0, "{st:?}");
+    assert_eq!(st.counters.overflowed, 0);
+}
+
+#[test]
+fn a_board_faster_than_its_buffer_is_shown_too_fast_and_stalls_no_one() {
+    let options = ReceiverOptions {
+        resample: mimu_calib::live::assembly::ResampleOptions { capacity: 64, ..Default::default() },
+        ..ReceiverOptions::default()
+    };
+    let mut net = Net::new(3, options);
+    net.sims[2].period_us = 200.0;
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    let st = net.rx.status(2, net.now).expect("board");
+    assert_eq!(st.state, BoardState::TooFast, "{st:?}");
+    assert!(st.counters.overflowed > 0);
+}
+
+#[test]
+fn a_silent_board_leaves_the_others_frames_and_is_shown_stale() {
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(1_000_000);
+    net.sims[1].on = false;
+    net.run(3_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 2]);
+    let st = net.rx.status(1, net.now).expect("board");
+    assert_eq!(st.state, BoardState::Stale);
+    assert!(st.age_s > 1.9);
+    // a board never heard of is silent
+    let mut quiet = Net::new(2, ReceiverOptions::default());
+    quiet.sims[1].on = false;
+    quiet.run(1_000_000);
+    assert_eq!(quiet.rx.status(1, quiet.now).expect("board").state, BoardState::Silent);
+    assert!(quiet.rx.status(1, quiet.now).expect("board").age_s.is_infinite());
+}
+
+#[test]
+fn keyed_boards_are_bound_only_through_a_challenge_and_strangers_get_nothing() {
+    let key = Key::new(&[42u8; 32]).expect("32 bytes");
+    let mut net = Net::keyed(2, &key);
+    net.run(2_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+    // unauthenticated packets, and packets with another key, are refused
+    let mut buf = [0u8; MAX_PACKET];
+    let mut plain = SimBoard::new(0, 0x1000, 1e9, 40.0);
+    plain.seq = 10_000;
+    let n = plain.sample(net.now as f64, Quat::IDENTITY, &mut buf);
+    net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
+    plain.key = Some(Key::new(&[1u8; 32]).expect("32 bytes"));
+    let n = plain.sample(net.now as f64, Quat::IDENTITY, &mut buf);
+    net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
+    // a replay of a real packet from elsewhere, with a boot id of the past
+    let mut old = net.sims[1].board.clone();
+    old.boot = 0x0bad;
+    let n = old.sample(net.now as f64, truth(1, 0.0), &mut buf);
+    net.sims[1].on = false; // even while the board is silent
+    net.run(2_700_000);
+    net.send_to_host(buf[..n].to_vec(), addr(8888), 0);
+    net.run(3_000_000);
+    assert_eq!(net.rx.counters().unauthenticated, 2);
+    assert_eq!(net.rx.status(1, net.now).expect("board").source, Some(addr(40_001)));
+    // the challenge went to the replayer, who could not answer it
+    assert_eq!(net.sent_elsewhere, 1);
+    net.sims[1].on = true;
+    net.sims[1].next_us = net.now as f64;
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+}
