@@ -14,7 +14,9 @@
 
 #![allow(clippy::cast_precision_loss, clippy::cast_possible_truncation, clippy::cast_sign_loss)]
 
+use std::cell::Cell;
 use std::net::SocketAddr;
+use std::rc::Rc;
 
 use mimu_calib::live::receiver::{BoardState, Frame, Receiver, ReceiverOptions};
 use mimu_calib::live::sim::SimBoard;
@@ -127,7 +129,13 @@ impl Net {
         let mut frame = self.rx.new_frame();
         let mut buf = [0u8; MAX_PACKET];
         while self.now < until_us {
-            let next_flight = self.flights.iter().map(|f| f.at).min().unwrap_or(u64::MAX);
+            let stall = self.stall_until;
+            let next_flight = self
+                .flights
+                .iter()
+                .map(|f| if matches!(f.to, To::Host) { f.at.max(stall) } else { f.at })
+                .min()
+                .unwrap_or(u64::MAX);
             let next_sample = self
                 .sims
                 .iter()
@@ -184,11 +192,12 @@ impl Net {
             // the host's turn: requests out, frames
             while let Some(t) = self.rx.poll_transmit(self.now, &mut buf) {
                 let bytes = buf[..t.len].to_vec();
-                match self.sims.iter().position(|s| s.addr == t.to && s.on) {
-                    Some(i) => {
+                match self.sims.iter().position(|s| s.addr == t.to) {
+                    Some(i) if self.sims[i].on => {
                         let at = self.now + self.delay();
                         self.flights.push(Flight { at, bytes, from: self.host, to: To::Board(i) });
                     }
+                    Some(_) => {} // a board that is off hears nothing
                     None => self.sent_elsewhere += 1,
                 }
             }
@@ -208,7 +217,7 @@ impl Net {
                     continue;
                 }
                 let err = f64::from(f.glob_from_sensor[i].angle_between(truth(i, f.t_us)));
-                let allowed = OMEGA * f.clock_bound_us[i] * 1e-6 + 4e-4;
+                let allowed = OMEGA * f.time_bound_us[i] * 1e-6 + 4e-4;
                 assert!(
                     err <= allowed,
                     "board {i} at {:.0} us: {err:.5} rad off, the bound allows {allowed:.5}",
@@ -247,7 +256,8 @@ fn clean_network_every_board_live_every_frame_complete_nothing_counted() {
     for i in 0..3 {
         let c = net.rx.status(i, net.now).expect("board").counters;
         assert_eq!((c.lost, c.duplicates, c.too_old, c.bad_time, c.reboots, c.clock_steps), (0, 0, 0, 0, 0, 0));
-        assert!(c.before_sync <= 2, "{c:?}");
+        // until two exchanges (50 ms apart) establish the clock
+        assert!(c.before_sync <= 6, "{c:?}");
         let st = net.rx.status(i, net.now).expect("board");
         assert!(st.clock_bound_us < 500.0, "{st:?}");
         assert!((st.rate_hz - 100.0).abs() < 2.0, "{st:?}");
@@ -260,12 +270,18 @@ fn clean_network_every_board_live_every_frame_complete_nothing_counted() {
 #[test]
 fn bit_flips_are_counted_as_corrupted_and_lost_never_used() {
     let mut net = Net::new(3, ReceiverOptions::default());
+    let flipped = Rc::new(Cell::new(0u64));
+    let count = Rc::clone(&flipped);
     let mut k = 0u64;
-    net.fault = Box::new(move |_, i, mut b| {
-        k += 1;
-        if i == 0 && k % 7 == 0 {
-            let bit = (k * 31) as usize % (b.len() * 8);
-            b[bit / 8] ^= 1 << (bit % 8);
+    net.fault = Box::new(move |now, i, mut b| {
+        if i == 0 {
+            k += 1;
+            // one bit of every 7th packet, anywhere in it, until 2 s before the end
+            if k % 7 == 0 && now < 2_000_000 {
+                let bit = (k * 31) as usize % (b.len() * 8);
+                b[bit / 8] ^= 1 << (bit % 8);
+                count.set(count.get() + 1);
+            }
         }
         vec![(b, 0)]
     });
@@ -273,21 +289,26 @@ fn bit_flips_are_counted_as_corrupted_and_lost_never_used() {
     net.check_frames();
     net.check_healthy(&[0, 1, 2]);
     let c = net.rx.counters();
-    assert!(c.corrupted + c.foreign > 100, "{c:?}");
-    let lost = net.rx.status(0, net.now).expect("board").counters.lost;
-    // every flipped packet is a sample never received (the last second's
-    // not yet counted: the window is 128 samples)
-    assert!(lost + 128 / 7 + 1 >= c.corrupted + c.foreign && lost <= c.corrupted + c.foreign, "{lost} {c:?}");
+    // a flipped magic or version byte is "foreign", every other flip fails the CRC
+    assert_eq!(c.corrupted + c.foreign, flipped.get(), "{c:?}");
+    assert!(flipped.get() > 20);
+    // and each is a sample never received
+    assert_eq!(net.rx.status(0, net.now).expect("board").counters.lost, flipped.get());
 }
 
 #[test]
 fn truncated_and_padded_packets_are_malformed_and_counted() {
     let mut net = Net::new(2, ReceiverOptions::default());
+    let damaged = Rc::new(Cell::new(0u64));
+    let count = Rc::clone(&damaged);
     let mut k = 0u64;
     net.fault = Box::new(move |_, i, mut b| {
-        k += 1;
-        if i == 1 && k % 10 == 0 {
-            if k % 20 == 0 { b.truncate(b.len() - 3) } else { b.push(0) }
+        if i == 1 {
+            k += 1;
+            if k % 10 == 0 {
+                if k % 20 == 0 { b.truncate(b.len() - 3) } else { b.push(0) }
+                count.set(count.get() + 1);
+            }
         }
         vec![(b, 0)]
     });
@@ -296,24 +317,32 @@ fn truncated_and_padded_packets_are_malformed_and_counted() {
     net.check_healthy(&[0, 1]);
     let c = net.rx.counters();
     // a cut or padded packet fails its CRC first
-    assert_eq!(c.corrupted + c.malformed, 300 / 10, "{c:?}");
+    assert_eq!(c.corrupted + c.malformed, damaged.get(), "{c:?}");
+    assert_eq!(damaged.get(), 30);
 }
 
 #[test]
 fn duplicates_are_dropped_and_counted_exactly_and_are_not_loss() {
     let mut net = Net::new(2, ReceiverOptions::default());
+    let doubled = Rc::new(Cell::new(0u64));
+    let count = Rc::clone(&doubled);
     let mut k = 0u64;
     net.fault = Box::new(move |_, i, b| {
-        k += 1;
-        if i == 0 && k % 5 == 0 { vec![(b.clone(), 0), (b, 2_000)] } else { vec![(b, 0)] }
+        if i == 0 {
+            k += 1;
+            if k % 5 == 0 {
+                count.set(count.get() + 1);
+                return vec![(b.clone(), 0), (b, 2_000)];
+            }
+        }
+        vec![(b, 0)]
     });
     net.run(3_000_000);
     net.check_frames();
     net.check_healthy(&[0, 1]);
     let c = net.rx.status(0, net.now).expect("board").counters;
-    let sent = (3_000_000 - 1_000) / 10_000 + 1;
-    let dups = (1..=2 * sent).filter(|k| k % 5 == 0 && k % 2 == 1).count() as u64;
-    assert_eq!((c.duplicates, c.lost), (dups, 0), "{c:?}");
+    assert_eq!((c.duplicates, c.lost), (doubled.get(), 0), "{c:?}");
+    assert_eq!(doubled.get(), 60);
 }
 
 #[test]
@@ -322,24 +351,32 @@ fn reordering_within_the_window_is_neither_loss_nor_a_drop() {
     let mut net = Net::new(2, ReceiverOptions::default());
     let mut k = 0u64;
     net.fault = Box::new(move |_, i, b| {
-        k += 1;
-        // every third packet of board 0 overtaken by the next two (25 ms late)
-        let extra = if i == 0 && k % 6 == 0 { 25_000 } else { 0 };
+        let mut extra = 0;
+        if i == 0 {
+            k += 1;
+            // every third packet of board 0 overtaken by the next two (25 ms late)
+            if k % 3 == 0 {
+                extra = 25_000;
+            }
+        }
         vec![(b, extra)]
     });
     net.run(3_000_000);
     net.check_frames();
     net.check_healthy(&[0, 1]);
     let c = net.rx.status(0, net.now).expect("board").counters;
-    assert_eq!((c.lost, c.duplicates, c.too_old), (0, 0, 0), "{c:?}");
-    assert!(c.reordered >= 140, "{c:?}");
+    assert_eq!((c.lost, c.duplicates), (0, 0), "{c:?}");
+    // at most the one sample overtaken across the moment the clock was
+    // established: older than the first one kept
+    assert!(c.too_old <= 1, "{c:?}");
+    assert!(c.reordered >= 95, "{c:?}");
 }
 
 #[test]
 fn losses_are_counted_exactly() {
     let mut net = Net::new(3, ReceiverOptions::default());
-    let dropped = std::rc::Rc::new(std::cell::Cell::new(0u64));
-    let counter = std::rc::Rc::clone(&dropped);
+    let dropped = Rc::new(Cell::new(0u64));
+    let counter = Rc::clone(&dropped);
     let mut k = [0u64; 3];
     net.fault = Box::new(move |now, i, b| {
         k[i] += 1;
@@ -467,7 +504,7 @@ fn forged_sync_responses_from_another_socket_are_refused() {
         // and from the board's own address, guessing request ids
         net.send_to_host(buf[..n].to_vec(), addr(40_001), 0);
     }
-    net.run(4_000_000);
+    net.run(5_500_000); // the refusals are shown for 2 s
     net.check_frames();
     net.check_healthy(&[0, 1]);
     let c = net.rx.status(1, net.now).expect("board").counters;
@@ -610,14 +647,16 @@ fn keyed_boards_are_bound_only_through_a_challenge_and_strangers_get_nothing() {
     net.sims[1].on = false; // even while the board is silent
     net.run(2_700_000);
     net.send_to_host(buf[..n].to_vec(), addr(8888), 0);
-    net.run(3_000_000);
+    net.run(3_500_000);
     assert_eq!(net.rx.counters().unauthenticated, 2);
     assert_eq!(net.rx.status(1, net.now).expect("board").source, Some(addr(40_001)));
-    // the challenge went to the replayer, who could not answer it
-    assert_eq!(net.sent_elsewhere, 1);
+    // three challenges went to the replayer, who could not answer them;
+    // then it was forgotten
+    assert_eq!(net.sent_elsewhere, 3);
     net.sims[1].on = true;
     net.sims[1].next_us = net.now as f64;
-    net.run(4_000_000);
+    net.run(5_000_000);
+    assert_eq!(net.sent_elsewhere, 3);
     net.check_frames();
     net.check_healthy(&[0, 1]);
 }

@@ -172,12 +172,33 @@ impl Resampler {
     /// See [`Resampler::new`].
     #[must_use]
     pub fn at(&self, t_us: f64) -> Option<Quat> {
+        self.sample_at(t_us).map(|(q, _)| q)
+    }
+
+    /// The orientation at time `t_us`, by the policy above, and how long
+    /// it has been held past the newest sample (0 between two samples), in
+    /// the same unit as `t_us`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, live::assembly::{ResampleOptions, Resampler}};
+    ///
+    /// let mut r = Resampler::new(ResampleOptions::default());
+    /// r.push(0.0, Quat::IDENTITY);
+    /// r.push(10_000.0, Quat::IDENTITY);
+    /// assert_eq!(r.sample_at(5_000.0), Some((Quat::IDENTITY, 0.0)));
+    /// assert_eq!(r.sample_at(30_000.0), Some((Quat::IDENTITY, 20_000.0)));
+    /// ```
+    #[must_use]
+    pub fn sample_at(&self, t_us: f64) -> Option<(Quat, f64)> {
         let (&(first, _), &(last, q_last)) = (self.samples.front()?, self.samples.back()?);
         if !(t_us >= first) {
             return None;
         }
         if t_us >= last {
-            return (t_us - last <= self.options.max_hold_s * 1e6).then_some(q_last);
+            let held = t_us - last;
+            return (held <= self.options.max_hold_s * 1e6).then_some((q_last, held));
         }
         // The first sample after t (samples are in time order).
         let k = self.samples.partition_point(|&(t, _)| t <= t_us);
@@ -188,7 +209,7 @@ impl Resampler {
         }
         #[allow(clippy::cast_possible_truncation)]
         let s = ((t_us - t0) / (t1 - t0)) as f32;
-        Some(canonical(q0.slerp(q1, s).normalize()))
+        Some((canonical(q0.slerp(q1, s).normalize()), 0.0))
     }
 
     /// Drops the samples that no time at or after `t_us` needs: all before

@@ -309,10 +309,11 @@ pub struct Frame {
     pub glob_from_sensor: Vec<Quat>,
     /// Whether each board has a value in this frame.
     pub present: Vec<bool>,
-    /// Each present board's clock bound at the frame's time, microseconds:
-    /// its value is the board's orientation at a true time within this of
-    /// `t_us`.
-    pub clock_bound_us: Vec<f64>,
+    /// Each present board's time bound, microseconds: its value is the
+    /// board's orientation at a true time within this of `t_us`. It is the
+    /// clock's bound at the frame's time, plus, for a value held past the
+    /// board's newest sample, how long it has been held.
+    pub time_bound_us: Vec<f64>,
 }
 
 impl Frame {
@@ -323,7 +324,7 @@ impl Frame {
             t_us: f64::NAN,
             glob_from_sensor: alloc::vec![Quat::IDENTITY; n],
             present: alloc::vec![false; n],
-            clock_bound_us: alloc::vec![f64::INFINITY; n],
+            time_bound_us: alloc::vec![f64::INFINITY; n],
         }
     }
 
@@ -357,6 +358,26 @@ enum SeqCheck {
 }
 
 impl SeqWindow {
+    /// Whether `seq` is within the window's reach (before its first, any
+    /// number is).
+    fn near(&self, seq: u32) -> bool {
+        self.top.is_none_or(|top| {
+            seq.wrapping_sub(top) < REORDER_WINDOW || top.wrapping_sub(seq) < REORDER_WINDOW
+        })
+    }
+
+    /// Records a number that arrived but cannot be used, so that it is not
+    /// later counted lost, if it is near enough not to move the window far.
+    fn record_unusable(&mut self, seq: u32) -> u64 {
+        if !self.near(seq) {
+            return 0;
+        }
+        match self.check(seq) {
+            SeqCheck::New { lost, .. } => lost,
+            SeqCheck::Duplicate | SeqCheck::TooOld => 0,
+        }
+    }
+
     fn check(&mut self, seq: u32) -> SeqCheck {
         let Some(top) = self.top else {
             // Numbers before the first are not ours to count.
@@ -419,7 +440,13 @@ struct Pending {
     boot: u32,
     /// The request sent to it, and when, once sent.
     request: Option<(u32, u64)>,
+    /// Challenges sent so far: after [`CHALLENGES`] unanswered, the
+    /// binding is forgotten.
+    tries: u8,
 }
+
+/// How many challenges a would-be binding gets before it is forgotten.
+const CHALLENGES: u8 = 3;
 
 struct Board {
     id: u16,
@@ -752,6 +779,7 @@ impl Receiver {
                         source: from,
                         boot,
                         request: None,
+                        tries: 0,
                     });
                 }
             }
@@ -793,6 +821,29 @@ impl Receiver {
             b.rate_bucket = 0;
         }
         b.rate_bucket += 1;
+        if check_quat(q).is_err() {
+            b.counters.invalid += 1;
+            b.counters.lost += b.window.record_unusable(seq);
+            return Handled::Refused(Refusal::Invalid);
+        }
+        let in_range = i64::try_from(device_time_us).is_ok_and(|d| d <= MAX_TIME_US);
+        let est = b.clock.estimate().filter(|_| b.clock.is_established());
+        let now = us(now_us);
+        let device = us(device_time_us);
+        let host = b.clock.device_to_host_us(device).unwrap_or(f64::NAN);
+        // From the future (beyond the clock's bound and a millisecond), or
+        // long past: a board's clock cannot say that. Checked before the
+        // sequence number, so that one absurd sample cannot move the window.
+        if let Some(est) = est {
+            if !in_range
+                || !(host <= now + est.bound_at_us(now) + 1000.0)
+                || !(host >= now - max_age_us)
+            {
+                b.counters.bad_time += 1;
+                b.counters.lost += b.window.record_unusable(seq);
+                return Handled::Refused(Refusal::BadTime);
+            }
+        }
         let reordered = match b.window.check(seq) {
             SeqCheck::Duplicate => {
                 b.counters.duplicates += 1;
@@ -808,26 +859,9 @@ impl Receiver {
             }
         };
         b.last_sample_us = Some(now_us);
-        if check_quat(q).is_err() {
-            b.counters.invalid += 1;
-            return Handled::Refused(Refusal::Invalid);
-        }
-        let in_range = i64::try_from(device_time_us).is_ok_and(|d| d <= MAX_TIME_US);
-        let Some(est) = b.clock.estimate().filter(|_| b.clock.is_established()) else {
+        if est.is_none() {
             b.counters.before_sync += 1;
             return Handled::Refused(Refusal::BeforeSync);
-        };
-        let now = us(now_us);
-        let device = us(device_time_us);
-        let host = b.clock.device_to_host_us(device).unwrap_or(f64::NAN);
-        // From the future (beyond the clock's bound and a millisecond), or
-        // long past: a board's clock cannot say that.
-        if !in_range
-            || !(host <= now + est.bound_at_us(now) + 1000.0)
-            || !(host >= now - max_age_us)
-        {
-            b.counters.bad_time += 1;
-            return Handled::Refused(Refusal::BadTime);
         }
         if emitted_until.is_some_and(|e| host < e) {
             b.counters.late += 1;
@@ -967,6 +1001,12 @@ impl Receiver {
                 continue;
             }
             // A challenge first, then the bound source's periodic request.
+            if b.pending.is_some_and(|p| {
+                p.tries >= CHALLENGES
+                    && p.request.is_some_and(|(_, sent)| now_us.saturating_sub(sent) > period)
+            }) {
+                b.pending = None;
+            }
             let (to, boot, challenge) = match b.pending {
                 Some(p)
                     if p.request
@@ -995,6 +1035,7 @@ impl Receiver {
             if challenge {
                 if let Some(p) = b.pending.as_mut() {
                     p.request = Some((id, now_us));
+                    p.tries += 1;
                 }
             } else {
                 b.next_sync_us = now_us + period;
@@ -1063,7 +1104,7 @@ impl Receiver {
     pub fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool {
         if frame.present.len() != self.boards.len()
             || frame.glob_from_sensor.len() != self.boards.len()
-            || frame.clock_bound_us.len() != self.boards.len()
+            || frame.time_bound_us.len() != self.boards.len()
         {
             return false;
         }
@@ -1110,15 +1151,15 @@ impl Receiver {
             let mut any = false;
             for (i, b) in self.boards.iter_mut().enumerate() {
                 frame.present[i] = false;
-                frame.clock_bound_us[i] = f64::INFINITY;
+                frame.time_bound_us[i] = f64::INFINITY;
                 let Some(est) = b.usable_clock(t, max_bound) else {
                     continue;
                 };
                 let device_t = t + est.offset_at_us(t);
-                if let Some(q) = b.samples.at(device_t) {
+                if let Some((q, held_us)) = b.samples.sample_at(device_t) {
                     frame.glob_from_sensor[i] = q;
                     frame.present[i] = true;
-                    frame.clock_bound_us[i] = est.bound_at_us(t);
+                    frame.time_bound_us[i] = est.bound_at_us(t) + held_us;
                     any = true;
                 }
                 // What no later frame needs (a little slack for the estimate
