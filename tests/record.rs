@@ -3,7 +3,7 @@
 
 use mimu_calib::live::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase};
+use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat};
 use proptest::prelude::*;
 
 fn recording_of(s: &Session) -> Recording {
@@ -25,6 +25,7 @@ fn recording_of(s: &Session) -> Recording {
             mark(Some(Phase::TPose), &s.phases.tpose),
             mark(None, &s.phases.movement),
         ],
+        ..Recording::default()
     }
 }
 
@@ -151,4 +152,115 @@ proptest! {
         let mut r = Recording::default();
         let _ = r.read_phases(junk.as_slice());
     }
+}
+
+/// Every cut of a written file (a crash while writing): read back, every
+/// value is exactly as written (never a shortened number), frames are a
+/// prefix of the written ones but for the last, and a cut inside a line
+/// is named as the torn line. The probe: 71 of 5000 cuts altered the last
+/// value, 21 dropped whole frames silently.
+#[test]
+fn every_cut_of_a_written_file_reads_a_prefix_with_no_value_altered() {
+    let rec = Recording {
+        sensors: vec!["a".into(), "b".into()],
+        frames: (0..6)
+            .map(|k| {
+                let t = f64::from(k) * 0.01;
+                (t, vec![Quat::from_rotation_z(0.1 + t as f32), Quat::from_rotation_x(0.7)])
+            })
+            .collect(),
+        ..Recording::default()
+    };
+    let mut bytes = Vec::new();
+    rec.write_samples(&mut bytes).expect("in memory");
+    let mut torn = 0;
+    for cut in 0..=bytes.len() {
+        let Ok(back) = Recording::read_samples(&bytes[..cut]) else {
+            continue; // refused (a frame left incomplete, a header cut): named, not misread
+        };
+        assert!(back.frames.len() <= rec.frames.len());
+        if back.sensors != rec.sensors {
+            // cut at a line's end inside the first frame, which defines the
+            // sensors: a shorter file, indistinguishable from a whole one
+            assert!(rec.sensors.starts_with(&back.sensors) && back.frames.len() <= 1, "cut at {cut}");
+            continue;
+        }
+        for (got, want) in back.frames.iter().zip(&rec.frames) {
+            assert_eq!(got, want, "cut at {cut}");
+        }
+        if cut > 19 && cut < bytes.len() && bytes[cut - 1] != b'\n' {
+            assert!(back.torn_line.is_some(), "cut at {cut}");
+            torn += 1;
+        }
+    }
+    assert!(torn > 100);
+}
+
+#[test]
+fn error_lines_are_file_lines_counting_blank_lines_and_quoted_newlines() {
+    let text = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n\n0,\"b\nc\",1,0,0,0\n\n0.01,a,1,0,0,x\n";
+    let (line, reason) = line_of(Recording::read_samples(text.as_bytes()));
+    assert_eq!(line, 7, "{reason}");
+}
+
+#[test]
+fn write_samples_refuses_what_the_reader_refuses() {
+    let good = || Recording {
+        sensors: vec!["a".into(), "b".into()],
+        frames: vec![(0.0, vec![Quat::IDENTITY; 2]), (0.01, vec![Quat::IDENTITY; 2])],
+        ..Recording::default()
+    };
+    let mut short = good();
+    short.frames[1].1.pop();
+    let mut nan = good();
+    nan.frames[0].1[1] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
+    let mut repeated = good();
+    repeated.sensors[1] = "a".into();
+    let mut back_in_time = good();
+    back_in_time.frames[1].0 = 0.0;
+    for (what, r) in [("short", short), ("nan", nan), ("repeated", repeated), ("back", back_in_time)] {
+        let mut out = Vec::new();
+        assert!(matches!(r.write_samples(&mut out), Err(Error::BadCsvLine { .. })), "{what}");
+        assert!(out.is_empty(), "{what}: nothing written");
+    }
+    let mut out = Vec::new();
+    good().write_samples(&mut out).expect("valid");
+    assert_eq!(Recording::read_samples(out.as_slice()).expect("reads"), good());
+}
+
+#[test]
+fn forty_thousand_sensor_names_read_in_linear_time() {
+    // the probe: a first frame with 40 k names took 2 s (quadratic)
+    let n = 40_000;
+    let mut text = String::from("t_s,sensor,w,x,y,z\n");
+    for k in 0..2 {
+        for i in 0..n {
+            text.push_str(&format!("{k},s{i},1,0,0,0\n"));
+        }
+    }
+    let r = Recording::read_samples(text.as_bytes()).expect("valid");
+    assert_eq!((r.sensors.len(), r.frames.len()), (n, 2));
+}
+
+#[test]
+fn a_streamed_recording_reads_back_with_its_phases() {
+    use mimu_calib::live::recording::Recorder;
+    let dir = std::env::temp_dir().join(format!("mimu-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("session.csv");
+    let mut rec = Recorder::create(&path, &["a", "b"]).expect("files");
+    let q = Quat::from_rotation_y(0.3);
+    for k in 0..100 {
+        rec.frame(f64::from(k) * 0.01, &[q, q], &[true, true]).expect("valid");
+    }
+    assert!(rec.frame(0.5, &[q, q], &[true, true]).is_err(), "time going back");
+    assert!(rec.frame(2.0, &[q], &[true]).is_err(), "a short frame");
+    rec.mark(PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 1.0 }).expect("mark");
+    rec.finish().expect("closed");
+    let file = |p: &std::path::Path| std::fs::File::open(p).expect("written");
+    let mut back = Recording::read_samples(file(&path)).expect("valid");
+    back.read_phases(file(&Recorder::phases_path(&path))).expect("valid");
+    assert_eq!((back.frames.len(), back.phases.len(), back.torn_line), (100, 1, None));
+    assert!(back.frames.iter().all(|(_, f)| f == &[q, q]));
+    std::fs::remove_dir_all(&dir).expect("cleaned");
 }

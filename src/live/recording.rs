@@ -7,6 +7,7 @@
 //! A malformed line is an error that names the line (1-based, the header
 //! being line 1): never a panic, never a row skipped in silence.
 
+use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::string::{String, ToString};
 use std::vec::Vec;
@@ -46,6 +47,46 @@ pub struct Recording {
     pub frames: Vec<(f64, Vec<Quat>)>,
     /// The phases, if any.
     pub phases: Vec<PhaseMark>,
+    /// The line dropped on reading because the file ends inside it (a
+    /// recording cut while it was written); `None` for a whole file.
+    pub torn_line: Option<usize>,
+}
+
+const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
+const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
+
+fn io(e: &std::io::Error) -> Error {
+    Error::Io {
+        reason: e.to_string(),
+    }
+}
+
+#[allow(clippy::needless_pass_by_value)]
+fn csv_io(e: csv::Error) -> Error {
+    Error::Io {
+        reason: e.to_string(),
+    }
+}
+
+fn write_sample<W: Write>(w: &mut csv::Writer<W>, t: f64, name: &str, q: Quat) -> Result<(), Error> {
+    w.write_record([
+        t.to_string().as_str(),
+        name,
+        q.w.to_string().as_str(),
+        q.x.to_string().as_str(),
+        q.y.to_string().as_str(),
+        q.z.to_string().as_str(),
+    ])
+    .map_err(csv_io)
+}
+
+fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Error> {
+    w.write_record([
+        m.start_s.to_string().as_str(),
+        m.end_s.to_string().as_str(),
+        phase_name(m.phase),
+    ])
+    .map_err(csv_io)
 }
 
 fn bad(line: usize, reason: impl ToString) -> Error {
@@ -55,42 +96,147 @@ fn bad(line: usize, reason: impl ToString) -> Error {
     }
 }
 
-/// Reads CSV rows: checks the header (line 1), then hands every row with
-/// exactly `header.len()` fields to `row` with its line number. Returns the
-/// last line's number.
-fn for_each_row(
-    input: impl Read,
-    header: &[&str],
-    mut row: impl FnMut(usize, &csv::StringRecord) -> Result<(), Error>,
-) -> Result<usize, Error> {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .from_reader(input);
-    let mut record = csv::StringRecord::new();
-    let mut line = 0usize;
-    loop {
-        match r.read_record(&mut record) {
-            Ok(false) => return Ok(line),
-            Ok(true) => line += 1,
-            Err(e) => return Err(bad(line + 1, e)),
+/// Remembers the last byte read, so that a file ending inside a line
+/// shows, and where the newlines are in what the CSV reader has read ahead
+/// (at most its buffer), so that rows get their file lines.
+struct TailCheck<R> {
+    inner: R,
+    last: Option<u8>,
+    read: u64,
+    newlines: std::collections::VecDeque<u64>,
+}
+
+impl<R: Read> Read for TailCheck<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            match self.inner.read(buf) {
+                Ok(n) => {
+                    if n > 0 {
+                        self.last = Some(buf[n - 1]);
+                    }
+                    for (i, &b) in buf[..n].iter().enumerate() {
+                        if b == b'\n' {
+                            self.newlines.push_back(self.read + i as u64);
+                        }
+                    }
+                    self.read += n as u64;
+                    return Ok(n);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
         }
-        if line == 1 {
-            if record.iter().collect::<Vec<_>>() != header {
+    }
+}
+
+/// CSV rows after a checked header, one at a time, each with its file line
+/// (1-based, blank lines and quoted newlines counted). One row is read
+/// ahead, so that the last is known: a last line without its newline is
+/// torn (the file was cut while it was written) and is dropped, never read
+/// as a shorter value.
+struct Rows<R: Read> {
+    reader: csv::Reader<TailCheck<R>>,
+    width: usize,
+    ahead: Option<(usize, csv::StringRecord)>,
+    torn_line: Option<usize>,
+    done: bool,
+    /// The file line at byte `line_at`: 1 + the newlines before it.
+    line: usize,
+    line_at: u64,
+}
+
+impl<R: Read> Rows<R> {
+    /// Counts the newlines before byte `end` (offsets only grow); returns
+    /// whether the byte before `end` is one.
+    fn lines_to(&mut self, end: u64) -> bool {
+        let newlines = &mut self.reader.get_mut().newlines;
+        let mut last = None;
+        while newlines.front().is_some_and(|&n| n < end) {
+            last = newlines.pop_front();
+            self.line += 1;
+        }
+        self.line_at = end;
+        last.is_some_and(|n| n + 1 == end)
+    }
+
+    fn new(input: R, header: &[&str]) -> Result<Self, Error> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(TailCheck {
+                inner: input,
+                last: None,
+                read: 0,
+                newlines: std::collections::VecDeque::new(),
+            });
+        let mut first = csv::StringRecord::new();
+        match reader.read_record(&mut first) {
+            Ok(true) if first.iter().eq(header.iter().copied()) => {}
+            Ok(_) => {
                 return Err(bad(
                     1,
                     format_args!("the header is not {}", header.join(",")),
                 ));
             }
-            continue;
+            Err(e) => return Err(bad(1, e)),
         }
-        if record.len() != header.len() {
+        let mut rows = Self {
+            reader,
+            width: header.len(),
+            ahead: None,
+            torn_line: None,
+            done: false,
+            line: 1,
+            line_at: 0,
+        };
+        rows.ahead = rows.read_one()?;
+        Ok(rows)
+    }
+
+    fn read_one(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
+        if self.done {
+            return Ok(None);
+        }
+        let mut record = csv::StringRecord::new();
+        match self.reader.read_record(&mut record) {
+            Ok(true) => {
+                // The row's line: the lines up to its end, less its own
+                // terminator and the newlines quoted inside it.
+                let end = self.reader.position().byte();
+                let terminated = self.lines_to(end);
+                let inside: usize = record.iter().map(|f| f.matches('\n').count()).sum();
+                let at = self.line - usize::from(terminated) - inside;
+                Ok(Some((at, record)))
+            }
+            Ok(false) => {
+                self.done = true;
+                Ok(None)
+            }
+            Err(e) => {
+                let byte = e.position().map_or(self.line_at, csv::Position::byte);
+                self.lines_to(byte + 1);
+                Err(bad(self.line, e))
+            }
+        }
+    }
+
+    /// The next row with exactly `width` fields, and its line.
+    fn next_row(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
+        let Some((line, record)) = self.ahead.take() else {
+            return Ok(None);
+        };
+        self.ahead = self.read_one()?;
+        if self.ahead.is_none() && self.reader.get_ref().last != Some(b'\n') {
+            self.torn_line = Some(line);
+            return Ok(None);
+        }
+        if record.len() != self.width {
             return Err(bad(
                 line,
-                format_args!("{} fields, expected {}", record.len(), header.len()),
+                format_args!("{} fields, expected {}", record.len(), self.width),
             ));
         }
-        row(line, &record)?;
+        Ok(Some((line, record)))
     }
 }
 
@@ -109,47 +255,173 @@ fn finite_field(record: &csv::StringRecord, i: usize, line: usize) -> Result<f64
     }
 }
 
-impl Recording {
-    /// Writes the samples, `t_s,sensor,w,x,y,z`.
+/// One row of a samples file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Its line in the file (1-based, the header being line 1).
+    pub line: usize,
+    /// Its time, seconds.
+    pub t_s: f64,
+    /// The sensor's name.
+    pub sensor: String,
+    /// The sample, `glob_from_sensor` (as written: not normalised).
+    pub glob_from_sensor: Quat,
+}
+
+/// The rows of a samples file (`t_s,sensor,w,x,y,z`), one at a time, in
+/// constant memory: for files too large to hold, or to read while they are
+/// written. Each row's fields are checked (six, numbers, finite); frames
+/// are not assembled ([`Recording::read_samples`] does that).
+pub struct SampleReader<R: Read> {
+    rows: Rows<R>,
+}
+
+impl<R: Read> SampleReader<R> {
+    /// A reader over `input`; reads and checks the header.
     ///
     /// # Errors
     ///
+    /// [`Error::BadCsvLine`] at line 1 for a wrong header.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::recording::SampleReader;
+    ///
+    /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n\n0.01,a,1,0,0,0\n0.02,a,1,0,0,0.7";
+    /// let mut rows = SampleReader::new(file.as_bytes())?;
+    /// let lines: Vec<usize> = rows.by_ref().map(|r| r.map(|s| s.line)).collect::<Result<_, _>>()?;
+    /// assert_eq!(lines, [2, 4]); // the blank line 3 is counted
+    /// assert_eq!(rows.torn_line(), Some(5)); // cut while written: dropped, not misread
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn new(input: R) -> Result<Self, Error> {
+        Ok(Self {
+            rows: Rows::new(input, &SAMPLES_HEADER)?,
+        })
+    }
+
+    /// The line dropped because the file ends inside it, once the end is
+    /// reached.
+    #[must_use]
+    pub fn torn_line(&self) -> Option<usize> {
+        self.rows.torn_line
+    }
+}
+
+impl<R: Read> Iterator for SampleReader<R> {
+    type Item = Result<Sample, Error>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let (line, record) = match self.rows.next_row() {
+            Ok(Some(r)) => r,
+            Ok(None) => return None,
+            Err(e) => {
+                self.rows.done = true;
+                self.rows.ahead = None;
+                return Some(Err(e));
+            }
+        };
+        let num = |i: usize| finite_field(&record, i, line);
+        let parsed = (|| {
+            #[allow(clippy::cast_possible_truncation)]
+            let q = Quat::from_xyzw(
+                num(3)? as f32,
+                num(4)? as f32,
+                num(5)? as f32,
+                num(2)? as f32,
+            );
+            Ok(Sample {
+                line,
+                t_s: num(0)?,
+                sensor: record[1].to_string(),
+                glob_from_sensor: q,
+            })
+        })();
+        if parsed.is_err() {
+            self.rows.done = true;
+            self.rows.ahead = None;
+        }
+        Some(parsed)
+    }
+}
+
+impl Recording {
+    /// Checks that [`Recording::read_samples`] will read back what
+    /// [`Recording::write_samples`] writes: distinct, non-empty sensor
+    /// names; every frame with one finite sample per sensor; finite times,
+    /// each later than the one before.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCsvLine`] naming the line the bad value would have been
+    /// written on.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Error, Quat, live::recording::Recording};
+    ///
+    /// let r = Recording { sensors: vec!["a".into()], frames: vec![(0.0, vec![])], ..Recording::default() };
+    /// assert!(matches!(r.check(), Err(Error::BadCsvLine { line: 2, .. })));
+    /// ```
+    pub fn check(&self) -> Result<(), Error> {
+        let mut seen: HashMap<&str, ()> = HashMap::new();
+        for name in &self.sensors {
+            if name.is_empty() || seen.insert(name.as_str(), ()).is_some() {
+                return Err(bad(1, format_args!("sensor name {name:?} is empty or repeated")));
+            }
+        }
+        let n = self.sensors.len().max(1);
+        let mut previous: Option<f64> = None;
+        for (k, (t, frame)) in self.frames.iter().enumerate() {
+            let line = 2 + k * n;
+            if frame.len() != self.sensors.len() {
+                return Err(bad(
+                    line,
+                    format_args!("the frame at {t} has {} samples for {} sensors", frame.len(), self.sensors.len()),
+                ));
+            }
+            if !t.is_finite() || previous.is_some_and(|p| !(*t > p)) {
+                return Err(bad(line, format_args!("time {t} is not finite or not after the one before")));
+            }
+            previous = Some(*t);
+            if let Some(i) = frame.iter().position(|q| !q.is_finite()) {
+                return Err(bad(line + i, format_args!("the sample of {:?} at {t} is not finite", self.sensors[i])));
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the samples, `t_s,sensor,w,x,y,z`, after
+    /// [`Recording::check`]: it writes nothing its reader would refuse.
+    ///
+    /// # Errors
+    ///
+    /// Whatever [`Recording::check`] refuses (nothing is written then);
     /// [`Error::Io`] if writing fails.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, record::Recording};
+    /// use mimu_calib::{Quat, live::recording::Recording};
     ///
-    /// let r = Recording { sensors: vec!["pelvis".into()], frames: vec![(0.0, vec![Quat::IDENTITY])], phases: vec![] };
+    /// let r = Recording { sensors: vec!["pelvis".into()], frames: vec![(0.0, vec![Quat::IDENTITY])], ..Recording::default() };
     /// let mut csv = Vec::new();
     /// r.write_samples(&mut csv)?;
     /// assert_eq!(String::from_utf8(csv).expect("text"), "t_s,sensor,w,x,y,z\n0,pelvis,1,0,0,0\n");
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn write_samples(&self, out: impl Write) -> Result<(), Error> {
+        self.check()?;
         let mut w = csv::Writer::from_writer(out);
-        let io = |e: csv::Error| Error::Io {
-            reason: e.to_string(),
-        };
-        w.write_record(["t_s", "sensor", "w", "x", "y", "z"])
-            .map_err(io)?;
+        w.write_record(SAMPLES_HEADER).map_err(csv_io)?;
         for (t, frame) in &self.frames {
             for (name, q) in self.sensors.iter().zip(frame) {
-                w.write_record([
-                    t.to_string(),
-                    name.clone(),
-                    q.w.to_string(),
-                    q.x.to_string(),
-                    q.y.to_string(),
-                    q.z.to_string(),
-                ])
-                .map_err(io)?;
+                write_sample(&mut w, *t, name, *q)?;
             }
         }
-        w.flush().map_err(|e| Error::Io {
-            reason: e.to_string(),
-        })
+        w.flush().map_err(|e| io(&e))
     }
 
     /// Writes the phases, `t_start_s,t_end_s,phase` (`npose`, `raise`,
@@ -172,22 +444,11 @@ impl Recording {
     /// ```
     pub fn write_phases(&self, out: impl Write) -> Result<(), Error> {
         let mut w = csv::Writer::from_writer(out);
-        let io = |e: csv::Error| Error::Io {
-            reason: e.to_string(),
-        };
-        w.write_record(["t_start_s", "t_end_s", "phase"])
-            .map_err(io)?;
+        w.write_record(PHASES_HEADER).map_err(csv_io)?;
         for m in &self.phases {
-            w.write_record([
-                m.start_s.to_string(),
-                m.end_s.to_string(),
-                phase_name(m.phase).to_string(),
-            ])
-            .map_err(io)?;
+            write_phase(&mut w, m)?;
         }
-        w.flush().map_err(|e| Error::Io {
-            reason: e.to_string(),
-        })
+        w.flush().map_err(|e| io(&e))
     }
 
     /// Reads samples written by [`Recording::write_samples`] (or any file of
@@ -214,100 +475,76 @@ impl Recording {
     /// ```
     pub fn read_samples(input: impl Read) -> Result<Self, Error> {
         let mut rec = Self::default();
-        let mut current: Option<(f64, Vec<Option<Quat>>)> = None;
-        let mut first_frame_done = false;
-        let mut names_first: Vec<String> = Vec::new();
-        let last = for_each_row(
-            input,
-            &["t_s", "sensor", "w", "x", "y", "z"],
-            |line, record| {
-                let num = |i: usize| finite_field(record, i, line);
-                let t = num(0)?;
-                let name = record[1].to_string();
-                #[allow(clippy::cast_possible_truncation)]
-                let q = Quat::from_xyzw(
-                    num(3)? as f32,
-                    num(4)? as f32,
-                    num(5)? as f32,
-                    num(2)? as f32,
-                );
-                // A new frame at a new time.
-                let new_frame = match &current {
-                    None => true,
-                    Some((ct, _)) => {
-                        if t < *ct {
-                            return Err(bad(line, format_args!("time {t} goes back from {ct}")));
-                        }
-                        t > *ct
-                    }
-                };
-                if new_frame {
+        let mut rows = SampleReader::new(input)?;
+        let mut index: HashMap<String, usize> = HashMap::new();
+        // The frame being read: its time, its samples, its last line.
+        let mut current: Option<(f64, Vec<Option<Quat>>, usize)> = None;
+        let mut first_frame = true;
+        for row in rows.by_ref() {
+            let Sample {
+                line,
+                t_s: t,
+                sensor: name,
+                glob_from_sensor: q,
+            } = row?;
+            if let Some((ct, _, _)) = &current {
+                if t < *ct {
+                    return Err(bad(line, format_args!("time {t} goes back from {ct}")));
+                }
+                #[allow(clippy::float_cmp)] // the same written time: the same frame
+                if t != *ct {
                     if let Some(done) = current.take() {
-                        if !first_frame_done {
-                            rec.sensors = core::mem::take(&mut names_first);
-                            first_frame_done = true;
-                        }
-                        // an incomplete frame is named by its last line
-                        rec.push_frame(done, line - 1)?;
+                        first_frame = false;
+                        rec.push_frame(done)?;
                     }
-                    current = Some((t, Vec::new()));
                 }
-                let Some((_, slots)) = current.as_mut() else {
-                    return Ok(());
-                };
-                if first_frame_done {
-                    let i = rec
-                        .sensors
-                        .iter()
-                        .position(|n| *n == name)
-                        .ok_or_else(|| bad(line, format_args!("unknown sensor {name:?}")))?;
-                    if slots.len() < rec.sensors.len() {
-                        slots.resize(rec.sensors.len(), None);
-                    }
-                    if slots[i].replace(q).is_some() {
-                        return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
-                    }
-                } else {
-                    if names_first.contains(&name) {
-                        return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
-                    }
-                    names_first.push(name);
-                    slots.push(Some(q));
-                }
-                Ok(())
-            },
-        )?;
-        if let Some(done) = current.take() {
-            if !first_frame_done {
-                rec.sensors = names_first;
             }
-            rec.push_frame(done, last)?;
+            let (_, slots, last_line) = current.get_or_insert_with(|| (t, Vec::new(), line));
+            *last_line = line;
+            let i = match index.get(&name) {
+                Some(&i) => i,
+                None if first_frame => {
+                    let i = rec.sensors.len();
+                    index.insert(name.clone(), i);
+                    rec.sensors.push(name.clone());
+                    i
+                }
+                None => return Err(bad(line, format_args!("unknown sensor {name:?}"))),
+            };
+            if slots.len() <= i {
+                slots.resize(i + 1, None);
+            }
+            if slots[i].replace(q).is_some() {
+                return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
+            }
+        }
+        rec.torn_line = rows.torn_line();
+        match current.take() {
+            // the frame being written when the file was cut: dropped whole
+            Some(_) if rec.torn_line.is_some() => {
+                if rec.frames.is_empty() {
+                    rec.sensors.clear();
+                }
+            }
+            Some(done) => rec.push_frame(done)?,
+            None => {}
         }
         Ok(rec)
     }
 
-    fn push_frame(
-        &mut self,
-        (t, slots): (f64, Vec<Option<Quat>>),
-        line: usize,
-    ) -> Result<(), Error> {
+    fn push_frame(&mut self, (t, slots, line): (f64, Vec<Option<Quat>>, usize)) -> Result<(), Error> {
         let mut frame = Vec::with_capacity(self.sensors.len());
-        for (i, q) in slots.iter().enumerate().take(self.sensors.len()) {
-            frame.push(q.ok_or_else(|| {
-                bad(
-                    line,
-                    format_args!("the frame at {t} lacks sensor {:?}", self.sensors[i]),
-                )
-            })?);
-        }
-        if frame.len() < self.sensors.len() {
-            return Err(bad(
-                line,
-                format_args!(
-                    "the frame at {t} lacks sensor {:?}",
-                    self.sensors[frame.len()]
-                ),
-            ));
+        for (i, name) in self.sensors.iter().enumerate() {
+            match slots.get(i).copied().flatten() {
+                Some(q) => frame.push(q),
+                // an incomplete frame is named by its last line
+                None => {
+                    return Err(bad(
+                        line,
+                        format_args!("the frame at {t} lacks sensor {name:?}"),
+                    ));
+                }
+            }
         }
         self.frames.push((t, frame));
         Ok(())
@@ -334,10 +571,11 @@ impl Recording {
     /// ```
     pub fn read_phases(&mut self, input: impl Read) -> Result<(), Error> {
         let mut phases = Vec::new();
-        for_each_row(input, &["t_start_s", "t_end_s", "phase"], |line, record| {
+        let mut rows = Rows::new(input, &PHASES_HEADER)?;
+        while let Some((line, record)) = rows.next_row()? {
             let (start_s, end_s) = (
-                finite_field(record, 0, line)?,
-                finite_field(record, 1, line)?,
+                finite_field(&record, 0, line)?,
+                finite_field(&record, 1, line)?,
             );
             if end_s < start_s {
                 return Err(bad(line, "the phase ends before it starts"));
@@ -354,8 +592,7 @@ impl Recording {
                 start_s,
                 end_s,
             });
-            Ok(())
-        })?;
+        }
         self.phases = phases;
         Ok(())
     }
@@ -395,5 +632,179 @@ impl Recording {
             }
         }
         Ok(())
+    }
+}
+
+/// A recording streamed to disk while it is made: samples to one CSV file
+/// and phases to another beside it (`<path>.phases.csv`), so that a crash,
+/// `kill -9` or Ctrl-C loses at most the last half second.
+///
+/// - Every frame's present samples are written as they come; the files are
+///   flushed to the operating system at least every [`Recorder::FLUSH_S`]
+///   of recording time, and at every phase mark.
+/// - At every phase mark and at [`Recorder::finish`] both files are also
+///   synced to the disk (`fsync`).
+/// - Dropped without `finish` (a panic, an early return), it still
+///   flushes.
+///
+/// The files read back with [`Recording::read_samples`] and
+/// [`Recording::read_phases`]; a line torn by a crash is dropped there
+/// with [`Recording::torn_line`] saying so.
+pub struct Recorder {
+    samples: csv::Writer<std::fs::File>,
+    phases: csv::Writer<std::fs::File>,
+    sensors: Vec<String>,
+    last_t: Option<f64>,
+    flushed_t: Option<f64>,
+}
+
+impl Recorder {
+    /// The longest stretch of recording time between two flushes, seconds.
+    pub const FLUSH_S: f64 = 0.5;
+
+    /// Where the phases of a recording at `path` go.
+    #[must_use]
+    pub fn phases_path(path: &std::path::Path) -> std::path::PathBuf {
+        let mut p = std::ffi::OsString::from(path.as_os_str());
+        p.push(".phases.csv");
+        p.into()
+    }
+
+    /// Creates (or truncates) the files for `sensors`, writes and syncs
+    /// their headers.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCsvLine`] (line 1) for empty or repeated names;
+    /// [`Error::Io`] if a file cannot be made.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Phase, Quat, live::recording::{PhaseMark, Recorder, Recording}};
+    ///
+    /// let path = std::env::temp_dir().join(format!("mimu-doc-{}.csv", std::process::id()));
+    /// let mut rec = Recorder::create(&path, &["pelvis", "thorax"])?;
+    /// rec.frame(0.00, &[Quat::IDENTITY; 2], &[true, true])?;
+    /// rec.frame(0.01, &[Quat::IDENTITY; 2], &[true, true])?;
+    /// rec.mark(PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 0.02 })?;
+    /// rec.finish()?;
+    /// let mut back = Recording::read_samples(std::fs::File::open(&path).map_err(|e| mimu_calib::Error::Io { reason: e.to_string() })?)?;
+    /// assert_eq!((back.sensors.len(), back.frames.len(), back.torn_line), (2, 2, None));
+    /// # let _ = std::fs::remove_file(&path); let _ = std::fs::remove_file(Recorder::phases_path(&path));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn create(path: impl AsRef<std::path::Path>, sensors: &[impl AsRef<str>]) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let sensors: Vec<String> = sensors.iter().map(|s| s.as_ref().to_string()).collect();
+        Recording {
+            sensors: sensors.clone(),
+            ..Recording::default()
+        }
+        .check()?;
+        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(|e| io(&e));
+        let mut samples = csv::Writer::from_writer(open(path)?);
+        let mut phases = csv::Writer::from_writer(open(&Self::phases_path(path))?);
+        samples.write_record(SAMPLES_HEADER).map_err(csv_io)?;
+        phases.write_record(PHASES_HEADER).map_err(csv_io)?;
+        let mut r = Self {
+            samples,
+            phases,
+            sensors,
+            last_t: None,
+            flushed_t: None,
+        };
+        r.sync()?;
+        Ok(r)
+    }
+
+    /// The sensors, in frame order.
+    #[must_use]
+    pub fn sensors(&self) -> &[String] {
+        &self.sensors
+    }
+
+    /// Writes one frame at time `t_s`: the samples whose `present` is set.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::WrongLength`] for slices not one per sensor;
+    /// [`Error::BadCsvLine`] for a time not after the last frame's or a
+    /// sample that is not finite (nothing is written then);
+    /// [`Error::Io`] if writing fails.
+    ///
+    /// # Example
+    ///
+    /// See [`Recorder::create`].
+    pub fn frame(&mut self, t_s: f64, glob_from_sensor: &[Quat], present: &[bool]) -> Result<(), Error> {
+        for len in [glob_from_sensor.len(), present.len()] {
+            if len != self.sensors.len() {
+                return Err(Error::WrongLength {
+                    expected: self.sensors.len(),
+                    got: len,
+                });
+            }
+        }
+        if !t_s.is_finite() || self.last_t.is_some_and(|l| !(t_s > l)) {
+            return Err(bad(0, format_args!("time {t_s} is not finite or not after the one before")));
+        }
+        if let Some(i) = (0..self.sensors.len()).find(|&i| present[i] && !glob_from_sensor[i].is_finite()) {
+            return Err(bad(0, format_args!("the sample of {:?} at {t_s} is not finite", self.sensors[i])));
+        }
+        for i in 0..self.sensors.len() {
+            if present[i] {
+                write_sample(&mut self.samples, t_s, &self.sensors[i], glob_from_sensor[i])?;
+            }
+        }
+        self.last_t = Some(t_s);
+        if self.flushed_t.is_none_or(|f| t_s - f >= Self::FLUSH_S) {
+            self.samples.flush().map_err(|e| io(&e))?;
+            self.flushed_t = Some(t_s);
+        }
+        Ok(())
+    }
+
+    /// Writes a phase mark; flushes and syncs both files.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if writing or syncing fails.
+    ///
+    /// # Example
+    ///
+    /// See [`Recorder::create`].
+    pub fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
+        write_phase(&mut self.phases, &mark)?;
+        self.sync()
+    }
+
+    fn sync(&mut self) -> Result<(), Error> {
+        self.samples.flush().map_err(|e| io(&e))?;
+        self.phases.flush().map_err(|e| io(&e))?;
+        self.samples.get_ref().sync_data().map_err(|e| io(&e))?;
+        self.phases.get_ref().sync_data().map_err(|e| io(&e))?;
+        self.flushed_t = self.last_t.or(self.flushed_t);
+        Ok(())
+    }
+
+    /// Flushes and syncs both files, and closes them.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if flushing or syncing fails.
+    ///
+    /// # Example
+    ///
+    /// See [`Recorder::create`].
+    pub fn finish(mut self) -> Result<(), Error> {
+        self.sync()
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // best effort: `finish` reports errors, a drop cannot
+        let _ = self.samples.flush();
+        let _ = self.phases.flush();
     }
 }
