@@ -1,30 +1,52 @@
 //! The paper's live system in a terminal: sensor boards stream over UDP,
 //! their clocks are synchronised, frames are assembled, the person is
 //! guided through N-pose and T-pose, the quality report says what to redo,
-//! and joint angles stream live; optionally everything is recorded to CSV.
+//! and joint angles stream live until Ctrl-C; optionally everything is
+//! recorded to CSV as it arrives.
 //!
 //! ```text
 //! cargo run --release --example live -- --simulate 10            # ten simulated boards on loopback
 //! cargo run --release --example live -- --simulate 10 --record session.csv
 //! cargo run --release --example live                             # real boards, UDP port 5555 on loopback
 //! cargo run --release --example live -- --bind 0.0.0.0 --port 5555
+//! cargo run --release --example live -- --help
 //! ```
 //!
-//! Real boards: ten, with sensor ids 0 to 9 in the order `pelvis`,
+//! Real boards: ten, with board ids 0 to 9 in the order `pelvis`,
 //! `thorax`, `r_upper_arm`, `r_forearm`, `l_upper_arm`, `l_forearm`,
-//! `r_thigh`, `r_shank`, `l_thigh`, `l_shank`, speaking `mimu_calib::wire`. Ctrl-C stops cleanly; the
-//! recording is complete on disk.
+//! `r_thigh`, `r_shank`, `l_thigh`, `l_shank`, speaking
+//! `mimu_calib::live::wire` (version 2). Ctrl-C stops cleanly (exit 0) at
+//! any moment; the recording is complete on disk, and a `kill -9` loses at
+//! most its last half second.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use mimu_calib::joints::TenLinkAngles;
-use mimu_calib::live::{BoardSim, Host, spawn_simulated_board};
-use mimu_calib::record::{PhaseMark, Recording};
+use mimu_calib::live::host::Host;
+use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
+use mimu_calib::live::recording::{PhaseMark, Recorder};
+use mimu_calib::live::sim::{BoardSim, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
-use mimu_calib::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Pose, Quat, Vec3};
+use mimu_calib::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Pose, Vec3};
+
+const HELP: &str = "\
+mimu live example: the paper's live calibration system in a terminal
+
+usage: cargo run --release --example live -- [options]
+
+options:
+  --simulate 10     ten simulated boards on loopback (no hardware needed)
+  --bind ADDR       the address to listen on (default 127.0.0.1, loopback;
+                    real boards on the network need 0.0.0.0)
+  --port PORT       the UDP port (default 5555, the paper's)
+  --record FILE     stream every frame to FILE and the phases to
+                    FILE.phases.csv as they arrive
+  --help            this text
+
+Ctrl-C stops at any moment, exit status 0, with the recording complete.";
 
 struct Args {
     simulate: Option<usize>,
@@ -33,7 +55,7 @@ struct Args {
     record: Option<String>,
 }
 
-fn args() -> Result<Args, String> {
+fn args() -> Result<Option<Args>, String> {
     let mut a = Args {
         simulate: None,
         bind: "127.0.0.1".into(),
@@ -42,44 +64,65 @@ fn args() -> Result<Args, String> {
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
+        let mut value = || {
+            it.next()
+                .ok_or(format!("{flag} needs a value (see --help)"))
+        };
         match flag.as_str() {
+            "--help" | "-h" => return Ok(None),
             "--simulate" => {
                 a.simulate = Some(value()?.parse().map_err(|e| format!("--simulate: {e}"))?);
             }
             "--bind" => a.bind = value()?,
             "--port" => a.port = value()?.parse().map_err(|e| format!("--port: {e}"))?,
             "--record" => a.record = Some(value()?),
-            other => return Err(format!("unknown argument {other}")),
+            other => return Err(format!("unknown argument {other} (see --help)")),
         }
     }
-    Ok(a)
+    Ok(Some(a))
 }
 
 /// The script: (phase, prompt, seconds), in the order the person does them.
-const SCRIPT: [(Option<Phase>, &str, f64); 4] = [
+const SCRIPT: [(Phase, &str, f64); 3] = [
     (
-        Some(Phase::NPose),
+        Phase::NPose,
         "N-pose: stand still, arms along the body, palms on the thighs",
         3.0,
     ),
+    (Phase::Raise, "raise both arms sideways to a T-pose", 1.5),
     (
-        Some(Phase::Raise),
-        "raise both arms sideways to a T-pose",
-        1.5,
-    ),
-    (
-        Some(Phase::TPose),
+        Phase::TPose,
         "T-pose: hold still, arms straight out, thumbs forward",
         3.0,
     ),
-    (None, "move freely", 6.0),
 ];
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = args()?;
+fn main() {
+    let code = match run() {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    };
+    std::process::exit(code);
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let args = match args() {
+        Ok(Some(a)) => a,
+        Ok(None) => {
+            println!("{HELP}");
+            return Ok(());
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
+    // Every Ctrl-C only sets the flag: the loop ends, the recording closes.
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))?;
 
     let addr = if args.simulate.is_some() {
@@ -87,28 +130,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         format!("{}:{}", args.bind, args.port)
     };
-    let mut host = Host::bind(&addr, N_SEGMENTS, 100.0, 0.06)?;
-    println!("listening on {}", host.local_addr()?);
-    let lead_in = Duration::from_secs(1); // clocks sync while the person gets ready
+    let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
+    let mut host = Host::bind(&addr, &ids, ReceiverOptions::default())?;
+    println!(
+        "listening on {} for boards 0-9 (Ctrl-C to stop)",
+        host.local_addr()?
+    );
 
+    let mut boards = Vec::new();
+    let mut schedule = None;
     if let Some(n) = args.simulate {
         if n != N_SEGMENTS {
             return Err(
                 format!("--simulate takes {N_SEGMENTS}: the ten-link model's boards").into(),
             );
         }
-        // The simulated person follows the script.
+        let lead_in = 1.0; // the boards come up and their clocks sync first
         let session = Arc::new(Session::generate(&SessionConfig {
             seed: 42,
             noise_deg: 0.3,
-            npose_s: SCRIPT[0].2 as f32,
+            npose_s: (lead_in + SCRIPT[0].2) as f32,
             raise_s: SCRIPT[1].2 as f32,
-            tpose_s: SCRIPT[2].2 as f32,
-            movement_s: SCRIPT[3].2 as f32,
+            tpose_s: (SCRIPT[2].2 + 0.5) as f32,
+            movement_s: 600.0,
             right_arm_swing_deg: 4.0,
             left_arm_swing_deg: 3.0,
             ..SessionConfig::default()
         }));
+        // The simulated person keeps to its own timeline: the script follows it.
+        let rate = f64::from(session.config.rate_hz);
+        let p = &session.phases;
+        let window = |r: &std::ops::Range<usize>, margin: f64| {
+            (r.start as f64 / rate + margin, r.end as f64 / rate - margin)
+        };
+        schedule = Some([
+            (lead_in, window(&p.npose, 0.2).1),
+            window(&p.raise, 0.0),
+            window(&p.tpose, 0.2),
+        ]);
         for i in 0..N_SEGMENTS {
             let sim = BoardSim {
                 offset_s: 100.0 * (i as f64 + 1.0),
@@ -116,145 +175,220 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 jitter_ms: 1.0,
                 lose_every: 97,
             };
-            spawn_simulated_board(
+            boards.push(spawn_simulated_board(
                 u16::try_from(i)?,
                 Arc::clone(&session),
                 sim,
                 host.local_addr()?,
                 host.epoch(),
-                lead_in,
-            )?;
+                Duration::ZERO,
+                Arc::clone(&stop),
+            )?);
         }
         println!(
             "{N_SEGMENTS} simulated boards started (own clocks, drift, jitter, 1% packet loss)"
         );
     }
-
-    let mut recording = Recording {
-        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
-        ..Recording::default()
+    let mut recorder = match &args.record {
+        Some(path) => Some(Recorder::create(path, &SEGMENT_NAMES)?),
+        None => None,
     };
-    // The simulator's world is y-up; the BNO055's is z-up.
     let up_glob = if args.simulate.is_some() {
         Vec3::Y
     } else {
         Vec3::Z
     };
+    let result = guide(&mut host, &stop, recorder.as_mut(), up_glob, schedule);
+    if let Some(r) = recorder {
+        r.finish()?;
+        if let Some(path) = &args.record {
+            println!("recording complete: {path} and {path}.phases.csv");
+        }
+    }
+    stop.store(true, Ordering::SeqCst);
+    for b in boards {
+        let _ = b.join();
+    }
+    result
+}
+
+/// One line of status: every board that is not live, by name and state.
+fn status_line(host: &Host) -> (usize, String) {
+    let mut live = 0;
+    let mut others = Vec::new();
+    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+        if let Ok(s) = host.status(i) {
+            if s.state == BoardState::Live {
+                live += 1;
+            } else {
+                others.push(format!("{name} {}", s.state));
+            }
+        }
+    }
+    (live, others.join(", "))
+}
+
+/// Complete frames: their times (seconds) and samples.
+type Frames = Vec<(f64, Vec<mimu_calib::Quat>)>;
+
+/// Receives for `dt`, writing every frame to the recorder; returns the
+/// complete frames.
+fn pump(
+    host: &mut Host,
+    dt: Duration,
+    recorder: &mut Option<&mut Recorder>,
+) -> Result<Frames, Box<dyn std::error::Error>> {
+    host.poll_until(Instant::now() + dt)?;
+    let mut frame = host.new_frame();
+    let mut complete = Vec::new();
+    while host.next_frame(&mut frame) {
+        let t_s = frame.t_us / 1e6;
+        if let Some(r) = recorder.as_deref_mut() {
+            r.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
+        }
+        if frame.is_complete() {
+            complete.push((t_s, frame.glob_from_sensor.clone()));
+        }
+    }
+    Ok(complete)
+}
+
+fn guide(
+    host: &mut Host,
+    stop: &AtomicBool,
+    mut recorder: Option<&mut Recorder>,
+    up_glob: Vec3,
+    schedule: Option<[(f64, f64); 3]>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    // 1. Every board live and synced before the first prompt.
+    let mut last = Instant::now();
+    loop {
+        if stop.load(Ordering::SeqCst) {
+            return Ok(());
+        }
+        pump(host, Duration::from_millis(20), &mut recorder)?;
+        let (live, others) = status_line(host);
+        if live == N_SEGMENTS {
+            println!("all {N_SEGMENTS} boards live and synchronised");
+            break;
+        }
+        if last.elapsed() > Duration::from_secs(1) {
+            last = Instant::now();
+            println!("   waiting for the boards: {live}/{N_SEGMENTS} live; {others}");
+        }
+    }
+    // 2. The script, with stillness shown from the data.
     let mut calibrator = Calibrator::new(up_glob, CalibrationOptions::default());
     for (i, name) in SEGMENT_NAMES.iter().enumerate() {
         calibrator.add_sensor(name, Session::role(i))?;
     }
-    let mut frame = vec![Quat::IDENTITY; N_SEGMENTS];
-    let mut phase_start = lead_in.as_secs_f64();
-    let mut calibration: Option<(Calibration, Rig, Pose, SkeletonPose)> = None;
-    let mut last_status = Instant::now();
-
-    'script: for (phase, prompt, seconds) in SCRIPT {
+    for (k, (phase, prompt, seconds)) in SCRIPT.into_iter().enumerate() {
         println!("\n>> {prompt} ({seconds:.1} s)");
-        let (start, end) = (phase_start, phase_start + seconds);
-        recording.phases.push(PhaseMark {
-            phase,
-            start_s: start,
-            end_s: end,
-        });
-        if let Some(p) = phase {
-            calibrator.begin(p);
-        }
-        let mut previous: Option<Vec<Quat>> = None;
+        calibrator.begin(phase);
+        let now_s = host.now_us() as f64 / 1e6;
+        // time to get into a still pose; the raise is measured from the prompt
+        let settle = if phase == Phase::Raise { 0.0 } else { 0.3 };
+        let (start, end) = schedule.map_or((now_s + settle, now_s + settle + seconds), |s| s[k]);
+        let mut previous: Option<Vec<mimu_calib::Quat>> = None;
+        let mut moved_deg: f64 = 0.0;
+        let mut last = Instant::now();
         loop {
             if stop.load(Ordering::SeqCst) {
-                break 'script;
+                return Ok(());
             }
-            host.poll_until(Instant::now() + Duration::from_millis(5))?;
-            while let Some(t_us) = host.next_frame(&mut frame) {
-                let t = t_us / 1e6;
-                recording.frames.push((t, frame.clone()));
-                // 0.1 s margins: the person settles into and out of each pose
-                if phase.is_some() && t > start + 0.1 && t < end - 0.1 {
+            let mut reached_end = false;
+            for (t, frame) in pump(host, Duration::from_millis(10), &mut recorder)? {
+                if t >= start && t < end {
                     calibrator.push(&frame)?;
+                    if let Some(p) = &previous {
+                        let step = p
+                            .iter()
+                            .zip(&frame)
+                            .map(|(a, b)| f64::from(a.angle_between(*b)).to_degrees())
+                            .fold(0.0, f64::max);
+                        moved_deg = moved_deg.max(step);
+                    }
+                    previous = Some(frame);
                 }
-                if let (None, Some((cal, rig, pose, body))) = (phase, calibration.as_mut()) {
-                    cal.apply(&frame, pose)?;
-                    rig.solve(pose, Vec3::ZERO, body)?;
-                    let a = TenLinkAngles::from_pose(rig.skeleton(), body)?;
-                    print!(
-                        "\r  knee flexion R {:6.1} L {:6.1} | hip flexion R {:6.1} L {:6.1} | shoulder elevation R {:6.1} L {:6.1} | trunk flexion {:5.1}   ",
-                        a.r_knee.flexion_deg,
-                        a.l_knee.flexion_deg,
-                        a.r_hip.flexion_deg,
-                        a.l_hip.flexion_deg,
-                        a.r_shoulder.elevation_deg,
-                        a.l_shoulder.elevation_deg,
-                        a.lumbar.flexion_deg
-                    );
-                }
-                if t >= end {
-                    break;
-                }
-                previous = previous.or_else(|| Some(frame.clone()));
+                reached_end |= t >= end;
             }
-            let now_s = host.now_us() / 1e6;
-            if phase.is_some() && last_status.elapsed() > Duration::from_millis(1000) {
-                last_status = Instant::now();
-                let still = previous.as_ref().map_or(0.0, |p| {
-                    p.iter()
-                        .zip(&frame)
-                        .map(|(a, b)| f64::from(a.angle_between(*b)).to_degrees())
-                        .fold(0.0, f64::max)
-                });
-                let ok = (0..N_SEGMENTS)
-                    .filter(|&i| host.status(i).is_ok_and(|s| s.age_s < 0.2))
-                    .count();
-                println!(
-                    "   {:4.1} s left | {ok}/{N_SEGMENTS} sensors live | {}",
-                    (end - now_s).max(0.0),
-                    if still < 2.0 { "still" } else { "moving" }
-                );
-                previous = Some(frame.clone());
+            if last.elapsed() > Duration::from_millis(1000) {
+                last = Instant::now();
+                let (live, others) = status_line(host);
+                let left = (end - host.now_us() as f64 / 1e6).max(0.0);
+                let motion = if phase == Phase::Raise {
+                    "moving (as asked)".to_string()
+                } else if moved_deg < 2.0 {
+                    "still".to_string()
+                } else {
+                    format!("moving ({moved_deg:.1} degrees between frames)")
+                };
+                println!("   {left:4.1} s left | {live}/{N_SEGMENTS} live {others}| {motion}");
+                moved_deg = 0.0;
             }
-            if now_s >= end + 0.1 {
+            if reached_end {
                 break;
             }
         }
-        phase_start = end;
-        if phase == Some(Phase::TPose) {
-            match calibrator.finish(Method::Robust) {
-                Ok(cal) => {
-                    println!("\n{}", cal.report());
-                    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
-                    let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
-                    let (pose, body) = (cal.new_pose(), rig.new_skeleton_pose());
-                    calibration = Some((cal, rig, pose, body));
-                }
-                Err(e) => {
-                    println!("\ncalibration failed: {e}");
-                    println!("redo the N-pose and the T-pose (run again)");
-                    break 'script;
-                }
-            }
+        if let Some(r) = recorder.as_deref_mut() {
+            r.mark(PhaseMark {
+                phase: Some(phase),
+                start_s: start,
+                end_s: end,
+            })?;
         }
     }
+    let cal = match calibrator.finish(Method::Robust) {
+        Ok(cal) => cal,
+        Err(e) => {
+            println!("\ncalibration failed: {e}\nredo the N-pose and the T-pose (run again)");
+            return Ok(());
+        }
+    };
+    println!("\n{}", cal.report());
+    // 3. Live joint angles until Ctrl-C.
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
+    let (mut pose, mut body): (Pose, SkeletonPose) = (cal.new_pose(), rig.new_skeleton_pose());
+    println!("\nmove freely; Ctrl-C to stop");
+    let record_start = host.now_us() as f64 / 1e6;
+    while !stop.load(Ordering::SeqCst) {
+        for (_, frame) in pump(host, Duration::from_millis(20), &mut recorder)? {
+            show(&cal, &rig, &frame, &mut pose, &mut body)?;
+        }
+    }
+    if let Some(r) = recorder {
+        r.mark(PhaseMark {
+            phase: None,
+            start_s: record_start,
+            end_s: host.now_us() as f64 / 1e6,
+        })?;
+    }
     println!();
-    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-        let s = host.status(i)?;
-        println!(
-            "  {:<12} {:5.1} Hz  received {:5}  lost {:3}  late {:3}  clock {}",
-            name,
-            s.rate_hz,
-            s.received,
-            s.lost,
-            s.late,
-            if s.synced { "synced" } else { "not synced" }
-        );
-    }
-    if let Some(path) = args.record {
-        recording.write_samples(std::fs::File::create(&path)?)?;
-        let phases = format!("{path}.phases.csv");
-        recording.write_phases(std::fs::File::create(&phases)?)?;
-        println!(
-            "recorded {} frames to {path} and {phases}",
-            recording.frames.len()
-        );
-    }
+    Ok(())
+}
+
+fn show(
+    cal: &Calibration,
+    rig: &Rig,
+    frame: &[mimu_calib::Quat],
+    pose: &mut Pose,
+    body: &mut SkeletonPose,
+) -> Result<(), Box<dyn std::error::Error>> {
+    cal.apply(frame, pose)?;
+    rig.solve(pose, Vec3::ZERO, body)?;
+    let a = TenLinkAngles::from_pose(rig.skeleton(), body)?;
+    print!(
+        "\r  knee flexion R {:6.1} L {:6.1} | hip flexion R {:6.1} L {:6.1} | shoulder elevation R {:6.1} L {:6.1} | trunk flexion {:5.1}   ",
+        a.r_knee.flexion_deg,
+        a.l_knee.flexion_deg,
+        a.r_hip.flexion_deg,
+        a.l_hip.flexion_deg,
+        a.r_shoulder.elevation_deg,
+        a.l_shoulder.elevation_deg,
+        a.lumbar.flexion_deg
+    );
+    use std::io::Write;
+    std::io::stdout().flush()?;
     Ok(())
 }

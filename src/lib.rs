@@ -161,7 +161,14 @@
 //!   crate needs `alloc`). One of `std` and `libm` must be on.
 //! - `serde`: `Serialize` and `Deserialize` on every public data type.
 //! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
-//! - `csv`: recordings as CSV files, [`record`] (needs `std`).
+//! - `csv`: recordings streamed to CSV files and read back,
+//!   [`live::recording`] (needs `std`).
+//! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
+//!
+//! # The live system
+//!
+//! [`live`] holds the sensor boards' wire format, clock synchronisation,
+//! the sans-IO receiver, the UDP host and recordings, apart from the math.
 #![no_std]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 

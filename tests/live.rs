@@ -11,10 +11,13 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use common::angle_deg;
-use mimu_calib::live::{BoardSim, Host, spawn_simulated_board};
-use mimu_calib::record::{PhaseMark, Recording};
+use mimu_calib::live::host::Host;
+use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
+use mimu_calib::live::recording::{PhaseMark, Recording};
+use mimu_calib::live::sim::{BoardSim, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat};
+use std::sync::atomic::AtomicBool;
 
 #[test]
 fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
@@ -27,7 +30,10 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
         movement_s: 0.5,
         ..SessionConfig::default()
     }));
-    let mut host = Host::bind("127.0.0.1:0", N_SEGMENTS, 100.0, 0.06).expect("a loopback port");
+    let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
+    let mut host =
+        Host::bind("127.0.0.1:0", &ids, ReceiverOptions::default()).expect("a loopback port");
+    let stop = Arc::new(AtomicBool::new(false));
     let start_after = Duration::from_millis(500); // time for the clocks to sync first
     let boards: Vec<_> = (0..N_SEGMENTS)
         .map(|i| {
@@ -45,6 +51,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
                 host.local_addr().expect("bound"),
                 host.epoch(),
                 start_after,
+                Arc::clone(&stop),
             )
             .expect("a loopback port")
         })
@@ -53,14 +60,16 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
     let duration = start_after + Duration::from_secs_f64(session.n_frames() as f64 / 100.0 + 0.3);
     let end = host.epoch() + duration;
     let mut frames: Vec<(f64, Vec<Quat>)> = Vec::new();
-    let mut frame = vec![Quat::IDENTITY; N_SEGMENTS];
+    let mut frame = host.new_frame();
     while Instant::now() < end {
         host.poll_until(Instant::now() + Duration::from_millis(5))
             .expect("socket");
-        while let Some(t) = host.next_frame(&mut frame) {
+        while host.next_frame(&mut frame) {
             // the session's own time of this host time
-            let s = (t - start_after.as_secs_f64() * 1e6) / 1e6;
-            frames.push((s, frame.clone()));
+            let s = (frame.t_us - start_after.as_secs_f64() * 1e6) / 1e6;
+            if frame.is_complete() {
+                frames.push((s, frame.glob_from_sensor.clone()));
+            }
         }
     }
     let simulated_losses: u64 = boards
@@ -68,17 +77,31 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
         .map(|b| b.join().expect("board thread"))
         .sum();
     let seen_losses: u64 = (0..N_SEGMENTS)
-        .map(|i| host.status(i).expect("board").lost)
+        .map(|i| host.status(i).expect("board").counters.lost)
         .sum();
-    assert_eq!(
-        seen_losses, simulated_losses,
-        "losses beyond the simulated ones"
+    // a gap counts as lost once REORDER_WINDOW (128) newer samples have
+    // come: the last 1.28 s of each losing board's gaps are not counted yet
+    let uncounted = 4 * 128u64.div_ceil(41);
+    assert!(
+        seen_losses <= simulated_losses && seen_losses + uncounted >= simulated_losses,
+        "{seen_losses} losses seen, {simulated_losses} simulated"
     );
     assert!(simulated_losses > 0);
-    assert_eq!(host.bad_packets, 0);
+    let c = host.receiver().counters();
+    assert_eq!(
+        (c.corrupted, c.malformed, c.foreign, c.unknown_board),
+        (0, 0, 0, 0)
+    );
     for i in 0..N_SEGMENTS {
         let st = host.status(i).expect("board");
-        assert!(st.synced && st.dropped == 0, "board {i}: {st:?}");
+        assert!(
+            st.clock_bound_us < 2_000.0 && st.counters.duplicates == 0,
+            "board {i}: {st:?}"
+        );
+        assert!(
+            matches!(st.state, BoardState::Stale | BoardState::Live),
+            "board {i}: {st:?}"
+        );
     }
 
     // The phases, by the session's clock, 0.1 s inside each window.
@@ -102,6 +125,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
                 end_s: b,
             })
             .collect(),
+        ..Recording::default()
     };
     let calibrate = |r: &Recording| {
         let mut cal = Calibrator::new(session.config.up_glob, CalibrationOptions::default());

@@ -19,19 +19,65 @@ fn impossible_and_overflowing_exchanges_are_refused_and_change_nothing() {
     assert_eq!(sync.push(ok), Ok(Update::Kept));
     let before = sync.estimate();
     for (bad, fault) in [
-        (Exchange { host_receive_us: -1, ..ok }, ExchangeFault::OutOfRange),
-        (Exchange { host_send_us: 50, ..ok }, ExchangeFault::ResponseBeforeRequest),
-        (Exchange { device_send_us: 5, ..ok }, ExchangeFault::AnsweredBeforeReceived),
-        (Exchange { device_send_us: 100, ..ok }, ExchangeFault::NegativeDelay),
-        (Exchange { host_receive_us: 2_000_000, ..ok }, ExchangeFault::RoundTripTooLong),
-        // the probe's overflows: t1 = 2^63 panicked a debug build, and
-        // t2 = i64::MIN, t3 = i64::MAX gave an offset of 9.2e18 us
-        (Exchange { host_send_us: i64::MAX, ..ok }, ExchangeFault::OutOfRange),
         (
-            Exchange { device_receive_us: i64::MIN, device_send_us: i64::MAX, ..ok },
+            Exchange {
+                host_receive_us: -1,
+                ..ok
+            },
             ExchangeFault::OutOfRange,
         ),
-        (Exchange { device_send_us: MAX_TIME_US + 1, ..ok }, ExchangeFault::OutOfRange),
+        (
+            Exchange {
+                host_send_us: 50,
+                ..ok
+            },
+            ExchangeFault::ResponseBeforeRequest,
+        ),
+        (
+            Exchange {
+                device_send_us: 5,
+                ..ok
+            },
+            ExchangeFault::AnsweredBeforeReceived,
+        ),
+        (
+            Exchange {
+                device_send_us: 100,
+                ..ok
+            },
+            ExchangeFault::NegativeDelay,
+        ),
+        (
+            Exchange {
+                host_receive_us: 2_000_000,
+                ..ok
+            },
+            ExchangeFault::RoundTripTooLong,
+        ),
+        // the probe's overflows: t1 = 2^63 panicked a debug build, and
+        // t2 = i64::MIN, t3 = i64::MAX gave an offset of 9.2e18 us
+        (
+            Exchange {
+                host_send_us: i64::MAX,
+                ..ok
+            },
+            ExchangeFault::OutOfRange,
+        ),
+        (
+            Exchange {
+                device_receive_us: i64::MIN,
+                device_send_us: i64::MAX,
+                ..ok
+            },
+            ExchangeFault::OutOfRange,
+        ),
+        (
+            Exchange {
+                device_send_us: MAX_TIME_US + 1,
+                ..ok
+            },
+            ExchangeFault::OutOfRange,
+        ),
     ] {
         assert_eq!(
             sync.push(bad),
@@ -42,7 +88,7 @@ fn impossible_and_overflowing_exchanges_are_refused_and_change_nothing() {
     assert_eq!(sync.estimate(), before);
     let est = sync.estimate().expect("one exchange");
     assert_eq!((est.offset_us, est.bound_us, est.trusted), (-5.0, 15.0, 1));
-    assert_eq!(est.drift_bound_ppm, 500.0); // the prior, until the drift is fitted
+    assert!((est.drift_bound_ppm - 500.0).abs() < 1e-9); // the prior, until the drift is fitted
 }
 
 #[test]
@@ -64,7 +110,7 @@ fn a_reset_board_is_a_step_that_clears_the_filter_until_confirmed() {
     assert!(!sync.is_established());
     let est = sync.estimate().expect("the new filter's first exchange");
     assert!((est.offset_us - (-4_000_000.0 + 50.0)).abs() <= est.bound_us);
-    assert_eq!(est.drift_ppm, 0.0); // the old drift is forgotten too
+    assert!(est.drift_ppm.abs() < 1e-12); // the old drift is forgotten too
     assert_eq!(sync.push(e(4_200_000, -4_000_000 + 50)), Ok(Update::Kept));
     assert!(sync.is_established());
     assert_eq!(sync.steps(), 1);
@@ -133,7 +179,7 @@ proptest! {
             let est = sync.estimate().expect("exchanges");
             // from this exchange until the next, at whole and odd times
             for q in 0..5 {
-                let host = t4 + q as f64 * period_ms * 1e3 / 5.0;
+                let host = t4 + f64::from(q) * period_ms * 1e3 / 5.0;
                 let truth = board(host) - host;
                 let err = (est.offset_at_us(host) - truth).abs();
                 let rounding = 1.0; // whole microseconds

@@ -12,7 +12,11 @@
 //! error of 1 ms is 0.01 rad in the frame, and a spoofer's orientation is
 //! half a turn off.
 
-#![allow(clippy::cast_precision_loss, clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+#![allow(
+    clippy::cast_precision_loss,
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss
+)]
 
 use std::cell::Cell;
 use std::net::SocketAddr;
@@ -78,7 +82,12 @@ impl Net {
         let ids: Vec<u16> = (0..n as u16).collect();
         let sims = (0..n)
             .map(|i| Sim {
-                board: SimBoard::new(i as u16, 0x1000 + i as u32, 1e9 * (i as f64 + 1.0), 40.0 - 20.0 * i as f64),
+                board: SimBoard::new(
+                    i as u16,
+                    0x1000 + i as u32,
+                    1e9 * (i as f64 + 1.0),
+                    40.0 - 20.0 * i as f64,
+                ),
                 addr: addr(40_000 + i as u16),
                 period_us: 10_000.0,
                 next_us: 1_000.0 + 137.0 * i as f64,
@@ -100,7 +109,13 @@ impl Net {
     }
 
     fn keyed(n: usize, key: &Key) -> Self {
-        let mut net = Self::new(n, ReceiverOptions { key: Some(key.clone()), ..ReceiverOptions::default() });
+        let mut net = Self::new(
+            n,
+            ReceiverOptions {
+                key: Some(key.clone()),
+                ..ReceiverOptions::default()
+            },
+        );
         for s in &mut net.sims {
             s.board.key = Some(key.clone());
         }
@@ -121,7 +136,12 @@ impl Net {
 
     fn send_to_host(&mut self, bytes: Vec<u8>, from: SocketAddr, extra: u64) {
         let at = self.now + self.delay() + extra;
-        self.flights.push(Flight { at, bytes, from, to: To::Host });
+        self.flights.push(Flight {
+            at,
+            bytes,
+            from,
+            to: To::Host,
+        });
     }
 
     /// Runs the world until host time `until_us`.
@@ -133,7 +153,13 @@ impl Net {
             let next_flight = self
                 .flights
                 .iter()
-                .map(|f| if matches!(f.to, To::Host) { f.at.max(stall) } else { f.at })
+                .map(|f| {
+                    if matches!(f.to, To::Host) {
+                        f.at.max(stall)
+                    } else {
+                        f.at
+                    }
+                })
                 .min()
                 .unwrap_or(u64::MAX);
             let next_sample = self
@@ -144,7 +170,11 @@ impl Net {
                 .min()
                 .unwrap_or(u64::MAX);
             let next_tick = (self.now / 1000 + 1) * 1000;
-            self.now = next_flight.min(next_sample).min(next_tick).min(until_us).max(self.now);
+            self.now = next_flight
+                .min(next_sample)
+                .min(next_tick)
+                .min(until_us)
+                .max(self.now);
             let stalled = self.now < self.stall_until;
             // deliveries
             let mut due: Vec<Flight> = Vec::new();
@@ -165,11 +195,17 @@ impl Net {
                     }
                     To::Board(i) => {
                         let t = self.now as f64;
-                        if let Some(n) = self.sims[i].board.answer(&f.bytes, t, t + 50.0, &mut buf) {
+                        if let Some(n) = self.sims[i].board.answer(&f.bytes, t, t + 50.0, &mut buf)
+                        {
                             let (bytes, from) = (buf[..n].to_vec(), self.sims[i].addr);
                             self.now += 0; // the answer leaves 50 us later
                             let at = self.now + 50 + self.delay();
-                            self.flights.push(Flight { at, bytes, from, to: To::Host });
+                            self.flights.push(Flight {
+                                at,
+                                bytes,
+                                from,
+                                to: To::Host,
+                            });
                         }
                     }
                 }
@@ -195,7 +231,12 @@ impl Net {
                 match self.sims.iter().position(|s| s.addr == t.to) {
                     Some(i) if self.sims[i].on => {
                         let at = self.now + self.delay();
-                        self.flights.push(Flight { at, bytes, from: self.host, to: To::Board(i) });
+                        self.flights.push(Flight {
+                            at,
+                            bytes,
+                            from: self.host,
+                            to: To::Board(i),
+                        });
                     }
                     Some(_) => {} // a board that is off hears nothing
                     None => self.sent_elsewhere += 1,
@@ -255,7 +296,17 @@ fn clean_network_every_board_live_every_frame_complete_nothing_counted() {
     net.check_healthy(&[0, 1, 2]);
     for i in 0..3 {
         let c = net.rx.status(i, net.now).expect("board").counters;
-        assert_eq!((c.lost, c.duplicates, c.too_old, c.bad_time, c.reboots, c.clock_steps), (0, 0, 0, 0, 0, 0));
+        assert_eq!(
+            (
+                c.lost,
+                c.duplicates,
+                c.too_old,
+                c.bad_time,
+                c.reboots,
+                c.clock_steps
+            ),
+            (0, 0, 0, 0, 0, 0)
+        );
         // until two exchanges (50 ms apart) establish the clock
         assert!(c.before_sync <= 6, "{c:?}");
         let st = net.rx.status(i, net.now).expect("board");
@@ -293,7 +344,10 @@ fn bit_flips_are_counted_as_corrupted_and_lost_never_used() {
     assert_eq!(c.corrupted + c.foreign, flipped.get(), "{c:?}");
     assert!(flipped.get() > 20);
     // and each is a sample never received
-    assert_eq!(net.rx.status(0, net.now).expect("board").counters.lost, flipped.get());
+    assert_eq!(
+        net.rx.status(0, net.now).expect("board").counters.lost,
+        flipped.get()
+    );
 }
 
 #[test]
@@ -306,7 +360,11 @@ fn truncated_and_padded_packets_are_malformed_and_counted() {
         if i == 1 {
             k += 1;
             if k % 10 == 0 {
-                if k % 20 == 0 { b.truncate(b.len() - 3) } else { b.push(0) }
+                if k % 20 == 0 {
+                    b.truncate(b.len() - 3);
+                } else {
+                    b.push(0);
+                }
                 count.set(count.get() + 1);
             }
         }
@@ -415,7 +473,7 @@ fn a_150_ms_stall_loses_nothing_and_ages_are_never_negative() {
         // the frames of the stall are made afterwards, from the data kept
         assert!(net.present(i, 2_000_000.0, 2_150_000.0) >= 14, "board {i}");
         // a status asked for an earlier time than the newest sample: 0, not negative
-        assert_eq!(net.rx.status(i, 0).expect("board").age_s, 0.0);
+        assert!(net.rx.status(i, 0).expect("board").age_s.abs() < f64::EPSILON);
     }
 }
 
@@ -427,7 +485,9 @@ fn a_reboot_on_the_same_port_is_recognised_and_its_clock_established_again() {
         let mut net = Net::new(3, ReceiverOptions::default());
         net.run(2_000_000);
         let offset = clock_after - 2_000_000.0;
-        net.sims[0].board.reboot(0xbeef, if clock_after < 0.0 { 3.0e6 } else { offset });
+        net.sims[0]
+            .board
+            .reboot(0xbeef, if clock_after < 0.0 { 3.0e6 } else { offset });
         net.run(4_000_000);
         net.check_frames();
         net.check_healthy(&[0, 1, 2]);
@@ -445,7 +505,10 @@ fn a_reboot_onto_a_new_port_rebinds_after_the_old_port_falls_silent() {
     // the board is off for 1 s, then back with a new boot id on a new port
     net.sims[0].on = false;
     net.run(3_000_000);
-    assert_eq!(net.rx.status(0, net.now).expect("board").state, BoardState::Stale);
+    assert_eq!(
+        net.rx.status(0, net.now).expect("board").state,
+        BoardState::Stale
+    );
     net.sims[0].board.reboot(0xb007, 12_345.0);
     net.sims[0].addr = addr(41_234);
     net.sims[0].next_us = net.now as f64;
@@ -471,7 +534,11 @@ fn a_spoofed_source_is_refused_shown_and_never_in_a_frame() {
         for k in 0..200 {
             net.run(1_000_000 + k * 10_000);
             let t = net.now as f64;
-            let n = spoofer.sample(t, truth(0, t) * Quat::from_rotation_y(std::f32::consts::PI), &mut buf);
+            let n = spoofer.sample(
+                t,
+                truth(0, t) * Quat::from_rotation_y(std::f32::consts::PI),
+                &mut buf,
+            );
             net.send_to_host(buf[..n].to_vec(), addr(6666), 0);
             sent += 1;
         }
@@ -497,7 +564,11 @@ fn forged_sync_responses_from_another_socket_are_refused() {
             board: 1,
             boot: 0x1001,
             seq: k,
-            body: Body::SyncResponse { host_send_us: net.now, device_receive_us: 1, device_send_us: 2 },
+            body: Body::SyncResponse {
+                host_send_us: net.now,
+                device_receive_us: 1,
+                device_send_us: 2,
+            },
         };
         let n = p.encode(&mut buf, None).expect("fits");
         net.send_to_host(buf[..n].to_vec(), addr(7777), 0);
@@ -508,7 +579,11 @@ fn forged_sync_responses_from_another_socket_are_refused() {
     net.check_frames();
     net.check_healthy(&[0, 1]);
     let c = net.rx.status(1, net.now).expect("board").counters;
-    assert_eq!((c.source_refused, c.bad_responses, c.clock_steps), (100, 100, 0), "{c:?}");
+    assert_eq!(
+        (c.source_refused, c.bad_responses, c.clock_steps),
+        (100, 100, 0),
+        "{c:?}"
+    );
 }
 
 #[test]
@@ -522,13 +597,33 @@ fn a_sweep_of_unknown_ids_gets_no_reply_and_no_table_entry() {
         let n = b.sample(net.now as f64, Quat::IDENTITY, &mut buf);
         net.rx.handle(&buf[..n], addr(9000 + id % 100), net.now);
     }
-    let before = (0..3).map(|i| net.rx.status(i, net.now).expect("board").counters.requests_sent).sum::<u64>();
+    let before = (0..3)
+        .map(|i| {
+            net.rx
+                .status(i, net.now)
+                .expect("board")
+                .counters
+                .requests_sent
+        })
+        .sum::<u64>();
     net.run(3_000_000);
     assert_eq!(net.rx.counters().unknown_board, u64::from(u16::MAX) - 2);
     assert_eq!(net.sent_elsewhere, 0);
-    let after = (0..3).map(|i| net.rx.status(i, net.now).expect("board").counters.requests_sent).sum::<u64>();
+    let after = (0..3)
+        .map(|i| {
+            net.rx
+                .status(i, net.now)
+                .expect("board")
+                .counters
+                .requests_sent
+        })
+        .sum::<u64>();
     // 3 boards, one request every 0.2 s each
-    assert!(after - before <= 3 * 11, "{} requests in 2 s", after - before);
+    assert!(
+        after - before <= 3 * 11,
+        "{} requests in 2 s",
+        after - before
+    );
     net.check_frames();
     net.check_healthy(&[0, 1, 2]);
 }
@@ -556,16 +651,35 @@ fn overflowing_and_absurd_timestamps_are_refused_and_stop_nothing() {
         board: 0,
         boot: 0x1000,
         seq: 50_000,
-        body: Body::Sample { device_time_us: t, payload: Payload::F32([1.0, 0.0, 0.0, 0.0]) },
+        body: Body::Sample {
+            device_time_us: t,
+            payload: Payload::F32([1.0, 0.0, 0.0, 0.0]),
+        },
     };
-    for (k, t) in [1u64 << 55 | 1_000_000_000, u64::MAX, 0].into_iter().enumerate() {
+    for (k, t) in [1u64 << 55 | 1_000_000_000, u64::MAX, 0]
+        .into_iter()
+        .enumerate()
+    {
         let mut p = sample(t);
         p.seq += k as u32;
         let n = p.encode(&mut buf, None).expect("fits");
         net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
     }
-    for (t2, t3) in [(i64::MIN as u64, i64::MAX as u64), (u64::MAX, u64::MAX), (1 << 63, 1 << 63)] {
-        let p = Packet { board: 0, boot: 0x1000, seq: 1, body: Body::SyncResponse { host_send_us: 1 << 63, device_receive_us: t2, device_send_us: t3 } };
+    for (t2, t3) in [
+        (i64::MIN as u64, i64::MAX as u64),
+        (u64::MAX, u64::MAX),
+        (1 << 63, 1 << 63),
+    ] {
+        let p = Packet {
+            board: 0,
+            boot: 0x1000,
+            seq: 1,
+            body: Body::SyncResponse {
+                host_send_us: 1 << 63,
+                device_receive_us: t2,
+                device_send_us: t3,
+            },
+        };
         let n = p.encode(&mut buf, None).expect("fits");
         net.send_to_host(buf[..n].to_vec(), addr(40_000), 0);
     }
@@ -592,7 +706,10 @@ fn a_5_khz_board_works_beside_100_hz_boards() {
 #[test]
 fn a_board_faster_than_its_buffer_is_shown_too_fast_and_stalls_no_one() {
     let options = ReceiverOptions {
-        resample: mimu_calib::live::assembly::ResampleOptions { capacity: 64, ..Default::default() },
+        resample: mimu_calib::live::assembly::ResampleOptions {
+            capacity: 64,
+            ..Default::default()
+        },
         ..ReceiverOptions::default()
     };
     let mut net = Net::new(3, options);
@@ -620,8 +737,18 @@ fn a_silent_board_leaves_the_others_frames_and_is_shown_stale() {
     let mut quiet = Net::new(2, ReceiverOptions::default());
     quiet.sims[1].on = false;
     quiet.run(1_000_000);
-    assert_eq!(quiet.rx.status(1, quiet.now).expect("board").state, BoardState::Silent);
-    assert!(quiet.rx.status(1, quiet.now).expect("board").age_s.is_infinite());
+    assert_eq!(
+        quiet.rx.status(1, quiet.now).expect("board").state,
+        BoardState::Silent
+    );
+    assert!(
+        quiet
+            .rx
+            .status(1, quiet.now)
+            .expect("board")
+            .age_s
+            .is_infinite()
+    );
 }
 
 #[test]
@@ -649,7 +776,10 @@ fn keyed_boards_are_bound_only_through_a_challenge_and_strangers_get_nothing() {
     net.send_to_host(buf[..n].to_vec(), addr(8888), 0);
     net.run(3_500_000);
     assert_eq!(net.rx.counters().unauthenticated, 2);
-    assert_eq!(net.rx.status(1, net.now).expect("board").source, Some(addr(40_001)));
+    assert_eq!(
+        net.rx.status(1, net.now).expect("board").source,
+        Some(addr(40_001))
+    );
     // three challenges went to the replayer, who could not answer them;
     // then it was forgotten
     assert_eq!(net.sent_elsewhere, 3);

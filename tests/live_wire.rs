@@ -3,9 +3,7 @@
 //! CRC-32C and the standard library's HMAC), round trips, and refusal of
 //! every damaged packet: every single-bit flip, every cut, every pad.
 
-use mimu_calib::live::wire::{
-    Body, Key, MAX_PACKET, Packet, PacketFault, Payload, crc32c,
-};
+use mimu_calib::live::wire::{Body, Key, MAX_PACKET, Packet, PacketFault, Payload, crc32c};
 use proptest::prelude::*;
 
 fn hex(s: &str) -> Vec<u8> {
@@ -42,7 +40,12 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
         },
     };
     vec![
-        ("sample_raw", sample_raw, false, hex("4d43020100000300efbeadde2900000087d6120000000000000040000000e064002e8c7e07")),
+        (
+            "sample_raw",
+            sample_raw,
+            false,
+            hex("4d43020100000300efbeadde2900000087d6120000000000000040000000e064002e8c7e07"),
+        ),
         (
             "sample_f32",
             Packet {
@@ -55,7 +58,9 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
                 },
             },
             false,
-            hex("4d4302010000ffff01000000ffffffff0000000000002000010000003f000000bf0000003f000000bfa7c936ea"),
+            hex(
+                "4d4302010000ffff01000000ffffffff0000000000002000010000003f000000bf0000003f000000bfa7c936ea",
+            ),
         ),
         (
             "request",
@@ -70,7 +75,14 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
             false,
             hex("4d430202000007000000000004030201404b4c00000000003696fa52"),
         ),
-        ("response", response, false, hex("4d430203000007000df0feca04030201404b4c0000000000a454890000000000d654890000000000662a7fb4")),
+        (
+            "response",
+            response,
+            false,
+            hex(
+                "4d430203000007000df0feca04030201404b4c0000000000a454890000000000d654890000000000662a7fb4",
+            ),
+        ),
         (
             "hello",
             Packet {
@@ -89,13 +101,17 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
             "sample_raw_authenticated",
             sample_raw,
             true,
-            hex("4d43020101000300efbeadde2900000087d6120000000000000040000000e06400c994b949315c203ae768cb8f22d4d41d2c6eb9a6"),
+            hex(
+                "4d43020101000300efbeadde2900000087d6120000000000000040000000e06400c994b949315c203ae768cb8f22d4d41d2c6eb9a6",
+            ),
         ),
         (
             "response_authenticated",
             response,
             true,
-            hex("4d430203010007000df0feca04030201404b4c0000000000a454890000000000d6548900000000000395f3fe6a90239971188ea034dd34a09f6ac0cd"),
+            hex(
+                "4d430203010007000df0feca04030201404b4c0000000000a454890000000000d6548900000000000395f3fe6a90239971188ea034dd34a09f6ac0cd",
+            ),
         ),
     ]
 }
@@ -149,10 +165,16 @@ fn version_1_and_foreign_packets_are_refused_by_name() {
         PacketFault::UnsupportedVersion { found: 1 }.to_string(),
         "wire format version 1, this build speaks version 2"
     );
-    assert_eq!(Packet::decode(b"GET / HTTP/1.1", None), Err(PacketFault::BadMagic));
+    assert_eq!(
+        Packet::decode(b"GET / HTTP/1.1", None),
+        Err(PacketFault::BadMagic)
+    );
     assert_eq!(
         Packet::decode(b"MC", None),
-        Err(PacketFault::Truncated { expected: 20, got: 2 })
+        Err(PacketFault::Truncated {
+            expected: 20,
+            got: 2
+        })
     );
 }
 
@@ -161,14 +183,20 @@ fn an_authenticated_packet_needs_the_key_and_the_right_one() {
     let (_, _, _, bytes) = vectors().remove(5);
     assert_eq!(Packet::decode(&bytes, None), Err(PacketFault::KeyNeeded));
     let other = Key::new(&[9u8; 32]).expect("32 bytes");
-    assert_eq!(Packet::decode(&bytes, Some(&other)), Err(PacketFault::BadTag));
+    assert_eq!(
+        Packet::decode(&bytes, Some(&other)),
+        Err(PacketFault::BadTag)
+    );
     // a tag made for one packet does not fit another: re-signing needs the key
     let mut forged = bytes.clone();
     forged[12] ^= 1; // seq 41 -> 40
     let n = forged.len();
     let crc = crc32c(&forged[..n - 4]).to_le_bytes();
     forged[n - 4..].copy_from_slice(&crc); // a forger can fix the CRC, not the tag
-    assert_eq!(Packet::decode(&forged, Some(&key())), Err(PacketFault::BadTag));
+    assert_eq!(
+        Packet::decode(&forged, Some(&key())),
+        Err(PacketFault::BadTag)
+    );
     assert!(Key::new(&[1u8; 15]).is_err());
     assert_eq!(format!("{:?}", key()), "Key(..)");
 }
@@ -184,7 +212,10 @@ fn boot_id_zero_flags_and_encodings_are_checked_after_the_crc() {
     let (_, _, _, sample) = vectors().remove(0);
     let mut zero_boot = sample.clone();
     zero_boot[8..12].copy_from_slice(&[0; 4]);
-    assert_eq!(Packet::decode(&fix(zero_boot), None), Err(PacketFault::ZeroBootId));
+    assert_eq!(
+        Packet::decode(&fix(zero_boot), None),
+        Err(PacketFault::ZeroBootId)
+    );
     let mut flags = sample.clone();
     flags[4] = 0x80;
     assert_eq!(
@@ -193,7 +224,10 @@ fn boot_id_zero_flags_and_encodings_are_checked_after_the_crc() {
     );
     let mut kind = sample.clone();
     kind[3] = 9;
-    assert_eq!(Packet::decode(&fix(kind), None), Err(PacketFault::UnknownKind { kind: 9 }));
+    assert_eq!(
+        Packet::decode(&fix(kind), None),
+        Err(PacketFault::UnknownKind { kind: 9 })
+    );
     let mut encoding = sample;
     encoding[24] = 5;
     assert_eq!(

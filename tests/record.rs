@@ -166,7 +166,13 @@ fn every_cut_of_a_written_file_reads_a_prefix_with_no_value_altered() {
         frames: (0..6)
             .map(|k| {
                 let t = f64::from(k) * 0.01;
-                (t, vec![Quat::from_rotation_z(0.1 + t as f32), Quat::from_rotation_x(0.7)])
+                (
+                    t,
+                    vec![
+                        Quat::from_rotation_z(0.1 + t as f32),
+                        Quat::from_rotation_x(0.7),
+                    ],
+                )
             })
             .collect(),
         ..Recording::default()
@@ -182,7 +188,10 @@ fn every_cut_of_a_written_file_reads_a_prefix_with_no_value_altered() {
         if back.sensors != rec.sensors {
             // cut at a line's end inside the first frame, which defines the
             // sensors: a shorter file, indistinguishable from a whole one
-            assert!(rec.sensors.starts_with(&back.sensors) && back.frames.len() <= 1, "cut at {cut}");
+            assert!(
+                rec.sensors.starts_with(&back.sensors) && back.frames.len() <= 1,
+                "cut at {cut}"
+            );
             continue;
         }
         for (got, want) in back.frames.iter().zip(&rec.frames) {
@@ -207,7 +216,10 @@ fn error_lines_are_file_lines_counting_blank_lines_and_quoted_newlines() {
 fn write_samples_refuses_what_the_reader_refuses() {
     let good = || Recording {
         sensors: vec!["a".into(), "b".into()],
-        frames: vec![(0.0, vec![Quat::IDENTITY; 2]), (0.01, vec![Quat::IDENTITY; 2])],
+        frames: vec![
+            (0.0, vec![Quat::IDENTITY; 2]),
+            (0.01, vec![Quat::IDENTITY; 2]),
+        ],
         ..Recording::default()
     };
     let mut short = good();
@@ -218,14 +230,25 @@ fn write_samples_refuses_what_the_reader_refuses() {
     repeated.sensors[1] = "a".into();
     let mut back_in_time = good();
     back_in_time.frames[1].0 = 0.0;
-    for (what, r) in [("short", short), ("nan", nan), ("repeated", repeated), ("back", back_in_time)] {
+    for (what, r) in [
+        ("short", short),
+        ("nan", nan),
+        ("repeated", repeated),
+        ("back", back_in_time),
+    ] {
         let mut out = Vec::new();
-        assert!(matches!(r.write_samples(&mut out), Err(Error::BadCsvLine { .. })), "{what}");
+        assert!(
+            matches!(r.write_samples(&mut out), Err(Error::BadCsvLine { .. })),
+            "{what}"
+        );
         assert!(out.is_empty(), "{what}: nothing written");
     }
     let mut out = Vec::new();
     good().write_samples(&mut out).expect("valid");
-    assert_eq!(Recording::read_samples(out.as_slice()).expect("reads"), good());
+    assert_eq!(
+        Recording::read_samples(out.as_slice()).expect("reads"),
+        good()
+    );
 }
 
 #[test]
@@ -251,16 +274,29 @@ fn a_streamed_recording_reads_back_with_its_phases() {
     let mut rec = Recorder::create(&path, &["a", "b"]).expect("files");
     let q = Quat::from_rotation_y(0.3);
     for k in 0..100 {
-        rec.frame(f64::from(k) * 0.01, &[q, q], &[true, true]).expect("valid");
+        rec.frame(f64::from(k) * 0.01, &[q, q], &[true, true])
+            .expect("valid");
     }
-    assert!(rec.frame(0.5, &[q, q], &[true, true]).is_err(), "time going back");
+    assert!(
+        rec.frame(0.5, &[q, q], &[true, true]).is_err(),
+        "time going back"
+    );
     assert!(rec.frame(2.0, &[q], &[true]).is_err(), "a short frame");
-    rec.mark(PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 1.0 }).expect("mark");
+    rec.mark(PhaseMark {
+        phase: Some(Phase::NPose),
+        start_s: 0.0,
+        end_s: 1.0,
+    })
+    .expect("mark");
     rec.finish().expect("closed");
     let file = |p: &std::path::Path| std::fs::File::open(p).expect("written");
     let mut back = Recording::read_samples(file(&path)).expect("valid");
-    back.read_phases(file(&Recorder::phases_path(&path))).expect("valid");
-    assert_eq!((back.frames.len(), back.phases.len(), back.torn_line), (100, 1, None));
+    back.read_phases(file(&Recorder::phases_path(&path)))
+        .expect("valid");
+    assert_eq!(
+        (back.frames.len(), back.phases.len(), back.torn_line),
+        (100, 1, None)
+    );
     assert!(back.frames.iter().all(|(_, f)| f == &[q, q]));
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }

@@ -375,8 +375,8 @@ impl<const N: usize> ClockSync<N> {
     ///                                          device_send_us: t + offset + 60, host_receive_us: t + 110 };
     /// assert_eq!(sync.push(e(0, 5_000))?, Update::Kept);
     /// assert_eq!(sync.push(e(200_000, 5_000))?, Update::Kept);
-    /// // the board was reset: its clock now reads 3 s behind
-    /// assert_eq!(sync.push(e(400_000, -3_000_000))?, Update::Step);
+    /// // the board was reset: its clock starts again from 0
+    /// assert_eq!(sync.push(e(400_000, -400_000))?, Update::Step);
     /// assert!(!sync.is_established());
     /// assert_eq!(sync.steps(), 1);
     /// # Ok::<(), mimu_calib::Error>(())

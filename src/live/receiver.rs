@@ -1003,7 +1003,8 @@ impl Receiver {
             // A challenge first, then the bound source's periodic request.
             if b.pending.is_some_and(|p| {
                 p.tries >= CHALLENGES
-                    && p.request.is_some_and(|(_, sent)| now_us.saturating_sub(sent) > period)
+                    && p.request
+                        .is_some_and(|(_, sent)| now_us.saturating_sub(sent) > period)
             }) {
                 b.pending = None;
             }

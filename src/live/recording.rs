@@ -68,7 +68,12 @@ fn csv_io(e: csv::Error) -> Error {
     }
 }
 
-fn write_sample<W: Write>(w: &mut csv::Writer<W>, t: f64, name: &str, q: Quat) -> Result<(), Error> {
+fn write_sample<W: Write>(
+    w: &mut csv::Writer<W>,
+    t: f64,
+    name: &str,
+    q: Quat,
+) -> Result<(), Error> {
     w.write_record([
         t.to_string().as_str(),
         name,
@@ -369,7 +374,10 @@ impl Recording {
         let mut seen: HashMap<&str, ()> = HashMap::new();
         for name in &self.sensors {
             if name.is_empty() || seen.insert(name.as_str(), ()).is_some() {
-                return Err(bad(1, format_args!("sensor name {name:?} is empty or repeated")));
+                return Err(bad(
+                    1,
+                    format_args!("sensor name {name:?} is empty or repeated"),
+                ));
             }
         }
         let n = self.sensors.len().max(1);
@@ -379,15 +387,25 @@ impl Recording {
             if frame.len() != self.sensors.len() {
                 return Err(bad(
                     line,
-                    format_args!("the frame at {t} has {} samples for {} sensors", frame.len(), self.sensors.len()),
+                    format_args!(
+                        "the frame at {t} has {} samples for {} sensors",
+                        frame.len(),
+                        self.sensors.len()
+                    ),
                 ));
             }
             if !t.is_finite() || previous.is_some_and(|p| !(*t > p)) {
-                return Err(bad(line, format_args!("time {t} is not finite or not after the one before")));
+                return Err(bad(
+                    line,
+                    format_args!("time {t} is not finite or not after the one before"),
+                ));
             }
             previous = Some(*t);
             if let Some(i) = frame.iter().position(|q| !q.is_finite()) {
-                return Err(bad(line + i, format_args!("the sample of {:?} at {t} is not finite", self.sensors[i])));
+                return Err(bad(
+                    line + i,
+                    format_args!("the sample of {:?} at {t} is not finite", self.sensors[i]),
+                ));
             }
         }
         Ok(())
@@ -434,7 +452,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Phase, record::{PhaseMark, Recording}};
+    /// use mimu_calib::{Phase, live::recording::{PhaseMark, Recording}};
     ///
     /// let r = Recording { phases: vec![PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 2.0 }], ..Recording::default() };
     /// let mut csv = Vec::new();
@@ -465,7 +483,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, record::Recording};
+    /// use mimu_calib::{Error, live::recording::Recording};
     ///
     /// let r = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n".as_bytes())?;
     /// assert_eq!((r.sensors.len(), r.frames.len()), (1, 2));
@@ -521,18 +539,18 @@ impl Recording {
         rec.torn_line = rows.torn_line();
         match current.take() {
             // the frame being written when the file was cut: dropped whole
-            Some(_) if rec.torn_line.is_some() => {
-                if rec.frames.is_empty() {
-                    rec.sensors.clear();
-                }
-            }
+            Some(_) if rec.torn_line.is_some() && rec.frames.is_empty() => rec.sensors.clear(),
+            Some(_) if rec.torn_line.is_some() => {}
             Some(done) => rec.push_frame(done)?,
             None => {}
         }
         Ok(rec)
     }
 
-    fn push_frame(&mut self, (t, slots, line): (f64, Vec<Option<Quat>>, usize)) -> Result<(), Error> {
+    fn push_frame(
+        &mut self,
+        (t, slots, line): (f64, Vec<Option<Quat>>, usize),
+    ) -> Result<(), Error> {
         let mut frame = Vec::with_capacity(self.sensors.len());
         for (i, name) in self.sensors.iter().enumerate() {
             match slots.get(i).copied().flatten() {
@@ -562,7 +580,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Phase, record::Recording};
+    /// use mimu_calib::{Phase, live::recording::Recording};
     ///
     /// let mut r = Recording::default();
     /// r.read_phases("t_start_s,t_end_s,phase\n0,2,npose\n2,3.5,raise\n".as_bytes())?;
@@ -608,12 +626,13 @@ impl Recording {
     ///
     /// ```
     /// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
-    /// use mimu_calib::record::{PhaseMark, Recording};
+    /// use mimu_calib::live::recording::{PhaseMark, Recording};
     ///
     /// let r = Recording {
     ///     sensors: vec!["pelvis".into()],
     ///     frames: (0..10).map(|k| (f64::from(k) * 0.01, vec![Quat::IDENTITY])).collect(),
     ///     phases: vec![PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 1.0 }],
+    ///     ..Recording::default()
     /// };
     /// let mut cal = Calibrator::new(Vec3::Z, CalibrationOptions::default());
     /// cal.add_sensor("pelvis", Role::Reference)?;
@@ -694,7 +713,10 @@ impl Recorder {
     /// # let _ = std::fs::remove_file(&path); let _ = std::fs::remove_file(Recorder::phases_path(&path));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn create(path: impl AsRef<std::path::Path>, sensors: &[impl AsRef<str>]) -> Result<Self, Error> {
+    pub fn create(
+        path: impl AsRef<std::path::Path>,
+        sensors: &[impl AsRef<str>],
+    ) -> Result<Self, Error> {
         let path = path.as_ref();
         let sensors: Vec<String> = sensors.iter().map(|s| s.as_ref().to_string()).collect();
         Recording {
@@ -736,7 +758,12 @@ impl Recorder {
     /// # Example
     ///
     /// See [`Recorder::create`].
-    pub fn frame(&mut self, t_s: f64, glob_from_sensor: &[Quat], present: &[bool]) -> Result<(), Error> {
+    pub fn frame(
+        &mut self,
+        t_s: f64,
+        glob_from_sensor: &[Quat],
+        present: &[bool],
+    ) -> Result<(), Error> {
         for len in [glob_from_sensor.len(), present.len()] {
             if len != self.sensors.len() {
                 return Err(Error::WrongLength {
@@ -746,14 +773,27 @@ impl Recorder {
             }
         }
         if !t_s.is_finite() || self.last_t.is_some_and(|l| !(t_s > l)) {
-            return Err(bad(0, format_args!("time {t_s} is not finite or not after the one before")));
+            return Err(bad(
+                0,
+                format_args!("time {t_s} is not finite or not after the one before"),
+            ));
         }
-        if let Some(i) = (0..self.sensors.len()).find(|&i| present[i] && !glob_from_sensor[i].is_finite()) {
-            return Err(bad(0, format_args!("the sample of {:?} at {t_s} is not finite", self.sensors[i])));
+        if let Some(i) =
+            (0..self.sensors.len()).find(|&i| present[i] && !glob_from_sensor[i].is_finite())
+        {
+            return Err(bad(
+                0,
+                format_args!("the sample of {:?} at {t_s} is not finite", self.sensors[i]),
+            ));
         }
         for i in 0..self.sensors.len() {
             if present[i] {
-                write_sample(&mut self.samples, t_s, &self.sensors[i], glob_from_sensor[i])?;
+                write_sample(
+                    &mut self.samples,
+                    t_s,
+                    &self.sensors[i],
+                    glob_from_sensor[i],
+                )?;
             }
         }
         self.last_t = Some(t_s);
