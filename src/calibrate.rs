@@ -623,6 +623,51 @@ impl Calibrator {
         self.sensors.len()
     }
 
+    /// Checks the stillness of `phase`'s frames so far with the rule
+    /// [`finish`](Calibrator::finish) applies (each window's robust mean,
+    /// its RMS spread at most `options.max_still_rms_deg`): every sensor
+    /// for the N-pose, the reference and the arms for the T-pose, nothing
+    /// for the raise. A guided session calls it while a pose is held, so
+    /// that a person who moves is told at once, not at the end.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotStill`] for the first sensor that moved;
+    /// [`Error::EmptyPhase`] for a still phase without frames.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// for k in 0..50 {
+    ///     cal.push(&[Quat::from_rotation_y(0.001 * (k % 3) as f32)])?;
+    /// }
+    /// assert!(cal.check_still(Phase::NPose).is_ok());
+    /// for k in 0..50 {
+    ///     cal.push(&[Quat::from_rotation_y(0.05 * k as f32)])?; // turning
+    /// }
+    /// assert!(matches!(cal.check_still(Phase::NPose), Err(Error::NotStill { sensor: 0, .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn check_still(&self, phase: Phase) -> Result<(), Error> {
+        let mut warnings = Vec::new();
+        for (i, s) in self.sensors.iter().enumerate() {
+            let checked = match phase {
+                Phase::NPose => true,
+                Phase::TPose => matches!(s.role, Role::Reference | Role::Arm(_)),
+                Phase::Raise => false,
+            };
+            if checked {
+                self.still_mean(phase, i, &mut warnings)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Sensor `i`'s samples in `phase`, in order.
     fn column(&self, phase: Phase, i: usize) -> Vec<Quat> {
         let n = self.sensors.len();

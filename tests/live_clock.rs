@@ -138,16 +138,21 @@ proptest! {
     /// until the next one, for a board with an offset, up to +-100 ppm of
     /// drift, an asymmetric link (2 ms out, 0.5 ms back, exponential jitter
     /// of 0.05 to 2 ms mean each way), occasional 50 ms spikes one way, and
-    /// up to two steps of its clock (a reset to near 0, or a jump of up to
-    /// +-10 s). Between a step and the exchange that shows it no estimate
-    /// can know of it; the receiver refuses those samples by their times.
+    /// up to two steps of its clock (a reset to near 1 s, a jump of up to
+    /// +-10 s, or one of up to +-5 ms, too small to be seen as a step).
+    /// Between a step and the next exchange no estimate can know of it (the
+    /// receiver refuses such samples by their times); from that exchange
+    /// on the bound holds, hidden steps and spikes included.
     #[test]
     fn true_clock_error_never_exceeds_the_reported_bound(
         seed in 1u64..u64::MAX,
         offset_s in 0.0f64..1.0e4,
         drift_ppm in -100.0f64..100.0,
         jitter_ms in 0.05f64..2.0,
-        steps in proptest::collection::vec((5usize..115, -1.0e7f64..1.0e7, any::<bool>()), 0..3),
+        steps in proptest::collection::vec(
+            (5usize..115, prop_oneof![-1.0e7f64..1.0e7, -5.0e3f64..5.0e3], any::<bool>()),
+            0..3,
+        ),
         period_ms in 50.0f64..500.0,
     ) {
         let mut rng = Jitter(seed);
@@ -158,7 +163,10 @@ proptest! {
             let t1 = 1.0e6 + k as f64 * period_ms * 1e3;
             for &(at, jump, reset) in &steps {
                 if at == k {
-                    offset_us = if reset { 1_000.0 - t1 } else { (offset_us + jump).max(-t1) };
+                    // a reset starts the board's clock again near 1 s; a
+                    // jump never takes it below that
+                    let floor = 1.0e6 - t1 * (1.0 + drift_ppm * 1e-6);
+                    offset_us = if reset { floor } else { (offset_us + jump).max(floor) };
                 }
             }
             let board = |host_us: f64| host_us * (1.0 + drift_ppm * 1e-6) + offset_us;

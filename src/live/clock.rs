@@ -25,14 +25,21 @@
 //! `max_drift_ppm + |drift|` ([`ClockEstimate::drift_bound_ppm`]). Until
 //! the drift is fitted it is taken as 0, off by at most `max_drift_ppm`.
 //! The offset is anchored at the exchange `i` whose bound is the smallest
-//! at the newest exchange's time, and a time `Δt` from that anchor the
-//! error is at most
+//! at the newest exchange's time. Its bound holds while the clock has not
+//! stepped since; a step too small to show, or hidden in one exchange's
+//! long round trip, would leave it too small. The newest exchange `n`
+//! alone bounds the error whatever happened before it: the truth lies in
+//! `θ_n ± δ_n/2`, so the estimate is off by at most `|offset(t_n) - θ_n| +
+//! δ_n/2`. The bound reported is the larger of the two, each grown by the
+//! drift's error since its exchange:
 //!
 //! ```text
-//! bound(t) = δ_i / 2 + drift_bound_ppm · |t - t_i|       (ClockEstimate::bound_at_us)
+//! bound(t) = max( δ_i/2                   + drift_bound_ppm · |t - t_i|,
+//!                 |offset(t_n) - θ_n| + δ_n/2 + drift_bound_ppm · |t - t_n| )   (ClockEstimate::bound_at_us)
 //! ```
 //!
-//! so the bound grows while no exchange comes, as NTP's dispersion does.
+//! so it grows while no exchange comes, as NTP's dispersion does, and a
+//! spiky exchange widens it until a better one comes.
 //!
 //! **Steps.** An exchange whose interval `θ ± δ/2` does not meet the
 //! estimate's `offset(t) ± bound(t)` cannot come from the same clock: the
@@ -228,6 +235,12 @@ pub struct ClockEstimate {
     pub drift_bound_ppm: f64,
     /// How many exchanges the drift was fitted to.
     pub trusted: usize,
+    /// The newest exchange's bound on the estimate's error at its own time
+    /// (`|offset(t_n) - θ_n| + δ_n/2`), microseconds: it holds whatever
+    /// happened before that exchange.
+    pub newest_bound_us: f64,
+    /// The newest exchange's host mid-time, microseconds.
+    pub newest_at_host_us: f64,
 }
 
 impl ClockEstimate {
@@ -250,7 +263,10 @@ impl ClockEstimate {
     /// See [`ClockSync::new`].
     #[must_use]
     pub fn bound_at_us(&self, host_us: f64) -> f64 {
-        self.bound_us + self.drift_bound_ppm * 1e-6 * (host_us - self.at_host_us).abs()
+        let grown =
+            |bound: f64, at: f64| bound + self.drift_bound_ppm * 1e-6 * (host_us - at).abs();
+        grown(self.bound_us, self.at_host_us)
+            .max(grown(self.newest_bound_us, self.newest_at_host_us))
     }
 }
 
@@ -401,7 +417,7 @@ impl<const N: usize> ClockSync<N> {
         self.next = (self.next + 1) % N;
         self.len = (self.len + 1).min(N);
         self.consistent += 1;
-        self.current = self.fit(e.host_mid_us());
+        self.current = self.fit(&e);
         Ok(update)
     }
 
@@ -437,9 +453,10 @@ impl<const N: usize> ClockSync<N> {
         self.steps
     }
 
-    /// The estimate from the window, as the module docs describe; `now` is
-    /// the newest exchange's host mid-time.
-    fn fit(&self, now: f64) -> Option<ClockEstimate> {
+    /// The estimate from the window, as the module docs describe; `newest`
+    /// is the exchange just pushed.
+    fn fit(&self, newest: &Exchange) -> Option<ClockEstimate> {
+        let now = newest.host_mid_us();
         let all = &self.window[..self.len];
         if all.is_empty() {
             return None;
@@ -485,6 +502,7 @@ impl<const N: usize> ClockSync<N> {
         let anchor = all
             .iter()
             .min_by(|a, b| bound_now(a).total_cmp(&bound_now(b)))?;
+        let offset_now = anchor.offset_us() + drift_ppm * 1e-6 * (now - anchor.host_mid_us());
         Some(ClockEstimate {
             offset_us: anchor.offset_us(),
             at_host_us: anchor.host_mid_us(),
@@ -492,6 +510,8 @@ impl<const N: usize> ClockSync<N> {
             drift_ppm,
             drift_bound_ppm,
             trusted,
+            newest_bound_us: (offset_now - newest.offset_us()).abs() + newest.delay_us() / 2.0,
+            newest_at_host_us: now,
         })
     }
 

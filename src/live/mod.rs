@@ -10,6 +10,7 @@
 //! | [`clock`] | clock synchronisation with an honest error bound, and step detection | `no_std`, no allocation |
 //! | [`assembly`] | one board's samples resampled at any time | `alloc` |
 //! | [`receiver`] | the host's whole protocol logic, sans-IO: bytes, addresses and time in; frames, status and packets to send out | `alloc` |
+//! | [`session`] | the guided N-pose / raise / T-pose session, as events any UI shows | `alloc` |
 //! | `host` | the thin UDP wrapper over the receiver | `std` |
 //! | `recording` | recordings streamed to CSV files, and read back in constant memory | `csv` |
 //! | `sim` | simulated boards: sans-IO, and on loopback | `sim` |
@@ -52,6 +53,7 @@ pub mod receiver;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod recording;
+pub mod session;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;

@@ -955,10 +955,17 @@ impl Receiver {
             }
         }
         b.counters.exchanges += 1;
+        // A long round trip widens the bound (a step could hide in it): ask
+        // again soon rather than a whole period later.
+        let widened = b
+            .clock
+            .estimate()
+            .is_some_and(|est| est.newest_bound_us > 2.0 * est.bound_us + 1000.0);
         if b.clock.is_established() {
             b.rebooted = false;
-        } else {
-            // confirm soon
+        }
+        if !b.clock.is_established() || widened {
+            // confirm soon (the spacing of requests still applies)
             b.next_sync_us = b.next_sync_us.min(now_us);
         }
         Handled::Exchange(i)

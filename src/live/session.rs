@@ -1,0 +1,532 @@
+//! The guided calibration session: N-pose, raise, T-pose, as a state
+//! machine that any UI drives (the terminal example, a browser page). It
+//! is sans-IO like the receiver: it takes the boards' states and the
+//! frames, with their times, and hands out [`SessionEvent`]s to show.
+//!
+//! ```text
+//!  waiting for boards ──all live──> N-pose: prompt, settle, hold ──> raise ──> T-pose: prompt, settle, hold ──> finish
+//!        ^                                 │ moved: restart the pose                 │ moved: restart the pose
+//!        └──────── a board not live ───────┴─────────────────────────────────────────┘ (from the N-pose)
+//! ```
+//!
+//! - **Boards first.** No prompt is given until every board is
+//!   [live](BoardState::Live) (receiving, clock synchronised); a board
+//!   that stops being live during the calibration sends the session back
+//!   to waiting, and then to the N-pose.
+//! - **Stillness from the data**, with the calibrator's own rule
+//!   ([`Calibrator::check_still`]), every [`SessionOptions::check_every_s`]
+//!   while a pose is held: a person who moves is told at once, and the pose
+//!   starts again (at most [`SessionOptions::max_restarts`] times).
+//! - **Windows with margins.** After each still-pose prompt, the first
+//!   [`SessionOptions::settle_s`] are not used (the person gets into the
+//!   pose); the raise runs from its prompt until the T-pose is held, so the
+//!   axis fit sees the whole motion.
+//! - **Time** is the frames' own (host seconds): the phases follow the data
+//!   as it arrives, whatever the latency.
+//! - **The end** is [`SessionEvent::Calibrated`] with the calibration and
+//!   its quality report, or [`SessionEvent::Failed`] with the error and the
+//!   phases to redo.
+
+use alloc::boxed::Box;
+use alloc::collections::VecDeque;
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use glam::{Quat, Vec3};
+
+use crate::error::Error;
+use crate::live::receiver::BoardState;
+use crate::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Role};
+
+/// What the person is asked to do in each phase.
+#[must_use]
+pub fn prompt_text(phase: Phase) -> &'static str {
+    match phase {
+        Phase::NPose => "N-pose: stand still, arms along the body, palms on the thighs",
+        Phase::Raise => "raise both arms sideways to a T-pose, in one smooth motion",
+        Phase::TPose => "T-pose: hold still, arms straight out, thumbs forward",
+    }
+}
+
+/// The session's timing and rules, with units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SessionOptions {
+    /// After a still-pose prompt, seconds not used while the person gets
+    /// into the pose (default 1).
+    pub settle_s: f64,
+    /// How long the N-pose is held, seconds (default 3).
+    pub npose_s: f64,
+    /// How long the raise takes, seconds (default 2).
+    pub raise_s: f64,
+    /// How long the T-pose is held, seconds (default 3).
+    pub tpose_s: f64,
+    /// How often stillness is checked while a pose is held, seconds
+    /// (default 0.5).
+    pub check_every_s: f64,
+    /// How many times one pose may start again before the session fails
+    /// (default 3).
+    pub max_restarts: u32,
+    /// The calibration method (default [`Method::Robust`]).
+    pub method: Method,
+    /// The calibration's thresholds (the stillness rule among them).
+    pub calibration: CalibrationOptions,
+}
+
+impl Default for SessionOptions {
+    fn default() -> Self {
+        Self {
+            settle_s: 1.0,
+            npose_s: 3.0,
+            raise_s: 2.0,
+            tpose_s: 3.0,
+            check_every_s: 0.5,
+            max_restarts: 3,
+            method: Method::Robust,
+            calibration: CalibrationOptions::default(),
+        }
+    }
+}
+
+/// Why a pose starts again.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Restart {
+    /// The person moved: a sensor's spread exceeded the stillness rule.
+    Moved {
+        /// The sensor's name.
+        sensor: String,
+        /// Its spread, degrees RMS.
+        rms_deg: f32,
+    },
+    /// A board stopped being live.
+    BoardNotLive {
+        /// The board's index.
+        board: usize,
+        /// Its state.
+        state: BoardState,
+    },
+}
+
+/// What a UI shows.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SessionEvent {
+    /// Not every board is live yet: those that are not, by index and
+    /// state.
+    WaitingForBoards {
+        /// The boards that are not live.
+        not_live: Vec<(usize, BoardState)>,
+    },
+    /// Every board is live: the session begins.
+    BoardsReady,
+    /// Ask the person to do this.
+    Prompt {
+        /// The phase.
+        phase: Phase,
+        /// What to say.
+        text: &'static str,
+        /// How long it lasts, seconds (without the settling time).
+        seconds: f64,
+    },
+    /// Whole seconds left of the current phase.
+    Countdown {
+        /// The phase.
+        phase: Phase,
+        /// Seconds left, rounded up.
+        left_s: u32,
+    },
+    /// A stillness check passed.
+    Still {
+        /// The pose.
+        phase: Phase,
+    },
+    /// The pose starts again, and why.
+    Restarted {
+        /// The pose.
+        phase: Phase,
+        /// Why.
+        reason: Restart,
+    },
+    /// A phase is recorded: its window, host seconds.
+    PhaseDone {
+        /// The phase.
+        phase: Phase,
+        /// Its start, seconds.
+        start_s: f64,
+        /// Its end, seconds.
+        end_s: f64,
+    },
+    /// The calibration, with its quality report.
+    Calibrated(Box<Calibration>),
+    /// The session failed: the error and what to redo.
+    Failed {
+        /// What went wrong.
+        error: Error,
+        /// The phases to record again.
+        redo: Vec<Phase>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stage {
+    Waiting,
+    Settle {
+        phase: Phase,
+        until_s: f64,
+    },
+    Hold {
+        phase: Phase,
+        start_s: f64,
+        end_s: f64,
+        next_check_s: f64,
+    },
+    Raise {
+        start_s: f64,
+        end_s: f64,
+    },
+    Finished,
+}
+
+/// The guided session. See the [module docs](self).
+#[derive(Debug, Clone)]
+pub struct GuidedSession {
+    calibrator: Calibrator,
+    names: Vec<String>,
+    options: SessionOptions,
+    stage: Stage,
+    events: VecDeque<SessionEvent>,
+    restarts: [u32; 3],
+    /// The raise is being recorded (from its prompt to the T-pose hold).
+    raise_open: Option<f64>,
+    last_countdown: Option<u32>,
+    last_waiting: Option<Vec<(usize, BoardState)>>,
+    calibration: Option<Calibration>,
+}
+
+/// The phases to record again after `error`.
+fn redo_for(error: &Error) -> Vec<Phase> {
+    match error {
+        Error::NotStill { phase, .. } | Error::EmptyPhase { phase } => alloc::vec![*phase],
+        Error::ArmNotRaised { .. }
+        | Error::ArmAxisNearlyVertical { .. }
+        | Error::ArmsDisagree { .. } => alloc::vec![Phase::Raise, Phase::TPose],
+        _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
+    }
+}
+
+const fn index(phase: Phase) -> usize {
+    match phase {
+        Phase::NPose => 0,
+        Phase::Raise => 1,
+        Phase::TPose => 2,
+    }
+}
+
+impl GuidedSession {
+    /// A session for `sensors` (name and role, in frame order) in a world
+    /// whose up is `up_glob`.
+    ///
+    /// # Errors
+    ///
+    /// Whatever [`Calibrator::add_sensor`] refuses (a repeated name, a
+    /// second reference).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Role, Side, Vec3};
+    /// use mimu_calib::live::receiver::BoardState;
+    /// use mimu_calib::live::session::{GuidedSession, SessionEvent, SessionOptions};
+    ///
+    /// let sensors = [("pelvis", Role::Reference), ("r_upper_arm", Role::Arm(Side::Right))];
+    /// let mut s = GuidedSession::new(Vec3::Z, &sensors, SessionOptions::default())?;
+    /// s.boards(0.0, &[BoardState::Live, BoardState::Unsynced]);
+    /// assert!(matches!(s.poll_event(), Some(SessionEvent::WaitingForBoards { .. })));
+    /// s.boards(0.5, &[BoardState::Live, BoardState::Live]);
+    /// assert_eq!(s.poll_event(), Some(SessionEvent::BoardsReady));
+    /// assert!(matches!(s.poll_event(), Some(SessionEvent::Prompt { .. })));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn new(
+        up_glob: Vec3,
+        sensors: &[(&str, Role)],
+        options: SessionOptions,
+    ) -> Result<Self, Error> {
+        let mut calibrator = Calibrator::new(up_glob, options.calibration);
+        for (name, role) in sensors {
+            calibrator.add_sensor(name, *role)?;
+        }
+        Ok(Self {
+            calibrator,
+            names: sensors.iter().map(|(n, _)| String::from(*n)).collect(),
+            options,
+            stage: Stage::Waiting,
+            events: VecDeque::new(),
+            restarts: [0; 3],
+            raise_open: None,
+            last_countdown: None,
+            last_waiting: None,
+            calibration: None,
+        })
+    }
+
+    /// The next event to show, oldest first.
+    pub fn poll_event(&mut self) -> Option<SessionEvent> {
+        self.events.pop_front()
+    }
+
+    /// Whether the session has ended (calibrated or failed).
+    #[must_use]
+    pub fn is_finished(&self) -> bool {
+        self.stage == Stage::Finished
+    }
+
+    /// The calibration, once made.
+    #[must_use]
+    pub fn calibration(&self) -> Option<&Calibration> {
+        self.calibration.as_ref()
+    }
+
+    /// The phase being recorded, if any.
+    #[must_use]
+    pub fn phase(&self) -> Option<Phase> {
+        match self.stage {
+            Stage::Settle { phase, .. } | Stage::Hold { phase, .. } => Some(phase),
+            Stage::Raise { .. } => Some(Phase::Raise),
+            Stage::Waiting | Stage::Finished => None,
+        }
+    }
+
+    /// The boards' states at host time `now_s` (one per sensor, in frame
+    /// order; from [`Receiver::status`](super::receiver::Receiver::status)).
+    /// Call it regularly: it starts the session once every board is live,
+    /// and sends it back to waiting when one is not.
+    pub fn boards(&mut self, now_s: f64, states: &[BoardState]) {
+        if self.stage == Stage::Finished {
+            return;
+        }
+        let not_live: Vec<(usize, BoardState)> = states
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|&(_, s)| s != BoardState::Live && s != BoardState::SourceRefused)
+            .collect();
+        let all_live = not_live.is_empty() && states.len() == self.names.len();
+        match self.stage {
+            Stage::Waiting => {
+                if all_live {
+                    self.last_waiting = None;
+                    self.events.push_back(SessionEvent::BoardsReady);
+                    self.prompt(Phase::NPose, now_s);
+                } else if self.last_waiting.as_ref() != Some(&not_live) {
+                    self.events.push_back(SessionEvent::WaitingForBoards {
+                        not_live: not_live.clone(),
+                    });
+                    self.last_waiting = Some(not_live);
+                }
+            }
+            _ => {
+                if let Some(&(board, state)) = not_live.first() {
+                    let phase = self.phase().unwrap_or(Phase::NPose);
+                    self.events.push_back(SessionEvent::Restarted {
+                        phase,
+                        reason: Restart::BoardNotLive { board, state },
+                    });
+                    self.stage = Stage::Waiting;
+                    self.raise_open = None;
+                    self.last_waiting = None;
+                    self.boards(now_s, states);
+                }
+            }
+        }
+    }
+
+    /// Asks for a still pose (N or T) from host time `now_s`.
+    fn prompt(&mut self, phase: Phase, now_s: f64) {
+        let seconds = match phase {
+            Phase::NPose => self.options.npose_s,
+            Phase::Raise => self.options.raise_s,
+            Phase::TPose => self.options.tpose_s,
+        };
+        self.events.push_back(SessionEvent::Prompt {
+            phase,
+            text: prompt_text(phase),
+            seconds,
+        });
+        self.last_countdown = None;
+        self.stage = match phase {
+            Phase::Raise => {
+                self.calibrator.begin(Phase::Raise);
+                self.raise_open = Some(now_s);
+                Stage::Raise {
+                    start_s: now_s,
+                    end_s: now_s + seconds,
+                }
+            }
+            _ => Stage::Settle {
+                phase,
+                until_s: now_s + self.options.settle_s,
+            },
+        };
+    }
+
+    fn countdown(&mut self, phase: Phase, left_s: f64) {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let left = left_s.max(0.0).ceil() as u32;
+        if self.last_countdown != Some(left) {
+            self.last_countdown = Some(left);
+            self.events.push_back(SessionEvent::Countdown {
+                phase,
+                left_s: left,
+            });
+        }
+    }
+
+    /// Starts `phase` again after `reason`, or fails past the restarts
+    /// allowed.
+    fn restart(&mut self, phase: Phase, reason: Restart, t_s: f64, error: Error) {
+        let k = index(phase);
+        self.restarts[k] += 1;
+        if self.restarts[k] > self.options.max_restarts {
+            self.fail(error);
+            return;
+        }
+        self.events
+            .push_back(SessionEvent::Restarted { phase, reason });
+        self.prompt(phase, t_s);
+    }
+
+    fn fail(&mut self, error: Error) {
+        let redo = redo_for(&error);
+        self.events.push_back(SessionEvent::Failed { error, redo });
+        self.stage = Stage::Finished;
+    }
+
+    /// One frame at host time `t_s`: every sensor's `glob_from_sensor` in
+    /// frame order, and whether every sensor is present (an incomplete
+    /// frame moves the clock on but is not used).
+    pub fn frame(&mut self, t_s: f64, glob_from_sensor: &[Quat], complete: bool) {
+        if !t_s.is_finite() {
+            return;
+        }
+        // Raise frames: from the raise prompt until the T-pose is held.
+        if let (Some(start), true) = (self.raise_open, complete) {
+            if t_s >= start && self.calibrator.push(glob_from_sensor).is_err() {
+                self.raise_open = None;
+            }
+        }
+        match self.stage {
+            Stage::Waiting | Stage::Finished => {}
+            Stage::Settle { phase, until_s } => {
+                if t_s >= until_s {
+                    let hold = if phase == Phase::NPose {
+                        self.options.npose_s
+                    } else {
+                        self.options.tpose_s
+                    };
+                    if phase == Phase::TPose {
+                        self.raise_open = None;
+                    }
+                    self.calibrator.begin(phase);
+                    self.stage = Stage::Hold {
+                        phase,
+                        start_s: until_s,
+                        end_s: until_s + hold,
+                        next_check_s: until_s + self.options.check_every_s,
+                    };
+                    self.frame_in_hold(t_s, glob_from_sensor, complete);
+                }
+            }
+            Stage::Hold { .. } => self.frame_in_hold(t_s, glob_from_sensor, complete),
+            Stage::Raise { end_s, .. } => {
+                self.countdown(Phase::Raise, end_s - t_s);
+                if t_s >= end_s {
+                    self.events.push_back(SessionEvent::PhaseDone {
+                        phase: Phase::Raise,
+                        start_s: self.raise_open.unwrap_or(end_s),
+                        end_s,
+                    });
+                    self.prompt(Phase::TPose, t_s);
+                }
+            }
+        }
+    }
+
+    fn frame_in_hold(&mut self, t_s: f64, glob_from_sensor: &[Quat], complete: bool) {
+        let Stage::Hold {
+            phase,
+            start_s,
+            end_s,
+            next_check_s,
+        } = self.stage
+        else {
+            return;
+        };
+        if t_s >= end_s {
+            match self.calibrator.check_still(phase) {
+                Ok(()) => {
+                    self.events.push_back(SessionEvent::PhaseDone {
+                        phase,
+                        start_s,
+                        end_s,
+                    });
+                    if phase == Phase::NPose {
+                        self.prompt(Phase::Raise, t_s);
+                    } else {
+                        self.finish();
+                    }
+                }
+                Err(e) => self.moved(phase, t_s, e),
+            }
+            return;
+        }
+        self.countdown(phase, end_s - t_s);
+        if complete {
+            if let Err(e) = self.calibrator.push(glob_from_sensor) {
+                self.fail(e);
+                return;
+            }
+        }
+        if t_s >= next_check_s {
+            match self.calibrator.check_still(phase) {
+                Ok(()) => {
+                    self.events.push_back(SessionEvent::Still { phase });
+                    self.stage = Stage::Hold {
+                        phase,
+                        start_s,
+                        end_s,
+                        next_check_s: next_check_s + self.options.check_every_s,
+                    };
+                }
+                Err(Error::EmptyPhase { .. }) => {}
+                Err(e) => self.moved(phase, t_s, e),
+            }
+        }
+    }
+
+    fn moved(&mut self, phase: Phase, t_s: f64, e: Error) {
+        let reason = match &e {
+            Error::NotStill {
+                sensor, rms_deg, ..
+            } => Restart::Moved {
+                sensor: self.names.get(*sensor).cloned().unwrap_or_default(),
+                rms_deg: *rms_deg,
+            },
+            _ => {
+                self.fail(e);
+                return;
+            }
+        };
+        self.restart(phase, reason, t_s, e);
+    }
+
+    fn finish(&mut self) {
+        match self.calibrator.finish(self.options.method) {
+            Ok(cal) => {
+                self.calibration = Some(cal.clone());
+                self.events
+                    .push_back(SessionEvent::Calibrated(Box::new(cal)));
+                self.stage = Stage::Finished;
+            }
+            Err(e) => self.fail(e),
+        }
+    }
+}

@@ -1,0 +1,307 @@
+//! The guided session against a simulated person who does what the prompts
+//! say (the simulator's N-pose, raise and T-pose, played as asked): it
+//! waits for the boards, restarts a pose when the person moves or a board
+//! drops, fails with what to redo when the person never keeps still, and
+//! otherwise recovers the simulator's truth.
+
+#![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
+
+mod common;
+
+use common::angle_deg;
+use mimu_calib::live::receiver::BoardState;
+use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
+use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{Error, Phase, Quat};
+
+/// A simulated person who follows the prompts.
+struct Person {
+    session: Session,
+    /// What they are doing, and the frame index into it.
+    doing: Phase,
+    k: usize,
+}
+
+impl Person {
+    fn new() -> Self {
+        let session = Session::generate(&SessionConfig {
+            seed: 11,
+            noise_deg: 0.3,
+            ..SessionConfig::default()
+        });
+        Self {
+            session,
+            doing: Phase::NPose,
+            k: 0,
+        }
+    }
+
+    fn hear(&mut self, event: &SessionEvent) {
+        if let SessionEvent::Prompt { phase, .. } = event {
+            if *phase != Phase::TPose {
+                // the raise flows into the T-pose by itself
+                self.doing = *phase;
+                self.k = 0;
+            } else if self.doing != Phase::Raise {
+                self.doing = Phase::TPose;
+            }
+        }
+    }
+
+    fn next_frame(&mut self) -> Vec<Quat> {
+        let p = &self.session.phases;
+        let index = match self.doing {
+            Phase::NPose => p.npose.start + self.k % p.npose.len(),
+            Phase::Raise if self.k < p.raise.len() => p.raise.start + self.k,
+            Phase::Raise | Phase::TPose => {
+                let j = self.k.saturating_sub(if self.doing == Phase::Raise {
+                    p.raise.len()
+                } else {
+                    0
+                });
+                p.tpose.start + j % p.tpose.len()
+            }
+        };
+        self.k += 1;
+        self.session.frame(index).to_vec()
+    }
+}
+
+fn sensors() -> Vec<(&'static str, mimu_calib::Role)> {
+    SEGMENT_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (*n, Session::role(i)))
+        .collect()
+}
+
+/// Runs the session at 100 Hz until it ends or `seconds` pass; `states`
+/// gives the boards' states at a time, `disturb` may change a frame.
+fn run(
+    seconds: f64,
+    states: impl Fn(f64) -> Vec<BoardState>,
+    mut disturb: impl FnMut(f64, Phase, &mut Vec<Quat>),
+) -> (Vec<SessionEvent>, GuidedSession, Person) {
+    let mut person = Person::new();
+    let mut s = GuidedSession::new(
+        person.session.config.up_glob,
+        &sensors(),
+        SessionOptions::default(),
+    )
+    .expect("ten sensors");
+    let mut events = Vec::new();
+    let mut k = 0u32;
+    while !s.is_finished() && f64::from(k) / 100.0 < seconds {
+        let t = f64::from(k) / 100.0;
+        s.boards(t, &states(t));
+        let mut frame = person.next_frame();
+        disturb(t, person.doing, &mut frame);
+        s.frame(t, &frame, true);
+        while let Some(e) = s.poll_event() {
+            person.hear(&e);
+            events.push(e);
+        }
+        k += 1;
+    }
+    (events, s, person)
+}
+
+fn all_live(_: f64) -> Vec<BoardState> {
+    vec![BoardState::Live; N_SEGMENTS]
+}
+
+fn check_truth(s: &GuidedSession, person: &Person) {
+    let cal = s.calibration().expect("calibrated");
+    let t = &person.session.truth;
+    assert!(angle_deg(cal.glob_from_body_n(), t.glob_from_body_n) < 0.5);
+    for i in 0..N_SEGMENTS {
+        let e = angle_deg(cal.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]);
+        assert!(e < 0.5, "{}: {e}", SEGMENT_NAMES[i]);
+    }
+}
+
+fn prompts(events: &[SessionEvent]) -> Vec<Phase> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            SessionEvent::Prompt { phase, .. } => Some(*phase),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_person_who_follows_the_prompts_is_calibrated_to_the_truth() {
+    let (events, s, person) = run(30.0, all_live, |_, _, _| {});
+    assert!(
+        matches!(events.last(), Some(SessionEvent::Calibrated(_))),
+        "{:?}",
+        events.last()
+    );
+    assert_eq!(prompts(&events), [Phase::NPose, Phase::Raise, Phase::TPose]);
+    let done: Vec<Phase> = events
+        .iter()
+        .filter_map(|e| match e {
+            SessionEvent::PhaseDone { phase, .. } => Some(*phase),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(done, [Phase::NPose, Phase::Raise, Phase::TPose]);
+    assert!(events.iter().any(|e| matches!(
+        e,
+        SessionEvent::Countdown {
+            phase: Phase::NPose,
+            left_s: 3
+        }
+    )));
+    assert!(events.iter().any(|e| matches!(
+        e,
+        SessionEvent::Still {
+            phase: Phase::TPose
+        }
+    )));
+    assert!(
+        !events
+            .iter()
+            .any(|e| matches!(e, SessionEvent::Restarted { .. }))
+    );
+    check_truth(&s, &person);
+}
+
+#[test]
+fn no_prompt_before_every_board_is_live() {
+    // the probe: "3.0 s left | 0/10 sensors live" before any board was up
+    let states = |t: f64| {
+        let mut s = vec![BoardState::Live; N_SEGMENTS];
+        if t < 2.0 {
+            s[4] = BoardState::Unsynced;
+        }
+        if t < 1.0 {
+            s[7] = BoardState::Silent;
+        }
+        s
+    };
+    let (events, s, person) = run(30.0, states, |_, _, _| {});
+    let first_prompt = events
+        .iter()
+        .position(|e| matches!(e, SessionEvent::Prompt { .. }))
+        .expect("a prompt");
+    let waiting: Vec<&SessionEvent> = events[..first_prompt]
+        .iter()
+        .filter(|e| matches!(e, SessionEvent::WaitingForBoards { .. }))
+        .collect();
+    assert_eq!(
+        waiting,
+        [
+            &SessionEvent::WaitingForBoards {
+                not_live: vec![(4, BoardState::Unsynced), (7, BoardState::Silent)]
+            },
+            &SessionEvent::WaitingForBoards {
+                not_live: vec![(4, BoardState::Unsynced)]
+            },
+        ]
+    );
+    assert_eq!(events[first_prompt - 1], SessionEvent::BoardsReady);
+    check_truth(&s, &person);
+    // with no boards at all, it waits and says so, and never prompts
+    let (events, s, _) = run(5.0, |_| vec![BoardState::Silent; N_SEGMENTS], |_, _, _| {});
+    assert_eq!(events.len(), 1);
+    assert!(
+        matches!(&events[0], SessionEvent::WaitingForBoards { not_live } if not_live.len() == N_SEGMENTS)
+    );
+    assert!(!s.is_finished());
+}
+
+#[test]
+fn a_person_who_moves_during_the_n_pose_is_told_and_the_pose_starts_again() {
+    // the right thigh turns 15 degrees out for a second, 2 s into the
+    // session (a brief bump would be dropped as outliers, as the
+    // calibrator's rule does)
+    let (events, s, person) = run(40.0, all_live, |t, doing, frame| {
+        if doing == Phase::NPose && (2.0..3.0).contains(&t) {
+            frame[R_THIGH] *= Quat::from_rotation_x(15f32.to_radians());
+        }
+    });
+    let restarts: Vec<&SessionEvent> = events
+        .iter()
+        .filter(|e| matches!(e, SessionEvent::Restarted { .. }))
+        .collect();
+    assert_eq!(restarts.len(), 1, "{restarts:?}");
+    assert!(matches!(
+        restarts[0],
+        SessionEvent::Restarted { phase: Phase::NPose, reason: Restart::Moved { sensor, .. } } if sensor == "r_thigh"
+    ));
+    assert_eq!(
+        prompts(&events),
+        [Phase::NPose, Phase::NPose, Phase::Raise, Phase::TPose]
+    );
+    check_truth(&s, &person);
+}
+
+#[test]
+fn a_board_that_drops_during_the_t_pose_sends_the_session_back_to_waiting() {
+    // the T-pose is held from 7 s to 10 s (1 s to settle into each pose,
+    // 3 s of N-pose, 2 s of raise): the right upper arm's board goes stale
+    // from 8 s to 9 s
+    let (events, s, person) = run(
+        60.0,
+        |t| {
+            let mut s = vec![BoardState::Live; N_SEGMENTS];
+            if (8.0..9.0).contains(&t) {
+                s[2] = BoardState::Stale;
+            }
+            s
+        },
+        |_, _, _| {},
+    );
+    assert!(events.iter().any(|e| matches!(
+        e,
+        SessionEvent::Restarted {
+            reason: Restart::BoardNotLive {
+                board: 2,
+                state: BoardState::Stale
+            },
+            ..
+        }
+    )));
+    assert_eq!(
+        prompts(&events),
+        [
+            Phase::NPose,
+            Phase::Raise,
+            Phase::TPose,
+            Phase::NPose,
+            Phase::Raise,
+            Phase::TPose
+        ]
+    );
+    check_truth(&s, &person);
+}
+
+#[test]
+fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
+    let (events, s, _) = run(60.0, all_live, |t, _, frame| {
+        // a slow 20-degree sway of the pelvis, always
+        let sway = (20f32.to_radians()) * (t as f32 * 2.0).sin();
+        frame[0] *= Quat::from_rotation_z(sway);
+    });
+    assert!(s.is_finished() && s.calibration().is_none());
+    match events.last() {
+        Some(SessionEvent::Failed {
+            error:
+                Error::NotStill {
+                    phase: Phase::NPose,
+                    ..
+                },
+            redo,
+        }) => {
+            assert_eq!(redo, &[Phase::NPose]);
+        }
+        other => panic!("{other:?}"),
+    }
+    let restarts = events
+        .iter()
+        .filter(|e| matches!(e, SessionEvent::Restarted { .. }))
+        .count();
+    assert_eq!(restarts, 3);
+}
