@@ -1,8 +1,11 @@
-//! The paper's live system in a terminal: sensor boards stream over UDP,
-//! their clocks are synchronised, frames are assembled, the person is
-//! guided through N-pose and T-pose, the quality report says what to redo,
-//! and joint angles stream live until Ctrl-C; optionally everything is
-//! recorded to CSV as it arrives.
+//! The paper's live system in a terminal, as a thin UI over the library:
+//! sensor boards stream over UDP (`live::host`), their clocks are
+//! synchronised and frames assembled (`live::receiver`), the person is
+//! guided through N-pose, raise and T-pose (`live::session`), the quality
+//! report says what to redo, and joint angles stream live until Ctrl-C;
+//! optionally everything is recorded to CSV as it arrives
+//! (`live::recording`). With `--simulate 10`, a simulated person does what
+//! the prompts say.
 //!
 //! ```text
 //! cargo run --release --example live -- --simulate 10            # ten simulated boards on loopback
@@ -16,8 +19,8 @@
 //! `thorax`, `r_upper_arm`, `r_forearm`, `l_upper_arm`, `l_forearm`,
 //! `r_thigh`, `r_shank`, `l_thigh`, `l_shank`, speaking
 //! `mimu_calib::live::wire` (version 2). Ctrl-C stops cleanly (exit 0) at
-//! any moment; the recording is complete on disk, and a `kill -9` loses at
-//! most its last half second.
+//! any moment, however often it is pressed; the recording is complete on
+//! disk, and a `kill -9` loses at most its last half second.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -27,10 +30,11 @@ use mimu_calib::joints::TenLinkAngles;
 use mimu_calib::live::host::Host;
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::recording::{PhaseMark, Recorder};
-use mimu_calib::live::sim::{BoardSim, spawn_simulated_board};
+use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
+use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
-use mimu_calib::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Pose, Vec3};
+use mimu_calib::{Calibration, Pose, Quat, Vec3};
 
 const HELP: &str = "\
 mimu live example: the paper's live calibration system in a terminal
@@ -38,7 +42,8 @@ mimu live example: the paper's live calibration system in a terminal
 usage: cargo run --release --example live -- [options]
 
 options:
-  --simulate 10     ten simulated boards on loopback (no hardware needed)
+  --simulate 10     ten simulated boards on loopback, worn by a simulated
+                    person who does what the prompts say (no hardware)
   --bind ADDR       the address to listen on (default 127.0.0.1, loopback;
                     real boards on the network need 0.0.0.0)
   --port PORT       the UDP port (default 5555, the paper's)
@@ -82,44 +87,25 @@ fn args() -> Result<Option<Args>, String> {
     Ok(Some(a))
 }
 
-/// The script: (phase, prompt, seconds), in the order the person does them.
-const SCRIPT: [(Phase, &str, f64); 3] = [
-    (
-        Phase::NPose,
-        "N-pose: stand still, arms along the body, palms on the thighs",
-        3.0,
-    ),
-    (Phase::Raise, "raise both arms sideways to a T-pose", 1.5),
-    (
-        Phase::TPose,
-        "T-pose: hold still, arms straight out, thumbs forward",
-        3.0,
-    ),
-];
-
 fn main() {
-    let code = match run() {
-        Ok(()) => 0,
-        Err(e) => {
-            eprintln!("error: {e}");
-            1
-        }
-    };
-    std::process::exit(code);
-}
-
-fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = match args() {
         Ok(Some(a)) => a,
         Ok(None) => {
             println!("{HELP}");
-            return Ok(());
+            return;
         }
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(2);
         }
     };
+    if let Err(e) = run(&args) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     // Every Ctrl-C only sets the flag: the loop ends, the recording closes.
@@ -138,36 +124,22 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     let mut boards = Vec::new();
-    let mut schedule = None;
+    let mut person: Option<Arc<SimPerson>> = None;
     if let Some(n) = args.simulate {
         if n != N_SEGMENTS {
             return Err(
                 format!("--simulate takes {N_SEGMENTS}: the ten-link model's boards").into(),
             );
         }
-        let lead_in = 1.0; // the boards come up and their clocks sync first
-        let session = Arc::new(Session::generate(&SessionConfig {
+        // A simulated person who does what the prompts ask.
+        let p = Arc::new(SimPerson::reactive(Session::generate(&SessionConfig {
             seed: 42,
             noise_deg: 0.3,
-            npose_s: (lead_in + SCRIPT[0].2) as f32,
-            raise_s: SCRIPT[1].2 as f32,
-            tpose_s: (SCRIPT[2].2 + 0.5) as f32,
-            movement_s: 600.0,
+            movement_s: 8.0,
             right_arm_swing_deg: 4.0,
             left_arm_swing_deg: 3.0,
             ..SessionConfig::default()
-        }));
-        // The simulated person keeps to its own timeline: the script follows it.
-        let rate = f64::from(session.config.rate_hz);
-        let p = &session.phases;
-        let window = |r: &std::ops::Range<usize>, margin: f64| {
-            (r.start as f64 / rate + margin, r.end as f64 / rate - margin)
-        };
-        schedule = Some([
-            (lead_in, window(&p.npose, 0.2).1),
-            window(&p.raise, 0.0),
-            window(&p.tpose, 0.2),
-        ]);
+        })));
         for i in 0..N_SEGMENTS {
             let sim = BoardSim {
                 offset_s: 100.0 * (i as f64 + 1.0),
@@ -177,7 +149,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             };
             boards.push(spawn_simulated_board(
                 u16::try_from(i)?,
-                Arc::clone(&session),
+                Arc::clone(&p),
                 sim,
                 host.local_addr()?,
                 host.epoch(),
@@ -185,6 +157,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 Arc::clone(&stop),
             )?);
         }
+        person = Some(p);
         println!(
             "{N_SEGMENTS} simulated boards started (own clocks, drift, jitter, 1% packet loss)"
         );
@@ -193,12 +166,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some(path) => Some(Recorder::create(path, &SEGMENT_NAMES)?),
         None => None,
     };
+    // The simulator's world is y-up; the BNO055's is z-up.
     let up_glob = if args.simulate.is_some() {
         Vec3::Y
     } else {
         Vec3::Z
     };
-    let result = guide(&mut host, &stop, recorder.as_mut(), up_glob, schedule);
+    let result = guide(
+        &mut host,
+        &stop,
+        recorder.as_mut(),
+        up_glob,
+        person.as_deref(),
+    );
     if let Some(r) = recorder {
         r.finish()?;
         if let Some(path) = &args.record {
@@ -212,45 +192,37 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     result
 }
 
-/// One line of status: every board that is not live, by name and state.
-fn status_line(host: &Host) -> (usize, String) {
-    let mut live = 0;
-    let mut others = Vec::new();
-    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-        if let Ok(s) = host.status(i) {
-            if s.state == BoardState::Live {
-                live += 1;
-            } else {
-                others.push(format!("{name} {}", s.state));
-            }
-        }
-    }
-    (live, others.join(", "))
-}
-
-/// Complete frames: their times (seconds) and samples.
-type Frames = Vec<(f64, Vec<mimu_calib::Quat>)>;
-
-/// Receives for `dt`, writing every frame to the recorder; returns the
-/// complete frames.
+/// Receives for `dt`, writing every frame to the recorder and giving it
+/// to `each` (time in seconds, samples, whether complete).
 fn pump(
     host: &mut Host,
     dt: Duration,
     recorder: &mut Option<&mut Recorder>,
-) -> Result<Frames, Box<dyn std::error::Error>> {
+    mut each: impl FnMut(f64, &[Quat], bool) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<(), Box<dyn std::error::Error>> {
     host.poll_until(Instant::now() + dt)?;
     let mut frame = host.new_frame();
-    let mut complete = Vec::new();
     while host.next_frame(&mut frame) {
         let t_s = frame.t_us / 1e6;
         if let Some(r) = recorder.as_deref_mut() {
             r.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
         }
-        if frame.is_complete() {
-            complete.push((t_s, frame.glob_from_sensor.clone()));
-        }
+        each(t_s, &frame.glob_from_sensor, frame.is_complete())?;
     }
-    Ok(complete)
+    Ok(())
+}
+
+/// "name state, ..." of the boards given.
+fn names(boards: &[(usize, BoardState)]) -> String {
+    boards
+        .iter()
+        .map(|(i, s)| format!("{} {s}", SEGMENT_NAMES[*i]))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn secs(host: &Host) -> f64 {
+    host.now_us() as f64 / 1e6
 }
 
 fn guide(
@@ -258,110 +230,143 @@ fn guide(
     stop: &AtomicBool,
     mut recorder: Option<&mut Recorder>,
     up_glob: Vec3,
-    schedule: Option<[(f64, f64); 3]>,
+    person: Option<&SimPerson>,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    // 1. Every board live and synced before the first prompt.
-    let mut last = Instant::now();
-    loop {
+    let sensors: Vec<(&str, _)> = SEGMENT_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (*n, Session::role(i)))
+        .collect();
+    // The guided calibration is the library's session; this only shows it.
+    let mut session = GuidedSession::new(up_glob, &sensors, SessionOptions::default())?;
+    let mut last_wait = Instant::now();
+    while !session.is_finished() {
         if stop.load(Ordering::SeqCst) {
             return Ok(());
         }
-        pump(host, Duration::from_millis(20), &mut recorder)?;
-        let (live, others) = status_line(host);
-        if live == N_SEGMENTS {
-            println!("all {N_SEGMENTS} boards live and synchronised");
-            break;
-        }
-        if last.elapsed() > Duration::from_secs(1) {
-            last = Instant::now();
-            println!("   waiting for the boards: {live}/{N_SEGMENTS} live; {others}");
-        }
-    }
-    // 2. The script, with stillness shown from the data.
-    let mut calibrator = Calibrator::new(up_glob, CalibrationOptions::default());
-    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-        calibrator.add_sensor(name, Session::role(i))?;
-    }
-    for (k, (phase, prompt, seconds)) in SCRIPT.into_iter().enumerate() {
-        println!("\n>> {prompt} ({seconds:.1} s)");
-        calibrator.begin(phase);
-        let now_s = host.now_us() as f64 / 1e6;
-        // time to get into a still pose; the raise is measured from the prompt
-        let settle = if phase == Phase::Raise { 0.0 } else { 0.3 };
-        let (start, end) = schedule.map_or((now_s + settle, now_s + settle + seconds), |s| s[k]);
-        let mut previous: Option<Vec<mimu_calib::Quat>> = None;
-        let mut moved_deg: f64 = 0.0;
-        let mut last = Instant::now();
-        loop {
-            if stop.load(Ordering::SeqCst) {
-                return Ok(());
-            }
-            let mut reached_end = false;
-            for (t, frame) in pump(host, Duration::from_millis(10), &mut recorder)? {
-                if t >= start && t < end {
-                    calibrator.push(&frame)?;
-                    if let Some(p) = &previous {
-                        let step = p
-                            .iter()
-                            .zip(&frame)
-                            .map(|(a, b)| f64::from(a.angle_between(*b)).to_degrees())
-                            .fold(0.0, f64::max);
-                        moved_deg = moved_deg.max(step);
-                    }
-                    previous = Some(frame);
+        pump(
+            host,
+            Duration::from_millis(10),
+            &mut recorder,
+            |t, frame, complete| {
+                session.frame(t, frame, complete);
+                Ok(())
+            },
+        )?;
+        let states: Vec<BoardState> = (0..N_SEGMENTS)
+            .map(|i| host.status(i).map_or(BoardState::Silent, |s| s.state))
+            .collect();
+        session.boards(secs(host), &states);
+        while let Some(event) = session.poll_event() {
+            match event {
+                SessionEvent::WaitingForBoards { not_live } => {
+                    println!(
+                        "   waiting for the boards: {}/{N_SEGMENTS} live; {}",
+                        N_SEGMENTS - not_live.len(),
+                        names(&not_live)
+                    );
+                    last_wait = Instant::now();
                 }
-                reached_end |= t >= end;
-            }
-            if last.elapsed() > Duration::from_millis(1000) {
-                last = Instant::now();
-                let (live, others) = status_line(host);
-                let left = (end - host.now_us() as f64 / 1e6).max(0.0);
-                let motion = if phase == Phase::Raise {
-                    "moving (as asked)".to_string()
-                } else if moved_deg < 2.0 {
-                    "still".to_string()
-                } else {
-                    format!("moving ({moved_deg:.1} degrees between frames)")
-                };
-                println!("   {left:4.1} s left | {live}/{N_SEGMENTS} live {others}| {motion}");
-                moved_deg = 0.0;
-            }
-            if reached_end {
-                break;
+                SessionEvent::BoardsReady => {
+                    println!("all {N_SEGMENTS} boards live and synchronised");
+                }
+                SessionEvent::Prompt {
+                    phase,
+                    text,
+                    seconds,
+                } => {
+                    println!("\n>> {text} ({seconds:.1} s)");
+                    if let Some(p) = person {
+                        p.hear(phase, host.now_us() as f64);
+                    }
+                }
+                SessionEvent::Countdown { phase, left_s } => {
+                    println!("   {phase}: {left_s} s left");
+                }
+                SessionEvent::Still { .. } => {}
+                SessionEvent::Restarted { phase, reason } => match reason {
+                    Restart::Moved { sensor, rms_deg } => println!(
+                        "   {sensor} moved ({rms_deg:.1} degrees RMS): the {phase} starts again, keep still"
+                    ),
+                    Restart::BoardNotLive { board, state } => println!(
+                        "   board {} is {state}: waiting for it, then the N-pose again",
+                        SEGMENT_NAMES[board]
+                    ),
+                },
+                SessionEvent::PhaseDone {
+                    phase,
+                    start_s,
+                    end_s,
+                } => {
+                    if let Some(r) = recorder.as_deref_mut() {
+                        r.mark(PhaseMark {
+                            phase: Some(phase),
+                            start_s,
+                            end_s,
+                        })?;
+                    }
+                }
+                SessionEvent::Calibrated(cal) => println!("\n{}", cal.report()),
+                SessionEvent::Failed { error, redo } => {
+                    let redo: Vec<String> = redo.iter().map(ToString::to_string).collect();
+                    println!(
+                        "\ncalibration failed: {error}\nredo: {} (run again)",
+                        redo.join(", ")
+                    );
+                }
             }
         }
-        if let Some(r) = recorder.as_deref_mut() {
-            r.mark(PhaseMark {
-                phase: Some(phase),
-                start_s: start,
-                end_s: end,
-            })?;
+        if !session.is_finished()
+            && session.phase().is_none()
+            && last_wait.elapsed() > Duration::from_secs(2)
+        {
+            // still waiting: say so again now and then
+            let not_live: Vec<(usize, BoardState)> = states
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|(_, s)| *s != BoardState::Live)
+                .collect();
+            println!(
+                "   waiting for the boards: {}/{N_SEGMENTS} live; {}",
+                N_SEGMENTS - not_live.len(),
+                names(&not_live)
+            );
+            last_wait = Instant::now();
         }
     }
-    let cal = match calibrator.finish(Method::Robust) {
-        Ok(cal) => cal,
-        Err(e) => {
-            println!("\ncalibration failed: {e}\nredo the N-pose and the T-pose (run again)");
-            return Ok(());
-        }
+    let Some(cal) = session.calibration().cloned() else {
+        return Ok(());
     };
-    println!("\n{}", cal.report());
-    // 3. Live joint angles until Ctrl-C.
+    // Live joint angles until Ctrl-C.
     let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
     let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
-    let (mut pose, mut body): (Pose, SkeletonPose) = (cal.new_pose(), rig.new_skeleton_pose());
+    let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
     println!("\nmove freely; Ctrl-C to stop");
-    let record_start = host.now_us() as f64 / 1e6;
+    if let Some(p) = person {
+        p.move_freely(host.now_us() as f64);
+    }
+    let record_start = secs(host);
+    let mut shown = Instant::now();
     while !stop.load(Ordering::SeqCst) {
-        for (_, frame) in pump(host, Duration::from_millis(20), &mut recorder)? {
-            show(&cal, &rig, &frame, &mut pose, &mut body)?;
-        }
+        pump(
+            host,
+            Duration::from_millis(20),
+            &mut recorder,
+            |_, frame, complete| {
+                if complete && shown.elapsed() > Duration::from_millis(100) {
+                    shown = Instant::now();
+                    show(&cal, &rig, frame, &mut pose, &mut body)?;
+                }
+                Ok(())
+            },
+        )?;
     }
     if let Some(r) = recorder {
         r.mark(PhaseMark {
             phase: None,
             start_s: record_start,
-            end_s: host.now_us() as f64 / 1e6,
+            end_s: secs(host),
         })?;
     }
     println!();
@@ -371,10 +376,11 @@ fn guide(
 fn show(
     cal: &Calibration,
     rig: &Rig,
-    frame: &[mimu_calib::Quat],
+    frame: &[Quat],
     pose: &mut Pose,
     body: &mut SkeletonPose,
 ) -> Result<(), Box<dyn std::error::Error>> {
+    use std::io::Write;
     cal.apply(frame, pose)?;
     rig.solve(pose, Vec3::ZERO, body)?;
     let a = TenLinkAngles::from_pose(rig.skeleton(), body)?;
@@ -388,7 +394,6 @@ fn show(
         a.l_shoulder.elevation_deg,
         a.lumbar.flexion_deg
     );
-    use std::io::Write;
     std::io::stdout().flush()?;
     Ok(())
 }

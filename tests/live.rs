@@ -14,14 +14,14 @@ use common::angle_deg;
 use mimu_calib::live::host::Host;
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::recording::{PhaseMark, Recording};
-use mimu_calib::live::sim::{BoardSim, spawn_simulated_board};
+use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat};
 use std::sync::atomic::AtomicBool;
 
 #[test]
 fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
-    let session = Arc::new(Session::generate(&SessionConfig {
+    let session = Session::generate(&SessionConfig {
         seed: 3,
         noise_deg: 0.3,
         npose_s: 1.5,
@@ -29,12 +29,17 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
         tpose_s: 1.5,
         movement_s: 0.5,
         ..SessionConfig::default()
-    }));
+    });
     let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
     let mut host =
         Host::bind("127.0.0.1:0", &ids, ReceiverOptions::default()).expect("a loopback port");
     let stop = Arc::new(AtomicBool::new(false));
     let start_after = Duration::from_millis(500); // time for the clocks to sync first
+    let person = Arc::new(SimPerson::scripted(
+        session,
+        start_after.as_secs_f64() * 1e6,
+    ));
+    let session = person.session();
     let boards: Vec<_> = (0..N_SEGMENTS)
         .map(|i| {
             let sim = BoardSim {
@@ -46,7 +51,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
             let id = u16::try_from(i).expect("ten");
             spawn_simulated_board(
                 id,
-                Arc::clone(&session),
+                Arc::clone(&person),
                 sim,
                 host.local_addr().expect("bound"),
                 host.epoch(),

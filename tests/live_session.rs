@@ -305,3 +305,56 @@ fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
         .count();
     assert_eq!(restarts, 3);
 }
+
+#[test]
+fn the_phase_windows_replayed_offline_calibrate_to_the_same() {
+    use mimu_calib::live::recording::{PhaseMark, Recording};
+    let mut person = Person::new();
+    let mut s = GuidedSession::new(
+        person.session.config.up_glob,
+        &sensors(),
+        SessionOptions::default(),
+    )
+    .expect("ten sensors");
+    let mut rec = Recording {
+        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
+        ..Recording::default()
+    };
+    for k in 0..3000u32 {
+        let t = f64::from(k) / 100.0;
+        s.boards(t, &all_live(t));
+        let frame = person.next_frame();
+        s.frame(t, &frame, true);
+        rec.frames.push((t, frame));
+        while let Some(e) = s.poll_event() {
+            person.hear(&e);
+            if let SessionEvent::PhaseDone {
+                phase,
+                start_s,
+                end_s,
+            } = e
+            {
+                rec.phases.push(PhaseMark {
+                    phase: Some(phase),
+                    start_s,
+                    end_s,
+                });
+            }
+        }
+        if s.is_finished() {
+            break;
+        }
+    }
+    let live = s.calibration().expect("calibrated");
+    let mut offline =
+        mimu_calib::Calibrator::new(person.session.config.up_glob, Default::default());
+    for (name, role) in sensors() {
+        offline.add_sensor(name, role).expect("distinct");
+    }
+    rec.replay_into(&mut offline).expect("valid frames");
+    let offline = offline
+        .finish(mimu_calib::Method::Robust)
+        .expect("calibrates");
+    assert_eq!(offline.sensors(), live.sensors());
+    assert_eq!(offline.glob_from_body_n(), live.glob_from_body_n());
+}

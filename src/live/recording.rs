@@ -50,6 +50,19 @@ pub struct Recording {
     /// The line dropped on reading because the file ends inside it (a
     /// recording cut while it was written); `None` for a whole file.
     pub torn_line: Option<usize>,
+    /// Frames dropped on reading for lacking a sensor
+    /// ([`Incomplete::Drop`]).
+    pub dropped_frames: usize,
+}
+
+/// What [`Recording::read_samples_with`] does with a frame that lacks a
+/// sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Incomplete {
+    /// Refuse the file, naming the frame's last line.
+    Refuse,
+    /// Drop the frame, and count it.
+    Drop,
 }
 
 const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
@@ -492,11 +505,41 @@ impl Recording {
     /// # Ok::<(), Error>(())
     /// ```
     pub fn read_samples(input: impl Read) -> Result<Self, Error> {
+        Self::read_samples_with(input, Incomplete::Refuse)
+    }
+
+    /// As [`Recording::read_samples`], with a choice for frames that lack
+    /// a sensor. With [`Incomplete::Drop`], the sensors are every name in
+    /// the file, in the order they first appear, a frame that lacks any of
+    /// them is dropped and counted in [`Recording::dropped_frames`], and an
+    /// unknown sensor is no error: a live recording made while some boards
+    /// were not yet live reads this way.
+    ///
+    /// # Errors
+    ///
+    /// As [`Recording::read_samples`], less the incomplete frames and
+    /// unknown sensors with [`Incomplete::Drop`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::recording::{Incomplete, Recording};
+    ///
+    /// // board b came up after the first frame
+    /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n0.01,b,1,0,0,0\n";
+    /// let r = Recording::read_samples_with(file.as_bytes(), Incomplete::Drop)?;
+    /// assert_eq!((r.sensors.len(), r.frames.len(), r.dropped_frames), (2, 1, 1));
+    /// assert!(Recording::read_samples(file.as_bytes()).is_err());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn read_samples_with(input: impl Read, incomplete: Incomplete) -> Result<Self, Error> {
+        let drop = incomplete == Incomplete::Drop;
         let mut rec = Self::default();
         let mut rows = SampleReader::new(input)?;
         let mut index: HashMap<String, usize> = HashMap::new();
-        // The frame being read: its time, its samples, its last line.
-        let mut current: Option<(f64, Vec<Option<Quat>>, usize)> = None;
+        // Frames being read: their time, samples and last line. Refusing,
+        // one is held; dropping, all are (a later name may complete none).
+        let mut held: Vec<(f64, Vec<Option<Quat>>, usize)> = Vec::new();
         let mut first_frame = true;
         for row in rows.by_ref() {
             let Sample {
@@ -505,23 +548,29 @@ impl Recording {
                 sensor: name,
                 glob_from_sensor: q,
             } = row?;
-            if let Some((ct, _, _)) = &current {
-                if t < *ct {
-                    return Err(bad(line, format_args!("time {t} goes back from {ct}")));
+            let new_frame = match held.last() {
+                None => true,
+                Some((ct, _, _)) => {
+                    if t < *ct {
+                        return Err(bad(line, format_args!("time {t} goes back from {ct}")));
+                    }
+                    t > *ct
                 }
-                #[allow(clippy::float_cmp)] // the same written time: the same frame
-                if t != *ct {
-                    if let Some(done) = current.take() {
-                        first_frame = false;
+            };
+            if new_frame && !held.is_empty() {
+                first_frame = false;
+                if !drop {
+                    for done in held.drain(..) {
                         rec.push_frame(done)?;
                     }
                 }
             }
-            let (_, slots, last_line) = current.get_or_insert_with(|| (t, Vec::new(), line));
-            *last_line = line;
+            if new_frame {
+                held.push((t, Vec::new(), line));
+            }
             let i = match index.get(&name) {
                 Some(&i) => i,
-                None if first_frame => {
+                None if first_frame || drop => {
                     let i = rec.sensors.len();
                     index.insert(name.clone(), i);
                     rec.sensors.push(name.clone());
@@ -529,6 +578,10 @@ impl Recording {
                 }
                 None => return Err(bad(line, format_args!("unknown sensor {name:?}"))),
             };
+            let Some((_, slots, last_line)) = held.last_mut() else {
+                continue;
+            };
+            *last_line = line;
             if slots.len() <= i {
                 slots.resize(i + 1, None);
             }
@@ -537,12 +590,21 @@ impl Recording {
             }
         }
         rec.torn_line = rows.torn_line();
-        match current.take() {
-            // the frame being written when the file was cut: dropped whole
-            Some(_) if rec.torn_line.is_some() && rec.frames.is_empty() => rec.sensors.clear(),
-            Some(_) if rec.torn_line.is_some() => {}
-            Some(done) => rec.push_frame(done)?,
-            None => {}
+        // The frame being written when the file was cut is dropped whole.
+        if rec.torn_line.is_some() {
+            held.pop();
+        }
+        let n = rec.sensors.len();
+        for frame in held {
+            let complete = frame.1.len() == n && frame.1.iter().all(Option::is_some);
+            if drop && !complete {
+                rec.dropped_frames += 1;
+            } else {
+                rec.push_frame(frame)?;
+            }
+        }
+        if rec.frames.is_empty() && rec.torn_line.is_some() && !drop {
+            rec.sensors.clear();
         }
         Ok(rec)
     }

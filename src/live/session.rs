@@ -126,7 +126,8 @@ pub enum SessionEvent {
         /// How long it lasts, seconds (without the settling time).
         seconds: f64,
     },
-    /// Whole seconds left of the current phase.
+    /// Whole seconds left of the current phase (from its length down to
+    /// 1).
     Countdown {
         /// The phase.
         phase: Phase,
@@ -145,7 +146,10 @@ pub enum SessionEvent {
         /// Why.
         reason: Restart,
     },
-    /// A phase is recorded: its window, host seconds.
+    /// A phase is recorded: its window, host seconds (the frames with
+    /// `start_s <= t < end_s` are the ones used; the raise ends where the
+    /// T-pose hold begins). Replaying a recording's frames with these
+    /// windows calibrates to the same.
     PhaseDone {
         /// The phase.
         phase: Phase,
@@ -371,7 +375,7 @@ impl GuidedSession {
     fn countdown(&mut self, phase: Phase, left_s: f64) {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let left = left_s.max(0.0).ceil() as u32;
-        if self.last_countdown != Some(left) {
+        if left > 0 && self.last_countdown != Some(left) {
             self.last_countdown = Some(left);
             self.events.push_back(SessionEvent::Countdown {
                 phase,
@@ -407,12 +411,6 @@ impl GuidedSession {
         if !t_s.is_finite() {
             return;
         }
-        // Raise frames: from the raise prompt until the T-pose is held.
-        if let (Some(start), true) = (self.raise_open, complete) {
-            if t_s >= start && self.calibrator.push(glob_from_sensor).is_err() {
-                self.raise_open = None;
-            }
-        }
         match self.stage {
             Stage::Waiting | Stage::Finished => {}
             Stage::Settle { phase, until_s } => {
@@ -423,7 +421,14 @@ impl GuidedSession {
                         self.options.tpose_s
                     };
                     if phase == Phase::TPose {
-                        self.raise_open = None;
+                        // the raise ran until now: the whole motion into the pose
+                        if let Some(start_s) = self.raise_open.take() {
+                            self.events.push_back(SessionEvent::PhaseDone {
+                                phase: Phase::Raise,
+                                start_s,
+                                end_s: until_s,
+                            });
+                        }
                     }
                     self.calibrator.begin(phase);
                     self.stage = Stage::Hold {
@@ -439,13 +444,15 @@ impl GuidedSession {
             Stage::Raise { end_s, .. } => {
                 self.countdown(Phase::Raise, end_s - t_s);
                 if t_s >= end_s {
-                    self.events.push_back(SessionEvent::PhaseDone {
-                        phase: Phase::Raise,
-                        start_s: self.raise_open.unwrap_or(end_s),
-                        end_s,
-                    });
                     self.prompt(Phase::TPose, t_s);
                 }
+            }
+        }
+        // Raise frames: from the raise prompt until the T-pose is held (the
+        // window its PhaseDone gives).
+        if let (Some(start), true) = (self.raise_open, complete) {
+            if t_s >= start && self.calibrator.push(glob_from_sensor).is_err() {
+                self.raise_open = None;
             }
         }
     }

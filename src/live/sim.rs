@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use glam::Quat;
 
+use crate::Phase;
 use crate::error::Error;
 use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
 
@@ -170,19 +171,133 @@ fn io(e: &std::io::Error) -> Error {
     }
 }
 
-/// Starts a simulated board on the loopback interface: it plays sensor
-/// `sensor` of `session` in real time from `start_after` past `epoch`
-/// (the host's clock), sending samples (BNO055 raw payloads) to `host` and
-/// answering clock requests, until the session ends or `stop` is set.
-/// Returns the thread, which returns the number of samples it did not
-/// send.
+/// What a simulated person does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Activity {
+    /// The session's own timeline, from a host time.
+    Script { start_us: f64 },
+    /// What was asked last, since a host time.
+    Asked { phase: Phase, since_us: f64 },
+    /// Moves freely (the session's movement), since a host time.
+    Free { since_us: f64 },
+}
+
+/// A simulated person wearing the sensors of a simulated
+/// [`Session`](crate::sim::Session), shared by the simulated boards:
+/// either playing the session's own timeline, or doing what the prompts
+/// of a [guided session](super::session) ask, so that a UI can be tried
+/// without hardware.
+#[derive(Debug)]
+pub struct SimPerson {
+    session: crate::sim::Session,
+    activity: std::sync::Mutex<Activity>,
+}
+
+impl SimPerson {
+    /// A person who plays `session` as recorded, from host time
+    /// `start_us`.
+    #[must_use]
+    pub fn scripted(session: crate::sim::Session, start_us: f64) -> Self {
+        Self {
+            session,
+            activity: std::sync::Mutex::new(Activity::Script { start_us }),
+        }
+    }
+
+    /// A person who stands in the N-pose until asked to do something else.
+    #[must_use]
+    pub fn reactive(session: crate::sim::Session) -> Self {
+        Self {
+            session,
+            activity: std::sync::Mutex::new(Activity::Asked {
+                phase: Phase::NPose,
+                since_us: 0.0,
+            }),
+        }
+    }
+
+    /// The session the person is made of (its truth among it).
+    #[must_use]
+    pub fn session(&self) -> &crate::sim::Session {
+        &self.session
+    }
+
+    fn set(&self, a: Activity) {
+        if let Ok(mut g) = self.activity.lock() {
+            *g = a;
+        }
+    }
+
+    /// The person hears a prompt for `phase` at host time `host_us`. A
+    /// raise flows into the T-pose by itself, so a T-pose prompt during the
+    /// raise changes nothing.
+    pub fn hear(&self, phase: Phase, host_us: f64) {
+        let raising = matches!(
+            self.activity.lock().map(|g| *g),
+            Ok(Activity::Asked {
+                phase: Phase::Raise,
+                ..
+            })
+        );
+        if !(phase == Phase::TPose && raising) {
+            self.set(Activity::Asked {
+                phase,
+                since_us: host_us,
+            });
+        }
+    }
+
+    /// The person moves freely from host time `host_us` on.
+    pub fn move_freely(&self, host_us: f64) {
+        self.set(Activity::Free { since_us: host_us });
+    }
+
+    /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`.
+    #[must_use]
+    pub fn orientation(&self, sensor: usize, host_us: f64) -> Quat {
+        let s = &self.session;
+        let p = &s.phases;
+        let rate = f64::from(s.config.rate_hz);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let k = |since: f64| ((host_us - since).max(0.0) * 1e-6 * rate) as usize;
+        let cycle = |r: &core::ops::Range<usize>, j: usize| r.start + j % r.len().max(1);
+        let activity = self
+            .activity
+            .lock()
+            .map_or(Activity::Free { since_us: 0.0 }, |g| *g);
+        let index = match activity {
+            Activity::Script { start_us } => k(start_us).min(s.n_frames().saturating_sub(1)),
+            Activity::Asked { phase, since_us } => {
+                let j = k(since_us);
+                match phase {
+                    Phase::NPose => cycle(&p.npose, j),
+                    Phase::Raise if j < p.raise.len() => p.raise.start + j,
+                    Phase::Raise => cycle(&p.tpose, j - p.raise.len()),
+                    Phase::TPose => cycle(&p.tpose, j),
+                }
+            }
+            Activity::Free { since_us } => cycle(&p.movement, k(since_us)),
+        };
+        s.frame(index)
+            .get(sensor)
+            .copied()
+            .unwrap_or(Quat::IDENTITY)
+    }
+}
+
+/// Starts a simulated board on the loopback interface: it samples sensor
+/// `sensor` of `person` at the session's rate, in real time from
+/// `start_after` past `epoch` (the host's clock), sending samples (BNO055
+/// raw payloads) to `host` and answering clock requests, until `stop` is
+/// set (or, for a scripted person, the session ends). Returns the thread,
+/// which returns the number of samples it did not send.
 ///
 /// # Errors
 ///
 /// [`Error::Io`] if its socket cannot be bound.
 pub fn spawn_simulated_board(
     sensor: u16,
-    session: Arc<crate::sim::Session>,
+    person: Arc<SimPerson>,
     sim: BoardSim,
     host: SocketAddr,
     epoch: Instant,
@@ -192,23 +307,27 @@ pub fn spawn_simulated_board(
     let socket = UdpSocket::bind("127.0.0.1:0").map_err(|e| io(&e))?;
     Ok(std::thread::spawn(move || {
         let boot = 0x5eed_0000 | u32::from(sensor) | 1;
-        let board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
-        let mut board = board;
+        let mut board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
         let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
-        let period = Duration::from_secs_f64(1.0 / f64::from(session.config.rate_hz));
+        let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
+        let scripted = matches!(
+            person.activity.lock().map(|g| *g),
+            Ok(Activity::Script { .. })
+        );
+        let frames = person.session().n_frames();
         let start = epoch + start_after;
         let mut lost = 0u64;
         let mut buf = [0u8; MAX_PACKET + 1];
         let mut out = [0u8; MAX_PACKET];
         let mut jitter_state = u64::from(sensor) * 0x9E37_79B9 + 1;
-        // Announce itself until the session starts.
+        // Announce itself.
         let n = board.hello(host_us(Instant::now()), 100, &mut out);
         let _ = socket.send_to(&out[..n], host);
-        for k in 0..session.n_frames() {
-            if stop.load(Ordering::Relaxed) {
+        for k in 0u32.. {
+            if stop.load(Ordering::Relaxed) || (scripted && k as usize >= frames) {
                 break;
             }
-            let due = start + period * u32::try_from(k).unwrap_or(u32::MAX);
+            let due = start + period * k;
             // Answer clock requests until the sample is due.
             loop {
                 let now = Instant::now();
@@ -225,14 +344,15 @@ pub fn spawn_simulated_board(
                     }
                 }
             }
-            let q = session.frame(k)[usize::from(sensor)];
+            let t = host_us(due);
+            let q = person.orientation(usize::from(sensor), t);
             if sim.lose_every > 0 && board.seq % sim.lose_every == sim.lose_every / 2 {
                 lost += 1;
                 board.seq = board.seq.wrapping_add(1);
                 continue;
             }
             // stamped at its nominal moment, as a sensor's sample clock would
-            let len = board.sample(host_us(due), q, &mut out);
+            let len = board.sample(t, q, &mut out);
             // network jitter: a short random wait before sending
             jitter_state ^= jitter_state << 13;
             jitter_state ^= jitter_state >> 7;
