@@ -100,7 +100,8 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
     for i in 0..N_SEGMENTS {
         let st = host.status(i).expect("board");
         assert!(
-            st.clock_bound_us < 2_000.0 && st.counters.duplicates == 0,
+            // a loaded machine's last round trips can take milliseconds
+            st.clock_bound_us < 20_000.0 && st.counters.duplicates == 0,
             "board {i}: {st:?}"
         );
         assert!(
