@@ -116,6 +116,32 @@ fn a_reset_board_is_a_step_that_clears_the_filter_until_confirmed() {
     assert_eq!(sync.steps(), 1);
 }
 
+#[test]
+fn round_trips_all_alike_still_fit_the_drift() {
+    // the shortest quarter of round trips, all equal, may be neighbours in
+    // time: the drift is then fitted to every exchange
+    let mut sync: ClockSync = ClockSync::new();
+    let drift = 50e-6;
+    for k in 0..20i64 {
+        let t = k * 200_000;
+        let board = |h: i64| h + 7_000_000 + (h as f64 * drift).round() as i64;
+        sync.push(Exchange {
+            host_send_us: t,
+            device_receive_us: board(t + 300),
+            device_send_us: board(t + 320),
+            host_receive_us: t + 620,
+        })
+        .expect("possible");
+    }
+    let est = sync.estimate().expect("exchanges");
+    assert!(est.drift_bound_ppm < 500.0, "{est:?}");
+    assert!(
+        (est.drift_ppm - 50.0).abs() <= est.drift_bound_ppm,
+        "{est:?}"
+    );
+    assert_eq!(est.trusted, 20);
+}
+
 /// A deterministic xorshift, only for the test's link jitter.
 struct Jitter(u64);
 impl Jitter {

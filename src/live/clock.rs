@@ -18,7 +18,8 @@
 //!
 //! [`ClockSync`] keeps the last `N` exchanges. The drift is the
 //! least-squares slope of the offsets of the quarter of exchanges with the
-//! shortest round trips (at least three, spread over at least a second);
+//! shortest round trips (at least three; all of them when those span less
+//! than a second), once they span at least a second;
 //! since each of their offsets is off by at most half its round trip, the
 //! slope is off by at most the worst case of those errors through the
 //! least-squares weights, and never more than the prior bound
@@ -469,6 +470,17 @@ impl<const N: usize> ClockSync<N> {
         }
         let idx = &mut idx[..self.len];
         idx.sort_unstable_by(|&a, &b| all[a].delay_us().total_cmp(&all[b].delay_us()));
+        // Their span: too short to fit a drift (round trips alike, the
+        // shortest may be neighbours), then every exchange is used.
+        let span = |set: &[usize]| {
+            let t = |i: &usize| all[*i].host_mid_us();
+            set.iter().map(t).fold(f64::MIN, f64::max) - set.iter().map(t).fold(f64::MAX, f64::min)
+        };
+        let trusted = if span(&idx[..trusted]) < 1e6 {
+            self.len
+        } else {
+            trusted
+        };
         let chosen = &idx[..trusted];
         // Least squares of offset against host time, centred for precision.
         #[allow(clippy::cast_precision_loss)]
