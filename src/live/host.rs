@@ -161,7 +161,7 @@ impl Host {
                 return Ok(());
             }
             let mut wait = deadline - now;
-            if let Some(due) = self.receiver.poll_timeout() {
+            if let Some(due) = self.receiver.transmit_due_us() {
                 let due = Duration::from_micros(due.saturating_sub(self.now_us()));
                 wait = wait.min(due);
             }
@@ -177,13 +177,25 @@ impl Host {
                     .map_err(|e| io(&e))?;
                 self.timeout = Some(wait);
             }
-            match self.socket.recv_from(&mut buf) {
-                Ok((n, from)) => {
-                    let now_us = self.now_us();
-                    self.receiver.handle(&buf[..n], from, now_us);
+            // A burst of datagrams is taken at once (up to 64, or until the
+            // deadline or a due request), before the timers are looked at
+            // again.
+            for _ in 0..64 {
+                match self.socket.recv_from(&mut buf) {
+                    Ok((n, from)) => {
+                        let now_us = self.now_us();
+                        self.receiver.handle(&buf[..n], from, now_us);
+                        if self
+                            .receiver
+                            .transmit_due_us()
+                            .is_some_and(|due| due <= now_us)
+                        {
+                            break;
+                        }
+                    }
+                    Err(e) if transient(&e) => break,
+                    Err(e) => return Err(io(&e)),
                 }
-                Err(e) if transient(&e) => {}
-                Err(e) => return Err(io(&e)),
             }
         }
     }

@@ -1063,14 +1063,13 @@ impl Receiver {
         None
     }
 
-    /// The next host time at which [`Receiver::poll_transmit`] or
-    /// [`Receiver::next_frame`] may have something, microseconds; `None`
-    /// while no board is bound.
+    /// The next host time at which [`Receiver::poll_transmit`] may have a
+    /// request to send, microseconds; `None` while no board is bound.
     #[must_use]
-    pub fn poll_timeout(&self) -> Option<u64> {
+    pub fn transmit_due_us(&self) -> Option<u64> {
         let min_interval = s_to_us(self.options.min_sync_interval_s);
-        let sync = self
-            .boards
+        let period = s_to_us(self.options.sync_period_s);
+        self.boards
             .iter()
             .filter(|b| b.source.is_some() || b.pending.is_some())
             .map(|b| {
@@ -1080,17 +1079,24 @@ impl Receiver {
                     Some(Pending {
                         request: Some((_, sent)),
                         ..
-                    }) => sent + s_to_us(self.options.sync_period_s),
+                    }) => sent + period,
                     None => b.next_sync_us,
                 };
                 due.max(spaced)
             })
-            .min();
+            .min()
+    }
+
+    /// The next host time at which [`Receiver::poll_transmit`] or
+    /// [`Receiver::next_frame`] may have something, microseconds; `None`
+    /// while no board is bound.
+    #[must_use]
+    pub fn poll_timeout(&self) -> Option<u64> {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let frame = self
             .next_frame_us
             .map(|t| (t + self.options.latency_s * 1e6).max(0.0) as u64);
-        match (sync, frame) {
+        match (self.transmit_due_us(), frame) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         }
