@@ -339,3 +339,107 @@ proptest! {
         let _ = Packet::decode(&framed, Some(&key()));
     }
 }
+
+/// Time-boxed fuzzing of the decoder's deep paths (`MIMU_FUZZ_SECONDS`,
+/// default 2): valid packets of every kind, with and without a tag, mutated
+/// (bit flips, overwritten bytes, cuts, pads) and, half the time, their CRC
+/// repaired as a forger would, so that every check after the CRC is
+/// reached. Nothing panics; whatever is accepted re-encodes to exactly its
+/// bytes; a tagged packet changed and re-CRCed is never accepted; and every
+/// refusal after the CRC is seen at least once.
+#[test]
+fn fuzzing_with_repaired_crcs_reaches_every_check_and_never_accepts_a_forgery() {
+    let seconds: f64 = std::env::var("MIMU_FUZZ_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2.0);
+    let key = key();
+    let bases: Vec<(Vec<u8>, bool)> = vectors()
+        .into_iter()
+        .map(|(_, _, tagged, bytes)| (bytes, tagged))
+        .collect();
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let mut seen = std::collections::HashSet::new();
+    let (mut cases, mut accepted) = (0u64, 0u64);
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        let (base, tagged) = &bases[(next() % bases.len() as u64) as usize];
+        let mut b = base.clone();
+        for _ in 0..1 + next() % 3 {
+            match next() % 4 {
+                0 | 1 => {
+                    let bit = (next() % (b.len() as u64 * 8)) as usize;
+                    b[bit / 8] ^= 1 << (bit % 8);
+                }
+                2 => {
+                    let i = (next() % b.len() as u64) as usize;
+                    b[i] = next() as u8;
+                }
+                _ if next() % 2 == 0 && b.len() > 5 => {
+                    b.truncate(b.len() - 1 - (next() % 4) as usize)
+                }
+                _ => b.push(next() as u8),
+            }
+        }
+        let repaired = next() % 2 == 0 && b.len() >= 4;
+        if repaired {
+            let n = b.len();
+            let crc = crc32c(&b[..n - 4]).to_le_bytes();
+            b[n - 4..].copy_from_slice(&crc);
+        }
+        cases += 1;
+        match Packet::decode(&b, Some(&key)) {
+            Ok(d) => {
+                accepted += 1;
+                let again = bytes_of(&d.packet, d.authenticated.then_some(&key));
+                assert_eq!(again, b, "accepted bytes re-encode exactly");
+                if *tagged && repaired && b != *base {
+                    assert!(
+                        !d.authenticated,
+                        "a changed tagged packet passed its tag: {b:?}"
+                    );
+                }
+            }
+            Err(fault) => {
+                seen.insert(std::mem::discriminant(&fault));
+            }
+        }
+    }
+    for fault in [
+        PacketFault::BadChecksum,
+        PacketFault::UnknownKind { kind: 0 },
+        PacketFault::UnknownFlags { flags: 0 },
+        PacketFault::UnknownEncoding { encoding: 0 },
+        PacketFault::ZeroBootId,
+        PacketFault::BadTag,
+        PacketFault::BadMagic,
+        PacketFault::UnsupportedVersion { found: 0 },
+        PacketFault::Truncated {
+            expected: 0,
+            got: 0,
+        },
+        PacketFault::Oversized {
+            expected: 0,
+            got: 0,
+        },
+    ] {
+        assert!(
+            seen.contains(&std::mem::discriminant(&fault)),
+            "{fault:?} never reached in {cases} cases"
+        );
+    }
+    eprintln!(
+        "fuzzed {cases} packets, {accepted} accepted (exact re-encodings), {} kinds of refusal",
+        seen.len()
+    );
+    assert!(
+        accepted > 0 && cases > 10_000,
+        "{accepted} of {cases} accepted"
+    );
+}
