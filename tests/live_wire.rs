@@ -382,7 +382,7 @@ fn fuzzing_with_repaired_crcs_reaches_every_check_and_never_accepts_a_forgery() 
                     b[i] = next() as u8;
                 }
                 _ if next() % 2 == 0 && b.len() > 5 => {
-                    b.truncate(b.len() - 1 - (next() % 4) as usize)
+                    b.truncate(b.len() - 1 - (next() % 4) as usize);
                 }
                 _ => b.push(next() as u8),
             }
