@@ -431,6 +431,31 @@ fn reordering_within_the_window_is_neither_loss_nor_a_drop() {
 }
 
 #[test]
+fn a_delayed_and_jittered_board_keeps_honest_frames() {
+    // board 1's samples 30 ms late, plus up to 20 ms of jitter (reordering
+    // them among themselves): within the 60 ms latency, every frame has it
+    let mut net = Net::new(3, ReceiverOptions::default());
+    let mut k = 0u64;
+    net.fault = Box::new(move |_, i, b| {
+        if i == 1 {
+            k += 1;
+            return vec![(b, 30_000 + (k * 7919) % 20_000)];
+        }
+        vec![(b, 0)]
+    });
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1, 2]);
+    let c = net.rx.status(1, net.now).expect("board").counters;
+    assert_eq!(
+        (c.lost, c.duplicates, c.too_old, c.late),
+        (0, 0, 0, 0),
+        "{c:?}"
+    );
+    assert!(c.reordered > 100, "{c:?}");
+}
+
+#[test]
 fn losses_are_counted_exactly() {
     let mut net = Net::new(3, ReceiverOptions::default());
     let dropped = Rc::new(Cell::new(0u64));

@@ -540,6 +540,8 @@ pub struct Receiver {
     rng: u64,
     /// The next frame's host time.
     next_frame_us: Option<f64>,
+    /// The first frame's host time.
+    first_frame_us: Option<f64>,
     /// Frames made so far.
     frames: u64,
     /// Where the search for a due request starts (fair among boards).
@@ -604,6 +606,7 @@ impl Receiver {
             counters: ReceiverCounters::default(),
             rng,
             next_frame_us: None,
+            first_frame_us: None,
             frames: 0,
             sync_cursor: 0,
         })
@@ -804,7 +807,10 @@ impl Receiver {
             return Handled::Refused(r);
         }
         let max_age_us = self.options.max_sample_age_s * 1e6;
-        let emitted_until = self.next_frame_us.map(|t| t - 1e6 / self.options.rate_hz);
+        // The frames made so far span these host times.
+        let emitted = self
+            .first_frame_us
+            .zip(self.next_frame_us.map(|t| t - 1e6 / self.options.rate_hz));
         let b = &mut self.boards[i];
         b.counters.received += 1;
         // the rate over whole seconds of arrival
@@ -863,7 +869,7 @@ impl Receiver {
             b.counters.before_sync += 1;
             return Handled::Refused(Refusal::BeforeSync);
         }
-        if emitted_until.is_some_and(|e| host < e) {
+        if emitted.is_some_and(|(first, last)| host >= first && host < last) {
             b.counters.late += 1;
         }
         match b.samples.push(device, q) {
@@ -1183,6 +1189,7 @@ impl Receiver {
             if any {
                 frame.t_us = t;
                 self.frames += 1;
+                self.first_frame_us.get_or_insert(t);
                 return true;
             }
             // Nobody has anything at t: on to the grid point at the next data.

@@ -65,6 +65,9 @@ pub enum Incomplete {
     Drop,
 }
 
+/// How to read a recording whose frames are not all complete.
+const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
+
 const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
 const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
 
@@ -576,7 +579,14 @@ impl Recording {
                     rec.sensors.push(name.clone());
                     i
                 }
-                None => return Err(bad(line, format_args!("unknown sensor {name:?}"))),
+                None => {
+                    return Err(bad(
+                        line,
+                        format_args!(
+                            "unknown sensor {name:?} (not in the first frame; {DROP_HINT})"
+                        ),
+                    ));
+                }
             };
             let Some((_, slots, last_line)) = held.last_mut() else {
                 continue;
@@ -621,7 +631,7 @@ impl Recording {
                 None => {
                     return Err(bad(
                         line,
-                        format_args!("the frame at {t} lacks sensor {name:?}"),
+                        format_args!("the frame at {t} lacks sensor {name:?} ({DROP_HINT})"),
                     ));
                 }
             }
