@@ -21,6 +21,10 @@ mod imp {
         x.floor()
     }
     #[inline]
+    pub(crate) fn ceil_f64(x: f64) -> f64 {
+        x.ceil()
+    }
+    #[inline]
     pub(crate) fn round(x: f32) -> f32 {
         x.round()
     }
@@ -45,6 +49,10 @@ mod imp {
         libm::floor(x)
     }
     #[inline]
+    pub(crate) fn ceil_f64(x: f64) -> f64 {
+        libm::ceil(x)
+    }
+    #[inline]
     pub(crate) fn round(x: f32) -> f32 {
         libm::roundf(x)
     }
@@ -64,6 +72,9 @@ mod imp {
         x
     }
     pub(crate) fn floor_f64(x: f64) -> f64 {
+        x
+    }
+    pub(crate) fn ceil_f64(x: f64) -> f64 {
         x
     }
     pub(crate) fn round(x: f32) -> f32 {

@@ -374,7 +374,7 @@ impl GuidedSession {
 
     fn countdown(&mut self, phase: Phase, left_s: f64) {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let left = left_s.max(0.0).ceil() as u32;
+        let left = crate::math::ceil_f64(left_s.max(0.0)) as u32;
         if left > 0 && self.last_countdown != Some(left) {
             self.last_countdown = Some(left);
             self.events.push_back(SessionEvent::Countdown {
