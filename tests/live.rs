@@ -10,13 +10,12 @@ mod common;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use common::angle_deg;
+use mimu_calib::Quat;
 use mimu_calib::live::host::Host;
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
-use mimu_calib::live::recording::{PhaseMark, Recording};
+use mimu_calib::live::recording::Recording;
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
-use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat};
+use mimu_calib::sim::{N_SEGMENTS, Session, SessionConfig};
 use std::sync::atomic::AtomicBool;
 
 #[test]
@@ -110,37 +109,8 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
         );
     }
 
-    // The phases, by the session's clock, 0.1 s inside each window.
-    let rate = 100.0;
-    let window =
-        |r: &std::ops::Range<usize>| (r.start as f64 / rate + 0.1, r.end as f64 / rate - 0.1);
-    let p = &session.phases;
-    let marks = [
-        (Phase::NPose, window(&p.npose)),
-        (Phase::Raise, window(&p.raise)),
-        (Phase::TPose, window(&p.tpose)),
-    ];
-    let recording = Recording {
-        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
-        frames,
-        phases: marks
-            .iter()
-            .map(|&(phase, (a, b))| PhaseMark {
-                phase: Some(phase),
-                start_s: a,
-                end_s: b,
-            })
-            .collect(),
-        ..Recording::default()
-    };
-    let calibrate = |r: &Recording| {
-        let mut cal = Calibrator::new(session.config.up_glob, CalibrationOptions::default());
-        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-            cal.add_sensor(name, Session::role(i)).expect("distinct");
-        }
-        r.replay_into(&mut cal).expect("valid frames");
-        cal.finish(Method::Robust).expect("calibrates")
-    };
+    let recording = common::live_recording(session, frames);
+    let calibrate = |r: &Recording| common::calibrate_recording(session, r);
     let live = calibrate(&recording);
     assert!(
         live.report().sensors.iter().all(|s| s.npose.used > 50),
@@ -152,13 +122,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
     // more samples, the BNO055's 2^-14 steps (0.007 degree) and sub-
     // millisecond clock errors during still poses leave a few hundredths of
     // a degree; 0.5 degree leaves room for a slow thread.
-    let t = &session.truth;
-    let heading = angle_deg(live.glob_from_body_n(), t.glob_from_body_n);
-    assert!(heading < 0.5, "heading {heading}");
-    for i in 0..N_SEGMENTS {
-        let e = angle_deg(live.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]);
-        assert!(e < 0.5, "{}: {e}", SEGMENT_NAMES[i]);
-    }
+    common::assert_near_truth(session, &live, 0.5);
 
     // The recording, written and read back, calibrates to the same.
     let (mut samples, mut phases) = (Vec::new(), Vec::new());

@@ -14,14 +14,12 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::angle_deg;
+use mimu_calib::Quat;
 use mimu_calib::live::host::Host;
 use mimu_calib::live::receiver::ReceiverOptions;
-use mimu_calib::live::recording::{PhaseMark, Recording};
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::live::wire::{Body, MAX_PACKET, Packet, Payload};
-use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat};
+use mimu_calib::sim::{N_SEGMENTS, Session, SessionConfig};
 
 /// What the proxies did, to compare with what the host counted.
 #[derive(Default)]
@@ -217,38 +215,6 @@ fn through_a_lossy_reordering_corrupting_spoofing_proxy_the_host_calibrates_to_t
     assert!(reordered > 50, "{reordered}");
 
     // calibrated from the frames, against the truth
-    let rate = 100.0;
-    let window =
-        |r: &std::ops::Range<usize>| (r.start as f64 / rate + 0.1, r.end as f64 / rate - 0.1);
-    let p = &session.phases;
-    let recording = Recording {
-        sensors: SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect(),
-        frames,
-        phases: [
-            (Phase::NPose, window(&p.npose)),
-            (Phase::Raise, window(&p.raise)),
-            (Phase::TPose, window(&p.tpose)),
-        ]
-        .iter()
-        .map(|&(phase, (a, b))| PhaseMark {
-            phase: Some(phase),
-            start_s: a,
-            end_s: b,
-        })
-        .collect(),
-        ..Recording::default()
-    };
-    let mut cal = Calibrator::new(session.config.up_glob, CalibrationOptions::default());
-    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
-        cal.add_sensor(name, Session::role(i)).expect("distinct");
-    }
-    recording.replay_into(&mut cal).expect("valid frames");
-    let live = cal.finish(Method::Robust).expect("calibrates");
-    let t = &session.truth;
-    let heading = angle_deg(live.glob_from_body_n(), t.glob_from_body_n);
-    assert!(heading < 0.5, "heading {heading}");
-    for i in 0..N_SEGMENTS {
-        let e = angle_deg(live.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]);
-        assert!(e < 0.5, "{}: {e}", SEGMENT_NAMES[i]);
-    }
+    let live = common::calibrate_recording(session, &common::live_recording(session, frames));
+    common::assert_near_truth(session, &live, 0.5);
 }

@@ -8,7 +8,6 @@
 
 mod common;
 
-use common::angle_deg;
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
@@ -111,13 +110,7 @@ fn all_live(_: f64) -> Vec<BoardState> {
 }
 
 fn check_truth(s: &GuidedSession, person: &Person) {
-    let cal = s.calibration().expect("calibrated");
-    let t = &person.session.truth;
-    assert!(angle_deg(cal.glob_from_body_n(), t.glob_from_body_n) < 0.5);
-    for i in 0..N_SEGMENTS {
-        let e = angle_deg(cal.sensors()[i].seg_from_sensor, t.seg_from_sensor[i]);
-        assert!(e < 0.5, "{}: {e}", SEGMENT_NAMES[i]);
-    }
+    common::assert_near_truth(&person.session, s.calibration().expect("calibrated"), 0.5);
 }
 
 fn prompts(events: &[SessionEvent]) -> Vec<Phase> {

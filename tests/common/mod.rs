@@ -125,3 +125,63 @@ pub fn all_sensors() -> Vec<(&'static str, &'static str)> {
         .map(|n| (*n, *n))
         .collect()
 }
+
+/// The recording a live test calibrates from: the frames it received (in
+/// the session's own time) with the session's phase windows, 0.1 s inside
+/// each.
+pub fn live_recording(
+    session: &Session,
+    frames: Vec<(f64, Vec<Quat>)>,
+) -> mimu_calib::live::recording::Recording {
+    use mimu_calib::Phase;
+    use mimu_calib::live::recording::{PhaseMark, Recording};
+    let rate = f64::from(session.config.rate_hz);
+    let window = |phase, r: &std::ops::Range<usize>| PhaseMark {
+        phase: Some(phase),
+        start_s: r.start as f64 / rate + 0.1,
+        end_s: r.end as f64 / rate - 0.1,
+    };
+    let p = &session.phases;
+    Recording {
+        sensors: mimu_calib::sim::SEGMENT_NAMES
+            .iter()
+            .map(|n| (*n).to_string())
+            .collect(),
+        frames,
+        phases: vec![
+            window(Phase::NPose, &p.npose),
+            window(Phase::Raise, &p.raise),
+            window(Phase::TPose, &p.tpose),
+        ],
+        ..Recording::default()
+    }
+}
+
+/// A recording of the ten simulated sensors, calibrated with the robust
+/// method.
+pub fn calibrate_recording(
+    session: &Session,
+    r: &mimu_calib::live::recording::Recording,
+) -> mimu_calib::Calibration {
+    let mut cal = mimu_calib::Calibrator::new(
+        session.config.up_glob,
+        mimu_calib::CalibrationOptions::default(),
+    );
+    for (i, name) in mimu_calib::sim::SEGMENT_NAMES.iter().enumerate() {
+        cal.add_sensor(name, Session::role(i)).expect("distinct");
+    }
+    r.replay_into(&mut cal).expect("valid frames");
+    cal.finish(mimu_calib::Method::Robust).expect("calibrates")
+}
+
+/// The heading and every sensor's offset are within `max_deg` of the
+/// session's truth.
+pub fn assert_near_truth(session: &Session, cal: &mimu_calib::Calibration, max_deg: f64) {
+    let t = &session.truth;
+    let heading = angle_deg(cal.glob_from_body_n(), t.glob_from_body_n);
+    assert!(heading < max_deg, "heading {heading}");
+    for (i, s) in cal.sensors().iter().enumerate() {
+        let e = angle_deg(s.seg_from_sensor, t.seg_from_sensor[i]);
+        assert!(e < max_deg, "{}: {e}", s.name);
+    }
+}
