@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use mimu_calib::joints::TenLinkAngles;
-use mimu_calib::live::host::Host;
+use mimu_calib::live::host::{Host, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::recording::{PhaseMark, Recorder};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
@@ -49,6 +49,10 @@ options:
   --port PORT       the UDP port (default 5555, the paper's)
   --record FILE     stream every frame to FILE and the phases to
                     FILE.phases.csv as they arrive
+  --key FILE        authenticate every packet with the pre-shared key in
+                    FILE (its raw bytes, at least 16: head -c 32
+                    /dev/urandom > mimu.key); the simulated boards use it
+                    too
   --help            this text
 
 Ctrl-C stops at any moment, exit status 0, with the recording complete.";
@@ -58,6 +62,7 @@ struct Args {
     bind: String,
     port: u16,
     record: Option<String>,
+    key: Option<String>,
 }
 
 fn args() -> Result<Option<Args>, String> {
@@ -66,6 +71,7 @@ fn args() -> Result<Option<Args>, String> {
         bind: "127.0.0.1".into(),
         port: 5555,
         record: None,
+        key: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -81,6 +87,7 @@ fn args() -> Result<Option<Args>, String> {
             "--bind" => a.bind = value()?,
             "--port" => a.port = value()?.parse().map_err(|e| format!("--port: {e}"))?,
             "--record" => a.record = Some(value()?),
+            "--key" => a.key = Some(value()?),
             other => return Err(format!("unknown argument {other} (see --help)")),
         }
     }
@@ -116,8 +123,22 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         format!("{}:{}", args.bind, args.port)
     };
+    let key = match &args.key {
+        Some(path) => Some(read_key_file(path)?),
+        None => None,
+    };
     let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
-    let mut host = Host::bind(&addr, &ids, ReceiverOptions::default())?;
+    let options = ReceiverOptions {
+        key: key.clone(),
+        ..ReceiverOptions::default()
+    };
+    let mut host = Host::bind(&addr, &ids, options)?;
+    if key.is_some() {
+        println!(
+            "every packet authenticated with the key in {}",
+            args.key.as_deref().unwrap_or("")
+        );
+    }
     println!(
         "listening on {} for boards 0-9 (Ctrl-C to stop)",
         host.local_addr()?
@@ -146,6 +167,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
                 drift_ppm: 20.0 - 5.0 * i as f64,
                 jitter_ms: 1.0,
                 lose_every: 97,
+                key: key.clone(),
             };
             boards.push(spawn_simulated_board(
                 u16::try_from(i)?,

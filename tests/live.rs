@@ -46,6 +46,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
                 drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
                 jitter_ms: 0.5,
                 lose_every: if i % 3 == 0 { 41 } else { 0 },
+                key: None,
             };
             let id = u16::try_from(i).expect("ten");
             spawn_simulated_board(

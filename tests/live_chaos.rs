@@ -147,6 +147,7 @@ fn through_a_lossy_reordering_corrupting_spoofing_proxy_the_host_calibrates_to_t
                 drift_ppm: if i % 2 == 0 { 25.0 } else { -15.0 },
                 jitter_ms: 0.3,
                 lose_every: 0,
+                key: None,
             };
             spawn_simulated_board(
                 u16::try_from(i).expect("ten"),

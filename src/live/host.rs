@@ -14,7 +14,11 @@ use std::string::ToString;
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
+#[cfg(feature = "auth")]
+use crate::live::LiveError;
 use crate::live::receiver::{BoardStatus, Frame, Receiver, ReceiverOptions};
+#[cfg(feature = "auth")]
+use crate::live::wire::Key;
 use crate::live::wire::MAX_PACKET;
 
 fn io(e: &std::io::Error) -> Error {
@@ -33,6 +37,42 @@ fn transient(e: &std::io::Error) -> bool {
             | ErrorKind::ConnectionRefused
             | ErrorKind::ConnectionReset
     ) || e.raw_os_error() == Some(105) // ENOBUFS on Linux
+}
+
+/// Reads a key file: the key's raw bytes (`head -c 32 /dev/urandom >
+/// mimu.key` makes one), at least [`Key::MIN_LEN`] of them.
+///
+/// # Errors
+///
+/// [`LiveError::BadKey`] (inside [`Error::Live`]) for a file that cannot be
+/// read or is too short.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::live::host::read_key_file;
+///
+/// let path = std::env::temp_dir().join(format!("mimu-key-doc-{}", std::process::id()));
+/// std::fs::write(&path, [7u8; 32]).expect("written");
+/// let key = read_key_file(&path)?;
+/// # let _ = key; let _ = std::fs::remove_file(&path);
+/// assert!(read_key_file("no such file").is_err());
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[cfg(feature = "auth")]
+#[cfg_attr(docsrs, doc(cfg(feature = "auth")))]
+pub fn read_key_file(path: impl AsRef<std::path::Path>) -> Result<Key, Error> {
+    let path = path.as_ref();
+    let bad = |reason: std::string::String| Error::Live(LiveError::BadKey { reason });
+    let bytes = std::fs::read(path).map_err(|e| bad(std::format!("{}: {e}", path.display())))?;
+    Key::new(&bytes).map_err(|_| {
+        bad(std::format!(
+            "{}: {} bytes, a key has at least {}",
+            path.display(),
+            bytes.len(),
+            Key::MIN_LEN
+        ))
+    })
 }
 
 /// The host side: a UDP socket and a [`Receiver`].

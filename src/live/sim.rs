@@ -151,9 +151,9 @@ impl SimBoard {
     }
 }
 
-/// A simulated sensor board's imperfections, for
+/// A simulated sensor board's imperfections (and key), for
 /// [`spawn_simulated_board`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct BoardSim {
     /// Its clock's offset from the host's, seconds.
     pub offset_s: f64,
@@ -163,6 +163,8 @@ pub struct BoardSim {
     pub jitter_ms: f64,
     /// Every `lose_every`-th sample is not sent (0: none lost).
     pub lose_every: u32,
+    /// The pre-shared key, if its packets carry a tag.
+    pub key: Option<Key>,
 }
 
 fn io(e: &std::io::Error) -> Error {
@@ -308,6 +310,7 @@ pub fn spawn_simulated_board(
     Ok(std::thread::spawn(move || {
         let boot = 0x5eed_0000 | u32::from(sensor) | 1;
         let mut board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
+        board.key = sim.key.clone();
         let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
         let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
         let scripted = matches!(
