@@ -327,8 +327,9 @@ impl Calibration {
     /// [`Error::WrongLength`] if `frame` has not one quaternion per sensor,
     /// or `pose` was made for a calibration with another number of sensors;
     /// [`Error::BadSample`] (frame 0, naming the sensor) for a non-finite
-    /// quaternion or one whose norm is further than [`NORM_TOLERANCE`] from
-    /// 1. On error the pose's results are left as they were.
+    /// quaternion or one whose norm is further from 1 than
+    /// [`NORM_TOLERANCE`]. On error the pose's results are left as they
+    /// were.
     ///
     /// # Example
     ///

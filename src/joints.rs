@@ -30,8 +30,13 @@
 //! (abduction, or lateral bending), far outside these joints' range; the
 //! shoulder's Y-X-Y locks at zero elevation, the arm hanging down, where
 //! the plane of elevation is not defined. Each result says when its
-//! decomposition is within [`GIMBAL_LOCK_DEG`] of its lock, and then puts
-//! the whole turn about the segment's long axis into the last angle.
+//! decomposition is within [`GIMBAL_LOCK_DEG`] of its lock. At exact lock
+//! the first and last turns are about one axis and only their combination
+//! is defined (their sum or difference, by the sign of the middle turn): a
+//! Z-X-Y joint puts all of it into its first angle (flexion), with the
+//! last (rotation) 0, so that `Rz(40) Rx(90) Ry(25)` gives a hip flexion
+//! of 65; the shoulder's Y-X-Y puts it into its last (internal rotation),
+//! with the plane of elevation 0.
 
 use glam::{EulerRot, Quat};
 

@@ -180,9 +180,11 @@ pub struct Skeleton {
 /// shoulder 0.818, hip 0.530, knee 0.285, ankle 0.039, elbow 0.630, wrist
 /// 0.485 of the height; shoulder width 0.259, hip width 0.191.
 pub mod winter {
-    /// Upper arm: shoulder to elbow, 0.818 - 0.630 (Winter rounds to 0.186).
+    /// Upper arm: shoulder to elbow, 0.186 of the height as Winter's figure
+    /// gives it (his joint heights, 0.818 - 0.630, would give 0.188).
     pub const UPPER_ARM: f32 = 0.186;
-    /// Forearm: elbow to wrist, 0.630 - 0.485 (Winter rounds to 0.146).
+    /// Forearm: elbow to wrist, 0.146 of the height as Winter's figure gives
+    /// it (his joint heights, 0.630 - 0.485, would give 0.145).
     pub const FOREARM: f32 = 0.146;
     /// Thigh: hip to knee, 0.530 - 0.285.
     pub const THIGH: f32 = 0.245;

@@ -135,6 +135,27 @@ fn shoulder_plane_and_elevation_mean_abduction_and_forward_flexion() {
 }
 
 #[test]
+fn zxy_gimbal_lock_puts_the_whole_turn_into_flexion() {
+    // 90 degrees of the middle turn: the hip's flexion and rotation turn
+    // about one axis; 40 of flexion and 25 of rotation come out as one
+    // angle, 40 + 25 or 40 - 25 by the sign of the middle turn, and 0
+    let zxy = |x_deg: f32| {
+        Quat::from_rotation_z(rad(40.0))
+            * Quat::from_rotation_x(rad(x_deg))
+            * Quat::from_rotation_y(rad(25.0))
+    };
+    for (x_deg, flexion, abduction) in [(90.0, 65.0, -90.0), (-90.0, 15.0, 90.0)] {
+        let a = hip_angles(zxy(x_deg), Side::Right);
+        assert!(a.gimbal_lock, "{a:?}");
+        assert!(
+            (a.flexion_deg - flexion).abs() < 0.1 && a.internal_rotation_deg.abs() < 0.1,
+            "{a:?}"
+        );
+        assert!((a.abduction_deg - abduction).abs() < 0.1, "{a:?}");
+    }
+}
+
+#[test]
 fn shoulder_gimbal_lock_puts_the_whole_turn_into_rotation() {
     // The arm hanging, turned 25 degrees internally (right humerus: anterior toward -z).
     let twist = Quat::from_rotation_y(rad(25.0));
