@@ -141,8 +141,24 @@ pub enum Error {
         /// The name.
         name: String,
     },
+    /// A segment name given to [`Skeleton::bind`](crate::skeleton::Skeleton::bind)
+    /// that the skeleton lacks, with the segments it has.
+    SegmentNotInSkeleton {
+        /// The name given.
+        name: String,
+        /// The skeleton's segments, in order.
+        segments: alloc::vec::Vec<String>,
+    },
+    /// A sensor name given to [`Skeleton::bind`](crate::skeleton::Skeleton::bind)
+    /// that the calibration lacks, with the sensors it has.
+    SensorNotInCalibration {
+        /// The name given.
+        name: String,
+        /// The calibration's sensors, in order.
+        sensors: alloc::vec::Vec<String>,
+    },
     /// A segment name that the skeleton does not have (a parent not yet
-    /// added, or a binding to a segment that is not there).
+    /// added, or a joint whose segment is not there).
     UnknownSegment {
         /// The name.
         name: String,
@@ -343,6 +359,16 @@ impl fmt::Display for Error {
             ),
             Self::DuplicateSegment { name } => write!(f, "segment name {name:?} is used twice"),
             Self::UnknownSegment { name } => write!(f, "there is no segment {name:?}"),
+            Self::SegmentNotInSkeleton { name, segments } => write!(
+                f,
+                "the skeleton has no segment {name:?}; it has {}",
+                segments.join(", ")
+            ),
+            Self::SensorNotInCalibration { name, sensors } => write!(
+                f,
+                "the calibration has no sensor {name:?}; it has {}",
+                sensors.join(", ")
+            ),
             Self::SecondRoot { name } => write!(
                 f,
                 "segment {name:?} has no parent, but the skeleton already has a root"

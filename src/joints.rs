@@ -22,6 +22,7 @@
 //! hip                pelvis -> thigh          Z-X-Y     flexion = a, abduction = -b, internal rotation = c
 //! knee               thigh -> shank           Z-X-Y     flexion = -a, abduction (valgus) = -b, internal rotation = c
 //! elbow              upper arm -> forearm     Z-X-Y     flexion = a, abduction = -b, pronation = c
+//! ankle              shank -> foot            Z-X-Y     dorsiflexion = a, inversion = b, internal rotation = c
 //! shoulder           thorax -> upper arm      Y-X-Y     on the mirrored (left-hand) rotation:
 //!                                                       plane of elevation = -a, elevation = b, internal rotation = -c
 //! ```
@@ -209,6 +210,56 @@ pub struct ShoulderAngles {
     pub gimbal_lock: bool,
 }
 
+/// The angles of an ankle (degrees), after Wu et al. (2002), the ISB's
+/// joint coordinate system of the ankle complex, signed the clinical way on
+/// both sides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AnkleAngles {
+    /// About the shank's mediolateral axis: dorsiflexion (toes up)
+    /// positive, plantarflexion negative.
+    pub dorsiflexion_deg: f32,
+    /// About the floating anterior axis: inversion (the sole turned toward
+    /// the other foot) positive, eversion negative.
+    pub inversion_deg: f32,
+    /// About the foot's vertical axis: internal rotation (toes toward the
+    /// other foot) positive, external negative.
+    pub internal_rotation_deg: f32,
+    /// Within [`GIMBAL_LOCK_DEG`] of the sequence's lock (90 degrees of
+    /// inversion): dorsiflexion and rotation are then mixed.
+    pub gimbal_lock: bool,
+}
+
+/// The ankle (foot relative to shank), Z-X-Y after Wu et al. (2002):
+/// dorsi/plantarflexion, inversion/eversion, internal/external rotation.
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions);
+/// the foot's frame is the body frame at N-pose (x toward the toes, y up,
+/// z to the right), as ISB's calcaneus frame is, standing.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, joints::ankle_angles};
+///
+/// // toes up 15 degrees: the foot turns about +z (x toward y), either side
+/// let a = ankle_angles(Quat::from_rotation_z(15f32.to_radians()), Side::Left);
+/// assert!((a.dorsiflexion_deg - 15.0).abs() < 1e-3);
+/// // the right sole turned toward the left foot: about +x
+/// let b = ankle_angles(Quat::from_rotation_x(10f32.to_radians()), Side::Right);
+/// assert!((b.inversion_deg - 10.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn ankle_angles(shank_from_foot: Quat, side: Side) -> AnkleAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(right_side(shank_from_foot, side));
+    AnkleAngles {
+        dorsiflexion_deg: a,
+        inversion_deg: b,
+        internal_rotation_deg: c,
+        gimbal_lock,
+    }
+}
+
 /// The shoulder (upper arm relative to thorax), Y-X-Y after Wu et al.
 /// (2005): plane of elevation, elevation, internal rotation; with the
 /// gimbal-lock flag of the arm hanging down.
@@ -354,6 +405,85 @@ impl TenLinkAngles {
             l_shoulder: shoulder_angles(rel("l_upper_arm")?, Side::Left),
             r_elbow: elbow_angles(rel("r_forearm")?, Side::Right),
             l_elbow: elbow_angles(rel("l_forearm")?, Side::Left),
+        })
+    }
+}
+
+/// Every lower-body joint angle, in degrees, from one
+/// [`SkeletonPose`](crate::skeleton::SkeletonPose) of a skeleton with the
+/// lower body's segment names (see
+/// [`Skeleton::lower_body_for_height`](crate::skeleton::Skeleton::lower_body_for_height)
+/// and [`Skeleton::full_body_for_height`](crate::skeleton::Skeleton::full_body_for_height)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LowerBodyAngles {
+    /// Right hip.
+    pub r_hip: CardanAngles,
+    /// Left hip.
+    pub l_hip: CardanAngles,
+    /// Right knee.
+    pub r_knee: CardanAngles,
+    /// Left knee.
+    pub l_knee: CardanAngles,
+    /// Right ankle.
+    pub r_ankle: AnkleAngles,
+    /// Left ankle.
+    pub l_ankle: AnkleAngles,
+}
+
+impl LowerBodyAngles {
+    /// The angles, from each segment's `parent_from_child`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSegment`](crate::Error::UnknownSegment) for a segment
+    /// name the skeleton lacks; [`Error::WrongLength`](crate::Error::WrongLength)
+    /// if `pose` has another number of segments.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::{joints::LowerBodyAngles, skeleton::Skeleton};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// // the simulator has no foot sensors: the feet follow the shanks
+    /// let rig = Skeleton::full_body_for_height(1.75)?.bind(&calibration, &pairs)?;
+    /// let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+    /// calibration.apply(session.frame(session.n_frames() - 1), &mut pose)?;
+    /// rig.solve(&pose, Vec3::ZERO, &mut body)?;
+    /// let angles = LowerBodyAngles::from_pose(rig.skeleton(), &body)?;
+    /// assert!(angles.r_ankle.dorsiflexion_deg.abs() < 1e-3);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn from_pose(
+        skeleton: &crate::skeleton::Skeleton,
+        pose: &crate::skeleton::SkeletonPose,
+    ) -> Result<Self, crate::Error> {
+        let n = skeleton.segments().len();
+        if pose.parent_from_child.len() != n {
+            return Err(crate::Error::WrongLength {
+                expected: n,
+                got: pose.parent_from_child.len(),
+            });
+        }
+        let rel = |name: &str| {
+            skeleton
+                .segment_index(name)
+                .map(|i| pose.parent_from_child[i])
+                .ok_or_else(|| crate::Error::UnknownSegment {
+                    name: alloc::string::String::from(name),
+                })
+        };
+        Ok(Self {
+            r_hip: hip_angles(rel("r_thigh")?, Side::Right),
+            l_hip: hip_angles(rel("l_thigh")?, Side::Left),
+            r_knee: knee_angles(rel("r_shank")?, Side::Right),
+            l_knee: knee_angles(rel("l_shank")?, Side::Left),
+            r_ankle: ankle_angles(rel("r_foot")?, Side::Right),
+            l_ankle: ankle_angles(rel("l_foot")?, Side::Left),
         })
     }
 }

@@ -167,6 +167,28 @@ impl SkeletonBuilder {
     }
 }
 
+impl From<&Skeleton> for SkeletonBuilder {
+    /// A builder holding `skeleton`'s segments, to extend it.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, Vec3, skeleton::{SegmentSpec, Skeleton, SkeletonBuilder}};
+    ///
+    /// let mut b = SkeletonBuilder::from(&Skeleton::paper_ten_link());
+    /// b.add(SegmentSpec { name: "r_hand", parent: Some("r_forearm"), origin_m: Vec3::new(0.0, -0.255, 0.0),
+    ///     direction: -Vec3::Y, length_m: 0.19, seg_from_body_n: Quat::IDENTITY })?;
+    /// let s = b.build()?;
+    /// assert_eq!((s.segments().len(), s.segment_index("r_hand")), (11, Some(10)));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    fn from(skeleton: &Skeleton) -> Self {
+        Self {
+            segments: skeleton.segments.clone(),
+        }
+    }
+}
+
 /// A tree of segments, parents before children, the root first.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -199,6 +221,18 @@ pub mod winter {
     pub const SHOULDER_WIDTH: f32 = 0.259;
     /// Hip width (between the hip joints).
     pub const HIP_WIDTH: f32 = 0.191;
+    /// Head and neck: the shoulder joints' height to the top of the head,
+    /// 1.000 - 0.818.
+    pub const HEAD: f32 = 0.182;
+    /// Hand: wrist to fingertip, 0.485 - 0.377.
+    pub const HAND: f32 = 0.108;
+    /// Foot: heel to toe (Winter's foot length).
+    pub const FOOT: f32 = 0.152;
+    /// The ankle joint's height above the floor.
+    pub const ANKLE_HEIGHT: f32 = 0.039;
+    /// How far the ankle joint is from the heel, as a share of the foot's
+    /// length: about a quarter (not in Winter's figure).
+    pub const ANKLE_FROM_HEEL: f32 = 0.25;
 }
 
 impl Skeleton {
@@ -245,79 +279,160 @@ impl Skeleton {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn paper_ten_link_for_height(height_m: f32) -> Result<Self, Error> {
-        use winter::{FOREARM, HIP_WIDTH, PELVIS, SHANK, SHOULDER_WIDTH, THIGH, TRUNK, UPPER_ARM};
-        let h = height_m;
+        Self::preset(height_m, &TEN_LINK)
+    }
+
+    /// The lower body for a person `height_m` tall, with [`winter`]'s
+    /// proportions: `pelvis` (the root), and per side `thigh`, `shank` and
+    /// `foot` (`r_` and `l_`), in that order. A foot runs from its ankle
+    /// joint (the shank's end) to the toe: forward by three quarters of the
+    /// foot's length and down by the ankle's height. Segment frames
+    /// coincide with the body frame at N-pose (ISB's foot frame, standing,
+    /// is the body frame too).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let s = Skeleton::lower_body_for_height(1.75)?;
+    /// let names: Vec<&str> = s.segments().iter().map(|g| g.name.as_str()).collect();
+    /// assert_eq!(names, ["pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot"]);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn lower_body_for_height(height_m: f32) -> Result<Self, Error> {
+        Self::preset(height_m, &LOWER_BODY)
+    }
+
+    /// The full body for a person `height_m` tall: the ten-link model
+    /// ([`Skeleton::paper_ten_link_for_height`], the same indices 0 to 9),
+    /// then `head` (on the thorax, up to the top of the head), `r_hand` and
+    /// `l_hand` (on the forearms), `r_foot` and `l_foot` (on the shanks, as
+    /// in [`Skeleton::lower_body_for_height`]): fifteen segments, the ones
+    /// a full-body IMU suit commonly carries sensors on.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let s = Skeleton::full_body_for_height(1.75)?;
+    /// assert_eq!(s.segments().len(), 15);
+    /// assert_eq!(s.segment_index("r_shank"), Some(7)); // as in the ten-link model
+    /// assert_eq!(s.segment_index("l_foot"), Some(14));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn full_body_for_height(height_m: f32) -> Result<Self, Error> {
+        Self::preset(height_m, &FULL_BODY)
+    }
+
+    /// The segments `names` of the whole-body table, scaled to `height_m`.
+    fn preset(height_m: f32, names: &[&str]) -> Result<Self, Error> {
+        use winter::{
+            ANKLE_FROM_HEEL, ANKLE_HEIGHT, FOOT, FOREARM, HAND, HEAD, HIP_WIDTH, PELVIS, SHANK,
+            SHOULDER_WIDTH, THIGH, TRUNK, UPPER_ARM,
+        };
         let up = Vec3::Y;
         let down = -Vec3::Y;
         let thorax = TRUNK - PELVIS;
-        let table: [(&str, Option<&str>, Vec3, Vec3, f32); 10] = [
-            ("pelvis", None, Vec3::ZERO, up, PELVIS * h),
-            ("thorax", Some("pelvis"), up * PELVIS * h, up, thorax * h),
+        // ankle to toe: forward by the foot's front part, down to the floor
+        let toe = Vec3::new(FOOT * (1.0 - ANKLE_FROM_HEEL), -ANKLE_HEIGHT, 0.0);
+        // (name, parent, origin, direction, length), as fractions of height
+        let table: [(&str, Option<&str>, Vec3, Vec3, f32); 15] = [
+            ("pelvis", None, Vec3::ZERO, up, PELVIS),
+            ("thorax", Some("pelvis"), up * PELVIS, up, thorax),
             (
                 "r_upper_arm",
                 Some("thorax"),
-                Vec3::new(0.0, thorax, SHOULDER_WIDTH / 2.0) * h,
+                Vec3::new(0.0, thorax, SHOULDER_WIDTH / 2.0),
                 down,
-                UPPER_ARM * h,
+                UPPER_ARM,
             ),
             (
                 "r_forearm",
                 Some("r_upper_arm"),
-                down * UPPER_ARM * h,
+                down * UPPER_ARM,
                 down,
-                FOREARM * h,
+                FOREARM,
             ),
             (
                 "l_upper_arm",
                 Some("thorax"),
-                Vec3::new(0.0, thorax, -SHOULDER_WIDTH / 2.0) * h,
+                Vec3::new(0.0, thorax, -SHOULDER_WIDTH / 2.0),
                 down,
-                UPPER_ARM * h,
+                UPPER_ARM,
             ),
             (
                 "l_forearm",
                 Some("l_upper_arm"),
-                down * UPPER_ARM * h,
+                down * UPPER_ARM,
                 down,
-                FOREARM * h,
+                FOREARM,
             ),
             (
                 "r_thigh",
                 Some("pelvis"),
-                Vec3::new(0.0, 0.0, HIP_WIDTH / 2.0) * h,
+                Vec3::new(0.0, 0.0, HIP_WIDTH / 2.0),
                 down,
-                THIGH * h,
+                THIGH,
             ),
-            (
-                "r_shank",
-                Some("r_thigh"),
-                down * THIGH * h,
-                down,
-                SHANK * h,
-            ),
+            ("r_shank", Some("r_thigh"), down * THIGH, down, SHANK),
             (
                 "l_thigh",
                 Some("pelvis"),
-                Vec3::new(0.0, 0.0, -HIP_WIDTH / 2.0) * h,
+                Vec3::new(0.0, 0.0, -HIP_WIDTH / 2.0),
                 down,
-                THIGH * h,
+                THIGH,
+            ),
+            ("l_shank", Some("l_thigh"), down * THIGH, down, SHANK),
+            ("head", Some("thorax"), up * thorax, up, HEAD),
+            ("r_hand", Some("r_forearm"), down * FOREARM, down, HAND),
+            ("l_hand", Some("l_forearm"), down * FOREARM, down, HAND),
+            (
+                "r_foot",
+                Some("r_shank"),
+                down * SHANK,
+                toe.normalize(),
+                toe.length(),
             ),
             (
-                "l_shank",
-                Some("l_thigh"),
-                down * THIGH * h,
-                down,
-                SHANK * h,
+                "l_foot",
+                Some("l_shank"),
+                down * SHANK,
+                toe.normalize(),
+                toe.length(),
             ),
         ];
+        let h = height_m;
+        if !(h.is_finite() && h >= 0.0) {
+            return Err(Error::BadSegment {
+                name: String::from("(all)"),
+                what: String::from("the height is negative or not finite"),
+            });
+        }
         let mut b = SkeletonBuilder::new();
-        for (name, parent, origin_m, direction, length_m) in table {
+        for name in names {
+            let Some(&(name, parent, origin, direction, length)) =
+                table.iter().find(|row| row.0 == *name)
+            else {
+                return Err(Error::UnknownSegment {
+                    name: String::from(*name),
+                });
+            };
             b.add(SegmentSpec {
                 name,
                 parent,
-                origin_m,
+                origin_m: origin * h,
                 direction,
-                length_m,
+                length_m: length * h,
                 seg_from_body_n: Quat::IDENTITY,
             })?;
         }
@@ -351,8 +466,9 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownSegment`] / [`Error::NoSuchSensorName`] for a name
-    /// that is not there; [`Error::SegmentHasTwoSensors`] for a segment
+    /// [`Error::SegmentNotInSkeleton`] / [`Error::SensorNotInCalibration`]
+    /// for a name that is not there (each lists the names that are);
+    /// [`Error::SegmentHasTwoSensors`] for a segment
     /// named twice; [`Error::ModelMismatch`] if a sensor was calibrated with
     /// another `seg_from_body_n` than its segment has here (more than 0.01
     /// degree apart).
@@ -379,13 +495,19 @@ impl Skeleton {
         for &(sensor, segment) in sensor_on_segment {
             let s = calibration
                 .sensor_id(sensor)
-                .ok_or_else(|| Error::NoSuchSensorName {
+                .ok_or_else(|| Error::SensorNotInCalibration {
                     name: sensor.to_string(),
+                    sensors: calibration
+                        .sensors()
+                        .iter()
+                        .map(|s| s.name.clone())
+                        .collect(),
                 })?;
             let g = self
                 .segment_index(segment)
-                .ok_or_else(|| Error::UnknownSegment {
+                .ok_or_else(|| Error::SegmentNotInSkeleton {
                     name: segment.to_string(),
+                    segments: self.segments.iter().map(|s| s.name.clone()).collect(),
                 })?;
             if sensor_of[g].is_some() {
                 return Err(Error::SegmentHasTwoSensors {
@@ -407,6 +529,44 @@ impl Skeleton {
         })
     }
 }
+
+/// The ten-link model's segments, in [`sim::SEGMENT_NAMES`](crate::sim) order.
+const TEN_LINK: [&str; 10] = [
+    "pelvis",
+    "thorax",
+    "r_upper_arm",
+    "r_forearm",
+    "l_upper_arm",
+    "l_forearm",
+    "r_thigh",
+    "r_shank",
+    "l_thigh",
+    "l_shank",
+];
+
+/// The lower body's segments.
+const LOWER_BODY: [&str; 7] = [
+    "pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot",
+];
+
+/// The full body's segments: the ten-link model first.
+const FULL_BODY: [&str; 15] = [
+    "pelvis",
+    "thorax",
+    "r_upper_arm",
+    "r_forearm",
+    "l_upper_arm",
+    "l_forearm",
+    "r_thigh",
+    "r_shank",
+    "l_thigh",
+    "l_shank",
+    "head",
+    "r_hand",
+    "l_hand",
+    "r_foot",
+    "l_foot",
+];
 
 /// A calibration bound to a skeleton: turns each [`Pose`] into a
 /// [`SkeletonPose`].

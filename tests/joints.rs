@@ -7,7 +7,8 @@ mod common;
 use common::{garbage_quat, unit_quat};
 use mimu_calib::glam::EulerRot;
 use mimu_calib::joints::{
-    CardanAngles, elbow_angles, hip_angles, knee_angles, lumbar_angles, shoulder_angles,
+    CardanAngles, ankle_angles, elbow_angles, hip_angles, knee_angles, lumbar_angles,
+    shoulder_angles,
 };
 use mimu_calib::sim::{
     L_FOREARM, L_SHANK, L_THIGH, L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_THIGH, R_UPPER_ARM,
@@ -229,6 +230,25 @@ proptest! {
         }
         let (r, l) = (shoulder_angles(q, Side::Right), shoulder_angles(m, Side::Left));
         prop_assert!(close(r.elevation_deg, l.elevation_deg));
+        let (r, l) = (ankle_angles(q, Side::Right), ankle_angles(m, Side::Left));
+        prop_assert!(r.gimbal_lock || (close(r.dorsiflexion_deg, l.dorsiflexion_deg)
+            && close(r.inversion_deg, l.inversion_deg)
+            && close(r.internal_rotation_deg, l.internal_rotation_deg)));
+    }
+
+    /// The ankle's documented sequence, Rz(dorsiflexion) Rx(inversion)
+    /// Ry(internal rotation) on the right (mirrored on the left),
+    /// decomposes back to the angles it was built from.
+    #[test]
+    fn ankle_decomposes_back_to_the_angles_it_was_built_from(
+        dorsi in -50.0f32..30.0, inv in -30.0f32..40.0, rot in -40.0f32..40.0,
+    ) {
+        let right = Quat::from_euler(EulerRot::ZXY, rad(dorsi), rad(inv), rad(rot));
+        for (q, side) in [(right, Side::Right), (mirror(right), Side::Left)] {
+            let a = ankle_angles(q, side);
+            prop_assert!(close(a.dorsiflexion_deg, dorsi) && close(a.inversion_deg, inv)
+                && close(a.internal_rotation_deg, rot) && !a.gimbal_lock, "{:?}", a);
+        }
     }
 
     /// No input makes a joint function panic.
@@ -236,6 +256,50 @@ proptest! {
     fn no_quaternion_makes_the_joint_functions_panic(q in garbage_quat()) {
         let _ = (lumbar_angles(q), hip_angles(q, Side::Left), knee_angles(q, Side::Right));
         let _ = (elbow_angles(q, Side::Left), shoulder_angles(q, Side::Right));
+        let _ = ankle_angles(q, Side::Left);
+    }
+}
+
+/// The ankle's signs from what the foot does, not from the formula: each
+/// motion built from its geometric description, on both feet (z is the
+/// body's right for both; the other foot is toward -z for the right foot
+/// and +z for the left).
+#[test]
+fn ankle_signs_follow_the_clinical_conventions_on_both_sides() {
+    let deg = 12.0;
+    // the foot frame: x to the toes, y up, z to the right
+    // the turn that takes unit `from` by `deg` toward the perpendicular `to`
+    let turn = |from: Vec3, to: Vec3| {
+        Quat::from_rotation_arc(from, from * rad(deg).cos() + to * rad(deg).sin())
+    };
+    for side in [Side::Right, Side::Left] {
+        let medial = if side == Side::Right {
+            -Vec3::Z
+        } else {
+            Vec3::Z
+        };
+        // toes up: x toward y
+        let dorsi = ankle_angles(turn(Vec3::X, Vec3::Y), side);
+        // sole toward the other foot: the sole's normal (-y) toward medial
+        let inversion = ankle_angles(turn(-Vec3::Y, medial), side);
+        // toes toward the other foot: x toward medial
+        let internal = ankle_angles(turn(Vec3::X, medial), side);
+        assert!(close(dorsi.dorsiflexion_deg, deg), "{side:?} {dorsi:?}");
+        assert!(
+            close(inversion.inversion_deg, deg),
+            "{side:?} {inversion:?}"
+        );
+        assert!(
+            close(internal.internal_rotation_deg, deg),
+            "{side:?} {internal:?}"
+        );
+        for a in [dorsi, inversion, internal] {
+            let nonzero = [a.dorsiflexion_deg, a.inversion_deg, a.internal_rotation_deg]
+                .iter()
+                .filter(|v| v.abs() > 1e-3)
+                .count();
+            assert_eq!(nonzero, 1, "{side:?} {a:?}");
+        }
     }
 }
 

@@ -226,17 +226,30 @@ fn a_segment_without_a_sensor_follows_its_parent() {
 fn binding_errors_are_typed() {
     let (_, cal) = calibrated(&SessionConfig::default());
     let skeleton = Skeleton::paper_ten_link();
+    let names: Vec<String> = SEGMENT_NAMES.iter().map(|n| (*n).to_string()).collect();
+    // each error lists the names there are
     assert_eq!(
         skeleton.bind(&cal, &[("no_such_sensor", "pelvis")]),
-        Err(Error::NoSuchSensorName {
-            name: "no_such_sensor".into()
+        Err(Error::SensorNotInCalibration {
+            name: "no_such_sensor".into(),
+            sensors: names.clone(),
         })
     );
+    let e = skeleton
+        .bind(&cal, &[("calcn_r_imu", "r_foot")])
+        .unwrap_err();
+    assert!(matches!(&e, Error::SensorNotInCalibration { .. }));
+    let e = skeleton.bind(&cal, &[("pelvis", "r_foot")]).unwrap_err();
     assert_eq!(
-        skeleton.bind(&cal, &[("pelvis", "head")]),
-        Err(Error::UnknownSegment {
-            name: "head".into()
-        })
+        e,
+        Error::SegmentNotInSkeleton {
+            name: "r_foot".into(),
+            segments: names,
+        }
+    );
+    assert!(
+        e.to_string()
+            .starts_with("the skeleton has no segment \"r_foot\"; it has pelvis, thorax, ")
     );
     assert_eq!(
         skeleton.bind(&cal, &[("r_thigh", "r_thigh"), ("r_shank", "r_thigh")]),
@@ -281,4 +294,36 @@ fn solve_does_not_allocate() {
         }
     });
     assert_eq!(info.count_total, 0, "{info:?}");
+}
+
+/// The presets against Winter's heights, by forward kinematics in N-pose:
+/// the toes reach the floor (the hips are 0.530 of the height above it),
+/// the top of the head is at the full height, the hands' tips at 0.377.
+#[test]
+fn preset_skeletons_stand_as_tall_as_winter_says() {
+    let (session, cal) = calibrated(&SessionConfig::default());
+    let h = 1.80;
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let full = Skeleton::full_body_for_height(h).expect("valid height");
+    let rig = full.bind(&cal, &pairs).expect("binds");
+    let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
+    cal.apply(session.frame(0), &mut pose).expect("valid frame");
+    rig.solve(&pose, Vec3::ZERO, &mut body).expect("same rig");
+    let end = |name: &str| body.end_m[full.segment_index(name).expect("there")];
+    let floor = -0.530 * h; // the root is at the hips' height
+    for foot in ["r_foot", "l_foot"] {
+        let toe = end(foot);
+        assert!((toe.y - floor).abs() < 2e-3, "{foot}: {toe}");
+        assert!(toe.x > 0.1 * h, "{foot} points forward: {toe}");
+    }
+    assert!((end("head").y - (1.0 - 0.530) * h).abs() < 2e-3);
+    for hand in ["r_hand", "l_hand"] {
+        assert!((end(hand).y - (0.377 - 0.530) * h).abs() < 2e-3, "{hand}");
+    }
+    // the lower body's feet are the full body's
+    let lower = Skeleton::lower_body_for_height(h).expect("valid height");
+    let foot = |s: &Skeleton| s.segments()[s.segment_index("r_foot").expect("there")].clone();
+    assert_eq!(foot(&lower).direction, foot(&full).direction);
+    assert!((foot(&lower).length_m - foot(&full).length_m).abs() < 1e-9);
+    assert!(Skeleton::lower_body_for_height(f32::NAN).is_err());
 }
