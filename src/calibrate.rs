@@ -17,7 +17,9 @@ use crate::formulas::{
 };
 use crate::math;
 use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
-use crate::rotation::{check_quat, elevation_rad, try_unit_vec3, twist_angle_rad};
+use crate::rotation::{
+    canonical, check_quat, check_unit_vec3, elevation_rad, try_unit_vec3, twist_angle_rad,
+};
 use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
 
 /// (3.8)/(3.9) for every sensor: `body_from_sensor` from its mean N-pose
@@ -90,6 +92,38 @@ pub enum Method {
         /// for a pelvis sensor whose +z points forward.
         forward_in_reference: Vec3,
     },
+    /// Not a way to finish a session: the method of a calibration whose
+    /// offsets were given ([`Calibration::from_offsets`], or a saved file
+    /// without a report), so that its report says nothing was measured.
+    /// [`Calibrator::finish`] refuses it.
+    Imported,
+}
+
+/// Free-form data kept with a saved calibration (subject, date, height,
+/// ...): any JSON object. Not read by the crate.
+pub type Metadata = alloc::collections::BTreeMap<String, MetaValue>;
+
+/// One value of [`Metadata`]: what JSON can hold.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(untagged)
+)]
+pub enum MetaValue {
+    /// `null`.
+    Null,
+    /// `true` or `false`.
+    Bool(bool),
+    /// A number, as `f64` (an integer is written back with a decimal
+    /// point: `3` as `3.0`).
+    Number(f64),
+    /// A string.
+    Text(String),
+    /// An array.
+    List(Vec<MetaValue>),
+    /// An object.
+    Map(alloc::collections::BTreeMap<String, MetaValue>),
 }
 
 /// Every threshold of a calibration, with units in the names. The errors
@@ -181,11 +215,37 @@ pub struct CalibratedSensor {
 /// N-pose, and the [`CalibrationReport`].
 ///
 /// With the `serde` feature it is saved and loaded as a versioned document
-/// (see [`FORMAT_VERSION`]): the world's up, `glob_from_body_n`, the
-/// reference sensor's name, every sensor (in frame order) with its name,
-/// role, `seg_from_body_n` and `seg_from_sensor`, and the report. Loading
-/// refuses a missing field, another format version, a non-unit or
-/// non-finite rotation, duplicate names, and a reference that is not one.
+/// ([`FORMAT_VERSION`] 2; `json` adds [`Calibration::to_json`] and
+/// [`Calibration::from_json`] with the crate's own errors):
+///
+/// ```text
+/// {
+///   "format_version": 2,
+///   "up_glob": {"x": 0, "y": 1, "z": 0},                  the world's up
+///   "glob_from_body_n": {"w": .., "x": .., "y": .., "z": ..},   (3.7)
+///   "reference": "pelvis",                                the reference sensor's name
+///   "sensors": [                                          in frame order
+///     {"name": "pelvis", "role": "Reference",             or "Segment", or {"Arm": "Right"}
+///      "seg_from_body_n": {"w": 1, "x": 0, "y": 0, "z": 0},
+///      "seg_from_sensor": {"w": .., "x": .., "y": .., "z": ..}},   (3.10)
+///     ...
+///   ],
+///   "report": {...},                                      optional: the CalibrationReport
+///   "metadata": {"subject": "S01", "height_m": 1.75}      optional: any JSON object
+/// }
+/// ```
+///
+/// Quaternions are objects with named components, so that their order
+/// cannot be misread; a bare array is refused in version 2. Version 1 files
+/// (quaternions `[x, y, z, w]`, vectors `[x, y, z]`, the report required)
+/// still load. Loading refuses, with a typed error naming the part: a
+/// missing or unknown field, another format version, a non-unit or
+/// non-finite rotation, a body frame whose up is not `up_glob`, duplicate
+/// names, a `reference` that is not the reference sensor, and a report
+/// whose sensors are not the calibration's or whose numbers are not
+/// finite. Without a report, the calibration reads as given offsets
+/// ([`Method::Imported`]). Loading takes `n log n` in the number of
+/// sensors.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -201,6 +261,10 @@ pub struct Calibration {
     pub(crate) reference: usize,
     pub(crate) sensors: Vec<CalibratedSensor>,
     pub(crate) report: CalibrationReport,
+    /// Whether the report was measured (false for given offsets).
+    pub(crate) measured: bool,
+    /// Free-form data kept with it.
+    pub(crate) metadata: Metadata,
     /// `seg_from_sensor^-1` of every sensor, for the run-time path:
     /// derived, kept so that `apply` does not recompute it.
     pub(crate) sensor_from_seg: Vec<Quat>,
@@ -225,13 +289,200 @@ impl Calibration {
             reference,
             sensors,
             report,
+            measured: true,
+            metadata: Metadata::new(),
             sensor_from_seg,
         }
     }
+
+    /// A calibration of given offsets: its report says nothing was measured
+    /// ([`Method::Imported`], [`Warning::Imported`](crate::Warning::Imported)).
+    pub(crate) fn imported(
+        up_glob: Vec3,
+        glob_from_body_n: Quat,
+        reference: usize,
+        sensors: Vec<CalibratedSensor>,
+    ) -> Self {
+        let report = CalibrationReport::imported(&sensors);
+        let mut c = Self::new(up_glob, glob_from_body_n, reference, sensors, report);
+        c.measured = false;
+        c
+    }
+
+    /// A calibration from offsets measured elsewhere (OpenSim's IMU Placer,
+    /// another tool, a hand-written file): the world's `up_glob`, the body
+    /// frame at N-pose `glob_from_body_n`, the reference sensor's name, and
+    /// per sensor (in frame order) its name, role, `seg_from_body_n` and
+    /// `seg_from_sensor` (3.10). Everything is checked as a saved file is;
+    /// the report says nothing was measured.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadOffset`] for a rotation or vector that is not unit and
+    /// finite (naming it); [`Error::BadSavedCalibration`] for a body frame
+    /// whose up is not `up_glob`, or a `reference` that is not the
+    /// reference sensor; [`Error::DuplicateSensor`],
+    /// [`Error::DuplicateReference`], [`Error::NoReference`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Calibration, Method, Quat, Role, Vec3};
+    ///
+    /// let cal = Calibration::from_offsets(Vec3::Z, Quat::from_rotation_x(std::f32::consts::FRAC_PI_2), "pelvis", &[
+    ///     ("pelvis", Role::Reference, Quat::IDENTITY, Quat::from_rotation_z(0.3)),
+    ///     ("r_thigh", Role::Segment, Quat::IDENTITY, Quat::from_rotation_y(1.2)),
+    /// ])?;
+    /// assert_eq!(cal.report().method, Method::Imported);
+    /// assert!(!cal.report().is_clean()); // "imported: nothing was measured"
+    /// assert!(Calibration::from_offsets(Vec3::Z, Quat::IDENTITY, "pelvis", &[]).is_err()); // y up is not z up
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn from_offsets(
+        up_glob: Vec3,
+        glob_from_body_n: Quat,
+        reference: &str,
+        sensors: &[(&str, Role, Quat, Quat)],
+    ) -> Result<Self, Error> {
+        let checked = |what: &dyn Fn() -> String, q: Quat| {
+            check_quat(q).map_err(|fault| Error::BadOffset {
+                what: what(),
+                fault,
+            })
+        };
+        let up_glob = check_unit_vec3(up_glob).map_err(|fault| Error::BadOffset {
+            what: String::from("up_glob"),
+            fault,
+        })?;
+        let glob_from_body_n = checked(&|| String::from("glob_from_body_n"), glob_from_body_n)?;
+        check_up(up_glob, glob_from_body_n)?;
+        let mut list = Vec::with_capacity(sensors.len());
+        for &(name, role, seg_from_body_n, seg_from_sensor) in sensors {
+            let seg_from_body_n = checked(
+                &|| alloc::format!("sensor {name:?} seg_from_body_n"),
+                seg_from_body_n,
+            )?;
+            let seg_from_sensor = checked(
+                &|| alloc::format!("sensor {name:?} seg_from_sensor"),
+                seg_from_sensor,
+            )?;
+            list.push((String::from(name), role, seg_from_body_n, seg_from_sensor));
+        }
+        let (reference, sensors) = checked_sensors(reference, list)?;
+        Ok(Self::imported(
+            up_glob,
+            glob_from_body_n,
+            reference,
+            sensors,
+        ))
+    }
+
+    /// The free-form data kept with the calibration (saved with it).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{MetaValue, sim::{Session, SessionConfig}, CalibrationOptions, Method};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let mut cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// cal.metadata_mut().insert("subject".into(), MetaValue::Text("S01".into()));
+    /// assert_eq!(cal.metadata()["subject"], MetaValue::Text("S01".into()));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn metadata(&self) -> &Metadata {
+        &self.metadata
+    }
+
+    /// The free-form data, to change. See [`Calibration::metadata`].
+    pub fn metadata_mut(&mut self) -> &mut Metadata {
+        &mut self.metadata
+    }
+}
+
+fn bad_saved(reason: String) -> Error {
+    Error::BadSavedCalibration { reason }
+}
+
+/// The sensors of a calibration, checked: distinct names (in n log n), one
+/// reference, named by `reference`; `body_from_sensor` by (3.10). Shared by
+/// loading and [`Calibration::from_offsets`].
+pub(crate) fn checked_sensors(
+    reference: &str,
+    sensors: Vec<(String, Role, Quat, Quat)>,
+) -> Result<(usize, Vec<CalibratedSensor>), Error> {
+    let mut seen: alloc::collections::BTreeSet<&str> = alloc::collections::BTreeSet::new();
+    for (name, ..) in &sensors {
+        if !seen.insert(name.as_str()) {
+            return Err(Error::DuplicateSensor { name: name.clone() });
+        }
+    }
+    let mut reference_at = None;
+    for (i, (name, role, ..)) in sensors.iter().enumerate() {
+        if *role == Role::Reference {
+            if reference_at.is_some() {
+                return Err(Error::DuplicateReference { name: name.clone() });
+            }
+            reference_at = Some(i);
+        }
+    }
+    let names = || {
+        sensors
+            .iter()
+            .map(|s| s.0.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let reference_at = match reference_at {
+        None => return Err(Error::NoReference),
+        Some(r) if sensors[r].0 == reference => r,
+        Some(r) if seen.contains(reference) => {
+            return Err(bad_saved(alloc::format!(
+                "\"reference\" names {reference:?}, whose role is not the reference; \
+                 {:?} has that role",
+                sensors[r].0
+            )));
+        }
+        Some(_) => {
+            return Err(bad_saved(alloc::format!(
+                "\"reference\" names {reference:?}, which is not a sensor (sensors: {})",
+                names()
+            )));
+        }
+    };
+    let out = sensors
+        .into_iter()
+        .map(
+            |(name, role, seg_from_body_n, seg_from_sensor)| CalibratedSensor {
+                // (3.10) solved for body_from_sensor.
+                body_from_sensor: canonical(seg_from_body_n.conjugate() * seg_from_sensor),
+                name,
+                role,
+                seg_from_body_n,
+                seg_from_sensor,
+            },
+        )
+        .collect();
+    Ok((reference_at, out))
+}
+
+/// The body frame's up must be the world's: (3.4)-(3.7) make them one.
+pub(crate) fn check_up(up_glob: Vec3, glob_from_body_n: Quat) -> Result<(), Error> {
+    let off_deg = (glob_from_body_n * Vec3::Y)
+        .angle_between(up_glob)
+        .to_degrees();
+    if !(off_deg <= 0.5) {
+        return Err(bad_saved(alloc::format!(
+            "the body frame's up (glob_from_body_n * y) is {off_deg:.2} degrees from up_glob: \
+             they must agree (within 0.5 degree)"
+        )));
+    }
+    Ok(())
 }
 
 /// The version of the saved-calibration format this build reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 impl Calibration {
     /// The body frame at N-pose, `glob_from_body(N)`, (3.7).
@@ -753,6 +1004,9 @@ impl Calibrator {
     ///
     /// See [`Calibrator`].
     pub fn finish(&self, method: Method) -> Result<Calibration, Error> {
+        if method == Method::Imported {
+            return Err(Error::ImportedMethod);
+        }
         let up_glob = try_unit_vec3(self.up_glob)?;
         let reference = self.reference.ok_or(Error::NoReference)?;
         if self.frames_in(Phase::NPose) == 0 {
@@ -786,6 +1040,7 @@ impl Calibrator {
             Method::Static {
                 forward_in_reference,
             } => self.finish_static(up_glob, reference, forward_in_reference),
+            Method::Imported => Err(Error::ImportedMethod),
         }
     }
 

@@ -279,6 +279,36 @@ pub enum Error {
         /// The version this build reads and writes.
         supported: u32,
     },
+    /// A saved calibration whose parts do not fit together (the report's
+    /// sensors are not the calibration's, the body frame's up is not the
+    /// world's, the reference is not the reference sensor, an array where
+    /// version 2 writes named components, ...).
+    BadSavedCalibration {
+        /// What is wrong, naming the part.
+        reason: String,
+    },
+    /// A saved calibration that is not a JSON document of the right shape
+    /// (from [`Calibration::from_json`](crate::Calibration::from_json)):
+    /// where, and what the parser says.
+    BadSavedFile {
+        /// The line, 1-based.
+        line: usize,
+        /// The column, 1-based.
+        column: usize,
+        /// The parser's message (a missing or unknown field, a type).
+        reason: String,
+    },
+    /// An offset given to [`Calibration::from_offsets`](crate::Calibration::from_offsets)
+    /// that is not a unit, finite rotation or vector.
+    BadOffset {
+        /// Which value (e.g. `sensor "r_thigh" seg_from_sensor`).
+        what: String,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+    /// [`Method::Imported`](crate::Method::Imported) names calibrations made
+    /// from given offsets; it cannot finish a session.
+    ImportedMethod,
     /// A saved calibration holds an unusable rotation or vector.
     BadSavedValue {
         /// Which value (e.g. `sensor "r_thigh" seg_from_sensor`).
@@ -437,9 +467,23 @@ impl fmt::Display for Error {
             ),
             Self::UnsupportedFormatVersion { found, supported } => write!(
                 f,
-                "saved calibration has format version {found}, this build reads version {supported}"
+                "saved calibration has format version {found}, this build reads versions 1 to {supported}"
             ),
             Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
+            Self::BadSavedCalibration { reason } => write!(f, "saved calibration: {reason}"),
+            Self::BadSavedFile {
+                line,
+                column,
+                reason,
+            } => write!(
+                f,
+                "saved calibration, line {line} column {column}: {reason}"
+            ),
+            Self::BadOffset { what, fault } => write!(f, "offset {what}: {fault}"),
+            Self::ImportedMethod => f.write_str(
+                "Method::Imported names calibrations made from given offsets: finish a session \
+                 with Paper, Robust or Static",
+            ),
         }
     }
 }

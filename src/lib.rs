@@ -160,6 +160,8 @@
 //! - `libm`: floating-point math from `libm`, for `no_std` targets (the
 //!   crate needs `alloc`). One of `std` and `libm` must be on.
 //! - `serde`: `Serialize` and `Deserialize` on every public data type.
+//! - `json`: [`Calibration::from_json`] and [`Calibration::to_json`], with
+//!   the crate's own errors (adds `serde_json`).
 //! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
 //! - `csv`: recordings streamed to CSV files and read back,
 //!   [`live::recording`] (needs `std`).
@@ -206,8 +208,8 @@ pub mod world;
 
 pub use apply::Pose;
 pub use calibrate::{
-    CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, Method, Role,
-    SensorId,
+    CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, MetaValue,
+    Metadata, Method, Role, SensorId,
 };
 pub use error::{Error, Fault};
 pub use glam;

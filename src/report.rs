@@ -37,6 +37,103 @@ pub struct CalibrationReport {
 }
 
 impl CalibrationReport {
+    /// The report of given offsets: every sensor with empty windows, and
+    /// [`Warning::Imported`].
+    pub(crate) fn imported(sensors: &[crate::CalibratedSensor]) -> Self {
+        let empty = WindowStats {
+            used: 0,
+            dropped: 0,
+            rms_deg: 0.0,
+            max_deg: 0.0,
+        };
+        Self {
+            method: Method::Imported,
+            sensors: sensors
+                .iter()
+                .map(|s| SensorReport {
+                    name: s.name.clone(),
+                    role: s.role,
+                    npose: empty,
+                    tpose: None,
+                })
+                .collect(),
+            arms: Vec::new(),
+            arm_disagreement_deg: None,
+            trunk_turn_deg: None,
+            forward_elevation_deg: 0.0,
+            warnings: alloc::vec![Warning::Imported],
+        }
+    }
+
+    /// Whether this report can be the report of `sensors`: the same sensors
+    /// in the same order with the same roles, arms that are arm sensors,
+    /// and every number finite (spreads not negative). A loaded file whose
+    /// report does not fit is refused.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    pub(crate) fn check_matches(&self, sensors: &[crate::CalibratedSensor]) -> Result<(), String> {
+        if self.sensors.len() != sensors.len() {
+            return Err(alloc::format!(
+                "the report lists {} sensors, the calibration has {}",
+                self.sensors.len(),
+                sensors.len()
+            ));
+        }
+        for (r, s) in self.sensors.iter().zip(sensors) {
+            if r.name != s.name || r.role != s.role {
+                return Err(alloc::format!(
+                    "the report's sensor {:?} ({:?}) is not the calibration's {:?} ({:?})",
+                    r.name,
+                    r.role,
+                    s.name,
+                    s.role
+                ));
+            }
+            for w in core::iter::once(&r.npose).chain(r.tpose.as_ref()) {
+                if !(w.rms_deg.is_finite()
+                    && w.rms_deg >= 0.0
+                    && w.max_deg.is_finite()
+                    && w.max_deg >= 0.0)
+                {
+                    return Err(alloc::format!(
+                        "the report's spread of {:?} is not a finite angle",
+                        r.name
+                    ));
+                }
+            }
+        }
+        for a in &self.arms {
+            if !sensors
+                .iter()
+                .any(|s| s.name == a.name && matches!(s.role, Role::Arm(_)))
+            {
+                return Err(alloc::format!(
+                    "the report's arm {:?} is not an arm sensor",
+                    a.name
+                ));
+            }
+            let numbers = [
+                Some(a.rotation_deg),
+                Some(a.forward_elevation_deg),
+                a.fit_residual_deg,
+            ];
+            if numbers.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(alloc::format!(
+                    "the report's arm {:?} has a number that is not finite",
+                    a.name
+                ));
+            }
+        }
+        let others = [
+            self.arm_disagreement_deg,
+            self.trunk_turn_deg,
+            Some(self.forward_elevation_deg),
+        ];
+        if others.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(String::from("the report has a number that is not finite"));
+        }
+        Ok(())
+    }
+
     /// Whether the calibration raised no warning.
     ///
     /// # Example
@@ -154,6 +251,9 @@ pub enum Warning {
     },
     /// No raise was recorded: the arm axis came from the mean T-pose alone.
     NoRaise,
+    /// The offsets were given, not measured ([`Method::Imported`]): nothing
+    /// in this report was checked.
+    Imported,
 }
 
 impl fmt::Display for Warning {
@@ -219,6 +319,9 @@ impl fmt::Display for Warning {
                  does not compensate it: the heading is off by about as much; use the robust \
                  method or redo the T-pose facing forward"
             ),
+            Self::Imported => f.write_str(
+                "the offsets were given, not measured here: nothing about the poses was checked",
+            ),
             Self::NoRaise => f.write_str(
                 "no raise was recorded: the arm axis came from the T-pose alone; record the \
                  N-to-T motion as a raise phase to fit the axis to the whole motion",
@@ -244,6 +347,7 @@ impl fmt::Display for CalibrationReport {
             Method::Paper => "paper (single samples, one arm)",
             Method::Robust => "robust (averaged, both arms, trunk-compensated, axis fit)",
             Method::Static { .. } => "static (heading from the reference sensor's axis)",
+            Method::Imported => "imported (offsets given, nothing measured)",
         };
         writeln!(f, "calibration report: {method}")?;
         writeln!(
