@@ -1,6 +1,8 @@
 //! CSV recordings: a session written and read back calibrates the same;
 //! the real recording in tests/data reads; every malformed line is named.
 
+mod common;
+
 use mimu_calib::live::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat};
@@ -299,4 +301,51 @@ fn a_streamed_recording_reads_back_with_its_phases() {
     );
     assert!(back.frames.iter().all(|(_, f)| f == &[q, q]));
     std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
+/// The real x-IMU3 log, each sensor on its own timestamps: resampled onto
+/// one 50 Hz clock with the live path's slerp, every value lies on the arc
+/// between its sensor's two raw neighbours (angle(q0, q) + angle(q, q1) =
+/// angle(q0, q1)), and no frame is dropped.
+#[test]
+fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
+    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::live::recording::SampleReader;
+    let text = std::fs::read("tests/data/ximu3/orientations_0_3s.csv").expect("test data");
+    // the strict reader refuses it, naming the line
+    assert!(matches!(
+        Recording::read_samples(text.as_slice()),
+        Err(Error::BadCsvLine { line: 3, .. })
+    ));
+    let r = Recording::read_samples_resampled(text.as_slice(), 50.0, ResampleOptions::default())
+        .expect("reads");
+    assert_eq!(r.sensors.len(), 7);
+    assert_eq!(r.dropped_frames, 0);
+    assert!(r.frames.len() >= 145, "{} frames", r.frames.len());
+    let mut raw: Vec<Vec<(f64, Quat)>> = vec![Vec::new(); 7];
+    for row in SampleReader::new(text.as_slice()).expect("header") {
+        let row = row.expect("valid row");
+        let i = r
+            .sensors
+            .iter()
+            .position(|s| *s == row.sensor)
+            .expect("known");
+        raw[i].push((row.t_s, row.glob_from_sensor.normalize()));
+    }
+    let deg = common::angle_deg; // in f64: f32's acos is too coarse for small angles
+    for (t, frame) in &r.frames {
+        for (i, q) in frame.iter().enumerate() {
+            let k = raw[i].partition_point(|(rt, _)| rt <= t);
+            let (q0, q1) = (
+                raw[i][k - 1].1,
+                raw[i].get(k).map_or(raw[i][k - 1].1, |s| s.1),
+            );
+            let excess = deg(q0, *q) + deg(*q, q1) - deg(q0, q1);
+            assert!(
+                excess.abs() < 0.01,
+                "{} at {t}: {excess} degrees off the arc",
+                r.sensors[i]
+            );
+        }
+    }
 }

@@ -619,6 +619,126 @@ impl Recording {
         Ok(rec)
     }
 
+    /// Reads a samples file whose sensors each have their own timestamps
+    /// (as x-IMU3 exports and many loggers write them) onto one clock:
+    /// frames at `rate_hz` from the time every sensor has begun to the time
+    /// the first one ends, each sensor resampled with the live path's rules
+    /// ([`Resampler`](crate::live::assembly::Resampler): slerp between
+    /// neighbours at most `options.max_gap_s` apart, no value across a
+    /// longer gap). A frame in which a sensor has no value is dropped and
+    /// counted in [`Recording::dropped_frames`]. Sensors are in the order
+    /// they first appear; `capacity` is not used (the whole file is kept).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCsvLine`] naming the line for a malformed row or a
+    /// sensor's sample repeated at the same time (line 1 for a rate that is
+    /// not positive and finite); [`Error::Io`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
+    ///
+    /// // two sensors on their own clocks, 100 Hz each, 3 ms apart
+    /// let mut file = String::from("t_s,sensor,w,x,y,z\n");
+    /// for k in 0..50 {
+    ///     let t = f64::from(k) * 0.01;
+    ///     file += &format!("{t},a,1,0,0,0\n{},b,0,1,0,0\n", t + 0.003);
+    /// }
+    /// let r = Recording::read_samples_resampled(file.as_bytes(), 100.0, ResampleOptions::default())?;
+    /// assert_eq!(r.sensors, ["a", "b"]);
+    /// assert!(r.frames.len() >= 48 && r.frames[0].0 >= 0.003);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn read_samples_resampled(
+        input: impl Read,
+        rate_hz: f64,
+        options: crate::live::assembly::ResampleOptions,
+    ) -> Result<Self, Error> {
+        use crate::live::assembly::{Pushed, Resampler};
+        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(bad(
+                1,
+                format_args!("the rate {rate_hz} Hz is not positive and finite"),
+            ));
+        }
+        let options = crate::live::assembly::ResampleOptions {
+            capacity: usize::MAX,
+            ..options
+        };
+        let mut rec = Self::default();
+        let mut index: HashMap<String, usize> = HashMap::new();
+        let mut streams: Vec<Resampler> = Vec::new();
+        let mut rows = SampleReader::new(input)?;
+        for row in rows.by_ref() {
+            let Sample {
+                line,
+                t_s,
+                sensor,
+                glob_from_sensor,
+            } = row?;
+            let i = match index.get(&sensor) {
+                Some(&i) => i,
+                None => {
+                    index.insert(sensor.clone(), streams.len());
+                    rec.sensors.push(sensor.clone());
+                    streams.push(Resampler::new(options));
+                    streams.len() - 1
+                }
+            };
+            // the resampler's clock is in microseconds
+            match streams[i].push(t_s * 1e6, glob_from_sensor) {
+                Pushed::Accepted | Pushed::Reordered => {}
+                Pushed::Duplicate => {
+                    return Err(bad(
+                        line,
+                        format_args!("sensor {sensor:?} twice at time {t_s}"),
+                    ));
+                }
+                Pushed::OutOfOrder | Pushed::Invalid => {
+                    return Err(bad(
+                        line,
+                        format_args!(
+                            "sensor {sensor:?}: a sample before its first, or not a quaternion"
+                        ),
+                    ));
+                }
+            }
+        }
+        rec.torn_line = rows.torn_line();
+        let start = streams
+            .iter()
+            .filter_map(Resampler::oldest_us)
+            .fold(f64::MIN, f64::max);
+        let end = streams
+            .iter()
+            .filter_map(Resampler::newest_us)
+            .fold(f64::MAX, f64::min);
+        let period_us = 1e6 / rate_hz;
+        let mut frame = alloc::vec![Quat::IDENTITY; streams.len()];
+        #[allow(clippy::cast_precision_loss)]
+        for k in 0u64.. {
+            let t = start + k as f64 * period_us;
+            if streams.is_empty() || !(t <= end) {
+                break;
+            }
+            let mut complete = true;
+            for (slot, s) in frame.iter_mut().zip(&streams) {
+                match s.at(t) {
+                    Some(q) => *slot = q,
+                    None => complete = false,
+                }
+            }
+            if complete {
+                rec.frames.push((t / 1e6, frame.clone()));
+            } else {
+                rec.dropped_frames += 1;
+            }
+        }
+        Ok(rec)
+    }
+
     fn push_frame(
         &mut self,
         (t, slots, line): (f64, Vec<Option<Quat>>, usize),
