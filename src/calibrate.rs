@@ -857,6 +857,23 @@ impl Calibrator {
         }
     }
 
+    /// The sensors' names, in the order added (the order of every frame).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.add_sensor("r_thigh", Role::Segment)?;
+    /// assert_eq!(cal.sensor_names().collect::<Vec<_>>(), ["pelvis", "r_thigh"]);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn sensor_names(&self) -> impl Iterator<Item = &str> {
+        self.sensors.iter().map(|s| s.name.as_str())
+    }
+
     /// The number of sensors added.
     ///
     /// # Example

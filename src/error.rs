@@ -1,6 +1,7 @@
 //! The crate's one error type.
 
 use alloc::string::String;
+use alloc::vec::Vec;
 use core::fmt;
 
 use crate::Phase;
@@ -147,7 +148,7 @@ pub enum Error {
         /// The name given.
         name: String,
         /// The skeleton's segments, in order.
-        segments: alloc::vec::Vec<String>,
+        segments: Vec<String>,
     },
     /// A sensor name given to [`Skeleton::bind`](crate::skeleton::Skeleton::bind)
     /// that the calibration lacks, with the sensors it has.
@@ -155,7 +156,7 @@ pub enum Error {
         /// The name given.
         name: String,
         /// The calibration's sensors, in order.
-        sensors: alloc::vec::Vec<String>,
+        sensors: Vec<String>,
     },
     /// A segment name that the skeleton does not have (a parent not yet
     /// added, or a joint whose segment is not there).
@@ -278,6 +279,15 @@ pub enum Error {
         found: u32,
         /// The version this build reads and writes.
         supported: u32,
+    },
+    /// A recording's sensors are not the ones expected (by a calibrator or
+    /// a calibration): both lists, so that the missing and the extra names
+    /// show.
+    SensorsMismatch {
+        /// The names expected, in their order.
+        expected: Vec<String>,
+        /// The names the recording has, in its order.
+        got: Vec<String>,
     },
     /// A saved calibration whose parts do not fit together (the report's
     /// sensors are not the calibration's, the body frame's up is not the
@@ -471,6 +481,27 @@ impl fmt::Display for Error {
             ),
             Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
             Self::BadSavedCalibration { reason } => write!(f, "saved calibration: {reason}"),
+            Self::SensorsMismatch { expected, got } => {
+                let missing: Vec<&str> = expected
+                    .iter()
+                    .filter(|e| !got.contains(e))
+                    .map(String::as_str)
+                    .collect();
+                let extra: Vec<&str> = got
+                    .iter()
+                    .filter(|g| !expected.contains(g))
+                    .map(String::as_str)
+                    .collect();
+                write!(
+                    f,
+                    "the recording's sensors are not the ones expected: missing [{}], extra [{}] \
+                     (expected {}; the recording has {})",
+                    missing.join(", "),
+                    extra.join(", "),
+                    expected.join(", "),
+                    got.join(", ")
+                )
+            }
             Self::BadSavedFile {
                 line,
                 column,

@@ -349,3 +349,44 @@ fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
         }
     }
 }
+
+/// Sensors are matched by name: a recording in another order replays to the
+/// same calibration, and one with a sensor missing or extra is refused with
+/// both lists.
+#[test]
+fn a_recording_replays_by_sensor_name_whatever_its_order() {
+    let s = Session::generate(&SessionConfig::default());
+    let rec = recording_of(&s);
+    let calibrator = || {
+        let mut cal = Calibrator::new(s.config.up_glob, CalibrationOptions::default());
+        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+            cal.add_sensor(name, Session::role(i)).expect("distinct");
+        }
+        cal
+    };
+    let mut straight = calibrator();
+    rec.replay_into(&mut straight).expect("replays");
+    // the same recording with its sensors in reverse order
+    let mut reversed = rec.clone();
+    reversed.sensors.reverse();
+    for (_, f) in &mut reversed.frames {
+        f.reverse();
+    }
+    let mut by_name = calibrator();
+    reversed.replay_into(&mut by_name).expect("replays");
+    assert_eq!(
+        straight.finish(Method::Robust).expect("calibrates"),
+        by_name.finish(Method::Robust).expect("calibrates")
+    );
+    let mut short = rec.clone();
+    short.sensors[3] = "r_hand".into();
+    let e = short
+        .replay_into(&mut calibrator())
+        .expect_err("a sensor missing");
+    assert!(matches!(&e, Error::SensorsMismatch { .. }));
+    let text = e.to_string();
+    assert!(
+        text.contains("missing [r_forearm]") && text.contains("extra [r_hand]"),
+        "{text}"
+    );
+}

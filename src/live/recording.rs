@@ -807,12 +807,15 @@ impl Recording {
         Ok(())
     }
 
-    /// Feeds the recorded phases' frames into `calibrator` (whose sensors
-    /// must be this recording's, in its order): calibrate again offline.
+    /// Feeds the recorded phases' frames into `calibrator`: calibrate
+    /// again offline. Sensors are matched by name, in whatever order each
+    /// side has them.
     ///
     /// # Errors
     ///
-    /// Whatever [`Calibrator::push`] refuses.
+    /// [`Error::SensorsMismatch`] (both lists) unless the recording has
+    /// exactly the calibrator's sensors; whatever [`Calibrator::push`]
+    /// refuses.
     ///
     /// # Example
     ///
@@ -833,16 +836,58 @@ impl Recording {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn replay_into(&self, calibrator: &mut Calibrator) -> Result<(), Error> {
+        let expected: Vec<&str> = calibrator.sensor_names().collect();
+        let order = self.order_of(&expected)?;
+        let mut frame = Vec::with_capacity(order.len());
         for mark in &self.phases {
             let Some(phase) = mark.phase else { continue };
             calibrator.begin(phase);
-            for (t, frame) in &self.frames {
+            for (t, recorded) in &self.frames {
                 if *t >= mark.start_s && *t < mark.end_s {
-                    calibrator.push(frame)?;
+                    frame.clear();
+                    frame.extend(order.iter().map(|&i| recorded[i]));
+                    calibrator.push(&frame)?;
                 }
             }
         }
         Ok(())
+    }
+
+    /// Where each of `expected` is in this recording's frames.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorsMismatch`] unless the recording has exactly the
+    /// `expected` names (in any order).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Error, live::recording::Recording};
+    ///
+    /// let r = Recording { sensors: vec!["b".into(), "a".into()], ..Recording::default() };
+    /// assert_eq!(r.order_of(&["a", "b"])?, [1, 0]);
+    /// assert!(matches!(r.order_of(&["a", "c"]), Err(Error::SensorsMismatch { .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn order_of(&self, expected: &[&str]) -> Result<Vec<usize>, Error> {
+        let index: HashMap<&str, usize> = self
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.as_str(), i))
+            .collect();
+        let mismatch = || Error::SensorsMismatch {
+            expected: expected.iter().map(|s| (*s).to_string()).collect(),
+            got: self.sensors.clone(),
+        };
+        if expected.len() != self.sensors.len() {
+            return Err(mismatch());
+        }
+        expected
+            .iter()
+            .map(|name| index.get(name).copied().ok_or_else(mismatch))
+            .collect()
     }
 }
 
