@@ -320,6 +320,29 @@ fn wrap_deg(d: f32) -> f32 {
     }
 }
 
+/// Each named segment's `parent_from_child` in `pose`, once `pose` is
+/// checked to be of `skeleton`.
+fn joint_rotations<'a>(
+    skeleton: &'a crate::skeleton::Skeleton,
+    pose: &'a crate::skeleton::SkeletonPose,
+) -> Result<impl Fn(&str) -> Result<Quat, crate::Error> + 'a, crate::Error> {
+    let n = skeleton.segments().len();
+    if pose.parent_from_child.len() != n {
+        return Err(crate::Error::WrongLength {
+            expected: n,
+            got: pose.parent_from_child.len(),
+        });
+    }
+    Ok(move |name: &str| {
+        skeleton
+            .segment_index(name)
+            .map(|i| pose.parent_from_child[i])
+            .ok_or_else(|| crate::Error::UnknownSegment {
+                name: alloc::string::String::from(name),
+            })
+    })
+}
+
 /// Every joint angle of the paper's ten-link model, in degrees, from one
 /// [`SkeletonPose`](crate::skeleton::SkeletonPose).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -380,21 +403,7 @@ impl TenLinkAngles {
         skeleton: &crate::skeleton::Skeleton,
         pose: &crate::skeleton::SkeletonPose,
     ) -> Result<Self, crate::Error> {
-        let n = skeleton.segments().len();
-        if pose.parent_from_child.len() != n {
-            return Err(crate::Error::WrongLength {
-                expected: n,
-                got: pose.parent_from_child.len(),
-            });
-        }
-        let rel = |name: &str| {
-            skeleton
-                .segment_index(name)
-                .map(|i| pose.parent_from_child[i])
-                .ok_or_else(|| crate::Error::UnknownSegment {
-                    name: alloc::string::String::from(name),
-                })
-        };
+        let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {
             lumbar: lumbar_angles(rel("thorax")?),
             r_hip: hip_angles(rel("r_thigh")?, Side::Right),
@@ -462,21 +471,7 @@ impl LowerBodyAngles {
         skeleton: &crate::skeleton::Skeleton,
         pose: &crate::skeleton::SkeletonPose,
     ) -> Result<Self, crate::Error> {
-        let n = skeleton.segments().len();
-        if pose.parent_from_child.len() != n {
-            return Err(crate::Error::WrongLength {
-                expected: n,
-                got: pose.parent_from_child.len(),
-            });
-        }
-        let rel = |name: &str| {
-            skeleton
-                .segment_index(name)
-                .map(|i| pose.parent_from_child[i])
-                .ok_or_else(|| crate::Error::UnknownSegment {
-                    name: alloc::string::String::from(name),
-                })
-        };
+        let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {
             r_hip: hip_angles(rel("r_thigh")?, Side::Right),
             l_hip: hip_angles(rel("l_thigh")?, Side::Left),

@@ -87,18 +87,7 @@ pub const L_THIGH: usize = 8;
 pub const L_SHANK: usize = 9;
 
 /// The names of the ten segments, by index.
-pub const SEGMENT_NAMES: [&str; N_SEGMENTS] = [
-    "pelvis",
-    "thorax",
-    "r_upper_arm",
-    "r_forearm",
-    "l_upper_arm",
-    "l_forearm",
-    "r_thigh",
-    "r_shank",
-    "l_thigh",
-    "l_shank",
-];
+pub const SEGMENT_NAMES: [&str; N_SEGMENTS] = crate::skeleton::TEN_LINK;
 
 /// How the sensors are mounted on their segments.
 #[derive(Debug, Clone, Copy, PartialEq)]

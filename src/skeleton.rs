@@ -279,7 +279,7 @@ impl Skeleton {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn paper_ten_link_for_height(height_m: f32) -> Result<Self, Error> {
-        Self::preset(height_m, &TEN_LINK)
+        Self::preset(height_m, TEN_LINK)
     }
 
     /// The lower body for a person `height_m` tall, with [`winter`]'s
@@ -305,7 +305,7 @@ impl Skeleton {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn lower_body_for_height(height_m: f32) -> Result<Self, Error> {
-        Self::preset(height_m, &LOWER_BODY)
+        Self::preset(height_m, LOWER_BODY)
     }
 
     /// The full body for a person `height_m` tall: the ten-link model
@@ -331,11 +331,11 @@ impl Skeleton {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn full_body_for_height(height_m: f32) -> Result<Self, Error> {
-        Self::preset(height_m, &FULL_BODY)
+        Self::preset(height_m, TEN_LINK.into_iter().chain(FULL_BODY_EXTRAS))
     }
 
     /// The segments `names` of the whole-body table, scaled to `height_m`.
-    fn preset(height_m: f32, names: &[&str]) -> Result<Self, Error> {
+    fn preset<'a>(height_m: f32, names: impl IntoIterator<Item = &'a str>) -> Result<Self, Error> {
         use winter::{
             ANKLE_FROM_HEEL, ANKLE_HEIGHT, FOOT, FOREARM, HAND, HEAD, HIP_WIDTH, PELVIS, SHANK,
             SHOULDER_WIDTH, THIGH, TRUNK, UPPER_ARM,
@@ -421,10 +421,10 @@ impl Skeleton {
         let mut b = SkeletonBuilder::new();
         for name in names {
             let Some(&(name, parent, origin, direction, length)) =
-                table.iter().find(|row| row.0 == *name)
+                table.iter().find(|row| row.0 == name)
             else {
                 return Err(Error::UnknownSegment {
-                    name: String::from(*name),
+                    name: String::from(name),
                 });
             };
             b.add(SegmentSpec {
@@ -530,8 +530,8 @@ impl Skeleton {
     }
 }
 
-/// The ten-link model's segments, in [`sim::SEGMENT_NAMES`](crate::sim) order.
-const TEN_LINK: [&str; 10] = [
+/// The ten-link model's segments, in their order (the simulator's too).
+pub(crate) const TEN_LINK: [&str; 10] = [
     "pelvis",
     "thorax",
     "r_upper_arm",
@@ -549,24 +549,8 @@ const LOWER_BODY: [&str; 7] = [
     "pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot",
 ];
 
-/// The full body's segments: the ten-link model first.
-const FULL_BODY: [&str; 15] = [
-    "pelvis",
-    "thorax",
-    "r_upper_arm",
-    "r_forearm",
-    "l_upper_arm",
-    "l_forearm",
-    "r_thigh",
-    "r_shank",
-    "l_thigh",
-    "l_shank",
-    "head",
-    "r_hand",
-    "l_hand",
-    "r_foot",
-    "l_foot",
-];
+/// What the full body adds to the ten-link model, in order.
+const FULL_BODY_EXTRAS: [&str; 5] = ["head", "r_hand", "l_hand", "r_foot", "l_foot"];
 
 /// A calibration bound to a skeleton: turns each [`Pose`] into a
 /// [`SkeletonPose`].
