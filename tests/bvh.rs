@@ -4,7 +4,9 @@
 mod common;
 
 use common::angle_deg;
-use mimu_calib::bvh::{rest_from_child, write_frame, write_hierarchy, write_motion_header};
+use mimu_calib::formats::bvh::{
+    rest_from_child, write_frame, write_hierarchy, write_motion_header,
+};
 use mimu_calib::glam::EulerRot;
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::skeleton::{Skeleton, SkeletonPose};

@@ -59,7 +59,7 @@ fn depth_first(skeleton: &Skeleton) -> Vec<usize> {
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{bvh, skeleton::Skeleton};
+/// use mimu_calib::{formats::bvh, skeleton::Skeleton};
 ///
 /// let mut text = String::new();
 /// bvh::write_hierarchy(&mut text, &Skeleton::paper_ten_link())?;
@@ -150,7 +150,7 @@ pub fn write_hierarchy(out: &mut impl Write, skeleton: &Skeleton) -> fmt::Result
 ///
 /// ```
 /// let mut text = String::new();
-/// mimu_calib::bvh::write_motion_header(&mut text, 3, 0.01)?;
+/// mimu_calib::formats::bvh::write_motion_header(&mut text, 3, 0.01)?;
 /// assert_eq!(text, "MOTION\nFrames: 3\nFrame Time: 0.010000\n");
 /// # Ok::<(), core::fmt::Error>(())
 /// ```
@@ -170,7 +170,7 @@ pub fn write_motion_header(out: &mut impl Write, frames: usize, frame_time_s: f3
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Quat, Vec3, bvh::rest_from_child, skeleton::{Skeleton, SkeletonPose}};
+/// use mimu_calib::{Quat, Vec3, formats::bvh::rest_from_child, skeleton::{Skeleton, SkeletonPose}};
 ///
 /// let skeleton = Skeleton::paper_ten_link();
 /// let n = skeleton.segments().len();
@@ -204,7 +204,7 @@ pub fn rest_from_child(skeleton: &Skeleton, pose: &SkeletonPose, i: usize) -> Qu
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{CalibrationOptions, Method, Vec3, bvh, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+/// use mimu_calib::{CalibrationOptions, Method, Vec3, formats::bvh, sim::{Session, SessionConfig, SEGMENT_NAMES}};
 /// use mimu_calib::skeleton::Skeleton;
 ///
 /// let session = Session::generate(&SessionConfig::default());

@@ -1,0 +1,283 @@
+//! Joint angles over time, out: a table of named columns in degrees, one
+//! row per frame, written as CSV or as an OpenSim motion file (`.mot`),
+//! which OpenSim's GUI, `opensim-cmd` and its Python and MATLAB tools read.
+//!
+//! ```text
+//! CSV                                   .mot (OpenSim Storage, version 1)
+//! t_s,r_hip_flexion_deg,...             angles                 the table's name
+//! 0,12.5,...                            version=1
+//! 0.01,12.7,...                         nRows=2                rows of data
+//!                                       nColumns=28            time included
+//!                                       inDegrees=yes
+//!                                       endheader
+//!                                       time\tr_hip_flexion\t...  tab-separated
+//!                                       0\t12.5\t...
+//! ```
+//!
+//! The `.mot` columns drop the `_deg` suffix, as OpenSim's names do; the
+//! angles follow the crate's [joints](crate::joints) (ISB, zero at the
+//! calibration pose, flexion positive), not the signs of any OpenSim
+//! model's coordinates.
+
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+use core::fmt::{self, Write};
+
+use crate::error::Error;
+use crate::joints::{AnkleAngles, CardanAngles, LowerBodyAngles, ShoulderAngles, TenLinkAngles};
+
+/// A table of joint angles: named columns in degrees, a row per time.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AngleTable {
+    /// The columns' names, each ending in `_deg`.
+    pub columns: Vec<String>,
+    /// Every row: its time in seconds and one value per column.
+    pub rows: Vec<(f64, Vec<f32>)>,
+}
+
+fn cardan(out: &mut Vec<String>, joint: &str) {
+    for what in ["flexion", "abduction", "internal_rotation"] {
+        out.push(alloc::format!("{joint}_{what}_deg"));
+    }
+}
+
+fn cardan_values(out: &mut Vec<f32>, a: &CardanAngles) {
+    out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
+}
+
+fn shoulder(out: &mut Vec<String>, joint: &str) {
+    for what in ["plane_of_elevation", "elevation", "internal_rotation"] {
+        out.push(alloc::format!("{joint}_{what}_deg"));
+    }
+}
+
+fn shoulder_values(out: &mut Vec<f32>, a: &ShoulderAngles) {
+    out.extend([
+        a.plane_of_elevation_deg,
+        a.elevation_deg,
+        a.internal_rotation_deg,
+    ]);
+}
+
+fn ankle(out: &mut Vec<String>, joint: &str) {
+    for what in ["dorsiflexion", "inversion", "internal_rotation"] {
+        out.push(alloc::format!("{joint}_{what}_deg"));
+    }
+}
+
+fn ankle_values(out: &mut Vec<f32>, a: &AnkleAngles) {
+    out.extend([a.dorsiflexion_deg, a.inversion_deg, a.internal_rotation_deg]);
+}
+
+/// A set of joint angles that is one row of an [`AngleTable`].
+pub trait AngleRow {
+    /// The columns, in order.
+    fn columns() -> Vec<String>;
+    /// The values, in the columns' order.
+    fn values(&self) -> Vec<f32>;
+}
+
+impl AngleRow for TenLinkAngles {
+    fn columns() -> Vec<String> {
+        let mut c = Vec::with_capacity(27);
+        cardan(&mut c, "lumbar");
+        for side in ["r", "l"] {
+            cardan(&mut c, &alloc::format!("{side}_hip"));
+            cardan(&mut c, &alloc::format!("{side}_knee"));
+            shoulder(&mut c, &alloc::format!("{side}_shoulder"));
+            cardan(&mut c, &alloc::format!("{side}_elbow"));
+        }
+        c
+    }
+
+    fn values(&self) -> Vec<f32> {
+        let mut v = Vec::with_capacity(27);
+        cardan_values(&mut v, &self.lumbar);
+        for (hip, knee, sh, elbow) in [
+            (&self.r_hip, &self.r_knee, &self.r_shoulder, &self.r_elbow),
+            (&self.l_hip, &self.l_knee, &self.l_shoulder, &self.l_elbow),
+        ] {
+            cardan_values(&mut v, hip);
+            cardan_values(&mut v, knee);
+            shoulder_values(&mut v, sh);
+            cardan_values(&mut v, elbow);
+        }
+        v
+    }
+}
+
+impl AngleRow for LowerBodyAngles {
+    fn columns() -> Vec<String> {
+        let mut c = Vec::with_capacity(18);
+        for side in ["r", "l"] {
+            cardan(&mut c, &alloc::format!("{side}_hip"));
+            cardan(&mut c, &alloc::format!("{side}_knee"));
+            ankle(&mut c, &alloc::format!("{side}_ankle"));
+        }
+        c
+    }
+
+    fn values(&self) -> Vec<f32> {
+        let mut v = Vec::with_capacity(18);
+        for (hip, knee, ank) in [
+            (&self.r_hip, &self.r_knee, &self.r_ankle),
+            (&self.l_hip, &self.l_knee, &self.l_ankle),
+        ] {
+            cardan_values(&mut v, hip);
+            cardan_values(&mut v, knee);
+            ankle_values(&mut v, ank);
+        }
+        v
+    }
+}
+
+fn io(e: fmt::Error) -> Error {
+    Error::Io {
+        reason: e.to_string(),
+    }
+}
+
+impl AngleTable {
+    /// An empty table with the columns of `R` (for example
+    /// [`LowerBodyAngles`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{formats::angles::AngleTable, joints::LowerBodyAngles};
+    ///
+    /// let table = AngleTable::of::<LowerBodyAngles>();
+    /// assert_eq!(table.columns[0], "r_hip_flexion_deg");
+    /// assert_eq!(table.columns.len(), 18);
+    /// ```
+    #[must_use]
+    pub fn of<R: AngleRow>() -> Self {
+        Self {
+            columns: R::columns(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Adds a row: `angles` at time `t_s`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::BadCsvLine`] (naming the row it would be) for a time that
+    /// is not finite or not after the last row's, or a value that is not
+    /// finite; [`Error::WrongLength`] for a row of another length.
+    ///
+    /// # Example
+    ///
+    /// See [`AngleTable::write_mot`].
+    pub fn push_row(&mut self, t_s: f64, values: Vec<f32>) -> Result<(), Error> {
+        let line = self.rows.len() + 2;
+        if values.len() != self.columns.len() {
+            return Err(Error::WrongLength {
+                expected: self.columns.len(),
+                got: values.len(),
+            });
+        }
+        if !t_s.is_finite() || self.rows.last().is_some_and(|(t, _)| !(t_s > *t)) {
+            return Err(Error::BadCsvLine {
+                line,
+                reason: alloc::format!("time {t_s} is not finite or not after the last row's"),
+            });
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(Error::BadCsvLine {
+                line,
+                reason: alloc::format!("{} at {t_s} is not finite", self.columns[i]),
+            });
+        }
+        self.rows.push((t_s, values));
+        Ok(())
+    }
+
+    /// Adds `angles` at time `t_s`; see [`AngleTable::push_row`].
+    ///
+    /// # Errors
+    ///
+    /// As [`AngleTable::push_row`] (a table of other columns is
+    /// [`Error::WrongLength`]).
+    pub fn push<R: AngleRow>(&mut self, t_s: f64, angles: &R) -> Result<(), Error> {
+        self.push_row(t_s, angles.values())
+    }
+
+    /// Writes the table as CSV: `t_s` and the columns, a header line, then
+    /// a line per row.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if `out` fails.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::AngleTable;
+    ///
+    /// let mut t = AngleTable { columns: vec!["knee_flexion_deg".into()], rows: vec![] };
+    /// t.push_row(0.0, vec![5.5])?;
+    /// let mut csv = String::new();
+    /// t.write_csv(&mut csv)?;
+    /// assert_eq!(csv, "t_s,knee_flexion_deg\n0,5.5\n");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn write_csv(&self, out: &mut impl Write) -> Result<(), Error> {
+        out.write_str("t_s").map_err(io)?;
+        for c in &self.columns {
+            write!(out, ",{c}").map_err(io)?;
+        }
+        out.write_char('\n').map_err(io)?;
+        for (t, values) in &self.rows {
+            write!(out, "{t}").map_err(io)?;
+            for v in values {
+                write!(out, ",{v}").map_err(io)?;
+            }
+            out.write_char('\n').map_err(io)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the table as an OpenSim motion file (Storage version 1, the
+    /// layout in the [module docs](self)), named `name`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] if `out` fails.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::AngleTable;
+    ///
+    /// let mut t = AngleTable { columns: vec!["r_knee_flexion_deg".into()], rows: vec![] };
+    /// t.push_row(0.0, vec![5.5])?;
+    /// t.push_row(0.01, vec![6.0])?;
+    /// let mut mot = String::new();
+    /// t.write_mot(&mut mot, "walk")?;
+    /// assert_eq!(mot, "walk\nversion=1\nnRows=2\nnColumns=2\ninDegrees=yes\nendheader\n\
+    ///                  time\tr_knee_flexion\n0\t5.5\n0.01\t6\n");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn write_mot(&self, out: &mut impl Write, name: &str) -> Result<(), Error> {
+        writeln!(out, "{}", name.lines().next().unwrap_or("angles")).map_err(io)?;
+        writeln!(out, "version=1").map_err(io)?;
+        writeln!(out, "nRows={}", self.rows.len()).map_err(io)?;
+        writeln!(out, "nColumns={}", self.columns.len() + 1).map_err(io)?;
+        writeln!(out, "inDegrees=yes").map_err(io)?;
+        writeln!(out, "endheader").map_err(io)?;
+        out.write_str("time").map_err(io)?;
+        for c in &self.columns {
+            write!(out, "\t{}", c.strip_suffix("_deg").unwrap_or(c)).map_err(io)?;
+        }
+        out.write_char('\n').map_err(io)?;
+        for (t, values) in &self.rows {
+            write!(out, "{t}").map_err(io)?;
+            for v in values {
+                write!(out, "\t{v}").map_err(io)?;
+            }
+            out.write_char('\n').map_err(io)?;
+        }
+        Ok(())
+    }
+}

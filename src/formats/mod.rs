@@ -1,0 +1,17 @@
+//! Files in and out: what other tools read and write. Each writer streams
+//! into any [`core::fmt::Write`] (a `String`, or a file through a small
+//! adapter), and each states its layout.
+//!
+//! | module | what | direction |
+//! |---|---|---|
+//! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
+//! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
+//!
+//! Recordings of sensor orientations, in the crate's CSV, are read and
+//! written by [`live::recording`](crate::live) (feature `csv`).
+//!
+//! **Time** is in seconds in every file, as the files' own conventions
+//! have it.
+
+pub mod angles;
+pub mod bvh;
