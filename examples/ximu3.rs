@@ -1,0 +1,96 @@
+//! Your own recording, when every sensor has its own timestamps: x-io's
+//! x-IMU3 lower-body log (IMU-Mocap example), first 3 s, shipped in
+//! `tests/data/ximu3`. Resampled onto one 50 Hz clock, calibrated with the
+//! static method over the standing start (the pelvis sensor's -z points
+//! forward in this log), bound to the lower-body skeleton, and written out
+//! as hip, knee and ankle angles (CSV and OpenSim `.mot`) and a BVH.
+//!
+//! ```text
+//! cargo run --release --example ximu3            # writes into target/ximu3/
+//! ```
+
+use mimu_calib::formats::{angles::AngleTable, bvh};
+use mimu_calib::joints::LowerBodyAngles;
+use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
+use mimu_calib::skeleton::Skeleton;
+use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Vec3};
+
+/// Which sensor is on which segment (x-io's names on the crate's).
+const ON: [(&str, &str); 7] = [
+    ("pelvis", "pelvis"),
+    ("Right Upper Leg", "r_thigh"),
+    ("Right Lower Leg", "r_shank"),
+    ("Right Foot", "r_foot"),
+    ("Left Upper Leg", "l_thigh"),
+    ("Left Lower Leg", "l_shank"),
+    ("Left Foot", "l_foot"),
+];
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = std::fs::File::open(root.join("tests/data/ximu3/orientations_0_3s.csv"))?;
+    let recording = Recording::read_samples_resampled(file, 50.0, ResampleOptions::default())?;
+    println!(
+        "{} sensors, {} frames at 50 Hz",
+        recording.sensors.len(),
+        recording.frames.len()
+    );
+
+    // North-west-up: z up. The log starts standing still for 1.3 s.
+    let mut calibrator = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    for name in &recording.sensors {
+        let role = if name == "pelvis" {
+            Role::Reference
+        } else {
+            Role::Segment
+        };
+        calibrator.add_sensor(name, role)?;
+    }
+    calibrator.begin(Phase::NPose);
+    for (_, frame) in recording.frames.iter().filter(|(t, _)| *t < 1.2) {
+        calibrator.push(frame)?;
+    }
+    let calibration = calibrator.finish(Method::Static {
+        forward_in_reference: Vec3::NEG_Z,
+    })?;
+    println!("{}", calibration.report());
+
+    let rig = Skeleton::lower_body_for_height(1.75)?.bind(&calibration, &ON)?;
+    let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+    let mut angles = AngleTable::of::<LowerBodyAngles>();
+    let mut motion = String::new();
+    bvh::write_hierarchy(&mut motion, rig.skeleton())?;
+    bvh::write_motion_header(&mut motion, recording.frames.len(), 0.02)?;
+    for (t, frame) in &recording.frames {
+        calibration.apply(frame, &mut pose)?;
+        rig.solve(&pose, Vec3::new(0.0, 0.93, 0.0), &mut body)?;
+        angles.push(*t, &LowerBodyAngles::from_pose(rig.skeleton(), &body)?)?;
+        bvh::write_frame(&mut motion, rig.skeleton(), &body)?;
+    }
+    let out = root.join("target/ximu3");
+    std::fs::create_dir_all(&out)?;
+    let (mut csv, mut mot) = (String::new(), String::new());
+    angles.write_csv(&mut csv)?;
+    angles.write_mot(&mut mot, "x-IMU3 lower body")?;
+    std::fs::write(out.join("angles.csv"), csv)?;
+    std::fs::write(out.join("angles.mot"), mot)?;
+    std::fs::write(out.join("motion.bvh"), motion)?;
+    for joint in [
+        "r_hip_flexion_deg",
+        "r_knee_flexion_deg",
+        "r_ankle_dorsiflexion_deg",
+    ] {
+        let i = angles.columns.iter().position(|c| c == joint).unwrap_or(0);
+        let (lo, hi) = angles
+            .rows
+            .iter()
+            .map(|(_, v)| v[i])
+            .fold((f32::MAX, f32::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        println!("{joint}: {lo:.1} to {hi:.1}");
+    }
+    println!(
+        "wrote angles.csv, angles.mot and motion.bvh into {}",
+        out.display()
+    );
+    Ok(())
+}
