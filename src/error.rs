@@ -280,6 +280,11 @@ pub enum Error {
         /// The version this build reads and writes.
         supported: u32,
     },
+    /// A left-handed world where a right-handed one is needed.
+    LeftHandedWorld {
+        /// The world.
+        world: crate::world::World,
+    },
     /// A recording's sensors are not the ones expected (by a calibrator or
     /// a calibration): both lists, so that the missing and the extra names
     /// show.
@@ -481,6 +486,11 @@ impl fmt::Display for Error {
             ),
             Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
             Self::BadSavedCalibration { reason } => write!(f, "saved calibration: {reason}"),
+            Self::LeftHandedWorld { world } => write!(
+                f,
+                "the {world:?} world is left-handed: convert the orientations to a right-handed \
+                 world first (world::convert_orientation)"
+            ),
             Self::SensorsMismatch { expected, got } => {
                 let missing: Vec<&str> = expected
                     .iter()

@@ -621,3 +621,44 @@ proptest! {
         }
     }
 }
+
+/// A world given by name calibrates as its up vector does: in a north-east-
+/// down world (up is -z) a simulated session is recovered.
+#[test]
+fn a_named_world_calibrates_with_its_up() {
+    use mimu_calib::world::World;
+    let session = Session::generate(&SessionConfig {
+        up_glob: -Vec3::Z,
+        ..SessionConfig::default()
+    });
+    let mut cal =
+        Calibrator::in_world(World::Ned, CalibrationOptions::default()).expect("right-handed");
+    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+        cal.add_sensor(name, Session::role(i)).expect("distinct");
+    }
+    let p = &session.phases;
+    for (phase, range) in [
+        (Phase::NPose, &p.npose),
+        (Phase::Raise, &p.raise),
+        (Phase::TPose, &p.tpose),
+    ] {
+        cal.begin(phase);
+        for frame in session.frames(range.clone()) {
+            cal.push(frame).expect("valid");
+        }
+    }
+    let calibration = cal.finish(Method::Robust).expect("calibrates");
+    assert!(
+        angle_deg(
+            calibration.glob_from_body_n(),
+            session.truth.glob_from_body_n
+        ) < 0.5
+    );
+    assert_eq!(calibration.up_glob(), -Vec3::Z);
+    assert!(matches!(
+        Calibrator::in_world(World::Unreal, CalibrationOptions::default()),
+        Err(Error::LeftHandedWorld {
+            world: World::Unreal
+        })
+    ));
+}
