@@ -13,6 +13,7 @@ use mimu_calib::formats::{angles::AngleTable, bvh};
 use mimu_calib::joints::LowerBodyAngles;
 use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
 use mimu_calib::skeleton::Skeleton;
+use mimu_calib::world::World;
 use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Vec3};
 
 /// Which sensor is on which segment (x-io's names on the crate's).
@@ -36,8 +37,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         recording.frames.len()
     );
 
-    // North-west-up: z up. The log starts standing still for 1.3 s.
-    let mut calibrator = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    // x-io's world is north-west-up. The log starts standing still for 1.3 s.
+    let mut calibrator = Calibrator::in_world(World::Nwu, CalibrationOptions::default())?;
     for name in &recording.sensors {
         let role = if name == "pelvis" {
             Role::Reference
