@@ -9,7 +9,8 @@
 //! cargo run --release --example opensense            # writes into target/opensense/
 //! ```
 
-use mimu_calib::formats::{angles::AngleTable, bvh};
+use mimu_calib::formats::angles::AngleTable;
+use mimu_calib::formats::bvh::{BvhWriter, Front};
 use mimu_calib::joints::LowerBodyAngles;
 use mimu_calib::live::recording::Recording;
 use mimu_calib::skeleton::Skeleton;
@@ -58,14 +59,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rig = Skeleton::lower_body_for_height(1.75)?.bind(&calibration, &ON)?;
     let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
     let mut angles = AngleTable::of::<LowerBodyAngles>();
+    // facing +z: Blender's default import shows the subject from the front
+    let mut bvh = BvhWriter::new(rig.skeleton(), Front::PlusZ);
     let mut motion = String::new();
-    bvh::write_hierarchy(&mut motion, rig.skeleton())?;
-    bvh::write_motion_header(&mut motion, recording.frames.len(), 0.01)?;
+    bvh.write_hierarchy(&mut motion)?;
+    bvh.write_motion_header(&mut motion, recording.frames.len(), 0.01)?;
     for (t, frame) in &recording.frames {
         calibration.apply(frame, &mut pose)?;
         rig.solve(&pose, Vec3::new(0.0, 0.93, 0.0), &mut body)?;
         angles.push(*t, &LowerBodyAngles::from_pose(rig.skeleton(), &body)?)?;
-        bvh::write_frame(&mut motion, rig.skeleton(), &body)?;
+        bvh.write_frame(&mut motion, &body)?;
     }
 
     let out = root.join("target/opensense");

@@ -1,21 +1,25 @@
-//! BVH export: the written file parses back to the skeleton it describes
-//! and to the rotations and positions of every frame.
+//! BVH export: the written file, read by a small reader written from the
+//! BVH layout (test-only: channels in each joint's own order, forward
+//! kinematics from the offsets), gives back the skeleton, every frame's
+//! rotations and every joint's position; no common pose sits at a gimbal
+//! lock; angles are unwrapped; the subject faces the front asked for.
 
 mod common;
 
 use common::angle_deg;
 use mimu_calib::formats::bvh::{
-    rest_from_child, write_frame, write_hierarchy, write_motion_header,
+    BvhWriter, Front, rest_from_child, write_frame, write_hierarchy, write_motion_header,
 };
-use mimu_calib::glam::EulerRot;
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::skeleton::{Skeleton, SkeletonPose};
 use mimu_calib::{Quat, Vec3};
 
-/// A minimal BVH reader: joint names and offsets in file order, channel
-/// counts, and the motion's values.
+/// A minimal BVH reader: joint names, parents, offsets and channel names in
+/// file order, and the motion's values.
 struct Parsed {
     joints: Vec<(String, Vec3, usize)>,
+    parents: Vec<Option<usize>>,
+    channels: Vec<Vec<String>>,
     end_sites: usize,
     frames: usize,
     frame_time: f32,
@@ -26,6 +30,8 @@ fn parse(text: &str) -> Parsed {
     let mut lines = text.lines().map(str::trim);
     assert_eq!(lines.next(), Some("HIERARCHY"));
     let (mut joints, mut end_sites, mut depth) = (Vec::new(), 0, 0i32);
+    let (mut parents, mut channels, mut stack): (Vec<Option<usize>>, Vec<Vec<String>>, Vec<usize>) =
+        (Vec::new(), Vec::new(), Vec::new());
     let mut in_end = false;
     let mut name = String::new();
     let mut offset = Vec3::ZERO;
@@ -40,7 +46,11 @@ fn parse(text: &str) -> Parsed {
             Some("{") => depth += 1,
             Some("}") => {
                 depth -= 1;
-                in_end = false;
+                if in_end {
+                    in_end = false;
+                } else {
+                    stack.pop();
+                }
                 if depth == 0 {
                     break;
                 }
@@ -55,7 +65,10 @@ fn parse(text: &str) -> Parsed {
             Some("CHANNELS") if !in_end => {
                 let n: usize = words[1].parse().expect("count");
                 assert_eq!(words.len(), 2 + n);
+                parents.push(stack.last().copied());
+                stack.push(joints.len());
                 joints.push((name.clone(), offset, n));
+                channels.push(words[2..].iter().map(|w| (*w).to_string()).collect());
             }
             other => unreachable!("unexpected {other:?} in {line}"),
         }
@@ -82,11 +95,53 @@ fn parse(text: &str) -> Parsed {
         .collect();
     Parsed {
         joints,
+        parents,
+        channels,
         end_sites,
         frames,
         frame_time,
         motion,
     }
+}
+
+/// Joint `j`'s rotation in a motion line: its three channels, composed in
+/// the order its CHANNELS line names them (`Zrotation Yrotation Xrotation`
+/// is `Rz Ry Rx`).
+fn joint_rotation(p: &Parsed, line: &[f32], j: usize) -> Quat {
+    let first = 3 + 3 * j; // after the root's position
+    let rotations: Vec<&String> = p.channels[j]
+        .iter()
+        .filter(|c| c.ends_with("rotation"))
+        .collect();
+    assert_eq!(rotations.len(), 3);
+    rotations
+        .iter()
+        .enumerate()
+        .fold(Quat::IDENTITY, |q, (k, c)| {
+            let a = line[first + k].to_radians();
+            q * match c.as_str() {
+                "Xrotation" => Quat::from_rotation_x(a),
+                "Yrotation" => Quat::from_rotation_y(a),
+                _ => Quat::from_rotation_z(a),
+            }
+        })
+}
+
+/// Forward kinematics from the file alone: every joint's position.
+fn positions(p: &Parsed, line: &[f32]) -> Vec<Vec3> {
+    let mut world: Vec<(Quat, Vec3)> = Vec::with_capacity(p.joints.len());
+    for j in 0..p.joints.len() {
+        let local = joint_rotation(p, line, j);
+        let (q, at) = match p.parents[j] {
+            None => (local, Vec3::new(line[0], line[1], line[2])),
+            Some(parent) => {
+                let (pq, pat) = world[parent];
+                (pq * local, pat + pq * p.joints[j].1)
+            }
+        };
+        world.push((q, at));
+    }
+    world.into_iter().map(|(_, at)| at).collect()
 }
 
 #[test]
@@ -136,17 +191,31 @@ fn a_written_bvh_parses_back_to_its_skeleton_and_every_frames_rotations() {
             );
         }
         assert_eq!(p.joints[i].2, if seg.parent.is_none() { 6 } else { 3 });
+        if let Some(parent) = seg.parent {
+            assert_eq!(
+                p.parents[i].map(|k| names[k]),
+                Some(skeleton.segments()[parent].name.as_str())
+            );
+        }
     }
-    // each line: root position, then Z X Y degrees per joint in file order
+    // each line: root position, then each joint's angles in its channel order
     for (line, body) in p.motion.iter().zip(&poses) {
+        // forward kinematics from the file alone lands every joint where the rig put it
+        for (j, at) in positions(&p, line).into_iter().enumerate() {
+            let i = skeleton.segment_index(names[j]).expect("a segment");
+            assert!(
+                at.abs_diff_eq(body.joint_m[i], 1e-4),
+                "{} at {at}, rig {}",
+                names[j],
+                body.joint_m[i]
+            );
+        }
         assert_eq!(line.len(), 3 + 3 * 10);
         let root = skeleton.segment_index(names[0]).expect("root");
         assert!(Vec3::new(line[0], line[1], line[2]).abs_diff_eq(body.joint_m[root], 1e-5));
         for (j, name) in names.iter().enumerate() {
             let i = skeleton.segment_index(name).expect("a segment");
-            let [z, x, y] =
-                [line[3 + 3 * j], line[4 + 3 * j], line[5 + 3 * j]].map(f32::to_radians);
-            let read_back = Quat::from_euler(EulerRot::ZXY, z, x, y);
+            let read_back = joint_rotation(&p, line, j);
             // 6 decimals of a degree
             assert!(
                 angle_deg(read_back, rest_from_child(&skeleton, body, i)) < 1e-4,
@@ -185,4 +254,185 @@ fn the_n_pose_frame_is_all_zero_angles() {
     let mut short = body.clone();
     short.scene_from_seg.pop();
     assert!(write_frame(&mut String::new(), &skeleton, &short).is_err());
+}
+
+/// A pose built by hand: every segment as in N-pose but `turned` (scene
+/// orientations), positions by the rig's own forward kinematics.
+fn pose_of(skeleton: &Skeleton, turned: &[(&str, Quat)], root_turn: Quat) -> SkeletonPose {
+    let n = skeleton.segments().len();
+    let mut scene_from_seg = vec![root_turn; n];
+    for (name, q) in turned {
+        let i = skeleton.segment_index(name).expect("a segment");
+        scene_from_seg[i] = root_turn * *q;
+    }
+    // positions: parent's joint + parent's turn * origin
+    let mut joint_m = vec![Vec3::ZERO; n];
+    let mut end_m = vec![Vec3::ZERO; n];
+    for (i, seg) in skeleton.segments().iter().enumerate() {
+        joint_m[i] = seg.parent.map_or(Vec3::new(0.0, 0.9, 0.0), |p| {
+            joint_m[p] + scene_from_seg[p] * seg.origin_m
+        });
+        end_m[i] = joint_m[i] + scene_from_seg[i] * seg.direction * seg.length_m;
+    }
+    let parent_from_child = (0..n)
+        .map(|i| {
+            skeleton.segments()[i]
+                .parent
+                .map_or(scene_from_seg[i], |p| {
+                    scene_from_seg[p].conjugate() * scene_from_seg[i]
+                })
+        })
+        .collect();
+    SkeletonPose {
+        scene_from_seg,
+        parent_from_child,
+        joint_m,
+        end_m,
+    }
+}
+
+/// The middle angle of every joint's channels, degrees.
+fn middle_angles(line: &str) -> Vec<f32> {
+    let v: Vec<f32> = line
+        .split_whitespace()
+        .map(|w| w.parse().expect("number"))
+        .collect();
+    v[3..].chunks(3).map(|c| c[1]).collect()
+}
+
+#[test]
+fn t_pose_raised_arms_walking_and_turning_are_far_from_gimbal_lock() {
+    let deg = |d: f32| d.to_radians();
+    for skeleton in [
+        Skeleton::paper_ten_link(),
+        Skeleton::full_body_for_height(1.75).expect("valid"),
+    ] {
+        let arms_out = [
+            ("r_upper_arm", Quat::from_rotation_x(deg(-90.0))),
+            ("r_forearm", Quat::from_rotation_x(deg(-90.0))),
+            ("l_upper_arm", Quat::from_rotation_x(deg(90.0))),
+            ("l_forearm", Quat::from_rotation_x(deg(90.0))),
+        ];
+        let arms_forward = [
+            ("r_upper_arm", Quat::from_rotation_z(deg(90.0))),
+            ("r_forearm", Quat::from_rotation_z(deg(90.0))),
+            ("l_upper_arm", Quat::from_rotation_z(deg(90.0))),
+            ("l_forearm", Quat::from_rotation_z(deg(90.0))),
+        ];
+        let stride = [
+            ("r_thigh", Quat::from_rotation_z(deg(30.0))),
+            ("r_shank", Quat::from_rotation_z(deg(-30.0))),
+            ("l_thigh", Quat::from_rotation_z(deg(-20.0))),
+            ("l_shank", Quat::from_rotation_z(deg(-60.0))),
+        ];
+        for front in [Front::PlusX, Front::PlusZ] {
+            for heading in [0.0, 90.0, 179.0, -135.0] {
+                let turn = Quat::from_rotation_y(deg(heading));
+                for (what, turned) in [
+                    ("T-pose", &arms_out[..]),
+                    ("arms forward", &arms_forward[..]),
+                    ("walking", &stride[..]),
+                ] {
+                    let pose = pose_of(&skeleton, turned, turn);
+                    let mut line = String::new();
+                    BvhWriter::new(&skeleton, front)
+                        .write_frame(&mut line, &pose)
+                        .expect("string");
+                    for (j, m) in middle_angles(&line).iter().enumerate() {
+                        assert!(
+                            m.abs() < 60.0,
+                            "{front:?} {what} heading {heading}: joint {j} middle {m}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn angles_are_unwrapped_from_frame_to_frame() {
+    let skeleton = Skeleton::paper_ten_link();
+    let mut bvh = BvhWriter::new(&skeleton, Front::PlusZ);
+    let (mut unwrapped, mut raw) = (Vec::new(), Vec::new());
+    // two whole turns about up, 5 degrees a frame
+    for k in 0..144 {
+        let pose = pose_of(
+            &skeleton,
+            &[],
+            Quat::from_rotation_y((5.0 * k as f32).to_radians()),
+        );
+        let (mut a, mut b) = (String::new(), String::new());
+        bvh.write_frame(&mut a, &pose).expect("string");
+        BvhWriter::new(&skeleton, Front::PlusZ)
+            .write_frame(&mut b, &pose)
+            .expect("string");
+        let first_angle = |l: &str| {
+            l.split_whitespace()
+                .nth(3)
+                .expect("a value")
+                .parse::<f32>()
+                .expect("number")
+        };
+        unwrapped.push(first_angle(&a));
+        raw.push(first_angle(&b));
+    }
+    let biggest_step = |v: &[f32]| {
+        v.windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0f32, f32::max)
+    };
+    assert!(
+        biggest_step(&unwrapped) < 5.1,
+        "{}",
+        biggest_step(&unwrapped)
+    );
+    assert!(biggest_step(&raw) > 300.0, "each frame on its own wraps");
+    assert!(
+        (unwrapped[143] - unwrapped[0] - 715.0).abs() < 0.1,
+        "{}",
+        unwrapped[143]
+    );
+}
+
+#[test]
+fn the_subject_faces_the_front_asked_for() {
+    // arms raised forward: the hands are in front of the shoulders
+    let skeleton = Skeleton::paper_ten_link();
+    let pose = pose_of(
+        &skeleton,
+        &[
+            ("r_upper_arm", Quat::from_rotation_z(90f32.to_radians())),
+            ("r_forearm", Quat::from_rotation_z(90f32.to_radians())),
+        ],
+        Quat::IDENTITY,
+    );
+    for (front, forward, right) in [
+        (Front::PlusX, Vec3::X, Vec3::Z),
+        (Front::PlusZ, Vec3::Z, -Vec3::X),
+    ] {
+        let mut w = BvhWriter::new(&skeleton, front);
+        let mut text = String::new();
+        w.write_hierarchy(&mut text).expect("string");
+        w.write_motion_header(&mut text, 1, 0.01).expect("string");
+        w.write_frame(&mut text, &pose).expect("string");
+        let p = parse(&text);
+        let at = positions(&p, &p.motion[0]);
+        let joint = |name: &str| {
+            at[p.joints
+                .iter()
+                .position(|(n, _, _)| n == name)
+                .expect("there")]
+        };
+        let elbow_from_shoulder = joint("r_forearm") - joint("r_upper_arm");
+        assert!(
+            elbow_from_shoulder.normalize().abs_diff_eq(forward, 1e-4),
+            "{front:?}: {elbow_from_shoulder}"
+        );
+        let shoulder_from_thorax = joint("r_upper_arm") - joint("thorax");
+        assert!(
+            shoulder_from_thorax.dot(right) > 0.1,
+            "{front:?}: the right shoulder is to the right"
+        );
+    }
 }

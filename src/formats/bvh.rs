@@ -4,24 +4,41 @@
 //! ```text
 //! HIERARCHY                       the skeleton at rest (N-pose), depth first:
 //! ROOT pelvis                     OFFSET    a segment's origin from its parent's joint,
-//! {                                         in metres, body frame at N-pose
-//!   OFFSET 0 0 0                  CHANNELS  root: Xposition Yposition Zposition, then
-//!   CHANNELS 6 Xposition ...                every joint: Zrotation Xrotation Yrotation
-//!   JOINT thorax { ... }          End Site  a leaf segment's end (direction * length)
-//! }
+//! {                                         in metres
+//!   OFFSET 0 0 0                  CHANNELS  root: Xposition Yposition Zposition and its
+//!   CHANNELS 6 Xposition ...                rotation channels; every joint: three
+//!   JOINT thorax { ... }                    rotation channels, in its own order
+//! }                               End Site  a leaf segment's end (direction * length)
 //! MOTION
 //! Frames: 2                       one line per frame: the root's position (metres),
-//! Frame Time: 0.010000            then every joint's Z, X, Y angles (degrees)
-//! 0.0 0.9 0.0 0.0 0.0 0.0 ...
+//! Frame Time: 0.010000            then every joint's angles (degrees), in the order
+//! 0.0 0.9 0.0 0.0 0.0 0.0 ...     its CHANNELS line names them
 //! ```
 //!
 //! A joint's rotation is its segment's, relative to its parent's, about
 //! the rest pose: `rest_from_child = A_parent^-1 * A_child` with
 //! `A = scene_from_seg * seg_from_body(N)` (the segment's frame turned back
 //! to the body frame it had in N-pose, so that N-pose is all zeros). The
-//! channel order Z X Y means `rest_from_child = Rz(z) * Rx(x) * Ry(y)`,
-//! glam's [`EulerRot::ZXY`]. The scene frame is y up
-//! (x forward, z right), as BVH expects.
+//! channels `Zrotation Yrotation Xrotation` mean `rest_from_child = Rz(z)
+//! Ry(y) Rx(x)`, glam's [`EulerRot::ZYX`].
+//!
+//! **Channel orders** are chosen per joint so that no common pose sits at a
+//! gimbal lock (the middle angle at 90 degrees, where the first and last
+//! mix and jump): the middle axis is the segment's own long axis, about
+//! which no joint turns 90 degrees (arms, legs, trunk, head: `Z Y X`, with
+//! flexion first; the feet, along the forward axis: `Z X Y`); the root
+//! turns about up first (`Y Z X`), so that turning around is its first
+//! angle. A T-pose, arms raised forward, walking and turning are all far
+//! from a lock (tested).
+//!
+//! **Angles are unwrapped** by [`BvhWriter`]: each is written within 180
+//! degrees of its value in the frame before, so that nothing interpolating
+//! channels sees a jump of 360.
+//!
+//! **Front.** The scene is y up; [`Front`] says where the subject faces:
+//! `+x` (the crate's body frame as it is) or `+z` (the convention of most
+//! mocap BVH files, and what Blender's default import shows from the front,
+//! facing the viewer at -y).
 
 use alloc::vec::Vec;
 use core::fmt::{self, Write};
@@ -49,8 +66,323 @@ fn depth_first(skeleton: &Skeleton) -> Vec<usize> {
     order
 }
 
-/// Writes the `HIERARCHY` section: every segment as a joint, leaves with an
-/// `End Site`.
+/// Where the subject faces in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Front {
+    /// Facing +x, right toward +z: the crate's body frame as it is.
+    #[default]
+    PlusX,
+    /// Facing +z, right toward -x: most mocap BVH files; Blender's default
+    /// import then shows the subject from the front (facing -y).
+    PlusZ,
+}
+
+impl Front {
+    /// `file_from_scene`: the turn about up from the scene to the file.
+    fn file_from_scene(self) -> Quat {
+        match self {
+            Self::PlusX => Quat::IDENTITY,
+            Self::PlusZ => Quat::from_rotation_y(-core::f32::consts::FRAC_PI_2),
+        }
+    }
+}
+
+/// An axis of the file's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    /// The file-frame axis closest to `v`.
+    fn of(v: glam::Vec3) -> Self {
+        let a = v.abs();
+        if a.y >= a.x && a.y >= a.z {
+            Self::Y
+        } else if a.x >= a.z {
+            Self::X
+        } else {
+            Self::Z
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Self::X => "Xrotation",
+            Self::Y => "Yrotation",
+            Self::Z => "Zrotation",
+        }
+    }
+}
+
+/// The Euler sequence of three distinct axes.
+fn euler(order: [Axis; 3]) -> EulerRot {
+    use Axis::{X, Y, Z};
+    match order {
+        [X, Y, Z] => EulerRot::XYZ,
+        [X, Z, Y] => EulerRot::XZY,
+        [Y, X, Z] => EulerRot::YXZ,
+        [Y, Z, X] => EulerRot::YZX,
+        [Z, X, Y] => EulerRot::ZXY,
+        _ => EulerRot::ZYX,
+    }
+}
+
+/// Writes a skeleton's animation as BVH: the hierarchy, the motion header,
+/// then a frame at a time, each joint in its own channel order and every
+/// angle unwrapped against the frame before (see the [module docs](self)).
+#[derive(Debug, Clone)]
+pub struct BvhWriter {
+    skeleton: Skeleton,
+    front: Front,
+    order: Vec<usize>,
+    channels: Vec<[Axis; 3]>,
+    previous: Option<Vec<f32>>,
+}
+
+impl BvhWriter {
+    /// A writer for `skeleton`, the subject facing `front` in the file.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::bvh::{BvhWriter, Front};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let w = BvhWriter::new(&Skeleton::paper_ten_link(), Front::PlusZ);
+    /// let mut text = String::new();
+    /// w.write_hierarchy(&mut text)?;
+    /// assert!(text.contains("JOINT r_upper_arm"));
+    /// // facing +z, the right shoulder is toward -x
+    /// assert!(text.contains("OFFSET -0.226625 0.329000 0.000000"));
+    /// # Ok::<(), core::fmt::Error>(())
+    /// ```
+    #[must_use]
+    pub fn new(skeleton: &Skeleton, front: Front) -> Self {
+        let r = front.file_from_scene();
+        let right = Axis::of(r * glam::Vec3::Z);
+        let forward = Axis::of(r * glam::Vec3::X);
+        let order = depth_first(skeleton);
+        let channels = order
+            .iter()
+            .map(|&i| {
+                let seg = &skeleton.segments()[i];
+                if seg.parent.is_none() {
+                    return [Axis::Y, right, forward];
+                }
+                let along = Axis::of(r * seg.seg_from_body_n.conjugate() * seg.direction);
+                match along {
+                    Axis::Y => [right, Axis::Y, forward],
+                    a if a == forward => [right, forward, Axis::Y],
+                    _ => [forward, right, Axis::Y],
+                }
+            })
+            .collect();
+        Self {
+            skeleton: skeleton.clone(),
+            front,
+            order,
+            channels,
+            previous: None,
+        }
+    }
+
+    /// Writes the `HIERARCHY` section: every segment as a joint, leaves
+    /// with an `End Site`.
+    ///
+    /// # Errors
+    ///
+    /// Whatever `out` returns.
+    ///
+    /// # Example
+    ///
+    /// See [`BvhWriter::new`].
+    pub fn write_hierarchy(&self, out: &mut impl Write) -> fmt::Result {
+        let segments = self.skeleton.segments();
+        let r = self.front.file_from_scene();
+        writeln!(out, "HIERARCHY")?;
+        let depth = |mut i: usize| {
+            let mut d = 0;
+            while let Some(p) = segments[i].parent {
+                i = p;
+                d += 1;
+            }
+            d
+        };
+        let pad = |out: &mut dyn Write, d: usize| -> fmt::Result {
+            for _ in 0..d {
+                out.write_str("  ")?;
+            }
+            Ok(())
+        };
+        let mut open: Vec<usize> = Vec::new();
+        for (k, &i) in self.order.iter().enumerate() {
+            let seg = &segments[i];
+            let d = depth(i);
+            while open.len() > d {
+                open.pop();
+                pad(out, open.len())?;
+                writeln!(out, "}}")?;
+            }
+            pad(out, d)?;
+            if seg.parent.is_none() {
+                writeln!(out, "ROOT {}", seg.name)?;
+            } else {
+                writeln!(out, "JOINT {}", seg.name)?;
+            }
+            pad(out, d)?;
+            writeln!(out, "{{")?;
+            let o = if seg.parent.is_none() {
+                glam::Vec3::ZERO
+            } else {
+                r * seg.origin_m
+            };
+            pad(out, d + 1)?;
+            writeln!(out, "OFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z)?;
+            pad(out, d + 1)?;
+            let [a, b, c] = self.channels[k].map(Axis::name);
+            if seg.parent.is_none() {
+                writeln!(out, "CHANNELS 6 Xposition Yposition Zposition {a} {b} {c}")?;
+            } else {
+                writeln!(out, "CHANNELS 3 {a} {b} {c}")?;
+            }
+            if !segments.iter().any(|s| s.parent == Some(i)) {
+                let e = r * (seg.direction * seg.length_m);
+                pad(out, d + 1)?;
+                writeln!(out, "End Site")?;
+                pad(out, d + 1)?;
+                writeln!(out, "{{")?;
+                pad(out, d + 2)?;
+                writeln!(out, "OFFSET {:.6} {:.6} {:.6}", e.x, e.y, e.z)?;
+                pad(out, d + 1)?;
+                writeln!(out, "}}")?;
+            }
+            open.push(i);
+        }
+        while open.pop().is_some() {
+            pad(out, open.len())?;
+            writeln!(out, "}}")?;
+        }
+        Ok(())
+    }
+
+    /// Writes the `MOTION` header: the number of frames and the frame time
+    /// in seconds.
+    ///
+    /// # Errors
+    ///
+    /// Whatever `out` returns.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{formats::bvh::{BvhWriter, Front}, skeleton::Skeleton};
+    ///
+    /// let mut text = String::new();
+    /// BvhWriter::new(&Skeleton::paper_ten_link(), Front::PlusX).write_motion_header(&mut text, 3, 0.01)?;
+    /// assert_eq!(text, "MOTION\nFrames: 3\nFrame Time: 0.010000\n");
+    /// # Ok::<(), core::fmt::Error>(())
+    /// ```
+    pub fn write_motion_header(
+        &self,
+        out: &mut impl Write,
+        frames: usize,
+        frame_time_s: f32,
+    ) -> fmt::Result {
+        write_motion_header(out, frames, frame_time_s)
+    }
+
+    /// Writes one `MOTION` line for `pose`: the root's position, then every
+    /// joint's angles in degrees, depth first, each unwrapped against the
+    /// frame before.
+    ///
+    /// # Errors
+    ///
+    /// Whatever `out` returns; [`fmt::Error`] if `pose` has another number
+    /// of segments than the skeleton.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::formats::bvh::{BvhWriter, Front};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+    /// let mut bvh = BvhWriter::new(rig.skeleton(), Front::PlusZ);
+    /// let mut text = String::new();
+    /// bvh.write_hierarchy(&mut text).expect("a String takes all");
+    /// bvh.write_motion_header(&mut text, session.n_frames(), 0.01).expect("a String takes all");
+    /// for k in 0..session.n_frames() {
+    ///     calibration.apply(session.frame(k), &mut pose)?;
+    ///     rig.solve(&pose, Vec3::new(0.0, 0.9, 0.0), &mut body)?;
+    ///     bvh.write_frame(&mut text, &body).expect("a String takes all");
+    /// }
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn write_frame(&mut self, out: &mut impl Write, pose: &SkeletonPose) -> fmt::Result {
+        let values = self.values(pose)?;
+        let line = match self.previous.take() {
+            Some(previous) if previous.len() == values.len() => values
+                .iter()
+                .zip(&previous)
+                .enumerate()
+                .map(|(k, (&v, &p))| if k < 3 { v } else { unwrap_deg(v, p) })
+                .collect(),
+            _ => values,
+        };
+        let mut first = true;
+        for v in &line {
+            if !first {
+                out.write_char(' ')?;
+            }
+            first = false;
+            write!(out, "{v:.6}")?;
+        }
+        self.previous = Some(line);
+        writeln!(out)
+    }
+
+    /// The frame's values, before unwrapping.
+    fn values(&self, pose: &SkeletonPose) -> Result<Vec<f32>, fmt::Error> {
+        let n = self.skeleton.segments().len();
+        if pose.scene_from_seg.len() != n || pose.joint_m.len() != n {
+            return Err(fmt::Error);
+        }
+        let r = self.front.file_from_scene();
+        let mut v = Vec::with_capacity(3 + 3 * n);
+        if let Some(&root) = self.order.first() {
+            let p = r * pose.joint_m[root];
+            v.extend([p.x, p.y, p.z]);
+        }
+        for (k, &i) in self.order.iter().enumerate() {
+            // the rotation seen in the file's frame
+            let q = crate::rotation::canonical(
+                r * rest_from_child(&self.skeleton, pose, i) * r.conjugate(),
+            );
+            let (a, b, c) = q.to_euler(euler(self.channels[k]));
+            v.extend([a, b, c].map(f32::to_degrees));
+        }
+        Ok(v)
+    }
+}
+
+/// `v` moved by whole turns to within 180 degrees of `previous`.
+fn unwrap_deg(v: f32, previous: f32) -> f32 {
+    let turns = crate::math::floor_f64(f64::from((previous - v + 180.0) / 360.0));
+    #[allow(clippy::cast_possible_truncation)]
+    let shifted = v + (turns * 360.0) as f32;
+    shifted
+}
+
+/// Writes the `HIERARCHY` section, the subject facing +x ([`Front::PlusX`]);
+/// see [`BvhWriter::write_hierarchy`].
 ///
 /// # Errors
 ///
@@ -68,75 +400,7 @@ fn depth_first(skeleton: &Skeleton) -> Vec<usize> {
 /// # Ok::<(), core::fmt::Error>(())
 /// ```
 pub fn write_hierarchy(out: &mut impl Write, skeleton: &Skeleton) -> fmt::Result {
-    let segments = skeleton.segments();
-    writeln!(out, "HIERARCHY")?;
-    // Depth first, closing braces as the depth falls.
-    let order = depth_first(skeleton);
-    let depth = |mut i: usize| {
-        let mut d = 0;
-        while let Some(p) = segments[i].parent {
-            i = p;
-            d += 1;
-        }
-        d
-    };
-    let pad = |out: &mut dyn Write, d: usize| -> fmt::Result {
-        for _ in 0..d {
-            out.write_str("  ")?;
-        }
-        Ok(())
-    };
-    let mut open: Vec<usize> = Vec::new();
-    for &i in &order {
-        let seg = &segments[i];
-        let d = depth(i);
-        while open.len() > d {
-            open.pop();
-            pad(out, open.len())?;
-            writeln!(out, "}}")?;
-        }
-        pad(out, d)?;
-        if seg.parent.is_none() {
-            writeln!(out, "ROOT {}", seg.name)?;
-        } else {
-            writeln!(out, "JOINT {}", seg.name)?;
-        }
-        pad(out, d)?;
-        writeln!(out, "{{")?;
-        let o = if seg.parent.is_none() {
-            glam::Vec3::ZERO
-        } else {
-            seg.origin_m
-        };
-        pad(out, d + 1)?;
-        writeln!(out, "OFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z)?;
-        pad(out, d + 1)?;
-        if seg.parent.is_none() {
-            writeln!(
-                out,
-                "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
-            )?;
-        } else {
-            writeln!(out, "CHANNELS 3 Zrotation Xrotation Yrotation")?;
-        }
-        if !segments.iter().any(|s| s.parent == Some(i)) {
-            let e = seg.direction * seg.length_m;
-            pad(out, d + 1)?;
-            writeln!(out, "End Site")?;
-            pad(out, d + 1)?;
-            writeln!(out, "{{")?;
-            pad(out, d + 2)?;
-            writeln!(out, "OFFSET {:.6} {:.6} {:.6}", e.x, e.y, e.z)?;
-            pad(out, d + 1)?;
-            writeln!(out, "}}")?;
-        }
-        open.push(i);
-    }
-    while open.pop().is_some() {
-        pad(out, open.len())?;
-        writeln!(out, "}}")?;
-    }
-    Ok(())
+    BvhWriter::new(skeleton, Front::PlusX).write_hierarchy(out)
 }
 
 /// Writes the `MOTION` header: the number of frames and the frame time in
@@ -161,7 +425,8 @@ pub fn write_motion_header(out: &mut impl Write, frames: usize, frame_time_s: f3
 }
 
 /// The joint rotation written for segment `i`: `A_parent^-1 * A_child`,
-/// `A = scene_from_seg * seg_from_body(N)` (for the root, `A_root`).
+/// `A = scene_from_seg * seg_from_body(N)` (for the root, `A_root`), in the
+/// scene's frame ([`Front::PlusX`]).
 ///
 /// # Panics
 ///
@@ -193,8 +458,8 @@ pub fn rest_from_child(skeleton: &Skeleton, pose: &SkeletonPose, i: usize) -> Qu
     }
 }
 
-/// Writes one `MOTION` line: the root's position, then every joint's Z, X,
-/// Y angles in degrees, depth first.
+/// Writes one `MOTION` line, the subject facing +x, without unwrapping
+/// (each frame on its own; [`BvhWriter`] unwraps a whole animation).
 ///
 /// # Errors
 ///
@@ -223,30 +488,5 @@ pub fn rest_from_child(skeleton: &Skeleton, pose: &SkeletonPose, i: usize) -> Qu
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
 pub fn write_frame(out: &mut impl Write, skeleton: &Skeleton, pose: &SkeletonPose) -> fmt::Result {
-    let n = skeleton.segments().len();
-    if pose.scene_from_seg.len() != n || pose.joint_m.len() != n {
-        return Err(fmt::Error);
-    }
-    let order = depth_first(skeleton);
-    let mut first = true;
-    let mut value = |out: &mut dyn Write, v: f32| -> fmt::Result {
-        if !first {
-            out.write_char(' ')?;
-        }
-        first = false;
-        write!(out, "{v:.6}")
-    };
-    if let Some(&root) = order.first() {
-        let p = pose.joint_m[root];
-        for v in [p.x, p.y, p.z] {
-            value(out, v)?;
-        }
-    }
-    for &i in &order {
-        let (z, x, y) = rest_from_child(skeleton, pose, i).to_euler(EulerRot::ZXY);
-        for v in [z, x, y] {
-            value(out, v.to_degrees())?;
-        }
-    }
-    writeln!(out)
+    BvhWriter::new(skeleton, Front::PlusX).write_frame(out, pose)
 }
