@@ -192,7 +192,8 @@ pub enum Error {
         /// The sensor's name.
         sensor: String,
     },
-    /// A malformed line of a CSV recording.
+    /// A malformed line of a recording (CSV, or an OpenSim table) or a
+    /// table of angles.
     BadCsvLine {
         /// The line, 1-based (the header is line 1).
         line: usize,

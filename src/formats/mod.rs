@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
+//! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `csv` | in and out |
 //!
 //! Recordings of sensor orientations, in the crate's CSV, are read and
 //! written by [`live::recording`](crate::live) (feature `csv`).
@@ -15,3 +16,6 @@
 
 pub mod angles;
 pub mod bvh;
+#[cfg(feature = "csv")]
+#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+pub mod sto;
