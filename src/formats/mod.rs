@@ -7,6 +7,7 @@
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
 //! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `csv` | in and out |
+//! | `xsens` | Xsens MT Manager text exports, one file per sensor, and (feature `xml`) OpenSense's `myIMUMappings.xml`; feature `csv` | in |
 //!
 //! Recordings of sensor orientations, in the crate's CSV, are read and
 //! written by [`live::recording`](crate::live) (feature `csv`).
@@ -19,3 +20,6 @@ pub mod bvh;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod sto;
+#[cfg(feature = "csv")]
+#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+pub mod xsens;

@@ -1,0 +1,365 @@
+//! Xsens MT Manager text exports (feature `csv`): one file per sensor, as
+//! OpenSense's example has them (`IMUData/*.txt`), combined into one
+//! recording by their packet counters and a name per sensor; and, with the
+//! feature `xml`, OpenSense's `myIMUMappings.xml`, which gives those names.
+//!
+//! ```text
+//! // Update Rate: 100.0Hz                       comment lines: the rate is read
+//! PacketCounter\tSampleTimeFine\t...\tMat[1][1]\tMat[2][1]\tMat[3][1]\tMat[1][2]\t...
+//! 00472\t\t...\t-0.938789\t0.344369\t0.009194\t0.303103\t...
+//! ```
+//!
+//! Columns are tab-separated, empty fields allowed. The orientation is
+//! `glob_from_sensor`, from the quaternion columns `Quat_q0 .. Quat_q3`
+//! (w x y z) or from the rotation matrix `Mat[r][c]` (row `r`, column `c`;
+//! Xsens lists it column by column). Times come from the packet counter
+//! (which wraps at 65536) and the rate.
+
+use std::io::{BufRead, Read};
+#[cfg(feature = "xml")]
+use std::string::String;
+use std::string::ToString;
+use std::vec::Vec;
+
+use glam::{Mat3, Quat, Vec3};
+
+use crate::error::Error;
+use crate::live::recording::Recording;
+use crate::rotation::canonical;
+
+fn bad(line: usize, reason: impl ToString) -> Error {
+    Error::BadCsvLine {
+        line,
+        reason: reason.to_string(),
+    }
+}
+
+/// One sensor's text export.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct XsensText {
+    /// The `// Update Rate: ...Hz` comment, if there is one.
+    pub rate_hz: Option<f64>,
+    /// Every row's packet counter, unwrapped (it counts on past 65535).
+    pub packet_counter: Vec<u64>,
+    /// Every row's `glob_from_sensor`.
+    pub glob_from_sensor: Vec<Quat>,
+    /// Every row's specific force (`Acc_X`, `Acc_Y`, `Acc_Z`, m/s²), where
+    /// the file has it.
+    pub acc: Vec<Option<Vec3>>,
+}
+
+/// Where the orientation is in a row.
+enum Orientation {
+    Quat([usize; 4]),
+    /// `Mat[r][c]` at `[r][c]` (0-based).
+    Matrix([[usize; 3]; 3]),
+}
+
+/// Reads one sensor's text export.
+///
+/// # Errors
+///
+/// [`Error::BadCsvLine`] naming the line for: no column line, no
+/// `PacketCounter`, no orientation columns, a row of another width, a
+/// number that does not parse, a matrix that is not a rotation, a counter
+/// that goes back; [`Error::Io`] if reading fails.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::xsens::read_xsens_txt;
+///
+/// let file = "// Update Rate: 100.0Hz\nPacketCounter\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n00001\t1\t0\t0\t0\n00002\t0.6\t0.8\t0\t0\n";
+/// let x = read_xsens_txt(file.as_bytes())?;
+/// assert_eq!((x.rate_hz, x.packet_counter.clone()), (Some(100.0), vec![1, 2]));
+/// assert_eq!(x.glob_from_sensor[1].x, 0.8);
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
+    let reader = std::io::BufReader::new(input);
+    let mut out = XsensText::default();
+    let mut columns: Option<(usize, usize, Orientation, Option<[usize; 3]>)> = None;
+    let mut last_raw: Option<u64> = None;
+    let mut wraps = 0u64;
+    for (k, text) in reader.lines().enumerate() {
+        let line = k + 1;
+        let text = text.map_err(|e| Error::Io {
+            reason: e.to_string(),
+        })?;
+        let text = text.trim_end_matches('\r');
+        if let Some(comment) = text.strip_prefix("//") {
+            if let Some(rate) = comment.trim().strip_prefix("Update Rate:") {
+                let rate = rate.trim().trim_end_matches("Hz").trim();
+                out.rate_hz = rate.parse().ok();
+            }
+            continue;
+        }
+        if text.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = text.split('\t').collect();
+        let Some((width, counter, orientation, acc)) = &columns else {
+            let at = |name: &str| fields.iter().position(|f| f.trim() == name);
+            let counter =
+                at("PacketCounter").ok_or_else(|| bad(line, "no PacketCounter column"))?;
+            let quat = ["Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"].map(at);
+            let orientation = if let [Some(w), Some(x), Some(y), Some(z)] = quat {
+                Orientation::Quat([w, x, y, z])
+            } else {
+                let mut m = [[0usize; 3]; 3];
+                for (r, row) in m.iter_mut().enumerate() {
+                    for (c, slot) in row.iter_mut().enumerate() {
+                        *slot =
+                            at(&std::format!("Mat[{}][{}]", r + 1, c + 1)).ok_or_else(|| {
+                                bad(
+                                    line,
+                                    "no orientation columns (Quat_q0..Quat_q3 or Mat[r][c])",
+                                )
+                            })?;
+                    }
+                }
+                Orientation::Matrix(m)
+            };
+            let acc = match ["Acc_X", "Acc_Y", "Acc_Z"].map(at) {
+                [Some(x), Some(y), Some(z)] => Some([x, y, z]),
+                _ => None,
+            };
+            columns = Some((fields.len(), counter, orientation, acc));
+            continue;
+        };
+        if fields.len() != *width {
+            return Err(bad(
+                line,
+                std::format!("{} fields, expected {width}", fields.len()),
+            ));
+        }
+        let number = |i: usize| -> Result<f32, Error> {
+            let f = fields[i].trim();
+            let v: f32 = f.parse().map_err(|_| {
+                bad(
+                    line,
+                    std::format!("field {} ({f:?}) is not a number", i + 1),
+                )
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(line, std::format!("field {} is not finite", i + 1)))
+            }
+        };
+        let raw: u64 = fields[*counter]
+            .trim()
+            .parse()
+            .map_err(|_| bad(line, "the PacketCounter is not a whole number"))?;
+        // 16 bits that wrap: a step back of more than half the range is a wrap
+        if let Some(last) = last_raw {
+            if raw < last && last - raw > 32_768 {
+                wraps += 1;
+            } else if raw <= last {
+                return Err(bad(
+                    line,
+                    std::format!("PacketCounter {raw} does not increase from {last}"),
+                ));
+            }
+        }
+        last_raw = Some(raw);
+        out.packet_counter.push(raw + wraps * 65_536);
+        let q = match orientation {
+            Orientation::Quat([w, x, y, z]) => {
+                Quat::from_xyzw(number(*x)?, number(*y)?, number(*z)?, number(*w)?)
+            }
+            Orientation::Matrix(m) => {
+                let mut cols = [Vec3::ZERO; 3];
+                for (c, col) in cols.iter_mut().enumerate() {
+                    *col = Vec3::new(number(m[0][c])?, number(m[1][c])?, number(m[2][c])?);
+                }
+                let mat = Mat3::from_cols(cols[0], cols[1], cols[2]);
+                let orthonormal = (mat.transpose() * mat).abs_diff_eq(Mat3::IDENTITY, 1e-3);
+                if !(orthonormal && mat.determinant() > 0.0) {
+                    return Err(bad(line, "the rotation matrix is not a rotation"));
+                }
+                Quat::from_mat3(&mat).normalize()
+            }
+        };
+        out.glob_from_sensor.push(canonical(q));
+        out.acc.push(match acc {
+            Some([x, y, z]) => Some(Vec3::new(number(*x)?, number(*y)?, number(*z)?)),
+            None => None,
+        });
+    }
+    if columns.is_none() {
+        return Err(bad(1, "no column line: not an Xsens text export"));
+    }
+    Ok(out)
+}
+
+/// One recording from several sensors' exports, each with its name: the
+/// frames whose packet counter every sensor has (others dropped and
+/// counted in [`Recording::dropped_frames`], as a ragged end is), times in
+/// seconds from the first such counter at `rate_hz`.
+///
+/// # Errors
+///
+/// [`Error::BadCsvLine`] (line 1) for a rate that is not positive and
+/// finite, or no sensors.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::xsens::{combine, read_xsens_txt};
+///
+/// let a = "PacketCounter\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n1\t1\t0\t0\t0\n2\t1\t0\t0\t0\n3\t1\t0\t0\t0\n";
+/// let b = "PacketCounter\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n1\t1\t0\t0\t0\n2\t1\t0\t0\t0\n";
+/// let r = combine(&[("a", read_xsens_txt(a.as_bytes())?), ("b", read_xsens_txt(b.as_bytes())?)], 100.0)?;
+/// assert_eq!((r.frames.len(), r.dropped_frames, r.frames[1].0), (2, 1, 0.01));
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording, Error> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0) || sensors.is_empty() {
+        return Err(bad(
+            1,
+            "no sensors, or a rate that is not positive and finite",
+        ));
+    }
+    let mut rec = Recording {
+        sensors: sensors.iter().map(|(n, _)| (*n).to_string()).collect(),
+        ..Recording::default()
+    };
+    // every file's counters are increasing: walk them together
+    let mut at = std::vec![0usize; sensors.len()];
+    let mut first = None;
+    let all: std::collections::BTreeSet<u64> = sensors
+        .iter()
+        .flat_map(|(_, x)| x.packet_counter.iter().copied())
+        .collect();
+    for counter in all {
+        let mut frame = Vec::with_capacity(sensors.len());
+        for (i, (_, x)) in sensors.iter().enumerate() {
+            while at[i] < x.packet_counter.len() && x.packet_counter[at[i]] < counter {
+                at[i] += 1;
+            }
+            if x.packet_counter.get(at[i]) == Some(&counter) {
+                frame.push(x.glob_from_sensor[at[i]]);
+            }
+        }
+        if frame.len() == sensors.len() {
+            let first = *first.get_or_insert(counter);
+            #[allow(clippy::cast_precision_loss)]
+            rec.frames.push(((counter - first) as f64 / rate_hz, frame));
+        } else {
+            rec.dropped_frames += 1;
+        }
+    }
+    Ok(rec)
+}
+
+/// What OpenSense's `myIMUMappings.xml` says: the files' common prefix and
+/// each sensor's id suffix with its name in the model.
+#[cfg(feature = "xml")]
+#[cfg_attr(docsrs, doc(cfg(feature = "xml")))]
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ImuMappings {
+    /// `trial_prefix`: the files are `<prefix><suffix>.txt`.
+    pub trial_prefix: String,
+    /// Every `ExperimentalSensor`: its `name` (the file's suffix, e.g.
+    /// `_00B42268`) and its `name_in_model` (e.g. `torso_imu`), in order.
+    pub sensors: Vec<(String, String)>,
+}
+
+/// Reads OpenSense's `myIMUMappings.xml` (feature `xml`, with quick-xml).
+///
+/// # Errors
+///
+/// [`Error::BadCsvLine`] naming the line for XML that does not parse, an
+/// `ExperimentalSensor` without a `name` or a `name_in_model`, or no
+/// `trial_prefix`.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::xsens::read_imu_mappings;
+///
+/// let xml = r#"<OpenSimDocument><XsensDataReaderSettings><trial_prefix>MT_01-</trial_prefix>
+///   <ExperimentalSensors><ExperimentalSensor name="_00B42268"><name_in_model>torso_imu</name_in_model>
+///   </ExperimentalSensor></ExperimentalSensors></XsensDataReaderSettings></OpenSimDocument>"#;
+/// let m = read_imu_mappings(xml)?;
+/// assert_eq!(m.trial_prefix, "MT_01-");
+/// assert_eq!(m.sensors, [("_00B42268".to_string(), "torso_imu".to_string())]);
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[cfg(feature = "xml")]
+#[cfg_attr(docsrs, doc(cfg(feature = "xml")))]
+pub fn read_imu_mappings(xml: &str) -> Result<ImuMappings, Error> {
+    use quick_xml::events::Event;
+    let line_at = |pos: u64| {
+        let pos = usize::try_from(pos).unwrap_or(usize::MAX).min(xml.len());
+        1 + xml.as_bytes()[..pos]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+    };
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut out = ImuMappings::default();
+    let mut path: Vec<String> = Vec::new();
+    let mut sensor: Option<(String, Option<String>, usize)> = None;
+    let mut prefix = None;
+    loop {
+        let pos = reader.buffer_position();
+        let event = reader.read_event().map_err(|e| {
+            bad(
+                line_at(reader.error_position()),
+                std::format!("not XML: {e}"),
+            )
+        })?;
+        match event {
+            Event::Start(e) => {
+                let name = String::from_utf8_lossy(e.local_name().as_ref()).into_owned();
+                if name == "ExperimentalSensor" {
+                    let id = e
+                        .attributes()
+                        .filter_map(Result::ok)
+                        .find(|a| a.key.local_name().as_ref() == b"name")
+                        .and_then(|a| {
+                            a.normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                                .ok()
+                                .map(std::borrow::Cow::into_owned)
+                        })
+                        .ok_or_else(|| bad(line_at(pos), "an ExperimentalSensor without a name"))?;
+                    sensor = Some((id, None, line_at(pos)));
+                }
+                path.push(name);
+            }
+            Event::End(_) => {
+                let closed = path.pop();
+                if let Some((id, name, line)) =
+                    sensor.take_if(|_| closed.as_deref() == Some("ExperimentalSensor"))
+                {
+                    let name = name.ok_or_else(|| {
+                        bad(line, std::format!("sensor {id:?} has no name_in_model"))
+                    })?;
+                    out.sensors.push((id, name));
+                }
+            }
+            Event::Text(t) => {
+                let text = t
+                    .decode()
+                    .map_err(|e| bad(line_at(pos), std::format!("not text: {e}")))?
+                    .trim()
+                    .to_string();
+                match path.last().map(String::as_str) {
+                    Some("trial_prefix") => prefix = Some(text),
+                    Some("name_in_model") => {
+                        if let Some((_, name, _)) = sensor.as_mut() {
+                            *name = Some(text);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    out.trial_prefix = prefix.ok_or_else(|| bad(1, "no trial_prefix"))?;
+    Ok(out)
+}
