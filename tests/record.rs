@@ -390,3 +390,33 @@ fn a_recording_replays_by_sensor_name_whatever_its_order() {
         "{text}"
     );
 }
+
+/// x-IMU3's own folder layout reads to the same recording as the CSV the
+/// data set converted from it.
+#[test]
+fn the_ximu3_folder_layout_reads_as_its_converted_csv() {
+    use mimu_calib::formats::ximu3::read_ximu3_dir;
+    use mimu_calib::live::assembly::ResampleOptions;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3");
+    let folders = read_ximu3_dir(
+        &dir.join("logged_lower_body"),
+        50.0,
+        ResampleOptions::default(),
+    )
+    .expect("reads");
+    let text = std::fs::read(dir.join("orientations_0_3s.csv")).expect("test data");
+    let csv = Recording::read_samples_resampled(text.as_slice(), 50.0, ResampleOptions::default())
+        .expect("reads");
+    let order = folders
+        .order_of(&csv.sensors.iter().map(String::as_str).collect::<Vec<_>>())
+        .expect("the same devices");
+    assert_eq!(folders.frames.len(), csv.frames.len());
+    let mut worst = 0.0f64;
+    for ((ta, fa), (tb, fb)) in folders.frames.iter().zip(&csv.frames) {
+        assert!((ta - tb).abs() < 1e-9, "{ta} vs {tb}");
+        for (i, q) in fb.iter().enumerate() {
+            worst = worst.max(common::angle_deg(fa[order[i]], *q));
+        }
+    }
+    assert!(worst < 1e-3, "{worst} degrees");
+}

@@ -7,6 +7,7 @@
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
 //! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `csv` | in and out |
+//! | `ximu3` | x-io x-IMU3 logs in their folder-per-device layout, resampled onto one clock; feature `csv` | in |
 //! | `xsens` | Xsens MT Manager text exports, one file per sensor, and (feature `xml`) OpenSense's `myIMUMappings.xml`; feature `csv` | in |
 //!
 //! Recordings of sensor orientations, in the crate's CSV, are read and
@@ -20,6 +21,9 @@ pub mod bvh;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod sto;
+#[cfg(feature = "csv")]
+#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+pub mod ximu3;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod xsens;

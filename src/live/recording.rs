@@ -707,6 +707,21 @@ impl Recording {
             }
         }
         rec.torn_line = rows.torn_line();
+        rec.resample_into_frames(&streams, rate_hz, 0.0);
+        Ok(rec)
+    }
+
+    /// Frames at `rate_hz` from every sensor's resampler (their clock in
+    /// microseconds), from the time all have begun to the time the first
+    /// ends; frame times in seconds from `t0_us`. A frame in which a sensor
+    /// has no value is dropped and counted.
+    pub(crate) fn resample_into_frames(
+        &mut self,
+        streams: &[crate::live::assembly::Resampler],
+        rate_hz: f64,
+        t0_us: f64,
+    ) {
+        use crate::live::assembly::Resampler;
         let start = streams
             .iter()
             .filter_map(Resampler::oldest_us)
@@ -724,19 +739,18 @@ impl Recording {
                 break;
             }
             let mut complete = true;
-            for (slot, s) in frame.iter_mut().zip(&streams) {
+            for (slot, s) in frame.iter_mut().zip(streams) {
                 match s.at(t) {
                     Some(q) => *slot = q,
                     None => complete = false,
                 }
             }
             if complete {
-                rec.frames.push((t / 1e6, frame.clone()));
+                self.frames.push(((t - t0_us) / 1e6, frame.clone()));
             } else {
-                rec.dropped_frames += 1;
+                self.dropped_frames += 1;
             }
         }
-        Ok(rec)
     }
 
     fn push_frame(
