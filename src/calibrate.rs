@@ -173,6 +173,11 @@ pub struct CalibrationOptions {
     /// Warning: a trunk turn between N-pose and T-pose above this, in
     /// degrees (default 10).
     pub warn_trunk_turn_deg: f32,
+    /// Error: the largest angle between `up_glob` and the up that gravity
+    /// shows in the N-pose, where accelerometer data was given
+    /// ([`Calibrator::push_with_acc`]), in degrees (default 10). A wrong up
+    /// is otherwise silent: the calibration is clean and every angle wrong.
+    pub max_up_mismatch_deg: f32,
 }
 
 impl Default for CalibrationOptions {
@@ -190,6 +195,7 @@ impl Default for CalibrationOptions {
             max_arm_disagreement_deg: 30.0,
             warn_arm_disagreement_deg: 10.0,
             warn_trunk_turn_deg: 10.0,
+            max_up_mismatch_deg: 10.0,
         }
     }
 }
@@ -677,6 +683,9 @@ pub struct Calibrator {
     phase: Option<Phase>,
     /// Frame-major windows, indexed by [`phase_index`].
     windows: [Vec<Quat>; 3],
+    /// The accelerometers' readings beside the windows' frames, where
+    /// given (frame-major, in each sensor's frame).
+    acc: [Vec<Vec3>; 3],
 }
 
 const fn phase_index(phase: Phase) -> usize {
@@ -734,6 +743,7 @@ impl Calibrator {
             reference: None,
             phase: None,
             windows: [Vec::new(), Vec::new(), Vec::new()],
+            acc: [Vec::new(), Vec::new(), Vec::new()],
         }
     }
 
@@ -817,7 +827,101 @@ impl Calibrator {
     /// See [`Calibrator`].
     pub fn begin(&mut self, phase: Phase) {
         self.windows[phase_index(phase)].clear();
+        self.acc[phase_index(phase)].clear();
         self.phase = Some(phase);
+    }
+
+    /// As [`Calibrator::push`], with every sensor's accelerometer reading
+    /// of the same frame (specific force in the sensor's frame: a still
+    /// sensor reads gravity's reaction, pointing up; any unit). When every
+    /// N-pose frame comes with them, [`finish`](Calibrator::finish) checks
+    /// `up_glob` against gravity: `glob_from_sensor * acc`, averaged over
+    /// the N-pose, must point within `options.max_up_mismatch_deg` of
+    /// `up_glob`, for every sensor; the report says how far the worst was
+    /// ([`CalibrationReport::up_checked_deg`](crate::CalibrationReport::up_checked_deg)).
+    ///
+    /// # Errors
+    ///
+    /// As [`Calibrator::push`]; [`Error::WrongLength`] for another number
+    /// of readings; [`Error::BadReading`] for a reading that is not finite
+    /// or is zero. A refused frame is not kept.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat, Role, Vec3};
+    ///
+    /// // a sensor lying flat in a z-up world: it feels +z
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default()); // but y is given as up
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// for _ in 0..10 {
+    ///     cal.push_with_acc(&[Quat::IDENTITY], &[Vec3::new(0.0, 0.0, 9.81)])?;
+    /// }
+    /// let wrong_up = cal.finish(Method::Static { forward_in_reference: Vec3::X });
+    /// assert!(matches!(wrong_up, Err(Error::UpMismatch { sensor: 0, .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn push_with_acc(&mut self, frame: &[Quat], acc_sensor: &[Vec3]) -> Result<(), Error> {
+        let phase = self.phase.ok_or(Error::NoPhase)?;
+        if acc_sensor.len() != self.sensors.len() {
+            return Err(Error::WrongLength {
+                expected: self.sensors.len(),
+                got: acc_sensor.len(),
+            });
+        }
+        if let Some(sensor) = acc_sensor
+            .iter()
+            .position(|a| !a.is_finite() || a.length_squared() == 0.0)
+        {
+            return Err(Error::BadReading {
+                sensor,
+                phase,
+                frame: self.frames_in(phase),
+                fault: if acc_sensor[sensor].is_finite() {
+                    crate::Fault::NotUnit { norm: 0.0 }
+                } else {
+                    crate::Fault::NonFinite
+                },
+            });
+        }
+        self.push(frame)?;
+        self.acc[phase_index(phase)].extend_from_slice(acc_sensor);
+        Ok(())
+    }
+
+    /// The worst angle between `up_glob` and gravity's up over the N-pose,
+    /// degrees, if accelerometer data came with every N-pose frame.
+    fn up_against_gravity(&self, up_glob: Vec3) -> Result<Option<f32>, Error> {
+        let n = self.sensors.len();
+        let (frames, acc) = (&self.windows[0], &self.acc[0]);
+        if n == 0 || acc.len() != frames.len() {
+            return Ok(None);
+        }
+        let mut worst = 0.0f32;
+        for i in 0..n {
+            // in f64: a long window of near-equal vectors
+            let mut sum = [0.0f64; 3];
+            for (q, a) in frames.iter().zip(acc).skip(i).step_by(n) {
+                let g = *q * a.normalize();
+                for (s, c) in sum.iter_mut().zip([g.x, g.y, g.z]) {
+                    *s += f64::from(c);
+                }
+            }
+            #[allow(clippy::cast_possible_truncation)]
+            let mean = Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32);
+            let angle = mean.angle_between(up_glob).to_degrees();
+            if !(angle <= self.options.max_up_mismatch_deg) {
+                return Err(Error::UpMismatch {
+                    sensor: i,
+                    name: self.sensors[i].name.clone(),
+                    angle_deg: angle,
+                    max_deg: self.options.max_up_mismatch_deg,
+                });
+            }
+            worst = worst.max(angle);
+        }
+        Ok(Some(worst))
     }
 
     /// Adds one frame to the current phase: `glob_from_sensor` of every
@@ -1081,14 +1185,17 @@ impl Calibrator {
                 });
             }
         }
-        match method {
+        let up_checked_deg = self.up_against_gravity(up_glob)?;
+        let mut calibration = match method {
             Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
             Method::Robust => self.finish_robust(up_glob, reference, &arms),
             Method::Static {
                 forward_in_reference,
             } => self.finish_static(up_glob, reference, forward_in_reference),
             Method::Imported => Err(Error::ImportedMethod),
-        }
+        }?;
+        calibration.report.up_checked_deg = up_checked_deg;
+        Ok(calibration)
     }
 
     fn arm_error(&self, arm: usize, e: Error) -> Error {
@@ -1212,6 +1319,7 @@ impl Calibrator {
             arm_disagreement_deg: None,
             trunk_turn_deg: Some(trunk_turn_deg),
             warnings,
+            up_checked_deg: None,
         };
         Ok(self.calibration(
             up_glob,
@@ -1316,6 +1424,7 @@ impl Calibrator {
             trunk_turn_deg: Some(trunk_turn_deg),
             forward_elevation_deg: elevation_rad(forward_sum, up_glob).to_degrees(),
             warnings,
+            up_checked_deg: None,
         };
         Ok(self.calibration(
             up_glob,
@@ -1352,6 +1461,7 @@ impl Calibrator {
             trunk_turn_deg: None,
             forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
             warnings,
+            up_checked_deg: None,
         };
         Ok(self.calibration(
             up_glob,

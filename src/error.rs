@@ -281,6 +281,19 @@ pub enum Error {
         /// The version this build reads and writes.
         supported: u32,
     },
+    /// The world's up that was given is not where gravity shows it: during
+    /// the N-pose, sensor `sensor`'s accelerometer, turned into the world,
+    /// points this far from `up_glob`.
+    UpMismatch {
+        /// The sensor's index.
+        sensor: usize,
+        /// Its name.
+        name: String,
+        /// The angle, degrees.
+        angle_deg: f32,
+        /// The largest allowed, degrees.
+        max_deg: f32,
+    },
     /// A left-handed world where a right-handed one is needed.
     LeftHandedWorld {
         /// The world.
@@ -487,6 +500,16 @@ impl fmt::Display for Error {
             ),
             Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
             Self::BadSavedCalibration { reason } => write!(f, "saved calibration: {reason}"),
+            Self::UpMismatch {
+                sensor,
+                name,
+                angle_deg,
+                max_deg,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}): gravity points {angle_deg:.1} degrees from the up given \
+                 (at most {max_deg}): up_glob is not this world's up"
+            ),
             Self::LeftHandedWorld { world } => write!(
                 f,
                 "the {world:?} world is left-handed: convert the orientations to a right-handed \

@@ -34,6 +34,12 @@ pub struct CalibrationReport {
     pub forward_elevation_deg: f32,
     /// What to check or do again; empty when all is well.
     pub warnings: Vec<Warning>,
+    /// How far the worst sensor's gravity pointed from `up_glob` during
+    /// the N-pose, in degrees; `None` when no accelerometer data was given
+    /// ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)):
+    /// then the world's up was not checked.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub up_checked_deg: Option<f32>,
 }
 
 impl CalibrationReport {
@@ -62,6 +68,7 @@ impl CalibrationReport {
             trunk_turn_deg: None,
             forward_elevation_deg: 0.0,
             warnings: alloc::vec![Warning::Imported],
+            up_checked_deg: None,
         }
     }
 
@@ -403,6 +410,16 @@ impl fmt::Display for CalibrationReport {
             "  forward direction {:+.1} deg from horizontal before projection",
             self.forward_elevation_deg
         )?;
+        match self.up_checked_deg {
+            Some(deg) => writeln!(
+                f,
+                "  up checked against gravity: within {deg:.1} deg for every sensor"
+            )?,
+            None => writeln!(
+                f,
+                "  up not checked (no accelerometer data): make sure up_glob is this world's up"
+            )?,
+        }
         if self.warnings.is_empty() {
             write!(f, "  result: good, nothing to redo")
         } else {

@@ -103,3 +103,68 @@ fn malformed_exports_and_mappings_are_refused_saying_where() {
     ));
     assert!(read_imu_mappings("<ExperimentalSensor name=\"_1\"></ExperimentalSensor>").is_err());
 }
+
+/// The accelerometers check the world's up: on OpenSense's standing start,
+/// z up agrees with gravity to a few degrees for every sensor, and the
+/// probe's wrong up (y, for this z-up world, which gave a clean report and
+/// every angle wrong) is refused, naming a sensor.
+#[test]
+fn the_world_up_is_checked_against_the_accelerometers() {
+    use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Vec3};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/opensense");
+    let mappings = read_imu_mappings(
+        &std::fs::read_to_string(dir.join("myIMUMappings.xml")).expect("test data"),
+    )
+    .expect("OpenSense's own file");
+    let files: Vec<(String, _)> = mappings
+        .sensors
+        .iter()
+        .map(|(suffix, name)| {
+            let path = dir.join(format!("IMUData/{}{suffix}.txt", mappings.trial_prefix));
+            (
+                name.clone(),
+                read_xsens_txt(std::fs::File::open(path).expect("test data")).expect("an export"),
+            )
+        })
+        .collect();
+    let calibrate = |up: Vec3| {
+        let mut cal = Calibrator::new(up, CalibrationOptions::default());
+        for (name, _) in &files {
+            let role = if name == "pelvis_imu" {
+                Role::Reference
+            } else {
+                Role::Segment
+            };
+            cal.add_sensor(name, role).expect("distinct");
+        }
+        cal.begin(Phase::NPose);
+        for k in 0..200 {
+            let frame: Vec<_> = files.iter().map(|(_, x)| x.glob_from_sensor[k]).collect();
+            let acc: Vec<_> = files
+                .iter()
+                .map(|(_, x)| x.acc[k].expect("accelerations"))
+                .collect();
+            cal.push_with_acc(&frame, &acc).expect("valid");
+        }
+        cal.finish(Method::Static {
+            forward_in_reference: Vec3::Z,
+        })
+    };
+    let good = calibrate(Vec3::Z).expect("z is up here");
+    let worst = good.report().up_checked_deg.expect("checked");
+    eprintln!("worst sensor: {worst} degrees from z up");
+    assert!(worst < 5.0, "{worst} degrees");
+    assert!(
+        good.report()
+            .to_string()
+            .contains("up checked against gravity")
+    );
+    match calibrate(Vec3::Y) {
+        Err(Error::UpMismatch {
+            angle_deg, name, ..
+        }) => {
+            assert!(angle_deg > 80.0, "{name}: {angle_deg}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
