@@ -876,6 +876,7 @@ impl Calibrator {
         {
             return Err(Error::BadReading {
                 sensor,
+                name: Some(self.sensors[sensor].name.clone()),
                 phase,
                 frame: self.frames_in(phase),
                 fault: if acc_sensor[sensor].is_finite() {
@@ -968,6 +969,7 @@ impl Calibrator {
                     window.truncate(start);
                     return Err(Error::BadReading {
                         sensor,
+                        name: Some(self.sensors[sensor].name.clone()),
                         phase,
                         frame: index,
                         fault,

@@ -107,6 +107,9 @@ pub enum Error {
     BadReading {
         /// Which sensor (its index in the frame).
         sensor: usize,
+        /// Its name, where the sensors have names (a [`Calibrator`](crate::Calibrator)'s;
+        /// not [`paper_calibration`](crate::paper_calibration)'s).
+        name: Option<String>,
         /// The phase the reading belongs to.
         phase: Phase,
         /// The index of the frame within that phase (0 for the first).
@@ -395,6 +398,17 @@ impl fmt::Display for Error {
             }
             Self::BadReading {
                 sensor,
+                name: Some(name),
+                phase,
+                frame,
+                fault,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}), {phase} frame {frame}: {fault}"
+            ),
+            Self::BadReading {
+                sensor,
+                name: None,
                 phase,
                 frame,
                 fault,

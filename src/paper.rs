@@ -162,6 +162,7 @@ pub fn paper_calibration(
     let reading = |sensor: usize, phase: Phase, q: Quat| {
         check_quat(q).map_err(|fault| Error::BadReading {
             sensor,
+            name: None,
             phase,
             frame: 0,
             fault,

@@ -233,6 +233,7 @@ fn bad_reading_names_the_sensor_and_the_phase() {
         e,
         Error::BadReading {
             sensor: 2,
+            name: None,
             phase: Phase::NPose,
             frame: 0,
             fault: Fault::NonFinite

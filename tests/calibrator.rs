@@ -571,10 +571,18 @@ fn a_refused_frame_is_not_kept_and_the_calibrator_stays_usable() {
         c.push(&bad),
         Err(Error::BadReading {
             sensor: 4,
+            name: Some("l_upper_arm".into()),
             phase: Phase::TPose,
             frame: before,
             fault: mimu_calib::Fault::NonFinite
         })
+    );
+    // the error names the sensor by name as well as index (the probe:
+    // "sensor 1, N-pose frame 1: norm 2 is not 1")
+    let e = c.push(&bad).unwrap_err().to_string();
+    assert!(
+        e.starts_with("sensor 4 (\"l_upper_arm\"), T-pose frame"),
+        "{e}"
     );
     assert_eq!(c.frames_in(Phase::TPose), before);
     assert!(errors(&s, &c.finish(Method::Robust).expect("still calibrates")).0 < 0.01);

@@ -23,6 +23,7 @@ fn paper_calibration_round_trips_through_json_unchanged() {
 fn errors_options_and_enums_round_trip_through_json_unchanged() {
     let e = Error::BadReading {
         sensor: 3,
+        name: Some("r_forearm".into()),
         phase: Phase::TPose,
         frame: 7,
         fault: Fault::NotUnit { norm: 1.5 },
