@@ -57,19 +57,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", calibration.report());
 
     let rig = Skeleton::lower_body_for_height(1.75)?.bind(&calibration, &ON)?;
-    let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-    let mut angles = AngleTable::of::<LowerBodyAngles>();
+    let angles = AngleTable::of_frames::<LowerBodyAngles>(&calibration, &rig, &recording.frames)?;
     // facing +z: Blender's default import shows the subject from the front
-    let mut bvh = BvhWriter::new(rig.skeleton(), Front::PlusZ);
     let mut motion = String::new();
-    bvh.write_hierarchy(&mut motion)?;
-    bvh.write_motion_header(&mut motion, recording.frames.len(), 0.01)?;
-    for (t, frame) in &recording.frames {
-        calibration.apply(frame, &mut pose)?;
-        rig.solve(&pose, Vec3::new(0.0, 0.93, 0.0), &mut body)?;
-        angles.push(*t, &LowerBodyAngles::from_pose(rig.skeleton(), &body)?)?;
-        bvh.write_frame(&mut motion, &body)?;
-    }
+    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_animation(
+        &mut motion,
+        &calibration,
+        &rig,
+        &recording.frames,
+        Vec3::new(0.0, 0.93, 0.0),
+    )?;
 
     let out = root.join("target/opensense");
     let out = out.as_path();

@@ -23,8 +23,10 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 use core::fmt::{self, Write};
 
+use crate::calibrate::Calibration;
 use crate::error::Error;
 use crate::joints::{AnkleAngles, CardanAngles, LowerBodyAngles, ShoulderAngles, TenLinkAngles};
+use crate::skeleton::{Rig, Skeleton, SkeletonPose};
 
 /// A table of joint angles: named columns in degrees, a row per time.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -70,11 +72,17 @@ fn ankle_values(out: &mut Vec<f32>, a: &AnkleAngles) {
 }
 
 /// A set of joint angles that is one row of an [`AngleTable`].
-pub trait AngleRow {
+pub trait AngleRow: Sized {
     /// The columns, in order.
     fn columns() -> Vec<String>;
     /// The values, in the columns' order.
     fn values(&self) -> Vec<f32>;
+    /// The angles of one solved skeleton pose.
+    ///
+    /// # Errors
+    ///
+    /// As the type's own `from_pose`.
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error>;
 }
 
 impl AngleRow for TenLinkAngles {
@@ -88,6 +96,10 @@ impl AngleRow for TenLinkAngles {
             cardan(&mut c, &alloc::format!("{side}_elbow"));
         }
         c
+    }
+
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error> {
+        Self::from_pose(skeleton, pose)
     }
 
     fn values(&self) -> Vec<f32> {
@@ -115,6 +127,10 @@ impl AngleRow for LowerBodyAngles {
             ankle(&mut c, &alloc::format!("{side}_ankle"));
         }
         c
+    }
+
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error> {
+        Self::from_pose(skeleton, pose)
     }
 
     fn values(&self) -> Vec<f32> {
@@ -156,6 +172,46 @@ impl AngleTable {
             columns: R::columns(),
             rows: Vec::new(),
         }
+    }
+
+    /// The angles `R` of every frame (time in seconds, every sensor's
+    /// `glob_from_sensor` in the calibration's order) through
+    /// `calibration` and `rig`: a recording's joint angles in one call.
+    ///
+    /// # Errors
+    ///
+    /// Whatever [`Calibration::apply`], [`Rig::solve`] or `R::from_pose`
+    /// refuse (a frame of another size, a bad sample, a skeleton without
+    /// `R`'s segments); [`AngleTable::push_row`]'s for times out of order.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::{formats::angles::AngleTable, joints::TenLinkAngles, skeleton::Skeleton};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let frames: Vec<(f64, Vec<_>)> = (0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).to_vec())).collect();
+    /// let table = AngleTable::of_frames::<TenLinkAngles>(&calibration, &rig, &frames)?;
+    /// assert_eq!(table.rows.len(), 50);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn of_frames<R: AngleRow>(
+        calibration: &Calibration,
+        rig: &Rig,
+        frames: &[(f64, Vec<glam::Quat>)],
+    ) -> Result<Self, Error> {
+        let mut table = Self::of::<R>();
+        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+        for (t, frame) in frames {
+            calibration.apply(frame, &mut pose)?;
+            rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
+            table.push(*t, &R::from_pose(rig.skeleton(), &body)?)?;
+        }
+        Ok(table)
     }
 
     /// Adds a row: `angles` at time `t_s`.

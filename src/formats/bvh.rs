@@ -349,6 +349,65 @@ impl BvhWriter {
         writeln!(out)
     }
 
+    /// A whole animation: the hierarchy, the motion header and one line per
+    /// frame (time in seconds, every sensor's `glob_from_sensor` in the
+    /// calibration's order) through `calibration` and the writer's `rig`,
+    /// the root at `root_m` (metres, y up).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`](crate::Error::Io) if `out` fails; whatever
+    /// [`Calibration::apply`](crate::Calibration::apply) or
+    /// [`Rig::solve`](crate::skeleton::Rig::solve) refuse.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::formats::bvh::{BvhWriter, Front};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let frames: Vec<(f64, Vec<_>)> = (0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).to_vec())).collect();
+    /// let mut text = String::new();
+    /// BvhWriter::new(rig.skeleton(), Front::PlusZ).write_animation(&mut text, &calibration, &rig, &frames, Vec3::new(0.0, 0.9, 0.0))?;
+    /// assert!(text.contains("Frames: 50"));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn write_animation(
+        &mut self,
+        out: &mut impl Write,
+        calibration: &crate::Calibration,
+        rig: &crate::skeleton::Rig,
+        frames: &[(f64, Vec<Quat>)],
+        root_m: glam::Vec3,
+    ) -> Result<(), crate::Error> {
+        let io = |e: fmt::Error| crate::Error::Io {
+            reason: alloc::string::ToString::to_string(&e),
+        };
+        // the frame time from the frames' own spacing
+        #[allow(clippy::cast_possible_truncation)]
+        let frame_time_s = match (frames.first(), frames.last()) {
+            (Some(a), Some(b)) if frames.len() > 1 => {
+                ((b.0 - a.0) / (frames.len() - 1) as f64) as f32
+            }
+            _ => 0.01,
+        };
+        self.write_hierarchy(out).map_err(io)?;
+        self.write_motion_header(out, frames.len(), frame_time_s)
+            .map_err(io)?;
+        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+        for (_, frame) in frames {
+            calibration.apply(frame, &mut pose)?;
+            rig.solve(&pose, root_m, &mut body)?;
+            self.write_frame(out, &body).map_err(io)?;
+        }
+        Ok(())
+    }
+
     /// The frame's values, before unwrapping.
     fn values(&self, pose: &SkeletonPose) -> Result<Vec<f32>, fmt::Error> {
         let n = self.skeleton.segments().len();
