@@ -131,6 +131,12 @@ impl Resampler {
             self.invalid += 1;
             return Pushed::Invalid;
         };
+        self.push_unit(t_us, q)
+    }
+
+    /// As [`Resampler::push`], for a quaternion already checked and
+    /// normalised ([`check_quat`]): the receiver checks each sample once.
+    pub(crate) fn push_unit(&mut self, t_us: f64, q: Quat) -> Pushed {
         if !t_us.is_finite() {
             self.invalid += 1;
             return Pushed::Invalid;

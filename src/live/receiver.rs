@@ -827,11 +827,11 @@ impl Receiver {
             b.rate_bucket = 0;
         }
         b.rate_bucket += 1;
-        if check_quat(q).is_err() {
+        let Ok(q) = check_quat(q) else {
             b.counters.invalid += 1;
             b.counters.lost += b.window.record_unusable(seq);
             return Handled::Refused(Refusal::Invalid);
-        }
+        };
         let in_range = i64::try_from(device_time_us).is_ok_and(|d| d <= MAX_TIME_US);
         let est = b.clock.estimate().filter(|_| b.clock.is_established());
         let now = us(now_us);
@@ -872,7 +872,7 @@ impl Receiver {
         if emitted.is_some_and(|(first, last)| host >= first && host < last) {
             b.counters.late += 1;
         }
-        match b.samples.push(device, q) {
+        match b.samples.push_unit(device, q) {
             Pushed::Accepted | Pushed::Reordered => {}
             Pushed::Duplicate => {
                 b.counters.duplicates += 1;

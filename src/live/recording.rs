@@ -110,6 +110,30 @@ fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Er
     .map_err(csv_io)
 }
 
+/// What makes a frame unreadable for [`Recording::read_samples`]: a time
+/// not finite or not after `previous` (then `0`), or a sample (`(i, q)`,
+/// sensor `i`) that is not finite (then `i`), with the reason. The one rule
+/// behind [`Recording::check`] and [`Recorder::frame`].
+fn frame_fault(
+    sensors: &[String],
+    t: f64,
+    previous: Option<f64>,
+    mut samples: impl Iterator<Item = (usize, Quat)>,
+) -> Option<(usize, String)> {
+    if !t.is_finite() || previous.is_some_and(|p| !(t > p)) {
+        return Some((
+            0,
+            std::format!("time {t} is not finite or not after the one before"),
+        ));
+    }
+    samples.find(|(_, q)| !q.is_finite()).map(|(i, _)| {
+        (
+            i,
+            std::format!("the sample of {:?} at {t} is not finite", sensors[i]),
+        )
+    })
+}
+
 fn bad(line: usize, reason: impl ToString) -> Error {
     Error::BadCsvLine {
         line,
@@ -410,19 +434,15 @@ impl Recording {
                     ),
                 ));
             }
-            if !t.is_finite() || previous.is_some_and(|p| !(*t > p)) {
-                return Err(bad(
-                    line,
-                    format_args!("time {t} is not finite or not after the one before"),
-                ));
+            if let Some((i, reason)) = frame_fault(
+                &self.sensors,
+                *t,
+                previous,
+                frame.iter().copied().enumerate(),
+            ) {
+                return Err(bad(line + i, reason));
             }
             previous = Some(*t);
-            if let Some(i) = frame.iter().position(|q| !q.is_finite()) {
-                return Err(bad(
-                    line + i,
-                    format_args!("the sample of {:?} at {t} is not finite", self.sensors[i]),
-                ));
-            }
         }
         Ok(())
     }
@@ -1023,19 +1043,11 @@ impl Recorder {
                 });
             }
         }
-        if !t_s.is_finite() || self.last_t.is_some_and(|l| !(t_s > l)) {
-            return Err(bad(
-                0,
-                format_args!("time {t_s} is not finite or not after the one before"),
-            ));
-        }
-        if let Some(i) =
-            (0..self.sensors.len()).find(|&i| present[i] && !glob_from_sensor[i].is_finite())
-        {
-            return Err(bad(
-                0,
-                format_args!("the sample of {:?} at {t_s} is not finite", self.sensors[i]),
-            ));
+        let written = (0..self.sensors.len())
+            .filter(|&i| present[i])
+            .map(|i| (i, glob_from_sensor[i]));
+        if let Some((_, reason)) = frame_fault(&self.sensors, t_s, self.last_t, written) {
+            return Err(bad(0, reason));
         }
         for i in 0..self.sensors.len() {
             if present[i] {
