@@ -4,7 +4,7 @@
 //! guided through N-pose, raise and T-pose (`live::session`), the quality
 //! report says what to redo, and joint angles stream live until Ctrl-C;
 //! optionally everything is recorded to CSV as it arrives
-//! (`live::recording`). With `--simulate 10`, a simulated person does what
+//! (`formats::recording`). With `--simulate 10`, a simulated person does what
 //! the prompts say.
 //!
 //! ```text
@@ -26,10 +26,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use mimu_calib::formats::recording::{PhaseMark, Recorder};
 use mimu_calib::joints::TenLinkAngles;
 use mimu_calib::live::host::{Host, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
-use mimu_calib::live::recording::{PhaseMark, Recorder};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
@@ -225,7 +225,7 @@ fn pump(
     host.poll_until(Instant::now() + dt)?;
     let mut frame = host.new_frame();
     while host.next_frame(&mut frame) {
-        let t_s = frame.t_us / 1e6;
+        let t_s = frame.t_s();
         if let Some(r) = recorder.as_deref_mut() {
             r.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
         }

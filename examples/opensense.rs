@@ -11,10 +11,10 @@
 
 use mimu_calib::formats::angles::AngleTable;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
+use mimu_calib::formats::recording::{PhaseMark, Recording};
 use mimu_calib::joints::LowerBodyAngles;
-use mimu_calib::live::recording::Recording;
 use mimu_calib::skeleton::Skeleton;
-use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Vec3};
+use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Vec3};
 
 /// Which sensor is on which segment (OpenSense's names on the crate's).
 const ON: [(&str, &str); 7] = [
@@ -30,7 +30,7 @@ const ON: [(&str, &str); 7] = [
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let file = std::fs::File::open(root.join("tests/data/opensense/orientations_0_2s.csv"))?;
-    let recording = Recording::read_samples(file)?;
+    let mut recording = Recording::read_samples(file)?;
     println!(
         "{} sensors, {} frames",
         recording.sensors.len(),
@@ -39,32 +39,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Xsens's world is z up; the subject stands still: the static method.
     let mut calibrator = Calibrator::new(Vec3::Z, CalibrationOptions::default());
-    for name in &recording.sensors {
-        let role = if name == "pelvis_imu" {
-            Role::Reference
-        } else {
-            Role::Segment
-        };
-        calibrator.add_sensor(name, role)?;
-    }
-    calibrator.begin(Phase::NPose);
-    for (_, frame) in &recording.frames {
-        calibrator.push(frame)?;
-    }
+    calibrator.add_sensors(&recording.sensors, "pelvis_imu")?; // pelvis_imu: the reference
+    recording.phases = vec![PhaseMark::of(Phase::NPose, 0.0, 2.0)];
+    recording.replay_into(&mut calibrator)?; // sensors matched by name
     let calibration = calibrator.finish(Method::Static {
         forward_in_reference: Vec3::Z,
     })?;
     println!("{}", calibration.report());
 
     let rig = Skeleton::lower_body_for_height(1.75)?.bind(&calibration, &ON)?;
-    let angles = AngleTable::of_frames::<LowerBodyAngles>(&calibration, &rig, &recording.frames)?;
+    let angles = AngleTable::of_recording::<LowerBodyAngles>(&calibration, &rig, &recording)?;
     // facing +z: Blender's default import shows the subject from the front
     let mut motion = String::new();
-    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_animation(
+    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(
         &mut motion,
         &calibration,
         &rig,
-        &recording.frames,
+        &recording,
         Vec3::new(0.0, 0.93, 0.0),
     )?;
 

@@ -1,9 +1,11 @@
 //! Your own recording, when every sensor has its own timestamps: x-io's
 //! x-IMU3 lower-body log (IMU-Mocap example), first 3 s, shipped in
-//! `tests/data/ximu3`. Resampled onto one 50 Hz clock, calibrated with the
-//! static method over the standing start (the pelvis sensor's -z points
-//! forward in this log), bound to the lower-body skeleton, and written out
-//! as hip, knee and ankle angles (CSV and OpenSim `.mot`) and a BVH.
+//! `tests/data/ximu3` in the devices' own folder layout. Resampled onto one
+//! 50 Hz clock, calibrated with the static method over the standing start
+//! (the pelvis sensor's -z points forward in this log; up is checked
+//! against the accelerometers), bound to the lower-body skeleton, and
+//! written out as hip, knee and ankle angles (CSV and OpenSim `.mot`) and a
+//! BVH.
 //!
 //! ```text
 //! cargo run --release --example ximu3            # writes into target/ximu3/
@@ -11,11 +13,12 @@
 
 use mimu_calib::formats::angles::AngleTable;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
+use mimu_calib::formats::{recording::PhaseMark, ximu3::read_ximu3_dir};
 use mimu_calib::joints::LowerBodyAngles;
-use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
+use mimu_calib::live::assembly::ResampleOptions;
 use mimu_calib::skeleton::Skeleton;
 use mimu_calib::world::World;
-use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Vec3};
+use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Vec3};
 
 /// Which sensor is on which segment (x-io's names on the crate's).
 const ON: [(&str, &str); 7] = [
@@ -30,8 +33,9 @@ const ON: [(&str, &str); 7] = [
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let file = std::fs::File::open(root.join("tests/data/ximu3/orientations_0_3s.csv"))?;
-    let recording = Recording::read_samples_resampled(file, 50.0, ResampleOptions::default())?;
+    // the devices' own folders: orientations, and accelerations for the up check
+    let dir = root.join("tests/data/ximu3/logged_lower_body");
+    let mut recording = read_ximu3_dir(&dir, 50.0, ResampleOptions::default())?;
     println!(
         "{} sensors, {} frames at 50 Hz",
         recording.sensors.len(),
@@ -40,32 +44,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // x-io's world is north-west-up. The log starts standing still for 1.3 s.
     let mut calibrator = Calibrator::in_world(World::Nwu, CalibrationOptions::default())?;
-    for name in &recording.sensors {
-        let role = if name == "pelvis" {
-            Role::Reference
-        } else {
-            Role::Segment
-        };
-        calibrator.add_sensor(name, role)?;
-    }
-    calibrator.begin(Phase::NPose);
-    for (_, frame) in recording.frames.iter().filter(|(t, _)| *t < 1.2) {
-        calibrator.push(frame)?;
-    }
+    calibrator.add_sensors(&recording.sensors, "pelvis")?; // pelvis: the reference
+    recording.phases = vec![PhaseMark::of(Phase::NPose, 0.0, 1.2)];
+    recording.replay_into(&mut calibrator)?; // by name; up checked against gravity
     let calibration = calibrator.finish(Method::Static {
         forward_in_reference: Vec3::NEG_Z,
     })?;
     println!("{}", calibration.report());
 
     let rig = Skeleton::lower_body_for_height(1.75)?.bind(&calibration, &ON)?;
-    let angles = AngleTable::of_frames::<LowerBodyAngles>(&calibration, &rig, &recording.frames)?;
+    let angles = AngleTable::of_recording::<LowerBodyAngles>(&calibration, &rig, &recording)?;
     // facing +z: Blender's default import shows the subject from the front
     let mut motion = String::new();
-    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_animation(
+    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(
         &mut motion,
         &calibration,
         &rig,
-        &recording.frames,
+        &recording,
         Vec3::new(0.0, 0.93, 0.0),
     )?;
 

@@ -264,6 +264,7 @@ fn bad_sample(samples: &[Quat], s: usize, n: usize) -> Error {
     Error::BadSample {
         frame: s / n,
         sensor: s % n,
+        name: None,
         fault,
     }
 }

@@ -598,6 +598,42 @@ impl Calibration {
         &self.sensors
     }
 
+    /// `error` with the sensor's name filled in where it names a sensor of
+    /// this calibration by index only ([`Error::BadSample`], from the
+    /// allocation-free hot loop): for the message a person reads.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Quat, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut frame = session.frame(0).to_vec();
+    /// frame[4] = Quat::from_xyzw(0.0, 0.0, 0.0, 2.0);
+    /// let e = cal.apply(&frame, &mut cal.new_pose()).unwrap_err();
+    /// assert_eq!(e.to_string(), "frame 0, sensor 4: norm 2 is not 1 (tolerance 0.01)");
+    /// assert_eq!(cal.named(e).to_string(), "frame 0, sensor 4 (\"l_upper_arm\"): norm 2 is not 1 (tolerance 0.01)");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn named(&self, error: Error) -> Error {
+        match error {
+            Error::BadSample {
+                frame,
+                sensor,
+                name: None,
+                fault,
+            } if sensor < self.sensors.len() => Error::BadSample {
+                frame,
+                sensor,
+                name: Some(self.sensors[sensor].name.clone()),
+                fault,
+            },
+            other => other,
+        }
+    }
+
     /// The world's up.
     ///
     /// # Example
@@ -760,6 +796,58 @@ impl Calibrator {
     /// See [`SensorId::index`].
     pub fn add_sensor(&mut self, name: &str, role: Role) -> Result<SensorId, Error> {
         self.add_sensor_with_npose(name, role, Quat::IDENTITY)
+    }
+
+    /// Adds every sensor of `names` in order, `reference` as
+    /// [`Role::Reference`] and every other as [`Role::Segment`]: a
+    /// recording's sensors in one call, for [`Method::Static`] (add arm
+    /// sensors one by one with [`Calibrator::add_sensor`] for the methods
+    /// that need them). Nothing is added on error.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorNotInCalibration`] (with the names) if `reference` is
+    /// not among `names`; then as [`Calibrator::add_sensor`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    /// cal.add_sensors(["femur_r_imu", "pelvis_imu"], "pelvis_imu")?;
+    /// assert_eq!(cal.sensor_names().collect::<Vec<_>>(), ["femur_r_imu", "pelvis_imu"]);
+    /// assert!(Calibrator::new(Vec3::Z, CalibrationOptions::default()).add_sensors(["a"], "pelvis").is_err());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn add_sensors<S: AsRef<str>>(
+        &mut self,
+        names: impl IntoIterator<Item = S>,
+        reference: &str,
+    ) -> Result<(), Error> {
+        let names: Vec<S> = names.into_iter().collect();
+        if !names.iter().any(|n| n.as_ref() == reference) {
+            return Err(Error::SensorNotInCalibration {
+                name: reference.to_string(),
+                sensors: names.iter().map(|n| n.as_ref().to_string()).collect(),
+            });
+        }
+        let before = self.sensors.len();
+        let reference_before = self.reference;
+        for name in &names {
+            let name = name.as_ref();
+            let role = if name == reference {
+                Role::Reference
+            } else {
+                Role::Segment
+            };
+            if let Err(e) = self.add_sensor(name, role) {
+                self.sensors.truncate(before);
+                self.reference = reference_before;
+                return Err(e);
+            }
+        }
+        Ok(())
     }
 
     /// Adds a sensor whose segment frame is `seg_from_body_n` away from the

@@ -123,6 +123,12 @@ pub enum Error {
         frame: usize,
         /// The sensor (its index in the frame).
         sensor: usize,
+        /// Its name. The hot loop ([`Calibration::apply`](crate::Calibration::apply),
+        /// [`Calibration::apply_batch`](crate::Calibration::apply_batch))
+        /// leaves it `None`, so that it does not allocate even to fail;
+        /// [`Calibration::named`](crate::Calibration::named) fills it in,
+        /// and every path over whole recordings does.
+        name: Option<String>,
         /// What is wrong with it.
         fault: Fault,
     },
@@ -416,6 +422,13 @@ impl fmt::Display for Error {
             Self::BadSample {
                 frame,
                 sensor,
+                name: Some(name),
+                fault,
+            } => write!(f, "frame {frame}, sensor {sensor} ({name:?}): {fault}"),
+            Self::BadSample {
+                frame,
+                sensor,
+                name: None,
                 fault,
             } => write!(f, "frame {frame}, sensor {sensor}: {fault}"),
             Self::NotWholeFrames { len, n_sensors } => write!(

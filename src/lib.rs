@@ -81,6 +81,13 @@
 //!   into OpenGL's.
 //! - **Units**: radians inside; degrees at the user-facing edges (options,
 //!   reports), always with `_deg` in the name.
+//! - **Time** is seconds (`f64`, `_s` in the name) in every file, recording,
+//!   angle table, session and report, as the files' own formats have it.
+//!   The one exception is the live protocol below the session
+//!   ([`live::wire`], [`live::clock`], [`live::receiver`]): boards count
+//!   integer microseconds, so the sans-IO receiver takes and gives
+//!   microseconds (`_us` in the name) on the host's monotonic clock, and
+//!   [`live::receiver::Frame::t_s`] converts at its edge.
 //!
 //! ```text
 //!    the body frame, seen from above        raising the RIGHT arm sideways turns it
@@ -164,7 +171,7 @@
 //!   the crate's own errors (adds `serde_json`).
 //! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
 //! - `csv`: recordings streamed to CSV files and read back,
-//!   [`live::recording`] (needs `std`).
+//!   [`formats::recording`] (needs `std`).
 //! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
 //!
 //! # The live system

@@ -132,7 +132,7 @@ proptest! {
         let sentinel = Quat::from_xyzw(9.0, 9.0, 9.0, 9.0);
         let mut out = vec![sentinel; flat.len()];
         match cal.apply_batch(&flat, &mut out) {
-            Err(Error::BadSample { frame, sensor, fault }) => {
+            Err(Error::BadSample { frame, sensor, name: None, fault }) => {
                 prop_assert_eq!((frame, sensor), (s / 10, s % 10));
                 prop_assert_eq!(Err(Error::from(fault)), try_unit_quat(bad).map(|_| ()));
             }
@@ -241,6 +241,7 @@ fn bad_sample_errors_say_which_frame_and_sensor() {
         Error::BadSample {
             frame: 3,
             sensor: 7,
+            name: None,
             fault: Fault::NotUnit { norm: 1.5 }
         }
     );

@@ -8,8 +8,8 @@
 mod common;
 
 use mimu_calib::Error;
+use mimu_calib::formats::recording::Recording;
 use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
-use mimu_calib::live::recording::Recording;
 
 #[test]
 fn the_opensense_text_exports_combine_to_the_converted_csv() {
@@ -32,6 +32,9 @@ fn the_opensense_text_exports_combine_to_the_converted_csv() {
     }
     let from_txt = combine(&files, 100.0).expect("combines");
     assert_eq!((from_txt.frames.len(), from_txt.dropped_frames), (200, 0));
+    // the accelerations come along, frame by frame, in the same order
+    assert_eq!(from_txt.acc.len(), 200);
+    assert_eq!(from_txt.acc[17][3], files[3].1.acc[17].expect("there"));
     let csv = Recording::read_samples(
         std::fs::File::open(dir.join("orientations_0_2s.csv")).expect("test data"),
     )

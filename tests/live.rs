@@ -11,9 +11,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use mimu_calib::Quat;
+use mimu_calib::formats::recording::Recording;
 use mimu_calib::live::host::Host;
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
-use mimu_calib::live::recording::Recording;
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, Session, SessionConfig};
 use std::sync::atomic::AtomicBool;

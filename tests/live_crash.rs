@@ -9,7 +9,7 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use mimu_calib::live::recording::{Incomplete, PhaseMark, Recorder, Recording};
+use mimu_calib::formats::recording::{Incomplete, PhaseMark, Recorder, Recording};
 use mimu_calib::{Phase, Quat};
 
 const RATE: f64 = 100.0;

@@ -301,7 +301,7 @@ fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
 
 #[test]
 fn the_phase_windows_replayed_offline_calibrate_to_the_same() {
-    use mimu_calib::live::recording::{PhaseMark, Recording};
+    use mimu_calib::formats::recording::{PhaseMark, Recording};
     let mut person = Person::new();
     let mut s = GuidedSession::new(
         person.session.config.up_glob,

@@ -3,7 +3,7 @@
 
 mod common;
 
-use mimu_calib::live::recording::{PhaseMark, Recording};
+use mimu_calib::formats::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat};
 use proptest::prelude::*;
@@ -269,7 +269,7 @@ fn forty_thousand_sensor_names_read_in_linear_time() {
 
 #[test]
 fn a_streamed_recording_reads_back_with_its_phases() {
-    use mimu_calib::live::recording::Recorder;
+    use mimu_calib::formats::recording::Recorder;
     let dir = std::env::temp_dir().join(format!("mimu-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("session.csv");
@@ -309,8 +309,8 @@ fn a_streamed_recording_reads_back_with_its_phases() {
 /// angle(q0, q1)), and no frame is dropped.
 #[test]
 fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
+    use mimu_calib::formats::recording::SampleReader;
     use mimu_calib::live::assembly::ResampleOptions;
-    use mimu_calib::live::recording::SampleReader;
     let text = std::fs::read("tests/data/ximu3/orientations_0_3s.csv").expect("test data");
     // the strict reader refuses it, naming the line
     assert!(matches!(
@@ -419,4 +419,195 @@ fn the_ximu3_folder_layout_reads_as_its_converted_csv() {
         }
     }
     assert!(worst < 1e-3, "{worst} degrees");
+}
+
+/// Accelerations of a session still in gravity: specific force along the
+/// world's up, seen in each sensor's frame (`sensor_from_glob * up`).
+fn with_gravity(rec: &Recording, up_glob: mimu_calib::Vec3) -> Recording {
+    let mut rec = rec.clone();
+    rec.acc = rec
+        .frames
+        .iter()
+        .map(|(_, f)| f.iter().map(|q| q.inverse() * (9.81 * up_glob)).collect())
+        .collect();
+    rec
+}
+
+/// The accelerometer columns (`ax,ay,az`) write and read back exactly, and
+/// a replay checks the world's up against them: the true up passes (report
+/// within 1 degree), a wrong one is refused naming a sensor.
+#[test]
+fn accelerometer_columns_read_back_and_check_the_worlds_up() {
+    use mimu_calib::Vec3;
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.2,
+        ..SessionConfig::default()
+    });
+    let rec = with_gravity(&recording_of(&s), s.config.up_glob);
+    let mut text = Vec::new();
+    rec.write_samples(&mut text).expect("in memory");
+    let text = String::from_utf8(text).expect("text");
+    assert!(text.starts_with("t_s,sensor,w,x,y,z,ax,ay,az\n"));
+    let mut back = Recording::read_samples(text.as_bytes()).expect("valid");
+    back.phases = rec.phases.clone();
+    assert_eq!(back, rec);
+    let calibrate = |up: Vec3| {
+        let mut cal = Calibrator::new(up, CalibrationOptions::default());
+        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+            cal.add_sensor(name, Session::role(i)).expect("distinct");
+        }
+        back.replay_into(&mut cal)?;
+        cal.finish(Method::Robust)
+    };
+    let good = calibrate(s.config.up_glob).expect("the true up");
+    let worst = good.report().up_checked_deg.expect("checked");
+    assert!(worst < 1.0, "{worst} degrees");
+    assert!(matches!(calibrate(Vec3::X), Err(Error::UpMismatch { .. })));
+    // a file with the columns needs them on every row
+    let ragged = "t_s,sensor,w,x,y,z,ax,ay,az\n0,a,1,0,0,0,0,0,9.8\n0.01,a,1,0,0,0\n";
+    assert!(matches!(
+        Recording::read_samples(ragged.as_bytes()),
+        Err(Error::BadCsvLine { line: 3, .. })
+    ));
+    // and the writer refuses readings that are not one finite vector per sensor
+    let mut bad = rec.clone();
+    bad.acc[5][2] = Vec3::NAN;
+    assert!(matches!(
+        bad.write_samples(Vec::new()),
+        Err(Error::BadCsvLine { .. })
+    ));
+    bad.acc.pop();
+    assert!(bad.write_samples(Vec::new()).is_err());
+}
+
+/// With a clock per sensor, accelerations are interpolated linearly onto
+/// the frames' clock: readings linear in time come out exactly linear at
+/// every frame's time.
+#[test]
+fn resampled_accelerations_of_a_linear_signal_are_that_signal() {
+    use mimu_calib::Vec3;
+    use mimu_calib::live::assembly::ResampleOptions;
+    let signal = |i: usize, t: f64| Vec3::new(t as f32, 1.0 + i as f32, 2.0 - 3.0 * t as f32);
+    let mut file = String::from("t_s,sensor,w,x,y,z,ax,ay,az\n");
+    for k in 0..100 {
+        for (i, offset) in [0.0, 0.0037].iter().enumerate() {
+            let t = f64::from(k) * 0.01 + offset;
+            let a = signal(i, t);
+            file += &format!("{t},s{i},1,0,0,0,{},{},{}\n", a.x, a.y, a.z);
+        }
+    }
+    let r = Recording::read_samples_resampled(file.as_bytes(), 50.0, ResampleOptions::default())
+        .expect("reads");
+    assert_eq!(r.acc.len(), r.frames.len());
+    assert!(r.frames.len() > 40);
+    for ((t, _), acc) in r.frames.iter().zip(&r.acc) {
+        for (i, a) in acc.iter().enumerate() {
+            let want = signal(i, *t);
+            assert!((*a - want).length() < 1e-4, "s{i} at {t}: {a} vs {want}");
+        }
+    }
+}
+
+/// A calibration applied to a recording matches sensors by name: the
+/// same angles whatever the recording's order; a sensor missing or extra is
+/// refused with both lists; a bad sample is named by name and index.
+#[test]
+fn a_calibration_applies_to_a_recording_by_sensor_name() {
+    use mimu_calib::formats::angles::AngleTable;
+    use mimu_calib::joints::TenLinkAngles;
+    use mimu_calib::skeleton::Skeleton;
+    let s = Session::generate(&SessionConfig::default());
+    let rec = recording_of(&s);
+    let cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("calibrates");
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let rig = Skeleton::paper_ten_link()
+        .bind(&cal, &pairs)
+        .expect("binds");
+    let straight = AngleTable::of_recording::<TenLinkAngles>(&cal, &rig, &rec).expect("applies");
+    let mut reversed = rec.clone();
+    reversed.sensors.reverse();
+    for (_, f) in &mut reversed.frames {
+        f.reverse();
+    }
+    assert_eq!(
+        AngleTable::of_recording::<TenLinkAngles>(&cal, &rig, &reversed).expect("applies"),
+        straight
+    );
+    let mut other = rec.clone();
+    other.sensors[3] = "r_hand".into();
+    let e = AngleTable::of_recording::<TenLinkAngles>(&cal, &rig, &other).expect_err("mismatch");
+    let text = e.to_string();
+    assert!(
+        text.contains("missing [r_forearm]") && text.contains("extra [r_hand]"),
+        "{text}"
+    );
+    let mut broken = reversed.clone();
+    broken.frames[7].1[0] = Quat::from_xyzw(0.0, 0.0, 0.0, 3.0); // l_forearm, reversed
+    let e = AngleTable::of_recording::<TenLinkAngles>(&cal, &rig, &broken).expect_err("bad");
+    let last = SEGMENT_NAMES.len() - 1;
+    assert_eq!(
+        e,
+        Error::BadSample {
+            frame: 0,
+            sensor: last,
+            name: Some(SEGMENT_NAMES[last].to_string()),
+            fault: mimu_calib::Fault::NotUnit { norm: 3.0 }
+        }
+    );
+    assert!(
+        e.to_string()
+            .contains(&format!("(\"{}\")", SEGMENT_NAMES[last])),
+        "{e}"
+    );
+}
+
+/// x-IMU3's folders bring their accelerometers (`Inertial.csv`) onto the
+/// same clock, and the standing start confirms that up is z in x-io's
+/// north-west-up world, while y is refused.
+#[test]
+fn the_ximu3_folders_bring_their_accelerometers_and_confirm_z_up() {
+    use mimu_calib::formats::ximu3::read_ximu3_dir;
+    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::{Role, Vec3};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3");
+    let r = read_ximu3_dir(
+        &dir.join("logged_lower_body"),
+        50.0,
+        ResampleOptions::default(),
+    )
+    .expect("reads");
+    assert_eq!(r.acc.len(), r.frames.len());
+    // still: about 1 g
+    let g = r.acc[0][0].length();
+    assert!((g - 1.0).abs() < 0.05, "{g} g");
+    let calibrate = |up: Vec3| {
+        let mut cal = Calibrator::new(up, CalibrationOptions::default());
+        for name in &r.sensors {
+            let role = if name == "pelvis" {
+                Role::Reference
+            } else {
+                Role::Segment
+            };
+            cal.add_sensor(name, role).expect("distinct");
+        }
+        let mut standing = r.clone();
+        standing.phases = vec![PhaseMark {
+            phase: Some(Phase::NPose),
+            start_s: 0.0,
+            end_s: 1.2,
+        }];
+        standing.replay_into(&mut cal)?;
+        cal.finish(Method::Static {
+            forward_in_reference: -Vec3::Z,
+        })
+    };
+    let good = calibrate(Vec3::Z).expect("z up");
+    let worst = good.report().up_checked_deg.expect("checked");
+    eprintln!("x-IMU3 standing start: worst sensor {worst} degrees from z up");
+    assert!(worst < 5.0, "{worst}");
+    assert!(matches!(calibrate(Vec3::Y), Err(Error::UpMismatch { .. })));
 }

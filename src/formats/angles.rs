@@ -207,11 +207,53 @@ impl AngleTable {
         let mut table = Self::of::<R>();
         let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
         for (t, frame) in frames {
-            calibration.apply(frame, &mut pose)?;
+            calibration
+                .apply(frame, &mut pose)
+                .map_err(|e| calibration.named(e))?;
             rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
             table.push(*t, &R::from_pose(rig.skeleton(), &body)?)?;
         }
         Ok(table)
+    }
+
+    /// The angles `R` of every frame of `recording`, its sensors matched
+    /// to `calibration`'s by name ([`Recording::matched_to`](crate::formats::recording::Recording::matched_to)):
+    /// a recording's joint angles in one call (feature `csv`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorsMismatch`] (both lists) unless the recording has
+    /// exactly the calibration's sensors; then as
+    /// [`AngleTable::of_frames`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::{formats::{angles::AngleTable, recording::Recording}, joints::TenLinkAngles, skeleton::Skeleton};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// // the recording's sensors in another order: matched by name
+    /// let mut sensors: Vec<String> = SEGMENT_NAMES.iter().map(|n| n.to_string()).collect();
+    /// sensors.reverse();
+    /// let frames = (0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).iter().rev().copied().collect())).collect();
+    /// let recording = Recording { sensors, frames, ..Recording::default() };
+    /// let table = AngleTable::of_recording::<TenLinkAngles>(&calibration, &rig, &recording)?;
+    /// let direct = AngleTable::of_frames::<TenLinkAngles>(&calibration, &rig, &(0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).to_vec())).collect::<Vec<_>>())?;
+    /// assert_eq!(table, direct);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[cfg(feature = "csv")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+    pub fn of_recording<R: AngleRow>(
+        calibration: &Calibration,
+        rig: &Rig,
+        recording: &crate::formats::recording::Recording,
+    ) -> Result<Self, Error> {
+        Self::of_frames::<R>(calibration, rig, &recording.matched_to(calibration)?.frames)
     }
 
     /// Adds a row: `angles` at time `t_s`.

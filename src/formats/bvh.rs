@@ -401,11 +401,57 @@ impl BvhWriter {
             .map_err(io)?;
         let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
         for (_, frame) in frames {
-            calibration.apply(frame, &mut pose)?;
+            calibration
+                .apply(frame, &mut pose)
+                .map_err(|e| calibration.named(e))?;
             rig.solve(&pose, root_m, &mut body)?;
             self.write_frame(out, &body).map_err(io)?;
         }
         Ok(())
+    }
+
+    /// As [`BvhWriter::write_animation`], for a recording: its sensors are
+    /// matched to `calibration`'s by name
+    /// ([`Recording::matched_to`](crate::formats::recording::Recording::matched_to)),
+    /// feature `csv`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorsMismatch`](crate::Error::SensorsMismatch) (both
+    /// lists) unless the recording has exactly the calibration's sensors;
+    /// then as [`BvhWriter::write_animation`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::formats::{bvh::{BvhWriter, Front}, recording::Recording};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let sensors = SEGMENT_NAMES.iter().map(|n| n.to_string()).collect();
+    /// let frames = (0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).to_vec())).collect();
+    /// let recording = Recording { sensors, frames, ..Recording::default() };
+    /// let mut text = String::new();
+    /// BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(&mut text, &calibration, &rig, &recording, Vec3::new(0.0, 0.9, 0.0))?;
+    /// assert!(text.contains("Frames: 50"));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[cfg(feature = "csv")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+    pub fn write_recording(
+        &mut self,
+        out: &mut impl Write,
+        calibration: &crate::Calibration,
+        rig: &crate::skeleton::Rig,
+        recording: &crate::formats::recording::Recording,
+        root_m: glam::Vec3,
+    ) -> Result<(), crate::Error> {
+        let matched = recording.matched_to(calibration)?;
+        self.write_animation(out, calibration, rig, &matched.frames, root_m)
     }
 
     /// The frame's values, before unwrapping.

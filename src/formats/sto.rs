@@ -25,7 +25,7 @@ use std::vec::Vec;
 use glam::Quat;
 
 use crate::error::Error;
-use crate::live::recording::Recording;
+use crate::formats::recording::Recording;
 
 fn bad(line: usize, reason: impl ToString) -> Error {
     Error::BadCsvLine {
@@ -195,7 +195,7 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Quat, formats::sto::{read_sto, write_sto}, live::recording::Recording};
+/// use mimu_calib::{Quat, formats::sto::{read_sto, write_sto}, formats::recording::Recording};
 ///
 /// let r = Recording { sensors: vec!["pelvis_imu".into()], frames: vec![(0.0, vec![Quat::IDENTITY])], ..Recording::default() };
 /// let mut text = String::new();

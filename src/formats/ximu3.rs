@@ -15,16 +15,21 @@
 //! resampled onto one clock with the live path's rules, as
 //! [`Recording::read_samples_resampled`] does, times in seconds from the
 //! first sample of any device.
+//!
+//! Where every device also has `Inertial.csv` (`Timestamp (us)`, gyroscope,
+//! `Accelerometer X (g)`, `Y`, `Z`), the accelerometer readings come too,
+//! interpolated onto the same clock ([`Recording::acc`]), so that the
+//! calibration can check the world's up against gravity.
 
 use std::path::Path;
 use std::string::{String, ToString};
 use std::vec::Vec;
 
-use glam::Quat;
+use glam::{Quat, Vec3};
 
 use crate::error::Error;
+use crate::formats::recording::Recording;
 use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
-use crate::live::recording::Recording;
 
 /// The device's name from its folder's: `Left Foot 64F0EBCE (UDP)` is
 /// `Left Foot`.
@@ -112,6 +117,7 @@ pub fn read_ximu3_dir(
     };
     let mut rec = Recording::default();
     let mut streams = Vec::with_capacity(folders.len());
+    let mut acc = Vec::with_capacity(folders.len());
     for (folder, path) in &folders {
         let file = path.join("Quaternion.csv");
         let text = std::fs::read_to_string(&file).map_err(|e| bad(1, &file, e))?;
@@ -165,11 +171,84 @@ pub fn read_ximu3_dir(
         }
         rec.sensors.push(device_name(folder).to_string());
         streams.push(stream);
+        acc.push(read_accelerometer(&path.join("Inertial.csv"))?);
     }
+    // accelerations only where every device has them
+    if acc.iter().any(Option::is_none) {
+        acc.clear();
+    }
+    let mut acc: Vec<Vec<(f64, Vec3)>> = acc.into_iter().flatten().collect();
     let t0 = streams
         .iter()
         .filter_map(Resampler::oldest_us)
         .fold(f64::INFINITY, f64::min);
-    rec.resample_into_frames(&streams, rate_hz, t0);
+    rec.resample_into_frames(&streams, &mut acc, rate_hz, t0);
     Ok(rec)
+}
+
+/// A device's accelerometer readings from its `Inertial.csv` (timestamp in
+/// microseconds, `Accelerometer X (g)`, `Y`, `Z` found by name); `None`
+/// where the device has no such file.
+fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, Error> {
+    let text = match std::fs::read_to_string(file) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(bad(1, file, e)),
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let at = |name: &str| header.iter().position(|h| *h == name);
+    let columns = [
+        at("Timestamp (us)"),
+        at("Accelerometer X (g)"),
+        at("Accelerometer Y (g)"),
+        at("Accelerometer Z (g)"),
+    ];
+    let [Some(t_at), Some(x_at), Some(y_at), Some(z_at)] = columns else {
+        return Err(bad(
+            1,
+            file,
+            "the header lacks Timestamp (us) or Accelerometer X/Y/Z (g)",
+        ));
+    };
+    let mut out = Vec::new();
+    for (k, row) in lines.enumerate() {
+        let line = k + 2;
+        if row.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = row.split(',').map(str::trim).collect();
+        if f.len() != header.len() {
+            return Err(bad(
+                line,
+                file,
+                std::format!("{} fields, expected {}", f.len(), header.len()),
+            ));
+        }
+        let t: u64 = f[t_at]
+            .parse()
+            .map_err(|_| bad(line, file, "the timestamp is not a whole number"))?;
+        let mut a = [0f32; 3];
+        for (slot, i) in a.iter_mut().zip([x_at, y_at, z_at]) {
+            *slot = f[i]
+                .parse()
+                .ok()
+                .filter(|v: &f32| v.is_finite())
+                .ok_or_else(|| {
+                    bad(
+                        line,
+                        file,
+                        std::format!("{:?} is not a finite number", f[i]),
+                    )
+                })?;
+        }
+        #[allow(clippy::cast_precision_loss)]
+        out.push((t as f64, Vec3::from_array(a)));
+    }
+    Ok(Some(out))
 }

@@ -24,7 +24,7 @@ use std::vec::Vec;
 use glam::{Mat3, Quat, Vec3};
 
 use crate::error::Error;
-use crate::live::recording::Recording;
+use crate::formats::recording::Recording;
 use crate::rotation::canonical;
 
 fn bad(line: usize, reason: impl ToString) -> Error {
@@ -232,20 +232,29 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
         .iter()
         .flat_map(|(_, x)| x.packet_counter.iter().copied())
         .collect();
+    // accelerations only where every row of every file has them
+    let with_acc = sensors
+        .iter()
+        .all(|(_, x)| x.acc.iter().all(Option::is_some));
     for counter in all {
         let mut frame = Vec::with_capacity(sensors.len());
+        let mut acc = Vec::new();
         for (i, (_, x)) in sensors.iter().enumerate() {
             while at[i] < x.packet_counter.len() && x.packet_counter[at[i]] < counter {
                 at[i] += 1;
             }
             if x.packet_counter.get(at[i]) == Some(&counter) {
                 frame.push(x.glob_from_sensor[at[i]]);
+                acc.extend(x.acc.get(at[i]).copied().flatten());
             }
         }
         if frame.len() == sensors.len() {
             let first = *first.get_or_insert(counter);
             #[allow(clippy::cast_precision_loss)]
             rec.frames.push(((counter - first) as f64 / rate_hz, frame));
+            if with_acc {
+                rec.acc.push(acc);
+            }
         } else {
             rec.dropped_frames += 1;
         }

@@ -12,7 +12,7 @@
 //! | [`receiver`] | the host's whole protocol logic, sans-IO: bytes, addresses and time in; frames, status and packets to send out | `alloc` |
 //! | [`session`] | the guided N-pose / raise / T-pose session, as events any UI shows | `alloc` |
 //! | `host` | the thin UDP wrapper over the receiver | `std` |
-//! | `recording` | recordings streamed to CSV files, and read back in constant memory | `csv` |
+//! | `recording` | recordings streamed to CSV files, and read back in constant memory: moved to [`formats`](crate::formats)`::recording`, and still reachable here | `csv` |
 //! | `sim` | simulated boards: sans-IO, and on loopback | `sim` |
 //!
 //! # What the host trusts
@@ -50,9 +50,11 @@ pub mod clock;
 #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
 pub mod host;
 pub mod receiver;
+/// The crate's CSV recordings, now at `formats::recording`; this path
+/// stays so that code written against it still builds.
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
-pub mod recording;
+pub use crate::formats::recording;
 pub mod session;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]

@@ -328,6 +328,22 @@ impl Frame {
         }
     }
 
+    /// The frame's host time in seconds, the unit of every file, recording
+    /// and session ([time in the crate](crate#conventions)).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::receiver::Frame;
+    ///
+    /// let frame = Frame { t_us: 2_500_000.0, ..Frame::new(3) };
+    /// assert_eq!(frame.t_s(), 2.5);
+    /// ```
+    #[must_use]
+    pub fn t_s(&self) -> f64 {
+        self.t_us / 1e6
+    }
+
     /// Whether every board is present.
     #[must_use]
     pub fn is_complete(&self) -> bool {

@@ -132,9 +132,9 @@ pub fn all_sensors() -> Vec<(&'static str, &'static str)> {
 pub fn live_recording(
     session: &Session,
     frames: Vec<(f64, Vec<Quat>)>,
-) -> mimu_calib::live::recording::Recording {
+) -> mimu_calib::formats::recording::Recording {
     use mimu_calib::Phase;
-    use mimu_calib::live::recording::{PhaseMark, Recording};
+    use mimu_calib::formats::recording::{PhaseMark, Recording};
     let rate = f64::from(session.config.rate_hz);
     let window = |phase, r: &std::ops::Range<usize>| PhaseMark {
         phase: Some(phase),
@@ -161,7 +161,7 @@ pub fn live_recording(
 /// method.
 pub fn calibrate_recording(
     session: &Session,
-    r: &mimu_calib::live::recording::Recording,
+    r: &mimu_calib::formats::recording::Recording,
 ) -> mimu_calib::Calibration {
     let mut cal = mimu_calib::Calibrator::new(
         session.config.up_glob,

@@ -4,6 +4,23 @@
 //! calibration session beside them, `t_start_s,t_end_s,phase`, so that a
 //! session can be calibrated again offline.
 //!
+//! Where the sensors' accelerometers were recorded too, three more columns
+//! hold each sample's specific force in the sensor's frame (any unit; only
+//! its direction is used): `t_s,sensor,w,x,y,z,ax,ay,az`. Then every row
+//! has them, and the calibration checks the world's up against gravity
+//! ([`Calibrator::push_with_acc`]).
+//!
+//! Two layouts are read:
+//! - **shared timestamps**: every sensor has a row at each frame's `t_s`
+//!   ([`Recording::read_samples`], [`Recording::read_samples_with`], with
+//!   [`Incomplete`] saying what becomes of frames lacking a sensor);
+//! - **a clock per sensor**: each sensor's rows have their own times
+//!   ([`Recording::read_samples_resampled`] puts them onto one clock, with
+//!   the live path's resampler).
+//!
+//! **Time** is in seconds (`t_s`), as in every file and recording of the
+//! crate.
+//!
 //! A malformed line is an error that names the line (1-based, the header
 //! being line 1): never a panic, never a row skipped in silence.
 
@@ -12,10 +29,14 @@ use std::io::{Read, Write};
 use std::string::{String, ToString};
 use std::vec::Vec;
 
-use glam::Quat;
+use glam::{Quat, Vec3};
 
 use crate::error::Error;
 use crate::{Calibrator, Phase};
+
+/// A frame being read: its time, every sensor's sample and accelerometer
+/// reading so far, and its last line.
+type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
 
 /// A recorded phase: `[start_s, end_s)` in the recording's time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,6 +48,27 @@ pub struct PhaseMark {
     pub start_s: f64,
     /// Its end, seconds (exclusive).
     pub end_s: f64,
+}
+
+impl PhaseMark {
+    /// The phase `phase` over `[start_s, end_s)`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Phase, formats::recording::PhaseMark};
+    ///
+    /// let standing = PhaseMark::of(Phase::NPose, 0.0, 2.0);
+    /// assert_eq!(standing.phase, Some(Phase::NPose));
+    /// ```
+    #[must_use]
+    pub fn of(phase: Phase, start_s: f64, end_s: f64) -> Self {
+        Self {
+            phase: Some(phase),
+            start_s,
+            end_s,
+        }
+    }
 }
 
 fn phase_name(p: Option<Phase>) -> &'static str {
@@ -45,6 +87,10 @@ pub struct Recording {
     pub sensors: Vec<String>,
     /// Every frame: its time in seconds and every sensor's sample.
     pub frames: Vec<(f64, Vec<Quat>)>,
+    /// Every frame's accelerometer readings (specific force in each
+    /// sensor's frame, any unit), in the order of `sensors`, where the
+    /// recording has them: then one entry per frame; otherwise empty.
+    pub acc: Vec<Vec<Vec3>>,
     /// The phases, if any.
     pub phases: Vec<PhaseMark>,
     /// The line dropped on reading because the file ends inside it (a
@@ -69,6 +115,7 @@ pub enum Incomplete {
 const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
 
 const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
+const SAMPLES_ACC_HEADER: [&str; 9] = ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
 const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
 
 fn io(e: &std::io::Error) -> Error {
@@ -89,15 +136,23 @@ fn write_sample<W: Write>(
     t: f64,
     name: &str,
     q: Quat,
+    acc: Option<Vec3>,
 ) -> Result<(), Error> {
-    w.write_record([
-        t.to_string().as_str(),
-        name,
-        q.w.to_string().as_str(),
-        q.x.to_string().as_str(),
-        q.y.to_string().as_str(),
-        q.z.to_string().as_str(),
-    ])
+    let (t, qw, qx, qy, qz) = (
+        t.to_string(),
+        q.w.to_string(),
+        q.x.to_string(),
+        q.y.to_string(),
+        q.z.to_string(),
+    );
+    let head = [t.as_str(), name, &qw, &qx, &qy, &qz];
+    match acc {
+        None => w.write_record(head),
+        Some(a) => {
+            let (ax, ay, az) = (a.x.to_string(), a.y.to_string(), a.z.to_string());
+            w.write_record(head.iter().copied().chain([ax.as_str(), &ay, &az]))
+        }
+    }
     .map_err(csv_io)
 }
 
@@ -132,6 +187,21 @@ fn frame_fault(
             std::format!("the sample of {:?} at {t} is not finite", sensors[i]),
         )
     })
+}
+
+/// The linear interpolation at `t` of `samples` (sorted by time, not
+/// empty); the nearest end outside them.
+fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
+    let k = samples.partition_point(|s| s.0 <= t);
+    match (k.checked_sub(1).map(|j| samples[j]), samples.get(k)) {
+        (Some((t0, a0)), Some(&(t1, a1))) if t1 > t0 => {
+            #[allow(clippy::cast_possible_truncation)]
+            let u = ((t - t0) / (t1 - t0)) as f32;
+            a0.lerp(a1, u)
+        }
+        (Some((_, a)), _) | (None, Some(&(_, a))) => a,
+        (None, None) => Vec3::ZERO,
+    }
 }
 
 fn bad(line: usize, reason: impl ToString) -> Error {
@@ -181,6 +251,8 @@ impl<R: Read> Read for TailCheck<R> {
 /// as a shorter value.
 struct Rows<R: Read> {
     reader: csv::Reader<TailCheck<R>>,
+    /// Which of the headers offered the file has.
+    header: usize,
     width: usize,
     ahead: Option<(usize, csv::StringRecord)>,
     torn_line: Option<usize>,
@@ -204,7 +276,9 @@ impl<R: Read> Rows<R> {
         last.is_some_and(|n| n + 1 == end)
     }
 
-    fn new(input: R, header: &[&str]) -> Result<Self, Error> {
+    /// Rows after the header, which must be one of `headers`; which one it
+    /// is, is in `header`.
+    fn new(input: R, headers: &[&[&str]]) -> Result<Self, Error> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -215,19 +289,24 @@ impl<R: Read> Rows<R> {
                 newlines: std::collections::VecDeque::new(),
             });
         let mut first = csv::StringRecord::new();
-        match reader.read_record(&mut first) {
-            Ok(true) if first.iter().eq(header.iter().copied()) => {}
-            Ok(_) => {
-                return Err(bad(
-                    1,
-                    format_args!("the header is not {}", header.join(",")),
-                ));
-            }
+        let header = match reader.read_record(&mut first) {
+            Ok(true) => headers
+                .iter()
+                .position(|h| first.iter().eq(h.iter().copied())),
+            Ok(false) => None,
             Err(e) => return Err(bad(1, e)),
-        }
+        };
+        let Some(header) = header else {
+            let names: Vec<String> = headers.iter().map(|h| h.join(",")).collect();
+            return Err(bad(
+                1,
+                format_args!("the header is not {}", names.join(" or ")),
+            ));
+        };
         let mut rows = Self {
             reader,
-            width: header.len(),
+            header,
+            width: headers[header].len(),
             ahead: None,
             torn_line: None,
             done: false,
@@ -311,12 +390,16 @@ pub struct Sample {
     pub sensor: String,
     /// The sample, `glob_from_sensor` (as written: not normalised).
     pub glob_from_sensor: Quat,
+    /// The accelerometer's reading in the sensor's frame, in a file with
+    /// the `ax,ay,az` columns.
+    pub acc_sensor: Option<Vec3>,
 }
 
-/// The rows of a samples file (`t_s,sensor,w,x,y,z`), one at a time, in
-/// constant memory: for files too large to hold, or to read while they are
-/// written. Each row's fields are checked (six, numbers, finite); frames
-/// are not assembled ([`Recording::read_samples`] does that).
+/// The rows of a samples file (`t_s,sensor,w,x,y,z`, or with
+/// `ax,ay,az` after them), one at a time, in constant memory: for files
+/// too large to hold, or to read while they are written. Each row's fields
+/// are checked (six or nine, numbers, finite); frames are not assembled
+/// ([`Recording::read_samples`] does that).
 pub struct SampleReader<R: Read> {
     rows: Rows<R>,
 }
@@ -331,7 +414,7 @@ impl<R: Read> SampleReader<R> {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::live::recording::SampleReader;
+    /// use mimu_calib::formats::recording::SampleReader;
     ///
     /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n\n0.01,a,1,0,0,0\n0.02,a,1,0,0,0.7";
     /// let mut rows = SampleReader::new(file.as_bytes())?;
@@ -342,7 +425,7 @@ impl<R: Read> SampleReader<R> {
     /// ```
     pub fn new(input: R) -> Result<Self, Error> {
         Ok(Self {
-            rows: Rows::new(input, &SAMPLES_HEADER)?,
+            rows: Rows::new(input, &[&SAMPLES_HEADER, &SAMPLES_ACC_HEADER])?,
         })
     }
 
@@ -351,6 +434,12 @@ impl<R: Read> SampleReader<R> {
     #[must_use]
     pub fn torn_line(&self) -> Option<usize> {
         self.rows.torn_line
+    }
+
+    /// Whether the file has accelerometer columns (`ax,ay,az`).
+    #[must_use]
+    pub fn has_acc(&self) -> bool {
+        self.rows.header == 1
     }
 }
 
@@ -376,11 +465,18 @@ impl<R: Read> Iterator for SampleReader<R> {
                 num(5)? as f32,
                 num(2)? as f32,
             );
+            #[allow(clippy::cast_possible_truncation)]
+            let acc_sensor = if record.len() == SAMPLES_ACC_HEADER.len() {
+                Some(Vec3::new(num(6)? as f32, num(7)? as f32, num(8)? as f32))
+            } else {
+                None
+            };
             Ok(Sample {
                 line,
                 t_s: num(0)?,
                 sensor: record[1].to_string(),
                 glob_from_sensor: q,
+                acc_sensor,
             })
         })();
         if parsed.is_err() {
@@ -405,7 +501,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, Quat, live::recording::Recording};
+    /// use mimu_calib::{Error, Quat, formats::recording::Recording};
     ///
     /// let r = Recording { sensors: vec!["a".into()], frames: vec![(0.0, vec![])], ..Recording::default() };
     /// assert!(matches!(r.check(), Err(Error::BadCsvLine { line: 2, .. })));
@@ -442,13 +538,37 @@ impl Recording {
             ) {
                 return Err(bad(line + i, reason));
             }
+            if let Some(acc) = self.acc.get(k) {
+                if let Some(i) = (acc.len() != frame.len())
+                    .then_some(0)
+                    .or_else(|| acc.iter().position(|a| !a.is_finite()))
+                {
+                    return Err(bad(
+                        line + i,
+                        format_args!(
+                            "the accelerometer readings of the frame at {t} are not one finite vector per sensor"
+                        ),
+                    ));
+                }
+            }
             previous = Some(*t);
+        }
+        if !self.acc.is_empty() && self.acc.len() != self.frames.len() {
+            return Err(bad(
+                2 + self.frames.len().min(self.acc.len()) * n,
+                format_args!(
+                    "{} frames of accelerometer readings for {} frames",
+                    self.acc.len(),
+                    self.frames.len()
+                ),
+            ));
         }
         Ok(())
     }
 
-    /// Writes the samples, `t_s,sensor,w,x,y,z`, after
-    /// [`Recording::check`]: it writes nothing its reader would refuse.
+    /// Writes the samples, `t_s,sensor,w,x,y,z` (then `ax,ay,az` where the
+    /// recording has accelerometer readings), after [`Recording::check`]:
+    /// it writes nothing its reader would refuse.
     ///
     /// # Errors
     ///
@@ -458,7 +578,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::recording::Recording};
+    /// use mimu_calib::{Quat, formats::recording::Recording};
     ///
     /// let r = Recording { sensors: vec!["pelvis".into()], frames: vec![(0.0, vec![Quat::IDENTITY])], ..Recording::default() };
     /// let mut csv = Vec::new();
@@ -469,10 +589,15 @@ impl Recording {
     pub fn write_samples(&self, out: impl Write) -> Result<(), Error> {
         self.check()?;
         let mut w = csv::Writer::from_writer(out);
-        w.write_record(SAMPLES_HEADER).map_err(csv_io)?;
-        for (t, frame) in &self.frames {
-            for (name, q) in self.sensors.iter().zip(frame) {
-                write_sample(&mut w, *t, name, *q)?;
+        if self.acc.is_empty() {
+            w.write_record(SAMPLES_HEADER).map_err(csv_io)?;
+        } else {
+            w.write_record(SAMPLES_ACC_HEADER).map_err(csv_io)?;
+        }
+        for (k, (t, frame)) in self.frames.iter().enumerate() {
+            for (i, (name, q)) in self.sensors.iter().zip(frame).enumerate() {
+                let acc = self.acc.get(k).map(|a| a[i]);
+                write_sample(&mut w, *t, name, *q, acc)?;
             }
         }
         w.flush().map_err(|e| io(&e))
@@ -488,7 +613,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Phase, live::recording::{PhaseMark, Recording}};
+    /// use mimu_calib::{Phase, formats::recording::{PhaseMark, Recording}};
     ///
     /// let r = Recording { phases: vec![PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 2.0 }], ..Recording::default() };
     /// let mut csv = Vec::new();
@@ -519,7 +644,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, live::recording::Recording};
+    /// use mimu_calib::{Error, formats::recording::Recording};
     ///
     /// let r = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n".as_bytes())?;
     /// assert_eq!((r.sensors.len(), r.frames.len()), (1, 2));
@@ -546,7 +671,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::live::recording::{Incomplete, Recording};
+    /// use mimu_calib::formats::recording::{Incomplete, Recording};
     ///
     /// // board b came up after the first frame
     /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n0.01,b,1,0,0,0\n";
@@ -562,7 +687,7 @@ impl Recording {
         let mut index: HashMap<String, usize> = HashMap::new();
         // Frames being read: their time, samples and last line. Refusing,
         // one is held; dropping, all are (a later name may complete none).
-        let mut held: Vec<(f64, Vec<Option<Quat>>, usize)> = Vec::new();
+        let mut held: Vec<Held> = Vec::new();
         let mut first_frame = true;
         for row in rows.by_ref() {
             let Sample {
@@ -570,6 +695,7 @@ impl Recording {
                 t_s: t,
                 sensor: name,
                 glob_from_sensor: q,
+                acc_sensor,
             } = row?;
             let new_frame = match held.last() {
                 None => true,
@@ -615,7 +741,7 @@ impl Recording {
             if slots.len() <= i {
                 slots.resize(i + 1, None);
             }
-            if slots[i].replace(q).is_some() {
+            if slots[i].replace((q, acc_sensor)).is_some() {
                 return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
             }
         }
@@ -690,6 +816,7 @@ impl Recording {
         let mut rec = Self::default();
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut streams: Vec<Resampler> = Vec::new();
+        let mut acc: Vec<Vec<(f64, Vec3)>> = Vec::new();
         let mut rows = SampleReader::new(input)?;
         for row in rows.by_ref() {
             let Sample {
@@ -697,6 +824,7 @@ impl Recording {
                 t_s,
                 sensor,
                 glob_from_sensor,
+                acc_sensor,
             } = row?;
             let i = match index.get(&sensor) {
                 Some(&i) => i,
@@ -704,9 +832,13 @@ impl Recording {
                     index.insert(sensor.clone(), streams.len());
                     rec.sensors.push(sensor.clone());
                     streams.push(Resampler::new(options));
+                    acc.push(Vec::new());
                     streams.len() - 1
                 }
             };
+            if let Some(a) = acc_sensor {
+                acc[i].push((t_s * 1e6, a));
+            }
             // the resampler's clock is in microseconds
             match streams[i].push(t_s * 1e6, glob_from_sensor) {
                 Pushed::Accepted | Pushed::Reordered => {}
@@ -727,20 +859,32 @@ impl Recording {
             }
         }
         rec.torn_line = rows.torn_line();
-        rec.resample_into_frames(&streams, rate_hz, 0.0);
+        if !rows.has_acc() {
+            acc.clear();
+        }
+        rec.resample_into_frames(&streams, &mut acc, rate_hz, 0.0);
         Ok(rec)
     }
 
     /// Frames at `rate_hz` from every sensor's resampler (their clock in
     /// microseconds), from the time all have begun to the time the first
     /// ends; frame times in seconds from `t0_us`. A frame in which a sensor
-    /// has no value is dropped and counted.
+    /// has no value is dropped and counted. `acc` is empty, or every
+    /// sensor's accelerometer readings (time in microseconds, any order):
+    /// each is interpolated linearly between the readings either side of
+    /// the frame's time (the orientation's neighbours, so within its gap
+    /// rule).
     pub(crate) fn resample_into_frames(
         &mut self,
         streams: &[crate::live::assembly::Resampler],
+        acc: &mut [Vec<(f64, Vec3)>],
         rate_hz: f64,
         t0_us: f64,
     ) {
+        for a in acc.iter_mut() {
+            a.sort_by(|p, q| p.0.total_cmp(&q.0));
+        }
+        let with_acc = !acc.is_empty() && acc.iter().all(|a| !a.is_empty());
         use crate::live::assembly::Resampler;
         let start = streams
             .iter()
@@ -767,20 +911,26 @@ impl Recording {
             }
             if complete {
                 self.frames.push(((t - t0_us) / 1e6, frame.clone()));
+                if with_acc {
+                    self.acc.push(acc.iter().map(|a| lerp_at(a, t)).collect());
+                }
             } else {
                 self.dropped_frames += 1;
             }
         }
     }
 
-    fn push_frame(
-        &mut self,
-        (t, slots, line): (f64, Vec<Option<Quat>>, usize),
-    ) -> Result<(), Error> {
+    /// Adds a frame being read (its accelerometer readings too, where the
+    /// file has them).
+    fn push_frame(&mut self, (t, slots, line): Held) -> Result<(), Error> {
         let mut frame = Vec::with_capacity(self.sensors.len());
+        let mut acc = Vec::new();
         for (i, name) in self.sensors.iter().enumerate() {
             match slots.get(i).copied().flatten() {
-                Some(q) => frame.push(q),
+                Some((q, a)) => {
+                    frame.push(q);
+                    acc.extend(a);
+                }
                 // an incomplete frame is named by its last line
                 None => {
                     return Err(bad(
@@ -789,6 +939,9 @@ impl Recording {
                     ));
                 }
             }
+        }
+        if !acc.is_empty() {
+            self.acc.push(acc);
         }
         self.frames.push((t, frame));
         Ok(())
@@ -806,7 +959,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Phase, live::recording::Recording};
+    /// use mimu_calib::{Phase, formats::recording::Recording};
     ///
     /// let mut r = Recording::default();
     /// r.read_phases("t_start_s,t_end_s,phase\n0,2,npose\n2,3.5,raise\n".as_bytes())?;
@@ -815,7 +968,7 @@ impl Recording {
     /// ```
     pub fn read_phases(&mut self, input: impl Read) -> Result<(), Error> {
         let mut phases = Vec::new();
-        let mut rows = Rows::new(input, &PHASES_HEADER)?;
+        let mut rows = Rows::new(input, &[&PHASES_HEADER])?;
         while let Some((line, record)) = rows.next_row()? {
             let (start_s, end_s) = (
                 finite_field(&record, 0, line)?,
@@ -843,7 +996,9 @@ impl Recording {
 
     /// Feeds the recorded phases' frames into `calibrator`: calibrate
     /// again offline. Sensors are matched by name, in whatever order each
-    /// side has them.
+    /// side has them. Where the recording has accelerometer readings, they
+    /// go in too ([`Calibrator::push_with_acc`]), so that the world's up is
+    /// checked against gravity.
     ///
     /// # Errors
     ///
@@ -855,7 +1010,7 @@ impl Recording {
     ///
     /// ```
     /// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
-    /// use mimu_calib::live::recording::{PhaseMark, Recording};
+    /// use mimu_calib::formats::recording::{PhaseMark, Recording};
     ///
     /// let r = Recording {
     ///     sensors: vec!["pelvis".into()],
@@ -872,19 +1027,72 @@ impl Recording {
     pub fn replay_into(&self, calibrator: &mut Calibrator) -> Result<(), Error> {
         let expected: Vec<&str> = calibrator.sensor_names().collect();
         let order = self.order_of(&expected)?;
-        let mut frame = Vec::with_capacity(order.len());
+        let (mut frame, mut acc_frame) = (Vec::with_capacity(order.len()), Vec::new());
         for mark in &self.phases {
             let Some(phase) = mark.phase else { continue };
             calibrator.begin(phase);
-            for (t, recorded) in &self.frames {
+            for (k, (t, recorded)) in self.frames.iter().enumerate() {
                 if *t >= mark.start_s && *t < mark.end_s {
                     frame.clear();
                     frame.extend(order.iter().map(|&i| recorded[i]));
-                    calibrator.push(&frame)?;
+                    if let Some(acc) = self.acc.get(k) {
+                        acc_frame.clear();
+                        acc_frame.extend(order.iter().map(|&i| acc[i]));
+                        calibrator.push_with_acc(&frame, &acc_frame)?;
+                    } else {
+                        calibrator.push(&frame)?;
+                    }
                 }
             }
         }
         Ok(())
+    }
+
+    /// This recording with its sensors in `calibration`'s order, matched
+    /// by name: what [`Calibration::apply`](crate::Calibration::apply)
+    /// takes, frame by frame. The accelerometer readings, phases and counts
+    /// come along.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorsMismatch`], with both lists, unless the recording
+    /// has exactly the calibration's sensors (in any order).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Calibration, Error, Quat, Role, Vec3, formats::recording::Recording};
+    ///
+    /// let i = Quat::IDENTITY;
+    /// let offsets = [("pelvis", Role::Reference, i, i), ("r_thigh", Role::Segment, i, i)];
+    /// let cal = Calibration::from_offsets(Vec3::Y, i, "pelvis", &offsets)?;
+    /// let a = Quat::from_rotation_x(0.5);
+    /// let r = Recording { sensors: vec!["r_thigh".into(), "pelvis".into()], frames: vec![(0.0, vec![a, Quat::IDENTITY])], ..Recording::default() };
+    /// assert_eq!(r.matched_to(&cal)?.frames[0].1, [Quat::IDENTITY, a]);
+    /// let other = Recording { sensors: vec!["pelvis".into(), "l_thigh".into()], ..Recording::default() };
+    /// assert!(matches!(other.matched_to(&cal), Err(Error::SensorsMismatch { .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn matched_to(&self, calibration: &crate::Calibration) -> Result<Recording, Error> {
+        let names: Vec<&str> = calibration
+            .sensors()
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
+        let order = self.order_of(&names)?;
+        let pick = |v: &Vec<Quat>| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        Ok(Recording {
+            sensors: names.iter().map(|n| (*n).to_string()).collect(),
+            frames: self.frames.iter().map(|(t, f)| (*t, pick(f))).collect(),
+            acc: self
+                .acc
+                .iter()
+                .map(|a| order.iter().map(|&i| a[i]).collect())
+                .collect(),
+            phases: self.phases.clone(),
+            torn_line: self.torn_line,
+            dropped_frames: self.dropped_frames,
+        })
     }
 
     /// Where each of `expected` is in this recording's frames.
@@ -897,7 +1105,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, live::recording::Recording};
+    /// use mimu_calib::{Error, formats::recording::Recording};
     ///
     /// let r = Recording { sensors: vec!["b".into(), "a".into()], ..Recording::default() };
     /// assert_eq!(r.order_of(&["a", "b"])?, [1, 0]);
@@ -971,7 +1179,7 @@ impl Recorder {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Phase, Quat, live::recording::{PhaseMark, Recorder, Recording}};
+    /// use mimu_calib::{Phase, Quat, formats::recording::{PhaseMark, Recorder, Recording}};
     ///
     /// let path = std::env::temp_dir().join(format!("mimu-doc-{}.csv", std::process::id()));
     /// let mut rec = Recorder::create(&path, &["pelvis", "thorax"])?;
@@ -1056,6 +1264,7 @@ impl Recorder {
                     t_s,
                     &self.sensors[i],
                     glob_from_sensor[i],
+                    None,
                 )?;
             }
         }
