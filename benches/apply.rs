@@ -1,6 +1,8 @@
-//! The run-time path: `apply_batch` and `apply` against the straightforward
-//! glam loop (baseline (a) of issue 4) and against a plain copy of the same
-//! bytes.
+//! The run-time path: `apply_batch` and `apply` on every path this CPU has
+//! (forced one by one, and the one `SimdPath::detected` picks) against the
+//! straightforward glam loop (baseline (a) of issue 4) and against a plain
+//! copy of the same bytes; and a whole recording the size of OpenSense's
+//! walking trial, from frames to joint angles.
 //!
 //! ```text
 //! cargo bench --bench apply
@@ -10,7 +12,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mimu_calib::sim::{Session, SessionConfig};
-use mimu_calib::{Calibration, CalibrationOptions, Method, Quat};
+use mimu_calib::{Calibration, CalibrationOptions, Method, Quat, SimdPath};
 
 const N_SENSORS: usize = 10;
 
@@ -81,6 +83,11 @@ fn batch(c: &mut Criterion) {
         group.bench_function(BenchmarkId::new("mimu_calib", n_frames), |b| {
             b.iter(|| cal.apply_batch(black_box(&frames), black_box(&mut out)));
         });
+        for path in SimdPath::ALL.into_iter().filter(|p| p.is_available()) {
+            group.bench_function(BenchmarkId::new(format!("path_{path}"), n_frames), |b| {
+                b.iter(|| cal.apply_batch_on(path, black_box(&frames), black_box(&mut out)));
+            });
+        }
         group.bench_function(BenchmarkId::new("baseline_glam", n_frames), |b| {
             b.iter(|| baseline.run(black_box(&frames), black_box(&mut out)));
         });
@@ -101,11 +108,103 @@ fn single(c: &mut Criterion) {
     group.bench_function("mimu_calib", |b| {
         b.iter(|| cal.apply(black_box(&frames), black_box(&mut pose)));
     });
+    for path in SimdPath::ALL.into_iter().filter(|p| p.is_available()) {
+        group.bench_function(format!("path_{path}"), |b| {
+            b.iter(|| cal.apply_on(path, black_box(&frames), black_box(&mut pose)));
+        });
+    }
     group.bench_function("baseline_glam", |b| {
         b.iter(|| baseline.run(black_box(&frames), black_box(&mut out)));
     });
     group.finish();
 }
 
-criterion_group!(benches, batch, single);
+/// A recording the size of OpenSense's walking trial (8 sensors, 25 s at
+/// 100 Hz): frames to hip, knee and ankle angles of both legs, in frames
+/// per second; and its parts, to show what dominates.
+fn recording(c: &mut Criterion) {
+    use mimu_calib::formats::angles::AngleTable;
+    use mimu_calib::joints::LowerBodyAngles;
+    use mimu_calib::skeleton::Skeleton;
+    use mimu_calib::{Role, Vec3};
+    const NAMES: [&str; 8] = [
+        "pelvis_imu",
+        "torso_imu",
+        "femur_r_imu",
+        "tibia_r_imu",
+        "calcn_r_imu",
+        "femur_l_imu",
+        "tibia_l_imu",
+        "calcn_l_imu",
+    ];
+    const ON: [(&str, &str); 7] = [
+        ("pelvis_imu", "pelvis"),
+        ("femur_r_imu", "r_thigh"),
+        ("tibia_r_imu", "r_shank"),
+        ("calcn_r_imu", "r_foot"),
+        ("femur_l_imu", "l_thigh"),
+        ("tibia_l_imu", "l_shank"),
+        ("calcn_l_imu", "l_foot"),
+    ];
+    let offsets: Vec<(&str, Role, Quat, Quat)> = NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let role = if i == 0 {
+                Role::Reference
+            } else {
+                Role::Segment
+            };
+            (
+                *n,
+                role,
+                Quat::IDENTITY,
+                Quat::from_rotation_x(0.1 * i as f32),
+            )
+        })
+        .collect();
+    let cal =
+        Calibration::from_offsets(Vec3::Y, Quat::IDENTITY, "pelvis_imu", &offsets).expect("valid");
+    let rig = Skeleton::lower_body_for_height(1.75)
+        .expect("valid")
+        .bind(&cal, &ON)
+        .expect("binds");
+    // walking-like: every segment swinging about its own axis
+    let frames: Vec<(f64, Vec<Quat>)> = (0..2500)
+        .map(|k| {
+            let t = k as f32 / 100.0;
+            let f = (0..8)
+                .map(|i| {
+                    Quat::from_rotation_z(0.5 * (6.0 * t + i as f32).sin()) * offsets[i].3.inverse()
+                })
+                .collect();
+            (f64::from(k) / 100.0, f)
+        })
+        .collect();
+    let mut group = c.benchmark_group("recording_2500_frames_8_sensors");
+    group.throughput(Throughput::Elements(2500));
+    group.sample_size(20);
+    group.bench_function("angles_every_joint", |b| {
+        b.iter(|| AngleTable::of_frames::<LowerBodyAngles>(&cal, &rig, black_box(&frames)));
+    });
+    let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
+    group.bench_function("apply_only", |b| {
+        b.iter(|| {
+            for (_, f) in black_box(&frames) {
+                cal.apply(f, &mut pose).expect("valid");
+            }
+        });
+    });
+    group.bench_function("apply_and_solve", |b| {
+        b.iter(|| {
+            for (_, f) in black_box(&frames) {
+                cal.apply(f, &mut pose).expect("valid");
+                rig.solve(&pose, Vec3::ZERO, &mut body).expect("valid");
+            }
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, batch, single, recording);
 criterion_main!(benches);

@@ -22,7 +22,11 @@ fn config(seed: u64, faults: bool) -> SessionConfig {
     } else {
         SessionConfig {
             seed,
-            up_glob: if seed % 2 == 0 { Vec3::Y } else { Vec3::Z },
+            up_glob: if seed.is_multiple_of(2) {
+                Vec3::Y
+            } else {
+                Vec3::Z
+            },
             noise_deg: 0.5,
             ..SessionConfig::default()
         }

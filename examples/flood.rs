@@ -73,7 +73,7 @@ fn flood(kind: &str, seconds: f64) -> Result<(), Box<dyn std::error::Error>> {
                     let _ = socket.send_to(&buf[..n], to);
                     k += 1;
                     // the boards answer the host's clock requests
-                    if k % 64 == 0 {
+                    if k.is_multiple_of(64) {
                         while let Ok((m, from)) = socket.recv_from(&mut inbox) {
                             let t = epoch.elapsed().as_secs_f64() * 1e6;
                             for b in &boards {

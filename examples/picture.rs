@@ -169,10 +169,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PANEL_H + 15.0
     );
     svg.push_str("</svg>\n");
-    if let Some(dir) = std::path::Path::new(&path).parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)?;
-        }
+    if let Some(dir) = std::path::Path::new(&path).parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir)?;
     }
     std::fs::write(&path, svg)?;
     println!("wrote {path}");

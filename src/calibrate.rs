@@ -1325,13 +1325,13 @@ impl Calibrator {
                 forward_elevation_deg: arm.forward_elevation_deg,
             });
         }
-        if let Some(r) = arm.fit_residual_deg {
-            if r > o.warn_fit_residual_deg {
-                warnings.push(Warning::RaiseNotPlanar {
-                    name: arm.name.clone(),
-                    residual_deg: r,
-                });
-            }
+        if let Some(r) = arm.fit_residual_deg
+            && r > o.warn_fit_residual_deg
+        {
+            warnings.push(Warning::RaiseNotPlanar {
+                name: arm.name.clone(),
+                residual_deg: r,
+            });
         }
     }
 

@@ -132,6 +132,11 @@ pub enum Error {
         /// What is wrong with it.
         fault: Fault,
     },
+    /// A hot-loop path forced that this build or CPU does not have.
+    PathUnavailable {
+        /// The path.
+        path: crate::SimdPath,
+    },
     /// A batch of frames does not hold a whole number of frames.
     NotWholeFrames {
         /// The number of quaternions given.
@@ -431,6 +436,10 @@ impl fmt::Display for Error {
                 name: None,
                 fault,
             } => write!(f, "frame {frame}, sensor {sensor}: {fault}"),
+            Self::PathUnavailable { path } => write!(
+                f,
+                "the {path} path of the hot loop is not available in this build or on this CPU"
+            ),
             Self::NotWholeFrames { len, n_sensors } => write!(
                 f,
                 "{len} quaternions are not whole frames of {n_sensors} sensors"

@@ -146,20 +146,26 @@
 //!   first ([`Error::WrongLength`], [`Error::NotWholeFrames`]).
 //! - **Written on error**: `apply` leaves the pose's results as they were;
 //!   `apply_batch` has written every frame before the one named, and
-//!   nothing of it or after it (with more than 32 sensors, some of the named
-//!   frame's entries may have been written).
+//!   nothing of it or after it.
 //! - **Results**: normalised (accepted inputs are near-unit, not assumed
 //!   unit) and canonical; equal to the pure formulas composed on the
 //!   normalised inputs to within 1e-6.
 //! - **Allocated**: nothing. [`Calibration::new_pose`] allocates the pose's
-//!   buffers once; `apply_batch` uses about 2 KiB of stack.
+//!   buffers once; `apply_batch` uses well under 1 KiB of stack.
 //! - **Layouts**: a frame is `&[Quat]`, `glob_from_sensor` of every sensor in
 //!   the order the sensors were added; a batch is whole frames back to back
 //!   (frame-major: sample `f * n + i` is sensor `i` of frame `f`), and its
-//!   output has the same layout. Inside, four samples at a time are
-//!   transposed to one SIMD vector per quaternion component (glam's `Vec4`:
-//!   SSE2, NEON, or scalar), multiplied, checked, normalised and signed in
-//!   lanes, and transposed back.
+//!   output has the same layout. Inside, samples are transposed to one SIMD
+//!   vector per quaternion component, multiplied, checked, normalised and
+//!   signed in lanes, and transposed back.
+//! - **Paths**: the same generic kernel runs on every [`SimdPath`]: 16
+//!   lanes of AVX-512, 8 of AVX2 + FMA (both found at run time, through
+//!   pulp's safe intrinsics: the crate has no `unsafe`), 4 of SSE2 or NEON
+//!   (glam's `Vec4`), or 1 (portable). [`SimdPath::detected`] picks the
+//!   path once; [`Calibration::apply_on`] and
+//!   [`Calibration::apply_batch_on`] force one. Every path gives the
+//!   portable path's results to within rounding and exactly its errors
+//!   (tested on every path the machine has).
 //!
 //! # Features
 //!
@@ -210,6 +216,7 @@ mod saved;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+pub mod simd;
 pub mod skeleton;
 pub mod world;
 
@@ -223,6 +230,7 @@ pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
 pub use paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
 pub use report::{ArmReport, CalibrationReport, SensorReport, Warning};
+pub use simd::SimdPath;
 
 /// Which side of the body an arm (or any limb) is on.
 ///

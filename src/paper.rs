@@ -151,13 +151,13 @@ pub fn paper_calibration(
             n_sensors,
         });
     }
-    if let Some(s) = seg_from_body_n {
-        if s.len() != n_sensors {
-            return Err(Error::WrongLength {
-                expected: n_sensors,
-                got: s.len(),
-            });
-        }
+    if let Some(s) = seg_from_body_n
+        && s.len() != n_sensors
+    {
+        return Err(Error::WrongLength {
+            expected: n_sensors,
+            got: s.len(),
+        });
     }
     let reading = |sensor: usize, phase: Phase, q: Quat| {
         check_quat(q).map_err(|fault| Error::BadReading {

@@ -208,7 +208,11 @@ impl SessionConfig {
         let mut uniform = |lo: f32, hi: f32| lo + (hi - lo) * rng.random::<f32>();
         Self {
             seed,
-            up_glob: if seed % 2 == 0 { Vec3::Y } else { Vec3::Z },
+            up_glob: if seed.is_multiple_of(2) {
+                Vec3::Y
+            } else {
+                Vec3::Z
+            },
             noise_deg: 0.5,
             right_arm_swing_deg: uniform(0.0, 10.0),
             left_arm_swing_deg: uniform(0.0, 10.0),

@@ -66,7 +66,7 @@ fn proxy(
                 continue;
             }
             k += 1;
-            if index == 0 && k % 25 == 0 {
+            if index == 0 && k.is_multiple_of(25) {
                 let forged = Packet {
                     board: 1,
                     boot: 0x5eed_0001,
@@ -82,22 +82,22 @@ fn proxy(
                     injected.spoofed.fetch_add(1, Ordering::Relaxed);
                 }
             }
-            if k % 50 == 0 {
+            if k.is_multiple_of(50) {
                 injected.lost.fetch_add(1, Ordering::Relaxed);
                 continue;
             }
             let mut out = bytes;
-            if k % 60 == 0 {
+            if k.is_multiple_of(60) {
                 let bit = (k as usize * 7) % (out.len() * 8);
                 out[bit / 8] ^= 1 << (bit % 8);
                 injected.corrupted.fetch_add(1, Ordering::Relaxed);
             }
-            if k % 30 == 0 && held.is_none() {
+            if k.is_multiple_of(30) && held.is_none() {
                 held = Some(out);
                 continue;
             }
             let _ = listen.send_to(&out, host);
-            if k % 40 == 0 {
+            if k.is_multiple_of(40) {
                 let _ = listen.send_to(&out, host);
                 injected.duplicated.fetch_add(1, Ordering::Relaxed);
             }

@@ -328,7 +328,7 @@ fn bit_flips_are_counted_as_corrupted_and_lost_never_used() {
         if i == 0 {
             k += 1;
             // one bit of every 7th packet, anywhere in it, until 2 s before the end
-            if k % 7 == 0 && now < 2_000_000 {
+            if k.is_multiple_of(7) && now < 2_000_000 {
                 let bit = (k * 31) as usize % (b.len() * 8);
                 b[bit / 8] ^= 1 << (bit % 8);
                 count.set(count.get() + 1);
@@ -359,8 +359,8 @@ fn truncated_and_padded_packets_are_malformed_and_counted() {
     net.fault = Box::new(move |_, i, mut b| {
         if i == 1 {
             k += 1;
-            if k % 10 == 0 {
-                if k % 20 == 0 {
+            if k.is_multiple_of(10) {
+                if k.is_multiple_of(20) {
                     b.truncate(b.len() - 3);
                 } else {
                     b.push(0);
@@ -388,7 +388,7 @@ fn duplicates_are_dropped_and_counted_exactly_and_are_not_loss() {
     net.fault = Box::new(move |_, i, b| {
         if i == 0 {
             k += 1;
-            if k % 5 == 0 {
+            if k.is_multiple_of(5) {
                 count.set(count.get() + 1);
                 return vec![(b.clone(), 0), (b, 2_000)];
             }
@@ -413,7 +413,7 @@ fn reordering_within_the_window_is_neither_loss_nor_a_drop() {
         if i == 0 {
             k += 1;
             // every third packet of board 0 overtaken by the next two (25 ms late)
-            if k % 3 == 0 {
+            if k.is_multiple_of(3) {
                 extra = 25_000;
             }
         }

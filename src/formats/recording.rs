@@ -538,18 +538,17 @@ impl Recording {
             ) {
                 return Err(bad(line + i, reason));
             }
-            if let Some(acc) = self.acc.get(k) {
-                if let Some(i) = (acc.len() != frame.len())
+            if let Some(acc) = self.acc.get(k)
+                && let Some(i) = (acc.len() != frame.len())
                     .then_some(0)
                     .or_else(|| acc.iter().position(|a| !a.is_finite()))
-                {
-                    return Err(bad(
-                        line + i,
-                        format_args!(
-                            "the accelerometer readings of the frame at {t} are not one finite vector per sensor"
-                        ),
-                    ));
-                }
+            {
+                return Err(bad(
+                    line + i,
+                    format_args!(
+                        "the accelerometer readings of the frame at {t} are not one finite vector per sensor"
+                    ),
+                ));
             }
             previous = Some(*t);
         }

@@ -45,10 +45,10 @@ use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
 #[must_use]
 pub fn device_name(folder: &str) -> &str {
     let mut name = folder.trim();
-    if let Some(open) = name.rfind(" (") {
-        if name.ends_with(')') {
-            name = &name[..open];
-        }
+    if let Some(open) = name.rfind(" (")
+        && name.ends_with(')')
+    {
+        name = &name[..open];
     }
     match name.rsplit_once(' ') {
         Some((rest, serial))

@@ -856,15 +856,14 @@ impl Receiver {
         // From the future (beyond the clock's bound and a millisecond), or
         // long past: a board's clock cannot say that. Checked before the
         // sequence number, so that one absurd sample cannot move the window.
-        if let Some(est) = est {
-            if !in_range
+        if let Some(est) = est
+            && (!in_range
                 || !(host <= now + est.bound_at_us(now) + 1000.0)
-                || !(host >= now - max_age_us)
-            {
-                b.counters.bad_time += 1;
-                b.counters.lost += b.window.record_unusable(seq);
-                return Handled::Refused(Refusal::BadTime);
-            }
+                || !(host >= now - max_age_us))
+        {
+            b.counters.bad_time += 1;
+            b.counters.lost += b.window.record_unusable(seq);
+            return Handled::Refused(Refusal::BadTime);
         }
         let reordered = match b.window.check(seq) {
             SeqCheck::Duplicate => {
@@ -930,10 +929,10 @@ impl Receiver {
         let challenge = b.pending.filter(|p| {
             p.source == from && p.boot == boot && p.request.is_some_and(|(id, _)| id == request)
         });
-        if challenge.is_none() {
-            if let Err(r) = self.admit(i, from, boot, now_us) {
-                return Handled::Refused(r);
-            }
+        if challenge.is_none()
+            && let Err(r) = self.admit(i, from, boot, now_us)
+        {
+            return Handled::Refused(r);
         }
         let b = &mut self.boards[i];
         let Some(slot) = b

@@ -450,10 +450,11 @@ impl GuidedSession {
         }
         // Raise frames: from the raise prompt until the T-pose is held (the
         // window its PhaseDone gives).
-        if let (Some(start), true) = (self.raise_open, complete) {
-            if t_s >= start && self.calibrator.push(glob_from_sensor).is_err() {
-                self.raise_open = None;
-            }
+        if let (Some(start), true) = (self.raise_open, complete)
+            && t_s >= start
+            && self.calibrator.push(glob_from_sensor).is_err()
+        {
+            self.raise_open = None;
         }
     }
 
@@ -486,11 +487,9 @@ impl GuidedSession {
             return;
         }
         self.countdown(phase, end_s - t_s);
-        if complete {
-            if let Err(e) = self.calibrator.push(glob_from_sensor) {
-                self.fail(e);
-                return;
-            }
+        if complete && let Err(e) = self.calibrator.push(glob_from_sensor) {
+            self.fail(e);
+            return;
         }
         if t_s >= next_check_s {
             match self.calibrator.check_still(phase) {
