@@ -305,7 +305,7 @@ fn guide(
                 SessionEvent::Countdown { phase, left_s } => {
                     println!("   {phase}: {left_s} s left");
                 }
-                SessionEvent::Still { .. } => {}
+                SessionEvent::Still { .. } | SessionEvent::Ready { .. } => {}
                 SessionEvent::Restarted { phase, reason } => match reason {
                     Restart::Moved { sensor, rms_deg } => println!(
                         "   {sensor} moved ({rms_deg:.1} degrees RMS): the {phase} starts again, keep still"

@@ -351,3 +351,69 @@ fn the_phase_windows_replayed_offline_calibrate_to_the_same() {
     assert_eq!(offline.sensors(), live.sensors());
     assert_eq!(offline.glob_from_body_n(), live.glob_from_body_n());
 }
+
+/// Manual mode, the paper's buttons: the session waits for the N-pose to
+/// be started, refuses a T-pose before it and any pose while boards are
+/// missing or another pose is recorded, each with its own error, and then
+/// calibrates to the truth.
+#[test]
+fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
+    use mimu_calib::live::LiveError;
+    let mut person = Person::new();
+    let options = SessionOptions {
+        manual: true,
+        ..SessionOptions::default()
+    };
+    let mut s = GuidedSession::new(person.session.config.up_glob, &sensors(), options)
+        .expect("ten sensors");
+    let mut states = vec![BoardState::Live; N_SEGMENTS];
+    states[3] = BoardState::Unsynced;
+    s.boards(0.0, &states);
+    match s.start_npose() {
+        Err(Error::Live(LiveError::BoardsNotLive { not_live })) => {
+            assert_eq!(not_live, [format!("{} (unsynced)", SEGMENT_NAMES[3])]);
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut events = Vec::new();
+    let mut k = 0u32;
+    let mut step =
+        |s: &mut GuidedSession, person: &mut Person, events: &mut Vec<SessionEvent>, n: u32| {
+            for _ in 0..n {
+                let t = f64::from(k) / 100.0;
+                s.boards(t, &vec![BoardState::Live; N_SEGMENTS]);
+                s.frame(t, &person.next_frame(), true);
+                while let Some(e) = s.poll_event() {
+                    person.hear(&e);
+                    events.push(e);
+                }
+                k += 1;
+            }
+        };
+    // boards live: nothing happens until the N-pose is started
+    step(&mut s, &mut person, &mut events, 300);
+    assert!(prompts(&events).is_empty());
+    assert!(events.contains(&SessionEvent::Ready { next: Phase::NPose }));
+    assert_eq!(s.start_tpose(), Err(Error::Live(LiveError::NPoseFirst)));
+    s.start_npose().expect("boards live");
+    step(&mut s, &mut person, &mut events, 50);
+    assert_eq!(
+        s.start_npose(),
+        Err(Error::Live(LiveError::PoseInProgress {
+            phase: Phase::NPose
+        }))
+    );
+    // the N-pose is held, then the session waits again
+    step(&mut s, &mut person, &mut events, 600);
+    assert_eq!(
+        events.last(),
+        Some(&SessionEvent::Ready { next: Phase::TPose })
+    );
+    assert_eq!(prompts(&events), [Phase::NPose]);
+    s.start_tpose().expect("after the N-pose");
+    step(&mut s, &mut person, &mut events, 1500);
+    assert!(s.is_finished(), "{:?}", events.last());
+    assert_eq!(prompts(&events), [Phase::NPose, Phase::Raise, Phase::TPose]);
+    check_truth(&s, &person);
+    assert_eq!(s.start_npose(), Err(Error::Live(LiveError::SessionEnded)));
+}

@@ -103,6 +103,21 @@ pub enum LiveError {
         /// What is wrong with it.
         reason: alloc::string::String,
     },
+    /// A pose started while boards are not live (a guided session's
+    /// button pressed too early).
+    BoardsNotLive {
+        /// The sensors whose boards are not live, by name.
+        not_live: alloc::vec::Vec<alloc::string::String>,
+    },
+    /// The T-pose started before the N-pose was recorded.
+    NPoseFirst,
+    /// A pose started while another is being recorded.
+    PoseInProgress {
+        /// The pose being recorded.
+        phase: crate::Phase,
+    },
+    /// A pose started after the session ended (calibrated or failed).
+    SessionEnded,
 }
 
 impl core::fmt::Display for LiveError {
@@ -113,6 +128,16 @@ impl core::fmt::Display for LiveError {
             Self::BadExchange { fault } => write!(f, "impossible clock exchange: {fault}"),
             Self::BadPacket { fault } => write!(f, "bad packet: {fault}"),
             Self::BadKey { reason } => write!(f, "bad key: {reason}"),
+            Self::BoardsNotLive { not_live } => write!(
+                f,
+                "not every board is live yet (waiting for {}): start the pose once they are",
+                not_live.join(", ")
+            ),
+            Self::NPoseFirst => f.write_str("record the N-pose first, then the T-pose"),
+            Self::PoseInProgress { phase } => {
+                write!(f, "the {phase} is being recorded: wait until it is done")
+            }
+            Self::SessionEnded => f.write_str("the session has ended: start a new one"),
         }
     }
 }

@@ -70,6 +70,11 @@ pub struct SessionOptions {
     pub method: Method,
     /// The calibration's thresholds (the stillness rule among them).
     pub calibration: CalibrationOptions,
+    /// Whether the person (or a UI's buttons, as the paper's N-pose and
+    /// T-pose buttons) starts each pose with
+    /// [`GuidedSession::start_npose`] and [`GuidedSession::start_tpose`],
+    /// rather than the session going on by itself (default `false`).
+    pub manual: bool,
 }
 
 impl Default for SessionOptions {
@@ -83,6 +88,7 @@ impl Default for SessionOptions {
             max_restarts: 3,
             method: Method::Robust,
             calibration: CalibrationOptions::default(),
+            manual: false,
         }
     }
 }
@@ -158,6 +164,14 @@ pub enum SessionEvent {
         /// Its end, seconds.
         end_s: f64,
     },
+    /// In manual mode ([`SessionOptions::manual`]): the session waits for
+    /// the person to start `next` ([`GuidedSession::start_npose`],
+    /// [`GuidedSession::start_tpose`]).
+    Ready {
+        /// The pose to start: the N-pose once every board is live, the
+        /// T-pose (with the raise before it) once the N-pose is recorded.
+        next: Phase,
+    },
     /// The calibration, with its quality report.
     Calibrated(Box<Calibration>),
     /// The session failed: the error and what to redo.
@@ -172,6 +186,10 @@ pub enum SessionEvent {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Stage {
     Waiting,
+    /// Manual mode: every board live, waiting for `start_npose`.
+    Ready,
+    /// Manual mode: the N-pose recorded, waiting for `start_tpose`.
+    AwaitTPose,
     Settle {
         phase: Phase,
         until_s: f64,
@@ -203,6 +221,8 @@ pub struct GuidedSession {
     last_countdown: Option<u32>,
     last_waiting: Option<Vec<(usize, BoardState)>>,
     calibration: Option<Calibration>,
+    /// The time of the last call to [`GuidedSession::boards`].
+    now_s: f64,
 }
 
 /// The phases to record again after `error`.
@@ -269,6 +289,7 @@ impl GuidedSession {
             last_countdown: None,
             last_waiting: None,
             calibration: None,
+            now_s: 0.0,
         })
     }
 
@@ -295,7 +316,7 @@ impl GuidedSession {
         match self.stage {
             Stage::Settle { phase, .. } | Stage::Hold { phase, .. } => Some(phase),
             Stage::Raise { .. } => Some(Phase::Raise),
-            Stage::Waiting | Stage::Finished => None,
+            Stage::Waiting | Stage::Ready | Stage::AwaitTPose | Stage::Finished => None,
         }
     }
 
@@ -307,6 +328,7 @@ impl GuidedSession {
         if self.stage == Stage::Finished {
             return;
         }
+        self.now_s = now_s;
         let not_live: Vec<(usize, BoardState)> = states
             .iter()
             .copied()
@@ -319,7 +341,13 @@ impl GuidedSession {
                 if all_live {
                     self.last_waiting = None;
                     self.events.push_back(SessionEvent::BoardsReady);
-                    self.prompt(Phase::NPose, now_s);
+                    if self.options.manual {
+                        self.stage = Stage::Ready;
+                        self.events
+                            .push_back(SessionEvent::Ready { next: Phase::NPose });
+                    } else {
+                        self.prompt(Phase::NPose, now_s);
+                    }
                 } else if self.last_waiting.as_ref() != Some(&not_live) {
                     self.events.push_back(SessionEvent::WaitingForBoards {
                         not_live: not_live.clone(),
@@ -341,6 +369,86 @@ impl GuidedSession {
                 }
             }
         }
+    }
+
+    /// Manual mode: starts the N-pose (again, if it was recorded) at the
+    /// time of the last [`GuidedSession::boards`].
+    ///
+    /// # Errors
+    ///
+    /// [`LiveError::BoardsNotLive`](crate::live::LiveError::BoardsNotLive)
+    /// (naming them) while a board is not live;
+    /// [`LiveError::PoseInProgress`](crate::live::LiveError::PoseInProgress) while a pose is
+    /// recorded; [`LiveError::SessionEnded`](crate::live::LiveError::SessionEnded) after the end.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Error, Phase, Role, Side, Vec3, live::LiveError};
+    /// use mimu_calib::live::receiver::BoardState;
+    /// use mimu_calib::live::session::{GuidedSession, SessionEvent, SessionOptions};
+    ///
+    /// let sensors = [("pelvis", Role::Reference), ("r_upper_arm", Role::Arm(Side::Right))];
+    /// let options = SessionOptions { manual: true, ..SessionOptions::default() };
+    /// let mut s = GuidedSession::new(Vec3::Z, &sensors, options)?;
+    /// s.boards(0.0, &[BoardState::Live, BoardState::Unsynced]);
+    /// assert!(matches!(s.start_npose(), Err(Error::Live(LiveError::BoardsNotLive { .. }))));
+    /// s.boards(0.5, &[BoardState::Live, BoardState::Live]);
+    /// assert_eq!(s.start_tpose(), Err(Error::Live(LiveError::NPoseFirst)));
+    /// s.start_npose()?;
+    /// assert!(s.poll_event().is_some());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn start_npose(&mut self) -> Result<(), Error> {
+        match self.stage {
+            Stage::Ready | Stage::AwaitTPose => {
+                self.prompt(Phase::NPose, self.now_s);
+                Ok(())
+            }
+            _ => Err(self.refusal()),
+        }
+    }
+
+    /// Manual mode: starts the raise into the T-pose, once the N-pose is
+    /// recorded, at the time of the last [`GuidedSession::boards`].
+    ///
+    /// # Errors
+    ///
+    /// [`LiveError::NPoseFirst`](crate::live::LiveError::NPoseFirst) before the N-pose is
+    /// recorded; then as [`GuidedSession::start_npose`].
+    ///
+    /// # Example
+    ///
+    /// See [`GuidedSession::start_npose`].
+    pub fn start_tpose(&mut self) -> Result<(), Error> {
+        match self.stage {
+            Stage::AwaitTPose => {
+                self.prompt(Phase::Raise, self.now_s);
+                Ok(())
+            }
+            Stage::Ready => Err(crate::live::LiveError::NPoseFirst.into()),
+            _ => Err(self.refusal()),
+        }
+    }
+
+    /// Why a pose cannot start now.
+    fn refusal(&self) -> Error {
+        use crate::live::LiveError;
+        match self.stage {
+            Stage::Finished => LiveError::SessionEnded,
+            Stage::Waiting => LiveError::BoardsNotLive {
+                not_live: self
+                    .last_waiting
+                    .iter()
+                    .flatten()
+                    .map(|(i, state)| alloc::format!("{} ({state})", self.names[*i]))
+                    .collect(),
+            },
+            _ => LiveError::PoseInProgress {
+                phase: self.phase().unwrap_or(Phase::NPose),
+            },
+        }
+        .into()
     }
 
     /// Asks for a still pose (N or T) from host time `now_s`.
@@ -412,7 +520,7 @@ impl GuidedSession {
             return;
         }
         match self.stage {
-            Stage::Waiting | Stage::Finished => {}
+            Stage::Waiting | Stage::Ready | Stage::AwaitTPose | Stage::Finished => {}
             Stage::Settle { phase, until_s } => {
                 if t_s >= until_s {
                     let hold = if phase == Phase::NPose {
@@ -476,7 +584,11 @@ impl GuidedSession {
                         start_s,
                         end_s,
                     });
-                    if phase == Phase::NPose {
+                    if phase == Phase::NPose && self.options.manual {
+                        self.stage = Stage::AwaitTPose;
+                        self.events
+                            .push_back(SessionEvent::Ready { next: Phase::TPose });
+                    } else if phase == Phase::NPose {
                         self.prompt(Phase::Raise, t_s);
                     } else {
                         self.finish();
