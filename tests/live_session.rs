@@ -381,7 +381,7 @@ fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
         |s: &mut GuidedSession, person: &mut Person, events: &mut Vec<SessionEvent>, n: u32| {
             for _ in 0..n {
                 let t = f64::from(k) / 100.0;
-                s.boards(t, &vec![BoardState::Live; N_SEGMENTS]);
+                s.boards(t, &[BoardState::Live; N_SEGMENTS]);
                 s.frame(t, &person.next_frame(), true);
                 while let Some(e) = s.poll_event() {
                     person.hear(&e);
