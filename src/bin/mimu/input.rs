@@ -1,0 +1,286 @@
+//! Reading any supported recording, and which sensor is on which segment.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mimu_calib::formats::recording::{Incomplete, Recording};
+use mimu_calib::live::assembly::ResampleOptions;
+
+use crate::{Failure, io_at};
+
+/// Reads a recording in any supported layout:
+/// - a folder with `myIMUMappings.xml`: Xsens MT Manager exports, as
+///   OpenSense's example ships them (`IMUData/` or the folder itself);
+/// - a folder of device folders with `Quaternion.csv`: an x-IMU3 log;
+/// - `.sto`: an OpenSim orientation table;
+/// - `.csv`: the crate's CSV, with its phases (`<file>.phases.csv`) where
+///   they are; sensors on their own clocks are resampled.
+pub fn read_recording(path: &Path) -> Result<Recording, Failure> {
+    if path.is_dir() {
+        if path.join("myIMUMappings.xml").is_file() {
+            return read_xsens_dir(path);
+        }
+        return Ok(mimu_calib::formats::ximu3::read_ximu3_dir(
+            path,
+            rate_of_ximu3(path)?,
+            ResampleOptions::default(),
+        )?);
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let file = || std::fs::File::open(path).map_err(io_at(path));
+    let mut recording = match ext.as_str() {
+        "sto" => mimu_calib::formats::sto::read_sto(file()?)?.1,
+        "csv" => read_csv(path)?,
+        other => {
+            return Err(Failure::Usage(format!(
+                "{}: unknown kind of recording {other:?} (.csv, .sto, or a folder)",
+                path.display()
+            )));
+        }
+    };
+    if ext == "csv" {
+        let phases = mimu_calib::formats::recording::Recorder::phases_path(path);
+        if phases.is_file() {
+            recording.read_phases(std::fs::File::open(&phases).map_err(io_at(&phases))?)?;
+        }
+    }
+    if recording.frames.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: no complete frames",
+            path.display()
+        )));
+    }
+    Ok(recording)
+}
+
+/// The crate's CSV: shared timestamps, or (when most frames would be
+/// incomplete) each sensor on its own clock, resampled at its own rate.
+fn read_csv(path: &Path) -> Result<Recording, Failure> {
+    let open = || std::fs::File::open(path).map_err(io_at(path));
+    let shared = Recording::read_samples_with(open()?, Incomplete::Drop)?;
+    if shared.dropped_frames <= shared.frames.len() {
+        if shared.dropped_frames > 0 {
+            eprintln!(
+                "note: {} incomplete frames dropped (a sensor missing)",
+                shared.dropped_frames
+            );
+        }
+        return Ok(shared);
+    }
+    // own clocks: the median interval of the first sensor gives the rate
+    let mut times = Vec::new();
+    for row in mimu_calib::formats::recording::SampleReader::new(open()?)? {
+        let row = row?;
+        if shared.sensors.first() == Some(&row.sensor) {
+            times.push(row.t_s);
+        }
+    }
+    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let step = steps.get(steps.len() / 2).copied().unwrap_or(0.01);
+    let rate = (1.0 / step).round().max(1.0);
+    eprintln!("note: each sensor has its own timestamps: resampled at {rate} Hz");
+    Ok(Recording::read_samples_resampled(
+        open()?,
+        rate,
+        ResampleOptions::default(),
+    )?)
+}
+
+/// Xsens exports combined by OpenSense's mapping file.
+fn read_xsens_dir(dir: &Path) -> Result<Recording, Failure> {
+    use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
+    let xml_path = dir.join("myIMUMappings.xml");
+    let xml = std::fs::read_to_string(&xml_path).map_err(io_at(&xml_path))?;
+    let mappings = read_imu_mappings(&xml)?;
+    let data = if dir.join("IMUData").is_dir() {
+        dir.join("IMUData")
+    } else {
+        dir.to_path_buf()
+    };
+    let mut files = Vec::new();
+    let mut rate = None;
+    for (suffix, name) in &mappings.sensors {
+        let path = data.join(format!("{}{suffix}.txt", mappings.trial_prefix));
+        let x = read_xsens_txt(std::fs::File::open(&path).map_err(io_at(&path))?)
+            .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        rate = rate.or(x.rate_hz);
+        files.push((name.as_str(), x));
+    }
+    let rate = rate.ok_or_else(|| {
+        Failure::Input(format!("{}: no file says its update rate", data.display()))
+    })?;
+    Ok(combine(&files, rate)?)
+}
+
+/// An x-IMU3 log's rate: its first device's median interval, rounded.
+fn rate_of_ximu3(dir: &Path) -> Result<f64, Failure> {
+    let mut folders: Vec<_> = std::fs::read_dir(dir)
+        .map_err(io_at(dir))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.join("Quaternion.csv").is_file())
+        .collect();
+    folders.sort();
+    let Some(first) = folders.first() else {
+        return Err(Failure::Input(format!(
+            "{}: neither myIMUMappings.xml (Xsens) nor device folders with Quaternion.csv (x-IMU3)",
+            dir.display()
+        )));
+    };
+    let path = first.join("Quaternion.csv");
+    let text = std::fs::read_to_string(&path).map_err(io_at(&path))?;
+    let times: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next()?.trim().parse().ok())
+        .collect();
+    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let step_us = steps.get(steps.len() / 2).copied().unwrap_or(10_000.0);
+    Ok((1e6 / step_us).round().max(1.0))
+}
+
+/// Sensor names known from the data sets this crate reads, and the
+/// crate's segment names themselves.
+const KNOWN: [(&str, &str); 38] = [
+    // OpenSim / OpenSense
+    ("pelvis_imu", "pelvis"),
+    ("torso_imu", "thorax"),
+    ("femur_r_imu", "r_thigh"),
+    ("tibia_r_imu", "r_shank"),
+    ("calcn_r_imu", "r_foot"),
+    ("femur_l_imu", "l_thigh"),
+    ("tibia_l_imu", "l_shank"),
+    ("calcn_l_imu", "l_foot"),
+    ("humerus_r_imu", "r_upper_arm"),
+    ("radius_r_imu", "r_forearm"),
+    ("humerus_l_imu", "l_upper_arm"),
+    ("radius_l_imu", "l_forearm"),
+    ("head_imu", "head"),
+    ("hand_r_imu", "r_hand"),
+    ("hand_l_imu", "l_hand"),
+    // x-io x-IMU3 IMU-Mocap
+    ("Pelvis", "pelvis"),
+    ("Torso", "thorax"),
+    ("Right Upper Leg", "r_thigh"),
+    ("Right Lower Leg", "r_shank"),
+    ("Right Foot", "r_foot"),
+    ("Left Upper Leg", "l_thigh"),
+    ("Left Lower Leg", "l_shank"),
+    ("Left Foot", "l_foot"),
+    ("Right Upper Arm", "r_upper_arm"),
+    ("Right Forearm", "r_forearm"),
+    ("Left Upper Arm", "l_upper_arm"),
+    ("Left Forearm", "l_forearm"),
+    ("Head", "head"),
+    // Xsens MVN segment names
+    ("T8", "thorax"),
+    ("RightUpperLeg", "r_thigh"),
+    ("RightLowerLeg", "r_shank"),
+    ("RightFoot", "r_foot"),
+    ("LeftUpperLeg", "l_thigh"),
+    ("LeftLowerLeg", "l_shank"),
+    ("LeftFoot", "l_foot"),
+    ("RightUpperArm", "r_upper_arm"),
+    ("RightForeArm", "r_forearm"),
+    ("LeftUpperArm", "l_upper_arm"),
+];
+
+/// The crate's segment names (a sensor named so is on that segment).
+const SEGMENTS: [&str; 15] = [
+    "pelvis",
+    "thorax",
+    "r_upper_arm",
+    "r_forearm",
+    "l_upper_arm",
+    "l_forearm",
+    "r_thigh",
+    "r_shank",
+    "l_thigh",
+    "l_shank",
+    "r_foot",
+    "l_foot",
+    "head",
+    "r_hand",
+    "l_hand",
+];
+
+/// Which sensor is on which segment: from `map` (`sensor,segment` lines),
+/// else by known names; sensors on no known segment are left out.
+pub fn segment_map(
+    sensors: &[String],
+    map: Option<&Path>,
+) -> Result<BTreeMap<String, String>, Failure> {
+    let mut out = BTreeMap::new();
+    if let Some(path) = map {
+        let text = std::fs::read_to_string(path).map_err(io_at(path))?;
+        for (k, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let Some((sensor, segment)) = line.split_once(',') else {
+                return Err(Failure::Input(format!(
+                    "{} line {}: not `sensor,segment`",
+                    path.display(),
+                    k + 1
+                )));
+            };
+            let (sensor, segment) = (sensor.trim(), segment.trim());
+            if !sensors.iter().any(|s| s == sensor) {
+                return Err(Failure::Input(format!(
+                    "{} line {}: the recording has no sensor {sensor:?}; it has {}",
+                    path.display(),
+                    k + 1,
+                    sensors.join(", ")
+                )));
+            }
+            if !SEGMENTS.contains(&segment) {
+                return Err(Failure::Input(format!(
+                    "{} line {}: no segment {segment:?}; there are {}",
+                    path.display(),
+                    k + 1,
+                    SEGMENTS.join(", ")
+                )));
+            }
+            out.insert(sensor.to_string(), segment.to_string());
+        }
+        return Ok(out);
+    }
+    for s in sensors {
+        let segment = KNOWN
+            .iter()
+            .find(|(name, _)| name == s)
+            .map(|(_, seg)| *seg)
+            .or_else(|| SEGMENTS.iter().copied().find(|seg| seg == s));
+        if let Some(segment) = segment {
+            out.insert(s.clone(), segment.to_string());
+        }
+    }
+    if !out.values().any(|s| s == "pelvis") {
+        return Err(Failure::Input(format!(
+            "no sensor is known to be on the pelvis (sensors: {}): give --map with `sensor,segment` lines",
+            sensors.join(", ")
+        )));
+    }
+    Ok(out)
+}
+
+/// `START:END` seconds.
+pub fn window(text: &str, what: &str) -> Result<(f64, f64), Failure> {
+    let bad = || Failure::Usage(format!("--{what} takes START:END in seconds, not {text:?}"));
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}

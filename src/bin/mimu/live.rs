@@ -1,0 +1,593 @@
+//! `mimu live`: the paper's live system. Boards on UDP (or ten simulated
+//! ones), the guided calibration, live joint angles, recording; in the
+//! terminal, and with `--web` on a web page with the paper's N-pose,
+//! T-pose and Record buttons.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use mimu_calib::formats::recording::{PhaseMark, Recorder};
+use mimu_calib::joints::TenLinkAngles;
+use mimu_calib::live::host::{Host, read_key_file};
+use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
+use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
+use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
+use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
+use mimu_calib::{Calibration, Phase, Pose, Vec3};
+
+use crate::Failure;
+use crate::web::{Action, Web};
+
+/// What `mimu live` takes.
+#[derive(clap::Args)]
+pub struct LiveArgs {
+    /// Ten simulated boards on loopback, worn by a simulated person who
+    /// does what the prompts say (no hardware).
+    #[arg(long)]
+    simulate: Option<usize>,
+    /// The address to listen on for boards (real boards on the network
+    /// need 0.0.0.0).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: String,
+    /// The UDP port for boards (the paper's 5555).
+    #[arg(long, default_value_t = 5555)]
+    port: u16,
+    /// Record to FILE (and the phases to FILE.phases.csv) as frames
+    /// arrive: from the start, or with --web from the Record button.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Authenticate every packet with the pre-shared key in FILE (at least
+    /// 16 raw bytes).
+    #[arg(long)]
+    key: Option<PathBuf>,
+    /// Serve the live page at ADDR (such as 127.0.0.1:8080; port 0 picks a
+    /// free one): the body in 3D, the boards, the buttons, the angles.
+    #[arg(long)]
+    web: Option<String>,
+}
+
+fn fail(e: impl std::fmt::Display) -> Failure {
+    Failure::Input(e.to_string())
+}
+
+pub fn run(args: &LiveArgs) -> Result<(), Failure> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    // Every Ctrl-C only sets the flag: the loop ends, the recording closes.
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(fail)?;
+    if let Some(n) = args.simulate
+        && n != N_SEGMENTS
+    {
+        return Err(Failure::Usage(format!(
+            "--simulate takes {N_SEGMENTS}: the ten-link model's boards"
+        )));
+    }
+    let addr = if args.simulate.is_some() {
+        "127.0.0.1:0".to_string()
+    } else {
+        format!("{}:{}", args.bind, args.port)
+    };
+    let key = match &args.key {
+        Some(path) => Some(read_key_file(path)?),
+        None => None,
+    };
+    let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
+    let options = ReceiverOptions {
+        key: key.clone(),
+        ..ReceiverOptions::default()
+    };
+    let mut host = Host::bind(&addr, &ids, options)?;
+    println!(
+        "listening on {} for boards 0-9 (Ctrl-C to stop)",
+        host.local_addr()?
+    );
+    let web = match &args.web {
+        Some(addr) => {
+            let web = crate::web::serve(addr, Arc::clone(&stop))?;
+            println!("web page: http://{}/", web.addr);
+            Some(web)
+        }
+        None => None,
+    };
+    let mut boards = Vec::new();
+    let mut person = None;
+    if args.simulate.is_some() {
+        let p = Arc::new(SimPerson::reactive(Session::generate(&SessionConfig {
+            seed: 42,
+            noise_deg: 0.3,
+            movement_s: 8.0,
+            right_arm_swing_deg: 4.0,
+            left_arm_swing_deg: 3.0,
+            ..SessionConfig::default()
+        })));
+        for i in 0..N_SEGMENTS {
+            let sim = BoardSim {
+                offset_s: 100.0 * (i as f64 + 1.0),
+                drift_ppm: 20.0 - 5.0 * i as f64,
+                jitter_ms: 1.0,
+                lose_every: 97,
+                key: key.clone(),
+            };
+            boards.push(
+                spawn_simulated_board(
+                    u16::try_from(i).map_err(fail)?,
+                    Arc::clone(&p),
+                    sim,
+                    host.local_addr()?,
+                    host.epoch(),
+                    Duration::ZERO,
+                    Arc::clone(&stop),
+                )
+                .map_err(fail)?,
+            );
+        }
+        person = Some(p);
+        println!("{N_SEGMENTS} simulated boards started (own clocks, drift, jitter, 1% loss)");
+    }
+    // The simulator's world is y-up; the BNO055's is z-up.
+    let up_glob = if args.simulate.is_some() {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
+    let mut live = Live::new(up_glob, args, web, person)?;
+    let result = live.run(&mut host, &stop);
+    let closed = live.close_recording(&host);
+    stop.store(true, Ordering::SeqCst);
+    for b in boards {
+        let _ = b.join();
+    }
+    result.and(closed)
+}
+
+/// A recording being made.
+struct Recording {
+    recorder: Recorder,
+    path: PathBuf,
+    start_s: f64,
+}
+
+/// The live system's state: the session, the calibration once made, the
+/// recording, and what the page shows.
+struct Live {
+    up_glob: Vec3,
+    web: Option<Web>,
+    person: Option<Arc<SimPerson>>,
+    record_path: Option<PathBuf>,
+    session: GuidedSession,
+    calibrated: Option<(Calibration, Rig, Pose, SkeletonPose)>,
+    recording: Option<Recording>,
+    last_recording: Option<(PathBuf, f64)>,
+    states: Vec<BoardState>,
+    prompt: Option<String>,
+    countdown: Option<u32>,
+    still: Option<bool>,
+    messages: VecDeque<String>,
+    report: Option<String>,
+    redo: Vec<String>,
+    angles: Option<TenLinkAngles>,
+    /// The pose the session waits for (manual mode).
+    ready_for: Option<Phase>,
+    version: u64,
+}
+
+fn new_session(up_glob: Vec3, manual: bool) -> Result<GuidedSession, Failure> {
+    let sensors: Vec<(&str, _)> = SEGMENT_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (*n, Session::role(i)))
+        .collect();
+    let options = SessionOptions {
+        manual,
+        ..SessionOptions::default()
+    };
+    Ok(GuidedSession::new(up_glob, &sensors, options)?)
+}
+
+fn secs(host: &Host) -> f64 {
+    host.now_us() as f64 / 1e6
+}
+
+fn phase_key(p: Phase) -> &'static str {
+    match p {
+        Phase::NPose => "npose",
+        Phase::Raise => "raise",
+        Phase::TPose => "tpose",
+    }
+}
+
+impl Live {
+    fn new(
+        up_glob: Vec3,
+        args: &LiveArgs,
+        web: Option<Web>,
+        person: Option<Arc<SimPerson>>,
+    ) -> Result<Self, Failure> {
+        let manual = web.is_some();
+        Ok(Self {
+            up_glob,
+            session: new_session(up_glob, manual)?,
+            web,
+            person,
+            record_path: args.record.clone(),
+            calibrated: None,
+            recording: None,
+            last_recording: None,
+            states: vec![BoardState::Silent; N_SEGMENTS],
+            prompt: None,
+            countdown: None,
+            still: None,
+            messages: VecDeque::new(),
+            report: None,
+            redo: Vec::new(),
+            angles: None,
+            ready_for: None,
+            version: 0,
+        })
+    }
+
+    fn say(&mut self, text: String) {
+        println!("{text}");
+        self.messages.push_back(text);
+        while self.messages.len() > 8 {
+            self.messages.pop_front();
+        }
+    }
+
+    fn run(&mut self, host: &mut Host, stop: &AtomicBool) -> Result<(), Failure> {
+        if self.web.is_none()
+            && let Some(path) = self.record_path.clone()
+        {
+            self.start_recording(host, &path)?;
+        }
+        let mut shown = Instant::now();
+        let mut published = Instant::now();
+        let mut frame = host.new_frame();
+        while !stop.load(Ordering::SeqCst) {
+            host.poll_until(Instant::now() + Duration::from_millis(10))?;
+            while host.next_frame(&mut frame) {
+                let t_s = frame.t_s();
+                if let Some(r) = self.recording.as_mut() {
+                    r.recorder
+                        .frame(t_s, &frame.glob_from_sensor, &frame.present)?;
+                }
+                if self.calibrated.is_none() {
+                    self.session
+                        .frame(t_s, &frame.glob_from_sensor, frame.is_complete());
+                } else if frame.is_complete()
+                    && let Some((cal, rig, pose, body)) = self.calibrated.as_mut()
+                {
+                    cal.apply(&frame.glob_from_sensor, pose)
+                        .map_err(|e| cal.named(e))?;
+                    rig.solve(pose, Vec3::ZERO, body)?;
+                    self.angles = Some(TenLinkAngles::from_pose(rig.skeleton(), body)?);
+                }
+            }
+            self.states = (0..N_SEGMENTS)
+                .map(|i| host.status(i).map_or(BoardState::Silent, |s| s.state))
+                .collect();
+            if self.calibrated.is_none() {
+                self.session.boards(secs(host), &self.states);
+            }
+            self.events(host)?;
+            self.actions(host)?;
+            if self.web.is_none()
+                && self.angles.is_some()
+                && shown.elapsed() > Duration::from_millis(100)
+            {
+                shown = Instant::now();
+                self.show_angles();
+            }
+            if published.elapsed() > Duration::from_millis(50) {
+                published = Instant::now();
+                self.publish(host);
+            }
+        }
+        println!();
+        Ok(())
+    }
+
+    fn events(&mut self, host: &Host) -> Result<(), Failure> {
+        while let Some(event) = self.session.poll_event() {
+            match event {
+                SessionEvent::WaitingForBoards { not_live } => {
+                    let names: Vec<String> = not_live
+                        .iter()
+                        .map(|(i, s)| format!("{} {s}", SEGMENT_NAMES[*i]))
+                        .collect();
+                    self.say(format!(
+                        "waiting for the boards: {}/{N_SEGMENTS} live; {}",
+                        N_SEGMENTS - not_live.len(),
+                        names.join(", ")
+                    ));
+                }
+                SessionEvent::BoardsReady => {
+                    self.say(format!("all {N_SEGMENTS} boards live and synchronised"));
+                }
+                SessionEvent::Ready { next } => {
+                    self.ready_for = Some(next);
+                    self.prompt = None;
+                    self.countdown = None;
+                    self.say(format!("ready: press {next}"));
+                }
+                SessionEvent::Prompt {
+                    phase,
+                    text,
+                    seconds,
+                } => {
+                    self.prompt = Some(text.to_string());
+                    self.ready_for = None;
+                    self.still = None;
+                    self.say(format!(">> {text} ({seconds:.1} s)"));
+                    if let Some(p) = &self.person {
+                        p.hear(phase, host.now_us() as f64);
+                    }
+                }
+                SessionEvent::Countdown { phase, left_s } => {
+                    self.countdown = Some(left_s);
+                    if self.web.is_none() {
+                        println!("   {phase}: {left_s} s left");
+                    }
+                }
+                SessionEvent::Still { .. } => self.still = Some(true),
+                SessionEvent::Restarted { phase, reason } => {
+                    self.still = Some(false);
+                    let text = match reason {
+                        Restart::Moved { sensor, rms_deg } => format!(
+                            "{sensor} moved ({rms_deg:.1} degrees RMS): the {phase} starts again, keep still"
+                        ),
+                        Restart::BoardNotLive { board, state } => format!(
+                            "board {} is {state}: waiting for it, then the N-pose again",
+                            SEGMENT_NAMES[board]
+                        ),
+                    };
+                    self.say(text);
+                }
+                SessionEvent::PhaseDone {
+                    phase,
+                    start_s,
+                    end_s,
+                } => {
+                    if let Some(r) = self.recording.as_mut() {
+                        r.recorder.mark(PhaseMark {
+                            phase: Some(phase),
+                            start_s,
+                            end_s,
+                        })?;
+                    }
+                    self.say(format!("{phase} recorded"));
+                }
+                SessionEvent::Calibrated(cal) => {
+                    let report = cal.report().to_string();
+                    println!("\n{report}");
+                    self.report = Some(report);
+                    self.redo.clear();
+                    self.prompt = None;
+                    self.countdown = None;
+                    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+                    let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
+                    let (pose, body) = (cal.new_pose(), rig.new_skeleton_pose());
+                    self.calibrated = Some((*cal, rig, pose, body));
+                    self.say("calibrated: move freely".to_string());
+                    if let Some(p) = &self.person {
+                        p.move_freely(host.now_us() as f64);
+                    }
+                }
+                SessionEvent::Failed { error, redo } => {
+                    self.redo = redo.iter().map(ToString::to_string).collect();
+                    self.report = Some(format!("calibration failed: {error}"));
+                    self.prompt = None;
+                    self.countdown = None;
+                    self.say(format!(
+                        "calibration failed: {error}; redo: {}",
+                        self.redo.join(", ")
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn actions(&mut self, host: &Host) -> Result<(), Failure> {
+        let Some(web) = &self.web else {
+            return Ok(());
+        };
+        let pending: Vec<_> = web.actions.try_iter().collect();
+        for (action, answer) in pending {
+            let result = self.act(action, host);
+            if let Err(e) = &result {
+                self.say(format!("refused: {e}"));
+            }
+            let _ = answer.send(result);
+        }
+        Ok(())
+    }
+
+    fn act(&mut self, action: Action, host: &Host) -> Result<String, String> {
+        match action {
+            Action::NPose => {
+                if self.session.is_finished() {
+                    // a new calibration from the start
+                    self.session = new_session(self.up_glob, true).map_err(|e| format!("{e:?}"))?;
+                    self.calibrated = None;
+                    self.angles = None;
+                    self.report = None;
+                    self.session.boards(secs(host), &self.states);
+                    while self.session.poll_event().is_some() {}
+                }
+                self.session.start_npose().map_err(|e| e.to_string())?;
+                Ok("N-pose started".into())
+            }
+            Action::TPose => {
+                if self.calibrated.is_some() {
+                    return Err("already calibrated: press N-pose to calibrate again".into());
+                }
+                self.session.start_tpose().map_err(|e| e.to_string())?;
+                Ok("raise the arms into the T-pose".into())
+            }
+            Action::RecordStart => {
+                if self.recording.is_some() {
+                    return Err("already recording: press Stop first".into());
+                }
+                let path = self.record_path.clone().unwrap_or_else(|| {
+                    let stamp = std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(0, |d| d.as_secs());
+                    PathBuf::from(format!("mimu-recording-{stamp}.csv"))
+                });
+                self.start_recording(host, &path)
+                    .map_err(|e| format!("{e:?}"))?;
+                Ok(format!("recording to {}", path.display()))
+            }
+            Action::RecordStop => {
+                if self.recording.is_none() {
+                    return Err("not recording: press Record first".into());
+                }
+                self.close_recording(host).map_err(|e| format!("{e:?}"))?;
+                match &self.last_recording {
+                    Some((path, d)) => Ok(format!("recorded {d:.1} s to {}", path.display())),
+                    None => Err("not recording: press Record first".into()),
+                }
+            }
+        }
+    }
+
+    fn start_recording(&mut self, host: &Host, path: &std::path::Path) -> Result<(), Failure> {
+        let recorder = Recorder::create(path, &SEGMENT_NAMES)
+            .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+        self.recording = Some(Recording {
+            recorder,
+            path: path.to_path_buf(),
+            start_s: secs(host),
+        });
+        self.say(format!("recording to {}", path.display()));
+        Ok(())
+    }
+
+    fn close_recording(&mut self, host: &Host) -> Result<(), Failure> {
+        let Some(mut r) = self.recording.take() else {
+            return Ok(());
+        };
+        let end_s = secs(host);
+        r.recorder.mark(PhaseMark {
+            phase: None,
+            start_s: r.start_s,
+            end_s,
+        })?;
+        r.recorder.finish()?;
+        let duration = end_s - r.start_s;
+        self.say(format!(
+            "recording complete: {} ({duration:.1} s) and its .phases.csv",
+            r.path.display()
+        ));
+        self.last_recording = Some((r.path, duration));
+        Ok(())
+    }
+
+    fn show_angles(&self) {
+        use std::io::Write;
+        let Some(a) = &self.angles else { return };
+        print!(
+            "\r  knee flexion R {:6.1} L {:6.1} | hip flexion R {:6.1} L {:6.1} | shoulder elevation R {:6.1} L {:6.1} | elbow flexion R {:6.1} L {:6.1}   ",
+            a.r_knee.flexion_deg,
+            a.l_knee.flexion_deg,
+            a.r_hip.flexion_deg,
+            a.l_hip.flexion_deg,
+            a.r_shoulder.elevation_deg,
+            a.l_shoulder.elevation_deg,
+            a.r_elbow.flexion_deg,
+            a.l_elbow.flexion_deg,
+        );
+        let _ = std::io::stdout().flush();
+    }
+
+    /// The page's state, as JSON.
+    fn publish(&mut self, host: &Host) {
+        let Some(web) = &self.web else { return };
+        let boards: Vec<serde_json::Value> = (0..N_SEGMENTS)
+            .map(|i| {
+                let s = host.status(i);
+                serde_json::json!({
+                    "name": SEGMENT_NAMES[i],
+                    "state": self.states[i].to_string(),
+                    "rate_hz": s.as_ref().map_or(0.0, |s| s.rate_hz),
+                    "lost": s.as_ref().map_or(0, |s| s.counters.lost),
+                    "received": s.as_ref().map_or(0, |s| s.counters.received),
+                })
+            })
+            .collect();
+        let stage = if self.calibrated.is_some() {
+            "calibrated"
+        } else if self.session.is_finished() {
+            "failed"
+        } else {
+            self.session.phase().map_or("waiting", phase_key)
+        };
+        let skeleton = self.calibrated.as_ref().map(|(_, rig, _, body)| {
+            let segments = rig.skeleton().segments();
+            serde_json::json!({
+                "names": segments.iter().map(|s| s.name.clone()).collect::<Vec<_>>(),
+                "parents": segments.iter().map(|s| s.parent.map_or(-1, |p| p as i64)).collect::<Vec<_>>(),
+                "joints_m": body.joint_m.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+                "ends_m": body.end_m.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+            })
+        });
+        let angles = self.angles.as_ref().map(|a| {
+            serde_json::json!({
+                "r_hip_flexion": a.r_hip.flexion_deg,
+                "l_hip_flexion": a.l_hip.flexion_deg,
+                "r_knee_flexion": a.r_knee.flexion_deg,
+                "l_knee_flexion": a.l_knee.flexion_deg,
+                "r_shoulder_elevation": a.r_shoulder.elevation_deg,
+                "l_shoulder_elevation": a.l_shoulder.elevation_deg,
+                "r_elbow_flexion": a.r_elbow.flexion_deg,
+                "l_elbow_flexion": a.l_elbow.flexion_deg,
+            })
+        });
+        let recording = match (&self.recording, &self.last_recording) {
+            (Some(r), _) => serde_json::json!({
+                "active": true,
+                "file": r.path.display().to_string(),
+                "duration_s": secs(host) - r.start_s,
+            }),
+            (None, Some((path, d))) => serde_json::json!({
+                "active": false,
+                "file": path.display().to_string(),
+                "duration_s": d,
+            }),
+            (None, None) => serde_json::json!({"active": false, "file": null, "duration_s": 0.0}),
+        };
+        let next = if self.calibrated.is_some() || self.session.is_finished() {
+            Some("npose")
+        } else {
+            self.ready_for.map(phase_key)
+        };
+        self.version += 1;
+        let json = serde_json::json!({
+            "version": self.version,
+            "t_s": secs(host),
+            "boards": boards,
+            "all_live": self.states.iter().all(|s| *s == BoardState::Live),
+            "stage": stage,
+            "next": next,
+            "prompt": self.prompt,
+            "countdown": self.countdown,
+            "still": self.still,
+            "messages": self.messages,
+            "report": self.report,
+            "redo": self.redo,
+            "skeleton": skeleton,
+            "angles": angles,
+            "recording": recording,
+        })
+        .to_string();
+        if let Ok(mut shared) = web.shared.lock() {
+            shared.json = json;
+            shared.version = self.version;
+        }
+    }
+}

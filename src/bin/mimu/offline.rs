@@ -1,0 +1,390 @@
+//! The offline commands: calibrate, angles, bvh, convert, report.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use mimu_calib::formats::angles::{AngleRow, AngleTable};
+use mimu_calib::formats::bvh::{BvhWriter, Front};
+use mimu_calib::formats::recording::{PhaseMark, Recording};
+use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
+use mimu_calib::skeleton::{Rig, Skeleton};
+use mimu_calib::world::World;
+use mimu_calib::{
+    Calibration, CalibrationOptions, Calibrator, MetaValue, Method, Phase, Role, Side, Vec3,
+};
+
+use crate::input::{read_recording, segment_map, window};
+use crate::{Failure, MethodArg, io_at};
+
+/// What `mimu calibrate` takes.
+pub struct CalibrateArgs {
+    pub input: PathBuf,
+    pub method: MethodArg,
+    pub forward: Option<String>,
+    pub world: String,
+    pub map: Option<PathBuf>,
+    pub npose: Option<String>,
+    pub raise: Option<String>,
+    pub tpose: Option<String>,
+    pub height: f32,
+    pub output: PathBuf,
+}
+
+/// An axis by name: `+x`, `-z`, ...
+fn axis(text: &str) -> Result<Vec3, Failure> {
+    Ok(match text.trim().to_ascii_lowercase().as_str() {
+        "+x" | "x" => Vec3::X,
+        "-x" => Vec3::NEG_X,
+        "+y" | "y" => Vec3::Y,
+        "-y" => Vec3::NEG_Y,
+        "+z" | "z" => Vec3::Z,
+        "-z" => Vec3::NEG_Z,
+        other => {
+            return Err(Failure::Usage(format!(
+                "--forward takes +x, -x, +y, -y, +z or -z, not {other:?}"
+            )));
+        }
+    })
+}
+
+/// A calibrator for the world named `world`.
+fn calibrator(world: &str) -> Result<Calibrator, Failure> {
+    let options = CalibrationOptions::default();
+    let named = match world.trim().to_ascii_lowercase().as_str() {
+        "zup" => return Ok(Calibrator::new(Vec3::Z, options)),
+        "yup" => return Ok(Calibrator::new(Vec3::Y, options)),
+        "enu" => World::Enu,
+        "nwu" => World::Nwu,
+        "ned" => World::Ned,
+        "bno055" => World::Bno055,
+        "opengl" => World::OpenGl,
+        "steamvr" => World::SteamVr,
+        "blender" => World::Blender,
+        "unity" => World::Unity,
+        "unreal" => World::Unreal,
+        other => {
+            return Err(Failure::Usage(format!(
+                "--world takes enu, nwu, ned, bno055, opengl, steamvr, blender, zup or yup, not {other:?}"
+            )));
+        }
+    };
+    Ok(Calibrator::in_world(named, options)?)
+}
+
+/// The phase windows: the flags, else the recording's own marks; the
+/// N-pose defaults to the first second.
+fn windows(args: &CalibrateArgs, recording: &Recording) -> Result<Vec<PhaseMark>, Failure> {
+    let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
+    let mut out = Vec::new();
+    for (phase, flag, name) in [
+        (Phase::NPose, &args.npose, "npose"),
+        (Phase::Raise, &args.raise, "raise"),
+        (Phase::TPose, &args.tpose, "tpose"),
+    ] {
+        match (flag, recorded(phase)) {
+            (Some(text), _) => {
+                let (a, b) = window(text, name)?;
+                out.push(PhaseMark::of(phase, a, b));
+            }
+            (None, Some(mark)) => out.push(*mark),
+            (None, None) if phase == Phase::NPose => {
+                let t0 = recording.frames[0].0;
+                eprintln!(
+                    "note: the N-pose window is the first second ({t0:.2} to {:.2} s); --npose START:END to change it",
+                    t0 + 1.0
+                );
+                out.push(PhaseMark::of(phase, t0, t0 + 1.0));
+            }
+            (None, None) => {}
+        }
+    }
+    Ok(out)
+}
+
+pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
+    let mut recording = read_recording(&args.input)?;
+    let segments = segment_map(&recording.sensors, args.map.as_deref())?;
+    let method = match args.method {
+        MethodArg::Static => {
+            let forward = args.forward.as_deref().ok_or_else(|| {
+                Failure::Usage(
+                    "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
+                        .into(),
+                )
+            })?;
+            Method::Static {
+                forward_in_reference: axis(forward)?,
+            }
+        }
+        MethodArg::Robust => Method::Robust,
+        MethodArg::Paper => Method::Paper,
+    };
+    recording.phases = windows(args, &recording)?;
+    if !matches!(method, Method::Static { .. }) && recording.phases.len() < 3 {
+        return Err(Failure::Usage(
+            "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
+        ));
+    }
+    let mut calibrator = calibrator(&args.world)?;
+    for name in &recording.sensors {
+        let role = match segments.get(name).map(String::as_str) {
+            Some("pelvis") => Role::Reference,
+            Some("r_upper_arm") if !matches!(method, Method::Static { .. }) => {
+                Role::Arm(Side::Right)
+            }
+            Some("l_upper_arm") if !matches!(method, Method::Static { .. }) => {
+                Role::Arm(Side::Left)
+            }
+            _ => Role::Segment,
+        };
+        calibrator.add_sensor(name, role)?;
+    }
+    recording.replay_into(&mut calibrator)?;
+    let mut calibration = calibrator.finish(method)?;
+    let meta = calibration.metadata_mut();
+    meta.insert(
+        "segments".into(),
+        MetaValue::Map(
+            segments
+                .iter()
+                .map(|(k, v)| (k.clone(), MetaValue::Text(v.clone())))
+                .collect(),
+        ),
+    );
+    meta.insert("height_m".into(), MetaValue::Number(f64::from(args.height)));
+    meta.insert(
+        "source".into(),
+        MetaValue::Text(args.input.display().to_string()),
+    );
+    println!("{}", calibration.report());
+    std::fs::write(&args.output, calibration.to_json()?).map_err(io_at(&args.output))?;
+    println!("calibration written to {}", args.output.display());
+    Ok(())
+}
+
+fn load_calibration(path: &Path) -> Result<Calibration, Failure> {
+    let text = std::fs::read_to_string(path).map_err(io_at(path))?;
+    Calibration::from_json(&text).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))
+}
+
+/// Which segments the calibration's sensors are on: its metadata, else
+/// the known names.
+fn segments_of(calibration: &Calibration) -> Result<BTreeMap<String, String>, Failure> {
+    if let Some(MetaValue::Map(m)) = calibration.metadata().get("segments") {
+        return Ok(m
+            .iter()
+            .filter_map(|(k, v)| match v {
+                MetaValue::Text(s) => Some((k.clone(), s.clone())),
+                _ => None,
+            })
+            .collect());
+    }
+    let names: Vec<String> = calibration
+        .sensors()
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    segment_map(&names, None)
+}
+
+/// Which angles a rig gives.
+#[derive(Clone, Copy)]
+enum Body {
+    Lower,
+    TenLink,
+}
+
+/// The skeleton the calibration's segments need, bound.
+fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
+    let segments = segments_of(calibration)?;
+    let height = match calibration.metadata().get("height_m") {
+        #[allow(clippy::cast_possible_truncation)]
+        Some(MetaValue::Number(h)) => *h as f32,
+        _ => 1.75,
+    };
+    let lower = [
+        "pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot",
+    ];
+    let ten = [
+        "pelvis",
+        "thorax",
+        "r_upper_arm",
+        "r_forearm",
+        "l_upper_arm",
+        "l_forearm",
+        "r_thigh",
+        "r_shank",
+        "l_thigh",
+        "l_shank",
+    ];
+    let on = |set: &[&str]| segments.values().all(|s| set.contains(&s.as_str()));
+    let (skeleton, body) = if on(&lower) {
+        (Skeleton::lower_body_for_height(height)?, Body::Lower)
+    } else if on(&ten) {
+        (Skeleton::paper_ten_link_for_height(height)?, Body::TenLink)
+    } else {
+        let body = if ten.iter().all(|s| segments.values().any(|v| v == s)) {
+            Body::TenLink
+        } else {
+            Body::Lower
+        };
+        (Skeleton::full_body_for_height(height)?, body)
+    };
+    let pairs: Vec<(&str, &str)> = segments
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    Ok((skeleton.bind(calibration, &pairs)?, body, height))
+}
+
+/// A progress bar on standard error for `n` frames (hidden when it is not
+/// a terminal).
+fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames ({eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Angles of every frame, in chunks, with a progress bar.
+fn table_of<R: AngleRow>(
+    calibration: &Calibration,
+    rig: &Rig,
+    recording: &Recording,
+) -> Result<AngleTable, Failure> {
+    let matched = recording.matched_to(calibration)?;
+    let bar = progress(matched.frames.len(), "angles");
+    let mut table = AngleTable::of::<R>();
+    for chunk in matched.frames.chunks(500) {
+        let part = AngleTable::of_frames::<R>(calibration, rig, chunk)?;
+        table.rows.extend(part.rows);
+        bar.inc(chunk.len() as u64);
+    }
+    bar.finish_and_clear();
+    Ok(table)
+}
+
+pub fn angles(calibration: &Path, input: &Path, output: &Path) -> Result<(), Failure> {
+    let ext = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if ext != "csv" && ext != "mot" {
+        return Err(Failure::Usage(format!(
+            "{}: angles are written as .csv or .mot",
+            output.display()
+        )));
+    }
+    let calibration = load_calibration(calibration)?;
+    let recording = read_recording(input)?;
+    let (rig, body, _) = rig(&calibration)?;
+    let table = match body {
+        Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
+        Body::TenLink => table_of::<TenLinkAngles>(&calibration, &rig, &recording)?,
+    };
+    let mut text = String::new();
+    if ext == "csv" {
+        table.write_csv(&mut text)?;
+    } else {
+        let name = output
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("angles");
+        table.write_mot(&mut text, name)?;
+    }
+    std::fs::write(output, text).map_err(io_at(output))?;
+    println!(
+        "{} frames, {} angles each, written to {}",
+        table.rows.len(),
+        table.columns.len(),
+        output.display()
+    );
+    Ok(())
+}
+
+pub fn bvh(calibration: &Path, input: &Path, output: &Path) -> Result<(), Failure> {
+    let calibration = load_calibration(calibration)?;
+    let recording = read_recording(input)?;
+    let (rig, _, height) = rig(&calibration)?;
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message("bvh");
+    let mut text = String::new();
+    // facing +z: Blender's default import shows the subject from the front
+    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(
+        &mut text,
+        &calibration,
+        &rig,
+        &recording,
+        Vec3::new(0.0, 0.53 * height, 0.0),
+    )?;
+    bar.finish_and_clear();
+    std::fs::write(output, text).map_err(io_at(output))?;
+    println!(
+        "{} frames written to {}",
+        recording.frames.len(),
+        output.display()
+    );
+    Ok(())
+}
+
+pub fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
+    let recording = read_recording(input)?;
+    let ext = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "csv" => {
+            let file = std::fs::File::create(output).map_err(io_at(output))?;
+            recording.write_samples(std::io::BufWriter::new(file))?;
+            if !recording.phases.is_empty() {
+                let path = mimu_calib::formats::recording::Recorder::phases_path(output);
+                let file = std::fs::File::create(&path).map_err(io_at(&path))?;
+                recording.write_phases(file)?;
+            }
+        }
+        "sto" => {
+            let rate = match (recording.frames.first(), recording.frames.last()) {
+                (Some(a), Some(b)) if recording.frames.len() > 1 => {
+                    ((recording.frames.len() - 1) as f64 / (b.0 - a.0) * 1e3).round() / 1e3
+                }
+                _ => 100.0,
+            };
+            let mut text = String::new();
+            mimu_calib::formats::sto::write_sto(&mut text, &recording, rate)?;
+            std::fs::write(output, text).map_err(io_at(output))?;
+        }
+        other => {
+            return Err(Failure::Usage(format!(
+                "{}: recordings are written as .csv or .sto, not {other:?}",
+                output.display()
+            )));
+        }
+    }
+    println!(
+        "{} sensors, {} frames written to {}",
+        recording.sensors.len(),
+        recording.frames.len(),
+        output.display()
+    );
+    Ok(())
+}
+
+pub fn report(calibration: &Path) -> Result<(), Failure> {
+    let calibration = load_calibration(calibration)?;
+    println!("{}", calibration.report());
+    for (key, value) in calibration.metadata() {
+        if let MetaValue::Text(v) = value {
+            println!("{key}: {v}");
+        } else if let MetaValue::Number(v) = value {
+            println!("{key}: {v}");
+        }
+    }
+    Ok(())
+}

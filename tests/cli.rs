@@ -1,0 +1,280 @@
+//! The `mimu` program run as a person would (feature `cli`): every
+//! subcommand on the shipped real-data excerpts, bad input (exit 1 with
+//! the crate's message), usage errors (exit 2), `--help` everywhere, and
+//! the live page's server on loopback.
+
+#![cfg(feature = "cli")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mimu(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args(args)
+        .output()
+        .expect("the program runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn data(p: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(p)
+        .display()
+        .to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mimu-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in [
+        vec!["--help"],
+        vec!["calibrate", "--help"],
+        vec!["angles", "--help"],
+        vec!["bvh", "--help"],
+        vec!["convert", "--help"],
+        vec!["report", "--help"],
+        vec!["live", "--help"],
+    ] {
+        let o = mimu(&sub);
+        assert!(o.status.success(), "{sub:?}: {}", text(&o));
+        assert!(text(&o).contains("Usage"), "{sub:?}");
+    }
+}
+
+/// OpenSense's excerpt, from the crate's CSV and from the Xsens exports:
+/// calibrate, report, angles (.csv and .mot), BVH, convert.
+#[test]
+fn the_opensense_excerpt_goes_from_recording_to_angles_and_bvh() {
+    let dir = scratch("opensense");
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let csv = data("opensense/orientations_0_2s.csv");
+    let o = mimu(&[
+        "calibrate",
+        &csv,
+        "--method",
+        "static",
+        "--forward",
+        "+z",
+        "-o",
+        cal,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("result: good"), "{}", text(&o));
+    let o = mimu(&["report", cal]);
+    assert!(
+        o.status.success() && text(&o).contains("calibration report"),
+        "{}",
+        text(&o)
+    );
+    for out in ["angles.csv", "angles.mot"] {
+        let path = dir.join(out);
+        // the Xsens export folder with OpenSense's mapping file
+        let o = mimu(&[
+            "angles",
+            cal,
+            &data("opensense"),
+            "-o",
+            path.to_str().expect("utf-8"),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let written = std::fs::read_to_string(&path).expect("written");
+        // .mot names coordinates without the unit (inDegrees=yes says it)
+        assert!(written.contains("r_knee_flexion"), "{out}");
+        assert!(
+            written.lines().any(|l| l.starts_with("1.99")),
+            "{out}: every frame"
+        );
+    }
+    let bvh = dir.join("motion.bvh");
+    let o = mimu(&["bvh", cal, &csv, "-o", bvh.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        std::fs::read_to_string(&bvh)
+            .expect("written")
+            .contains("Frames: 200")
+    );
+    let sto = dir.join("back.sto");
+    let o = mimu(&["convert", &csv, sto.to_str().expect("utf-8")]);
+    assert!(
+        o.status.success() && text(&o).contains("8 sensors, 200 frames"),
+        "{}",
+        text(&o)
+    );
+    // the .sto reads back as the same recording
+    let back = dir.join("back.csv");
+    let o = mimu(&[
+        "convert",
+        sto.to_str().expect("utf-8"),
+        back.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("8 sensors, 200 frames"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
+/// x-IMU3's device folders: resampled, in its north-west-up world, with
+/// the up checked against the accelerometers.
+#[test]
+fn the_ximu3_folders_calibrate_with_up_checked() {
+    let dir = scratch("ximu3");
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let log = data("ximu3/logged_lower_body");
+    let o = mimu(&[
+        "calibrate",
+        &log,
+        "--world",
+        "nwu",
+        "--forward",
+        "-z",
+        "--npose",
+        "0:1.2",
+        "-o",
+        cal,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("up checked against gravity"),
+        "{}",
+        text(&o)
+    );
+    let mot = dir.join("a.mot");
+    let o = mimu(&["angles", cal, &log, "-o", mot.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", text(&o));
+    // a wrong up is refused, naming a sensor
+    let o = mimu(&[
+        "calibrate",
+        &log,
+        "--world",
+        "yup",
+        "--forward",
+        "-z",
+        "-o",
+        cal,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("gravity"), "{}", text(&o));
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
+#[test]
+fn bad_input_exits_1_and_usage_errors_exit_2() {
+    let dir = scratch("bad");
+    let cal = dir.join("cal.json");
+    let cal_s = cal.to_str().expect("utf-8");
+    let csv = data("opensense/orientations_0_2s.csv");
+    // a file that is not there
+    let o = mimu(&["calibrate", "no-such.csv", "--forward", "+z", "-o", cal_s]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    // a malformed recording: the crate's message, with its line
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t_s,sensor,w,x,y,z\n0,pelvis_imu,1,0,zero,0\n").expect("written");
+    let o = mimu(&[
+        "calibrate",
+        bad.to_str().expect("utf-8"),
+        "--forward",
+        "+z",
+        "-o",
+        cal_s,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("line 2"), "{}", text(&o));
+    // a calibration that is not one
+    std::fs::write(&cal, "{\"format_version\": 2}").expect("written");
+    let o = mimu(&["report", cal_s]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    // usage: a missing flag, an unknown axis, an unknown output kind
+    let o = mimu(&["calibrate", &csv, "-o", cal_s]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = mimu(&["calibrate", &csv, "--forward", "up", "-o", cal_s]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = mimu(&["convert", &csv, dir.join("x.txt").to_str().expect("utf-8")]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = mimu(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    // robust without its windows
+    let o = mimu(&["calibrate", &csv, "--method", "robust", "-o", cal_s]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
+/// A minimal HTTP/1.1 exchange on loopback.
+fn http(addr: &str, method: &str, path: &str) -> (u16, String) {
+    use std::io::{Read, Write};
+    let mut s = std::net::TcpStream::connect(addr).expect("connects");
+    s.set_read_timeout(Some(std::time::Duration::from_secs(5)))
+        .expect("timeout");
+    write!(
+        s,
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"
+    )
+    .expect("sent");
+    let mut reply = String::new();
+    let _ = s.read_to_string(&mut reply);
+    let status = reply
+        .split_whitespace()
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0);
+    (status, reply)
+}
+
+/// The live page's server: the page, its state, a wrong press refused
+/// with a message, and Ctrl-C ending the program with status 0.
+#[test]
+fn the_live_page_serves_its_state_and_refuses_wrong_presses() {
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args(["live", "--simulate", "10", "--web", "127.0.0.1:0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let stdout = child.stdout.take().expect("piped");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    let addr = loop {
+        let line = lines.next().expect("a line").expect("text");
+        if let Some(rest) = line.strip_prefix("web page: http://") {
+            break rest.trim_end_matches('/').to_string();
+        }
+    };
+    std::thread::spawn(move || for _ in lines {});
+    let (status, page) = http(&addr, "GET", "/");
+    assert_eq!(status, 200);
+    assert!(page.contains("<canvas id=\"view\""));
+    let (status, state) = http(&addr, "GET", "/state");
+    assert_eq!(status, 200, "{state}");
+    let (status, reply) = http(&addr, "POST", "/action/tpose");
+    assert_eq!(status, 409, "{reply}");
+    assert!(
+        reply.contains("N-pose first") || reply.contains("not every board"),
+        "{reply}"
+    );
+    let (status, reply) = http(&addr, "POST", "/action/stop");
+    assert_eq!(status, 409, "{reply}");
+    assert!(reply.contains("not recording"), "{reply}");
+    let (status, _) = http(&addr, "POST", "/action/dance");
+    assert_eq!(status, 404);
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let status = child.wait().expect("ends");
+    assert_eq!(status.code(), Some(0));
+}

@@ -1,0 +1,140 @@
+// The live page in a real browser (the system's headless Chromium, driven
+// by playwright-core), used as a person would: `mimu live --simulate 10
+// --web 127.0.0.1:0` runs, the page opens, T-pose is pressed too early
+// (refused, with a message), N-pose then T-pose are pressed, the report
+// appears, the skeleton's joints move with the simulated person (read
+// from the page's own state), the drawing area is not blank (and a
+// screenshot is saved), and Record then Stop leave a file that the crate
+// reads back.
+//
+//   node tests/web/page.test.mjs target/release/mimu [screenshot.png]
+
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, existsSync, statSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import { chromium } from "playwright-core";
+
+const mimu = process.argv[2] ?? "target/release/mimu";
+const shot = process.argv[3] ?? join(tmpdir(), "mimu-live-page.png");
+const browserPath = process.env.CHROMIUM ?? "/usr/bin/chromium";
+const dir = mkdtempSync(join(tmpdir(), "mimu-web-"));
+const recordPath = join(dir, "session.csv");
+
+function fail(message) {
+  console.error("FAIL: " + message);
+  process.exitCode = 1;
+  throw new Error(message);
+}
+function check(ok, message) {
+  if (!ok) fail(message);
+  console.log("ok: " + message);
+}
+
+// the program, and the page's address from its first lines
+const live = spawn(mimu, ["live", "--simulate", "10", "--web", "127.0.0.1:0", "--record", recordPath], {
+  stdio: ["ignore", "pipe", "pipe"],
+});
+let out = "";
+live.stdout.on("data", (d) => { out += d; });
+live.stderr.on("data", (d) => { out += d; });
+const exited = new Promise((resolve) => live.on("exit", (code, signal) => resolve({ code, signal })));
+const url = await new Promise((resolve, reject) => {
+  const timer = setTimeout(() => reject(new Error("no web address within 20 s:\n" + out)), 20000);
+  const look = () => {
+    const m = out.match(/web page: (http:\/\/[0-9.:]+\/)/);
+    if (m) { clearTimeout(timer); resolve(m[1]); } else setTimeout(look, 50);
+  };
+  look();
+});
+console.log("page at " + url);
+
+const browser = await chromium.launch({
+  executablePath: browserPath,
+  headless: true,
+  args: ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
+  page.on("pageerror", (e) => fail("the page threw: " + e.message));
+  await page.goto(url);
+  const state = () => page.evaluate(() => window.mimu.state);
+  const until = async (what, test, seconds) => {
+    const end = Date.now() + seconds * 1000;
+    for (;;) {
+      const s = await state();
+      if (s && test(s)) return s;
+      if (Date.now() > end) fail(`${what} within ${seconds} s (last stage: ${s && s.stage}, messages: ${s && s.messages.join(" | ")})`);
+      await page.waitForTimeout(100);
+    }
+  };
+  const errorText = () => page.textContent("#error");
+
+  await until("every board live", (s) => s.all_live && s.next === "npose", 30);
+  check(true, "the page shows every board live");
+
+  // a wrong press gets a message, not a silent no-op
+  await page.click("#tpose");
+  await page.waitForFunction(() => document.getElementById("error").textContent.length > 0, null, { timeout: 5000 });
+  check(/N-pose first/.test(await errorText()), `T-pose before the N-pose is refused: "${await errorText()}"`);
+
+  await page.click("#npose");
+  await until("the N-pose being recorded", (s) => s.stage === "npose", 5);
+  check((await errorText()) === "", "N-pose starts, and the message is cleared");
+  await until("the N-pose recorded", (s) => s.next === "tpose", 20);
+  await page.click("#tpose");
+  const done = await until("the quality report", (s) => s.stage === "calibrated" && s.report, 30);
+  check(/calibration report/.test(done.report), "the report appears");
+  check(/calibration report/.test(await page.textContent("#report")), "the report is on the page");
+
+  // the skeleton moves with the person: its joints, from the page's state
+  const a = (await state()).skeleton.joints_m;
+  await page.waitForTimeout(800);
+  const b = (await state()).skeleton.joints_m;
+  let moved = 0;
+  for (let i = 0; i < a.length; i++) moved = Math.max(moved, Math.hypot(a[i][0] - b[i][0], a[i][1] - b[i][1], a[i][2] - b[i][2]));
+  check(a.length === 10 && moved > 0.005, `the skeleton's joints move (${(moved * 1000).toFixed(1)} mm in 0.8 s)`);
+  check(/knee flexion/.test(await page.textContent("#angles")), "the joint angles are shown");
+
+  // the drawing area is not blank: its pixels, read in the page
+  await page.waitForTimeout(300);
+  const drawn = await page.evaluate(() => {
+    const c = document.getElementById("view");
+    const copy = document.createElement("canvas");
+    copy.width = c.width; copy.height = c.height;
+    const g = copy.getContext("2d");
+    g.drawImage(c, 0, 0);
+    const px = g.getImageData(0, 0, copy.width, copy.height).data;
+    const bg = [px[0], px[1], px[2]];
+    let other = 0, bright = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      if (Math.abs(px[i] - bg[0]) + Math.abs(px[i + 1] - bg[1]) + Math.abs(px[i + 2] - bg[2]) > 30) other++;
+      if (px[i] + px[i + 1] + px[i + 2] > 450) bright++;
+    }
+    return { other, bright, renderer: window.mimu.renderer, frames: window.mimu.drawn };
+  });
+  check(drawn.other > 500 && drawn.bright > 20,
+    `the 3D view is drawn (${drawn.renderer}: ${drawn.other} pixels off the background, ${drawn.bright} bright, ${drawn.frames} frames)`);
+  await page.screenshot({ path: shot });
+  check(existsSync(shot) && statSync(shot).size > 10000, "screenshot saved to " + shot);
+
+  // recording: Record, then Stop; the file reads back with the crate
+  await page.click("#record");
+  await until("recording", (s) => s.recording.active, 5);
+  await page.waitForTimeout(1500);
+  await page.click("#stop");
+  const rec = await until("the recording stopped", (s) => !s.recording.active && s.recording.file, 5);
+  check(rec.recording.duration_s > 1.0, `recorded ${rec.recording.duration_s.toFixed(2)} s to ${rec.recording.file}`);
+  await page.click("#stop");
+  await page.waitForFunction(() => /not recording/.test(document.getElementById("error").textContent), null, { timeout: 5000 });
+  check(true, "Stop while not recording is refused with a message");
+  check(existsSync(recordPath), "the recording is on disk");
+  const back = execFileSync(mimu, ["convert", recordPath, join(dir, "back.sto")]).toString();
+  const frames = Number((back.match(/(\d+) frames/) || [])[1]);
+  check(/10 sensors/.test(back) && frames > 100, "the recording reads back: " + back.trim());
+} finally {
+  await browser.close();
+  live.kill("SIGINT");
+}
+const { code, signal } = await exited;
+check(code === 0, `mimu live stops cleanly on Ctrl-C (exit ${code}${signal ? ", " + signal : ""})`);
