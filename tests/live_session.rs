@@ -417,3 +417,29 @@ fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
     check_truth(&s, &person);
     assert_eq!(s.start_npose(), Err(Error::Live(LiveError::SessionEnded)));
 }
+
+/// A board that is briefly not live (0.3 s, under the 0.5 s grace) during
+/// the T-pose hold does not throw the pose away: the session calibrates to
+/// the truth with one prompt per pose, the blip's frames left out.
+#[test]
+fn a_brief_blip_of_a_board_does_not_restart_the_pose() {
+    let (events, s, person) = run(
+        60.0,
+        |t| {
+            let mut s = vec![BoardState::Live; N_SEGMENTS];
+            if (8.0..8.3).contains(&t) {
+                s[2] = BoardState::Unsynced;
+            }
+            s
+        },
+        |_, _, _| {},
+    );
+    assert!(
+        !events
+            .iter()
+            .any(|e| matches!(e, SessionEvent::Restarted { .. })),
+        "{events:?}"
+    );
+    assert_eq!(prompts(&events), [Phase::NPose, Phase::Raise, Phase::TPose]);
+    check_truth(&s, &person);
+}

@@ -66,6 +66,11 @@ pub struct SessionOptions {
     /// How many times one pose may start again before the session fails
     /// (default 3).
     pub max_restarts: u32,
+    /// How long a board may be other than live while a pose is under way
+    /// before the pose starts again, seconds (default 0.5). A brief blip,
+    /// such as a clock bound widened by a loaded host, does not throw the
+    /// pose away; its incomplete frames are simply not used.
+    pub board_grace_s: f64,
     /// The calibration method (default [`Method::Robust`]).
     pub method: Method,
     /// The calibration's thresholds (the stillness rule among them).
@@ -86,6 +91,7 @@ impl Default for SessionOptions {
             tpose_s: 3.0,
             check_every_s: 0.5,
             max_restarts: 3,
+            board_grace_s: 0.5,
             method: Method::Robust,
             calibration: CalibrationOptions::default(),
             manual: false,
@@ -223,6 +229,8 @@ pub struct GuidedSession {
     calibration: Option<Calibration>,
     /// The time of the last call to [`GuidedSession::boards`].
     now_s: f64,
+    /// Since when a board has not been live, during a pose.
+    not_live_since: Option<f64>,
 }
 
 /// The phases to record again after `error`.
@@ -290,6 +298,7 @@ impl GuidedSession {
             last_waiting: None,
             calibration: None,
             now_s: 0.0,
+            not_live_since: None,
         })
     }
 
@@ -356,7 +365,13 @@ impl GuidedSession {
                 }
             }
             _ => {
-                if let Some(&(board, state)) = not_live.first() {
+                let Some(&(board, state)) = not_live.first() else {
+                    self.not_live_since = None;
+                    return;
+                };
+                let since = *self.not_live_since.get_or_insert(now_s);
+                if now_s - since >= self.options.board_grace_s {
+                    self.not_live_since = None;
                     let phase = self.phase().unwrap_or(Phase::NPose);
                     self.events.push_back(SessionEvent::Restarted {
                         phase,

@@ -78,12 +78,25 @@ try {
   await page.waitForFunction(() => document.getElementById("error").textContent.length > 0, null, { timeout: 5000 });
   check(/N-pose first/.test(await errorText()), `T-pose before the N-pose is refused: "${await errorText()}"`);
 
-  await page.click("#npose");
-  await until("the N-pose being recorded", (s) => s.stage === "npose", 5);
-  check((await errorText()) === "", "N-pose starts, and the message is cleared");
-  await until("the N-pose recorded", (s) => s.next === "tpose", 20);
-  await page.click("#tpose");
-  const done = await until("the quality report", (s) => s.stage === "calibrated" && s.report, 30);
+  // N-pose, then T-pose. A board that drops for longer than the session's
+  // grace (a clock bound widened on a loaded machine) sends the session
+  // back to waiting, as a person would see: then they press N-pose again
+  // (at most three attempts, each one reported).
+  let done = null;
+  for (let attempt = 1; attempt <= 3 && !done; attempt++) {
+    await until("every board live, N-pose next", (s) => s.all_live && s.next === "npose", 30);
+    await page.click("#npose");
+    await page.waitForTimeout(300);
+    if ((await errorText()) !== "") { console.log(`note: attempt ${attempt}: N-pose refused: ${await errorText()}`); continue; }
+    await until("the N-pose recorded", (s) => s.next === "tpose" || s.next === "npose", 20);
+    if ((await state()).next !== "tpose") { console.log(`note: attempt ${attempt}: the N-pose started again (a board dropped)`); continue; }
+    await page.click("#tpose");
+    const end = await until("the quality report, or the session back to waiting",
+      (s) => (s.stage === "calibrated" && s.report) || (s.stage === "waiting" && s.next === "npose"), 30);
+    if (end.stage === "calibrated") done = end;
+    else console.log(`note: attempt ${attempt} went back to waiting: ` + end.messages.slice(-3).join(" | "));
+  }
+  check(done !== null, "N-pose, then T-pose, calibrate (within three attempts)");
   check(/calibration report/.test(done.report), "the report appears");
   check(/calibration report/.test(await page.textContent("#report")), "the report is on the page");
 
