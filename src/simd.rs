@@ -181,14 +181,6 @@ pub(crate) trait Wide: Copy {
     /// Scalars `get(0..LANES)` in the lanes of the samples of the same
     /// indices.
     fn load_scalars(t: Self::Token, get: impl Fn(usize) -> f32) -> Self;
-
-    /// The first sample of `samples` (contiguous) that fails the input
-    /// rule, in order. By default through [`Wide::load`]; the wide paths
-    /// read whole vectors and sum each sample's squares within its lanes.
-    #[inline(always)]
-    fn first_bad(t: Self::Token, samples: &[Quat]) -> Option<usize> {
-        first_bad_transposed::<Self>(t, samples)
-    }
 }
 
 /// A rotation in every lane.
@@ -353,10 +345,9 @@ pub(crate) fn frame_kernel<W: Wide>(
     bad_at
 }
 
-/// The first sample of `samples` that fails the input rule, in order,
-/// through the transposing load.
+/// The first sample of `samples` that fails the input rule, in order.
 #[inline(always)]
-fn first_bad_transposed<W: Wide>(t: W::Token, samples: &[Quat]) -> Option<usize> {
+fn first_bad<W: Wide>(t: W::Token, samples: &[Quat]) -> Option<usize> {
     let lanes = W::LANES;
     let full = samples.len() / lanes * lanes;
     for b in (0..full).step_by(lanes) {
@@ -407,7 +398,7 @@ pub(crate) fn batch_kernel<W: Wide>(
     for f0 in (0..n_frames).step_by(lanes) {
         let nf = (n_frames - f0).min(lanes);
         let group = &frames[f0 * n..(f0 + nf) * n];
-        let bad = W::first_bad(t, group);
+        let bad = first_bad::<W>(t, group);
         let good = bad.map_or(nf, |s| s / n);
         if good == lanes {
             batch_group::<W, true>(
@@ -789,37 +780,6 @@ mod x86 {
             }
         }
         #[inline(always)]
-        fn first_bad(t: V3, samples: &[Quat]) -> Option<usize> {
-            let a = t.avx;
-            let (lo, hi) = (
-                a._mm256_set1_ps(super::NORM2_MIN),
-                a._mm256_set1_ps(super::NORM2_MAX),
-            );
-            let pairs = samples.chunks_exact(2);
-            let rest = pairs.remainder();
-            for (k, q) in pairs.enumerate() {
-                // two samples, whole; each one's squared norm in all its lanes
-                let v = a._mm256_set_m128(m128(q[1]), m128(q[0]));
-                let sq = a._mm256_mul_ps(v, v);
-                let s2 = a._mm256_add_ps(sq, a._mm256_permute_ps::<0b10_11_00_01>(sq));
-                let n2 = a._mm256_add_ps(s2, a._mm256_permute_ps::<0b01_00_11_10>(s2));
-                let ok = a._mm256_and_ps(
-                    a._mm256_cmp_ps::<GE_OQ>(n2, lo),
-                    a._mm256_cmp_ps::<LE_OQ>(n2, hi),
-                );
-                let ok = a._mm256_movemask_ps(ok);
-                if ok & 0x11 != 0x11 {
-                    return Some(2 * k + usize::from(ok & 1 != 0));
-                }
-            }
-            rest.iter()
-                .position(|q| {
-                    !(q.length_squared() >= super::NORM2_MIN
-                        && q.length_squared() <= super::NORM2_MAX)
-                })
-                .map(|i| samples.len() - rest.len() + i)
-        }
-        #[inline(always)]
         fn load_scalars(t: V3, get: impl Fn(usize) -> f32) -> Self {
             let mut a = [0.0f32; 8];
             for (lane, a) in a.iter_mut().enumerate() {
@@ -952,38 +912,6 @@ mod x86 {
                 put(4 * k + 2, quat(f._mm512_extractf32x4_ps::<2>(v)));
                 put(4 * k + 3, quat(f._mm512_extractf32x4_ps::<3>(v)));
             }
-        }
-        #[inline(always)]
-        fn first_bad(t: V4, samples: &[Quat]) -> Option<usize> {
-            let (a, f, dq) = (t.avx, t.avx512f, t.avx512dq);
-            let (lo, hi) = (
-                f._mm512_set1_ps(super::NORM2_MIN),
-                f._mm512_set1_ps(super::NORM2_MAX),
-            );
-            let fours = samples.chunks_exact(4);
-            let rest = fours.remainder();
-            for (k, q) in fours.enumerate() {
-                // four samples, whole; each one's squared norm in all its lanes
-                let v = dq._mm512_insertf32x8::<1>(
-                    f._mm512_castps256_ps512(a._mm256_set_m128(m128(q[1]), m128(q[0]))),
-                    a._mm256_set_m128(m128(q[3]), m128(q[2])),
-                );
-                let sq = f._mm512_mul_ps(v, v);
-                let s2 = f._mm512_add_ps(sq, f._mm512_permute_ps::<0b10_11_00_01>(sq));
-                let n2 = f._mm512_add_ps(s2, f._mm512_permute_ps::<0b01_00_11_10>(s2));
-                let ok =
-                    f._mm512_cmp_ps_mask::<GE_OQ>(n2, lo) & f._mm512_cmp_ps_mask::<LE_OQ>(n2, hi);
-                if ok & 0x1111 != 0x1111 {
-                    let bad = !ok & 0x1111;
-                    return Some(4 * k + bad.trailing_zeros() as usize / 4);
-                }
-            }
-            rest.iter()
-                .position(|q| {
-                    !(q.length_squared() >= super::NORM2_MIN
-                        && q.length_squared() <= super::NORM2_MAX)
-                })
-                .map(|i| samples.len() - rest.len() + i)
         }
         #[inline(always)]
         fn load_scalars(t: V4, get: impl Fn(usize) -> f32) -> Self {
