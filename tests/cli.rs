@@ -174,6 +174,75 @@ fn the_ximu3_folders_calibrate_with_up_checked() {
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }
 
+/// Xsens exports without a mapping file are named by their device ids;
+/// a `id,segment` map puts them on segments, and a mapping file given with
+/// --map names them as OpenSense does.
+#[test]
+fn xsens_exports_are_named_by_device_id_or_by_the_mapping_given() {
+    let dir = scratch("xsens");
+    let imu = dir.join("IMUData");
+    std::fs::create_dir_all(&imu).expect("dir");
+    for e in std::fs::read_dir(data("opensense/IMUData")).expect("test data") {
+        let e = e.expect("entry");
+        std::fs::copy(e.path(), imu.join(e.file_name())).expect("copied");
+    }
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let imu_s = imu.to_str().expect("utf-8");
+    // no mapping: device ids, and no sensor known to be on the pelvis
+    let o = mimu(&["calibrate", imu_s, "--forward", "+z", "-o", cal]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("00B42268"), "{}", text(&o));
+    // OpenSense's pelvis sensor is 00B42279 and its right femur 00B4227C (myIMUMappings.xml)
+    let ids = dir.join("ids.csv");
+    std::fs::write(&ids, "00B42279,pelvis\n00B4227C,r_thigh\n").expect("written");
+    let o = mimu(&[
+        "calibrate",
+        imu_s,
+        "--map",
+        ids.to_str().expect("utf-8"),
+        "--forward",
+        "+z",
+        "-o",
+        cal,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("up checked against gravity"),
+        "{}",
+        text(&o)
+    );
+    // the mapping file, given
+    let xml = data("opensense/myIMUMappings.xml");
+    let o = mimu(&[
+        "calibrate",
+        imu_s,
+        "--map",
+        &xml,
+        "--forward",
+        "+z",
+        "-o",
+        cal,
+    ]);
+    assert!(
+        o.status.success() && text(&o).contains("pelvis_imu"),
+        "{}",
+        text(&o)
+    );
+    let mot = dir.join("a.mot");
+    let o = mimu(&[
+        "angles",
+        cal,
+        imu_s,
+        "--map",
+        &xml,
+        "-o",
+        mot.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
 #[test]
 fn bad_input_exits_1_and_usage_errors_exit_2() {
     let dir = scratch("bad");

@@ -9,16 +9,39 @@ use mimu_calib::live::assembly::ResampleOptions;
 use crate::{Failure, io_at};
 
 /// Reads a recording in any supported layout:
-/// - a folder with `myIMUMappings.xml`: Xsens MT Manager exports, as
-///   OpenSense's example ships them (`IMUData/` or the folder itself);
+/// - a folder of Xsens MT Manager exports (`*.txt`, in it or in `IMUData/`):
+///   named by OpenSense's `myIMUMappings.xml` (`xml`, else the one in the
+///   folder), else by each file's device id (the part after its last `_`);
 /// - a folder of device folders with `Quaternion.csv`: an x-IMU3 log;
 /// - `.sto`: an OpenSim orientation table;
 /// - `.csv`: the crate's CSV, with its phases (`<file>.phases.csv`) where
 ///   they are; sensors on their own clocks are resampled.
-pub fn read_recording(path: &Path) -> Result<Recording, Failure> {
+pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Failure> {
     if path.is_dir() {
-        if path.join("myIMUMappings.xml").is_file() {
-            return read_xsens_dir(path);
+        let data = if path.join("IMUData").is_dir() {
+            path.join("IMUData")
+        } else {
+            path.to_path_buf()
+        };
+        let has_txt = std::fs::read_dir(&data)
+            .map_err(io_at(&data))?
+            .filter_map(Result::ok)
+            .any(|e| e.path().extension().is_some_and(|x| x == "txt"));
+        if let Some(xml) = xml {
+            return read_xsens_dir(&data, Some(xml));
+        }
+        // OpenSense keeps the mapping beside IMUData/, or in it
+        let own = [
+            path.join("myIMUMappings.xml"),
+            path.join("../myIMUMappings.xml"),
+        ]
+        .into_iter()
+        .find(|p| has_txt && p.is_file());
+        if let Some(own) = own {
+            return read_xsens_dir(&data, Some(&own));
+        }
+        if has_txt {
+            return read_xsens_dir(&data, None);
         }
         return Ok(mimu_calib::formats::ximu3::read_ximu3_dir(
             path,
@@ -91,22 +114,48 @@ fn read_csv(path: &Path) -> Result<Recording, Failure> {
     )?)
 }
 
-/// Xsens exports combined by OpenSense's mapping file.
-fn read_xsens_dir(dir: &Path) -> Result<Recording, Failure> {
+/// Xsens exports in `data`, combined by OpenSense's mapping file, or named
+/// by their device ids without one.
+fn read_xsens_dir(data: &Path, xml: Option<&Path>) -> Result<Recording, Failure> {
     use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
-    let xml_path = dir.join("myIMUMappings.xml");
-    let xml = std::fs::read_to_string(&xml_path).map_err(io_at(&xml_path))?;
-    let mappings = read_imu_mappings(&xml)?;
-    let data = if dir.join("IMUData").is_dir() {
-        dir.join("IMUData")
+    // (file, sensor name)
+    let mut named: Vec<(std::path::PathBuf, String)> = Vec::new();
+    if let Some(xml_path) = xml {
+        let text = std::fs::read_to_string(xml_path).map_err(io_at(xml_path))?;
+        let mappings = read_imu_mappings(&text)
+            .map_err(|e| Failure::Input(format!("{}: {e}", xml_path.display())))?;
+        for (suffix, name) in &mappings.sensors {
+            named.push((
+                data.join(format!("{}{suffix}.txt", mappings.trial_prefix)),
+                name.clone(),
+            ));
+        }
     } else {
-        dir.to_path_buf()
-    };
+        let mut files: Vec<_> = std::fs::read_dir(data)
+            .map_err(io_at(data))?
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "txt"))
+            .collect();
+        files.sort();
+        for f in files {
+            let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            let id = stem.rsplit('_').next().unwrap_or(stem).to_string();
+            named.push((f, id));
+        }
+        eprintln!(
+            "note: no myIMUMappings.xml: the sensors are named by their device ids ({}); give --map with `id,segment` lines, or --map myIMUMappings.xml",
+            named
+                .iter()
+                .map(|(_, n)| n.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let mut files = Vec::new();
     let mut rate = None;
-    for (suffix, name) in &mappings.sensors {
-        let path = data.join(format!("{}{suffix}.txt", mappings.trial_prefix));
-        let x = read_xsens_txt(std::fs::File::open(&path).map_err(io_at(&path))?)
+    for (path, name) in &named {
+        let x = read_xsens_txt(std::fs::File::open(path).map_err(io_at(path))?)
             .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         rate = rate.or(x.rate_hz);
         files.push((name.as_str(), x));

@@ -68,8 +68,10 @@ enum Command {
         world: String,
         /// Which sensor is on which segment: a CSV file of `sensor,segment`
         /// lines (default: known names such as pelvis_imu, femur_r_imu,
-        /// "Right Upper Leg", or sensors named after segments). The sensor
-        /// on the pelvis is the reference, those on the upper arms the arms.
+        /// "Right Upper Leg", or sensors named after segments); or, for a
+        /// folder of Xsens exports, OpenSense's myIMUMappings.xml, which
+        /// names them. The sensor on the pelvis is the reference, those on
+        /// the upper arms the arms.
         #[arg(long)]
         map: Option<PathBuf>,
         /// The N-pose (standing still) window, seconds: START:END (default
@@ -96,6 +98,10 @@ enum Command {
         calibration: PathBuf,
         /// The recording.
         input: PathBuf,
+        /// For a folder of Xsens exports: the myIMUMappings.xml that names
+        /// them (as given to `mimu calibrate`).
+        #[arg(long)]
+        map: Option<PathBuf>,
         /// Where to write the angles: .csv or .mot.
         #[arg(short, long)]
         output: PathBuf,
@@ -106,6 +112,10 @@ enum Command {
         calibration: PathBuf,
         /// The recording.
         input: PathBuf,
+        /// For a folder of Xsens exports: the myIMUMappings.xml that names
+        /// them (as given to `mimu calibrate`).
+        #[arg(long)]
+        map: Option<PathBuf>,
         /// Where to write the animation.
         #[arg(short, long)]
         output: PathBuf,
@@ -115,6 +125,10 @@ enum Command {
     Convert {
         /// The recording to read: a file or a folder.
         input: PathBuf,
+        /// For a folder of Xsens exports: the myIMUMappings.xml that names
+        /// them.
+        #[arg(long)]
+        map: Option<PathBuf>,
         /// Where to write it: .csv or .sto.
         output: PathBuf,
     },
@@ -157,14 +171,18 @@ fn main() -> ExitCode {
         Command::Angles {
             calibration,
             input,
+            map,
             output,
-        } => offline::angles(&calibration, &input, &output),
+        } => offline::angles(&calibration, &input, &output, map.as_deref()),
         Command::Bvh {
             calibration,
             input,
+            map,
             output,
-        } => offline::bvh(&calibration, &input, &output),
-        Command::Convert { input, output } => offline::convert(&input, &output),
+        } => offline::bvh(&calibration, &input, &output, map.as_deref()),
+        Command::Convert { input, map, output } => {
+            offline::convert(&input, &output, map.as_deref())
+        }
         Command::Report { calibration } => offline::report(&calibration),
         Command::Live(args) => live::run(&args),
     };

@@ -30,6 +30,13 @@ pub struct CalibrateArgs {
     pub output: PathBuf,
 }
 
+/// Whether `path` is an XML file (OpenSense's `myIMUMappings.xml`) rather
+/// than a `sensor,segment` list.
+pub fn is_xml(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+}
+
 /// An axis by name: `+x`, `-z`, ...
 fn axis(text: &str) -> Result<Vec3, Failure> {
     Ok(match text.trim().to_ascii_lowercase().as_str() {
@@ -102,8 +109,12 @@ fn windows(args: &CalibrateArgs, recording: &Recording) -> Result<Vec<PhaseMark>
 }
 
 pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
-    let mut recording = read_recording(&args.input)?;
-    let segments = segment_map(&recording.sensors, args.map.as_deref())?;
+    let xml = args.map.as_deref().filter(|m| is_xml(m));
+    let mut recording = read_recording(&args.input, xml)?;
+    let segments = segment_map(
+        &recording.sensors,
+        args.map.as_deref().filter(|m| !is_xml(m)),
+    )?;
     let method = match args.method {
         MethodArg::Static => {
             let forward = args.forward.as_deref().ok_or_else(|| {
@@ -268,7 +279,12 @@ fn table_of<R: AngleRow>(
     Ok(table)
 }
 
-pub fn angles(calibration: &Path, input: &Path, output: &Path) -> Result<(), Failure> {
+pub fn angles(
+    calibration: &Path,
+    input: &Path,
+    output: &Path,
+    xml: Option<&Path>,
+) -> Result<(), Failure> {
     let ext = output
         .extension()
         .and_then(|e| e.to_str())
@@ -281,7 +297,7 @@ pub fn angles(calibration: &Path, input: &Path, output: &Path) -> Result<(), Fai
         )));
     }
     let calibration = load_calibration(calibration)?;
-    let recording = read_recording(input)?;
+    let recording = read_recording(input, xml)?;
     let (rig, body, _) = rig(&calibration)?;
     let table = match body {
         Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
@@ -307,9 +323,14 @@ pub fn angles(calibration: &Path, input: &Path, output: &Path) -> Result<(), Fai
     Ok(())
 }
 
-pub fn bvh(calibration: &Path, input: &Path, output: &Path) -> Result<(), Failure> {
+pub fn bvh(
+    calibration: &Path,
+    input: &Path,
+    output: &Path,
+    xml: Option<&Path>,
+) -> Result<(), Failure> {
     let calibration = load_calibration(calibration)?;
-    let recording = read_recording(input)?;
+    let recording = read_recording(input, xml)?;
     let (rig, _, height) = rig(&calibration)?;
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("bvh");
@@ -332,8 +353,8 @@ pub fn bvh(calibration: &Path, input: &Path, output: &Path) -> Result<(), Failur
     Ok(())
 }
 
-pub fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
-    let recording = read_recording(input)?;
+pub fn convert(input: &Path, output: &Path, xml: Option<&Path>) -> Result<(), Failure> {
+    let recording = read_recording(input, xml)?;
     let ext = output
         .extension()
         .and_then(|e| e.to_str())
