@@ -370,6 +370,28 @@ impl From<Fault> for Error {
     }
 }
 
+impl Error {
+    /// A [`Error::BadSample`] from one frame's [`Calibration::apply`](crate::Calibration::apply)
+    /// (which names frame 0) renamed to frame `frame` of a whole run.
+    #[must_use]
+    pub(crate) fn in_frame(self, frame: usize) -> Self {
+        match self {
+            Self::BadSample {
+                frame: 0,
+                sensor,
+                name,
+                fault,
+            } => Self::BadSample {
+                frame,
+                sensor,
+                name,
+                fault,
+            },
+            other => other,
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

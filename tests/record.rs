@@ -510,7 +510,8 @@ fn resampled_accelerations_of_a_linear_signal_are_that_signal() {
 
 /// A calibration applied to a recording matches sensors by name: the
 /// same angles whatever the recording's order; a sensor missing or extra is
-/// refused with both lists; a bad sample is named by name and index.
+/// refused with both lists; a bad sample is named by name and index, and
+/// by its frame in the recording.
 #[test]
 fn a_calibration_applies_to_a_recording_by_sensor_name() {
     use mimu_calib::formats::angles::AngleTable;
@@ -552,7 +553,7 @@ fn a_calibration_applies_to_a_recording_by_sensor_name() {
     assert_eq!(
         e,
         Error::BadSample {
-            frame: 0,
+            frame: 7,
             sensor: last,
             name: Some(SEGMENT_NAMES[last].to_string()),
             fault: mimu_calib::Fault::NotUnit { norm: 3.0 }

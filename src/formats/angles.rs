@@ -182,7 +182,9 @@ impl AngleTable {
     ///
     /// Whatever [`Calibration::apply`], [`Rig::solve`] or `R::from_pose`
     /// refuse (a frame of another size, a bad sample, a skeleton without
-    /// `R`'s segments); [`AngleTable::push_row`]'s for times out of order.
+    /// `R`'s segments), a bad sample named by its index in `frames` and
+    /// its sensor's name; [`AngleTable::push_row`]'s for times out of
+    /// order.
     ///
     /// # Example
     ///
@@ -206,10 +208,10 @@ impl AngleTable {
     ) -> Result<Self, Error> {
         let mut table = Self::of::<R>();
         let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-        for (t, frame) in frames {
+        for (k, (t, frame)) in frames.iter().enumerate() {
             calibration
                 .apply(frame, &mut pose)
-                .map_err(|e| calibration.named(e))?;
+                .map_err(|e| calibration.named(e).in_frame(k))?;
             rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
             table.push(*t, &R::from_pose(rig.skeleton(), &body)?)?;
         }

@@ -400,10 +400,10 @@ impl BvhWriter {
         self.write_motion_header(out, frames.len(), frame_time_s)
             .map_err(io)?;
         let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-        for (_, frame) in frames {
+        for (k, (_, frame)) in frames.iter().enumerate() {
             calibration
                 .apply(frame, &mut pose)
-                .map_err(|e| calibration.named(e))?;
+                .map_err(|e| calibration.named(e).in_frame(k))?;
             rig.solve(&pose, root_m, &mut body)?;
             self.write_frame(out, &body).map_err(io)?;
         }
