@@ -34,7 +34,7 @@ fn bad_sample(samples: &[Quat], s: usize, n: usize) -> Error {
     }
 }
 
-/// What [`frame_kernel`] takes, for dispatch.
+/// What [`frame_kernel`] takes, for [`dispatch`].
 struct FrameArgs<'a> {
     samples: &'a [Quat],
     offsets: &'a [Quat],
@@ -44,7 +44,14 @@ struct FrameArgs<'a> {
     glob_from_seg: &'a mut [Quat],
 }
 
-impl FrameArgs<'_> {
+/// A kernel, run on any lane type: what [`dispatch`] runs on a path.
+trait Kernel {
+    type Output;
+    fn run<W: Wide>(self, t: W::Token) -> Self::Output;
+}
+
+impl Kernel for FrameArgs<'_> {
+    type Output = Option<usize>;
     #[inline(always)]
     fn run<W: Wide>(self, t: W::Token) -> Option<usize> {
         frame_kernel::<W>(
@@ -59,14 +66,15 @@ impl FrameArgs<'_> {
     }
 }
 
-/// What [`batch_kernel`] takes, for dispatch.
+/// What [`batch_kernel`] takes, for [`dispatch`].
 struct BatchRun<'a> {
     args: BatchArgs<'a>,
     frames: &'a [Quat],
     body_from_seg: &'a mut [Quat],
 }
 
-impl BatchRun<'_> {
+impl Kernel for BatchRun<'_> {
+    type Output = Result<(), usize>;
     #[inline(always)]
     fn run<W: Wide>(self, t: W::Token) -> Result<(), usize> {
         batch_kernel::<W>(t, self.args, self.frames, self.body_from_seg)
@@ -77,79 +85,47 @@ impl BatchRun<'_> {
 /// everything inlines into pulp's target-feature function (a closure was
 /// seen not to be, making every intrinsic a call).
 #[cfg(target_arch = "x86_64")]
-struct Under<T, A> {
+struct Under<T, K> {
     token: T,
-    args: A,
+    kernel: K,
 }
 
 #[cfg(target_arch = "x86_64")]
-macro_rules! under_impl {
-    ($token:ty, $wide:ty) => {
-        impl pulp::NullaryFnOnce for Under<$token, FrameArgs<'_>> {
-            type Output = Option<usize>;
-            #[inline(always)]
-            fn call(self) -> Self::Output {
-                self.args.run::<$wide>(self.token)
-            }
-        }
-        impl pulp::NullaryFnOnce for Under<$token, BatchRun<'_>> {
-            type Output = Result<(), usize>;
-            #[inline(always)]
-            fn call(self) -> Self::Output {
-                self.args.run::<$wide>(self.token)
-            }
-        }
-    };
-}
-
-#[cfg(target_arch = "x86_64")]
-under_impl!(pulp::x86::V3, crate::simd::F8);
-#[cfg(target_arch = "x86_64")]
-under_impl!(pulp::x86::V4, crate::simd::F16);
-
-/// Runs `args` on `path`, or says it is not there.
-#[inline]
-fn dispatch_frame(path: SimdPath, args: FrameArgs<'_>) -> Result<Option<usize>, Error> {
-    match path {
-        SimdPath::Portable => return Ok(args.run::<F1>(())),
-        SimdPath::Sse2 | SimdPath::Neon if path.is_available() => {
-            return Ok(args.run::<F4>(()));
-        }
-        #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx2 => {
-            if let Some(token) = pulp::x86::V3::try_new() {
-                return Ok(token.vectorize(Under { token, args }));
-            }
-        }
-        #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx512 => {
-            if let Some(token) = pulp::x86::V4::try_new() {
-                return Ok(token.vectorize(Under { token, args }));
-            }
-        }
-        _ => {}
+impl<K: Kernel> pulp::NullaryFnOnce for Under<pulp::x86::V3, K> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn call(self) -> K::Output {
+        self.kernel.run::<crate::simd::F8>(self.token)
     }
-    Err(Error::PathUnavailable { path })
 }
 
-/// Runs `run` on `path`, or says it is not there.
+#[cfg(target_arch = "x86_64")]
+impl<K: Kernel> pulp::NullaryFnOnce for Under<pulp::x86::V4, K> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn call(self) -> K::Output {
+        self.kernel.run::<crate::simd::F16>(self.token)
+    }
+}
+
+/// Runs `kernel` on `path`, or says it is not there.
 #[inline]
-fn dispatch_batch(path: SimdPath, run: BatchRun<'_>) -> Result<Result<(), usize>, Error> {
+fn dispatch<K: Kernel>(path: SimdPath, kernel: K) -> Result<K::Output, Error> {
     match path {
-        SimdPath::Portable => return Ok(run.run::<F1>(())),
+        SimdPath::Portable => return Ok(kernel.run::<F1>(())),
         SimdPath::Sse2 | SimdPath::Neon if path.is_available() => {
-            return Ok(run.run::<F4>(()));
+            return Ok(kernel.run::<F4>(()));
         }
         #[cfg(target_arch = "x86_64")]
         SimdPath::Avx2 => {
             if let Some(token) = pulp::x86::V3::try_new() {
-                return Ok(token.vectorize(Under { token, args: run }));
+                return Ok(token.vectorize(Under { token, kernel }));
             }
         }
         #[cfg(target_arch = "x86_64")]
         SimdPath::Avx512 => {
             if let Some(token) = pulp::x86::V4::try_new() {
-                return Ok(token.vectorize(Under { token, args: run }));
+                return Ok(token.vectorize(Under { token, kernel }));
             }
         }
         _ => {}
@@ -278,7 +254,7 @@ impl Calibration {
         // Computed into the staging buffers, swapped in only if all is well:
         // an error leaves the results as they were. (3.11) inverted,
         // unnormalised: body_from_glob = body_from_p * q_p^-1.
-        let bad = dispatch_frame(
+        let bad = dispatch(
             path,
             FrameArgs {
                 samples: frame,
@@ -386,7 +362,7 @@ impl Calibration {
             frames,
             body_from_seg,
         };
-        dispatch_batch(path, run)?.map_err(|s| bad_sample(frames, s, n))
+        dispatch(path, run)?.map_err(|s| bad_sample(frames, s, n))
     }
 }
 

@@ -49,11 +49,7 @@ pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Fail
             ResampleOptions::default(),
         )?);
     }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = extension(path);
     let file = || std::fs::File::open(path).map_err(io_at(path));
     let mut recording = match ext.as_str() {
         "sto" => mimu_calib::formats::sto::read_sto(file()?)?.1,
@@ -240,31 +236,15 @@ const KNOWN: [(&str, &str); 38] = [
     ("LeftUpperArm", "l_upper_arm"),
 ];
 
-/// The crate's segment names (a sensor named so is on that segment).
-const SEGMENTS: [&str; 15] = [
-    "pelvis",
-    "thorax",
-    "r_upper_arm",
-    "r_forearm",
-    "l_upper_arm",
-    "l_forearm",
-    "r_thigh",
-    "r_shank",
-    "l_thigh",
-    "l_shank",
-    "r_foot",
-    "l_foot",
-    "head",
-    "r_hand",
-    "l_hand",
-];
-
 /// Which sensor is on which segment: from `map` (`sensor,segment` lines),
 /// else by known names; sensors on no known segment are left out.
 pub fn segment_map(
     sensors: &[String],
     map: Option<&Path>,
 ) -> Result<BTreeMap<String, String>, Failure> {
+    // the segments there are: the full-body preset's (a sensor named so is on that segment)
+    let full = mimu_calib::skeleton::Skeleton::full_body_for_height(1.75)?;
+    let segments: Vec<&str> = full.segments().iter().map(|g| g.name.as_str()).collect();
     let mut out = BTreeMap::new();
     if let Some(path) = map {
         let text = std::fs::read_to_string(path).map_err(io_at(path))?;
@@ -289,12 +269,12 @@ pub fn segment_map(
                     sensors.join(", ")
                 )));
             }
-            if !SEGMENTS.contains(&segment) {
+            if !segments.contains(&segment) {
                 return Err(Failure::Input(format!(
                     "{} line {}: no segment {segment:?}; there are {}",
                     path.display(),
                     k + 1,
-                    SEGMENTS.join(", ")
+                    segments.join(", ")
                 )));
             }
             out.insert(sensor.to_string(), segment.to_string());
@@ -306,7 +286,7 @@ pub fn segment_map(
             .iter()
             .find(|(name, _)| name == s)
             .map(|(_, seg)| *seg)
-            .or_else(|| SEGMENTS.iter().copied().find(|seg| seg == s));
+            .or_else(|| segments.iter().copied().find(|seg| seg == s));
         if let Some(segment) = segment {
             out.insert(s.clone(), segment.to_string());
         }
@@ -318,6 +298,14 @@ pub fn segment_map(
         )));
     }
     Ok(out)
+}
+
+/// A file's extension, lower case ("" for none).
+pub fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
 }
 
 /// `START:END` seconds.

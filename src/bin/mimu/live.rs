@@ -172,6 +172,10 @@ struct Live {
     angles: Option<TenLinkAngles>,
     /// The pose the session waits for (manual mode).
     ready_for: Option<Phase>,
+    /// The newest complete frame, and whether it is newer than the body
+    /// shown.
+    latest: Vec<mimu_calib::Quat>,
+    fresh: bool,
     version: u64,
 }
 
@@ -226,6 +230,8 @@ impl Live {
             redo: Vec::new(),
             angles: None,
             ready_for: None,
+            latest: Vec::new(),
+            fresh: false,
             version: 0,
         })
     }
@@ -258,13 +264,10 @@ impl Live {
                 if self.calibrated.is_none() {
                     self.session
                         .frame(t_s, &frame.glob_from_sensor, frame.is_complete());
-                } else if frame.is_complete()
-                    && let Some((cal, rig, pose, body)) = self.calibrated.as_mut()
-                {
-                    cal.apply(&frame.glob_from_sensor, pose)
-                        .map_err(|e| cal.named(e))?;
-                    rig.solve(pose, Vec3::ZERO, body)?;
-                    self.angles = Some(TenLinkAngles::from_pose(rig.skeleton(), body)?);
+                } else if frame.is_complete() {
+                    // the body is solved only when it is shown (below)
+                    self.latest.clone_from(&frame.glob_from_sensor);
+                    self.fresh = true;
                 }
             }
             self.states = (0..N_SEGMENTS)
@@ -275,19 +278,35 @@ impl Live {
             }
             self.events(host)?;
             self.actions(host)?;
-            if self.web.is_none()
-                && self.angles.is_some()
-                && shown.elapsed() > Duration::from_millis(100)
-            {
+            let due_show = self.web.is_none() && shown.elapsed() > Duration::from_millis(100);
+            let due_publish = published.elapsed() > Duration::from_millis(50);
+            if due_show || due_publish {
+                self.solve_latest()?;
+            }
+            if due_show && self.angles.is_some() {
                 shown = Instant::now();
                 self.show_angles();
             }
-            if published.elapsed() > Duration::from_millis(50) {
+            if due_publish {
                 published = Instant::now();
                 self.publish(host);
             }
         }
         println!();
+        Ok(())
+    }
+
+    /// The body and its angles from the newest complete frame, once.
+    fn solve_latest(&mut self) -> Result<(), Failure> {
+        if !self.fresh {
+            return Ok(());
+        }
+        self.fresh = false;
+        if let Some((cal, rig, pose, body)) = self.calibrated.as_mut() {
+            cal.apply(&self.latest, pose).map_err(|e| cal.named(e))?;
+            rig.solve(pose, Vec3::ZERO, body)?;
+            self.angles = Some(TenLinkAngles::from_pose(rig.skeleton(), body)?);
+        }
         Ok(())
     }
 

@@ -33,8 +33,7 @@ pub struct CalibrateArgs {
 /// Whether `path` is an XML file (OpenSense's `myIMUMappings.xml`) rather
 /// than a `sensor,segment` list.
 pub fn is_xml(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+    crate::input::extension(path) == "xml"
 }
 
 /// An axis by name: `+x`, `-z`, ...
@@ -213,32 +212,21 @@ fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
         Some(MetaValue::Number(h)) => *h as f32,
         _ => 1.75,
     };
-    let lower = [
-        "pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot",
-    ];
-    let ten = [
-        "pelvis",
-        "thorax",
-        "r_upper_arm",
-        "r_forearm",
-        "l_upper_arm",
-        "l_forearm",
-        "r_thigh",
-        "r_shank",
-        "l_thigh",
-        "l_shank",
-    ];
-    let on = |set: &[&str]| segments.values().all(|s| set.contains(&s.as_str()));
-    let (skeleton, body) = if on(&lower) {
-        (Skeleton::lower_body_for_height(height)?, Body::Lower)
-    } else if on(&ten) {
-        (Skeleton::paper_ten_link_for_height(height)?, Body::TenLink)
+    // the smallest preset that has every segment a sensor is on
+    let covers = |s: &Skeleton| segments.values().all(|v| s.segment_index(v).is_some());
+    let lower = Skeleton::lower_body_for_height(height)?;
+    let ten = Skeleton::paper_ten_link_for_height(height)?;
+    let (skeleton, body) = if covers(&lower) {
+        (lower, Body::Lower)
+    } else if covers(&ten) {
+        (ten, Body::TenLink)
     } else {
-        let body = if ten.iter().all(|s| segments.values().any(|v| v == s)) {
-            Body::TenLink
-        } else {
-            Body::Lower
-        };
+        // the ten-link angles where its segments are all worn
+        let worn = ten
+            .segments()
+            .iter()
+            .all(|g| segments.values().any(|v| *v == g.name));
+        let body = if worn { Body::TenLink } else { Body::Lower };
         (Skeleton::full_body_for_height(height)?, body)
     };
     let pairs: Vec<(&str, &str)> = segments
@@ -285,11 +273,7 @@ pub fn angles(
     output: &Path,
     xml: Option<&Path>,
 ) -> Result<(), Failure> {
-    let ext = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = crate::input::extension(output);
     if ext != "csv" && ext != "mot" {
         return Err(Failure::Usage(format!(
             "{}: angles are written as .csv or .mot",
@@ -355,11 +339,7 @@ pub fn bvh(
 
 pub fn convert(input: &Path, output: &Path, xml: Option<&Path>) -> Result<(), Failure> {
     let recording = read_recording(input, xml)?;
-    let ext = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = crate::input::extension(output);
     match ext.as_str() {
         "csv" => {
             let file = std::fs::File::create(output).map_err(io_at(output))?;

@@ -41,10 +41,10 @@ pub struct Web {
     pub actions: mpsc::Receiver<Request>,
 }
 
-fn header(name: &str, value: &str) -> tiny_http::Header {
-    tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()).unwrap_or_else(|()| {
-        tiny_http::Header::from_bytes(&b"X-Bad"[..], &b"1"[..]).expect("valid")
-    })
+/// A header of the constant `name` and `value` used here (always valid).
+fn header(name: &'static str, value: &'static str) -> tiny_http::Header {
+    tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes())
+        .expect("the constant headers are valid")
 }
 
 /// Starts serving on `addr`.
