@@ -214,6 +214,19 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A recording whose times span far more frames than its samples can
+    /// fill (a time off by years, or a wrong rate): refused rather than
+    /// walked, so that reading takes time bounded by the input's size.
+    SpanTooLong {
+        /// The span of the sensors' common times, seconds.
+        span_s: f64,
+        /// The rate asked for, Hz.
+        rate_hz: f64,
+        /// The frames the span would make.
+        frames: f64,
+        /// The samples read.
+        samples: usize,
+    },
     /// Reading or writing a file failed.
     Io {
         /// The underlying error, as text.
@@ -500,6 +513,16 @@ impl fmt::Display for Error {
                 "sensor {sensor:?} was calibrated with another seg_from_body_n than its segment has"
             ),
             Self::BadCsvLine { line, reason } => write!(f, "line {line}: {reason}"),
+            Self::SpanTooLong {
+                span_s,
+                rate_hz,
+                frames,
+                samples,
+            } => write!(
+                f,
+                "the recording spans {span_s:.6e} s: {frames:.3e} frames at {rate_hz} Hz from \
+                 {samples} samples is absurd (a time is wrong, or the rate)"
+            ),
             Self::Io { reason } => write!(f, "input/output failed: {reason}"),
             Self::Live(e) => write!(f, "{e}"),
             Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),

@@ -98,6 +98,19 @@ pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
     }
 }
 
+/// Checks one quaternion read from a file ([`check_norm`]); returns it
+/// normalised, with the sign it was written with (a recording keeps its
+/// samples' signs, so that it writes back as it was read). Every reader
+/// of recordings applies this one rule.
+pub(crate) fn check_recorded_quat(q: Quat) -> Result<Quat, Fault> {
+    let norm = check_norm(&q.to_array())?;
+    if (norm - 1.0).abs() <= ALREADY_UNIT {
+        Ok(q)
+    } else {
+        Ok(q / norm)
+    }
+}
+
 /// Checks one unit vector from a user ([`check_norm`]); returns it
 /// normalised.
 pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {

@@ -347,3 +347,126 @@ fn the_live_page_serves_its_state_and_refuses_wrong_presses() {
     let status = child.wait().expect("ends");
     assert_eq!(status.code(), Some(0));
 }
+
+/// Issue 16, items 9-13: a missing path is bad input naming it; a torn
+/// CSV is said on stderr and every complete frame is kept; usage errors
+/// come before anything is read or bound; every file error names its file.
+#[test]
+fn hostile_paths_and_files_are_named_said_and_checked_first() {
+    let dir = scratch("hostile");
+    let cal = dir.join("cal.json");
+    let cal_s = cal.to_str().expect("utf-8");
+    // 9: a missing folder: exit 1, the path and the system's words
+    let o = mimu(&[
+        "calibrate",
+        "no-such-folder",
+        "--method",
+        "static",
+        "--forward",
+        "+z",
+        "-o",
+        cal_s,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("no-such-folder: No such file or directory"),
+        "{}",
+        text(&o)
+    );
+    // 10 and 11: cut inside a row, and inside the first row of a frame
+    let csv = std::fs::read(data("opensense/orientations_0_2s.csv")).expect("data");
+    let whole = mimu_calib::formats::recording::Recording::read_samples(&csv[..]).expect("reads");
+    let per_frame = whole.sensors.len();
+    let lines: Vec<usize> = csv
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .map(|(i, _)| i)
+        .collect();
+    // the end of the 100th frame, plus a few bytes of the next frame's first row
+    let frame_end = lines[100 * per_frame];
+    for (cut, frames) in [(frame_end + 5, 100), (frame_end - 5, 99)] {
+        let torn = dir.join(format!("torn_{cut}.csv"));
+        std::fs::write(&torn, &csv[..cut]).expect("written");
+        let out = dir.join(format!("torn_{cut}.sto"));
+        let o = mimu(&[
+            "convert",
+            torn.to_str().expect("utf-8"),
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let torn_line = csv[..cut].iter().filter(|b| **b == b'\n').count() + 1;
+        assert!(
+            text(&o).contains(&format!("line {torn_line} is torn")),
+            "{}",
+            text(&o)
+        );
+        assert!(
+            text(&o).contains(&format!("{per_frame} sensors, {frames} frames")),
+            "cut at {cut}: {}",
+            text(&o)
+        );
+    }
+    // 12: a malformed --web address is a usage error, found before binding
+    let o = mimu(&["live", "--simulate", "10", "--web", "not-an-address"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!text(&o).contains("listening"), "{}", text(&o));
+    // ... and a usage error before a recording is read (this one is not there)
+    let o = mimu(&[
+        "convert",
+        "no-such.csv",
+        dir.join("x.txt").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = mimu(&[
+        "calibrate",
+        "no-such.csv",
+        "--method",
+        "robust",
+        "-o",
+        cal_s,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = mimu(&[
+        "calibrate",
+        "no-such.csv",
+        "--forward",
+        "+z",
+        "--npose",
+        "2:1",
+        "-o",
+        cal_s,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    // 13: a reader's error names its file
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t_s,sensor,w,x,y\n").expect("written");
+    let o = mimu(&[
+        "calibrate",
+        bad.to_str().expect("utf-8"),
+        "--forward",
+        "+z",
+        "-o",
+        cal_s,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains(&format!("{}: line 1: the header", bad.display())),
+        "{}",
+        text(&o)
+    );
+    let sto = dir.join("bad.sto");
+    std::fs::write(&sto, "\nDataRate=-1\nendheader\n").expect("written");
+    let o = mimu(&[
+        "convert",
+        sto.to_str().expect("utf-8"),
+        dir.join("x.csv").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains(&format!("{}: line 2", sto.display())),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}

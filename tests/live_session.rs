@@ -443,3 +443,55 @@ fn a_brief_blip_of_a_board_does_not_restart_the_pose() {
     assert_eq!(prompts(&events), [Phase::NPose, Phase::Raise, Phase::TPose]);
     check_truth(&s, &person);
 }
+
+/// Issue 16, item 15: the terminal announced a 3.0 s T-pose, then counted
+/// down from "4 s left" (`end - t` at a pose's first frame is its length
+/// plus a rounding error, and was rounded up). Over many start times, no
+/// countdown exceeds the length its prompt announced, and each pose's
+/// first countdown is that length.
+#[test]
+fn no_countdown_exceeds_the_seconds_its_prompt_announced() {
+    for offset_ms in 0..40u32 {
+        let mut person = Person::new();
+        let mut s = GuidedSession::new(
+            person.session.config.up_glob,
+            &sensors(),
+            SessionOptions::default(),
+        )
+        .expect("ten sensors");
+        let mut announced: Option<f64> = None;
+        let mut first = true;
+        let mut k = 0u32;
+        while !s.is_finished() && k < 3000 {
+            let t = 1.0 + f64::from(offset_ms) * 0.0137 + f64::from(k) / 100.0;
+            s.boards(t, &all_live(t));
+            let frame = person.next_frame();
+            s.frame(t, &frame, true);
+            while let Some(e) = s.poll_event() {
+                match &e {
+                    SessionEvent::Prompt { seconds, .. } => {
+                        announced = Some(*seconds);
+                        first = true;
+                    }
+                    SessionEvent::Countdown { phase, left_s } => {
+                        let said = announced.expect("a prompt first");
+                        assert!(
+                            f64::from(*left_s) <= said.ceil(),
+                            "offset {offset_ms}: {phase} announced {said} s, then {left_s} s left"
+                        );
+                        if first {
+                            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                            let whole = said.ceil() as u32;
+                            assert_eq!(*left_s, whole, "offset {offset_ms}");
+                            first = false;
+                        }
+                    }
+                    _ => {}
+                }
+                person.hear(&e);
+            }
+            k += 1;
+        }
+        assert!(s.calibration().is_some(), "offset {offset_ms}: calibrated");
+    }
+}

@@ -309,11 +309,16 @@ fn an_inconsistent_report_or_up_is_refused() {
     for (what, damage) in cases {
         let mut v = saved();
         damage(&mut v);
-        assert!(
-            matches!(load(&v), Err(Error::BadSavedCalibration { .. })),
-            "{what}: {:?}",
-            load(&v)
-        );
+        // 1e39 does not fit an f32: with exact float parsing (serde_json's
+        // float_roundtrip) the parser itself refuses it, naming the column
+        let refused = match load(&v) {
+            Err(Error::BadSavedCalibration { .. }) => true,
+            Err(Error::BadSavedFile { reason, .. }) => {
+                what == "infinite spread" && reason == "number out of range"
+            }
+            _ => false,
+        };
+        assert!(refused, "{what}: {:?}", load(&v));
     }
 }
 

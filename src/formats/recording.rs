@@ -32,6 +32,7 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::error::Error;
+use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 
 /// A frame being read: its time, every sensor's sample and accelerometer
@@ -79,6 +80,12 @@ fn phase_name(p: Option<Phase>) -> &'static str {
         None => "recording",
     }
 }
+
+/// The most frames a resampling reader makes per sample it read (plus
+/// 100 000): upsampling a 1 Hz log to 100 Hz, or a long pause in one, stays
+/// far below it; a time off by years does not, and is refused
+/// ([`Error::SpanTooLong`]) rather than walked.
+pub const MAX_FRAMES_PER_SAMPLE: f64 = 100.0;
 
 /// A recording: samples of named sensors, frames in time order.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -167,7 +174,8 @@ fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Er
 
 /// What makes a frame unreadable for [`Recording::read_samples`]: a time
 /// not finite or not after `previous` (then `0`), or a sample (`(i, q)`,
-/// sensor `i`) that is not finite (then `i`), with the reason. The one rule
+/// sensor `i`) that the crate's rule refuses (not finite, or not unit: then
+/// `i`), with the reason. The one rule
 /// behind [`Recording::check`] and [`Recorder::frame`].
 fn frame_fault(
     sensors: &[String],
@@ -181,11 +189,13 @@ fn frame_fault(
             std::format!("time {t} is not finite or not after the one before"),
         ));
     }
-    samples.find(|(_, q)| !q.is_finite()).map(|(i, _)| {
-        (
-            i,
-            std::format!("the sample of {:?} at {t} is not finite", sensors[i]),
-        )
+    samples.find_map(|(i, q)| {
+        check_recorded_quat(q).err().map(|fault| {
+            (
+                i,
+                std::format!("the sample of {:?} at {t}: {fault}", sensors[i]),
+            )
+        })
     })
 }
 
@@ -388,7 +398,9 @@ pub struct Sample {
     pub t_s: f64,
     /// The sensor's name.
     pub sensor: String,
-    /// The sample, `glob_from_sensor` (as written: not normalised).
+    /// The sample, `glob_from_sensor`: checked by the crate's rule (finite,
+    /// norm within [`NORM_TOLERANCE`](crate::rotation::NORM_TOLERANCE) of
+    /// 1) and normalised, with the sign it was written with.
     pub glob_from_sensor: Quat,
     /// The accelerometer's reading in the sensor's frame, in a file with
     /// the `ax,ay,az` columns.
@@ -398,7 +410,8 @@ pub struct Sample {
 /// The rows of a samples file (`t_s,sensor,w,x,y,z`, or with
 /// `ax,ay,az` after them), one at a time, in constant memory: for files
 /// too large to hold, or to read while they are written. Each row's fields
-/// are checked (six or nine, numbers, finite); frames are not assembled
+/// are checked (six or nine, numbers, finite, the quaternion unit by the
+/// crate's rule and normalised); frames are not assembled
 /// ([`Recording::read_samples`] does that).
 pub struct SampleReader<R: Read> {
     rows: Rows<R>,
@@ -465,12 +478,29 @@ impl<R: Read> Iterator for SampleReader<R> {
                 num(5)? as f32,
                 num(2)? as f32,
             );
+            // the crate's one rule: finite (in f32 too), unit, normalised
+            let q = check_recorded_quat(q).map_err(|fault| {
+                bad(
+                    line,
+                    format_args!("the quaternion w,x,y,z of {:?}: {fault}", &record[1]),
+                )
+            })?;
             #[allow(clippy::cast_possible_truncation)]
             let acc_sensor = if record.len() == SAMPLES_ACC_HEADER.len() {
-                Some(Vec3::new(num(6)? as f32, num(7)? as f32, num(8)? as f32))
+                let a = Vec3::new(num(6)? as f32, num(7)? as f32, num(8)? as f32);
+                if !a.is_finite() {
+                    return Err(bad(
+                        line,
+                        "the accelerometer reading ax,ay,az is not finite in f32",
+                    ));
+                }
+                Some(a)
             } else {
                 None
             };
+            if record[1].is_empty() {
+                return Err(bad(line, "the sensor's name is empty"));
+            }
             Ok(Sample {
                 line,
                 t_s: num(0)?,
@@ -745,11 +775,18 @@ impl Recording {
             }
         }
         rec.torn_line = rows.torn_line();
-        // The frame being written when the file was cut is dropped whole.
-        if rec.torn_line.is_some() {
+        let n = rec.sensors.len();
+        // The frame being written when the file was cut is dropped whole;
+        // a complete frame before a torn first row of the next is kept. In
+        // the first frame, which names the sensors, completeness cannot be
+        // seen: it is dropped.
+        if rec.torn_line.is_some()
+            && held.last().is_some_and(|(_, slots, _)| {
+                first_frame || !(slots.len() == n && slots.iter().all(Option::is_some))
+            })
+        {
             held.pop();
         }
-        let n = rec.sensors.len();
         for frame in held {
             let complete = frame.1.len() == n && frame.1.iter().all(Option::is_some);
             if drop && !complete {
@@ -861,7 +898,7 @@ impl Recording {
         if !rows.has_acc() {
             acc.clear();
         }
-        rec.resample_into_frames(&streams, &mut acc, rate_hz, 0.0);
+        rec.resample_into_frames(&streams, &mut acc, rate_hz, 0.0)?;
         Ok(rec)
     }
 
@@ -873,13 +910,17 @@ impl Recording {
     /// each is interpolated linearly between the readings either side of
     /// the frame's time (the orientation's neighbours, so within its gap
     /// rule).
+    ///
+    /// The work is bounded by the input's size: a span that would make more
+    /// than [`MAX_FRAMES_PER_SAMPLE`] frames per sample read (plus 100 000)
+    /// is refused with [`Error::SpanTooLong`], before any frame is made.
     pub(crate) fn resample_into_frames(
         &mut self,
         streams: &[crate::live::assembly::Resampler],
         acc: &mut [Vec<(f64, Vec3)>],
         rate_hz: f64,
         t0_us: f64,
-    ) {
+    ) -> Result<(), Error> {
         for a in acc.iter_mut() {
             a.sort_by(|p, q| p.0.total_cmp(&q.0));
         }
@@ -894,6 +935,21 @@ impl Recording {
             .filter_map(Resampler::newest_us)
             .fold(f64::MAX, f64::min);
         let period_us = 1e6 / rate_hz;
+        if streams.is_empty() || streams.iter().any(Resampler::is_empty) || !(end >= start) {
+            return Ok(());
+        }
+        let samples: usize = streams.iter().map(Resampler::len).sum();
+        let frames = ((end - start) / period_us).floor() + 1.0;
+        #[allow(clippy::cast_precision_loss)]
+        let limit = (samples as f64) * MAX_FRAMES_PER_SAMPLE + 100_000.0;
+        if !(frames <= limit) {
+            return Err(Error::SpanTooLong {
+                span_s: (end - start) / 1e6,
+                rate_hz,
+                frames,
+                samples,
+            });
+        }
         let mut frame = alloc::vec![Quat::IDENTITY; streams.len()];
         #[allow(clippy::cast_precision_loss)]
         for k in 0u64.. {
@@ -917,6 +973,7 @@ impl Recording {
                 self.dropped_frames += 1;
             }
         }
+        Ok(())
     }
 
     /// Adds a frame being read (its accelerometer readings too, where the

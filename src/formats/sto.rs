@@ -26,6 +26,7 @@ use glam::Quat;
 
 use crate::error::Error;
 use crate::formats::recording::Recording;
+use crate::rotation::check_recorded_quat;
 
 fn bad(line: usize, reason: impl ToString) -> Error {
     Error::BadCsvLine {
@@ -51,10 +52,12 @@ pub struct StoHeader {
 /// # Errors
 ///
 /// [`Error::BadCsvLine`] naming the line for: no `endheader`, a
-/// `DataType` other than `Quaternion`, a column line that does not start
-/// with `time`, a row of another width, a cell that is not four finite
-/// numbers, or a time that does not increase; [`Error::Io`] if reading
-/// fails.
+/// `DataType` other than `Quaternion`, a `DataRate` that is not a positive,
+/// finite number, a column line that does not start with `time`, a column
+/// without a name or with another's, a row of another width, a cell that
+/// is not four numbers or not a quaternion by the crate's rule (finite,
+/// unit; it is normalised), or a time that does not increase; [`Error::Io`]
+/// if reading fails.
 ///
 /// # Example
 ///
@@ -100,10 +103,16 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
             Some((k, v)) => {
                 let (k, v) = (k.trim(), v.trim());
                 if k == "DataRate" {
-                    header.data_rate_hz =
-                        Some(v.parse().map_err(|_| {
-                            bad(line, format_args!("DataRate {v:?} is not a number"))
-                        })?);
+                    let rate: f64 = v
+                        .parse()
+                        .map_err(|_| bad(line, format_args!("DataRate {v:?} is not a number")))?;
+                    if !(rate.is_finite() && rate > 0.0) {
+                        return Err(bad(
+                            line,
+                            format_args!("DataRate {v} is not a positive, finite rate"),
+                        ));
+                    }
+                    header.data_rate_hz = Some(rate);
                 }
                 if k == "DataType" && v != "Quaternion" {
                     return Err(bad(
@@ -137,6 +146,17 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
         sensors: columns.map(|c| c.trim().to_string()).collect(),
         ..Recording::default()
     };
+    for (k, name) in rec.sensors.iter().enumerate() {
+        if name.is_empty() {
+            return Err(bad(line, format_args!("column {} has no name", k + 2)));
+        }
+        if let Some(j) = rec.sensors[..k].iter().position(|n| n == name) {
+            return Err(bad(
+                line,
+                format_args!("columns {} and {} are both {name:?}", j + 2, k + 2),
+            ));
+        }
+    }
     let n = rec.sensors.len();
     loop {
         line += 1;
@@ -173,10 +193,13 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
                 .split(',')
                 .filter_map(|x| x.trim().parse().ok())
                 .collect();
-            if v.len() != 4 || cell.split(',').count() != 4 || v.iter().any(|x| !x.is_finite()) {
+            if v.len() != 4 || cell.split(',').count() != 4 {
                 return Err(bad(line, format_args!("{name}: {cell:?} is not w,x,y,z")));
             }
-            frame.push(Quat::from_xyzw(v[1], v[2], v[3], v[0]));
+            // the crate's one rule: finite, unit, then normalised
+            let q = check_recorded_quat(Quat::from_xyzw(v[1], v[2], v[3], v[0]))
+                .map_err(|fault| bad(line, format_args!("{name}: {cell:?}: {fault}")))?;
+            frame.push(q);
         }
         rec.frames.push((t, frame));
     }

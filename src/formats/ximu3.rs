@@ -30,6 +30,7 @@ use glam::{Quat, Vec3};
 use crate::error::Error;
 use crate::formats::recording::Recording;
 use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
+use crate::rotation::check_recorded_quat;
 
 /// The device's name from its folder's: `Left Foot 64F0EBCE (UDP)` is
 /// `Left Foot`.
@@ -60,6 +61,39 @@ pub fn device_name(folder: &str) -> &str {
     }
 }
 
+/// Every device folder's sensor name: its [`device_name`], or where two
+/// folders give the same one (x-IMU3 names every device `x-IMU3` until it
+/// is renamed), the name with its serial number, as the folder has it
+/// (`x-IMU3 AAAA0001`), and the whole folder name if that is not unique
+/// either. Folder names are unique, so these are.
+fn unique_names<'a>(folders: impl Iterator<Item = &'a str> + Clone) -> Vec<String> {
+    let with_serial = |folder: &'a str| -> &'a str {
+        let name = folder.trim();
+        match name.rfind(" (") {
+            Some(open) if name.ends_with(')') => &name[..open],
+            _ => name,
+        }
+    };
+    let count = |f: &dyn Fn(&'a str) -> &'a str, name: &str| {
+        folders.clone().filter(|other| f(other) == name).count()
+    };
+    folders
+        .clone()
+        .map(|folder| {
+            let short = device_name(folder);
+            if count(&device_name, short) == 1 {
+                return short.to_string();
+            }
+            let serial = with_serial(folder);
+            if count(&with_serial, serial) == 1 {
+                serial.to_string()
+            } else {
+                folder.to_string()
+            }
+        })
+        .collect()
+}
+
 fn bad(line: usize, file: &Path, reason: impl ToString) -> Error {
     Error::BadCsvLine {
         line,
@@ -68,14 +102,19 @@ fn bad(line: usize, file: &Path, reason: impl ToString) -> Error {
 }
 
 /// Reads every device folder under `dir` (sorted by name) and resamples
-/// their quaternions onto one clock at `rate_hz`.
+/// their quaternions onto one clock at `rate_hz`. Each sensor is named by
+/// its [`device_name`], unless two folders give the same name: then both
+/// keep their serial numbers (`x-IMU3 AAAA0001`), so names are unique.
 ///
 /// # Errors
 ///
 /// [`Error::Io`] if `dir` cannot be listed or a file read;
 /// [`Error::BadCsvLine`] (naming the file and line) for a device folder
-/// without `Quaternion.csv`, a wrong header, a malformed row, or a
-/// timestamp repeated; line 1 for a rate that is not positive and finite.
+/// without `Quaternion.csv`, a wrong header, a malformed row, a quaternion
+/// the crate's rule refuses (not finite or not unit), a timestamp repeated,
+/// or no samples; line 1 for a rate that is not positive and finite;
+/// [`Error::SpanTooLong`] for timestamps that span far more frames than the
+/// samples can fill.
 ///
 /// # Example
 ///
@@ -118,7 +157,7 @@ pub fn read_ximu3_dir(
     let mut rec = Recording::default();
     let mut streams = Vec::with_capacity(folders.len());
     let mut acc = Vec::with_capacity(folders.len());
-    for (folder, path) in &folders {
+    for (_, path) in &folders {
         let file = path.join("Quaternion.csv");
         let text = std::fs::read_to_string(&file).map_err(|e| bad(1, &file, e))?;
         let mut lines = text.lines();
@@ -154,8 +193,13 @@ pub fn read_ximu3_dir(
                     .parse()
                     .map_err(|_| bad(line, &file, std::format!("{x:?} is not a number")))?;
             }
+            // the crate's one rule, with the file's line in the error
+            let q =
+                check_recorded_quat(Quat::from_xyzw(v[1], v[2], v[3], v[0])).map_err(|fault| {
+                    bad(line, &file, std::format!("the quaternion W,X,Y,Z: {fault}"))
+                })?;
             #[allow(clippy::cast_precision_loss)]
-            match stream.push(t as f64, Quat::from_xyzw(v[1], v[2], v[3], v[0])) {
+            match stream.push(t as f64, q) {
                 Pushed::Accepted | Pushed::Reordered => {}
                 Pushed::Duplicate => {
                     return Err(bad(line, &file, std::format!("timestamp {t} twice")));
@@ -169,9 +213,19 @@ pub fn read_ximu3_dir(
                 }
             }
         }
-        rec.sensors.push(device_name(folder).to_string());
+        if stream.is_empty() {
+            return Err(bad(1, &file, "no samples after the header"));
+        }
         streams.push(stream);
         acc.push(read_accelerometer(&path.join("Inertial.csv"))?);
+    }
+    rec.sensors = unique_names(folders.iter().map(|(folder, _)| folder.as_str()));
+    for (k, name) in rec.sensors.iter().enumerate() {
+        if let Some(j) = rec.sensors[..k].iter().position(|n| n == name) {
+            return Err(Error::DuplicateSensor {
+                name: std::format!("{name} (folders {:?} and {:?})", folders[j].0, folders[k].0),
+            });
+        }
     }
     // accelerations only where every device has them
     if acc.iter().any(Option::is_none) {
@@ -182,7 +236,7 @@ pub fn read_ximu3_dir(
         .iter()
         .filter_map(Resampler::oldest_us)
         .fold(f64::INFINITY, f64::min);
-    rec.resample_into_frames(&streams, &mut acc, rate_hz, t0);
+    rec.resample_into_frames(&streams, &mut acc, rate_hz, t0)?;
     Ok(rec)
 }
 

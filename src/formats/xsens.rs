@@ -25,7 +25,7 @@ use glam::{Mat3, Quat, Vec3};
 
 use crate::error::Error;
 use crate::formats::recording::Recording;
-use crate::rotation::canonical;
+use crate::rotation::{canonical, check_recorded_quat};
 
 fn bad(line: usize, reason: impl ToString) -> Error {
     Error::BadCsvLine {
@@ -61,8 +61,11 @@ enum Orientation {
 ///
 /// [`Error::BadCsvLine`] naming the line for: no column line, no
 /// `PacketCounter`, no orientation columns, a row of another width, a
-/// number that does not parse, a matrix that is not a rotation, a counter
-/// that goes back; [`Error::Io`] if reading fails.
+/// number that does not parse, a quaternion that the crate's rule refuses
+/// (not finite, or not unit; it is normalised), a matrix that is not a
+/// rotation, a counter that goes back or is above 65535 (it has 16 bits),
+/// an update rate that is not a positive, finite number; [`Error::Io`] if
+/// reading fails.
 ///
 /// # Example
 ///
@@ -89,8 +92,20 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
         let text = text.trim_end_matches('\r');
         if let Some(comment) = text.strip_prefix("//") {
             if let Some(rate) = comment.trim().strip_prefix("Update Rate:") {
-                let rate = rate.trim().trim_end_matches("Hz").trim();
-                out.rate_hz = rate.parse().ok();
+                let text = rate.trim().trim_end_matches("Hz").trim();
+                let rate: f64 = text.parse().map_err(|_| {
+                    bad(
+                        line,
+                        std::format!("the update rate {text:?} is not a number"),
+                    )
+                })?;
+                if !(rate.is_finite() && rate > 0.0) {
+                    return Err(bad(
+                        line,
+                        std::format!("the update rate {text} Hz is not positive and finite"),
+                    ));
+                }
+                out.rate_hz = Some(rate);
             }
             continue;
         }
@@ -151,6 +166,12 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
             .trim()
             .parse()
             .map_err(|_| bad(line, "the PacketCounter is not a whole number"))?;
+        if raw > 65_535 {
+            return Err(bad(
+                line,
+                std::format!("PacketCounter {raw} is above 65535: not a 16-bit counter"),
+            ));
+        }
         // 16 bits that wrap: a step back of more than half the range is a wrap
         if let Some(last) = last_raw {
             if raw < last && last - raw > 32_768 {
@@ -166,7 +187,11 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
         out.packet_counter.push(raw + wraps * 65_536);
         let q = match orientation {
             Orientation::Quat([w, x, y, z]) => {
-                Quat::from_xyzw(number(*x)?, number(*y)?, number(*z)?, number(*w)?)
+                let q = Quat::from_xyzw(number(*x)?, number(*y)?, number(*z)?, number(*w)?);
+                // the crate's one rule: finite, unit, then normalised
+                check_recorded_quat(q).map_err(|fault| {
+                    bad(line, std::format!("the quaternion Quat_q0..q3: {fault}"))
+                })?
             }
             Orientation::Matrix(m) => {
                 let mut cols = [Vec3::ZERO; 3];
@@ -201,7 +226,8 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
 /// # Errors
 ///
 /// [`Error::BadCsvLine`] (line 1) for a rate that is not positive and
-/// finite, or no sensors.
+/// finite, or no sensors; [`Error::DuplicateSensor`] for a name given
+/// twice (or empty).
 ///
 /// # Example
 ///
@@ -220,6 +246,13 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
             1,
             "no sensors, or a rate that is not positive and finite",
         ));
+    }
+    for (k, (name, _)) in sensors.iter().enumerate() {
+        if name.is_empty() || sensors[..k].iter().any(|(other, _)| other == name) {
+            return Err(Error::DuplicateSensor {
+                name: (*name).to_string(),
+            });
+        }
     }
     let mut rec = Recording {
         sensors: sensors.iter().map(|(n, _)| (*n).to_string()).collect(),
@@ -280,8 +313,8 @@ pub struct ImuMappings {
 /// # Errors
 ///
 /// [`Error::BadCsvLine`] naming the line for XML that does not parse, an
-/// `ExperimentalSensor` without a `name` or a `name_in_model`, or no
-/// `trial_prefix`.
+/// `ExperimentalSensor` without a `name` or a `name_in_model`, a sensor
+/// or a `name_in_model` given twice, or no `trial_prefix`.
 ///
 /// # Example
 ///
@@ -346,6 +379,16 @@ pub fn read_imu_mappings(xml: &str) -> Result<ImuMappings, Error> {
                     let name = name.ok_or_else(|| {
                         bad(line, std::format!("sensor {id:?} has no name_in_model"))
                     })?;
+                    if let Some((other, _)) =
+                        out.sensors.iter().find(|(o, n)| *o == id || *n == name)
+                    {
+                        return Err(bad(
+                            line,
+                            std::format!(
+                                "sensor {id:?} ({name}) repeats sensor {other:?}: each sensor and each name_in_model once"
+                            ),
+                        ));
+                    }
                     out.sensors.push((id, name));
                 }
             }

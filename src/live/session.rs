@@ -497,7 +497,9 @@ impl GuidedSession {
 
     fn countdown(&mut self, phase: Phase, left_s: f64) {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let left = crate::math::ceil_f64(left_s.max(0.0)) as u32;
+        // a microsecond of slack: `end - t` at a phase's first frame is its
+        // length give or take rounding, which must not read as one second more
+        let left = crate::math::ceil_f64((left_s - 1e-6).max(0.0)) as u32;
         if left > 0 && self.last_countdown != Some(left) {
             self.last_countdown = Some(left);
             self.events.push_back(SessionEvent::Countdown {

@@ -17,6 +17,39 @@ use crate::{Failure, io_at};
 /// - `.csv`: the crate's CSV, with its phases (`<file>.phases.csv`) where
 ///   they are; sensors on their own clocks are resampled.
 pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Failure> {
+    let recording = read_any(path, xml)?;
+    if let Some(line) = recording.torn_line {
+        eprintln!(
+            "note: {}: line {line} is torn (the file ends inside it) and was dropped",
+            path.display()
+        );
+    }
+    if recording.frames.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: no complete frames",
+            path.display()
+        )));
+    }
+    Ok(recording)
+}
+
+/// A library error about the file at `path`, naming it (unless the
+/// message already does).
+pub fn in_file(path: &Path) -> impl Fn(mimu_calib::Error) -> Failure + '_ {
+    move |e| {
+        let text = e.to_string();
+        let name = path.display().to_string();
+        if text.contains(&name) {
+            Failure::Input(text)
+        } else {
+            Failure::Input(format!("{name}: {text}"))
+        }
+    }
+}
+
+fn read_any(path: &Path, xml: Option<&Path>) -> Result<Recording, Failure> {
+    // a path that is not there is bad input, named, as for any file
+    std::fs::metadata(path).map_err(io_at(path))?;
     if path.is_dir() {
         let data = if path.join("IMUData").is_dir() {
             path.join("IMUData")
@@ -43,19 +76,24 @@ pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Fail
         if has_txt {
             return read_xsens_dir(&data, None);
         }
-        return Ok(mimu_calib::formats::ximu3::read_ximu3_dir(
+        return mimu_calib::formats::ximu3::read_ximu3_dir(
             path,
             rate_of_ximu3(path)?,
             ResampleOptions::default(),
-        )?);
+        )
+        .map_err(in_file(path));
     }
     let ext = extension(path);
     let file = || std::fs::File::open(path).map_err(io_at(path));
     let mut recording = match ext.as_str() {
-        "sto" => mimu_calib::formats::sto::read_sto(file()?)?.1,
+        "sto" => {
+            mimu_calib::formats::sto::read_sto(file()?)
+                .map_err(in_file(path))?
+                .1
+        }
         "csv" => read_csv(path)?,
         other => {
-            return Err(Failure::Usage(format!(
+            return Err(Failure::Input(format!(
                 "{}: unknown kind of recording {other:?} (.csv, .sto, or a folder)",
                 path.display()
             )));
@@ -64,14 +102,10 @@ pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Fail
     if ext == "csv" {
         let phases = mimu_calib::formats::recording::Recorder::phases_path(path);
         if phases.is_file() {
-            recording.read_phases(std::fs::File::open(&phases).map_err(io_at(&phases))?)?;
+            recording
+                .read_phases(std::fs::File::open(&phases).map_err(io_at(&phases))?)
+                .map_err(in_file(&phases))?;
         }
-    }
-    if recording.frames.is_empty() {
-        return Err(Failure::Input(format!(
-            "{}: no complete frames",
-            path.display()
-        )));
     }
     Ok(recording)
 }
@@ -80,7 +114,7 @@ pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Fail
 /// incomplete) each sensor on its own clock, resampled at its own rate.
 fn read_csv(path: &Path) -> Result<Recording, Failure> {
     let open = || std::fs::File::open(path).map_err(io_at(path));
-    let shared = Recording::read_samples_with(open()?, Incomplete::Drop)?;
+    let shared = Recording::read_samples_with(open()?, Incomplete::Drop).map_err(in_file(path))?;
     if shared.dropped_frames <= shared.frames.len() {
         if shared.dropped_frames > 0 {
             eprintln!(
@@ -92,8 +126,8 @@ fn read_csv(path: &Path) -> Result<Recording, Failure> {
     }
     // own clocks: the median interval of the first sensor gives the rate
     let mut times = Vec::new();
-    for row in mimu_calib::formats::recording::SampleReader::new(open()?)? {
-        let row = row?;
+    for row in mimu_calib::formats::recording::SampleReader::new(open()?).map_err(in_file(path))? {
+        let row = row.map_err(in_file(path))?;
         if shared.sensors.first() == Some(&row.sensor) {
             times.push(row.t_s);
         }
@@ -103,11 +137,8 @@ fn read_csv(path: &Path) -> Result<Recording, Failure> {
     let step = steps.get(steps.len() / 2).copied().unwrap_or(0.01);
     let rate = (1.0 / step).round().max(1.0);
     eprintln!("note: each sensor has its own timestamps: resampled at {rate} Hz");
-    Ok(Recording::read_samples_resampled(
-        open()?,
-        rate,
-        ResampleOptions::default(),
-    )?)
+    Recording::read_samples_resampled(open()?, rate, ResampleOptions::default())
+        .map_err(in_file(path))
 }
 
 /// Xsens exports in `data`, combined by OpenSense's mapping file, or named
@@ -159,7 +190,7 @@ fn read_xsens_dir(data: &Path, xml: Option<&Path>) -> Result<Recording, Failure>
     let rate = rate.ok_or_else(|| {
         Failure::Input(format!("{}: no file says its update rate", data.display()))
     })?;
-    Ok(combine(&files, rate)?)
+    combine(&files, rate).map_err(in_file(data))
 }
 
 /// An x-IMU3 log's rate: its first device's median interval, rounded.

@@ -71,6 +71,20 @@ pub fn run(args: &LiveArgs) -> Result<(), Failure> {
     } else {
         format!("{}:{}", args.bind, args.port)
     };
+    // Every usage error before anything is bound or started.
+    let address = |text: &str, flag: &str| {
+        use std::net::ToSocketAddrs;
+        match text.to_socket_addrs().map(|mut a| a.next()) {
+            Ok(Some(_)) => Ok(()),
+            _ => Err(Failure::Usage(format!(
+                "--{flag} takes an address such as 127.0.0.1:8080, not {text:?}"
+            ))),
+        }
+    };
+    address(&addr, "bind")?;
+    if let Some(web) = &args.web {
+        address(web, "web")?;
+    }
     let key = match &args.key {
         Some(path) => Some(read_key_file(path)?),
         None => None,

@@ -77,21 +77,29 @@ fn calibrator(world: &str) -> Result<Calibrator, Failure> {
     Ok(Calibrator::in_world(named, options)?)
 }
 
-/// The phase windows: the flags, else the recording's own marks; the
-/// N-pose defaults to the first second.
-fn windows(args: &CalibrateArgs, recording: &Recording) -> Result<Vec<PhaseMark>, Failure> {
-    let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
-    let mut out = Vec::new();
-    for (phase, flag, name) in [
+/// A phase and the window its flag gives, if it was given.
+type FlagWindow = (Phase, Option<(f64, f64)>);
+
+/// The phase windows given by flags, parsed before anything is read.
+fn flag_windows(args: &CalibrateArgs) -> Result<Vec<FlagWindow>, Failure> {
+    [
         (Phase::NPose, &args.npose, "npose"),
         (Phase::Raise, &args.raise, "raise"),
         (Phase::TPose, &args.tpose, "tpose"),
-    ] {
+    ]
+    .into_iter()
+    .map(|(phase, flag, name)| Ok((phase, flag.as_deref().map(|t| window(t, name)).transpose()?)))
+    .collect()
+}
+
+/// The phase windows: the flags, else the recording's own marks; the
+/// N-pose defaults to the first second.
+fn windows(flags: &[FlagWindow], recording: &Recording) -> Vec<PhaseMark> {
+    let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
+    let mut out = Vec::new();
+    for &(phase, flag) in flags {
         match (flag, recorded(phase)) {
-            (Some(text), _) => {
-                let (a, b) = window(text, name)?;
-                out.push(PhaseMark::of(phase, a, b));
-            }
+            (Some((a, b)), _) => out.push(PhaseMark::of(phase, a, b)),
             (None, Some(mark)) => out.push(*mark),
             (None, None) if phase == Phase::NPose => {
                 let t0 = recording.frames[0].0;
@@ -104,16 +112,11 @@ fn windows(args: &CalibrateArgs, recording: &Recording) -> Result<Vec<PhaseMark>
             (None, None) => {}
         }
     }
-    Ok(out)
+    out
 }
 
 pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
-    let xml = args.map.as_deref().filter(|m| is_xml(m));
-    let mut recording = read_recording(&args.input, xml)?;
-    let segments = segment_map(
-        &recording.sensors,
-        args.map.as_deref().filter(|m| !is_xml(m)),
-    )?;
+    // Every usage error is found before the recording is read.
     let method = match args.method {
         MethodArg::Static => {
             let forward = args.forward.as_deref().ok_or_else(|| {
@@ -129,13 +132,31 @@ pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
         MethodArg::Robust => Method::Robust,
         MethodArg::Paper => Method::Paper,
     };
-    recording.phases = windows(args, &recording)?;
-    if !matches!(method, Method::Static { .. }) && recording.phases.len() < 3 {
+    let mut calibrator = calibrator(&args.world)?;
+    let flags = flag_windows(args)?;
+    let phases_file = crate::input::extension(&args.input) == "csv"
+        && mimu_calib::formats::recording::Recorder::phases_path(&args.input).is_file();
+    if !matches!(method, Method::Static { .. })
+        && !phases_file
+        && flags.iter().any(|(_, w)| w.is_none())
+    {
         return Err(Failure::Usage(
             "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
         ));
     }
-    let mut calibrator = calibrator(&args.world)?;
+    let xml = args.map.as_deref().filter(|m| is_xml(m));
+    let mut recording = read_recording(&args.input, xml)?;
+    let segments = segment_map(
+        &recording.sensors,
+        args.map.as_deref().filter(|m| !is_xml(m)),
+    )?;
+    recording.phases = windows(&flags, &recording);
+    if !matches!(method, Method::Static { .. }) && recording.phases.len() < 3 {
+        return Err(Failure::Input(format!(
+            "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
+            args.input.display()
+        )));
+    }
     for name in &recording.sensors {
         let role = match segments.get(name).map(String::as_str) {
             Some("pelvis") => Role::Reference,
@@ -338,8 +359,14 @@ pub fn bvh(
 }
 
 pub fn convert(input: &Path, output: &Path, xml: Option<&Path>) -> Result<(), Failure> {
-    let recording = read_recording(input, xml)?;
     let ext = crate::input::extension(output);
+    if ext != "csv" && ext != "sto" {
+        return Err(Failure::Usage(format!(
+            "{}: recordings are written as .csv or .sto, not {ext:?}",
+            output.display()
+        )));
+    }
+    let recording = read_recording(input, xml)?;
     match ext.as_str() {
         "csv" => {
             let file = std::fs::File::create(output).map_err(io_at(output))?;
