@@ -166,9 +166,10 @@ proptest! {
     /// of 0.05 to 2 ms mean each way), occasional 50 ms spikes one way, and
     /// up to two steps of its clock (a reset to near 1 s, a jump of up to
     /// +-10 s, or one of up to +-5 ms, too small to be seen as a step).
-    /// Between a step and the next exchange no estimate can know of it (the
-    /// receiver refuses such samples by their times); from that exchange
-    /// on the bound holds, hidden steps and spikes included.
+    /// Between a step and the next exchange that is not an outlier (a spike
+    /// is one) no estimate can know of it: the receiver sees such steps in
+    /// its boards' sample times instead (tests/live_receiver.rs); from
+    /// that exchange on the bound holds, hidden steps and spikes included.
     #[test]
     fn true_clock_error_never_exceeds_the_reported_bound(
         seed in 1u64..u64::MAX,
@@ -185,10 +186,13 @@ proptest! {
         let mut offset_us = offset_s * 1e6;
         let mut sync: ClockSync<32> = ClockSync::new();
         let mut checked = 0;
+        // a step not yet followed by an exchange that is not an outlier
+        let mut blind = false;
         for k in 0..120usize {
             let t1 = 1.0e6 + k as f64 * period_ms * 1e3;
             for &(at, jump, reset) in &steps {
                 if at == k {
+                    blind = true;
                     // a reset starts the board's clock again near 1 s; a
                     // jump never takes it below that
                     let floor = 1.0e6 - t1 * (1.0 + drift_ppm * 1e-6);
@@ -209,8 +213,13 @@ proptest! {
                 device_send_us: t3.round() as i64,
                 host_receive_us: t4.round() as i64,
             };
+            let outliers = sync.outliers();
             sync.push(e).expect("possible timestamps");
+            blind &= sync.outliers() > outliers;
             let est = sync.estimate().expect("exchanges");
+            if blind {
+                continue;
+            }
             // from this exchange until the next, at whole and odd times
             for q in 0..5 {
                 let host = t4 + f64::from(q) * period_ms * 1e3 / 5.0;
@@ -224,7 +233,7 @@ proptest! {
                 checked += 1;
             }
         }
-        prop_assert_eq!(checked, 600);
+        prop_assert!(checked >= 500, "{} checks", checked);
         prop_assert_eq!(sync.steps() as usize <= steps.len(), true);
     }
 }

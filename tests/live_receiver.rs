@@ -75,6 +75,14 @@ struct Net {
     sent_elsewhere: u64,
     fault: Fault,
     rng: u64,
+    /// A step of board `.0`'s clock by `.1` µs, right after it answers its
+    /// first sync request at or after host time `.2`.
+    step_after_answer: Option<(usize, f64, u64)>,
+    /// Board `.0`'s first answer at or after host time `.2` arrives `.1`
+    /// µs late.
+    late_answer: Option<(usize, u64, u64)>,
+    /// Extra one-way delay on every packet, µs.
+    extra_delay: u64,
 }
 
 impl Net {
@@ -105,6 +113,9 @@ impl Net {
             sent_elsewhere: 0,
             fault: Box::new(|_, _, b| vec![(b, 0)]),
             rng: 0x9e37_79b9_7f4a_7c15,
+            step_after_answer: None,
+            late_answer: None,
+            extra_delay: 0,
         }
     }
 
@@ -129,9 +140,9 @@ impl Net {
         self.rng
     }
 
-    /// One-way delay: 300 us plus up to 100 us of jitter.
+    /// One-way delay: 300 us plus up to 100 us of jitter (plus any extra).
     fn delay(&mut self) -> u64 {
-        300 + self.rand() % 100
+        300 + self.rand() % 100 + self.extra_delay
     }
 
     fn send_to_host(&mut self, bytes: Vec<u8>, from: SocketAddr, extra: u64) {
@@ -198,8 +209,22 @@ impl Net {
                         if let Some(n) = self.sims[i].board.answer(&f.bytes, t, t + 50.0, &mut buf)
                         {
                             let (bytes, from) = (buf[..n].to_vec(), self.sims[i].addr);
-                            self.now += 0; // the answer leaves 50 us later
-                            let at = self.now + 50 + self.delay();
+                            // the answer leaves 50 us later
+                            let mut at = self.now + 50 + self.delay();
+                            if let Some((b, jump, after)) = self.step_after_answer
+                                && b == i
+                                && self.now >= after
+                            {
+                                self.sims[i].board.offset_us += jump;
+                                self.step_after_answer = None;
+                            }
+                            if let Some((b, late, after)) = self.late_answer
+                                && b == i
+                                && self.now >= after
+                            {
+                                at += late;
+                                self.late_answer = None;
+                            }
                             self.flights.push(Flight {
                                 at,
                                 bytes,
@@ -814,4 +839,130 @@ fn keyed_boards_are_bound_only_through_a_challenge_and_strangers_get_nothing() {
     assert_eq!(net.sent_elsewhere, 3);
     net.check_frames();
     net.check_healthy(&[0, 1]);
+}
+
+/// Issue 16, item 1: a small step of a board's clock right after a sync
+/// exchange (1 ms network delay each way) made the next 14 frames 2.3 deg
+/// off with a bound of about 1 ms; -47 ms slotted samples before kept ones
+/// (21.5 deg off), +53 ms likewise. Now the board's own sample times show
+/// the step: it leaves the frames (or its bound widens) at once, an
+/// exchange is asked for, and no value's bound is below its true error.
+#[test]
+fn a_small_clock_step_right_after_an_exchange_never_gives_a_value_beyond_its_bound() {
+    for jump in [-5_000.0, -47_000.0, 53_000.0, 1_000.0, -1_000.0, 300.0] {
+        let mut net = Net::new(2, ReceiverOptions::default());
+        net.extra_delay = 700; // about 1 ms each way
+        net.run(2_000_000);
+        net.step_after_answer = Some((0, jump, 2_000_000));
+        net.run(4_000_000);
+        assert!(net.step_after_answer.is_none(), "the step was made");
+        net.check_frames();
+        net.check_healthy(&[0, 1]);
+        let c = net.rx.status(0, net.now).expect("board").counters;
+        if jump.abs() >= 1_000.0 {
+            assert!(c.timing_steps + c.clock_steps >= 1, "{jump}: {c:?}");
+        }
+    }
+}
+
+/// Issue 16, item 3: one sync response 5-15 ms late made a board unsynced
+/// for 40-50 ms. As in NTP's clock filter, the outlier is kept out of the
+/// bound: the board stays in every frame.
+#[test]
+fn one_slow_sync_response_is_an_outlier_not_an_eviction() {
+    for late in [5_000, 10_000, 15_000] {
+        let mut net = Net::new(3, ReceiverOptions::default());
+        net.run(2_000_000);
+        net.late_answer = Some((0, late, 2_000_000));
+        net.run(4_000_000);
+        assert!(net.late_answer.is_none());
+        net.check_frames();
+        net.check_healthy(&[0, 1, 2]);
+        let missing = net
+            .frames
+            .iter()
+            .filter(|f| f.t_us >= 1.5e6 && f.t_us < 3.8e6 && !f.present[0])
+            .count();
+        assert_eq!(
+            missing, 0,
+            "{late} us late: board 0 missing from {missing} frames"
+        );
+        let c = net.rx.status(0, net.now).expect("board").counters;
+        assert_eq!(c.outlier_exchanges, 1, "{c:?}");
+    }
+}
+
+/// Issue 16, item 2: in keyed mode a stranger replaying one captured,
+/// validly tagged hello of an earlier boot, 100 times a second, kept a
+/// board powered up late `silent` for as long as it lasted. Now each
+/// candidate source has its own challenge: the real board binds within 1 s.
+#[test]
+fn a_replaying_stranger_never_keeps_a_late_board_from_binding() {
+    let key = Key::new(&[42u8; 32]).expect("32 bytes");
+    let mut net = Net::keyed(2, &key);
+    net.sims[1].on = false;
+    let mut old = net.sims[1].board.clone();
+    old.boot = 0x0bad;
+    let mut buf = [0u8; MAX_PACKET];
+    let n = old.hello(0.0, 100, &mut buf);
+    let replay = buf[..n].to_vec();
+    let mut t = 0;
+    let mut bound_at = None;
+    while t < 4_000_000 {
+        if t == 1_000_000 {
+            net.sims[1].on = true;
+            net.sims[1].next_us = t as f64;
+        }
+        net.send_to_host(replay.clone(), addr(8888), 0);
+        t += 10_000;
+        net.run(t);
+        if bound_at.is_none()
+            && net.rx.status(1, net.now).expect("board").source == Some(addr(40_001))
+        {
+            bound_at = Some(t);
+        }
+    }
+    let bound_at = bound_at.expect("the real board binds");
+    assert!(
+        bound_at <= 2_000_000,
+        "bound {} ms after power-up",
+        (bound_at - 1_000_000) / 1000
+    );
+    eprintln!("bound {} ms after power-up", (bound_at - 1_000_000) / 1000);
+    net.check_frames();
+    net.check_healthy(&[0]);
+    // in the frames, while the replay goes on and is shown as refused
+    let end = net.now as f64 - 100_000.0;
+    assert!(net.present(1, end - 1e6, end) >= 95);
+    let st = net.rx.status(1, net.now).expect("board");
+    assert_eq!(
+        (st.source, st.state),
+        (Some(addr(40_001)), BoardState::SourceRefused)
+    );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// true error <= reported bound, for every value of every frame, for a
+    /// board whose clock steps by 1 to 60 ms, either way, right after an
+    /// exchange (hidden from the exchanges until the next one), over 1 ms
+    /// of network delay each way.
+    #[test]
+    fn true_error_of_every_value_never_exceeds_its_bound_through_hidden_steps(
+        ms in 1.0f64..60.0,
+        back in proptest::bool::ANY,
+        delay in 0u64..1_500,
+        at in 1_500_000u64..2_500_000,
+    ) {
+        let mut net = Net::new(2, ReceiverOptions::default());
+        net.extra_delay = delay;
+        net.run(at);
+        let jump = if back { -ms * 1e3 } else { ms * 1e3 };
+        net.step_after_answer = Some((0, jump, at));
+        net.run(at + 2_500_000);
+        proptest::prop_assert!(net.step_after_answer.is_none());
+        net.check_frames();
+        net.check_healthy(&[0, 1]);
+    }
 }

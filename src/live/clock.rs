@@ -39,8 +39,16 @@
 //!                 |offset(t_n) - θ_n| + δ_n/2 + drift_bound_ppm · |t - t_n| )   (ClockEstimate::bound_at_us)
 //! ```
 //!
-//! so it grows while no exchange comes, as NTP's dispersion does, and a
-//! spiky exchange widens it until a better one comes.
+//! so it grows while no exchange comes, as NTP's dispersion does. An
+//! exchange whose round trip is an outlier (more than
+//! [`ClockOptions::outlier_factor`] times the window's median, plus a
+//! millisecond: a popcorn spike, in NTP's words) is still checked for a
+//! step and kept in the window, but `n` is the newest exchange that was
+//! not one: one late answer no longer widens the bound past use. A step
+//! too small to be seen by the exchanges, or hidden in an outlier, is
+//! what the receiver's sample timing looks for
+//! ([`receiver`](super::receiver): a board's sample times that jump
+//! against its sequence numbers widen its bound at once).
 //!
 //! **Steps.** An exchange whose interval `θ ± δ/2` does not meet the
 //! estimate's `offset(t) ± bound(t)` cannot come from the same clock: the
@@ -204,6 +212,12 @@ pub struct ClockOptions {
     /// Consistent exchanges needed before the clock counts as established,
     /// at the start and after a step (default 2).
     pub confirmations: usize,
+    /// An exchange whose round trip is longer than this many times the
+    /// window's median, plus a millisecond, is an outlier (default 2), as
+    /// NTP's clock filter sees a popcorn spike: it is kept in the window
+    /// and checked for a step, but does not set the newest exchange's
+    /// bound, so one slow answer does not widen the bound past use.
+    pub outlier_factor: f64,
 }
 
 impl Default for ClockOptions {
@@ -212,6 +226,7 @@ impl Default for ClockOptions {
             max_drift_ppm: 500.0,
             max_round_trip_us: 1_000_000,
             confirmations: 2,
+            outlier_factor: 2.0,
         }
     }
 }
@@ -295,6 +310,11 @@ pub struct ClockSync<const N: usize = 32> {
     /// The estimate from the window, refreshed by `push` (queries, made for
     /// every frame, are far more frequent than exchanges).
     current: Option<ClockEstimate>,
+    /// The newest exchange that was not an outlier: it sets the newest
+    /// bound.
+    newest_good: Option<Exchange>,
+    /// Outlier exchanges so far.
+    outliers: u64,
 }
 
 impl<const N: usize> Default for ClockSync<N> {
@@ -349,6 +369,8 @@ impl<const N: usize> ClockSync<N> {
             consistent: 0,
             steps: 0,
             current: None,
+            newest_good: None,
+            outliers: 0,
         }
     }
 
@@ -370,6 +392,7 @@ impl<const N: usize> ClockSync<N> {
         self.next = 0;
         self.consistent = 0;
         self.current = None;
+        self.newest_good = None;
     }
 
     /// Adds an exchange, replacing the oldest when the window is full, or
@@ -414,12 +437,54 @@ impl<const N: usize> ClockSync<N> {
         if N == 0 {
             return Ok(update);
         }
+        // A popcorn spike: far slower than the window's usual round trip.
+        let outlier = update == Update::Kept && self.len >= 4 && {
+            let mut delays = [0.0f64; N];
+            for (d, x) in delays.iter_mut().zip(&self.window[..self.len]) {
+                *d = x.delay_us();
+            }
+            let delays = &mut delays[..self.len];
+            delays.sort_unstable_by(f64::total_cmp);
+            e.delay_us() > self.options.outlier_factor * delays[self.len / 2] + 1000.0
+        };
         self.window[self.next] = e;
         self.next = (self.next + 1) % N;
         self.len = (self.len + 1).min(N);
         self.consistent += 1;
-        self.current = self.fit(&e);
+        if outlier {
+            self.outliers += 1;
+        } else {
+            self.newest_good = Some(e);
+        }
+        let newest = self.newest_good.unwrap_or(e);
+        self.current = self.fit(&newest);
         Ok(update)
+    }
+
+    /// Exchanges seen as outliers so far (see
+    /// [`ClockOptions::outlier_factor`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::clock::{ClockSync, Exchange};
+    ///
+    /// let mut sync: ClockSync<8> = ClockSync::new();
+    /// let e = |t: i64, rtt: i64| Exchange { host_send_us: t, device_receive_us: t + 5_000 + rtt / 2,
+    ///                                       device_send_us: t + 5_000 + rtt / 2 + 10, host_receive_us: t + rtt + 10 };
+    /// for k in 0..6 {
+    ///     sync.push(e(k * 200_000, 400))?;
+    /// }
+    /// let before = sync.estimate().expect("exchanges").bound_at_us(1_200_000.0);
+    /// sync.push(e(1_200_000, 12_000))?; // one answer 12 ms late
+    /// assert_eq!(sync.outliers(), 1);
+    /// // the bound is not widened past use by it
+    /// assert!(sync.estimate().expect("exchanges").bound_at_us(1_206_000.0) < before + 100.0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn outliers(&self) -> u64 {
+        self.outliers
     }
 
     /// The estimate from the exchanges so far; `None` before the first (or
@@ -455,7 +520,7 @@ impl<const N: usize> ClockSync<N> {
     }
 
     /// The estimate from the window, as the module docs describe; `newest`
-    /// is the exchange just pushed.
+    /// is the newest exchange that was not an outlier.
     fn fit(&self, newest: &Exchange) -> Option<ClockEstimate> {
         let now = newest.host_mid_us();
         let all = &self.window[..self.len];

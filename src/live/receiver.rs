@@ -25,7 +25,9 @@
 //! on the same port. With a [`Key`], every packet must carry a valid tag,
 //! and a binding (first, after a reboot, or onto a new port) only takes
 //! effect once the board answers a fresh sync request, so a replayed
-//! packet cannot bind anyone.
+//! packet cannot bind anyone. Each candidate source gets its own
+//! challenge (up to four at once), and the first to answer binds: a
+//! stranger replaying an old hello cannot keep the real board out.
 //!
 //! **Samples.** Each board's sequence numbers pass a window of
 //! [`REORDER_WINDOW`]: a repeat is a duplicate (dropped, counted), a sample
@@ -35,6 +37,21 @@
 //! established, a sample whose time, on the host clock, lies in the future
 //! or more than [`ReceiverOptions::max_sample_age_s`] in the past is refused
 //! and counted; before, samples are counted and not used.
+//!
+//! **Steps between exchanges.** A board stamps its samples at a steady
+//! period on its own clock, so its sample times against their sequence
+//! numbers show a step of that clock at once, long before the next
+//! exchange: a time that goes back against a newer sequence number, or an
+//! interval further from the board's period (the median of its recent
+//! intervals) than four times their spread (at least 200 µs), is a step.
+//! The board's clock and kept samples are dropped (counted in
+//! `timing_steps`), it leaves the frames until its clock is established
+//! again, and an exchange is asked for at once. A smaller step is not
+//! flagged, but every value's bound is widened by how far the board's
+//! sample times have moved against its period since its last exchange.
+//! A sync response far slower than the usual (an outlier, see
+//! [`ClockOptions::outlier_factor`](super::clock::ClockOptions::outlier_factor))
+//! is kept out of the bound: one late answer does not evict a board.
 //!
 //! **Frames** are due every `1 / rate_hz` on the host clock, `latency_s`
 //! behind it. A frame holds every board whose clock is established, whose
@@ -199,6 +216,13 @@ pub struct BoardCounters {
     pub clock_steps: u64,
     /// Sync requests sent to this board.
     pub requests_sent: u64,
+    /// Steps seen in the board's own sample times between exchanges (a
+    /// time going back against a newer sequence number, or an interval far
+    /// from its period): the board left frames until its next exchange.
+    pub timing_steps: u64,
+    /// Sync exchanges whose round trip was an outlier: kept, but they did
+    /// not set the bound.
+    pub outlier_exchanges: u64,
 }
 
 /// What [`Receiver::status`] says of one board.
@@ -464,6 +488,153 @@ struct Pending {
 /// How many challenges a would-be binding gets before it is forgotten.
 const CHALLENGES: u8 = 3;
 
+/// How many sources may await a challenge for one board at once.
+const CANDIDATES: usize = 4;
+
+/// How many recent sample intervals give a board's period.
+const PERIODS: usize = 16;
+
+/// A board's sample times against its sequence numbers: the evidence of a
+/// clock step between exchanges. A board stamps its samples with its own
+/// clock at a steady period, so `device time - seq · period` stays put
+/// while its clock does; a step moves it by the step.
+#[derive(Debug, Clone, Copy, Default)]
+struct Timing {
+    /// The newest sample in sequence order: (seq, device time, µs).
+    last: Option<(u32, f64)>,
+    /// Recent intervals per sequence number, µs.
+    periods: [f64; PERIODS],
+    n_periods: usize,
+    next_period: usize,
+    /// Recent in-order samples (seq, device µs), to anchor at an exchange.
+    recent: [(u32, f64); 8],
+    n_recent: usize,
+    /// The anchor: (seq, device µs, period µs), set at an exchange.
+    anchor: Option<(u32, f64, f64)>,
+    /// The largest `|device - anchor - (seq - anchor seq) · period|` since
+    /// the anchor, µs: how far the board's clock may have stepped since
+    /// its last exchange. Added to every value's time bound.
+    moved_us: f64,
+    /// An interval far from the period, or a time going back against a
+    /// newer sequence number, since the last exchange: a step. The board
+    /// is out of frames until an exchange comes.
+    suspect: bool,
+}
+
+impl Timing {
+    /// The board's period, µs: the median of the recent intervals, once
+    /// there are four.
+    fn period_us(&self) -> Option<f64> {
+        if self.n_periods < 4 {
+            return None;
+        }
+        let mut p = self.periods;
+        let p = &mut p[..self.n_periods];
+        p.sort_unstable_by(f64::total_cmp);
+        Some(p[self.n_periods / 2])
+    }
+
+    /// The largest deviation of the recent intervals from `period_us`.
+    fn spread_us(&self, period_us: f64) -> f64 {
+        self.periods[..self.n_periods]
+            .iter()
+            .map(|p| (p - period_us).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// A sample newer in sequence than every one before: returns whether
+    /// its time shows a step (back in time against a newer number, or an
+    /// interval more than [`STEP_TOLERANCE`] off the period).
+    fn sample(&mut self, seq: u32, device_us: f64) -> bool {
+        let mut step = false;
+        if let Some((last_seq, last_us)) = self.last {
+            let k = seq.wrapping_sub(last_seq);
+            let interval = device_us - last_us;
+            if !(interval > 0.0) {
+                step = true;
+            } else if k <= 8 {
+                let per = interval / f64::from(k);
+                match self.period_us() {
+                    Some(p)
+                        if (per - p).abs() * f64::from(k)
+                            > step_tolerance_us(self.spread_us(p)) =>
+                    {
+                        step = true;
+                    }
+                    _ => {
+                        self.periods[self.next_period] = per;
+                        self.next_period = (self.next_period + 1) % PERIODS;
+                        self.n_periods = (self.n_periods + 1).min(PERIODS);
+                    }
+                }
+            }
+        }
+        self.last = Some((seq, device_us));
+        self.recent[self.n_recent % self.recent.len()] = (seq, device_us);
+        self.n_recent += 1;
+        if let Some((a_seq, a_us, p)) = self.anchor {
+            let n = f64::from(seq.wrapping_sub(a_seq));
+            // a sequence number behind the anchor (a wrap or a reboot's
+            // restart) is far off either way: the board is suspect
+            let moved = (device_us - a_us - n * p).abs();
+            self.moved_us = self.moved_us.max(moved);
+        }
+        self.suspect |= step;
+        step
+    }
+
+    /// After a step: the board's period is kept, everything measured
+    /// against the old timeline is dropped, and the sample that showed the
+    /// step is the newest.
+    fn restart(&mut self, seq: u32, device_us: f64) {
+        *self = Self {
+            periods: self.periods,
+            n_periods: self.n_periods,
+            next_period: self.next_period,
+            last: Some((seq, device_us)),
+            recent: [(seq, device_us); 8],
+            n_recent: 1,
+            ..Self::default()
+        };
+    }
+
+    /// A trusted exchange came, the board answering at device time
+    /// `t3_us`: re-anchors at the newest sample stamped before it, and
+    /// clears the suspicion.
+    fn exchanged(&mut self, t3_us: f64) {
+        self.suspect = false;
+        let Some(p) = self.period_us() else {
+            return;
+        };
+        let n = self.n_recent.min(self.recent.len());
+        let before = self.recent[..n]
+            .iter()
+            .filter(|(_, d)| *d <= t3_us)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .copied();
+        if let Some((seq, d)) = before.or(self.last) {
+            self.anchor = Some((seq, d, p));
+            self.moved_us = 0.0;
+            // the samples after the anchor count from it
+            for &(s, dd) in &self.recent[..n] {
+                let k = s.wrapping_sub(seq);
+                if k > 0 && k < u32::MAX / 2 {
+                    self.moved_us = self.moved_us.max((dd - d - f64::from(k) * p).abs());
+                }
+            }
+        }
+    }
+}
+
+/// The largest interval error a board's own sample times may show without
+/// being a step, µs: four times their spread about the period (the largest
+/// recent deviation), at least 200 µs. A step smaller than this is not
+/// flagged, but widens the bound until the next exchange
+/// ([`Timing::moved_us`]).
+fn step_tolerance_us(spread_us: f64) -> f64 {
+    (4.0 * spread_us).max(200.0)
+}
+
 struct Board {
     id: u16,
     source: Option<SocketAddr>,
@@ -475,7 +646,10 @@ struct Board {
     next_outstanding: usize,
     next_sync_us: u64,
     last_request_us: Option<u64>,
-    pending: Option<Pending>,
+    /// Would-be bindings, one per candidate source (keyed mode): the first
+    /// to answer its challenge binds, so a replaying stranger cannot
+    /// displace the real board's.
+    pending: [Option<Pending>; CANDIDATES],
     /// Host time of the newest packet from the bound source.
     last_heard_us: Option<u64>,
     /// Host arrival time of the newest sample admitted.
@@ -487,6 +661,7 @@ struct Board {
     rate_bucket: u64,
     rate_hz: f64,
     counters: BoardCounters,
+    timing: Timing,
 }
 
 impl Board {
@@ -502,7 +677,7 @@ impl Board {
             next_outstanding: 0,
             next_sync_us: 0,
             last_request_us: None,
-            pending: None,
+            pending: [None; CANDIDATES],
             last_heard_us: None,
             last_sample_us: None,
             rebooted: false,
@@ -512,6 +687,7 @@ impl Board {
             rate_bucket: 0,
             rate_hz: 0.0,
             counters: BoardCounters::default(),
+            timing: Timing::default(),
         }
     }
 
@@ -527,8 +703,9 @@ impl Board {
         self.clock.reset();
         self.samples.clear();
         self.window = SeqWindow::default();
+        self.timing = Timing::default();
         self.outstanding = [None; OUTSTANDING];
-        self.pending = None;
+        self.pending = [None; CANDIDATES];
         self.next_sync_us = now_us;
         self.last_heard_us = Some(now_us);
     }
@@ -539,11 +716,11 @@ impl Board {
         t_us: f64,
         max_bound_us: f64,
     ) -> Option<crate::live::clock::ClockEstimate> {
-        if !self.clock.is_established() {
+        if !self.clock.is_established() || self.timing.suspect {
             return None;
         }
         let est = self.clock.estimate()?;
-        (est.bound_at_us(t_us) <= max_bound_us).then_some(est)
+        (est.bound_at_us(t_us) + self.timing.moved_us <= max_bound_us).then_some(est)
     }
 }
 
@@ -791,16 +968,31 @@ impl Receiver {
         }
         if keyed {
             // Binds once the board answers a fresh request.
-            match b.pending {
-                Some(p) if p.source == from && p.boot == boot => {}
-                _ => {
-                    b.pending = Some(Pending {
-                        source: from,
-                        boot,
-                        request: None,
-                        tries: 0,
-                    });
+            // One candidate per source: a source's newer boot replaces
+            // its own; a new source takes a free place, or the one that
+            // has had the most challenges unanswered.
+            let fresh = Pending {
+                source: from,
+                boot,
+                request: None,
+                tries: 0,
+            };
+            if let Some(slot) = b
+                .pending
+                .iter_mut()
+                .find(|p| p.is_some_and(|p| p.source == from))
+            {
+                if slot.is_some_and(|p| p.boot != boot) {
+                    *slot = Some(fresh);
                 }
+            } else if let Some(slot) = b.pending.iter_mut().find(|p| p.is_none()) {
+                *slot = Some(fresh);
+            } else if let Some(slot) = b
+                .pending
+                .iter_mut()
+                .max_by_key(|p| p.map_or(0, |p| p.tries))
+            {
+                *slot = Some(fresh);
             }
             return Err(Refusal::AwaitingChallenge);
         }
@@ -863,6 +1055,9 @@ impl Receiver {
         {
             b.counters.bad_time += 1;
             b.counters.lost += b.window.record_unusable(seq);
+            // a board's clock that says the impossible may have stepped:
+            // ask at once (the spacing of requests still applies)
+            b.next_sync_us = b.next_sync_us.min(now_us);
             return Handled::Refused(Refusal::BadTime);
         }
         let reordered = match b.window.check(seq) {
@@ -879,6 +1074,16 @@ impl Receiver {
                 reordered
             }
         };
+        if !reordered && b.timing.sample(seq, device) {
+            // A step between exchanges: the clock's window and the kept
+            // samples are of another timeline. The board is out of frames
+            // until its clock is established again; ask at once.
+            b.counters.timing_steps += 1;
+            b.clock.reset();
+            b.samples.clear();
+            b.timing.restart(seq, device);
+            b.next_sync_us = b.next_sync_us.min(now_us);
+        }
         b.last_sample_us = Some(now_us);
         if est.is_none() {
             b.counters.before_sync += 1;
@@ -926,7 +1131,7 @@ impl Receiver {
         let keyed = self.options.key.is_some();
         let b = &mut self.boards[i];
         // The answer to a challenge binds (keyed mode).
-        let challenge = b.pending.filter(|p| {
+        let challenge = b.pending.iter().flatten().copied().find(|p| {
             p.source == from && p.boot == boot && p.request.is_some_and(|(id, _)| id == request)
         });
         if challenge.is_none()
@@ -961,14 +1166,23 @@ impl Receiver {
         if keyed && challenge.is_some() {
             b.bind(from, boot, now_us);
         }
+        let outliers = b.clock.outliers();
         match b.clock.push(e) {
-            Ok(Update::Kept) => {}
+            Ok(Update::Kept) => {
+                if b.clock.outliers() > outliers {
+                    b.counters.outlier_exchanges += 1;
+                } else {
+                    #[allow(clippy::cast_precision_loss)]
+                    b.timing.exchanged(t3 as f64);
+                }
+            }
             Ok(Update::Step) => {
                 // The board's clock jumped: its samples and numbers are of
                 // another timeline.
                 b.counters.clock_steps += 1;
                 b.samples.clear();
                 b.window = SeqWindow::default();
+                b.timing = Timing::default();
             }
             Err(_) => {
                 b.counters.bad_responses += 1;
@@ -1029,22 +1243,28 @@ impl Receiver {
                 continue;
             }
             // A challenge first, then the bound source's periodic request.
-            if b.pending.is_some_and(|p| {
-                p.tries >= CHALLENGES
-                    && p.request
-                        .is_some_and(|(_, sent)| now_us.saturating_sub(sent) > period)
-            }) {
-                b.pending = None;
-            }
-            let (to, boot, challenge) = match b.pending {
-                Some(p)
-                    if p.request
-                        .is_none_or(|(_, sent)| now_us.saturating_sub(sent) > period) =>
-                {
-                    (p.source, p.boot, true)
+            for slot in &mut b.pending {
+                if slot.is_some_and(|p| {
+                    p.tries >= CHALLENGES
+                        && p.request
+                            .is_some_and(|(_, sent)| now_us.saturating_sub(sent) > period)
+                }) {
+                    *slot = None;
                 }
-                _ => match (b.source, b.boot) {
-                    (Some(s), Some(boot)) if now_us >= b.next_sync_us => (s, boot, false),
+            }
+            // the due candidate with the fewest challenges so far
+            let due = (0..CANDIDATES)
+                .filter(|&k| {
+                    b.pending[k].is_some_and(|p| {
+                        p.request
+                            .is_none_or(|(_, sent)| now_us.saturating_sub(sent) > period)
+                    })
+                })
+                .min_by_key(|&k| b.pending[k].map_or(u8::MAX, |p| p.tries));
+            let (to, boot, challenge) = match due.and_then(|k| b.pending[k].map(|p| (k, p))) {
+                Some((k, p)) => (p.source, p.boot, Some(k)),
+                None => match (b.source, b.boot) {
+                    (Some(s), Some(boot)) if now_us >= b.next_sync_us => (s, boot, None),
                     _ => continue,
                 },
             };
@@ -1061,8 +1281,8 @@ impl Receiver {
                 return None;
             };
             let b = &mut self.boards[i];
-            if challenge {
-                if let Some(p) = b.pending.as_mut() {
+            if let Some(k) = challenge {
+                if let Some(p) = b.pending[k].as_mut() {
                     p.request = Some((id, now_us));
                     p.tries += 1;
                 }
@@ -1092,17 +1312,15 @@ impl Receiver {
         let period = s_to_us(self.options.sync_period_s);
         self.boards
             .iter()
-            .filter(|b| b.source.is_some() || b.pending.is_some())
+            .filter(|b| b.source.is_some() || b.pending.iter().any(Option::is_some))
             .map(|b| {
                 let spaced = b.last_request_us.map_or(0, |t| t + min_interval);
-                let due = match b.pending {
-                    Some(Pending { request: None, .. }) => 0,
-                    Some(Pending {
-                        request: Some((_, sent)),
-                        ..
-                    }) => sent + period,
-                    None => b.next_sync_us,
-                };
+                let challenges = b.pending.iter().flatten().map(|p| match p.request {
+                    None => 0,
+                    Some((_, sent)) => sent + period,
+                });
+                let periodic = b.source.is_some().then_some(b.next_sync_us);
+                let due = challenges.chain(periodic).min().unwrap_or(u64::MAX);
                 due.max(spaced)
             })
             .min()
@@ -1194,7 +1412,7 @@ impl Receiver {
                 if let Some((q, held_us)) = b.samples.sample_at(device_t) {
                     frame.glob_from_sensor[i] = q;
                     frame.present[i] = true;
-                    frame.time_bound_us[i] = est.bound_at_us(t) + held_us;
+                    frame.time_bound_us[i] = est.bound_at_us(t) + b.timing.moved_us + held_us;
                     any = true;
                 }
                 // What no later frame needs (a little slack for the estimate
@@ -1253,10 +1471,10 @@ impl Receiver {
         let age_s = b
             .last_sample_us
             .map_or(f64::INFINITY, |t| us(now_us.saturating_sub(t)) / 1e6);
-        let clock_bound_us = if b.clock.is_established() {
+        let clock_bound_us = if b.clock.is_established() && !b.timing.suspect {
             b.clock
                 .estimate()
-                .map_or(f64::INFINITY, |e| e.bound_at_us(now))
+                .map_or(f64::INFINITY, |e| e.bound_at_us(now) + b.timing.moved_us)
         } else {
             f64::INFINITY
         };
