@@ -51,6 +51,14 @@ fn main() -> Result<(), mimu_calib::Error> {
         session.n_frames(),
         config.rate_hz
     );
+    println!(
+        "  the person raised the right arm {} deg and the left {} deg in front of the body,\n  \
+         the raise plane tilted {} deg, the trunk turning {} deg meanwhile\n",
+        config.right_arm_swing_deg,
+        config.left_arm_swing_deg,
+        config.raise_tilt_deg,
+        config.trunk_turn_deg
+    );
     println!("{}\n", robust.report());
 
     let forward = robust.glob_from_body_n() * Vec3::X;
@@ -81,8 +89,8 @@ fn main() -> Result<(), mimu_calib::Error> {
     }
     println!(
         "\nThe robust error left is half the difference of the two arms' forward swings \
-         ((6 - 2) / 2 = 2 deg):\nno arm-based method can see it. The paper's method also \
-         takes in the trunk's turn and the noise of single samples."
+         printed above ((6 - 2) / 2 = 2 deg):\nno arm-based method can see it. The paper's \
+         method also takes in the trunk's turn and the noise of single samples."
     );
     Ok(())
 }

@@ -179,6 +179,10 @@
 //! - `csv`: recordings streamed to CSV files and read back,
 //!   [`formats::recording`] (needs `std`).
 //! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
+//! - `xml`: OpenSense's `myIMUMappings.xml` for Xsens exports,
+//!   `formats::xsens::read_imu_mappings` (needs `csv`, adds quick-xml).
+//! - `cli`: the `mimu` program (command line and live web page: clap,
+//!   indicatif, `tiny_http`, ctrlc); the library itself does not use it.
 //!
 //! # The live system
 //!

@@ -357,9 +357,15 @@ impl fmt::Display for CalibrationReport {
             Method::Imported => "imported (offsets given, nothing measured)",
         };
         writeln!(f, "calibration report: {method}")?;
+        // the name column is as wide as the longest name (14 at least)
+        let w = self
+            .sensors
+            .iter()
+            .map(|s| s.name.chars().count())
+            .fold(14, usize::max);
         writeln!(
             f,
-            "  {:<14} {:<10} {:>10} {:>6} {:>6} {:>10} {:>6} {:>6}",
+            "  {:<w$} {:<10} {:>10} {:>6} {:>6} {:>10} {:>6} {:>6}",
             "sensor", "role", "N used/drop", "rms", "max", "T used/drop", "rms", "max"
         )?;
         for s in &self.sensors {
@@ -369,7 +375,7 @@ impl fmt::Display for CalibrationReport {
                 Role::Arm(Side::Right) => "right arm",
                 Role::Segment => "segment",
             };
-            write!(f, "  {:<14} {:<10}", s.name, role)?;
+            write!(f, "  {:<w$} {:<10}", s.name, role)?;
             fmt_stats(f, Some(&s.npose))?;
             fmt_stats(f, s.tpose.as_ref())?;
             writeln!(f)?;
@@ -397,7 +403,11 @@ impl fmt::Display for CalibrationReport {
             }
         }
         if let Some(d) = self.arm_disagreement_deg {
-            writeln!(f, "  arms disagree on forward by {d:.2} deg")?;
+            writeln!(
+                f,
+                "  arms disagree on forward by {d:.2} deg: the sum of their swings in front of the \
+                 body, which their mean cancels (it is off by half their difference)"
+            )?;
         }
         if let Some(t) = self.trunk_turn_deg {
             writeln!(

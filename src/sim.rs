@@ -615,11 +615,42 @@ impl Session {
             (Phase::TPose, &self.phases.tpose),
         ] {
             cal.begin(phase);
-            for frame in self.frames(range.clone()) {
-                cal.push(frame)?;
+            for k in range.clone() {
+                cal.push_with_acc(self.frame(k), &self.acc_sensor(k))?;
             }
         }
         Ok(cal)
+    }
+
+    /// Frame `k`'s accelerometer readings, in sensor order: the specific
+    /// force each sensor feels if the body is still, `9.81 · up_glob` seen
+    /// in the sensor's true frame (the truth's orientation, without the
+    /// readings' noise), m/s². The simulated motions are slow, so this is
+    /// what real accelerometers read up to the body's own accelerations;
+    /// [`Session::calibrator`] pushes them, so the world's up is checked.
+    ///
+    /// # Panics
+    ///
+    /// If `k >= self.n_frames()`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig, PELVIS};
+    ///
+    /// let s = Session::generate(&SessionConfig::default());
+    /// let k = s.phases.npose.start;
+    /// let up_in_world = s.frame(k)[PELVIS] * s.acc_sensor(k)[PELVIS].normalize();
+    /// assert!(up_in_world.angle_between(s.config.up_glob) < 0.05);
+    /// ```
+    #[must_use]
+    pub fn acc_sensor(&self, k: usize) -> Vec<Vec3> {
+        let glob_from_seg = self.truth.glob_from_seg(k);
+        glob_from_seg
+            .iter()
+            .zip(&self.truth.seg_from_sensor)
+            .map(|(g, s)| (*g * *s).inverse() * (9.81 * self.config.up_glob))
+            .collect()
     }
 
     /// The number of frames.

@@ -57,7 +57,34 @@ const browser = await chromium.launch({
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 900 } });
   page.on("pageerror", (e) => fail("the page threw: " + e.message));
+  const consoleErrors = [];
+  page.on("console", (m) => { if (m.type() === "error") consoleErrors.push(m.text()); });
   await page.goto(url);
+  // before the calibration the view shows a default pose, not an empty grid
+  await page.waitForTimeout(500);
+  const before = await page.evaluate(() => {
+    const c = document.getElementById("view");
+    const copy = document.createElement("canvas");
+    copy.width = c.width; copy.height = c.height;
+    const g = copy.getContext("2d");
+    g.drawImage(c, 0, 0);
+    const px = g.getImageData(0, 0, copy.width, copy.height).data;
+    let grey = 0;
+    for (let i = 0; i < px.length; i += 4) if (px[i] > 120 && px[i + 1] > 130 && px[i + 2] > 140) grey++;
+    return grey;
+  });
+  check(before > 50, `before the calibration a default pose is drawn (${before} light pixels)`);
+  // names from outside are text, never markup
+  const injected = await page.evaluate(() => {
+    const s = JSON.parse(JSON.stringify(window.mimu.state));
+    s.boards[0].name = '<img id="x" src="x" onerror="window.pwned=1">';
+    s.messages = ['<b id="y">bold</b>'];
+    show(s);
+    return { img: !!document.getElementById("x"), b: !!document.getElementById("y"),
+             text: document.getElementById("boards").rows[0].cells[0].textContent };
+  });
+  check(!injected.img && !injected.b && /<img/.test(injected.text), "names are shown as text, not inserted as HTML");
+  check(/\(deg\)/.test(await page.textContent("#legend")), "the plot has a legend with units");
   const state = () => page.evaluate(() => window.mimu.state);
   const until = async (what, test, seconds) => {
     const end = Date.now() + seconds * 1000;
@@ -99,6 +126,15 @@ try {
   check(done !== null, "N-pose, then T-pose, calibrate (within three attempts)");
   check(/calibration report/.test(done.report), "the report appears");
   check(/calibration report/.test(await page.textContent("#report")), "the report is on the page");
+  const prompt = await page.textContent("#prompt");
+  const highlighted = await page.evaluate(() => document.getElementById("npose").className);
+  check(/calibrated/.test(prompt) && highlighted !== "next",
+    `after a good calibration the page does not ask for another ("${prompt}")`);
+  const wraps = await page.evaluate(() => {
+    const r = document.getElementById("report");
+    return getComputedStyle(r).whiteSpace;
+  });
+  check(wraps === "pre", "the report's table does not wrap");
 
   // the skeleton moves with the person: its joints, from the page's state
   const a = (await state()).skeleton.joints_m;
@@ -145,6 +181,16 @@ try {
   const back = execFileSync(mimu, ["convert", recordPath, join(dir, "back.sto")]).toString();
   const frames = Number((back.match(/(\d+) frames/) || [])[1]);
   check(/10 sensors/.test(back) && frames > 100, "the recording reads back: " + back.trim());
+  // the program stops: the boards' states age out, none stays "live"
+  live.kill("SIGINT");
+  await exited;
+  await page.waitForFunction(() => window.mimu.disconnected === true, null, { timeout: 10000 });
+  const states = await page.evaluate(() => [...document.getElementById("boards").rows].map((r) => r.cells[1].textContent));
+  check(states.length === 10 && states.every((t) => !/live/.test(t)), `after the program stops no board shows live (${states[0]})`);
+  // refused presses answer 409 (with their reason, shown): Chromium logs
+  // those, and the lost connection; nothing else, no 404 (the favicon was)
+  const real = consoleErrors.filter((t) => !/\b409\b|ERR_CONNECTION_REFUSED|EventSource|net::/.test(t));
+  check(real.length === 0, `no other console errors (${real.join(" | ") || "none"})`);
 } finally {
   await browser.close();
   live.kill("SIGINT");

@@ -97,6 +97,10 @@ fn handle(
             tiny_http::Response::from_string(PAGE)
                 .with_header(header("Content-Type", "text/html; charset=utf-8")),
         ),
+        // no icon: an empty answer, not a 404 that browsers log as an error
+        (Method::Get, "/favicon.ico") => {
+            request.respond(tiny_http::Response::empty(tiny_http::StatusCode(204)))
+        }
         (Method::Get, "/state") => {
             let json = state.lock().map(|s| s.json.clone()).unwrap_or_default();
             request.respond(json_response(200, json))
