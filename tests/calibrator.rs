@@ -670,3 +670,55 @@ fn a_named_world_calibrates_with_its_up() {
         })
     ));
 }
+
+/// Issue 16, item 20: the report's table lined up only for names of up to
+/// 14 characters (x-io's `Right Lower Leg` has 15).
+#[test]
+fn the_reports_columns_line_up_for_long_sensor_names() {
+    let mut cal = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    cal.add_sensor("pelvis", Role::Reference).expect("added");
+    cal.add_sensor("Right Lower Leg (a long one)", Role::Segment)
+        .expect("added");
+    cal.begin(Phase::NPose);
+    for _ in 0..20 {
+        cal.push(&[Quat::IDENTITY; 2]).expect("pushed");
+    }
+    let done = cal
+        .finish(Method::Static {
+            forward_in_reference: Vec3::X,
+        })
+        .expect("calibrates");
+    let text = done.report().to_string();
+    let rows: Vec<&str> = text.lines().skip(1).take(3).collect();
+    let role_at: Vec<Option<usize>> = rows
+        .iter()
+        .zip(["role", "reference", "segment"])
+        .map(|(row, role)| row.find(role))
+        .collect();
+    assert!(
+        role_at.iter().all(|r| *r == role_at[0] && r.is_some()),
+        "{text}"
+    );
+}
+
+/// Issue 16, item 19: a simulated session's report said "up not checked
+/// (no accelerometer data)": the simulator knows gravity.
+#[test]
+fn a_simulated_session_checks_up_against_its_accelerometers() {
+    let s = Session::generate(&SessionConfig {
+        noise_deg: 0.5,
+        ..SessionConfig::default()
+    });
+    let cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("calibrates");
+    let worst = cal.report().up_checked_deg.expect("up checked");
+    assert!(worst < 1.0, "{worst}");
+    assert!(
+        cal.report()
+            .to_string()
+            .contains("up checked against gravity")
+    );
+}
