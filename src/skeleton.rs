@@ -449,6 +449,57 @@ impl Skeleton {
         &self.segments
     }
 
+    /// The skeleton of the segments `keep` and every one of their
+    /// ancestors (so that it stays one tree from the root), in this
+    /// skeleton's order: for a file or a view of only the segments worn
+    /// (a BVH of a lower-body recording has no arms and no head).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSegment`] for a name that is not a segment here.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let full = Skeleton::full_body_for_height(1.75)?;
+    /// let worn = full.pruned(&["pelvis", "thorax", "r_shank", "l_foot"])?;
+    /// let names: Vec<&str> = worn.segments().iter().map(|g| g.name.as_str()).collect();
+    /// // the thighs and the left shank stay: the worn segments hang from them
+    /// assert_eq!(names, ["pelvis", "thorax", "r_thigh", "r_shank", "l_thigh", "l_shank", "l_foot"]);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn pruned(&self, keep: &[&str]) -> Result<Self, Error> {
+        let mut kept = alloc::vec![false; self.segments.len()];
+        for name in keep {
+            let mut i = self
+                .segment_index(name)
+                .ok_or_else(|| Error::UnknownSegment {
+                    name: String::from(*name),
+                })?;
+            loop {
+                kept[i] = true;
+                match self.segments[i].parent {
+                    Some(p) => i = p,
+                    None => break,
+                }
+            }
+        }
+        let mut b = SkeletonBuilder::new();
+        for (seg, _) in self.segments.iter().zip(&kept).filter(|(_, k)| **k) {
+            b.add(SegmentSpec {
+                name: &seg.name,
+                parent: seg.parent.map(|p| self.segments[p].name.as_str()),
+                origin_m: seg.origin_m,
+                direction: seg.direction,
+                length_m: seg.length_m,
+                seg_from_body_n: seg.seg_from_body_n,
+            })?;
+        }
+        b.build()
+    }
+
     /// The index of the segment called `name`.
     ///
     /// # Example

@@ -436,3 +436,76 @@ fn the_subject_faces_the_front_asked_for() {
         );
     }
 }
+
+/// Issue 16, item 22: Blender warned "zero length node found: pelvis" on a
+/// lower body's BVH: it gives a joint with children the mean of their
+/// offsets as its bone, and the hips either side of the pelvis average to
+/// nothing. The root's joint is now the pelvis's top there; every joint
+/// below it is where the rig puts it, as before.
+#[test]
+fn a_lower_body_bvh_has_no_zero_length_bone_and_its_joints_are_where_the_rig_puts_them() {
+    let skeleton = Skeleton::lower_body_for_height(1.75).expect("preset");
+    let poses = [
+        pose_of(&skeleton, &[], Quat::IDENTITY),
+        pose_of(
+            &skeleton,
+            &[
+                ("r_thigh", Quat::from_rotation_z(0.6)),
+                ("r_shank", Quat::from_rotation_z(-0.3)),
+                ("l_foot", Quat::from_rotation_x(0.2)),
+            ],
+            Quat::from_rotation_y(1.1) * Quat::from_rotation_z(0.2),
+        ),
+    ];
+    let mut w = BvhWriter::new(&skeleton, Front::PlusX);
+    let mut text = String::new();
+    w.write_hierarchy(&mut text).expect("string");
+    w.write_motion_header(&mut text, poses.len(), 0.01)
+        .expect("string");
+    for pose in &poses {
+        w.write_frame(&mut text, pose).expect("string");
+    }
+    let p = parse(&text);
+    // Blender's rule: every joint with children gets their mean offset as its bone
+    for j in 0..p.joints.len() {
+        let children: Vec<Vec3> = (0..p.joints.len())
+            .filter(|&c| p.parents[c] == Some(j))
+            .map(|c| p.joints[c].1)
+            .collect();
+        if children.is_empty() {
+            continue;
+        }
+        let mean = children.iter().copied().sum::<Vec3>() / children.len() as f32;
+        assert!(
+            mean.length() > 0.01,
+            "{}: a zero-length bone",
+            p.joints[j].0
+        );
+    }
+    let names: Vec<&str> = p.joints.iter().map(|(n, _, _)| n.as_str()).collect();
+    for (line, body) in p.motion.iter().zip(&poses) {
+        for (j, at) in positions(&p, line).into_iter().enumerate() {
+            let i = skeleton.segment_index(names[j]).expect("a segment");
+            // the root's joint in the file is the pelvis's top
+            let expected = if j == 0 {
+                body.end_m[i]
+            } else {
+                body.joint_m[i]
+            };
+            assert!(
+                at.abs_diff_eq(expected, 1e-4),
+                "{} at {at}, rig {expected}",
+                names[j]
+            );
+        }
+    }
+    // the ten-link model's root (its children do not cancel) is unchanged
+    let mut ten = String::new();
+    let tw = BvhWriter::new(&Skeleton::paper_ten_link(), Front::PlusX);
+    tw.write_hierarchy(&mut ten).expect("string");
+    tw.write_motion_header(&mut ten, 0, 0.01).expect("string");
+    let tp = parse(&ten);
+    let thorax = tp.joints.iter().find(|j| j.0 == "thorax").expect("thorax");
+    let thorax_origin = Skeleton::paper_ten_link().segments()[1].origin_m;
+    assert!(thorax.1.abs_diff_eq(thorax_origin, 1e-5));
+}

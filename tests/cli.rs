@@ -102,10 +102,19 @@ fn the_opensense_excerpt_goes_from_recording_to_angles_and_bvh() {
     let bvh = dir.join("motion.bvh");
     let o = mimu(&["bvh", cal, &csv, "-o", bvh.to_str().expect("utf-8")]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(
-        std::fs::read_to_string(&bvh)
-            .expect("written")
-            .contains("Frames: 200")
+    let written = std::fs::read_to_string(&bvh).expect("written");
+    assert!(written.contains("Frames: 200"));
+    // only the segments worn (issue 16, item 22): no arms, no head
+    let joints: Vec<&str> = written
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("JOINT "))
+        .collect();
+    assert_eq!(
+        joints,
+        [
+            "thorax", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot"
+        ],
+        "{written}"
     );
     let sto = dir.join("back.sto");
     let o = mimu(&["convert", &csv, sto.to_str().expect("utf-8")]);

@@ -140,6 +140,38 @@ pub struct BvhWriter {
     order: Vec<usize>,
     channels: Vec<[Axis; 3]>,
     previous: Option<Vec<f32>>,
+    /// Where the root's joint is in the file, from its segment's origin at
+    /// rest: the origin, or the root's far end when its children's origins
+    /// average to the origin (see [`root_pivot`]).
+    root_pivot: glam::Vec3,
+}
+
+/// The root's joint in the file, from its segment's origin at rest: its far
+/// end (`direction * length`) when its children's origins average to
+/// within a millimetre of its origin (a lower body: the hips either side of
+/// the pelvis), else the origin. Blender gives a joint with children the
+/// mean of their offsets as its bone, and warns of a zero-length bone
+/// there ("zero length node found"); with the joint at the pelvis's top
+/// the bone is the pelvis. Every position in the file is the same either
+/// way: the root's position channels follow the joint.
+fn root_pivot(skeleton: &Skeleton) -> glam::Vec3 {
+    let segments = skeleton.segments();
+    let Some(root) = segments.iter().position(|s| s.parent.is_none()) else {
+        return glam::Vec3::ZERO;
+    };
+    let children: Vec<glam::Vec3> = segments
+        .iter()
+        .filter(|s| s.parent == Some(root))
+        .map(|s| s.origin_m)
+        .collect();
+    #[allow(clippy::cast_precision_loss)]
+    let mean = children.iter().copied().sum::<glam::Vec3>() / children.len().max(1) as f32;
+    let far = segments[root].direction * segments[root].length_m;
+    if children.len() > 1 && mean.length() < 1e-3 && far.length() >= 1e-3 {
+        far
+    } else {
+        glam::Vec3::ZERO
+    }
 }
 
 impl BvhWriter {
@@ -186,6 +218,7 @@ impl BvhWriter {
             order,
             channels,
             previous: None,
+            root_pivot: root_pivot(skeleton),
         }
     }
 
@@ -234,10 +267,10 @@ impl BvhWriter {
             }
             pad(out, d)?;
             writeln!(out, "{{")?;
-            let o = if seg.parent.is_none() {
-                glam::Vec3::ZERO
-            } else {
-                r * seg.origin_m
+            let o = match seg.parent {
+                None => glam::Vec3::ZERO,
+                Some(p) if segments[p].parent.is_none() => r * (seg.origin_m - self.root_pivot),
+                Some(_) => r * seg.origin_m,
             };
             pad(out, d + 1)?;
             writeln!(out, "OFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z)?;
@@ -463,7 +496,12 @@ impl BvhWriter {
         let r = self.front.file_from_scene();
         let mut v = Vec::with_capacity(3 + 3 * n);
         if let Some(&root) = self.order.first() {
-            let p = r * pose.joint_m[root];
+            let joint = if self.root_pivot == glam::Vec3::ZERO {
+                pose.joint_m[root]
+            } else {
+                pose.end_m[root]
+            };
+            let p = r * joint;
             v.extend([p.x, p.y, p.z]);
         }
         for (k, &i) in self.order.iter().enumerate() {

@@ -254,6 +254,10 @@ fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
         .iter()
         .map(|(k, v)| (k.as_str(), v.as_str()))
         .collect();
+    // only the segments worn (and those they hang from): no arms or head
+    // in a lower body's animation
+    let worn: Vec<&str> = segments.values().map(String::as_str).collect();
+    let skeleton = skeleton.pruned(&worn)?;
     Ok((skeleton.bind(calibration, &pairs)?, body, height))
 }
 
