@@ -966,3 +966,29 @@ proptest::proptest! {
         net.check_healthy(&[0, 1]);
     }
 }
+
+/// A step too small to be flagged (below 200 µs) is not seen as one, but
+/// it widens the board's bound, before the next exchange and for the
+/// clock window's length after it: no value is beyond its bound.
+#[test]
+fn a_step_too_small_to_flag_still_never_gives_a_value_beyond_its_bound() {
+    for (jump, at) in [
+        (150.0, 1_600_000),
+        (-150.0, 2_000_000),
+        (190.0, 2_300_000),
+        (-190.0, 1_700_000),
+    ] {
+        for delay in [0, 700] {
+            let mut net = Net::new(2, ReceiverOptions::default());
+            net.extra_delay = delay;
+            net.run(at);
+            net.step_after_answer = Some((0, jump, at));
+            net.run(at + 3_000_000);
+            assert!(net.step_after_answer.is_none());
+            net.check_frames();
+            net.check_healthy(&[0, 1]);
+            let c = net.rx.status(0, net.now).expect("board").counters;
+            assert_eq!(c.timing_steps, 0, "{jump}: {c:?}");
+        }
+    }
+}

@@ -48,7 +48,9 @@
 //! `timing_steps`), it leaves the frames until its clock is established
 //! again, and an exchange is asked for at once. A smaller step is not
 //! flagged, but every value's bound is widened by how far the board's
-//! sample times have moved against its period since its last exchange.
+//! sample times have moved against its period since its last exchange
+//! (and by what moved before it, until the clock's window of 32
+//! exchanges no longer holds exchanges from before).
 //! A sync response far slower than the usual (an outlier, see
 //! [`ClockOptions::outlier_factor`](super::clock::ClockOptions::outlier_factor))
 //! is kept out of the bound: one late answer does not evict a board.
@@ -491,6 +493,9 @@ const CHALLENGES: u8 = 3;
 /// How many sources may await a challenge for one board at once.
 const CANDIDATES: usize = 4;
 
+/// The exchanges a board's clock filter holds ([`ClockSync`]'s default).
+const CLOCK_WINDOW: usize = 32;
+
 /// How many recent sample intervals give a board's period.
 const PERIODS: usize = 16;
 
@@ -515,10 +520,19 @@ struct Timing {
     /// the anchor, µs: how far the board's clock may have stepped since
     /// its last exchange. Added to every value's time bound.
     moved_us: f64,
-    /// An interval far from the period, or a time going back against a
-    /// newer sequence number, since the last exchange: a step. The board
-    /// is out of frames until an exchange comes.
-    suspect: bool,
+    /// What moved before the last exchanges, µs: a step too small to be
+    /// flagged leaves the clock's window mixed until its exchanges from
+    /// before the step have left it, so it stays in the bound until then.
+    carried_us: f64,
+    /// Exchanges left before `carried_us` is dropped.
+    carried_for: usize,
+}
+
+impl Timing {
+    /// What a value's time bound gains from the board's sample times, µs.
+    fn widening_us(&self) -> f64 {
+        self.moved_us + self.carried_us
+    }
 }
 
 impl Timing {
@@ -579,7 +593,6 @@ impl Timing {
             let moved = (device_us - a_us - n * p).abs();
             self.moved_us = self.moved_us.max(moved);
         }
-        self.suspect |= step;
         step
     }
 
@@ -599,10 +612,18 @@ impl Timing {
     }
 
     /// A trusted exchange came, the board answering at device time
-    /// `t3_us`: re-anchors at the newest sample stamped before it, and
-    /// clears the suspicion.
-    fn exchanged(&mut self, t3_us: f64) {
-        self.suspect = false;
+    /// `t3_us`: re-anchors at the newest sample stamped before it; what
+    /// had moved is carried for as many exchanges as the clock's window
+    /// holds.
+    fn exchanged(&mut self, t3_us: f64, window: usize) {
+        self.carried_for = self.carried_for.saturating_sub(1);
+        if self.carried_for == 0 {
+            self.carried_us = 0.0;
+        }
+        if self.moved_us > 0.0 {
+            self.carried_us = self.carried_us.max(self.moved_us);
+            self.carried_for = window;
+        }
         let Some(p) = self.period_us() else {
             return;
         };
@@ -716,11 +737,11 @@ impl Board {
         t_us: f64,
         max_bound_us: f64,
     ) -> Option<crate::live::clock::ClockEstimate> {
-        if !self.clock.is_established() || self.timing.suspect {
+        if !self.clock.is_established() {
             return None;
         }
         let est = self.clock.estimate()?;
-        (est.bound_at_us(t_us) + self.timing.moved_us <= max_bound_us).then_some(est)
+        (est.bound_at_us(t_us) + self.timing.widening_us() <= max_bound_us).then_some(est)
     }
 }
 
@@ -1173,7 +1194,7 @@ impl Receiver {
                     b.counters.outlier_exchanges += 1;
                 } else {
                     #[allow(clippy::cast_precision_loss)]
-                    b.timing.exchanged(t3 as f64);
+                    b.timing.exchanged(t3 as f64, CLOCK_WINDOW);
                 }
             }
             Ok(Update::Step) => {
@@ -1412,7 +1433,7 @@ impl Receiver {
                 if let Some((q, held_us)) = b.samples.sample_at(device_t) {
                     frame.glob_from_sensor[i] = q;
                     frame.present[i] = true;
-                    frame.time_bound_us[i] = est.bound_at_us(t) + b.timing.moved_us + held_us;
+                    frame.time_bound_us[i] = est.bound_at_us(t) + b.timing.widening_us() + held_us;
                     any = true;
                 }
                 // What no later frame needs (a little slack for the estimate
@@ -1471,10 +1492,10 @@ impl Receiver {
         let age_s = b
             .last_sample_us
             .map_or(f64::INFINITY, |t| us(now_us.saturating_sub(t)) / 1e6);
-        let clock_bound_us = if b.clock.is_established() && !b.timing.suspect {
-            b.clock
-                .estimate()
-                .map_or(f64::INFINITY, |e| e.bound_at_us(now) + b.timing.moved_us)
+        let clock_bound_us = if b.clock.is_established() {
+            b.clock.estimate().map_or(f64::INFINITY, |e| {
+                e.bound_at_us(now) + b.timing.widening_us()
+            })
         } else {
             f64::INFINITY
         };
