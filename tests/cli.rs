@@ -479,3 +479,67 @@ fn hostile_paths_and_files_are_named_said_and_checked_first() {
     );
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }
+
+/// Issue 16, items 16-18, what a newcomer meets: the README's dependency
+/// resolves today (a path or git dependency: the crate is not published),
+/// the README's Features table and the crate docs name every feature of
+/// Cargo.toml, and no profile names a package that `cargo install` does
+/// not build (it warned "profile package spec `proptest` ... did not
+/// match any packages").
+#[test]
+fn the_readme_and_cargo_toml_hold_what_a_newcomer_needs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).expect("README");
+    let lib = std::fs::read_to_string(root.join("src/lib.rs")).expect("lib.rs");
+    let cargo = std::fs::read_to_string(root.join("Cargo.toml")).expect("Cargo.toml");
+    let deps: Vec<&str> = readme
+        .match_indices("mimu-calib = {")
+        .map(|(i, _)| &readme[i..i + readme[i..].find('}').expect("closed")])
+        .collect();
+    assert!(!deps.is_empty());
+    for dep in deps {
+        assert!(dep.contains("path =") || dep.contains("git ="), "{dep}");
+    }
+    // [features]: every name, in the README's table and the crate docs
+    let features: Vec<&str> = cargo
+        .split("[features]")
+        .nth(1)
+        .expect("features")
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.starts_with('['))
+        .filter_map(|l| l.split_once(" = ").map(|(k, _)| k.trim()))
+        .filter(|k| !k.starts_with('#') && !k.is_empty() && *k != "default")
+        .collect();
+    assert!(
+        features.contains(&"cli") && features.len() >= 8,
+        "{features:?}"
+    );
+    for f in &features {
+        assert!(
+            readme.contains(&format!("| `{f}` |")),
+            "README's Features table lacks {f}"
+        );
+        assert!(
+            lib.contains(&format!("//! - `{f}`")),
+            "the crate docs lack {f}"
+        );
+    }
+    // profiles name only "*" or packages of the normal dependency tree
+    let normal = cargo
+        .split("[dependencies]")
+        .nth(1)
+        .expect("dependencies")
+        .split("[dev-dependencies]")
+        .next()
+        .expect("normal part");
+    for line in cargo.lines().filter(|l| l.starts_with("[profile.")) {
+        if let Some(name) = line.split(".package.").nth(1) {
+            let name = name.trim_end_matches(']').trim_matches('"');
+            assert!(
+                name == "*" || normal.contains(&format!("\n{name} = ")),
+                "{line}: not built by `cargo install`"
+            );
+        }
+    }
+}

@@ -862,6 +862,15 @@ fn a_small_clock_step_right_after_an_exchange_never_gives_a_value_beyond_its_bou
         if jump.abs() >= 1_000.0 {
             assert!(c.timing_steps + c.clock_steps >= 1, "{jump}: {c:?}");
         }
+        let out = net
+            .frames
+            .iter()
+            .filter(|f| f.t_us >= 1.9e6 && f.t_us < 3.5e6 && !f.present[0])
+            .count();
+        eprintln!(
+            "step {jump} us: {} timing steps, {} clock steps, board out of {out} frames",
+            c.timing_steps, c.clock_steps
+        );
     }
 }
 
