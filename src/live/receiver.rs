@@ -1373,7 +1373,7 @@ impl Receiver {
     ///
     /// # Example
     ///
-    /// See the tests in `tests/live_receiver.rs`, and
+    /// See the tests in `tests/live/receiver.rs`, and
     /// [`Host`](super::host::Host) for the loop around it.
     pub fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool {
         if frame.present.len() != self.boards.len()

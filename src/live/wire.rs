@@ -2,7 +2,7 @@
 //! sensor sample per packet, the clock-synchronisation exchange, and a
 //! board's hello at power-up. `no_std`, no allocation: boards encode with
 //! it too, and C firmware can implement it from the table below (the test
-//! vectors in `tests/live_wire.rs` give packets and their exact bytes).
+//! vectors in `tests/live/wire.rs` give packets and their exact bytes).
 //!
 //! Every packet is little-endian: a 16-byte header, a body by kind, an
 //! optional 16-byte tag, and a CRC-32C of everything before it.

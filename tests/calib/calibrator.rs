@@ -2,9 +2,7 @@
 //! simulator can put in, every error.
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
-
-use common::{angle_deg, garbage_quat, world_up};
+use crate::common::{angle_deg, garbage_quat, world_up};
 use mimu_calib::sim::{
     L_UPPER_ARM, N_SEGMENTS, PELVIS, R_THIGH, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };

@@ -4,9 +4,9 @@
 //! rotations and every joint's position; no common pose sits at a gimbal
 //! lock; angles are unwrapped; the subject faces the front asked for.
 
-mod common;
+use crate::common;
 
-use common::angle_deg;
+use crate::common::angle_deg;
 use mimu_calib::formats::bvh::{
     BvhWriter, Front, rest_from_child, write_frame, write_hierarchy, write_motion_header,
 };

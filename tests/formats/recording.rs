@@ -1,7 +1,7 @@
 //! CSV recordings: a session written and read back calibrates the same;
 //! the real recording in tests/data reads; every malformed line is named.
 
-mod common;
+use crate::common;
 
 use mimu_calib::formats::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
@@ -64,7 +64,7 @@ fn a_written_session_reads_back_and_calibrates_the_same() {
 #[test]
 fn the_real_opensense_recording_reads() {
     let r =
-        Recording::read_samples(include_str!("data/opensense/orientations_0_2s.csv").as_bytes())
+        Recording::read_samples(include_str!("../data/opensense/orientations_0_2s.csv").as_bytes())
             .expect("the shared layout");
     assert_eq!(r.sensors.len(), 8);
     assert_eq!(r.sensors[4], "pelvis_imu");

@@ -1,9 +1,7 @@
 //! With the `serde` feature, the public data types round-trip through JSON.
 #![cfg(feature = "serde")]
 
-mod common;
-
-use common::{ARMS, calibrate_paper};
+use crate::common::{ARMS, calibrate_paper};
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::{Error, Fault, PaperCalibration, PaperOptions, Phase, Side};
 

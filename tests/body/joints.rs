@@ -2,9 +2,9 @@
 //! signs mean what the clinic means on both sides, left mirrors right, and
 //! a simulated movement gives the angles it was built from.
 
-mod common;
+use crate::common;
 
-use common::{garbage_quat, unit_quat};
+use crate::common::{garbage_quat, unit_quat};
 use mimu_calib::glam::EulerRot;
 use mimu_calib::joints::{
     CardanAngles, ankle_angles, elbow_angles, hip_angles, knee_angles, lumbar_angles,

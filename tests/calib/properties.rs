@@ -4,9 +4,7 @@
 #![allow(clippy::float_cmp)] // sign invariance is checked bit for bit, on purpose
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
-
-use common::{angle_deg, unit_quat, unit_vec3, vec_angle_deg, world_up};
+use crate::common::{angle_deg, unit_quat, unit_vec3, vec_angle_deg, world_up};
 use mimu_calib::formulas::{
     arm_rotation, bno055_to_opengl, body_frame, body_in_global, forward_from_axis,
     opengl_from_bno055, project_horizontal, rotation_axis, segment_in_body, segment_in_global,

@@ -3,10 +3,10 @@
 
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
+use crate::common;
 
+use crate::common::{ARMS, angle_deg, calibrate_paper, world_up};
 use approx::assert_abs_diff_eq;
-use common::{ARMS, angle_deg, calibrate_paper, world_up};
 use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global, to_scene};
 use mimu_calib::sim::{Mounting, N_SEGMENTS, PELVIS, Session, SessionConfig};
 use mimu_calib::{Quat, Vec3};

@@ -60,7 +60,8 @@ fn a_recording_killed_with_sigkill_loses_at_most_its_last_half_second() {
     let mut kid = Command::new(me)
         .args([
             "--exact",
-            "a_recording_killed_with_sigkill_loses_at_most_its_last_half_second",
+            // the test's name in this binary: its module, then its function
+            "crash::a_recording_killed_with_sigkill_loses_at_most_its_last_half_second",
             "--nocapture",
         ])
         .env("MIMU_CRASH_CHILD", &path)

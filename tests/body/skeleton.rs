@@ -1,9 +1,9 @@
 //! Skeletons: the builder's checks, the paper's ten-link model, binding,
 //! and forward kinematics against geometric truth.
 
-mod common;
+use crate::common;
 
-use common::{all_sensors, angle_deg};
+use crate::common::{all_sensors, angle_deg};
 use mimu_calib::sim::{
     L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };

@@ -2,17 +2,15 @@
 //! `tests/data/opensense/README.md`): the static method and the window
 //! means against what OpenSim's IMU Placer, scipy and qmt computed.
 
-mod common;
-
-use common::angle_deg;
+use crate::common::angle_deg;
 use mimu_calib::average::{OutlierRule, mean_rotation, robust_mean};
 use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
 use serde_json::Value;
 
-const CSV: &str = include_str!("data/opensense/orientations_0_2s.csv");
-const PLACER: &str = include_str!("data/opensense/opensense_imuplacer_main_trial.json");
-const MEANS: &str = include_str!("data/opensense/static_window_mean_0_2s.json");
-const QMT: &str = include_str!("data/opensense/qmt_heading_frame_from_pelvis_z.json");
+const CSV: &str = include_str!("../data/opensense/orientations_0_2s.csv");
+const PLACER: &str = include_str!("../data/opensense/opensense_imuplacer_main_trial.json");
+const MEANS: &str = include_str!("../data/opensense/static_window_mean_0_2s.json");
+const QMT: &str = include_str!("../data/opensense/qmt_heading_frame_from_pelvis_z.json");
 
 /// Sensor names in file order, and frames of `glob_from_sensor` (Xsens
 /// world, z up).

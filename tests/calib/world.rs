@@ -1,8 +1,6 @@
 //! World conventions and the BNO055 helpers against geometric truth.
 
-mod common;
-
-use common::{angle_deg, unit_quat, unit_vec3};
+use crate::common::{angle_deg, unit_quat, unit_vec3};
 use mimu_calib::formulas::opengl_from_bno055;
 use mimu_calib::world::{
     Bno055Placement, World, bno055_quat_from_bytes, bno055_quat_from_registers, change_of_world,

@@ -5,7 +5,7 @@
 
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -5,7 +5,7 @@
 
 #![cfg(feature = "xml")]
 
-mod common;
+use crate::common;
 
 use mimu_calib::Error;
 use mimu_calib::formats::recording::Recording;

@@ -7,7 +7,7 @@
 
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
+use crate::common;
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;

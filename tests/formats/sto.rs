@@ -8,7 +8,7 @@ use mimu_calib::Error;
 use mimu_calib::formats::sto::{read_sto, write_sto};
 
 const OPENSIM: &str =
-    include_str!("data/opensense/MT_012005D6_009-quaternions_calibration_trial_Facing_negX.sto");
+    include_str!("../data/opensense/MT_012005D6_009-quaternions_calibration_trial_Facing_negX.sto");
 
 #[test]
 fn a_table_opensim_wrote_reads_and_writes_back_the_same() {

@@ -3,9 +3,7 @@
 
 #![allow(clippy::float_cmp)] // thresholds and norms pass through unchanged: exact equality is the check
 
-mod common;
-
-use common::{garbage_quat, garbage_vec3, unit_quat};
+use crate::common::{garbage_quat, garbage_vec3, unit_quat};
 use mimu_calib::formulas::{
     arm_rotation, bno055_to_opengl, body_frame, body_in_global, project_horizontal, rotation_axis,
     rotation_axis_with_min, segment_in_body, segment_in_global, segment_offset, sensor_offset,

@@ -1,9 +1,7 @@
 //! Resampling against known motion: slerp between neighbours, the gap and
 //! hold policy, late samples put in their place, drops counted.
 
-mod common;
-
-use common::{angle_deg, garbage_quat};
+use crate::common::{angle_deg, garbage_quat};
 use mimu_calib::live::assembly::{Pushed, ResampleOptions, Resampler};
 use mimu_calib::{Quat, Vec3};
 use proptest::prelude::*;

@@ -6,7 +6,7 @@
 
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
-mod common;
+use crate::common;
 
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};

@@ -168,7 +168,7 @@ proptest! {
     /// +-10 s, or one of up to +-5 ms, too small to be seen as a step).
     /// Between a step and the next exchange that is not an outlier (a spike
     /// is one) no estimate can know of it: the receiver sees such steps in
-    /// its boards' sample times instead (tests/live_receiver.rs); from
+    /// its boards' sample times instead (tests/live/receiver.rs); from
     /// that exchange on the bound holds, hidden steps and spikes included.
     #[test]
     fn true_clock_error_never_exceeds_the_reported_bound(

@@ -1,9 +1,7 @@
 //! The simulator itself against geometric truth: its poses, phases, noise
 //! and determinism, checked without the calibration formulas.
 
-mod common;
-
-use common::{angle_deg, vec_angle_deg};
+use crate::common::{angle_deg, vec_angle_deg};
 use mimu_calib::sim::{
     L_FOREARM, L_UPPER_ARM, Mounting, N_SEGMENTS, PELVIS, R_FOREARM, R_SHANK, R_THIGH, R_UPPER_ARM,
     Session, SessionConfig,

@@ -2,9 +2,9 @@
 //! their input checks, what they write on error, and that they do not
 //! allocate.
 
-mod common;
+use crate::common;
 
-use common::{garbage_quat, unit_quat};
+use crate::common::{garbage_quat, unit_quat};
 use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global};
 use mimu_calib::glam;
 use mimu_calib::rotation::try_unit_quat;

@@ -1,0 +1,5 @@
+//! The `mimu` program, run as a person would.
+//!
+//! One test binary per subsystem (issue 17): each file here is a module.
+
+mod program;
