@@ -44,6 +44,33 @@ pub enum Role {
     Segment,
 }
 
+impl Role {
+    /// The role of a sensor on `segment` (a segment of
+    /// [`Skeleton::full_body_for_height`](crate::skeleton::Skeleton::full_body_for_height)):
+    /// the pelvis is the reference; with `arms` (the methods that use the
+    /// arms' N-to-T motion: Robust and Paper), the upper arms are the arms;
+    /// every other segment is a segment.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Role, Side};
+    ///
+    /// assert_eq!(Role::for_segment("pelvis", true), Role::Reference);
+    /// assert_eq!(Role::for_segment("l_upper_arm", true), Role::Arm(Side::Left));
+    /// assert_eq!(Role::for_segment("l_upper_arm", false), Role::Segment); // Static
+    /// ```
+    #[must_use]
+    pub fn for_segment(segment: &str, arms: bool) -> Self {
+        match segment {
+            "pelvis" => Self::Reference,
+            "r_upper_arm" if arms => Self::Arm(Side::Right),
+            "l_upper_arm" if arms => Self::Arm(Side::Left),
+            _ => Self::Segment,
+        }
+    }
+}
+
 /// A sensor's place in every frame, from [`Calibrator::add_sensor`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -227,6 +227,21 @@ pub enum Error {
         /// The samples read.
         samples: usize,
     },
+    /// A name (of a world, an axis, a segment) that is not one of those
+    /// known.
+    UnknownName {
+        /// What kind of name (`world`, `axis`, ...).
+        kind: String,
+        /// The name given.
+        name: String,
+        /// The names known, comma-separated.
+        expected: String,
+    },
+    /// No sensor is known to be on the pelvis, the calibration's reference.
+    NoPelvisSensor {
+        /// The sensors there are.
+        sensors: Vec<String>,
+    },
     /// Reading or writing a file failed.
     Io {
         /// The underlying error, as text.
@@ -522,6 +537,16 @@ impl fmt::Display for Error {
                 f,
                 "the recording spans {span_s:.6e} s: {frames:.3e} frames at {rate_hz} Hz from \
                  {samples} samples is absurd (a time is wrong, or the rate)"
+            ),
+            Self::UnknownName {
+                kind,
+                name,
+                expected,
+            } => write!(f, "unknown {kind} {name:?}: expected one of {expected}"),
+            Self::NoPelvisSensor { sensors } => write!(
+                f,
+                "no sensor is known to be on the pelvis (sensors: {}): give a map of `sensor,segment` lines",
+                sensors.join(", ")
             ),
             Self::Io { reason } => write!(f, "input/output failed: {reason}"),
             Self::Live(e) => write!(f, "{e}"),

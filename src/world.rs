@@ -59,6 +59,35 @@ pub enum World {
 }
 
 impl World {
+    /// The world's name, as [`FromStr`](core::str::FromStr) takes it:
+    /// `enu`, `nwu`, `ned`, `bno055`, `opengl`, `steamvr`, `blender`,
+    /// `unity`, `unreal`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::world::World;
+    ///
+    /// assert_eq!(World::Nwu.name(), "nwu");
+    /// assert_eq!("NWU".parse::<World>()?, World::Nwu); // any case
+    /// assert!("zup".parse::<World>().is_err()); // an up, not a world
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Enu => "enu",
+            Self::Nwu => "nwu",
+            Self::Ned => "ned",
+            Self::Bno055 => "bno055",
+            Self::OpenGl => "opengl",
+            Self::SteamVr => "steamvr",
+            Self::Blender => "blender",
+            Self::Unity => "unity",
+            Self::Unreal => "unreal",
+        }
+    }
+
     /// Every world, for iteration.
     pub const ALL: [Self; 9] = [
         Self::Enu,
@@ -430,4 +459,126 @@ pub fn remapped_from_chip(axis_map_config: u8, axis_map_sign: u8) -> Result<Quat
         return Err(invalid);
     }
     Ok(canonical(Quat::from_mat3(&m)))
+}
+
+impl core::str::FromStr for World {
+    type Err = Error;
+
+    /// A world by its [`name`](World::name), in any case.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] naming the worlds there are.
+    fn from_str(text: &str) -> Result<Self, Error> {
+        let t = text.trim();
+        Self::ALL
+            .into_iter()
+            .find(|w| w.name().eq_ignore_ascii_case(t))
+            .ok_or_else(|| Error::UnknownName {
+                kind: "world".into(),
+                name: t.into(),
+                expected: Self::ALL.map(Self::name).join(", "),
+            })
+    }
+}
+
+/// A signed axis of a sensor's or a segment's frame, such as the axis of
+/// the reference sensor that points forward
+/// ([`Method::Static`](crate::Method::Static)'s `forward_in_reference`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Axis {
+    /// `+x`.
+    PosX,
+    /// `-x`.
+    NegX,
+    /// `+y`.
+    PosY,
+    /// `-y`.
+    NegY,
+    /// `+z`.
+    PosZ,
+    /// `-z`.
+    NegZ,
+}
+
+impl Axis {
+    /// Every axis, for iteration.
+    pub const ALL: [Self; 6] = [
+        Self::PosX,
+        Self::NegX,
+        Self::PosY,
+        Self::NegY,
+        Self::PosZ,
+        Self::NegZ,
+    ];
+
+    /// Its unit vector.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Vec3, world::Axis};
+    ///
+    /// let forward: Axis = "-z".parse()?;
+    /// assert_eq!(forward.unit(), Vec3::NEG_Z);
+    /// assert_eq!("+X".parse::<Axis>()?.unit(), Vec3::X);
+    /// assert_eq!(Axis::NegY.name(), "-y");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn unit(self) -> Vec3 {
+        match self {
+            Self::PosX => Vec3::X,
+            Self::NegX => Vec3::NEG_X,
+            Self::PosY => Vec3::Y,
+            Self::NegY => Vec3::NEG_Y,
+            Self::PosZ => Vec3::Z,
+            Self::NegZ => Vec3::NEG_Z,
+        }
+    }
+
+    /// Its name, as [`FromStr`](core::str::FromStr) takes it: `+x`, `-x`,
+    /// `+y`, `-y`, `+z`, `-z` (`x`, `y`, `z` are taken as positive).
+    ///
+    /// # Example
+    ///
+    /// See [`Axis::unit`].
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PosX => "+x",
+            Self::NegX => "-x",
+            Self::PosY => "+y",
+            Self::NegY => "-y",
+            Self::PosZ => "+z",
+            Self::NegZ => "-z",
+        }
+    }
+}
+
+impl core::str::FromStr for Axis {
+    type Err = Error;
+
+    /// An axis by its [`name`](Axis::name), in any case.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] naming the axes there are.
+    fn from_str(text: &str) -> Result<Self, Error> {
+        let t = text.trim();
+        let t = if t.len() == 1 {
+            alloc::format!("+{t}")
+        } else {
+            t.into()
+        };
+        Self::ALL
+            .into_iter()
+            .find(|a| a.name().eq_ignore_ascii_case(&t))
+            .ok_or_else(|| Error::UnknownName {
+                kind: "axis".into(),
+                name: text.trim().into(),
+                expected: Self::ALL.map(Self::name).join(", "),
+            })
+    }
 }

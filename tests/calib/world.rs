@@ -210,3 +210,22 @@ fn remapped_output_recovers_the_chip_orientation() {
         );
     }
 }
+
+/// Issue 17, part 4: worlds and axes by name live in the library. Every
+/// name parses back to its world or axis, in any case, and an unknown one
+/// is refused naming those there are.
+#[test]
+fn every_world_and_axis_name_parses_back_and_unknown_names_are_refused() {
+    use mimu_calib::world::{Axis, World};
+    for w in World::ALL {
+        assert_eq!(w.name().parse::<World>().expect("parses"), w);
+        assert_eq!(w.name().to_uppercase().parse::<World>().expect("parses"), w);
+    }
+    for a in Axis::ALL {
+        assert_eq!(a.name().parse::<Axis>().expect("parses"), a);
+        assert!(a.unit().is_normalized());
+    }
+    let e = "zup".parse::<World>().expect_err("an up, not a world");
+    assert!(e.to_string().contains("enu, nwu, ned"), "{e}");
+    assert!("+w".parse::<Axis>().is_err() && "up".parse::<Axis>().is_err());
+}

@@ -221,114 +221,27 @@ fn rate_of_ximu3(dir: &Path) -> Result<f64, Failure> {
     Ok((1e6 / step_us).round().max(1.0))
 }
 
-/// Sensor names known from the data sets this crate reads, and the
-/// crate's segment names themselves.
-const KNOWN: [(&str, &str); 38] = [
-    // OpenSim / OpenSense
-    ("pelvis_imu", "pelvis"),
-    ("torso_imu", "thorax"),
-    ("femur_r_imu", "r_thigh"),
-    ("tibia_r_imu", "r_shank"),
-    ("calcn_r_imu", "r_foot"),
-    ("femur_l_imu", "l_thigh"),
-    ("tibia_l_imu", "l_shank"),
-    ("calcn_l_imu", "l_foot"),
-    ("humerus_r_imu", "r_upper_arm"),
-    ("radius_r_imu", "r_forearm"),
-    ("humerus_l_imu", "l_upper_arm"),
-    ("radius_l_imu", "l_forearm"),
-    ("head_imu", "head"),
-    ("hand_r_imu", "r_hand"),
-    ("hand_l_imu", "l_hand"),
-    // x-io x-IMU3 IMU-Mocap
-    ("Pelvis", "pelvis"),
-    ("Torso", "thorax"),
-    ("Right Upper Leg", "r_thigh"),
-    ("Right Lower Leg", "r_shank"),
-    ("Right Foot", "r_foot"),
-    ("Left Upper Leg", "l_thigh"),
-    ("Left Lower Leg", "l_shank"),
-    ("Left Foot", "l_foot"),
-    ("Right Upper Arm", "r_upper_arm"),
-    ("Right Forearm", "r_forearm"),
-    ("Left Upper Arm", "l_upper_arm"),
-    ("Left Forearm", "l_forearm"),
-    ("Head", "head"),
-    // Xsens MVN segment names
-    ("T8", "thorax"),
-    ("RightUpperLeg", "r_thigh"),
-    ("RightLowerLeg", "r_shank"),
-    ("RightFoot", "r_foot"),
-    ("LeftUpperLeg", "l_thigh"),
-    ("LeftLowerLeg", "l_shank"),
-    ("LeftFoot", "l_foot"),
-    ("RightUpperArm", "r_upper_arm"),
-    ("RightForeArm", "r_forearm"),
-    ("LeftUpperArm", "l_upper_arm"),
-];
-
 /// Which sensor is on which segment: from `map` (`sensor,segment` lines),
-/// else by known names; sensors on no known segment are left out.
+/// else by known names ([`mimu_calib::skeleton::segment_map`]).
 pub fn segment_map(
     sensors: &[String],
     map: Option<&Path>,
 ) -> Result<BTreeMap<String, String>, Failure> {
-    // the segments there are: the full-body preset's (a sensor named so is on that segment)
-    let full = mimu_calib::skeleton::Skeleton::full_body_for_height(1.75)?;
-    let segments: Vec<&str> = full.segments().iter().map(|g| g.name.as_str()).collect();
-    let mut out = BTreeMap::new();
-    if let Some(path) = map {
-        let text = std::fs::read_to_string(path).map_err(io_at(path))?;
-        for (k, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let Some((sensor, segment)) = line.split_once(',') else {
-                return Err(Failure::Input(format!(
-                    "{} line {}: not `sensor,segment`",
-                    path.display(),
-                    k + 1
-                )));
-            };
-            let (sensor, segment) = (sensor.trim(), segment.trim());
-            if !sensors.iter().any(|s| s == sensor) {
-                return Err(Failure::Input(format!(
-                    "{} line {}: the recording has no sensor {sensor:?}; it has {}",
-                    path.display(),
-                    k + 1,
-                    sensors.join(", ")
-                )));
-            }
-            if !segments.contains(&segment) {
-                return Err(Failure::Input(format!(
-                    "{} line {}: no segment {segment:?}; there are {}",
-                    path.display(),
-                    k + 1,
-                    segments.join(", ")
-                )));
-            }
-            out.insert(sensor.to_string(), segment.to_string());
+    let text = match map {
+        Some(path) => Some(std::fs::read_to_string(path).map_err(io_at(path))?),
+        None => None,
+    };
+    mimu_calib::skeleton::segment_map(sensors, text.as_deref()).map_err(|e| match (map, &e) {
+        // a map's error names its file and line
+        (Some(path), mimu_calib::Error::BadCsvLine { line, reason }) => {
+            Failure::Input(format!("{} line {line}: {reason}", path.display()))
         }
-        return Ok(out);
-    }
-    for s in sensors {
-        let segment = KNOWN
-            .iter()
-            .find(|(name, _)| name == s)
-            .map(|(_, seg)| *seg)
-            .or_else(|| segments.iter().copied().find(|seg| seg == s));
-        if let Some(segment) = segment {
-            out.insert(s.clone(), segment.to_string());
-        }
-    }
-    if !out.values().any(|s| s == "pelvis") {
-        return Err(Failure::Input(format!(
+        (_, mimu_calib::Error::NoPelvisSensor { sensors }) => Failure::Input(format!(
             "no sensor is known to be on the pelvis (sensors: {}): give --map with `sensor,segment` lines",
             sensors.join(", ")
-        )));
-    }
-    Ok(out)
+        )),
+        _ => Failure::Input(e.to_string()),
+    })
 }
 
 /// A file's extension, lower case ("" for none).

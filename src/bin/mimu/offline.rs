@@ -10,7 +10,7 @@ use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
 use mimu_calib::skeleton::{Rig, Skeleton};
 use mimu_calib::world::World;
 use mimu_calib::{
-    Calibration, CalibrationOptions, Calibrator, MetaValue, Method, Phase, Role, Side, Vec3,
+    Calibration, CalibrationOptions, Calibrator, MetaValue, Method, Phase, Role, Vec3,
 };
 
 use crate::input::{read_recording, segment_map, window};
@@ -36,44 +36,34 @@ pub fn is_xml(path: &Path) -> bool {
     crate::input::extension(path) == "xml"
 }
 
-/// An axis by name: `+x`, `-z`, ...
+/// An axis by name: `+x`, `-z`, ... ([`mimu_calib::world::Axis`]).
 fn axis(text: &str) -> Result<Vec3, Failure> {
-    Ok(match text.trim().to_ascii_lowercase().as_str() {
-        "+x" | "x" => Vec3::X,
-        "-x" => Vec3::NEG_X,
-        "+y" | "y" => Vec3::Y,
-        "-y" => Vec3::NEG_Y,
-        "+z" | "z" => Vec3::Z,
-        "-z" => Vec3::NEG_Z,
-        other => {
-            return Err(Failure::Usage(format!(
-                "--forward takes +x, -x, +y, -y, +z or -z, not {other:?}"
-            )));
-        }
-    })
+    text.parse::<mimu_calib::world::Axis>()
+        .map(mimu_calib::world::Axis::unit)
+        .map_err(|_| {
+            Failure::Usage(format!(
+                "--forward takes +x, -x, +y, -y, +z or -z, not {:?}",
+                text.trim().to_ascii_lowercase()
+            ))
+        })
 }
 
-/// A calibrator for the world named `world`.
+/// A calibrator for the world named `world` ([`World`]'s names), or for an
+/// up only (`zup`, `yup`).
 fn calibrator(world: &str) -> Result<Calibrator, Failure> {
     let options = CalibrationOptions::default();
-    let named = match world.trim().to_ascii_lowercase().as_str() {
+    match world.trim().to_ascii_lowercase().as_str() {
         "zup" => return Ok(Calibrator::new(Vec3::Z, options)),
         "yup" => return Ok(Calibrator::new(Vec3::Y, options)),
-        "enu" => World::Enu,
-        "nwu" => World::Nwu,
-        "ned" => World::Ned,
-        "bno055" => World::Bno055,
-        "opengl" => World::OpenGl,
-        "steamvr" => World::SteamVr,
-        "blender" => World::Blender,
-        "unity" => World::Unity,
-        "unreal" => World::Unreal,
-        other => {
-            return Err(Failure::Usage(format!(
-                "--world takes enu, nwu, ned, bno055, opengl, steamvr, blender, zup or yup, not {other:?}"
-            )));
-        }
-    };
+        _ => {}
+    }
+    let named: World = world.parse().map_err(|_| {
+        Failure::Usage(format!(
+            "--world takes {}, zup or yup, not {:?}",
+            World::ALL.map(World::name).join(", "),
+            world.trim().to_ascii_lowercase()
+        ))
+    })?;
     Ok(Calibrator::in_world(named, options)?)
 }
 
@@ -157,17 +147,11 @@ pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
             args.input.display()
         )));
     }
+    let arms = !matches!(method, Method::Static { .. });
     for name in &recording.sensors {
-        let role = match segments.get(name).map(String::as_str) {
-            Some("pelvis") => Role::Reference,
-            Some("r_upper_arm") if !matches!(method, Method::Static { .. }) => {
-                Role::Arm(Side::Right)
-            }
-            Some("l_upper_arm") if !matches!(method, Method::Static { .. }) => {
-                Role::Arm(Side::Left)
-            }
-            _ => Role::Segment,
-        };
+        let role = segments
+            .get(name)
+            .map_or(Role::Segment, |segment| Role::for_segment(segment, arms));
         calibrator.add_sensor(name, role)?;
     }
     recording.replay_into(&mut calibrator)?;
