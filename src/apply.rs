@@ -10,7 +10,7 @@ use alloc::vec::Vec;
 
 use glam::Quat;
 
-use crate::calibrate::{Calibration, SensorId};
+use crate::calib::{Calibration, SensorId};
 use crate::error::{Error, Fault};
 use crate::rotation::check_quat;
 use crate::simd::{BatchArgs, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel};

@@ -204,7 +204,7 @@ extern crate std;
 mod apply;
 pub mod average;
 pub mod axis_fit;
-mod calibrate;
+mod calib;
 mod eigen;
 mod error;
 pub mod formats;
@@ -225,7 +225,7 @@ pub mod skeleton;
 pub mod world;
 
 pub use apply::Pose;
-pub use calibrate::{
+pub use calib::{
     CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, MetaValue,
     Metadata, Method, Role, SensorId,
 };

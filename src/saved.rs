@@ -13,7 +13,8 @@ use glam::{Quat, Vec3};
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 use serde::ser::SerializeStruct;
 
-use crate::calibrate::{Calibration, FORMAT_VERSION, Metadata, Role, check_up, checked_sensors};
+use crate::calib::calibration::{check_up, checked_sensors};
+use crate::calib::{Calibration, FORMAT_VERSION, Metadata, Role};
 use crate::error::Error;
 use crate::report::CalibrationReport;
 use crate::rotation::{check_quat, check_unit_vec3};

@@ -14,7 +14,7 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::apply::Pose;
-use crate::calibrate::Calibration;
+use crate::calib::Calibration;
 use crate::error::Error;
 use crate::formulas::to_scene;
 use crate::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};

@@ -23,7 +23,7 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 use core::fmt::{self, Write};
 
-use crate::calibrate::Calibration;
+use crate::calib::Calibration;
 use crate::error::Error;
 use crate::joints::{AnkleAngles, CardanAngles, LowerBodyAngles, ShoulderAngles, TenLinkAngles};
 use crate::skeleton::{Rig, Skeleton, SkeletonPose};

@@ -1,0 +1,759 @@
+//! The [`Calibrator`]: sensors, phases and frames in, checked as they
+//! come; [`Calibrator::finish`] hands them to a method (`calib/method/`).
+
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+
+use glam::{Quat, Vec3};
+
+use crate::average::{WindowStats, robust_mean};
+use crate::error::Error;
+use crate::formulas::{segment_offset, sensor_offset};
+use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
+use crate::rotation::{check_quat, try_unit_vec3};
+use crate::{Phase, Side};
+
+use crate::calib::calibration::*;
+use crate::calib::options::*;
+
+/// (3.8)/(3.9) for every sensor: `body_from_sensor` from its mean N-pose
+/// reading.
+pub(crate) fn body_offsets(glob_from_body_n: Quat, glob_from_sensor_n: &[Quat]) -> Vec<Quat> {
+    glob_from_sensor_n
+        .iter()
+        .map(|&q| sensor_offset(glob_from_body_n, q))
+        .collect()
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct SensorEntry {
+    pub(crate) name: String,
+    pub(crate) role: Role,
+    pub(crate) seg_from_body_n: Quat,
+}
+
+/// A calibration session being recorded: add the sensors, then for each
+/// phase [`begin`](Calibrator::begin) it and [`push`](Calibrator::push)
+/// its frames; then [`finish`](Calibrator::finish) with a [`Method`].
+///
+/// Frames are `glob_from_sensor` for every sensor, in the order the
+/// sensors were added. Each is checked when pushed; a refused frame is not
+/// kept and the calibrator stays usable.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Role, Side, Vec3};
+/// use mimu_calib::sim::{Session, SessionConfig};
+///
+/// let session = Session::generate(&SessionConfig { noise_deg: 0.5, ..SessionConfig::default() });
+/// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+/// for (i, name) in mimu_calib::sim::SEGMENT_NAMES.iter().enumerate() {
+///     let role = match i {
+///         0 => Role::Reference,
+///         2 => Role::Arm(Side::Right),
+///         4 => Role::Arm(Side::Left),
+///         _ => Role::Segment,
+///     };
+///     cal.add_sensor(name, role)?;
+/// }
+/// for (phase, range) in [
+///     (Phase::NPose, session.phases.npose.clone()),
+///     (Phase::Raise, session.phases.raise.clone()),
+///     (Phase::TPose, session.phases.tpose.clone()),
+/// ] {
+///     cal.begin(phase);
+///     for frame in session.frames(range) {
+///         cal.push(frame)?;
+///     }
+/// }
+/// let robust = cal.finish(Method::Robust)?;
+/// let paper = cal.finish(Method::Paper)?; // the same session, another method
+/// println!("{}", robust.report());
+/// # let _ = paper;
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Calibrator {
+    pub(crate) up_glob: Vec3,
+    pub(crate) options: CalibrationOptions,
+    pub(crate) sensors: Vec<SensorEntry>,
+    pub(crate) reference: Option<usize>,
+    pub(crate) phase: Option<Phase>,
+    /// Frame-major windows, indexed by [`phase_index`].
+    pub(crate) windows: [Vec<Quat>; 3],
+    /// The accelerometers' readings beside the windows' frames, where
+    /// given (frame-major, in each sensor's frame).
+    pub(crate) acc: [Vec<Vec3>; 3],
+}
+
+pub(crate) const fn phase_index(phase: Phase) -> usize {
+    match phase {
+        Phase::NPose => 0,
+        Phase::Raise => 1,
+        Phase::TPose => 2,
+    }
+}
+
+impl Calibrator {
+    /// A new session in a named world (its up is [`World::up`](crate::world::World::up)):
+    /// say where the sensors' orientations are given, not which axis is up.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::LeftHandedWorld`] for a left-handed world (Unity, Unreal):
+    /// the crate's rotations are right-handed, so convert the sensors'
+    /// orientations first, with
+    /// [`world::convert_orientation`](crate::world::convert_orientation).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, world::World};
+    ///
+    /// let cal = Calibrator::in_world(World::Nwu, CalibrationOptions::default())?; // x-io: north-west-up
+    /// # let _ = cal;
+    /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn in_world(
+        world: crate::world::World,
+        options: CalibrationOptions,
+    ) -> Result<Self, Error> {
+        if !world.is_right_handed() {
+            return Err(Error::LeftHandedWorld { world });
+        }
+        Ok(Self::new(world.up(), options))
+    }
+
+    /// A new session in a world whose up is `up_glob` (unit: `Vec3::Y` for
+    /// a y-up world, `Vec3::Z` for BNO055's). `up_glob` is checked by
+    /// [`finish`](Calibrator::finish).
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    #[must_use]
+    pub fn new(up_glob: Vec3, options: CalibrationOptions) -> Self {
+        Self {
+            up_glob,
+            options,
+            sensors: Vec::new(),
+            reference: None,
+            phase: None,
+            windows: [Vec::new(), Vec::new(), Vec::new()],
+            acc: [Vec::new(), Vec::new(), Vec::new()],
+        }
+    }
+
+    /// Adds a sensor whose segment frame coincides with the body frame in
+    /// N-pose (as all do in the paper's model). Returns its place in every
+    /// frame.
+    ///
+    /// # Errors
+    ///
+    /// As [`Calibrator::add_sensor_with_npose`].
+    ///
+    /// # Example
+    ///
+    /// See [`SensorId::index`].
+    pub fn add_sensor(&mut self, name: &str, role: Role) -> Result<SensorId, Error> {
+        self.add_sensor_with_npose(name, role, Quat::IDENTITY)
+    }
+
+    /// Adds every sensor of `names` in order, `reference` as
+    /// [`Role::Reference`] and every other as [`Role::Segment`]: a
+    /// recording's sensors in one call, for [`Method::Static`] (add arm
+    /// sensors one by one with [`Calibrator::add_sensor`] for the methods
+    /// that need them). Nothing is added on error.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SensorNotInCalibration`] (with the names) if `reference` is
+    /// not among `names`; then as [`Calibrator::add_sensor`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    /// cal.add_sensors(["femur_r_imu", "pelvis_imu"], "pelvis_imu")?;
+    /// assert_eq!(cal.sensor_names().collect::<Vec<_>>(), ["femur_r_imu", "pelvis_imu"]);
+    /// assert!(Calibrator::new(Vec3::Z, CalibrationOptions::default()).add_sensors(["a"], "pelvis").is_err());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn add_sensors<S: AsRef<str>>(
+        &mut self,
+        names: impl IntoIterator<Item = S>,
+        reference: &str,
+    ) -> Result<(), Error> {
+        let names: Vec<S> = names.into_iter().collect();
+        if !names.iter().any(|n| n.as_ref() == reference) {
+            return Err(Error::SensorNotInCalibration {
+                name: reference.to_string(),
+                sensors: names.iter().map(|n| n.as_ref().to_string()).collect(),
+            });
+        }
+        let before = self.sensors.len();
+        let reference_before = self.reference;
+        for name in &names {
+            let name = name.as_ref();
+            let role = if name == reference {
+                Role::Reference
+            } else {
+                Role::Segment
+            };
+            if let Err(e) = self.add_sensor(name, role) {
+                self.sensors.truncate(before);
+                self.reference = reference_before;
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds a sensor whose segment frame is `seg_from_body_n` away from the
+    /// body frame in N-pose (from the body model, (3.10)).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::DuplicateSensor`] for a name already used;
+    /// [`Error::DuplicateReference`] for a second [`Role::Reference`];
+    /// [`Error::SensorAfterFrames`] once frames have been pushed;
+    /// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad
+    /// `seg_from_body_n`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// // A forearm whose segment frame is turned 90 degrees about its long axis.
+    /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(core::f32::consts::FRAC_PI_2))?;
+    /// assert_eq!(forearm.index(), 0);
+    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(Error::DuplicateSensor { .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn add_sensor_with_npose(
+        &mut self,
+        name: &str,
+        role: Role,
+        seg_from_body_n: Quat,
+    ) -> Result<SensorId, Error> {
+        if self.sensors.iter().any(|s| s.name == name) {
+            return Err(Error::DuplicateSensor {
+                name: name.to_string(),
+            });
+        }
+        if role == Role::Reference && self.reference.is_some() {
+            return Err(Error::DuplicateReference {
+                name: name.to_string(),
+            });
+        }
+        if self.windows.iter().any(|w| !w.is_empty()) {
+            return Err(Error::SensorAfterFrames {
+                name: name.to_string(),
+            });
+        }
+        let seg_from_body_n = check_quat(seg_from_body_n)?;
+        let id = self.sensors.len();
+        if role == Role::Reference {
+            self.reference = Some(id);
+        }
+        self.sensors.push(SensorEntry {
+            name: name.to_string(),
+            role,
+            seg_from_body_n,
+        });
+        Ok(SensorId(id))
+    }
+
+    /// Starts recording `phase`. Beginning a phase again discards its
+    /// earlier frames: redo a pose by beginning it anew.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    pub fn begin(&mut self, phase: Phase) {
+        self.windows[phase_index(phase)].clear();
+        self.acc[phase_index(phase)].clear();
+        self.phase = Some(phase);
+    }
+
+    /// As [`Calibrator::push`], with every sensor's accelerometer reading
+    /// of the same frame (specific force in the sensor's frame: a still
+    /// sensor reads gravity's reaction, pointing up; any unit). When every
+    /// N-pose frame comes with them, [`finish`](Calibrator::finish) checks
+    /// `up_glob` against gravity: `glob_from_sensor * acc`, averaged over
+    /// the N-pose, must point within `options.max_up_mismatch_deg` of
+    /// `up_glob`, for every sensor; the report says how far the worst was
+    /// ([`CalibrationReport::up_checked_deg`](crate::CalibrationReport::up_checked_deg)).
+    ///
+    /// # Errors
+    ///
+    /// As [`Calibrator::push`]; [`Error::WrongLength`] for another number
+    /// of readings; [`Error::BadReading`] for a reading that is not finite
+    /// or is zero. A refused frame is not kept.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat, Role, Vec3};
+    ///
+    /// // a sensor lying flat in a z-up world: it feels +z
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default()); // but y is given as up
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// for _ in 0..10 {
+    ///     cal.push_with_acc(&[Quat::IDENTITY], &[Vec3::new(0.0, 0.0, 9.81)])?;
+    /// }
+    /// let wrong_up = cal.finish(Method::Static { forward_in_reference: Vec3::X });
+    /// assert!(matches!(wrong_up, Err(Error::UpMismatch { sensor: 0, .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn push_with_acc(&mut self, frame: &[Quat], acc_sensor: &[Vec3]) -> Result<(), Error> {
+        let phase = self.phase.ok_or(Error::NoPhase)?;
+        if acc_sensor.len() != self.sensors.len() {
+            return Err(Error::WrongLength {
+                expected: self.sensors.len(),
+                got: acc_sensor.len(),
+            });
+        }
+        if let Some(sensor) = acc_sensor
+            .iter()
+            .position(|a| !a.is_finite() || a.length_squared() == 0.0)
+        {
+            return Err(Error::BadReading {
+                sensor,
+                name: Some(self.sensors[sensor].name.clone()),
+                phase,
+                frame: self.frames_in(phase),
+                fault: if acc_sensor[sensor].is_finite() {
+                    crate::Fault::NotUnit { norm: 0.0 }
+                } else {
+                    crate::Fault::NonFinite
+                },
+            });
+        }
+        self.push(frame)?;
+        self.acc[phase_index(phase)].extend_from_slice(acc_sensor);
+        Ok(())
+    }
+
+    /// The worst angle between `up_glob` and gravity's up over the N-pose,
+    /// degrees, if accelerometer data came with every N-pose frame.
+    pub(crate) fn up_against_gravity(&self, up_glob: Vec3) -> Result<Option<f32>, Error> {
+        let n = self.sensors.len();
+        let (frames, acc) = (&self.windows[0], &self.acc[0]);
+        if n == 0 || acc.len() != frames.len() {
+            return Ok(None);
+        }
+        let mut worst = 0.0f32;
+        for i in 0..n {
+            // in f64: a long window of near-equal vectors
+            let mut sum = [0.0f64; 3];
+            for (q, a) in frames.iter().zip(acc).skip(i).step_by(n) {
+                let g = *q * a.normalize();
+                for (s, c) in sum.iter_mut().zip([g.x, g.y, g.z]) {
+                    *s += f64::from(c);
+                }
+            }
+            #[allow(clippy::cast_possible_truncation)]
+            let mean = Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32);
+            let angle = mean.angle_between(up_glob).to_degrees();
+            if !(angle <= self.options.max_up_mismatch_deg) {
+                return Err(Error::UpMismatch {
+                    sensor: i,
+                    name: self.sensors[i].name.clone(),
+                    angle_deg: angle,
+                    max_deg: self.options.max_up_mismatch_deg,
+                });
+            }
+            worst = worst.max(angle);
+        }
+        Ok(Some(worst))
+    }
+
+    /// Adds one frame to the current phase: `glob_from_sensor` of every
+    /// sensor, in the order added.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NoPhase`] before any [`begin`](Calibrator::begin);
+    /// [`Error::WrongLength`] for a frame without one quaternion per
+    /// sensor; [`Error::BadReading`] (naming the sensor, the phase and the
+    /// frame's index within it) for a non-finite or non-unit quaternion. A
+    /// refused frame is not kept.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// cal.push(&[Quat::IDENTITY])?;
+    /// let bad = cal.push(&[Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)]);
+    /// assert!(matches!(bad, Err(Error::BadReading { sensor: 0, frame: 1, .. })));
+    /// assert_eq!(cal.frames_in(Phase::NPose), 1); // the bad frame was not kept
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn push(&mut self, frame: &[Quat]) -> Result<(), Error> {
+        let phase = self.phase.ok_or(Error::NoPhase)?;
+        let n = self.sensors.len();
+        if frame.len() != n {
+            return Err(Error::WrongLength {
+                expected: n,
+                got: frame.len(),
+            });
+        }
+        let index = self.frames_in(phase);
+        let window = &mut self.windows[phase_index(phase)];
+        let start = window.len();
+        for (sensor, &q) in frame.iter().enumerate() {
+            match check_quat(q) {
+                Ok(q) => window.push(q),
+                Err(fault) => {
+                    window.truncate(start);
+                    return Err(Error::BadReading {
+                        sensor,
+                        name: Some(self.sensors[sensor].name.clone()),
+                        phase,
+                        frame: index,
+                        fault,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// How many frames `phase` holds.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator::push`].
+    #[must_use]
+    pub fn frames_in(&self, phase: Phase) -> usize {
+        match self.sensors.len() {
+            0 => 0,
+            n => self.windows[phase_index(phase)].len() / n,
+        }
+    }
+
+    /// The sensors' names, in the order added (the order of every frame).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.add_sensor("r_thigh", Role::Segment)?;
+    /// assert_eq!(cal.sensor_names().collect::<Vec<_>>(), ["pelvis", "r_thigh"]);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn sensor_names(&self) -> impl Iterator<Item = &str> {
+        self.sensors.iter().map(|s| s.name.as_str())
+    }
+
+    /// The number of sensors added.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// assert_eq!(cal.n_sensors(), 1);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn n_sensors(&self) -> usize {
+        self.sensors.len()
+    }
+
+    /// Checks the stillness of `phase`'s frames so far with the rule
+    /// [`finish`](Calibrator::finish) applies (each window's robust mean,
+    /// its RMS spread at most `options.max_still_rms_deg`): every sensor
+    /// for the N-pose, the reference and the arms for the T-pose, nothing
+    /// for the raise. A guided session calls it while a pose is held, so
+    /// that a person who moves is told at once, not at the end.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotStill`] for the first sensor that moved;
+    /// [`Error::EmptyPhase`] for a still phase without frames.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// cal.add_sensor("pelvis", Role::Reference)?;
+    /// cal.begin(Phase::NPose);
+    /// for k in 0..50 {
+    ///     cal.push(&[Quat::from_rotation_y(0.001 * (k % 3) as f32)])?;
+    /// }
+    /// assert!(cal.check_still(Phase::NPose).is_ok());
+    /// for k in 0..50 {
+    ///     cal.push(&[Quat::from_rotation_y(0.05 * k as f32)])?; // turning
+    /// }
+    /// assert!(matches!(cal.check_still(Phase::NPose), Err(Error::NotStill { sensor: 0, .. })));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn check_still(&self, phase: Phase) -> Result<(), Error> {
+        let mut warnings = Vec::new();
+        for (i, s) in self.sensors.iter().enumerate() {
+            let checked = match phase {
+                Phase::NPose => true,
+                Phase::TPose => matches!(s.role, Role::Reference | Role::Arm(_)),
+                Phase::Raise => false,
+            };
+            if checked {
+                self.still_mean(phase, i, &mut warnings)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sensor `i`'s samples in `phase`, in order.
+    pub(crate) fn column(&self, phase: Phase, i: usize) -> Vec<Quat> {
+        let n = self.sensors.len();
+        self.windows[phase_index(phase)]
+            .iter()
+            .skip(i)
+            .step_by(n)
+            .copied()
+            .collect()
+    }
+
+    /// Frame `k` of `phase`.
+    pub(crate) fn frame(&self, phase: Phase, k: usize) -> &[Quat] {
+        let n = self.sensors.len();
+        &self.windows[phase_index(phase)][k * n..(k + 1) * n]
+    }
+
+    /// The checked mean of sensor `i`'s window in `phase`, with its stats
+    /// and warnings.
+    pub(crate) fn still_mean(
+        &self,
+        phase: Phase,
+        i: usize,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(Quat, WindowStats), Error> {
+        let o = &self.options;
+        let samples = self.column(phase, i);
+        let (mean, stats) =
+            robust_mean(&samples, &o.outliers).ok_or(Error::EmptyPhase { phase })?;
+        let name = &self.sensors[i].name;
+        // Written so that a NaN threshold refuses.
+        if !(stats.rms_deg <= o.max_still_rms_deg) {
+            return Err(Error::NotStill {
+                sensor: i,
+                name: name.clone(),
+                phase,
+                rms_deg: stats.rms_deg,
+                max_rms_deg: o.max_still_rms_deg,
+            });
+        }
+        if stats.rms_deg > o.warn_still_rms_deg {
+            warnings.push(Warning::Unsteady {
+                name: name.clone(),
+                phase,
+                rms_deg: stats.rms_deg,
+            });
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let dropped_fraction = stats.dropped as f32 / samples.len() as f32;
+        if dropped_fraction > o.warn_dropped_fraction {
+            warnings.push(Warning::Outliers {
+                name: name.clone(),
+                phase,
+                dropped: stats.dropped,
+                total: samples.len(),
+            });
+        }
+        Ok((mean, stats))
+    }
+
+    /// Calibrates the session with `method`. Takes `&self`: the same
+    /// session can be finished with several methods and compared.
+    ///
+    /// # Errors
+    ///
+    /// - [`Error::NonFinite`] or [`Error::NotUnit`] for a bad `up_glob` (or
+    ///   a bad `forward_in_reference` of [`Method::Static`]);
+    /// - [`Error::NoReference`]; [`Error::NoArm`] for [`Method::Paper`] and
+    ///   [`Method::Robust`] without an arm sensor;
+    /// - [`Error::EmptyPhase`] for an N-pose (any method) or a T-pose
+    ///   ([`Method::Paper`], [`Method::Robust`]) without frames;
+    /// - [`Error::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
+    ///   sensor whose N-pose, or (reference and arms) T-pose, spread exceeds
+    ///   `options.max_still_rms_deg`;
+    /// - [`Error::ArmNotRaised`], [`Error::ArmAxisNearlyVertical`] for an
+    ///   arm raised too little or about a nearly vertical axis;
+    /// - [`Error::ArmsDisagree`] ([`Method::Robust`]) for arms more than
+    ///   `options.max_arm_disagreement_deg` apart;
+    /// - [`Error::AxisNearlyVertical`] ([`Method::Static`]) for a reference
+    ///   axis within `options.min_forward_from_vertical_deg` of vertical.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator`].
+    pub fn finish(&self, method: Method) -> Result<Calibration, Error> {
+        if method == Method::Imported {
+            return Err(Error::ImportedMethod);
+        }
+        let up_glob = try_unit_vec3(self.up_glob)?;
+        let reference = self.reference.ok_or(Error::NoReference)?;
+        if self.frames_in(Phase::NPose) == 0 {
+            return Err(Error::EmptyPhase {
+                phase: Phase::NPose,
+            });
+        }
+        let arms: Vec<(usize, Side)> = self
+            .sensors
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| match s.role {
+                Role::Arm(side) => Some((i, side)),
+                _ => None,
+            })
+            .collect();
+        let needs_arm = !matches!(method, Method::Static { .. });
+        if needs_arm {
+            if arms.is_empty() {
+                return Err(Error::NoArm);
+            }
+            if self.frames_in(Phase::TPose) == 0 {
+                return Err(Error::EmptyPhase {
+                    phase: Phase::TPose,
+                });
+            }
+        }
+        let up_checked_deg = self.up_against_gravity(up_glob)?;
+        let mut calibration = match method {
+            Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
+            Method::Robust => self.finish_robust(up_glob, reference, &arms),
+            Method::Static {
+                forward_in_reference,
+            } => self.finish_static(up_glob, reference, forward_in_reference),
+            Method::Imported => Err(Error::ImportedMethod),
+        }?;
+        calibration.report.up_checked_deg = up_checked_deg;
+        Ok(calibration)
+    }
+
+    pub(crate) fn arm_error(&self, arm: usize, e: Error) -> Error {
+        let name = self.sensors[arm].name.clone();
+        match e {
+            Error::InsufficientRotation {
+                degrees,
+                min_degrees,
+            } => Error::ArmNotRaised {
+                name,
+                degrees,
+                min_degrees,
+            },
+            Error::AxisNearlyVertical {
+                degrees_from_vertical,
+                min_degrees,
+            } => Error::ArmAxisNearlyVertical {
+                name,
+                degrees_from_vertical,
+                min_degrees,
+            },
+            other => other,
+        }
+    }
+
+    pub(crate) fn arm_warnings(&self, arm: &ArmReport, warnings: &mut Vec<Warning>) {
+        let o = &self.options;
+        if arm.rotation_deg < o.warn_arm_rotation_deg {
+            warnings.push(Warning::ArmLow {
+                name: arm.name.clone(),
+                rotation_deg: arm.rotation_deg,
+            });
+        }
+        if arm.forward_elevation_deg.abs() > o.warn_forward_elevation_deg {
+            warnings.push(Warning::RaiseTilted {
+                name: arm.name.clone(),
+                forward_elevation_deg: arm.forward_elevation_deg,
+            });
+        }
+        if let Some(r) = arm.fit_residual_deg
+            && r > o.warn_fit_residual_deg
+        {
+            warnings.push(Warning::RaiseNotPlanar {
+                name: arm.name.clone(),
+                residual_deg: r,
+            });
+        }
+    }
+
+    pub(crate) fn trunk_warning(
+        &self,
+        turn_deg: f32,
+        compensated: bool,
+        warnings: &mut Vec<Warning>,
+    ) {
+        if turn_deg.abs() > self.options.warn_trunk_turn_deg {
+            warnings.push(Warning::TrunkTurned {
+                degrees: turn_deg,
+                compensated,
+            });
+        }
+    }
+
+    /// Every sensor's checked N-pose mean, with its report.
+    pub(crate) fn npose_means(
+        &self,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(Vec<Quat>, Vec<SensorReport>), Error> {
+        let mut means = Vec::with_capacity(self.sensors.len());
+        let mut reports = Vec::with_capacity(self.sensors.len());
+        for (i, s) in self.sensors.iter().enumerate() {
+            let (mean, stats) = self.still_mean(Phase::NPose, i, warnings)?;
+            means.push(mean);
+            reports.push(SensorReport {
+                name: s.name.clone(),
+                role: s.role,
+                npose: stats,
+                tpose: None,
+            });
+        }
+        Ok((means, reports))
+    }
+
+    /// Assembles the calibration from the body frame and the body offsets:
+    /// (3.10) for every sensor.
+    pub(crate) fn calibration(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        glob_from_body_n: Quat,
+        body_from_sensor: &[Quat],
+        report: CalibrationReport,
+    ) -> Calibration {
+        let sensors = self
+            .sensors
+            .iter()
+            .zip(body_from_sensor)
+            .map(|(s, &body_from_sensor)| CalibratedSensor {
+                name: s.name.clone(),
+                role: s.role,
+                seg_from_body_n: s.seg_from_body_n,
+                body_from_sensor,
+                seg_from_sensor: segment_offset(s.seg_from_body_n, body_from_sensor),
+            })
+            .collect();
+        Calibration::new(up_glob, glob_from_body_n, reference, sensors, report)
+    }
+}

@@ -1,0 +1,129 @@
+//! The robust method: averaged, checked windows, both arms, the trunk's
+//! turn compensated, the arm axis fitted to the whole raise (the paper's
+//! future work 1-3).
+
+use alloc::vec::Vec;
+
+use glam::Vec3;
+
+use crate::axis_fit::fit_axis;
+use crate::error::Error;
+use crate::formulas::{
+    arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
+    rotation_axis_with_min, trunk_compensated,
+};
+use crate::math;
+use crate::report::{ArmReport, CalibrationReport, Warning};
+use crate::rotation::{elevation_rad, twist_angle_rad};
+use crate::{Phase, Side};
+
+use crate::calib::calibration::*;
+use crate::calib::calibrator::*;
+use crate::calib::options::*;
+
+impl Calibrator {
+    pub(crate) fn finish_robust(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        arms: &[(usize, Side)],
+    ) -> Result<Calibration, Error> {
+        let o = &self.options;
+        let mut warnings = Vec::new();
+        let (n_means, mut sensor_reports) = self.npose_means(&mut warnings)?;
+        let ref_n = n_means[reference];
+        let (ref_t, ref_t_stats) = self.still_mean(Phase::TPose, reference, &mut warnings)?;
+        sensor_reports[reference].tpose = Some(ref_t_stats);
+        let trunk_turn_deg = twist_angle_rad(arm_rotation(ref_n, ref_t), up_glob).to_degrees();
+        self.trunk_warning(trunk_turn_deg, true, &mut warnings);
+
+        let n_raise = self.frames_in(Phase::Raise);
+        if n_raise == 0 {
+            warnings.push(Warning::NoRaise);
+        }
+        let mut horizontals: Vec<Vec3> = Vec::with_capacity(arms.len());
+        let mut forward_sum = Vec3::ZERO;
+        let mut arm_reports = Vec::with_capacity(arms.len());
+        for &(arm, side) in arms {
+            let arm_n = n_means[arm];
+            let (arm_t, arm_t_stats) = self.still_mean(Phase::TPose, arm, &mut warnings)?;
+            sensor_reports[arm].tpose = Some(arm_t_stats);
+            // (3.1) on the means, trunk-compensated; (3.2) checks the angle.
+            let d_t = arm_rotation(arm_n, trunk_compensated(ref_n, ref_t, arm_t));
+            let (axis_t, angle) = rotation_axis_with_min(d_t, o.min_arm_rotation_deg)
+                .map_err(|e| self.arm_error(arm, e))?;
+            // The paper's future work 3: the axis fitted to the whole motion.
+            let (axis_glob, fit_residual_deg, axis_samples) = if n_raise == 0 {
+                (axis_t, None, arm_t_stats.used)
+            } else {
+                let motion = [Phase::Raise, Phase::TPose].into_iter().flat_map(|phase| {
+                    (0..self.frames_in(phase)).map(move |k| {
+                        let f = self.frame(phase, k);
+                        arm_rotation(arm_n, trunk_compensated(ref_n, f[reference], f[arm]))
+                    })
+                });
+                match fit_axis(motion) {
+                    Some(fit) => (fit.axis, Some(fit.residual_deg), fit.samples),
+                    None => (axis_t, None, arm_t_stats.used),
+                }
+            };
+            let forward_glob = forward_from_axis(axis_glob, side);
+            let horizontal =
+                project_horizontal_with_min(forward_glob, up_glob, o.min_forward_from_vertical_deg)
+                    .map_err(|e| self.arm_error(arm, e))?;
+            let report = ArmReport {
+                name: self.sensors[arm].name.clone(),
+                side,
+                rotation_deg: angle.to_degrees(),
+                forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
+                fit_residual_deg,
+                axis_samples,
+            };
+            self.arm_warnings(&report, &mut warnings);
+            arm_reports.push(report);
+            horizontals.push(horizontal);
+            forward_sum += forward_glob;
+        }
+        // Both arms (the paper's future work 2): the largest disagreement
+        // between two, then the mean horizontal direction.
+        let mut disagreement: Option<f32> = None;
+        for (i, a) in horizontals.iter().enumerate() {
+            for b in &horizontals[i + 1..] {
+                let d = math::atan2(a.cross(*b).length(), a.dot(*b)).to_degrees();
+                disagreement = Some(disagreement.map_or(d, |m| m.max(d)));
+            }
+        }
+        if let Some(d) = disagreement {
+            if !(d <= o.max_arm_disagreement_deg) {
+                return Err(Error::ArmsDisagree {
+                    degrees: d,
+                    max_degrees: o.max_arm_disagreement_deg,
+                });
+            }
+            if d > o.warn_arm_disagreement_deg {
+                warnings.push(Warning::ArmsDisagree { degrees: d });
+            }
+        }
+        let horizontal_sum: Vec3 = horizontals.iter().copied().sum();
+        let glob_from_body_n =
+            body_frame_with_min(horizontal_sum, up_glob, o.min_forward_from_vertical_deg)?;
+        let body_from_sensor = body_offsets(glob_from_body_n, &n_means);
+        let report = CalibrationReport {
+            method: Method::Robust,
+            sensors: sensor_reports,
+            arms: arm_reports,
+            arm_disagreement_deg: disagreement,
+            trunk_turn_deg: Some(trunk_turn_deg),
+            forward_elevation_deg: elevation_rad(forward_sum, up_glob).to_degrees(),
+            warnings,
+            up_checked_deg: None,
+        };
+        Ok(self.calibration(
+            up_glob,
+            reference,
+            glob_from_body_n,
+            &body_from_sensor,
+            report,
+        ))
+    }
+}

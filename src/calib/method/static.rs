@@ -1,0 +1,55 @@
+//! The static method: the N-pose window only; the heading from the
+//! reference sensor's axis that points forward (OpenSim IMU Placer's
+//! method).
+
+use alloc::vec::Vec;
+
+use glam::Vec3;
+
+use crate::error::Error;
+use crate::formulas::body_frame_with_min;
+use crate::report::CalibrationReport;
+use crate::rotation::{elevation_rad, try_unit_vec3};
+
+use crate::calib::calibration::*;
+use crate::calib::calibrator::*;
+use crate::calib::options::*;
+
+impl Calibrator {
+    pub(crate) fn finish_static(
+        &self,
+        up_glob: Vec3,
+        reference: usize,
+        forward_in_reference: Vec3,
+    ) -> Result<Calibration, Error> {
+        let forward_in_reference = try_unit_vec3(forward_in_reference)?;
+        let mut warnings = Vec::new();
+        let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;
+        let forward_glob = n_means[reference] * forward_in_reference;
+        let glob_from_body_n = body_frame_with_min(
+            forward_glob,
+            up_glob,
+            self.options.min_forward_from_vertical_deg,
+        )?;
+        let body_from_sensor = body_offsets(glob_from_body_n, &n_means);
+        let report = CalibrationReport {
+            method: Method::Static {
+                forward_in_reference,
+            },
+            sensors: sensor_reports,
+            arms: Vec::new(),
+            arm_disagreement_deg: None,
+            trunk_turn_deg: None,
+            forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
+            warnings,
+            up_checked_deg: None,
+        };
+        Ok(self.calibration(
+            up_glob,
+            reference,
+            glob_from_body_n,
+            &body_from_sensor,
+            report,
+        ))
+    }
+}

@@ -1,0 +1,206 @@
+//! What a calibration takes: each sensor's [`Role`], the [`Method`], the
+//! [`CalibrationOptions`] with their units, and free-form [`MetaValue`]s.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use glam::Vec3;
+
+use crate::Side;
+use crate::average::OutlierRule;
+
+/// What a sensor is for in the calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Role {
+    /// The reference sensor (pelvis or waist): its reading gives the body
+    /// frame at every later moment, (3.11). Exactly one.
+    Reference,
+    /// An upper-arm sensor whose N-to-T rotation gives the forward axis.
+    Arm(Side),
+    /// Any other sensor.
+    Segment,
+}
+
+impl Role {
+    /// The role of a sensor on `segment` (a segment of
+    /// [`Skeleton::full_body_for_height`](crate::skeleton::Skeleton::full_body_for_height)):
+    /// the pelvis is the reference; with `arms` (the methods that use the
+    /// arms' N-to-T motion: Robust and Paper), the upper arms are the arms;
+    /// every other segment is a segment.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Role, Side};
+    ///
+    /// assert_eq!(Role::for_segment("pelvis", true), Role::Reference);
+    /// assert_eq!(Role::for_segment("l_upper_arm", true), Role::Arm(Side::Left));
+    /// assert_eq!(Role::for_segment("l_upper_arm", false), Role::Segment); // Static
+    /// ```
+    #[must_use]
+    pub fn for_segment(segment: &str, arms: bool) -> Self {
+        match segment {
+            "pelvis" => Self::Reference,
+            "r_upper_arm" if arms => Self::Arm(Side::Right),
+            "l_upper_arm" if arms => Self::Arm(Side::Left),
+            _ => Self::Segment,
+        }
+    }
+}
+
+/// A sensor's place in every frame, from [`Calibrator::add_sensor`](crate::Calibrator::add_sensor).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SensorId(pub(crate) usize);
+
+impl SensorId {
+    /// The sensor's index in every frame.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Role, Vec3};
+    ///
+    /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
+    /// let pelvis = cal.add_sensor("pelvis", Role::Reference)?;
+    /// let thigh = cal.add_sensor("r_thigh", Role::Segment)?;
+    /// assert_eq!((pelvis.index(), thigh.index()), (0, 1));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub const fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// How to turn a calibration session into a [`Calibration`](crate::Calibration).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Method {
+    /// Exactly the paper: the first N-pose frame, the first T-pose frame,
+    /// the first [`Role::Arm`] sensor added, through
+    /// [`paper_calibration`](crate::paper_calibration). For comparison.
+    Paper,
+    /// The recommended method (the default): every still window averaged
+    /// with outliers dropped and its stillness checked; the reference
+    /// sensor's turn removed from the arms' rotation; each arm's axis fitted
+    /// to the whole raise and T-pose; both arms combined.
+    #[default]
+    Robust,
+    /// No T-pose: the body's forward direction is a known axis of the
+    /// reference sensor (unit, in the sensor's frame), taken from its mean
+    /// N-pose orientation and projected onto the horizontal. What OpenSim's
+    /// IMU Placer (`base_heading_axis`) and x-io's IMU-Mocap do.
+    Static {
+        /// The reference sensor's axis that points forward, e.g. `Vec3::Z`
+        /// for a pelvis sensor whose +z points forward.
+        forward_in_reference: Vec3,
+    },
+    /// Not a way to finish a session: the method of a calibration whose
+    /// offsets were given ([`Calibration::from_offsets`](crate::Calibration::from_offsets), or a saved file
+    /// without a report), so that its report says nothing was measured.
+    /// [`Calibrator::finish`](crate::Calibrator::finish) refuses it.
+    Imported,
+}
+
+/// Free-form data kept with a saved calibration (subject, date, height,
+/// ...): any JSON object. Not read by the crate.
+pub type Metadata = alloc::collections::BTreeMap<String, MetaValue>;
+
+/// One value of [`Metadata`]: what JSON can hold.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(untagged)
+)]
+pub enum MetaValue {
+    /// `null`.
+    Null,
+    /// `true` or `false`.
+    Bool(bool),
+    /// A number, as `f64` (an integer is written back with a decimal
+    /// point: `3` as `3.0`).
+    Number(f64),
+    /// A string.
+    Text(String),
+    /// An array.
+    List(Vec<MetaValue>),
+    /// An object.
+    Map(alloc::collections::BTreeMap<String, MetaValue>),
+}
+
+/// Every threshold of a calibration, with units in the names. The errors
+/// stop a calibration; the warnings go into its report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CalibrationOptions {
+    /// Error: the largest spread of a still window, RMS angle to its mean
+    /// in degrees (default 2). Standing sway and sensor noise stay well
+    /// below one degree; a person who moved goes far beyond.
+    pub max_still_rms_deg: f32,
+    /// Warning: a spread above this, in degrees (default 1).
+    pub warn_still_rms_deg: f32,
+    /// The outlier rule of each still window's mean.
+    pub outliers: OutlierRule,
+    /// Warning: more than this fraction of a window dropped as outliers
+    /// (default 0.1).
+    pub warn_dropped_fraction: f32,
+    /// Error: the smallest N-to-T rotation of an arm, in degrees (default
+    /// 60; see [`PaperOptions::min_arm_rotation_deg`](crate::PaperOptions::min_arm_rotation_deg)).
+    pub min_arm_rotation_deg: f32,
+    /// Warning: an arm rotation below this, in degrees (default 75).
+    pub warn_arm_rotation_deg: f32,
+    /// Error: the smallest angle between a forward direction (an arm's
+    /// axis, or the static method's reference axis) and the vertical, in
+    /// degrees (default 10).
+    pub min_forward_from_vertical_deg: f32,
+    /// Warning: an arm's forward estimate more than this above or below the
+    /// horizontal, in degrees (default 20).
+    pub warn_forward_elevation_deg: f32,
+    /// Warning: an arm's axis-fit residual above this, in degrees (default
+    /// 5).
+    pub warn_fit_residual_deg: f32,
+    /// Error: the largest angle between the two arms' horizontal forward
+    /// directions, in degrees (default 30).
+    ///
+    /// Each degree an arm is raised in front of the frontal plane turns its
+    /// estimate by a degree, the right arm's one way and the left arm's the
+    /// other: the disagreement is the sum of the two arms' swings, while the
+    /// error of their mean is half their difference. Both arms 10 degrees
+    /// forward disagree by 20 degrees and still give the right heading; the
+    /// threshold is there for grossly wrong poses (an arm raised forward,
+    /// a sensor on the wrong arm).
+    pub max_arm_disagreement_deg: f32,
+    /// Warning: a disagreement above this, in degrees (default 10).
+    pub warn_arm_disagreement_deg: f32,
+    /// Warning: a trunk turn between N-pose and T-pose above this, in
+    /// degrees (default 10).
+    pub warn_trunk_turn_deg: f32,
+    /// Error: the largest angle between `up_glob` and the up that gravity
+    /// shows in the N-pose, where accelerometer data was given
+    /// ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)), in degrees (default 10). A wrong up
+    /// is otherwise silent: the calibration is clean and every angle wrong.
+    pub max_up_mismatch_deg: f32,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        Self {
+            max_still_rms_deg: 2.0,
+            warn_still_rms_deg: 1.0,
+            outliers: OutlierRule::default(),
+            warn_dropped_fraction: 0.1,
+            min_arm_rotation_deg: 60.0,
+            warn_arm_rotation_deg: 75.0,
+            min_forward_from_vertical_deg: crate::formulas::MIN_FROM_VERTICAL_DEG,
+            warn_forward_elevation_deg: 20.0,
+            warn_fit_residual_deg: 5.0,
+            max_arm_disagreement_deg: 30.0,
+            warn_arm_disagreement_deg: 10.0,
+            warn_trunk_turn_deg: 10.0,
+            max_up_mismatch_deg: 10.0,
+        }
+    }
+}
