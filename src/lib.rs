@@ -202,27 +202,15 @@ extern crate alloc;
 extern crate std;
 
 mod apply;
-pub mod average;
-pub mod axis_fit;
+mod body;
 mod calib;
-mod eigen;
 mod error;
 pub mod formats;
-pub mod formulas;
-pub mod joints;
 pub mod live;
 mod math;
-mod paper;
-mod report;
-pub mod rotation;
-#[cfg(feature = "serde")]
-mod saved;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
-pub mod simd;
-pub mod skeleton;
-pub mod world;
 
 pub use apply::Pose;
 pub use calib::{
@@ -232,8 +220,15 @@ pub use calib::{
 pub use error::{Error, Fault};
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
-pub use paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
-pub use report::{ArmReport, CalibrationReport, SensorReport, Warning};
+pub use calib::formulas;
+pub use apply::simd;
+pub use body::{joints, skeleton, world};
+pub use math::{average, axis_fit, rotation};
+use math::eigen;
+pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
+pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
+// the calibration's parts by their short paths, inside the crate
+use calib::report;
 pub use simd::SimdPath;
 
 /// Which side of the body an arm (or any limb) is on.

@@ -70,8 +70,8 @@ pub struct CalibratedSensor {
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
     serde(
-        try_from = "crate::saved::SavedCalibration",
-        into = "crate::saved::SavedCalibration"
+        try_from = "crate::calib::saved::SavedCalibration",
+        into = "crate::calib::saved::SavedCalibration"
     )
 )]
 pub struct Calibration {

@@ -6,6 +6,10 @@
 //! | `calibrator` | the [`Calibrator`]: frames in, checked; `finish` |
 //! | `method/` | one file per method: `paper`, `robust`, `static` |
 //! | `calibration` | the finished [`Calibration`] and its checks |
+//! | `formulas` | the paper's formulas (3.1)-(3.13), (4.1)-(4.3), one function each |
+//! | `paper` | the paper's whole calibration from single samples, as a pure function |
+//! | `report` | the quality report: what was measured, what to redo |
+//! | `saved` | saved calibrations (JSON, feature `serde`) |
 //!
 //! It uses the math (`math`, `rotation`, `average`, `axis_fit`), the
 //! formulas and the report; nothing of the live system or the formats.
@@ -14,8 +18,13 @@
 
 pub(crate) mod calibration;
 pub(crate) mod calibrator;
+pub mod formulas;
 mod method;
 pub(crate) mod options;
+pub(crate) mod paper;
+pub(crate) mod report;
+#[cfg(feature = "serde")]
+pub(crate) mod saved;
 
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;

@@ -836,16 +836,16 @@ impl Recording {
     pub fn read_samples_resampled(
         input: impl Read,
         rate_hz: f64,
-        options: crate::live::assembly::ResampleOptions,
+        options: crate::math::resample::ResampleOptions,
     ) -> Result<Self, Error> {
-        use crate::live::assembly::{Pushed, Resampler};
+        use crate::math::resample::{Pushed, Resampler};
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(bad(
                 1,
                 format_args!("the rate {rate_hz} Hz is not positive and finite"),
             ));
         }
-        let options = crate::live::assembly::ResampleOptions {
+        let options = crate::math::resample::ResampleOptions {
             capacity: usize::MAX,
             ..options
         };
@@ -916,7 +916,7 @@ impl Recording {
     /// is refused with [`Error::SpanTooLong`], before any frame is made.
     pub(crate) fn resample_into_frames(
         &mut self,
-        streams: &[crate::live::assembly::Resampler],
+        streams: &[crate::math::resample::Resampler],
         acc: &mut [Vec<(f64, Vec3)>],
         rate_hz: f64,
         t0_us: f64,
@@ -925,7 +925,7 @@ impl Recording {
             a.sort_by(|p, q| p.0.total_cmp(&q.0));
         }
         let with_acc = !acc.is_empty() && acc.iter().all(|a| !a.is_empty());
-        use crate::live::assembly::Resampler;
+        use crate::math::resample::Resampler;
         let start = streams
             .iter()
             .filter_map(Resampler::oldest_us)

@@ -29,7 +29,7 @@ use glam::{Quat, Vec3};
 
 use crate::error::Error;
 use crate::formats::recording::Recording;
-use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
+use crate::math::resample::{Pushed, ResampleOptions, Resampler};
 use crate::rotation::check_recorded_quat;
 
 /// The device's name from its folder's: `Left Foot 64F0EBCE (UDP)` is

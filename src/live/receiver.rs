@@ -70,7 +70,7 @@ use glam::Quat;
 
 use crate::error::Error;
 use crate::live::LiveError;
-use crate::live::assembly::{Pushed, ResampleOptions, Resampler};
+use crate::math::resample::{Pushed, ResampleOptions, Resampler};
 use crate::live::clock::{ClockOptions, ClockSync, Exchange, MAX_TIME_US, Update};
 use crate::live::wire::{Body, Decoded, Key, MAX_PACKET, Packet, PacketFault};
 use crate::rotation::check_quat;

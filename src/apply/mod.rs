@@ -4,6 +4,13 @@
 //! See the crate docs' [hot-loop contract](crate#the-hot-loop) for what is
 //! checked, what is allocated and the layouts, and [`crate::simd`] for the
 //! kernels and the paths they run on.
+//!
+//! `simd` (public as [`crate::simd`]) holds the kernels, their `Kernel`
+//! and `dispatch`, the `Wide` lanes and the per-ISA backends. It uses the
+//! math and the calibration; nothing of the body, the formats or the
+//! live system.
+
+pub mod simd;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -95,7 +102,7 @@ impl<K: Kernel> pulp::NullaryFnOnce for Under<pulp::x86::V3, K> {
     type Output = K::Output;
     #[inline(always)]
     fn call(self) -> K::Output {
-        self.kernel.run::<crate::simd::F8>(self.token)
+        self.kernel.run::<simd::F8>(self.token)
     }
 }
 
@@ -104,7 +111,7 @@ impl<K: Kernel> pulp::NullaryFnOnce for Under<pulp::x86::V4, K> {
     type Output = K::Output;
     #[inline(always)]
     fn call(self) -> K::Output {
-        self.kernel.run::<crate::simd::F16>(self.token)
+        self.kernel.run::<simd::F16>(self.token)
     }
 }
 

@@ -1,6 +1,15 @@
-//! Floating-point functions that `core` lacks, from `std` or from `libm`.
-//!
-//! With both features on, `std` is used.
+//! The math under everything else, using nothing of the crate but its
+//! errors: floating-point functions that `core` lacks (from `std` or from
+//! `libm`; with both features on, `std` is used), the one input rule for
+//! rotations ([`rotation`]), the symmetric eigen solver, the mean of a
+//! still window ([`average`]), the axis fit ([`axis_fit`]) and resampling
+//! by slerp (`resample`, public as [`live::assembly`](crate::live::assembly)).
+
+pub mod average;
+pub mod axis_fit;
+pub(crate) mod eigen;
+pub(crate) mod resample;
+pub mod rotation;
 
 #[cfg(feature = "std")]
 mod imp {
