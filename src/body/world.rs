@@ -582,3 +582,38 @@ impl core::str::FromStr for Axis {
             })
     }
 }
+
+// A calibration in a named world: here, beside the worlds, so that the
+// calibration (above the body in the pipeline) does not import them.
+impl crate::Calibrator {
+    /// A new session in a named world (its up is [`World::up`]):
+    /// say where the sensors' orientations are given, not which axis is up.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::LeftHandedWorld`] for a left-handed world (Unity, Unreal):
+    /// the crate's rotations are right-handed, so convert the sensors'
+    /// orientations first, with
+    /// [`world::convert_orientation`](convert_orientation).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Calibrator, world::World};
+    ///
+    /// let cal = Calibrator::in_world(World::Nwu, CalibrationOptions::default())?; // x-io: north-west-up
+    /// # let _ = cal;
+    /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn in_world(
+        world: World,
+        options: crate::CalibrationOptions,
+    ) -> Result<Self, Error> {
+        if !world.is_right_handed() {
+            return Err(Error::LeftHandedWorld { world });
+        }
+        Ok(Self::new(world.up(), options))
+    }
+
+}

@@ -96,36 +96,6 @@ pub(crate) const fn phase_index(phase: Phase) -> usize {
 }
 
 impl Calibrator {
-    /// A new session in a named world (its up is [`World::up`](crate::world::World::up)):
-    /// say where the sensors' orientations are given, not which axis is up.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::LeftHandedWorld`] for a left-handed world (Unity, Unreal):
-    /// the crate's rotations are right-handed, so convert the sensors'
-    /// orientations first, with
-    /// [`world::convert_orientation`](crate::world::convert_orientation).
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, world::World};
-    ///
-    /// let cal = Calibrator::in_world(World::Nwu, CalibrationOptions::default())?; // x-io: north-west-up
-    /// # let _ = cal;
-    /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn in_world(
-        world: crate::world::World,
-        options: CalibrationOptions,
-    ) -> Result<Self, Error> {
-        if !world.is_right_handed() {
-            return Err(Error::LeftHandedWorld { world });
-        }
-        Ok(Self::new(world.up(), options))
-    }
-
     /// A new session in a world whose up is `up_glob` (unit: `Vec3::Y` for
     /// a y-up world, `Vec3::Z` for BNO055's). `up_glob` is checked by
     /// [`finish`](Calibrator::finish).
