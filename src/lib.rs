@@ -213,6 +213,11 @@ mod math;
 pub mod sim;
 
 pub use apply::Pose;
+pub use apply::simd;
+pub use body::{joints, skeleton, world};
+pub use calib::formulas;
+pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
+pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 pub use calib::{
     CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, MetaValue,
     Metadata, Method, Role, SensorId,
@@ -220,13 +225,8 @@ pub use calib::{
 pub use error::{Error, Fault};
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
-pub use calib::formulas;
-pub use apply::simd;
-pub use body::{joints, skeleton, world};
-pub use math::{average, axis_fit, rotation};
 use math::eigen;
-pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
-pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
+pub use math::{average, axis_fit, rotation};
 // the calibration's parts by their short paths, inside the crate
 use calib::report;
 pub use simd::SimdPath;

@@ -606,14 +606,10 @@ impl crate::Calibrator {
     /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn in_world(
-        world: World,
-        options: crate::CalibrationOptions,
-    ) -> Result<Self, Error> {
+    pub fn in_world(world: World, options: crate::CalibrationOptions) -> Result<Self, Error> {
         if !world.is_right_handed() {
             return Err(Error::LeftHandedWorld { world });
         }
         Ok(Self::new(world.up(), options))
     }
-
 }

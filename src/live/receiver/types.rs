@@ -1,0 +1,316 @@
+//! What the receiver takes and gives: its options, each board's state,
+//! counters and status, the outcome of a packet, and frames.
+
+use alloc::vec::Vec;
+use core::net::SocketAddr;
+
+use glam::Quat;
+
+use crate::live::clock::ClockOptions;
+use crate::live::wire::{Key, PacketFault};
+use crate::math::resample::ResampleOptions;
+
+/// How many sequence numbers back a late sample is still put in its place.
+pub const REORDER_WINDOW: u32 = 128;
+
+/// How the receiver works, with units.
+#[derive(Debug, Clone)]
+pub struct ReceiverOptions {
+    /// Frames per second on the host clock (default 100).
+    pub rate_hz: f64,
+    /// How far behind the host clock frames are made, seconds (default
+    /// 0.06: enough for Wi-Fi), so that every board's samples around a
+    /// frame's time have arrived.
+    pub latency_s: f64,
+    /// Gaps and holds of each board's samples.
+    pub resample: ResampleOptions,
+    /// The clock model.
+    pub clock: ClockOptions,
+    /// How often each board is asked for its clock, seconds (default 0.2).
+    pub sync_period_s: f64,
+    /// The shortest time between two requests to one board, seconds
+    /// (default 0.05): the rate bound when a board asks to be (re)bound.
+    pub min_sync_interval_s: f64,
+    /// A board whose clock bound exceeds this is unsynced and left out of
+    /// frames, microseconds (default 5000).
+    pub max_clock_bound_us: f64,
+    /// A board silent this long is stale, seconds (default 0.25).
+    pub stale_after_s: f64,
+    /// A sample older than this on arrival is refused, seconds (default 2).
+    pub max_sample_age_s: f64,
+    /// How long a bound source must be silent before another may take its
+    /// board with a new boot id, seconds (default 0.5).
+    pub rebind_silence_s: f64,
+    /// How long a refused source keeps a board's state at
+    /// [`BoardState::SourceRefused`], seconds (default 2).
+    pub refused_shown_s: f64,
+    /// The pre-shared key: when set, every packet must carry a valid tag.
+    pub key: Option<Key>,
+    /// Seeds the request ids, which a forger would have to guess.
+    pub seed: u64,
+}
+
+impl Default for ReceiverOptions {
+    fn default() -> Self {
+        Self {
+            rate_hz: 100.0,
+            latency_s: 0.06,
+            resample: ResampleOptions::default(),
+            clock: ClockOptions::default(),
+            sync_period_s: 0.2,
+            min_sync_interval_s: 0.05,
+            max_clock_bound_us: 5000.0,
+            stale_after_s: 0.25,
+            max_sample_age_s: 2.0,
+            rebind_silence_s: 0.5,
+            refused_shown_s: 2.0,
+            key: None,
+            seed: 0x6d69_6d75_2d63_616c,
+        }
+    }
+}
+
+/// One board's state, as a UI shows it. See [`Receiver::status`](super::Receiver::status).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum BoardState {
+    /// Never heard from.
+    Silent,
+    /// Samples arriving, clock established and within its bound: in frames.
+    Live,
+    /// No sample for [`ReceiverOptions::stale_after_s`]: out of frames.
+    Stale,
+    /// Samples arriving, but the clock is not (yet) established, or its
+    /// bound is too large: out of frames.
+    Unsynced,
+    /// The board rebooted (a new boot id) and its clock is being
+    /// established again: out of frames.
+    Rebooted,
+    /// Another source sent packets as this board lately; they were
+    /// refused. The board's own samples still go into frames.
+    SourceRefused,
+    /// The board sends faster than its buffer holds: samples are being
+    /// dropped (counted in `overflowed`).
+    TooFast,
+}
+
+impl core::fmt::Display for BoardState {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Silent => "silent",
+            Self::Live => "live",
+            Self::Stale => "stale",
+            Self::Unsynced => "unsynced",
+            Self::Rebooted => "rebooted",
+            Self::SourceRefused => "source refused",
+            Self::TooFast => "too fast",
+        })
+    }
+}
+
+/// One board's counters. Every sample received is counted once in
+/// `received` and, if it was not used, once more in exactly one of the
+/// reasons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BoardCounters {
+    /// Samples admitted (from the bound source, with the current boot).
+    pub received: u64,
+    /// Samples never received: gaps in the sequence numbers, counted once
+    /// [`REORDER_WINDOW`] newer samples have arrived.
+    pub lost: u64,
+    /// Samples received again (the same sequence number): dropped.
+    pub duplicates: u64,
+    /// Samples that arrived out of order within the window, and were used.
+    pub reordered: u64,
+    /// Samples older than the window: dropped.
+    pub too_old: u64,
+    /// Samples whose device time is impossible for the board's clock (in
+    /// the future, or long past): dropped.
+    pub bad_time: u64,
+    /// Samples whose quaternion is not finite and unit: dropped.
+    pub invalid: u64,
+    /// Samples that arrived before the board's clock was established: not
+    /// used.
+    pub before_sync: u64,
+    /// Samples that arrived after the frames of their time had been made.
+    pub late: u64,
+    /// Samples dropped from a full buffer.
+    pub overflowed: u64,
+    /// Packets for this board from another source, refused.
+    pub source_refused: u64,
+    /// Reboots seen (a new boot id).
+    pub reboots: u64,
+    /// Clock exchanges used.
+    pub exchanges: u64,
+    /// Sync responses refused: unknown request, wrong boot, impossible
+    /// timestamps.
+    pub bad_responses: u64,
+    /// Steps of the board's clock detected (the filter restarted).
+    pub clock_steps: u64,
+    /// Sync requests sent to this board.
+    pub requests_sent: u64,
+    /// Steps seen in the board's own sample times between exchanges (a
+    /// time going back against a newer sequence number, or an interval far
+    /// from its period): the board left frames until its next exchange.
+    pub timing_steps: u64,
+    /// Sync exchanges whose round trip was an outlier: kept, but they did
+    /// not set the bound.
+    pub outlier_exchanges: u64,
+}
+
+/// What [`Receiver::status`](super::Receiver::status) says of one board.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BoardStatus {
+    /// The board's id.
+    pub board: u16,
+    /// Its state now.
+    pub state: BoardState,
+    /// Its counters.
+    pub counters: BoardCounters,
+    /// Samples received over the last whole second, Hz.
+    pub rate_hz: f64,
+    /// Seconds since its newest sample arrived: never negative, infinite
+    /// before the first.
+    pub age_s: f64,
+    /// The clock's error bound now, microseconds (infinite while unsynced).
+    pub clock_bound_us: f64,
+    /// The source it is bound to.
+    pub source: Option<SocketAddr>,
+    /// Its boot id.
+    pub boot: Option<u32>,
+}
+
+/// The receiver's own counters: packets that never reached a board.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ReceiverCounters {
+    /// Datagrams handled.
+    pub packets: u64,
+    /// Not ours, or of another version.
+    pub foreign: u64,
+    /// Failed the CRC: corrupted on the way.
+    pub corrupted: u64,
+    /// Well formed by the CRC but malformed (size, kind, flags, encoding).
+    pub malformed: u64,
+    /// Without a valid tag while a key is set, or with a tag and no key.
+    pub unauthenticated: u64,
+    /// For a board id not configured: no reply.
+    pub unknown_board: u64,
+    /// A kind the host never receives (a sync request).
+    pub unexpected: u64,
+}
+
+/// Why [`Receiver::handle`](super::Receiver::handle) did not use a packet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// It does not decode.
+    Malformed(PacketFault),
+    /// A key is set and it has no valid tag.
+    Unauthenticated,
+    /// The board id is not configured.
+    UnknownBoard(u16),
+    /// Another source is bound to the board.
+    SourceRefused,
+    /// A new binding waits for the board to answer a sync request.
+    AwaitingChallenge,
+    /// A repeated sample.
+    Duplicate,
+    /// A sample older than the reorder window.
+    TooOld,
+    /// A sample time impossible for the board's clock.
+    BadTime,
+    /// A quaternion that is not finite and unit.
+    Invalid,
+    /// A sample before the board's clock is established.
+    BeforeSync,
+    /// A sync response to no outstanding request, or with impossible
+    /// timestamps.
+    BadResponse,
+    /// A kind the host does not take.
+    Unexpected,
+}
+
+/// What [`Receiver::handle`](super::Receiver::handle) did with a packet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Handled {
+    /// A sample, kept for frames (board index).
+    Sample(usize),
+    /// A clock exchange, used (board index).
+    Exchange(usize),
+    /// A hello (board index).
+    Hello(usize),
+    /// Refused, and counted.
+    Refused(Refusal),
+}
+
+/// A packet to send: `len` bytes at the front of the buffer given to
+/// [`Receiver::poll_transmit`](super::Receiver::poll_transmit), to `to`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Transmit {
+    /// The destination.
+    pub to: SocketAddr,
+    /// The packet's length.
+    pub len: usize,
+}
+
+/// One frame: every board's `glob_from_sensor` at one host time, with
+/// which are present and how well their clocks are known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// The frame's host time, microseconds.
+    pub t_us: f64,
+    /// Every board's orientation, in the receiver's board order (a stale
+    /// value where the board is absent).
+    pub glob_from_sensor: Vec<Quat>,
+    /// Whether each board has a value in this frame.
+    pub present: Vec<bool>,
+    /// Each present board's time bound, microseconds: its value is the
+    /// board's orientation at a true time within this of `t_us`. It is the
+    /// clock's bound at the frame's time, plus, for a value held past the
+    /// board's newest sample, how long it has been held.
+    pub time_bound_us: Vec<f64>,
+}
+
+impl Frame {
+    /// An empty frame for `n` boards.
+    #[must_use]
+    pub fn new(n: usize) -> Self {
+        Self {
+            t_us: f64::NAN,
+            glob_from_sensor: alloc::vec![Quat::IDENTITY; n],
+            present: alloc::vec![false; n],
+            time_bound_us: alloc::vec![f64::INFINITY; n],
+        }
+    }
+
+    /// The frame's host time in seconds, the unit of every file, recording
+    /// and session ([time in the crate](crate#conventions)).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::receiver::Frame;
+    ///
+    /// let frame = Frame { t_us: 2_500_000.0, ..Frame::new(3) };
+    /// assert_eq!(frame.t_s(), 2.5);
+    /// ```
+    #[must_use]
+    pub fn t_s(&self) -> f64 {
+        self.t_us / 1e6
+    }
+
+    /// Whether every board is present.
+    #[must_use]
+    pub fn is_complete(&self) -> bool {
+        self.present.iter().all(|&p| p)
+    }
+
+    /// How many boards are present.
+    #[must_use]
+    pub fn n_present(&self) -> usize {
+        self.present.iter().filter(|&&p| p).count()
+    }
+}
