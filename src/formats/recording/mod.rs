@@ -35,9 +35,16 @@ use crate::error::Error;
 use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 
+mod recorder;
+mod rows;
+
+pub use recorder::Recorder;
+use rows::*;
+pub use rows::{Sample, SampleReader};
+
 /// A frame being read: its time, every sensor's sample and accelerometer
 /// reading so far, and its last line.
-type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
+pub(crate) type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
 
 /// A recorded phase: `[start_s, end_s)` in the recording's time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +79,7 @@ impl PhaseMark {
     }
 }
 
-fn phase_name(p: Option<Phase>) -> &'static str {
+pub(crate) fn phase_name(p: Option<Phase>) -> &'static str {
     match p {
         Some(Phase::NPose) => "npose",
         Some(Phase::Raise) => "raise",
@@ -119,26 +126,27 @@ pub enum Incomplete {
 }
 
 /// How to read a recording whose frames are not all complete.
-const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
+pub(crate) const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
 
-const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
-const SAMPLES_ACC_HEADER: [&str; 9] = ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
-const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
+pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
+pub(crate) const SAMPLES_ACC_HEADER: [&str; 9] =
+    ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
+pub(crate) const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
 
-fn io(e: &std::io::Error) -> Error {
+pub(crate) fn io(e: &std::io::Error) -> Error {
     Error::Io {
         reason: e.to_string(),
     }
 }
 
 #[allow(clippy::needless_pass_by_value)]
-fn csv_io(e: csv::Error) -> Error {
+pub(crate) fn csv_io(e: csv::Error) -> Error {
     Error::Io {
         reason: e.to_string(),
     }
 }
 
-fn write_sample<W: Write>(
+pub(crate) fn write_sample<W: Write>(
     w: &mut csv::Writer<W>,
     t: f64,
     name: &str,
@@ -163,7 +171,7 @@ fn write_sample<W: Write>(
     .map_err(csv_io)
 }
 
-fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Error> {
+pub(crate) fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Error> {
     w.write_record([
         m.start_s.to_string().as_str(),
         m.end_s.to_string().as_str(),
@@ -177,7 +185,7 @@ fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Er
 /// sensor `i`) that the crate's rule refuses (not finite, or not unit: then
 /// `i`), with the reason. The one rule
 /// behind [`Recording::check`] and [`Recorder::frame`].
-fn frame_fault(
+pub(crate) fn frame_fault(
     sensors: &[String],
     t: f64,
     previous: Option<f64>,
@@ -201,7 +209,7 @@ fn frame_fault(
 
 /// The linear interpolation at `t` of `samples` (sorted by time, not
 /// empty); the nearest end outside them.
-fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
+pub(crate) fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
     let k = samples.partition_point(|s| s.0 <= t);
     match (k.checked_sub(1).map(|j| samples[j]), samples.get(k)) {
         (Some((t0, a0)), Some(&(t1, a1))) if t1 > t0 => {
@@ -214,306 +222,10 @@ fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
     }
 }
 
-fn bad(line: usize, reason: impl ToString) -> Error {
+pub(crate) fn bad(line: usize, reason: impl ToString) -> Error {
     Error::BadCsvLine {
         line,
         reason: reason.to_string(),
-    }
-}
-
-/// Remembers the last byte read, so that a file ending inside a line
-/// shows, and where the newlines are in what the CSV reader has read ahead
-/// (at most its buffer), so that rows get their file lines.
-struct TailCheck<R> {
-    inner: R,
-    last: Option<u8>,
-    read: u64,
-    newlines: std::collections::VecDeque<u64>,
-}
-
-impl<R: Read> Read for TailCheck<R> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        loop {
-            match self.inner.read(buf) {
-                Ok(n) => {
-                    if n > 0 {
-                        self.last = Some(buf[n - 1]);
-                    }
-                    for (i, &b) in buf[..n].iter().enumerate() {
-                        if b == b'\n' {
-                            self.newlines.push_back(self.read + i as u64);
-                        }
-                    }
-                    self.read += n as u64;
-                    return Ok(n);
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => return Err(e),
-            }
-        }
-    }
-}
-
-/// CSV rows after a checked header, one at a time, each with its file line
-/// (1-based, blank lines and quoted newlines counted). One row is read
-/// ahead, so that the last is known: a last line without its newline is
-/// torn (the file was cut while it was written) and is dropped, never read
-/// as a shorter value.
-struct Rows<R: Read> {
-    reader: csv::Reader<TailCheck<R>>,
-    /// Which of the headers offered the file has.
-    header: usize,
-    width: usize,
-    ahead: Option<(usize, csv::StringRecord)>,
-    torn_line: Option<usize>,
-    done: bool,
-    /// The file line at byte `line_at`: 1 + the newlines before it.
-    line: usize,
-    line_at: u64,
-}
-
-impl<R: Read> Rows<R> {
-    /// Counts the newlines before byte `end` (offsets only grow); returns
-    /// whether the byte before `end` is one.
-    fn lines_to(&mut self, end: u64) -> bool {
-        let newlines = &mut self.reader.get_mut().newlines;
-        let mut last = None;
-        while newlines.front().is_some_and(|&n| n < end) {
-            last = newlines.pop_front();
-            self.line += 1;
-        }
-        self.line_at = end;
-        last.is_some_and(|n| n + 1 == end)
-    }
-
-    /// Rows after the header, which must be one of `headers`; which one it
-    /// is, is in `header`.
-    fn new(input: R, headers: &[&[&str]]) -> Result<Self, Error> {
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .from_reader(TailCheck {
-                inner: input,
-                last: None,
-                read: 0,
-                newlines: std::collections::VecDeque::new(),
-            });
-        let mut first = csv::StringRecord::new();
-        let header = match reader.read_record(&mut first) {
-            Ok(true) => headers
-                .iter()
-                .position(|h| first.iter().eq(h.iter().copied())),
-            Ok(false) => None,
-            Err(e) => return Err(bad(1, e)),
-        };
-        let Some(header) = header else {
-            let names: Vec<String> = headers.iter().map(|h| h.join(",")).collect();
-            return Err(bad(
-                1,
-                format_args!("the header is not {}", names.join(" or ")),
-            ));
-        };
-        let mut rows = Self {
-            reader,
-            header,
-            width: headers[header].len(),
-            ahead: None,
-            torn_line: None,
-            done: false,
-            line: 1,
-            line_at: 0,
-        };
-        rows.ahead = rows.read_one()?;
-        Ok(rows)
-    }
-
-    fn read_one(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
-        if self.done {
-            return Ok(None);
-        }
-        let mut record = csv::StringRecord::new();
-        match self.reader.read_record(&mut record) {
-            Ok(true) => {
-                // The row's line: the lines up to its end, less its own
-                // terminator and the newlines quoted inside it.
-                let end = self.reader.position().byte();
-                let terminated = self.lines_to(end);
-                let inside: usize = record.iter().map(|f| f.matches('\n').count()).sum();
-                let at = self.line - usize::from(terminated) - inside;
-                Ok(Some((at, record)))
-            }
-            Ok(false) => {
-                self.done = true;
-                Ok(None)
-            }
-            Err(e) => {
-                let byte = e.position().map_or(self.line_at, csv::Position::byte);
-                self.lines_to(byte + 1);
-                Err(bad(self.line, e))
-            }
-        }
-    }
-
-    /// The next row with exactly `width` fields, and its line.
-    fn next_row(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
-        let Some((line, record)) = self.ahead.take() else {
-            return Ok(None);
-        };
-        self.ahead = self.read_one()?;
-        if self.ahead.is_none() && self.reader.get_ref().last != Some(b'\n') {
-            self.torn_line = Some(line);
-            return Ok(None);
-        }
-        if record.len() != self.width {
-            return Err(bad(
-                line,
-                format_args!("{} fields, expected {}", record.len(), self.width),
-            ));
-        }
-        Ok(Some((line, record)))
-    }
-}
-
-/// Field `i` of `record` (on `line`) as a finite number.
-fn finite_field(record: &csv::StringRecord, i: usize, line: usize) -> Result<f64, Error> {
-    let v: f64 = record[i].trim().parse().map_err(|_| {
-        bad(
-            line,
-            format_args!("field {} ({:?}) is not a number", i + 1, &record[i]),
-        )
-    })?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(bad(line, format_args!("field {} is not finite", i + 1)))
-    }
-}
-
-/// One row of a samples file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sample {
-    /// Its line in the file (1-based, the header being line 1).
-    pub line: usize,
-    /// Its time, seconds.
-    pub t_s: f64,
-    /// The sensor's name.
-    pub sensor: String,
-    /// The sample, `glob_from_sensor`: checked by the crate's rule (finite,
-    /// norm within [`NORM_TOLERANCE`](crate::rotation::NORM_TOLERANCE) of
-    /// 1) and normalised, with the sign it was written with.
-    pub glob_from_sensor: Quat,
-    /// The accelerometer's reading in the sensor's frame, in a file with
-    /// the `ax,ay,az` columns.
-    pub acc_sensor: Option<Vec3>,
-}
-
-/// The rows of a samples file (`t_s,sensor,w,x,y,z`, or with
-/// `ax,ay,az` after them), one at a time, in constant memory: for files
-/// too large to hold, or to read while they are written. Each row's fields
-/// are checked (six or nine, numbers, finite, the quaternion unit by the
-/// crate's rule and normalised); frames are not assembled
-/// ([`Recording::read_samples`] does that).
-pub struct SampleReader<R: Read> {
-    rows: Rows<R>,
-}
-
-impl<R: Read> SampleReader<R> {
-    /// A reader over `input`; reads and checks the header.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::BadCsvLine`] at line 1 for a wrong header.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::formats::recording::SampleReader;
-    ///
-    /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n\n0.01,a,1,0,0,0\n0.02,a,1,0,0,0.7";
-    /// let mut rows = SampleReader::new(file.as_bytes())?;
-    /// let lines: Vec<usize> = rows.by_ref().map(|r| r.map(|s| s.line)).collect::<Result<_, _>>()?;
-    /// assert_eq!(lines, [2, 4]); // the blank line 3 is counted
-    /// assert_eq!(rows.torn_line(), Some(5)); // cut while written: dropped, not misread
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn new(input: R) -> Result<Self, Error> {
-        Ok(Self {
-            rows: Rows::new(input, &[&SAMPLES_HEADER, &SAMPLES_ACC_HEADER])?,
-        })
-    }
-
-    /// The line dropped because the file ends inside it, once the end is
-    /// reached.
-    #[must_use]
-    pub fn torn_line(&self) -> Option<usize> {
-        self.rows.torn_line
-    }
-
-    /// Whether the file has accelerometer columns (`ax,ay,az`).
-    #[must_use]
-    pub fn has_acc(&self) -> bool {
-        self.rows.header == 1
-    }
-}
-
-impl<R: Read> Iterator for SampleReader<R> {
-    type Item = Result<Sample, Error>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        let (line, record) = match self.rows.next_row() {
-            Ok(Some(r)) => r,
-            Ok(None) => return None,
-            Err(e) => {
-                self.rows.done = true;
-                self.rows.ahead = None;
-                return Some(Err(e));
-            }
-        };
-        let num = |i: usize| finite_field(&record, i, line);
-        let parsed = (|| {
-            #[allow(clippy::cast_possible_truncation)]
-            let q = Quat::from_xyzw(
-                num(3)? as f32,
-                num(4)? as f32,
-                num(5)? as f32,
-                num(2)? as f32,
-            );
-            // the crate's one rule: finite (in f32 too), unit, normalised
-            let q = check_recorded_quat(q).map_err(|fault| {
-                bad(
-                    line,
-                    format_args!("the quaternion w,x,y,z of {:?}: {fault}", &record[1]),
-                )
-            })?;
-            #[allow(clippy::cast_possible_truncation)]
-            let acc_sensor = if record.len() == SAMPLES_ACC_HEADER.len() {
-                let a = Vec3::new(num(6)? as f32, num(7)? as f32, num(8)? as f32);
-                if !a.is_finite() {
-                    return Err(bad(
-                        line,
-                        "the accelerometer reading ax,ay,az is not finite in f32",
-                    ));
-                }
-                Some(a)
-            } else {
-                None
-            };
-            if record[1].is_empty() {
-                return Err(bad(line, "the sensor's name is empty"));
-            }
-            Ok(Sample {
-                line,
-                t_s: num(0)?,
-                sensor: record[1].to_string(),
-                glob_from_sensor: q,
-                acc_sensor,
-            })
-        })();
-        if parsed.is_err() {
-            self.rows.done = true;
-            self.rows.ahead = None;
-        }
-        Some(parsed)
     }
 }
 
@@ -1186,193 +898,5 @@ impl Recording {
             .iter()
             .map(|name| index.get(name).copied().ok_or_else(mismatch))
             .collect()
-    }
-}
-
-/// A recording streamed to disk while it is made: samples to one CSV file
-/// and phases to another beside it (`<path>.phases.csv`), so that a crash,
-/// `kill -9` or Ctrl-C loses at most the last half second.
-///
-/// - Every frame's present samples are written as they come; the files are
-///   flushed to the operating system at least every [`Recorder::FLUSH_S`]
-///   of recording time, and at every phase mark.
-/// - At every phase mark and at [`Recorder::finish`] both files are also
-///   synced to the disk (`fsync`).
-/// - Dropped without `finish` (a panic, an early return), it still
-///   flushes.
-///
-/// The files read back with [`Recording::read_samples`] and
-/// [`Recording::read_phases`]; a line torn by a crash is dropped there
-/// with [`Recording::torn_line`] saying so.
-pub struct Recorder {
-    samples: csv::Writer<std::fs::File>,
-    phases: csv::Writer<std::fs::File>,
-    sensors: Vec<String>,
-    last_t: Option<f64>,
-    flushed_t: Option<f64>,
-}
-
-impl Recorder {
-    /// The longest stretch of recording time between two flushes, seconds.
-    pub const FLUSH_S: f64 = 0.5;
-
-    /// Where the phases of a recording at `path` go.
-    #[must_use]
-    pub fn phases_path(path: &std::path::Path) -> std::path::PathBuf {
-        let mut p = std::ffi::OsString::from(path.as_os_str());
-        p.push(".phases.csv");
-        p.into()
-    }
-
-    /// Creates (or truncates) the files for `sensors`, writes and syncs
-    /// their headers.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::BadCsvLine`] (line 1) for empty or repeated names;
-    /// [`Error::Io`] if a file cannot be made.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{Phase, Quat, formats::recording::{PhaseMark, Recorder, Recording}};
-    ///
-    /// let path = std::env::temp_dir().join(format!("mimu-doc-{}.csv", std::process::id()));
-    /// let mut rec = Recorder::create(&path, &["pelvis", "thorax"])?;
-    /// rec.frame(0.00, &[Quat::IDENTITY; 2], &[true, true])?;
-    /// rec.frame(0.01, &[Quat::IDENTITY; 2], &[true, true])?;
-    /// rec.mark(PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 0.02 })?;
-    /// rec.finish()?;
-    /// let mut back = Recording::read_samples(std::fs::File::open(&path).map_err(|e| mimu_calib::Error::Io { reason: e.to_string() })?)?;
-    /// assert_eq!((back.sensors.len(), back.frames.len(), back.torn_line), (2, 2, None));
-    /// # let _ = std::fs::remove_file(&path); let _ = std::fs::remove_file(Recorder::phases_path(&path));
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn create(
-        path: impl AsRef<std::path::Path>,
-        sensors: &[impl AsRef<str>],
-    ) -> Result<Self, Error> {
-        let path = path.as_ref();
-        let sensors: Vec<String> = sensors.iter().map(|s| s.as_ref().to_string()).collect();
-        Recording {
-            sensors: sensors.clone(),
-            ..Recording::default()
-        }
-        .check()?;
-        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(|e| io(&e));
-        let mut samples = csv::Writer::from_writer(open(path)?);
-        let mut phases = csv::Writer::from_writer(open(&Self::phases_path(path))?);
-        samples.write_record(SAMPLES_HEADER).map_err(csv_io)?;
-        phases.write_record(PHASES_HEADER).map_err(csv_io)?;
-        let mut r = Self {
-            samples,
-            phases,
-            sensors,
-            last_t: None,
-            flushed_t: None,
-        };
-        r.sync()?;
-        Ok(r)
-    }
-
-    /// The sensors, in frame order.
-    #[must_use]
-    pub fn sensors(&self) -> &[String] {
-        &self.sensors
-    }
-
-    /// Writes one frame at time `t_s`: the samples whose `present` is set.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::WrongLength`] for slices not one per sensor;
-    /// [`Error::BadCsvLine`] for a time not after the last frame's or a
-    /// sample that is not finite (nothing is written then);
-    /// [`Error::Io`] if writing fails.
-    ///
-    /// # Example
-    ///
-    /// See [`Recorder::create`].
-    pub fn frame(
-        &mut self,
-        t_s: f64,
-        glob_from_sensor: &[Quat],
-        present: &[bool],
-    ) -> Result<(), Error> {
-        for len in [glob_from_sensor.len(), present.len()] {
-            if len != self.sensors.len() {
-                return Err(Error::WrongLength {
-                    expected: self.sensors.len(),
-                    got: len,
-                });
-            }
-        }
-        let written = (0..self.sensors.len())
-            .filter(|&i| present[i])
-            .map(|i| (i, glob_from_sensor[i]));
-        if let Some((_, reason)) = frame_fault(&self.sensors, t_s, self.last_t, written) {
-            return Err(bad(0, reason));
-        }
-        for i in 0..self.sensors.len() {
-            if present[i] {
-                write_sample(
-                    &mut self.samples,
-                    t_s,
-                    &self.sensors[i],
-                    glob_from_sensor[i],
-                    None,
-                )?;
-            }
-        }
-        self.last_t = Some(t_s);
-        if self.flushed_t.is_none_or(|f| t_s - f >= Self::FLUSH_S) {
-            self.samples.flush().map_err(|e| io(&e))?;
-            self.flushed_t = Some(t_s);
-        }
-        Ok(())
-    }
-
-    /// Writes a phase mark; flushes and syncs both files.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Io`] if writing or syncing fails.
-    ///
-    /// # Example
-    ///
-    /// See [`Recorder::create`].
-    pub fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
-        write_phase(&mut self.phases, &mark)?;
-        self.sync()
-    }
-
-    fn sync(&mut self) -> Result<(), Error> {
-        self.samples.flush().map_err(|e| io(&e))?;
-        self.phases.flush().map_err(|e| io(&e))?;
-        self.samples.get_ref().sync_data().map_err(|e| io(&e))?;
-        self.phases.get_ref().sync_data().map_err(|e| io(&e))?;
-        self.flushed_t = self.last_t.or(self.flushed_t);
-        Ok(())
-    }
-
-    /// Flushes and syncs both files, and closes them.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Io`] if flushing or syncing fails.
-    ///
-    /// # Example
-    ///
-    /// See [`Recorder::create`].
-    pub fn finish(mut self) -> Result<(), Error> {
-        self.sync()
-    }
-}
-
-impl Drop for Recorder {
-    fn drop(&mut self) {
-        // best effort: `finish` reports errors, a drop cannot
-        let _ = self.samples.flush();
-        let _ = self.phases.flush();
     }
 }
