@@ -237,6 +237,9 @@ pub enum Error {
         /// The names known, comma-separated.
         expected: String,
     },
+    /// [`Method::Static`](crate::Method::Static) was asked for by name
+    /// without the reference sensor's forward axis.
+    NoForwardAxis,
     /// No sensor is known to be on the pelvis, the calibration's reference.
     NoPelvisSensor {
         /// The sensors there are.
@@ -543,6 +546,9 @@ impl fmt::Display for Error {
                 name,
                 expected,
             } => write!(f, "unknown {kind} {name:?}: expected one of {expected}"),
+            Self::NoForwardAxis => f.write_str(
+                "the static method needs the reference sensor's axis that points forward (+x, -z, ...)",
+            ),
             Self::NoPelvisSensor { sensors } => write!(
                 f,
                 "no sensor is known to be on the pelvis (sensors: {}): give a map of `sensor,segment` lines",

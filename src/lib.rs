@@ -53,6 +53,21 @@
 //! # Ok::<(), mimu_calib::Error>(())
 //! ```
 //!
+//! # The pipeline, folder by folder
+//!
+//! Each folder's module doc says what it is for and what it may use;
+//! imports run down this list.
+//!
+//! | folder | what |
+//! |---|---|
+//! | `math/` | floating point, the rotation input rule ([`rotation`]), window means ([`average`]), the axis fit ([`axis_fit`]), the eigen solver, resampling by slerp |
+//! | `calib/` | the paper's [`formulas`], [`paper_calibration`], the [`Calibrator`], one file per [`Method`] (`calib/method/`), the [`CalibrationReport`], saved calibrations |
+//! | `apply/` | the hot loop ([`Calibration::apply`], [`Calibration::apply_batch`]) and its [`simd`] kernels |
+//! | `body/` | [`skeleton`]s, joint angles ([`joints`]), worlds ([`world`]) |
+//! | `formats/` | files in and out ([`formats`]) |
+//! | `live/` | boards on the network, clocks, the receiver, the guided session ([`live`]) |
+//! | `src/bin/mimu` | the `mimu` program (feature `cli`), a shell over the library |
+//!
 //! # Conventions
 //!
 //! Stated once here; every function links to it.

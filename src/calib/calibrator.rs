@@ -597,7 +597,7 @@ impl Calibrator {
                 _ => None,
             })
             .collect();
-        let needs_arm = !matches!(method, Method::Static { .. });
+        let needs_arm = method.uses_arms();
         if needs_arm {
             if arms.is_empty() {
                 return Err(Error::NoArm);

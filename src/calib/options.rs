@@ -75,8 +75,16 @@ impl SensorId {
 }
 
 /// How to turn a calibration session into a [`Calibration`](crate::Calibration).
+///
+/// Each method is one file under `src/calib/method/`, which owns its
+/// `finish`, its [name](Method::name) and its
+/// [description](Method::description); the report, the saved format, the
+/// `mimu` program's `--method` values ([`Method::NAMES`]) and the guided
+/// session's choice (its options' `method`) follow from them. More may
+/// come: match with a wildcard arm.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
 pub enum Method {
     /// Exactly the paper: the first N-pose frame, the first T-pose frame,
     /// the first [`Role::Arm`] sensor added, through

@@ -350,12 +350,7 @@ fn fmt_stats(f: &mut fmt::Formatter<'_>, s: Option<&WindowStats>) -> fmt::Result
 
 impl fmt::Display for CalibrationReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let method = match self.method {
-            Method::Paper => "paper (single samples, one arm)",
-            Method::Robust => "robust (averaged, both arms, trunk-compensated, axis fit)",
-            Method::Static { .. } => "static (heading from the reference sensor's axis)",
-            Method::Imported => "imported (offsets given, nothing measured)",
-        };
+        let method = self.method.description();
         writeln!(f, "calibration report: {method}")?;
         // the name column is as wide as the longest name (14 at least)
         let w = self

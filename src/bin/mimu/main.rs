@@ -23,7 +23,7 @@ mod web;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 /// Calibrate wearable motion sensors to body segments, and turn recordings
 /// into joint angles and animations.
@@ -34,19 +34,6 @@ struct Cli {
     command: Command,
 }
 
-/// How the calibration is made.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum MethodArg {
-    /// The standing still window only; heading from the reference sensor's
-    /// axis given by --forward (OpenSim IMU Placer's method).
-    Static,
-    /// N-pose, raise and T-pose windows: averaged, checked, both arms, the
-    /// axis fitted to the whole raise.
-    Robust,
-    /// The paper's method, from single samples of the N- and T-pose.
-    Paper,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Calibrate a recording (the crate's CSV, OpenSim .sto, an Xsens
@@ -55,9 +42,15 @@ enum Command {
     Calibrate {
         /// The recording: a file or a folder.
         input: PathBuf,
-        /// The method.
-        #[arg(long, value_enum, default_value = "static")]
-        method: MethodArg,
+        /// The method: static (the standing still window only; heading
+        /// from the reference sensor's axis given by --forward, OpenSim
+        /// IMU Placer's method), robust (N-pose, raise and T-pose windows:
+        /// averaged, checked, both arms, the axis fitted to the whole
+        /// raise) or paper (the paper's method, from single samples of the
+        /// N- and T-pose).
+        #[arg(long, default_value = "static",
+              value_parser = clap::builder::PossibleValuesParser::new(mimu_calib::Method::NAMES))]
+        method: String,
         /// For --method static: which axis of the reference sensor points
         /// forward: +x, -x, +y, -y, +z or -z.
         #[arg(long, allow_hyphen_values = true)]

@@ -14,12 +14,12 @@ use mimu_calib::{
 };
 
 use crate::input::{read_recording, segment_map, window};
-use crate::{Failure, MethodArg, io_at};
+use crate::{Failure, io_at};
 
 /// What `mimu calibrate` takes.
 pub struct CalibrateArgs {
     pub input: PathBuf,
-    pub method: MethodArg,
+    pub method: String,
     pub forward: Option<String>,
     pub world: String,
     pub map: Option<PathBuf>,
@@ -107,29 +107,19 @@ fn windows(flags: &[FlagWindow], recording: &Recording) -> Vec<PhaseMark> {
 
 pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
     // Every usage error is found before the recording is read.
-    let method = match args.method {
-        MethodArg::Static => {
-            let forward = args.forward.as_deref().ok_or_else(|| {
-                Failure::Usage(
-                    "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
-                        .into(),
-                )
-            })?;
-            Method::Static {
-                forward_in_reference: axis(forward)?,
-            }
-        }
-        MethodArg::Robust => Method::Robust,
-        MethodArg::Paper => Method::Paper,
-    };
+    let forward = args.forward.as_deref().map(axis).transpose()?;
+    let method = Method::from_name(&args.method, forward).map_err(|e| match e {
+        mimu_calib::Error::NoForwardAxis => Failure::Usage(
+            "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
+                .into(),
+        ),
+        other => Failure::Usage(other.to_string()),
+    })?;
     let mut calibrator = calibrator(&args.world)?;
     let flags = flag_windows(args)?;
     let phases_file = crate::input::extension(&args.input) == "csv"
         && mimu_calib::formats::recording::Recorder::phases_path(&args.input).is_file();
-    if !matches!(method, Method::Static { .. })
-        && !phases_file
-        && flags.iter().any(|(_, w)| w.is_none())
-    {
+    if method.uses_arms() && !phases_file && flags.iter().any(|(_, w)| w.is_none()) {
         return Err(Failure::Usage(
             "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
         ));
@@ -141,13 +131,13 @@ pub fn calibrate(args: &CalibrateArgs) -> Result<(), Failure> {
         args.map.as_deref().filter(|m| !is_xml(m)),
     )?;
     recording.phases = windows(&flags, &recording);
-    if !matches!(method, Method::Static { .. }) && recording.phases.len() < 3 {
+    if method.uses_arms() && recording.phases.len() < 3 {
         return Err(Failure::Input(format!(
             "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
             args.input.display()
         )));
     }
-    let arms = !matches!(method, Method::Static { .. });
+    let arms = method.uses_arms();
     for name in &recording.sensors {
         let role = segments
             .get(name)

@@ -16,6 +16,15 @@ use crate::calib::calibration::*;
 use crate::calib::calibrator::*;
 use crate::calib::options::*;
 
+/// The method's name, as `mimu calibrate --method` takes it.
+pub(crate) const NAME: &str = "paper";
+
+/// What the report calls it.
+pub(crate) const DESCRIPTION: &str = "paper (single samples, one arm)";
+
+/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
+pub(crate) const USES_ARMS: bool = true;
+
 impl Calibrator {
     pub(crate) fn finish_paper(
         &self,

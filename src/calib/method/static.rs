@@ -15,6 +15,15 @@ use crate::calib::calibration::*;
 use crate::calib::calibrator::*;
 use crate::calib::options::*;
 
+/// The method's name, as `mimu calibrate --method` takes it.
+pub(crate) const NAME: &str = "static";
+
+/// What the report calls it.
+pub(crate) const DESCRIPTION: &str = "static (heading from the reference sensor's axis)";
+
+/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
+pub(crate) const USES_ARMS: bool = false;
+
 impl Calibrator {
     pub(crate) fn finish_static(
         &self,
