@@ -237,6 +237,21 @@ pub enum Error {
         /// The names known, comma-separated.
         expected: String,
     },
+    /// An error about one file, naming it (from
+    /// [`formats::open`](crate::formats::open::open)): the reader's own
+    /// error is its [`source`](core::error::Error::source).
+    InFile {
+        /// The file's path.
+        path: String,
+        /// What is wrong with it.
+        error: alloc::boxed::Box<Error>,
+    },
+    /// A recording without one complete frame.
+    NoFrames,
+    /// A folder of Xsens exports none of which says its update rate.
+    NoRate,
+    /// A folder that is no recording this crate reads.
+    UnknownLayout,
     /// [`Method::Static`](crate::Method::Static) was asked for by name
     /// without the reference sensor's forward axis.
     NoForwardAxis,
@@ -546,6 +561,12 @@ impl fmt::Display for Error {
                 name,
                 expected,
             } => write!(f, "unknown {kind} {name:?}: expected one of {expected}"),
+            Self::InFile { path, error } => write!(f, "{path}: {error}"),
+            Self::NoFrames => f.write_str("no complete frames"),
+            Self::NoRate => f.write_str("no file says its update rate"),
+            Self::UnknownLayout => f.write_str(
+                "neither myIMUMappings.xml (Xsens) nor device folders with Quaternion.csv (x-IMU3)",
+            ),
             Self::NoForwardAxis => f.write_str(
                 "the static method needs the reference sensor's axis that points forward (+x, -z, ...)",
             ),
@@ -665,4 +686,11 @@ impl fmt::Display for Error {
     }
 }
 
-impl core::error::Error for Error {}
+impl core::error::Error for Error {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::InFile { error, .. } => Some(error.as_ref()),
+            _ => None,
+        }
+    }
+}

@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
+//! | `open` | any supported recording by its path: the layout detected, the file named in every error; feature `csv` | in |
 //! | `recording` | recordings of named sensors' orientations (and optionally accelerations) in the crate's CSV, `t_s,sensor,w,x,y,z`, both layouts; streamed to disk as they arrive; feature `csv` | in and out |
 //! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `csv` | in and out |
 //! | `ximu3` | x-io x-IMU3 logs in their folder-per-device layout, resampled onto one clock; feature `csv` | in |
@@ -20,6 +21,9 @@
 
 pub mod angles;
 pub mod bvh;
+#[cfg(feature = "csv")]
+#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
+pub mod open;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod recording;

@@ -7,6 +7,7 @@ mod common;
 
 mod angles;
 mod hostile_files;
+mod open;
 mod opensense;
 mod recording;
 mod sto;

@@ -113,6 +113,10 @@ pub struct Recording {
     /// Frames dropped on reading for lacking a sensor
     /// ([`Incomplete::Drop`]).
     pub dropped_frames: usize,
+    /// What reading it did that a person should know (frames dropped,
+    /// resampled at a rate, sensors named by device ids), one sentence
+    /// each, from [`formats::open`](crate::formats::open::open).
+    pub notes: Vec<String>,
 }
 
 /// What [`Recording::read_samples_with`] does with a frame that lacks a
@@ -860,6 +864,7 @@ impl Recording {
             phases: self.phases.clone(),
             torn_line: self.torn_line,
             dropped_frames: self.dropped_frames,
+            notes: self.notes.clone(),
         })
     }
 

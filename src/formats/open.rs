@@ -1,0 +1,322 @@
+//! Any supported recording, by its path: [`open`] detects the layout and
+//! reads it, so that a program (the `mimu` command, a notebook) needs to
+//! know none of them.
+//!
+//! | path | read as |
+//! |---|---|
+//! | a folder of `*.txt` (in it, or in its `IMUData/`) | Xsens MT Manager exports, named by OpenSense's `myIMUMappings.xml` ([`OpenOptions::mappings`], else the one beside `IMUData/` or in the folder; feature `xml`), else by each file's device id |
+//! | a folder of device folders with `Quaternion.csv` | an x-IMU3 log, at its rate |
+//! | `*.sto` | an OpenSim orientation table |
+//! | `*.csv` | the crate's CSV, with its phases (`<file>.phases.csv`) where they are; sensors on their own clocks are resampled at their rate |
+//!
+//! What the reading did that a person should know (frames dropped,
+//! resampled, named by device ids) is in [`Recording::notes`].
+
+use std::format;
+use std::path::{Path, PathBuf};
+use std::string::{String, ToString};
+use std::vec::Vec;
+
+use crate::error::Error;
+use crate::formats::recording::{Incomplete, Recorder, Recording, SampleReader};
+use crate::math::resample::ResampleOptions;
+
+/// How [`open`] reads a recording.
+#[derive(Debug, Clone, Default)]
+#[non_exhaustive]
+pub struct OpenOptions {
+    /// For a folder of Xsens exports: OpenSense's `myIMUMappings.xml` that
+    /// names them (default: the one beside `IMUData/` or in the folder).
+    pub mappings: Option<PathBuf>,
+    /// How sensors on their own clocks are resampled onto one.
+    pub resample: ResampleOptions,
+}
+
+impl OpenOptions {
+    /// The default options with the mapping file `mappings`.
+    ///
+    /// # Example
+    ///
+    /// See [`open`].
+    #[must_use]
+    pub fn with_mappings(mappings: impl Into<PathBuf>) -> Self {
+        Self {
+            mappings: Some(mappings.into()),
+            ..Self::default()
+        }
+    }
+}
+
+/// `error`, naming the file `path` unless its message already does.
+fn named(path: &Path, error: Error) -> Error {
+    let name = path.display().to_string();
+    if error.to_string().contains(&name) {
+        error
+    } else {
+        Error::InFile {
+            path: name,
+            error: std::boxed::Box::new(error),
+        }
+    }
+}
+
+/// An I/O error on `path`, named.
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::Io {
+        reason: format!("{}: {e}", path.display()),
+    }
+}
+
+/// The rate of samples at `times_s` (seconds, in order): one over their
+/// median interval, rounded to a whole Hz (at least 1); `None` for fewer
+/// than two distinct times. The one rate estimate of the readers that
+/// resample.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::open::rate_hz;
+///
+/// let times: Vec<f64> = (0..50).map(|k| f64::from(k) * 0.0101).collect();
+/// assert_eq!(rate_hz(&times), Some(99.0));
+/// assert_eq!(rate_hz(&[1.0]), None);
+/// ```
+#[must_use]
+pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
+    let mut steps: Vec<f64> = times_s
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    if steps.is_empty() {
+        return None;
+    }
+    steps.sort_by(f64::total_cmp);
+    let step = steps[steps.len() / 2];
+    Some((1.0 / step).round().max(1.0))
+}
+
+/// Reads the recording at `path`, whatever its layout (see the
+/// [module docs](self)).
+///
+/// # Errors
+///
+/// [`Error::Io`] naming the path when it cannot be read;
+/// [`Error::InFile`] naming the file around the reader's own error (a
+/// malformed line, a quaternion the crate's rule refuses, ...); the same
+/// for a path of an unknown kind, a folder that is neither layout, Xsens
+/// exports of which none says its rate, or a recording without a complete
+/// frame.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::open::{OpenOptions, open};
+///
+/// let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+/// let csv = open(&data.join("opensense/orientations_0_2s.csv"), &OpenOptions::default())?;
+/// let xsens = open(&data.join("opensense"), &OpenOptions::default())?; // IMUData/, named by its mapping file
+/// assert!(xsens.sensors.iter().all(|s| csv.sensors.contains(s)));
+/// let ximu3 = open(&data.join("ximu3/logged_lower_body"), &OpenOptions::default())?;
+/// assert_eq!(ximu3.sensors.len(), 7);
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+    std::fs::metadata(path).map_err(io(path))?;
+    let recording = if path.is_dir() {
+        open_dir(path, options)?
+    } else {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "sto" => {
+                let file = std::fs::File::open(path).map_err(io(path))?;
+                crate::formats::sto::read_sto(file)
+                    .map_err(|e| named(path, e))?
+                    .1
+            }
+            "csv" => open_csv(path, options)?,
+            other => {
+                return Err(named(
+                    path,
+                    Error::UnknownName {
+                        kind: "kind of recording".into(),
+                        name: other.into(),
+                        expected: ".csv, .sto, or a folder".into(),
+                    },
+                ));
+            }
+        }
+    };
+    if recording.frames.is_empty() {
+        return Err(named(path, Error::NoFrames));
+    }
+    Ok(recording)
+}
+
+/// A folder: Xsens exports, else an x-IMU3 log.
+fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+    let data = if path.join("IMUData").is_dir() {
+        path.join("IMUData")
+    } else {
+        path.to_path_buf()
+    };
+    let has_txt = std::fs::read_dir(&data)
+        .map_err(io(&data))?
+        .filter_map(Result::ok)
+        .any(|e| e.path().extension().is_some_and(|x| x == "txt"));
+    if let Some(xml) = &options.mappings {
+        return open_xsens(&data, Some(xml));
+    }
+    // OpenSense keeps the mapping beside IMUData/, or in it
+    let own = [
+        path.join("myIMUMappings.xml"),
+        path.join("../myIMUMappings.xml"),
+    ]
+    .into_iter()
+    .find(|p| has_txt && p.is_file());
+    if let Some(own) = own {
+        return open_xsens(&data, Some(&own));
+    }
+    if has_txt {
+        return open_xsens(&data, None);
+    }
+    let rate = ximu3_rate(path)?;
+    crate::formats::ximu3::read_ximu3_dir(path, rate, options.resample).map_err(|e| named(path, e))
+}
+
+/// The crate's CSV: shared timestamps, or (when most frames would be
+/// incomplete) each sensor on its own clock, resampled at its rate; its
+/// phases file where there is one.
+fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+    let file = || std::fs::File::open(path).map_err(io(path));
+    let shared =
+        Recording::read_samples_with(file()?, Incomplete::Drop).map_err(|e| named(path, e))?;
+    let mut recording = if shared.dropped_frames <= shared.frames.len() {
+        let mut shared = shared;
+        if shared.dropped_frames > 0 {
+            let note = format!(
+                "{} incomplete frames dropped (a sensor missing)",
+                shared.dropped_frames
+            );
+            shared.notes.push(note);
+        }
+        shared
+    } else {
+        // own clocks: the first sensor's times give the rate
+        let mut times = Vec::new();
+        for row in SampleReader::new(file()?).map_err(|e| named(path, e))? {
+            let row = row.map_err(|e| named(path, e))?;
+            if shared.sensors.first() == Some(&row.sensor) {
+                times.push(row.t_s);
+            }
+        }
+        let rate = rate_hz(&times).unwrap_or(100.0);
+        let mut r = Recording::read_samples_resampled(file()?, rate, options.resample)
+            .map_err(|e| named(path, e))?;
+        r.notes.push(format!(
+            "each sensor has its own timestamps: resampled at {rate} Hz"
+        ));
+        r
+    };
+    let phases = Recorder::phases_path(path);
+    if phases.is_file() {
+        let file = std::fs::File::open(&phases).map_err(io(&phases))?;
+        recording.read_phases(file).map_err(|e| named(&phases, e))?;
+    }
+    Ok(recording)
+}
+
+/// Xsens exports in `data`, combined by OpenSense's mapping file, or named
+/// by their device ids without one.
+fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, Error> {
+    use crate::formats::xsens::{combine, read_xsens_txt};
+    // (file, sensor name)
+    let mut named_files: Vec<(PathBuf, String)> = Vec::new();
+    let mut notes = Vec::new();
+    match xml {
+        #[cfg(feature = "xml")]
+        Some(xml_path) => {
+            let text = std::fs::read_to_string(xml_path).map_err(io(xml_path))?;
+            let mappings =
+                crate::formats::xsens::read_imu_mappings(&text).map_err(|e| named(xml_path, e))?;
+            for (suffix, name) in &mappings.sensors {
+                named_files.push((
+                    data.join(format!("{}{suffix}.txt", mappings.trial_prefix)),
+                    name.clone(),
+                ));
+            }
+        }
+        #[cfg(not(feature = "xml"))]
+        Some(xml_path) => {
+            return Err(named(
+                xml_path,
+                Error::UnknownName {
+                    kind: "mapping file (this build reads none: feature `xml`)".into(),
+                    name: xml_path.display().to_string(),
+                    expected: "a build with the `xml` feature".into(),
+                },
+            ));
+        }
+        None => {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(data)
+                .map_err(io(data))?
+                .filter_map(Result::ok)
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "txt"))
+                .collect();
+            files.sort();
+            for f in files {
+                let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+                let id = stem.rsplit('_').next().unwrap_or(stem).to_string();
+                named_files.push((f, id));
+            }
+            notes.push(format!(
+                "no myIMUMappings.xml: the sensors are named by their device ids ({}); give a map of `id,segment` lines, or the mapping file",
+                named_files
+                    .iter()
+                    .map(|(_, n)| n.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    let mut files = Vec::new();
+    let mut rate = None;
+    for (path, name) in &named_files {
+        let file = std::fs::File::open(path).map_err(io(path))?;
+        let x = read_xsens_txt(file).map_err(|e| named(path, e))?;
+        rate = rate.or(x.rate_hz);
+        files.push((name.as_str(), x));
+    }
+    let rate = rate.ok_or_else(|| named(data, Error::NoRate))?;
+    let mut recording = combine(&files, rate).map_err(|e| named(data, e))?;
+    recording.notes.extend(notes);
+    Ok(recording)
+}
+
+/// An x-IMU3 log's rate: its first device's ([`rate_hz`]).
+fn ximu3_rate(dir: &Path) -> Result<f64, Error> {
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(io(dir))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.join("Quaternion.csv").is_file())
+        .collect();
+    folders.sort();
+    let Some(first) = folders.first() else {
+        return Err(named(dir, Error::UnknownLayout));
+    };
+    let path = first.join("Quaternion.csv");
+    let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+    let times: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next()?.trim().parse::<f64>().ok())
+        .map(|us| us / 1e6)
+        .collect();
+    Ok(rate_hz(&times).unwrap_or(100.0))
+}
