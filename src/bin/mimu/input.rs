@@ -1,12 +1,47 @@
 //! Reading any supported recording, and which sensor is on which segment.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use mimu_calib::formats::open::{OpenOptions, open};
 use mimu_calib::formats::recording::Recording;
 
 use crate::{Failure, io_at};
+
+/// The recording a subcommand reads, and how its sensors are named or
+/// put on segments.
+#[derive(clap::Args)]
+pub struct RecordingArgs {
+    /// The recording: a file or a folder.
+    pub input: PathBuf,
+    /// Which sensor is on which segment: a CSV file of `sensor,segment`
+    /// lines (for calibrate; default: known names such as pelvis_imu,
+    /// femur_r_imu, "Right Upper Leg", or sensors named after segments);
+    /// or, for a folder of Xsens exports, OpenSense's myIMUMappings.xml,
+    /// which names them (give the same to every subcommand). The sensor on
+    /// the pelvis is the reference, those on the upper arms the arms.
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+}
+
+impl RecordingArgs {
+    /// The recording, read ([`read_recording`]), named by the mapping
+    /// file if `--map` is one.
+    pub fn read(&self) -> Result<Recording, Failure> {
+        read_recording(&self.input, self.map.as_deref().filter(|m| is_xml(m)))
+    }
+
+    /// The `sensor,segment` map, if `--map` is one.
+    pub fn segment_map(&self) -> Option<&Path> {
+        self.map.as_deref().filter(|m| !is_xml(m))
+    }
+}
+
+/// Whether `path` is an XML file (OpenSense's `myIMUMappings.xml`) rather
+/// than a `sensor,segment` list.
+pub fn is_xml(path: &Path) -> bool {
+    extension(path) == "xml"
+}
 
 /// Reads a recording in any supported layout
 /// ([`mimu_calib::formats::open`]), saying on stderr what the reading did

@@ -54,7 +54,7 @@ fn fail(e: impl std::fmt::Display) -> Failure {
     Failure::Input(e.to_string())
 }
 
-pub fn run(args: &LiveArgs) -> Result<(), Failure> {
+pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     // Every Ctrl-C only sets the flag: the loop ends, the recording closes.

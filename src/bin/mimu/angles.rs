@@ -1,0 +1,59 @@
+//! `mimu angles`: joint angles over a recording, as CSV or OpenSim motion.
+
+use std::path::PathBuf;
+
+use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
+
+use crate::calibrated::{Body, load_calibration, rig, table_of};
+use crate::input::RecordingArgs;
+use crate::{Failure, io_at};
+
+/// Joint angles over a recording, as CSV (.csv) or OpenSim motion (.mot),
+/// in degrees.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The calibration (JSON, from `mimu calibrate`).
+    pub calibration: PathBuf,
+    #[command(flatten)]
+    pub recording: RecordingArgs,
+    /// Where to write the angles: .csv or .mot.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Writes the recording's joint angles.
+pub fn exec(args: &Args) -> Result<(), Failure> {
+    let output = args.output.as_path();
+    let ext = crate::input::extension(output);
+    if ext != "csv" && ext != "mot" {
+        return Err(Failure::Usage(format!(
+            "{}: angles are written as .csv or .mot",
+            output.display()
+        )));
+    }
+    let calibration = load_calibration(&args.calibration)?;
+    let recording = args.recording.read()?;
+    let (rig, body, _) = rig(&calibration)?;
+    let table = match body {
+        Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
+        Body::TenLink => table_of::<TenLinkAngles>(&calibration, &rig, &recording)?,
+    };
+    let mut text = String::new();
+    if ext == "csv" {
+        table.write_csv(&mut text)?;
+    } else {
+        let name = output
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("angles");
+        table.write_mot(&mut text, name)?;
+    }
+    std::fs::write(output, text).map_err(io_at(output))?;
+    println!(
+        "{} frames, {} angles each, written to {}",
+        table.rows.len(),
+        table.columns.len(),
+        output.display()
+    );
+    Ok(())
+}

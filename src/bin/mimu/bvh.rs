@@ -1,0 +1,49 @@
+//! `mimu bvh`: a recording as a BVH animation.
+
+use std::path::PathBuf;
+
+use mimu_calib::Vec3;
+use mimu_calib::formats::bvh::{BvhWriter, Front};
+
+use crate::calibrated::{load_calibration, rig};
+use crate::input::RecordingArgs;
+use crate::{Failure, io_at};
+
+/// A BVH animation of a recording (Blender, MotionBuilder).
+#[derive(clap::Args)]
+pub struct Args {
+    /// The calibration (JSON, from `mimu calibrate`).
+    pub calibration: PathBuf,
+    #[command(flatten)]
+    pub recording: RecordingArgs,
+    /// Where to write the animation.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Writes the recording's animation.
+pub fn exec(args: &Args) -> Result<(), Failure> {
+    let output = args.output.as_path();
+    let calibration = load_calibration(&args.calibration)?;
+    let recording = args.recording.read()?;
+    let (rig, _, height) = rig(&calibration)?;
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message("bvh");
+    let mut text = String::new();
+    // facing +z: Blender's default import shows the subject from the front
+    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(
+        &mut text,
+        &calibration,
+        &rig,
+        &recording,
+        Vec3::new(0.0, 0.53 * height, 0.0),
+    )?;
+    bar.finish_and_clear();
+    std::fs::write(output, text).map_err(io_at(output))?;
+    println!(
+        "{} frames written to {}",
+        recording.frames.len(),
+        output.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,181 @@
+//! `mimu calibrate`: a recording in, a calibration (JSON) and its report
+//! out.
+
+use std::path::PathBuf;
+
+use mimu_calib::formats::recording::{PhaseMark, Recording};
+use mimu_calib::world::World;
+use mimu_calib::{CalibrationOptions, Calibrator, MetaValue, Method, Phase, Role, Vec3};
+
+use crate::input::{RecordingArgs, segment_map, window};
+use crate::{Failure, io_at};
+
+/// Calibrate a recording (the crate's CSV, OpenSim .sto, an Xsens export
+/// folder with myIMUMappings.xml, or an x-IMU3 log folder) and print its
+/// quality report.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub recording: RecordingArgs,
+    /// The method: static (the standing still window only; heading
+    /// from the reference sensor's axis given by --forward, OpenSim
+    /// IMU Placer's method), robust (N-pose, raise and T-pose windows:
+    /// averaged, checked, both arms, the axis fitted to the whole
+    /// raise) or paper (the paper's method, from single samples of the
+    /// N- and T-pose).
+    #[arg(long, default_value = "static",
+          value_parser = clap::builder::PossibleValuesParser::new(mimu_calib::Method::NAMES))]
+    pub method: String,
+    /// For --method static: which axis of the reference sensor points
+    /// forward: +x, -x, +y, -y, +z or -z.
+    #[arg(long, allow_hyphen_values = true)]
+    pub forward: Option<String>,
+    /// The recording's world: enu, nwu, ned, bno055, opengl, steamvr,
+    /// blender, or zup / yup.
+    #[arg(long, default_value = "zup")]
+    pub world: String,
+    /// The N-pose (standing still) window, seconds: START:END (default
+    /// the recording's phases file, else 0:1).
+    #[arg(long)]
+    pub npose: Option<String>,
+    /// The raise window, seconds: START:END (robust, paper).
+    #[arg(long)]
+    pub raise: Option<String>,
+    /// The T-pose window, seconds: START:END (robust, paper).
+    #[arg(long)]
+    pub tpose: Option<String>,
+    /// The subject's height, metres, kept with the calibration.
+    #[arg(long, default_value_t = 1.75)]
+    pub height: f32,
+    /// Where to write the calibration (JSON).
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// An axis by name: `+x`, `-z`, ... ([`mimu_calib::world::Axis`]).
+fn axis(text: &str) -> Result<Vec3, Failure> {
+    text.parse::<mimu_calib::world::Axis>()
+        .map(mimu_calib::world::Axis::unit)
+        .map_err(|_| {
+            Failure::Usage(format!(
+                "--forward takes +x, -x, +y, -y, +z or -z, not {:?}",
+                text.trim().to_ascii_lowercase()
+            ))
+        })
+}
+
+/// A calibrator for the world named `world` ([`World`]'s names), or for an
+/// up only (`zup`, `yup`).
+fn calibrator(world: &str) -> Result<Calibrator, Failure> {
+    let options = CalibrationOptions::default();
+    match world.trim().to_ascii_lowercase().as_str() {
+        "zup" => return Ok(Calibrator::new(Vec3::Z, options)),
+        "yup" => return Ok(Calibrator::new(Vec3::Y, options)),
+        _ => {}
+    }
+    let named: World = world.parse().map_err(|_| {
+        Failure::Usage(format!(
+            "--world takes {}, zup or yup, not {:?}",
+            World::ALL.map(World::name).join(", "),
+            world.trim().to_ascii_lowercase()
+        ))
+    })?;
+    Ok(Calibrator::in_world(named, options)?)
+}
+
+/// A phase and the window its flag gives, if it was given.
+type FlagWindow = (Phase, Option<(f64, f64)>);
+
+/// The phase windows given by flags, parsed before anything is read.
+fn flag_windows(args: &Args) -> Result<Vec<FlagWindow>, Failure> {
+    [
+        (Phase::NPose, &args.npose, "npose"),
+        (Phase::Raise, &args.raise, "raise"),
+        (Phase::TPose, &args.tpose, "tpose"),
+    ]
+    .into_iter()
+    .map(|(phase, flag, name)| Ok((phase, flag.as_deref().map(|t| window(t, name)).transpose()?)))
+    .collect()
+}
+
+/// The phase windows: the flags, else the recording's own marks; the
+/// N-pose defaults to the first second.
+fn windows(flags: &[FlagWindow], recording: &Recording) -> Vec<PhaseMark> {
+    let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
+    let mut out = Vec::new();
+    for &(phase, flag) in flags {
+        match (flag, recorded(phase)) {
+            (Some((a, b)), _) => out.push(PhaseMark::of(phase, a, b)),
+            (None, Some(mark)) => out.push(*mark),
+            (None, None) if phase == Phase::NPose => {
+                let t0 = recording.frames[0].0;
+                eprintln!(
+                    "note: the N-pose window is the first second ({t0:.2} to {:.2} s); --npose START:END to change it",
+                    t0 + 1.0
+                );
+                out.push(PhaseMark::of(phase, t0, t0 + 1.0));
+            }
+            (None, None) => {}
+        }
+    }
+    out
+}
+
+/// Calibrates the recording and writes the calibration.
+pub fn exec(args: &Args) -> Result<(), Failure> {
+    // Every usage error is found before the recording is read.
+    let forward = args.forward.as_deref().map(axis).transpose()?;
+    let method = Method::from_name(&args.method, forward).map_err(|e| match e {
+        mimu_calib::Error::NoForwardAxis => Failure::Usage(
+            "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
+                .into(),
+        ),
+        other => Failure::Usage(other.to_string()),
+    })?;
+    let mut calibrator = calibrator(&args.world)?;
+    let flags = flag_windows(args)?;
+    let phases_file = crate::input::extension(&args.recording.input) == "csv"
+        && mimu_calib::formats::recording::Recorder::phases_path(&args.recording.input).is_file();
+    if method.uses_arms() && !phases_file && flags.iter().any(|(_, w)| w.is_none()) {
+        return Err(Failure::Usage(
+            "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
+        ));
+    }
+    let mut recording = args.recording.read()?;
+    let segments = segment_map(&recording.sensors, args.recording.segment_map())?;
+    recording.phases = windows(&flags, &recording);
+    if method.uses_arms() && recording.phases.len() < 3 {
+        return Err(Failure::Input(format!(
+            "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
+            args.recording.input.display()
+        )));
+    }
+    let arms = method.uses_arms();
+    for name in &recording.sensors {
+        let role = segments
+            .get(name)
+            .map_or(Role::Segment, |segment| Role::for_segment(segment, arms));
+        calibrator.add_sensor(name, role)?;
+    }
+    recording.replay_into(&mut calibrator)?;
+    let mut calibration = calibrator.finish(method)?;
+    let meta = calibration.metadata_mut();
+    meta.insert(
+        "segments".into(),
+        MetaValue::Map(
+            segments
+                .iter()
+                .map(|(k, v)| (k.clone(), MetaValue::Text(v.clone())))
+                .collect(),
+        ),
+    );
+    meta.insert("height_m".into(), MetaValue::Number(f64::from(args.height)));
+    meta.insert(
+        "source".into(),
+        MetaValue::Text(args.recording.input.display().to_string()),
+    );
+    println!("{}", calibration.report());
+    std::fs::write(&args.output, calibration.to_json()?).map_err(io_at(&args.output))?;
+    println!("calibration written to {}", args.output.display());
+    Ok(())
+}

@@ -1,0 +1,112 @@
+//! What `angles`, `bvh` and `report` share: a saved calibration, the
+//! segments its sensors are on, and the skeleton they need.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mimu_calib::formats::angles::{AngleRow, AngleTable};
+use mimu_calib::formats::recording::Recording;
+use mimu_calib::skeleton::{Rig, Skeleton};
+use mimu_calib::{Calibration, MetaValue};
+
+use crate::input::segment_map;
+use crate::{Failure, io_at};
+
+pub fn load_calibration(path: &Path) -> Result<Calibration, Failure> {
+    let text = std::fs::read_to_string(path).map_err(io_at(path))?;
+    Calibration::from_json(&text).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))
+}
+
+/// Which segments the calibration's sensors are on: its metadata, else
+/// the known names.
+fn segments_of(calibration: &Calibration) -> Result<BTreeMap<String, String>, Failure> {
+    if let Some(MetaValue::Map(m)) = calibration.metadata().get("segments") {
+        return Ok(m
+            .iter()
+            .filter_map(|(k, v)| match v {
+                MetaValue::Text(s) => Some((k.clone(), s.clone())),
+                _ => None,
+            })
+            .collect());
+    }
+    let names: Vec<String> = calibration
+        .sensors()
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    segment_map(&names, None)
+}
+
+/// Which angles a rig gives.
+#[derive(Clone, Copy)]
+pub enum Body {
+    Lower,
+    TenLink,
+}
+
+/// The skeleton the calibration's segments need, bound.
+pub fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
+    let segments = segments_of(calibration)?;
+    let height = match calibration.metadata().get("height_m") {
+        #[allow(clippy::cast_possible_truncation)]
+        Some(MetaValue::Number(h)) => *h as f32,
+        _ => 1.75,
+    };
+    // the smallest preset that has every segment a sensor is on
+    let covers = |s: &Skeleton| segments.values().all(|v| s.segment_index(v).is_some());
+    let lower = Skeleton::lower_body_for_height(height)?;
+    let ten = Skeleton::paper_ten_link_for_height(height)?;
+    let (skeleton, body) = if covers(&lower) {
+        (lower, Body::Lower)
+    } else if covers(&ten) {
+        (ten, Body::TenLink)
+    } else {
+        // the ten-link angles where its segments are all worn
+        let worn = ten
+            .segments()
+            .iter()
+            .all(|g| segments.values().any(|v| *v == g.name));
+        let body = if worn { Body::TenLink } else { Body::Lower };
+        (Skeleton::full_body_for_height(height)?, body)
+    };
+    let pairs: Vec<(&str, &str)> = segments
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    // only the segments worn (and those they hang from): no arms or head
+    // in a lower body's animation
+    let worn: Vec<&str> = segments.values().map(String::as_str).collect();
+    let skeleton = skeleton.pruned(&worn)?;
+    Ok((skeleton.bind(calibration, &pairs)?, body, height))
+}
+
+/// A progress bar on standard error for `n` frames (hidden when it is not
+/// a terminal).
+pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames ({eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Angles of every frame, in chunks, with a progress bar.
+pub fn table_of<R: AngleRow>(
+    calibration: &Calibration,
+    rig: &Rig,
+    recording: &Recording,
+) -> Result<AngleTable, Failure> {
+    let matched = recording.matched_to(calibration)?;
+    let bar = progress(matched.frames.len(), "angles");
+    let mut table = AngleTable::of::<R>();
+    for chunk in matched.frames.chunks(500) {
+        let part = AngleTable::of_frames::<R>(calibration, rig, chunk)?;
+        table.rows.extend(part.rows);
+        bar.inc(chunk.len() as u64);
+    }
+    bar.finish_and_clear();
+    Ok(table)
+}
