@@ -15,6 +15,27 @@ fn mimu(args: &[&str]) -> Output {
         .expect("the program runs")
 }
 
+/// `mimu` with `args`, killed (and the test failed) if it is still running
+/// after `seconds`: for commands that would run on if a check regressed.
+fn mimu_within(args: &[&str], seconds: u64) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the program runs");
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(seconds);
+    while child.try_wait().expect("waits").is_none() {
+        if std::time::Instant::now() > end {
+            let _ = child.kill();
+            let _ = child.wait();
+            unreachable!("mimu {args:?} still running after {seconds} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -542,4 +563,102 @@ fn the_readme_and_cargo_toml_hold_what_a_newcomer_needs() {
             );
         }
     }
+}
+
+/// Issue 17, part 4: `mimu live` takes its boards from `--boards FILE`
+/// (`id,segment` lines), not from the simulator's names; a file that does
+/// not put one board on each of the ten-link model's segments is refused,
+/// naming its line or the segments without a board.
+#[test]
+fn live_takes_its_boards_from_a_file_and_refuses_a_wrong_one() {
+    use std::io::BufRead;
+    let dir = scratch("boards");
+    let segments = [
+        "pelvis",
+        "thorax",
+        "r_upper_arm",
+        "r_forearm",
+        "l_upper_arm",
+        "l_forearm",
+        "r_thigh",
+        "r_shank",
+        "l_thigh",
+        "l_shank",
+    ];
+    let mut file = String::from("id,segment\n# the suit\n");
+    for (k, s) in segments.iter().enumerate() {
+        file += &format!("{},{s}\n", 40 - k);
+    }
+    let good = dir.join("boards.csv");
+    std::fs::write(&good, &file).expect("written");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args([
+            "live",
+            "--port",
+            "0",
+            "--boards",
+            good.to_str().expect("utf-8"),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let stdout = child.stdout.take().expect("piped");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    let line = lines
+        .by_ref()
+        .map(|l| l.expect("text"))
+        .find(|l| l.starts_with("listening on"))
+        .expect("listening");
+    std::thread::spawn(move || for _ in lines {}); // its later lines
+    assert!(
+        line.contains("40 (pelvis), 39 (thorax)") && line.contains("31 (l_shank)"),
+        "{line}"
+    );
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().expect("ends").code(), Some(0));
+    for (bad, says) in [
+        (file.replace("34,r_thigh\n", ""), "no board on r_thigh"),
+        (
+            file.replace("34,r_thigh", "33,r_knee"),
+            "line 9: no segment \"r_knee\"",
+        ),
+        (
+            file.replace("34,r_thigh", "40,r_thigh"),
+            "line 9: board 40 is on two segments",
+        ),
+        (
+            file.replace("34,r_thigh", "thirty,r_thigh"),
+            "line 9: \"thirty\" is not a board id",
+        ),
+    ] {
+        let f = dir.join("bad_boards.csv");
+        std::fs::write(&f, &bad).expect("written");
+        let o = mimu_within(
+            &[
+                "live",
+                "--port",
+                "0",
+                "--boards",
+                f.to_str().expect("utf-8"),
+            ],
+            20,
+        );
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert!(text(&o).contains(says), "{says}: {}", text(&o));
+    }
+    let o = mimu_within(
+        &[
+            "live",
+            "--simulate",
+            "10",
+            "--boards",
+            good.to_str().expect("utf-8"),
+        ],
+        20,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    std::fs::remove_dir_all(&dir).expect("cleaned");
 }

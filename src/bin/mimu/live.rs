@@ -15,9 +15,9 @@ use mimu_calib::live::host::{Host, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
-use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
-use mimu_calib::{Calibration, Phase, Pose, Vec3};
+use mimu_calib::{Calibration, Phase, Pose, Role, Vec3};
 
 use crate::Failure;
 use crate::web::{Action, Web};
@@ -48,6 +48,82 @@ pub struct LiveArgs {
     /// free one): the body in 3D, the boards, the buttons, the angles.
     #[arg(long)]
     web: Option<String>,
+    /// Which board is on which segment: a CSV file of `id,segment` lines
+    /// (a header line and `#` comments allowed), one board on each of the
+    /// ten-link model's segments (pelvis, thorax, r_upper_arm, r_forearm,
+    /// l_upper_arm, l_forearm, r_thigh, r_shank, l_thigh, l_shank).
+    /// Default: boards 0 to 9 on those segments, in that order (the
+    /// simulator's ten with --simulate).
+    #[arg(long)]
+    boards: Option<PathBuf>,
+}
+
+/// The ten-link model's segments, in its order: every board is on one.
+fn ten_link_names() -> Result<Vec<String>, Failure> {
+    Ok(Skeleton::paper_ten_link_for_height(1.75)?
+        .segments()
+        .iter()
+        .map(|g| g.name.clone())
+        .collect())
+}
+
+/// The boards' ids in the order of `names`: from `--boards`, else 0 to 9.
+fn board_ids(args: &LiveArgs, names: &[String]) -> Result<Vec<u16>, Failure> {
+    let Some(path) = args.boards.as_deref().filter(|_| args.simulate.is_none()) else {
+        return (0..names.len())
+            .map(|i| u16::try_from(i).map_err(fail))
+            .collect();
+    };
+    let text = std::fs::read_to_string(path).map_err(crate::io_at(path))?;
+    let mut ids: Vec<Option<u16>> = vec![None; names.len()];
+    let bad =
+        |k: usize, why: String| Failure::Input(format!("{} line {}: {why}", path.display(), k + 1));
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty()
+            || line.starts_with('#')
+            || (k == 0 && line.eq_ignore_ascii_case("id,segment"))
+        {
+            continue;
+        }
+        let Some((id, segment)) = line.split_once(',') else {
+            return Err(bad(k, "not `id,segment`".into()));
+        };
+        let id: u16 = id
+            .trim()
+            .parse()
+            .map_err(|_| bad(k, format!("{:?} is not a board id (0 to 65535)", id.trim())))?;
+        let Some(i) = names.iter().position(|n| n == segment.trim()) else {
+            return Err(bad(
+                k,
+                format!(
+                    "no segment {:?}; there are {}",
+                    segment.trim(),
+                    names.join(", ")
+                ),
+            ));
+        };
+        if ids.contains(&Some(id)) {
+            return Err(bad(k, format!("board {id} is on two segments")));
+        }
+        if ids[i].replace(id).is_some() {
+            return Err(bad(k, format!("{} has two boards", names[i])));
+        }
+    }
+    let missing: Vec<&str> = names
+        .iter()
+        .zip(&ids)
+        .filter(|(_, id)| id.is_none())
+        .map(|(n, _)| n.as_str())
+        .collect();
+    if !missing.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: no board on {}",
+            path.display(),
+            missing.join(", ")
+        )));
+    }
+    Ok(ids.into_iter().flatten().collect())
 }
 
 fn fail(e: impl std::fmt::Display) -> Failure {
@@ -59,12 +135,19 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     let flag = Arc::clone(&stop);
     // Every Ctrl-C only sets the flag: the loop ends, the recording closes.
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(fail)?;
+    let names = ten_link_names()?;
     if let Some(n) = args.simulate
-        && n != N_SEGMENTS
+        && n != names.len()
     {
         return Err(Failure::Usage(format!(
-            "--simulate takes {N_SEGMENTS}: the ten-link model's boards"
+            "--simulate takes {}: the ten-link model's boards",
+            names.len()
         )));
+    }
+    if args.simulate.is_some() && args.boards.is_some() {
+        return Err(Failure::Usage(
+            "--boards is for real boards: the simulator has its own ten".into(),
+        ));
     }
     let addr = if args.simulate.is_some() {
         "127.0.0.1:0".to_string()
@@ -89,15 +172,20 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
         Some(path) => Some(read_key_file(path)?),
         None => None,
     };
-    let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
+    let ids = board_ids(args, &names)?;
     let options = ReceiverOptions {
         key: key.clone(),
         ..ReceiverOptions::default()
     };
     let mut host = Host::bind(&addr, &ids, options)?;
     println!(
-        "listening on {} for boards 0-9 (Ctrl-C to stop)",
-        host.local_addr()?
+        "listening on {} for boards {} (Ctrl-C to stop)",
+        host.local_addr()?,
+        ids.iter()
+            .zip(&names)
+            .map(|(id, n)| format!("{id} ({n})"))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     let web = match &args.web {
         Some(addr) => {
@@ -118,7 +206,7 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             left_arm_swing_deg: 3.0,
             ..SessionConfig::default()
         })));
-        for i in 0..N_SEGMENTS {
+        for i in 0..names.len() {
             let sim = BoardSim {
                 offset_s: 100.0 * (i as f64 + 1.0),
                 drift_ppm: 20.0 - 5.0 * i as f64,
@@ -140,7 +228,10 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             );
         }
         person = Some(p);
-        println!("{N_SEGMENTS} simulated boards started (own clocks, drift, jitter, 1% loss)");
+        println!(
+            "{} simulated boards started (own clocks, drift, jitter, 1% loss)",
+            names.len()
+        );
     }
     // The simulator's world is y-up; the BNO055's is z-up.
     let up_glob = if args.simulate.is_some() {
@@ -148,7 +239,7 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     } else {
         Vec3::Z
     };
-    let mut live = Live::new(up_glob, args, web, person)?;
+    let mut live = Live::new(up_glob, args, web, person, names)?;
     let result = live.run(&mut host, &stop);
     let closed = live.close_recording(&host);
     stop.store(true, Ordering::SeqCst);
@@ -169,6 +260,8 @@ struct Recording {
 /// recording, and what the page shows.
 struct Live {
     up_glob: Vec3,
+    /// Every board's segment, in the receiver's order.
+    names: Vec<String>,
     web: Option<Web>,
     person: Option<Arc<SimPerson>>,
     record_path: Option<PathBuf>,
@@ -193,11 +286,10 @@ struct Live {
     version: u64,
 }
 
-fn new_session(up_glob: Vec3, manual: bool) -> Result<GuidedSession, Failure> {
-    let sensors: Vec<(&str, _)> = SEGMENT_NAMES
+fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, Failure> {
+    let sensors: Vec<(&str, Role)> = names
         .iter()
-        .enumerate()
-        .map(|(i, n)| (*n, Session::role(i)))
+        .map(|n| (n.as_str(), Role::for_segment(n, true)))
         .collect();
     let options = SessionOptions {
         manual,
@@ -224,18 +316,20 @@ impl Live {
         args: &LiveArgs,
         web: Option<Web>,
         person: Option<Arc<SimPerson>>,
+        names: Vec<String>,
     ) -> Result<Self, Failure> {
         let manual = web.is_some();
         Ok(Self {
             up_glob,
-            session: new_session(up_glob, manual)?,
+            session: new_session(up_glob, manual, &names)?,
             web,
             person,
             record_path: args.record.clone(),
             calibrated: None,
             recording: None,
             last_recording: None,
-            states: vec![BoardState::Silent; N_SEGMENTS],
+            states: vec![BoardState::Silent; names.len()],
+            names,
             prompt: None,
             countdown: None,
             still: None,
@@ -284,7 +378,7 @@ impl Live {
                     self.fresh = true;
                 }
             }
-            self.states = (0..N_SEGMENTS)
+            self.states = (0..self.names.len())
                 .map(|i| host.status(i).map_or(BoardState::Silent, |s| s.state))
                 .collect();
             if self.calibrated.is_none() {
@@ -330,16 +424,18 @@ impl Live {
                 SessionEvent::WaitingForBoards { not_live } => {
                     let names: Vec<String> = not_live
                         .iter()
-                        .map(|(i, s)| format!("{} {s}", SEGMENT_NAMES[*i]))
+                        .map(|(i, s)| format!("{} {s}", self.names[*i]))
                         .collect();
+                    let n = self.names.len();
                     self.say(format!(
-                        "waiting for the boards: {}/{N_SEGMENTS} live; {}",
-                        N_SEGMENTS - not_live.len(),
+                        "waiting for the boards: {}/{n} live; {}",
+                        n - not_live.len(),
                         names.join(", ")
                     ));
                 }
                 SessionEvent::BoardsReady => {
-                    self.say(format!("all {N_SEGMENTS} boards live and synchronised"));
+                    let n = self.names.len();
+                    self.say(format!("all {n} boards live and synchronised"));
                 }
                 SessionEvent::Ready { next } => {
                     self.ready_for = Some(next);
@@ -375,7 +471,7 @@ impl Live {
                         ),
                         Restart::BoardNotLive { board, state } => format!(
                             "board {} is {state}: waiting for it, then the N-pose again",
-                            SEGMENT_NAMES[board]
+                            self.names[board]
                         ),
                     };
                     self.say(text);
@@ -401,7 +497,11 @@ impl Live {
                     self.redo.clear();
                     self.prompt = None;
                     self.countdown = None;
-                    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+                    let pairs: Vec<(&str, &str)> = self
+                        .names
+                        .iter()
+                        .map(|n| (n.as_str(), n.as_str()))
+                        .collect();
                     let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
                     let (pose, body) = (cal.new_pose(), rig.new_skeleton_pose());
                     self.calibrated = Some((*cal, rig, pose, body));
@@ -445,7 +545,8 @@ impl Live {
             Action::NPose => {
                 if self.session.is_finished() {
                     // a new calibration from the start
-                    self.session = new_session(self.up_glob, true).map_err(|e| format!("{e:?}"))?;
+                    self.session = new_session(self.up_glob, true, &self.names)
+                        .map_err(|e| format!("{e:?}"))?;
                     self.calibrated = None;
                     self.angles = None;
                     self.report = None;
@@ -490,7 +591,8 @@ impl Live {
     }
 
     fn start_recording(&mut self, host: &Host, path: &std::path::Path) -> Result<(), Failure> {
-        let recorder = Recorder::create(path, &SEGMENT_NAMES)
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let recorder = Recorder::create(path, &names)
             .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
         self.recording = Some(Recording {
             recorder,
@@ -541,11 +643,11 @@ impl Live {
     /// The page's state, as JSON.
     fn publish(&mut self, host: &Host) {
         let Some(web) = &self.web else { return };
-        let boards: Vec<serde_json::Value> = (0..N_SEGMENTS)
+        let boards: Vec<serde_json::Value> = (0..self.names.len())
             .map(|i| {
                 let s = host.status(i);
                 serde_json::json!({
-                    "name": SEGMENT_NAMES[i],
+                    "name": self.names[i],
                     "state": self.states[i].to_string(),
                     "rate_hz": s.as_ref().map_or(0.0, |s| s.rate_hz),
                     "lost": s.as_ref().map_or(0, |s| s.counters.lost),
