@@ -191,11 +191,13 @@
 //! - `json`: [`Calibration::from_json`] and [`Calibration::to_json`], with
 //!   the crate's own errors (adds `serde_json`).
 //! - `sim`: the seeded session simulator, [`sim`] (needs `std`).
-//! - `csv`: recordings streamed to CSV files and read back,
-//!   [`formats::recording`] (needs `std`).
+//! - `csv`: recordings streamed to CSV files and read back
+//!   ([`formats::recording`]'s CSV), and `formats::open` (needs `std`);
+//!   `Recording` itself and the `.sto`, Xsens and x-IMU3 readers need only
+//!   `std`.
 //! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
 //! - `xml`: OpenSense's `myIMUMappings.xml` for Xsens exports,
-//!   `formats::xsens::read_imu_mappings` (needs `csv`, adds quick-xml).
+//!   `formats::xsens::read_imu_mappings` (needs `std`, adds quick-xml).
 //! - `cli`: the `mimu` program (command line and live web page: clap,
 //!   indicatif, `tiny_http`, ctrlc); the library itself does not use it.
 //!

@@ -102,7 +102,7 @@ pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
 /// normalised, with the sign it was written with (a recording keeps its
 /// samples' signs, so that it writes back as it was read). Every reader
 /// of recordings applies this one rule.
-#[cfg(feature = "csv")]
+#[cfg(feature = "std")]
 pub(crate) fn check_recorded_quat(q: Quat) -> Result<Quat, Fault> {
     let norm = check_norm(&q.to_array())?;
     if (norm - 1.0).abs() <= ALREADY_UNIT {

@@ -25,7 +25,6 @@
 //! being line 1): never a panic, never a row skipped in silence.
 
 use std::collections::HashMap;
-use std::io::{Read, Write};
 use std::string::{String, ToString};
 use std::vec::Vec;
 
@@ -35,16 +34,21 @@ use crate::error::Error;
 use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 
+#[cfg(feature = "csv")]
+mod csv_file;
+#[cfg(feature = "csv")]
 mod recorder;
+#[cfg(feature = "csv")]
 mod rows;
 
+#[cfg(feature = "csv")]
+pub(crate) use csv_file::*;
+#[cfg(feature = "csv")]
 pub use recorder::Recorder;
+#[cfg(feature = "csv")]
 use rows::*;
+#[cfg(feature = "csv")]
 pub use rows::{Sample, SampleReader};
-
-/// A frame being read: its time, every sensor's sample and accelerometer
-/// reading so far, and its last line.
-pub(crate) type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
 
 /// A recorded phase: `[start_s, end_s)` in the recording's time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,15 +80,6 @@ impl PhaseMark {
             start_s,
             end_s,
         }
-    }
-}
-
-pub(crate) fn phase_name(p: Option<Phase>) -> &'static str {
-    match p {
-        Some(Phase::NPose) => "npose",
-        Some(Phase::Raise) => "raise",
-        Some(Phase::TPose) => "tpose",
-        None => "recording",
     }
 }
 
@@ -127,61 +122,6 @@ pub enum Incomplete {
     Refuse,
     /// Drop the frame, and count it.
     Drop,
-}
-
-/// How to read a recording whose frames are not all complete.
-pub(crate) const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
-
-pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
-pub(crate) const SAMPLES_ACC_HEADER: [&str; 9] =
-    ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
-pub(crate) const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
-
-pub(crate) fn io(e: &std::io::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
-}
-
-#[allow(clippy::needless_pass_by_value)]
-pub(crate) fn csv_io(e: csv::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
-}
-
-pub(crate) fn write_sample<W: Write>(
-    w: &mut csv::Writer<W>,
-    t: f64,
-    name: &str,
-    q: Quat,
-    acc: Option<Vec3>,
-) -> Result<(), Error> {
-    let (t, qw, qx, qy, qz) = (
-        t.to_string(),
-        q.w.to_string(),
-        q.x.to_string(),
-        q.y.to_string(),
-        q.z.to_string(),
-    );
-    let head = [t.as_str(), name, &qw, &qx, &qy, &qz];
-    match acc {
-        None => w.write_record(head),
-        Some(a) => {
-            let (ax, ay, az) = (a.x.to_string(), a.y.to_string(), a.z.to_string());
-            w.write_record(head.iter().copied().chain([ax.as_str(), &ay, &az]))
-        }
-    }
-    .map_err(csv_io)
-}
-
-pub(crate) fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Error> {
-    w.write_record([
-        m.start_s.to_string().as_str(),
-        m.end_s.to_string().as_str(),
-        phase_name(m.phase),
-    ])
-    .map_err(csv_io)
 }
 
 /// What makes a frame unreadable for [`Recording::read_samples`]: a time
@@ -311,313 +251,6 @@ impl Recording {
         Ok(())
     }
 
-    /// Writes the samples, `t_s,sensor,w,x,y,z` (then `ax,ay,az` where the
-    /// recording has accelerometer readings), after [`Recording::check`]:
-    /// it writes nothing its reader would refuse.
-    ///
-    /// # Errors
-    ///
-    /// Whatever [`Recording::check`] refuses (nothing is written then);
-    /// [`Error::Io`] if writing fails.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{Quat, formats::recording::Recording};
-    ///
-    /// let r = Recording { sensors: vec!["pelvis".into()], frames: vec![(0.0, vec![Quat::IDENTITY])], ..Recording::default() };
-    /// let mut csv = Vec::new();
-    /// r.write_samples(&mut csv)?;
-    /// assert_eq!(String::from_utf8(csv).expect("text"), "t_s,sensor,w,x,y,z\n0,pelvis,1,0,0,0\n");
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn write_samples(&self, out: impl Write) -> Result<(), Error> {
-        self.check()?;
-        let mut w = csv::Writer::from_writer(out);
-        if self.acc.is_empty() {
-            w.write_record(SAMPLES_HEADER).map_err(csv_io)?;
-        } else {
-            w.write_record(SAMPLES_ACC_HEADER).map_err(csv_io)?;
-        }
-        for (k, (t, frame)) in self.frames.iter().enumerate() {
-            for (i, (name, q)) in self.sensors.iter().zip(frame).enumerate() {
-                let acc = self.acc.get(k).map(|a| a[i]);
-                write_sample(&mut w, *t, name, *q, acc)?;
-            }
-        }
-        w.flush().map_err(|e| io(&e))
-    }
-
-    /// Writes the phases, `t_start_s,t_end_s,phase` (`npose`, `raise`,
-    /// `tpose`, `recording`).
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Io`] if writing fails.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{Phase, formats::recording::{PhaseMark, Recording}};
-    ///
-    /// let r = Recording { phases: vec![PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 2.0 }], ..Recording::default() };
-    /// let mut csv = Vec::new();
-    /// r.write_phases(&mut csv)?;
-    /// assert_eq!(String::from_utf8(csv).expect("text"), "t_start_s,t_end_s,phase\n0,2,npose\n");
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn write_phases(&self, out: impl Write) -> Result<(), Error> {
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(PHASES_HEADER).map_err(csv_io)?;
-        for m in &self.phases {
-            write_phase(&mut w, m)?;
-        }
-        w.flush().map_err(|e| io(&e))
-    }
-
-    /// Reads samples written by [`Recording::write_samples`] (or any file of
-    /// that layout). Sensors are taken in the order of the first frame;
-    /// every frame must have every sensor once.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::BadCsvLine`], naming the line, for: a wrong header, a row
-    /// without six fields, a number that does not parse or is not finite, a
-    /// time that goes back, a sensor twice in a frame, an unknown sensor or
-    /// a frame missing one; [`Error::Io`] if reading fails.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{Error, formats::recording::Recording};
-    ///
-    /// let r = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n".as_bytes())?;
-    /// assert_eq!((r.sensors.len(), r.frames.len()), (1, 2));
-    /// let bad = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,zero,0\n".as_bytes());
-    /// assert!(matches!(bad, Err(Error::BadCsvLine { line: 2, .. })));
-    /// # Ok::<(), Error>(())
-    /// ```
-    pub fn read_samples(input: impl Read) -> Result<Self, Error> {
-        Self::read_samples_with(input, Incomplete::Refuse)
-    }
-
-    /// As [`Recording::read_samples`], with a choice for frames that lack
-    /// a sensor. With [`Incomplete::Drop`], the sensors are every name in
-    /// the file, in the order they first appear, a frame that lacks any of
-    /// them is dropped and counted in [`Recording::dropped_frames`], and an
-    /// unknown sensor is no error: a live recording made while some boards
-    /// were not yet live reads this way.
-    ///
-    /// # Errors
-    ///
-    /// As [`Recording::read_samples`], less the incomplete frames and
-    /// unknown sensors with [`Incomplete::Drop`].
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::formats::recording::{Incomplete, Recording};
-    ///
-    /// // board b came up after the first frame
-    /// let file = "t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n0.01,b,1,0,0,0\n";
-    /// let r = Recording::read_samples_with(file.as_bytes(), Incomplete::Drop)?;
-    /// assert_eq!((r.sensors.len(), r.frames.len(), r.dropped_frames), (2, 1, 1));
-    /// assert!(Recording::read_samples(file.as_bytes()).is_err());
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn read_samples_with(input: impl Read, incomplete: Incomplete) -> Result<Self, Error> {
-        let drop = incomplete == Incomplete::Drop;
-        let mut rec = Self::default();
-        let mut rows = SampleReader::new(input)?;
-        let mut index: HashMap<String, usize> = HashMap::new();
-        // Frames being read: their time, samples and last line. Refusing,
-        // one is held; dropping, all are (a later name may complete none).
-        let mut held: Vec<Held> = Vec::new();
-        let mut first_frame = true;
-        for row in rows.by_ref() {
-            let Sample {
-                line,
-                t_s: t,
-                sensor: name,
-                glob_from_sensor: q,
-                acc_sensor,
-            } = row?;
-            let new_frame = match held.last() {
-                None => true,
-                Some((ct, _, _)) => {
-                    if t < *ct {
-                        return Err(bad(line, format_args!("time {t} goes back from {ct}")));
-                    }
-                    t > *ct
-                }
-            };
-            if new_frame && !held.is_empty() {
-                first_frame = false;
-                if !drop {
-                    for done in held.drain(..) {
-                        rec.push_frame(done)?;
-                    }
-                }
-            }
-            if new_frame {
-                held.push((t, Vec::new(), line));
-            }
-            let i = match index.get(&name) {
-                Some(&i) => i,
-                None if first_frame || drop => {
-                    let i = rec.sensors.len();
-                    index.insert(name.clone(), i);
-                    rec.sensors.push(name.clone());
-                    i
-                }
-                None => {
-                    return Err(bad(
-                        line,
-                        format_args!(
-                            "unknown sensor {name:?} (not in the first frame; {DROP_HINT})"
-                        ),
-                    ));
-                }
-            };
-            let Some((_, slots, last_line)) = held.last_mut() else {
-                continue;
-            };
-            *last_line = line;
-            if slots.len() <= i {
-                slots.resize(i + 1, None);
-            }
-            if slots[i].replace((q, acc_sensor)).is_some() {
-                return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
-            }
-        }
-        rec.torn_line = rows.torn_line();
-        let n = rec.sensors.len();
-        // The frame being written when the file was cut is dropped whole;
-        // a complete frame before a torn first row of the next is kept. In
-        // the first frame, which names the sensors, completeness cannot be
-        // seen: it is dropped.
-        if rec.torn_line.is_some()
-            && held.last().is_some_and(|(_, slots, _)| {
-                first_frame || !(slots.len() == n && slots.iter().all(Option::is_some))
-            })
-        {
-            held.pop();
-        }
-        for frame in held {
-            let complete = frame.1.len() == n && frame.1.iter().all(Option::is_some);
-            if drop && !complete {
-                rec.dropped_frames += 1;
-            } else {
-                rec.push_frame(frame)?;
-            }
-        }
-        if rec.frames.is_empty() && rec.torn_line.is_some() && !drop {
-            rec.sensors.clear();
-        }
-        Ok(rec)
-    }
-
-    /// Reads a samples file whose sensors each have their own timestamps
-    /// (as x-IMU3 exports and many loggers write them) onto one clock:
-    /// frames at `rate_hz` from the time every sensor has begun to the time
-    /// the first one ends, each sensor resampled with the live path's rules
-    /// ([`Resampler`](crate::live::assembly::Resampler): slerp between
-    /// neighbours at most `options.max_gap_s` apart, no value across a
-    /// longer gap). A frame in which a sensor has no value is dropped and
-    /// counted in [`Recording::dropped_frames`]. Sensors are in the order
-    /// they first appear; `capacity` is not used (the whole file is kept).
-    ///
-    /// # Errors
-    ///
-    /// [`Error::BadCsvLine`] naming the line for a malformed row or a
-    /// sensor's sample repeated at the same time (line 1 for a rate that is
-    /// not positive and finite); [`Error::Io`].
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
-    ///
-    /// // two sensors on their own clocks, 100 Hz each, 3 ms apart
-    /// let mut file = String::from("t_s,sensor,w,x,y,z\n");
-    /// for k in 0..50 {
-    ///     let t = f64::from(k) * 0.01;
-    ///     file += &format!("{t},a,1,0,0,0\n{},b,0,1,0,0\n", t + 0.003);
-    /// }
-    /// let r = Recording::read_samples_resampled(file.as_bytes(), 100.0, ResampleOptions::default())?;
-    /// assert_eq!(r.sensors, ["a", "b"]);
-    /// assert!(r.frames.len() >= 48 && r.frames[0].0 >= 0.003);
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn read_samples_resampled(
-        input: impl Read,
-        rate_hz: f64,
-        options: crate::math::resample::ResampleOptions,
-    ) -> Result<Self, Error> {
-        use crate::math::resample::{Pushed, Resampler};
-        if !(rate_hz.is_finite() && rate_hz > 0.0) {
-            return Err(bad(
-                1,
-                format_args!("the rate {rate_hz} Hz is not positive and finite"),
-            ));
-        }
-        let options = crate::math::resample::ResampleOptions {
-            capacity: usize::MAX,
-            ..options
-        };
-        let mut rec = Self::default();
-        let mut index: HashMap<String, usize> = HashMap::new();
-        let mut streams: Vec<Resampler> = Vec::new();
-        let mut acc: Vec<Vec<(f64, Vec3)>> = Vec::new();
-        let mut rows = SampleReader::new(input)?;
-        for row in rows.by_ref() {
-            let Sample {
-                line,
-                t_s,
-                sensor,
-                glob_from_sensor,
-                acc_sensor,
-            } = row?;
-            let i = match index.get(&sensor) {
-                Some(&i) => i,
-                None => {
-                    index.insert(sensor.clone(), streams.len());
-                    rec.sensors.push(sensor.clone());
-                    streams.push(Resampler::new(options));
-                    acc.push(Vec::new());
-                    streams.len() - 1
-                }
-            };
-            if let Some(a) = acc_sensor {
-                acc[i].push((t_s * 1e6, a));
-            }
-            // the resampler's clock is in microseconds
-            match streams[i].push(t_s * 1e6, glob_from_sensor) {
-                Pushed::Accepted | Pushed::Reordered => {}
-                Pushed::Duplicate => {
-                    return Err(bad(
-                        line,
-                        format_args!("sensor {sensor:?} twice at time {t_s}"),
-                    ));
-                }
-                Pushed::OutOfOrder | Pushed::Invalid => {
-                    return Err(bad(
-                        line,
-                        format_args!(
-                            "sensor {sensor:?}: a sample before its first, or not a quaternion"
-                        ),
-                    ));
-                }
-            }
-        }
-        rec.torn_line = rows.torn_line();
-        if !rows.has_acc() {
-            acc.clear();
-        }
-        rec.resample_into_frames(&streams, &mut acc, rate_hz, 0.0)?;
-        Ok(rec)
-    }
-
     /// Frames at `rate_hz` from every sensor's resampler (their clock in
     /// microseconds), from the time all have begun to the time the first
     /// ends; frame times in seconds from `t0_us`. A frame in which a sensor
@@ -689,80 +322,6 @@ impl Recording {
                 self.dropped_frames += 1;
             }
         }
-        Ok(())
-    }
-
-    /// Adds a frame being read (its accelerometer readings too, where the
-    /// file has them).
-    fn push_frame(&mut self, (t, slots, line): Held) -> Result<(), Error> {
-        let mut frame = Vec::with_capacity(self.sensors.len());
-        let mut acc = Vec::new();
-        for (i, name) in self.sensors.iter().enumerate() {
-            match slots.get(i).copied().flatten() {
-                Some((q, a)) => {
-                    frame.push(q);
-                    acc.extend(a);
-                }
-                // an incomplete frame is named by its last line
-                None => {
-                    return Err(bad(
-                        line,
-                        format_args!("the frame at {t} lacks sensor {name:?} ({DROP_HINT})"),
-                    ));
-                }
-            }
-        }
-        if !acc.is_empty() {
-            self.acc.push(acc);
-        }
-        self.frames.push((t, frame));
-        Ok(())
-    }
-
-    /// Reads phases written by [`Recording::write_phases`] into this
-    /// recording.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::BadCsvLine`], naming the line, for a wrong header, a row
-    /// without three fields, a bad number, an end before its start or an
-    /// unknown phase name; [`Error::Io`] if reading fails.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{Phase, formats::recording::Recording};
-    ///
-    /// let mut r = Recording::default();
-    /// r.read_phases("t_start_s,t_end_s,phase\n0,2,npose\n2,3.5,raise\n".as_bytes())?;
-    /// assert_eq!(r.phases[1].phase, Some(Phase::Raise));
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn read_phases(&mut self, input: impl Read) -> Result<(), Error> {
-        let mut phases = Vec::new();
-        let mut rows = Rows::new(input, &[&PHASES_HEADER])?;
-        while let Some((line, record)) = rows.next_row()? {
-            let (start_s, end_s) = (
-                finite_field(&record, 0, line)?,
-                finite_field(&record, 1, line)?,
-            );
-            if end_s < start_s {
-                return Err(bad(line, "the phase ends before it starts"));
-            }
-            let phase = match record[2].trim() {
-                "npose" => Some(Phase::NPose),
-                "raise" => Some(Phase::Raise),
-                "tpose" => Some(Phase::TPose),
-                "recording" => None,
-                other => return Err(bad(line, format_args!("unknown phase {other:?}"))),
-            };
-            phases.push(PhaseMark {
-                phase,
-                start_s,
-                end_s,
-            });
-        }
-        self.phases = phases;
         Ok(())
     }
 
