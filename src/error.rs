@@ -230,12 +230,12 @@ pub enum Error {
     /// A name (of a world, an axis, a segment) that is not one of those
     /// known.
     UnknownName {
-        /// What kind of name (`world`, `axis`, ...).
-        kind: String,
         /// The name given.
         name: String,
-        /// The names known, comma-separated.
-        expected: String,
+        /// What is known instead, as a phrase: `worlds are enu, nwu, ...`.
+        /// (Two strings, not three, so that `Error` stays 56 bytes: the
+        /// hot loop returns it.)
+        known: String,
     },
     /// An error about one file, naming it (from
     /// [`formats::open`](crate::formats::open::open)): the reader's own
@@ -556,11 +556,9 @@ impl fmt::Display for Error {
                 "the recording spans {span_s:.6e} s: {frames:.3e} frames at {rate_hz} Hz from \
                  {samples} samples is absurd (a time is wrong, or the rate)"
             ),
-            Self::UnknownName {
-                kind,
-                name,
-                expected,
-            } => write!(f, "unknown {kind} {name:?}: expected one of {expected}"),
+            Self::UnknownName { name, known } => {
+                write!(f, "{name:?} is not known: the {known}")
+            }
             Self::InFile { path, error } => write!(f, "{path}: {error}"),
             Self::NoFrames => f.write_str("no complete frames"),
             Self::NoRate => f.write_str("no file says its update rate"),

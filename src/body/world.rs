@@ -475,9 +475,8 @@ impl core::str::FromStr for World {
             .into_iter()
             .find(|w| w.name().eq_ignore_ascii_case(t))
             .ok_or_else(|| Error::UnknownName {
-                kind: "world".into(),
                 name: t.into(),
-                expected: Self::ALL.map(Self::name).join(", "),
+                known: alloc::format!("worlds are {}", Self::ALL.map(Self::name).join(", ")),
             })
     }
 }
@@ -576,9 +575,8 @@ impl core::str::FromStr for Axis {
             .into_iter()
             .find(|a| a.name().eq_ignore_ascii_case(&t))
             .ok_or_else(|| Error::UnknownName {
-                kind: "axis".into(),
                 name: text.trim().into(),
-                expected: Self::ALL.map(Self::name).join(", "),
+                known: alloc::format!("axes are {}", Self::ALL.map(Self::name).join(", ")),
             })
     }
 }

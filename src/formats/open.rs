@@ -143,9 +143,8 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
                 return Err(named(
                     path,
                     Error::UnknownName {
-                        kind: "kind of recording".into(),
                         name: other.into(),
-                        expected: ".csv, .sto, or a folder".into(),
+                        known: "kinds of recording are .csv, .sto, or a folder".into(),
                     },
                 ));
             }
@@ -255,9 +254,9 @@ fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, Error> {
             return Err(named(
                 xml_path,
                 Error::UnknownName {
-                    kind: "mapping file (this build reads none: feature `xml`)".into(),
                     name: xml_path.display().to_string(),
-                    expected: "a build with the `xml` feature".into(),
+                    known: "mapping files are read with the `xml` feature, not on in this build"
+                        .into(),
                 },
             ));
         }

@@ -321,3 +321,15 @@ fn apply_and_apply_batch_do_not_allocate() {
     });
     assert!(probe.count_total >= 1, "{probe:?}");
 }
+
+/// The hot loop returns `Result<(), Error>`: a larger `Error` costs every
+/// call (one frame's `apply` went from 53 to 58 ns when a variant with
+/// three `String`s made it 72 bytes). It stays at the 56 bytes it had.
+#[test]
+fn the_error_the_hot_loop_returns_stays_at_most_56_bytes() {
+    assert!(
+        std::mem::size_of::<mimu_calib::Error>() <= 56,
+        "{} bytes",
+        std::mem::size_of::<mimu_calib::Error>()
+    );
+}

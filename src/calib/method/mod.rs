@@ -107,9 +107,8 @@ impl Method {
                 forward_in_reference: forward_in_reference.ok_or(Error::NoForwardAxis)?,
             }),
             _ => Err(Error::UnknownName {
-                kind: "method".into(),
                 name,
-                expected: Self::NAMES.join(", "),
+                known: alloc::format!("methods are {}", Self::NAMES.join(", ")),
             }),
         }
     }
