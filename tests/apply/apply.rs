@@ -327,9 +327,6 @@ fn apply_and_apply_batch_do_not_allocate() {
 /// three `String`s made it 72 bytes). It stays at the 56 bytes it had.
 #[test]
 fn the_error_the_hot_loop_returns_stays_at_most_56_bytes() {
-    assert!(
-        std::mem::size_of::<mimu_calib::Error>() <= 56,
-        "{} bytes",
-        std::mem::size_of::<mimu_calib::Error>()
-    );
+    let bytes = size_of::<Error>();
+    assert!(bytes <= 56, "{bytes} bytes");
 }
