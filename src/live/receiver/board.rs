@@ -155,6 +155,11 @@ pub(crate) struct Timing {
     pub(crate) carried_us: f64,
     /// Exchanges left before `carried_us` is dropped.
     pub(crate) carried_for: usize,
+    /// The period and the step tolerance, µs, recomputed every 8 intervals
+    /// kept (a median of 16 per sample cost 67 ns of the receiver's 210).
+    pub(crate) gauge: Option<(f64, f64)>,
+    /// Intervals kept since the gauge was computed.
+    pub(crate) kept_since_gauge: u8,
 }
 
 impl Timing {
@@ -185,9 +190,22 @@ impl Timing {
             .fold(0.0, f64::max)
     }
 
+    /// The period and the step tolerance ([`step_tolerance_us`]), µs: from
+    /// the recent intervals, recomputed once 8 more have been kept.
+    pub(crate) fn gauge(&mut self) -> Option<(f64, f64)> {
+        if self.gauge.is_none() || self.kept_since_gauge >= 8 {
+            self.gauge = self
+                .period_us()
+                .map(|p| (p, step_tolerance_us(self.spread_us(p))));
+            self.kept_since_gauge = 0;
+        }
+        self.gauge
+    }
+
     /// A sample newer in sequence than every one before: returns whether
     /// its time shows a step (back in time against a newer number, or an
-    /// interval more than [`STEP_TOLERANCE`] off the period).
+    /// interval further than the tolerance from the period; see
+    /// [`Timing::gauge`]).
     pub(crate) fn sample(&mut self, seq: u32, device_us: f64) -> bool {
         let mut step = false;
         if let Some((last_seq, last_us)) = self.last {
@@ -197,17 +215,15 @@ impl Timing {
                 step = true;
             } else if k <= 8 {
                 let per = interval / f64::from(k);
-                match self.period_us() {
-                    Some(p)
-                        if (per - p).abs() * f64::from(k)
-                            > step_tolerance_us(self.spread_us(p)) =>
-                    {
+                match self.gauge() {
+                    Some((p, tolerance)) if (per - p).abs() * f64::from(k) > tolerance => {
                         step = true;
                     }
                     _ => {
                         self.periods[self.next_period] = per;
                         self.next_period = (self.next_period + 1) % PERIODS;
                         self.n_periods = (self.n_periods + 1).min(PERIODS);
+                        self.kept_since_gauge = self.kept_since_gauge.saturating_add(1);
                     }
                 }
             }
@@ -233,6 +249,8 @@ impl Timing {
             periods: self.periods,
             n_periods: self.n_periods,
             next_period: self.next_period,
+            gauge: self.gauge,
+            kept_since_gauge: self.kept_since_gauge,
             last: Some((seq, device_us)),
             recent: [(seq, device_us); 8],
             n_recent: 1,
