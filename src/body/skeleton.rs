@@ -331,7 +331,7 @@ impl Skeleton {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn full_body_for_height(height_m: f32) -> Result<Self, Error> {
-        Self::preset(height_m, TEN_LINK.into_iter().chain(FULL_BODY_EXTRAS))
+        Self::preset(height_m, full_body_names())
     }
 
     /// The segments `names` of the whole-body table, scaled to `height_m`.
@@ -603,6 +603,12 @@ const LOWER_BODY: [&str; 7] = [
 /// What the full body adds to the ten-link model, in order.
 const FULL_BODY_EXTRAS: [&str; 5] = ["head", "r_hand", "l_hand", "r_foot", "l_foot"];
 
+/// The full body's segment names, in its order
+/// ([`Skeleton::full_body_for_height`]).
+fn full_body_names() -> impl Iterator<Item = &'static str> {
+    TEN_LINK.into_iter().chain(FULL_BODY_EXTRAS)
+}
+
 /// A calibration bound to a skeleton: turns each [`Pose`] into a
 /// [`SkeletonPose`].
 #[derive(Debug, Clone, PartialEq)]
@@ -816,12 +822,7 @@ pub fn known_segment(name: &str) -> Option<&'static str> {
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, seg)| *seg)
-        .or_else(|| {
-            TEN_LINK
-                .into_iter()
-                .chain(FULL_BODY_EXTRAS)
-                .find(|seg| *seg == name)
-        })
+        .or_else(|| full_body_names().find(|seg| *seg == name))
 }
 
 /// Which sensor is on which segment (sensor name to segment name), for the
@@ -855,7 +856,7 @@ pub fn segment_map(
     sensors: &[String],
     map: Option<&str>,
 ) -> Result<alloc::collections::BTreeMap<String, String>, Error> {
-    let segments: Vec<&str> = TEN_LINK.into_iter().chain(FULL_BODY_EXTRAS).collect();
+    let segments: Vec<&str> = full_body_names().collect();
     let mut out = alloc::collections::BTreeMap::new();
     if let Some(text) = map {
         let bad = |k: usize, reason: String| Error::BadCsvLine {

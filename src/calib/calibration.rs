@@ -7,11 +7,10 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
+use crate::calib::options::{Metadata, Role, SensorId};
 use crate::error::Error;
 use crate::report::CalibrationReport;
 use crate::rotation::{canonical, check_quat, check_unit_vec3};
-
-use crate::calib::options::*;
 
 /// One sensor of a [`Calibration`]: its name, role and offsets.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,7 +62,7 @@ pub struct CalibratedSensor {
 /// names, a `reference` that is not the reference sensor, and a report
 /// whose sensors are not the calibration's or whose numbers are not
 /// finite. Without a report, the calibration reads as given offsets
-/// ([`Method::Imported`]). Loading takes `n log n` in the number of
+/// ([`Method::Imported`](crate::Method::Imported)). Loading takes `n log n` in the number of
 /// sensors.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(

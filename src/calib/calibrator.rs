@@ -7,14 +7,13 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::average::{WindowStats, robust_mean};
+use crate::calib::calibration::{CalibratedSensor, Calibration};
+use crate::calib::options::{CalibrationOptions, Method, Role, SensorId};
 use crate::error::Error;
 use crate::formulas::{segment_offset, sensor_offset};
 use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::rotation::{check_quat, try_unit_vec3};
 use crate::{Phase, Side};
-
-use crate::calib::calibration::*;
-use crate::calib::options::*;
 
 /// (3.8)/(3.9) for every sensor: `body_from_sensor` from its mean N-pose
 /// reading.

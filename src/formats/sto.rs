@@ -25,7 +25,7 @@ use std::vec::Vec;
 use glam::Quat;
 
 use crate::error::Error;
-use crate::formats::recording::Recording;
+use crate::formats::recording::{Recording, repeated_name};
 use crate::rotation::check_recorded_quat;
 
 fn bad(line: usize, reason: impl ToString) -> Error {
@@ -146,16 +146,19 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
         sensors: columns.map(|c| c.trim().to_string()).collect(),
         ..Recording::default()
     };
-    for (k, name) in rec.sensors.iter().enumerate() {
-        if name.is_empty() {
-            return Err(bad(line, format_args!("column {} has no name", k + 2)));
-        }
-        if let Some(j) = rec.sensors[..k].iter().position(|n| n == name) {
-            return Err(bad(
-                line,
-                format_args!("columns {} and {} are both {name:?}", j + 2, k + 2),
-            ));
-        }
+    if let Some(k) = rec.sensors.iter().position(String::is_empty) {
+        return Err(bad(line, format_args!("column {} has no name", k + 2)));
+    }
+    if let Some((j, k)) = repeated_name(rec.sensors.iter().map(String::as_str)) {
+        return Err(bad(
+            line,
+            format_args!(
+                "columns {} and {} are both {:?}",
+                j + 2,
+                k + 2,
+                rec.sensors[k]
+            ),
+        ));
     }
     let n = rec.sensors.len();
     loop {

@@ -28,7 +28,7 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::error::Error;
-use crate::formats::recording::Recording;
+use crate::formats::recording::{Recording, repeated_name};
 use crate::math::resample::{Pushed, ResampleOptions, Resampler};
 use crate::rotation::check_recorded_quat;
 
@@ -220,12 +220,15 @@ pub fn read_ximu3_dir(
         acc.push(read_accelerometer(&path.join("Inertial.csv"))?);
     }
     rec.sensors = unique_names(folders.iter().map(|(folder, _)| folder.as_str()));
-    for (k, name) in rec.sensors.iter().enumerate() {
-        if let Some(j) = rec.sensors[..k].iter().position(|n| n == name) {
-            return Err(Error::DuplicateSensor {
-                name: std::format!("{name} (folders {:?} and {:?})", folders[j].0, folders[k].0),
-            });
-        }
+    if let Some((j, k)) = repeated_name(rec.sensors.iter().map(String::as_str)) {
+        return Err(Error::DuplicateSensor {
+            name: std::format!(
+                "{} (folders {:?} and {:?})",
+                rec.sensors[k],
+                folders[j].0,
+                folders[k].0
+            ),
+        });
     }
     // accelerations only where every device has them
     if acc.iter().any(Option::is_none) {

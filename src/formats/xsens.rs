@@ -24,7 +24,7 @@ use std::vec::Vec;
 use glam::{Mat3, Quat, Vec3};
 
 use crate::error::Error;
-use crate::formats::recording::Recording;
+use crate::formats::recording::{Recording, repeated_name};
 use crate::rotation::{canonical, check_recorded_quat};
 
 fn bad(line: usize, reason: impl ToString) -> Error {
@@ -247,12 +247,14 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
             "no sensors, or a rate that is not positive and finite",
         ));
     }
-    for (k, (name, _)) in sensors.iter().enumerate() {
-        if name.is_empty() || sensors[..k].iter().any(|(other, _)| other == name) {
-            return Err(Error::DuplicateSensor {
-                name: (*name).to_string(),
-            });
-        }
+    if let Some(k) = sensors
+        .iter()
+        .position(|(n, _)| n.is_empty())
+        .or_else(|| repeated_name(sensors.iter().map(|(n, _)| *n)).map(|(_, k)| k))
+    {
+        return Err(Error::DuplicateSensor {
+            name: sensors[k].0.to_string(),
+        });
     }
     let mut rec = Recording {
         sensors: sensors.iter().map(|(n, _)| (*n).to_string()).collect(),

@@ -6,15 +6,12 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::average::WindowStats;
+use crate::calib::{Calibration, Calibrator, Method};
 use crate::error::Error;
 use crate::formulas::arm_rotation;
 use crate::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::rotation::twist_angle_rad;
 use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
-
-use crate::calib::calibration::*;
-use crate::calib::calibrator::*;
-use crate::calib::options::*;
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "paper";

@@ -7,6 +7,8 @@ use alloc::vec::Vec;
 use glam::Vec3;
 
 use crate::axis_fit::fit_axis;
+use crate::calib::calibrator::body_offsets;
+use crate::calib::{Calibration, Calibrator, Method};
 use crate::error::Error;
 use crate::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
@@ -16,10 +18,6 @@ use crate::math;
 use crate::report::{ArmReport, CalibrationReport, Warning};
 use crate::rotation::{elevation_rad, twist_angle_rad};
 use crate::{Phase, Side};
-
-use crate::calib::calibration::*;
-use crate::calib::calibrator::*;
-use crate::calib::options::*;
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "robust";

@@ -6,14 +6,12 @@ use alloc::vec::Vec;
 
 use glam::Vec3;
 
+use crate::calib::calibrator::body_offsets;
+use crate::calib::{Calibration, Calibrator, Method};
 use crate::error::Error;
 use crate::formulas::body_frame_with_min;
 use crate::report::CalibrationReport;
 use crate::rotation::{elevation_rad, try_unit_vec3};
-
-use crate::calib::calibration::*;
-use crate::calib::calibrator::*;
-use crate::calib::options::*;
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "static";

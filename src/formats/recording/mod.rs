@@ -124,6 +124,20 @@ pub enum Incomplete {
     Drop,
 }
 
+/// The first name of `names` that an earlier one repeats: `(earlier,
+/// later)` indices. In linear time: the one check of unique sensor names
+/// behind [`Recording::check`] and every reader.
+pub(crate) fn repeated_name<'a>(names: impl Iterator<Item = &'a str>) -> Option<(usize, usize)> {
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (k, name) in names.enumerate() {
+        if let Some(&j) = seen.get(name) {
+            return Some((j, k));
+        }
+        seen.insert(name, k);
+    }
+    None
+}
+
 /// What makes a frame unreadable for [`Recording::read_samples`]: a time
 /// not finite or not after `previous` (then `0`), or a sample (`(i, q)`,
 /// sensor `i`) that the crate's rule refuses (not finite, or not unit: then
@@ -193,14 +207,16 @@ impl Recording {
     /// assert!(matches!(r.check(), Err(Error::BadCsvLine { line: 2, .. })));
     /// ```
     pub fn check(&self) -> Result<(), Error> {
-        let mut seen: HashMap<&str, ()> = HashMap::new();
-        for name in &self.sensors {
-            if name.is_empty() || seen.insert(name.as_str(), ()).is_some() {
-                return Err(bad(
-                    1,
-                    format_args!("sensor name {name:?} is empty or repeated"),
-                ));
-            }
+        if let Some(k) = self
+            .sensors
+            .iter()
+            .position(String::is_empty)
+            .or_else(|| repeated_name(self.sensors.iter().map(String::as_str)).map(|(_, k)| k))
+        {
+            return Err(bad(
+                1,
+                format_args!("sensor name {:?} is empty or repeated", self.sensors[k]),
+            ));
         }
         let n = self.sensors.len().max(1);
         let mut previous: Option<f64> = None;
