@@ -143,9 +143,9 @@
 //! # Input checks
 //!
 //! Every function that returns a [`Result`] checks the quaternions and unit
-//! vectors it takes: a NaN or infinite component is [`Error::NonFinite`], a
+//! vectors it takes: a NaN or infinite component is [`Fault::NonFinite`], a
 //! norm further than [`rotation::NORM_TOLERANCE`] (0.01) from 1 is
-//! [`Error::NotUnit`]; accepted values are normalised. Functions that
+//! [`Fault::NotUnit`]; accepted values are normalised. Functions that
 //! return a bare value state their preconditions and never panic, whatever
 //! they are given.
 //!
@@ -157,8 +157,8 @@
 //!
 //! - **Checked**: every sample, with the [input rule](#input-checks) (finite,
 //!   norm within 0.01 of 1), as part of the kernel; a bad one is
-//!   [`Error::BadSample`] naming its frame and sensor. Lengths are checked
-//!   first ([`Error::WrongLength`], [`Error::NotWholeFrames`]).
+//!   [`ApplyError::BadSample`] naming its frame and sensor. Lengths are checked
+//!   first ([`ApplyError::WrongLength`], [`ApplyError::NotWholeFrames`]).
 //! - **Written on error**: `apply` leaves the pose's results as they were;
 //!   `apply_batch` has written every frame before the one named, and
 //!   nothing of it or after it.
@@ -229,66 +229,23 @@ mod math;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 
-pub use apply::Pose;
 pub use apply::simd;
+pub use apply::{ApplyError, Pose};
 pub use body::{joints, skeleton, world};
 pub use calib::formulas;
 pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
+pub use calib::phase::{Phase, Side};
 pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 pub use calib::{
-    CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION, MetaValue,
-    Metadata, Method, Role, SensorId,
+    CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
+    MetaValue, Metadata, Method, Role, SensorId,
 };
-pub use error::{Error, Fault};
+pub use error::Error;
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
-use math::eigen;
+pub use math::rotation::Fault;
 pub use math::{average, axis_fit, rotation};
-// the calibration's parts by their short paths, inside the crate
-use calib::report;
 pub use simd::SimdPath;
-
-/// Which side of the body an arm (or any limb) is on.
-///
-/// # Example
-///
-/// ```
-/// use mimu_calib::{Side, Vec3, formulas::forward_from_axis};
-///
-/// // Raising the right arm sideways turns it about the body's -x.
-/// assert_eq!(forward_from_axis(-Vec3::X, Side::Right), Vec3::X);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Side {
-    /// The person's left.
-    Left,
-    /// The person's right.
-    Right,
-}
-
-/// A phase of a calibration session.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Phase {
-    /// Standing still, legs together, arms along the body, palms facing the
-    /// thighs.
-    NPose,
-    /// The motion from N-pose to T-pose: arms raised sideways.
-    Raise,
-    /// Standing still, arms straight out sideways, thumbs forward.
-    TPose,
-}
-
-impl core::fmt::Display for Phase {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            Self::NPose => "N-pose",
-            Self::Raise => "raise",
-            Self::TPose => "T-pose",
-        })
-    }
-}
 
 // The README's code blocks are doc tests too.
 #[cfg(doctest)]

@@ -10,7 +10,10 @@
 //! math and the calibration; nothing of the body, the formats or the
 //! live system.
 
+pub(crate) mod error;
 pub mod simd;
+
+pub use error::ApplyError;
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -18,13 +21,13 @@ use alloc::vec::Vec;
 use glam::Quat;
 
 use crate::calib::{Calibration, SensorId};
-use crate::error::{Error, Fault};
+use crate::math::rotation::Fault;
 use crate::rotation::check_quat;
 use crate::simd::{BatchArgs, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel};
 
 /// The error for the bad sample `s` of a frame-major run of `n` sensors.
 #[cold]
-fn bad_sample(samples: &[Quat], s: usize, n: usize) -> Error {
+fn bad_sample(samples: &[Quat], s: usize, n: usize) -> ApplyError {
     let fault = match check_quat(samples[s]) {
         Err(fault) => fault,
         // At the boundary the kernel's f32 rule and the f64 one can differ
@@ -33,7 +36,7 @@ fn bad_sample(samples: &[Quat], s: usize, n: usize) -> Error {
             norm: samples[s].length(),
         },
     };
-    Error::BadSample {
+    ApplyError::BadSample {
         frame: s / n,
         sensor: s % n,
         name: None,
@@ -117,7 +120,7 @@ impl<K: Kernel> pulp::NullaryFnOnce for Under<pulp::x86::V4, K> {
 
 /// Runs `kernel` on `path`, or says it is not there.
 #[inline]
-fn dispatch<K: Kernel>(path: SimdPath, kernel: K) -> Result<K::Output, Error> {
+fn dispatch<K: Kernel>(path: SimdPath, kernel: K) -> Result<K::Output, ApplyError> {
     match path {
         SimdPath::Portable => return Ok(kernel.run::<F1>(())),
         SimdPath::Sse2 | SimdPath::Neon if path.is_available() => {
@@ -137,7 +140,7 @@ fn dispatch<K: Kernel>(path: SimdPath, kernel: K) -> Result<K::Output, Error> {
         }
         _ => {}
     }
-    Err(Error::PathUnavailable { path })
+    Err(ApplyError::PathUnavailable { path })
 }
 
 /// Lanes of offsets a pose holds: a multiple of the widest path's.
@@ -189,9 +192,9 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::WrongLength`] if `frame` has not one quaternion per sensor,
+    /// [`ApplyError::WrongLength`] if `frame` has not one quaternion per sensor,
     /// or `pose` was made for a calibration with another number of sensors;
-    /// [`Error::BadSample`] (frame 0, naming the sensor) for a non-finite
+    /// [`ApplyError::BadSample`] (frame 0, naming the sensor) for a non-finite
     /// quaternion or one whose norm is further from 1 than
     /// [`NORM_TOLERANCE`](crate::rotation::NORM_TOLERANCE). On error the pose's results are left as they
     /// were.
@@ -213,7 +216,7 @@ impl Calibration {
     /// }
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn apply(&self, frame: &[Quat], pose: &mut Pose) -> Result<(), Error> {
+    pub fn apply(&self, frame: &[Quat], pose: &mut Pose) -> Result<(), ApplyError> {
         self.apply_on(SimdPath::detected(), frame, pose)
     }
 
@@ -224,7 +227,7 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::PathUnavailable`] where this build or CPU lacks `path`;
+    /// [`ApplyError::PathUnavailable`] where this build or CPU lacks `path`;
     /// otherwise as [`apply`](Calibration::apply).
     ///
     /// # Example
@@ -242,16 +245,21 @@ impl Calibration {
     /// }
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn apply_on(&self, path: SimdPath, frame: &[Quat], pose: &mut Pose) -> Result<(), Error> {
+    pub fn apply_on(
+        &self,
+        path: SimdPath,
+        frame: &[Quat],
+        pose: &mut Pose,
+    ) -> Result<(), ApplyError> {
         let n = self.sensors.len();
         if frame.len() != n {
-            return Err(Error::WrongLength {
+            return Err(ApplyError::WrongLength {
                 expected: n,
                 got: frame.len(),
             });
         }
         if pose.body_from_seg.len() != n {
-            return Err(Error::WrongLength {
+            return Err(ApplyError::WrongLength {
                 expected: n,
                 got: pose.body_from_seg.len(),
             });
@@ -295,9 +303,9 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::NotWholeFrames`] if `frames.len()` is not a multiple of the
-    /// number of sensors; [`Error::WrongLength`] if `body_from_seg` is not as
-    /// long as `frames`; [`Error::BadSample`], naming the frame and the
+    /// [`ApplyError::NotWholeFrames`] if `frames.len()` is not a multiple of the
+    /// number of sensors; [`ApplyError::WrongLength`] if `body_from_seg` is not as
+    /// long as `frames`; [`ApplyError::BadSample`], naming the frame and the
     /// sensor, for the first non-finite or non-unit quaternion. On that
     /// error every frame before the one named has been written; the entries
     /// of that frame and of later frames are left as they were.
@@ -313,7 +321,11 @@ impl Calibration {
     /// calibration.apply_batch(&session.readings, &mut body_from_seg)?;
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn apply_batch(&self, frames: &[Quat], body_from_seg: &mut [Quat]) -> Result<(), Error> {
+    pub fn apply_batch(
+        &self,
+        frames: &[Quat],
+        body_from_seg: &mut [Quat],
+    ) -> Result<(), ApplyError> {
         self.apply_batch_on(SimdPath::detected(), frames, body_from_seg)
     }
 
@@ -322,7 +334,7 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::PathUnavailable`] where this build or CPU lacks `path`;
+    /// [`ApplyError::PathUnavailable`] where this build or CPU lacks `path`;
     /// otherwise as [`apply_batch`](Calibration::apply_batch).
     ///
     /// # Example
@@ -346,16 +358,16 @@ impl Calibration {
         path: SimdPath,
         frames: &[Quat],
         body_from_seg: &mut [Quat],
-    ) -> Result<(), Error> {
+    ) -> Result<(), ApplyError> {
         let n = self.sensors.len();
         if !frames.len().is_multiple_of(n) {
-            return Err(Error::NotWholeFrames {
+            return Err(ApplyError::NotWholeFrames {
                 len: frames.len(),
                 n_sensors: n,
             });
         }
         if body_from_seg.len() != frames.len() {
-            return Err(Error::WrongLength {
+            return Err(ApplyError::WrongLength {
                 expected: frames.len(),
                 got: body_from_seg.len(),
             });

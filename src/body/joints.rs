@@ -42,6 +42,7 @@
 use glam::{EulerRot, Quat};
 
 use crate::Side;
+use crate::body::error::SkeletonError;
 use crate::rotation::canonical;
 
 /// How close, in degrees, a decomposition may come to its gimbal lock
@@ -325,10 +326,10 @@ fn wrap_deg(d: f32) -> f32 {
 fn joint_rotations<'a>(
     skeleton: &'a crate::skeleton::Skeleton,
     pose: &'a crate::skeleton::SkeletonPose,
-) -> Result<impl Fn(&str) -> Result<Quat, crate::Error> + 'a, crate::Error> {
+) -> Result<impl Fn(&str) -> Result<Quat, SkeletonError> + 'a, SkeletonError> {
     let n = skeleton.segments().len();
     if pose.parent_from_child.len() != n {
-        return Err(crate::Error::WrongLength {
+        return Err(SkeletonError::WrongLength {
             expected: n,
             got: pose.parent_from_child.len(),
         });
@@ -337,7 +338,7 @@ fn joint_rotations<'a>(
         skeleton
             .segment_index(name)
             .map(|i| pose.parent_from_child[i])
-            .ok_or_else(|| crate::Error::UnknownSegment {
+            .ok_or_else(|| SkeletonError::UnknownSegment {
                 name: alloc::string::String::from(name),
             })
     })
@@ -377,8 +378,8 @@ impl TenLinkAngles {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownSegment`](crate::Error::UnknownSegment) for a segment
-    /// name the skeleton lacks; [`Error::WrongLength`](crate::Error::WrongLength)
+    /// [`SkeletonError::UnknownSegment`](SkeletonError::UnknownSegment) for a segment
+    /// name the skeleton lacks; [`SkeletonError::WrongLength`](SkeletonError::WrongLength)
     /// if `pose` has another number of segments.
     ///
     /// # Example
@@ -402,7 +403,7 @@ impl TenLinkAngles {
     pub fn from_pose(
         skeleton: &crate::skeleton::Skeleton,
         pose: &crate::skeleton::SkeletonPose,
-    ) -> Result<Self, crate::Error> {
+    ) -> Result<Self, SkeletonError> {
         let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {
             lumbar: lumbar_angles(rel("thorax")?),
@@ -445,8 +446,8 @@ impl LowerBodyAngles {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownSegment`](crate::Error::UnknownSegment) for a segment
-    /// name the skeleton lacks; [`Error::WrongLength`](crate::Error::WrongLength)
+    /// [`SkeletonError::UnknownSegment`](SkeletonError::UnknownSegment) for a segment
+    /// name the skeleton lacks; [`SkeletonError::WrongLength`](SkeletonError::WrongLength)
     /// if `pose` has another number of segments.
     ///
     /// # Example
@@ -470,7 +471,7 @@ impl LowerBodyAngles {
     pub fn from_pose(
         skeleton: &crate::skeleton::Skeleton,
         pose: &crate::skeleton::SkeletonPose,
-    ) -> Result<Self, crate::Error> {
+    ) -> Result<Self, SkeletonError> {
         let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {
             r_hip: hip_angles(rel("r_thigh")?, Side::Right),

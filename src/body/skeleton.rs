@@ -14,8 +14,8 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::apply::Pose;
+pub use crate::body::error::SkeletonError;
 use crate::calib::Calibration;
-use crate::error::Error;
 use crate::formulas::to_scene;
 use crate::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};
 
@@ -90,18 +90,18 @@ impl SkeletonBuilder {
     ///
     /// # Errors
     ///
-    /// [`Error::DuplicateSegment`] for a name already used;
-    /// [`Error::UnknownSegment`] for a parent not yet added;
-    /// [`Error::SecondRoot`] for a second segment without a parent;
-    /// [`Error::BadSegment`] for a non-finite origin, a non-unit direction
+    /// [`SkeletonError::DuplicateSegment`] for a name already used;
+    /// [`SkeletonError::UnknownSegment`] for a parent not yet added;
+    /// [`SkeletonError::SecondRoot`] for a second segment without a parent;
+    /// [`SkeletonError::BadSegment`] for a non-finite origin, a non-unit direction
     /// or rotation, or a length that is negative or not finite.
     ///
     /// # Example
     ///
     /// See [`SkeletonBuilder::new`].
-    pub fn add(&mut self, spec: SegmentSpec<'_>) -> Result<usize, Error> {
+    pub fn add(&mut self, spec: SegmentSpec<'_>) -> Result<usize, SkeletonError> {
         if self.segments.iter().any(|s| s.name == spec.name) {
-            return Err(Error::DuplicateSegment {
+            return Err(SkeletonError::DuplicateSegment {
                 name: spec.name.to_string(),
             });
         }
@@ -109,19 +109,19 @@ impl SkeletonBuilder {
             match spec.parent {
                 None => {
                     if self.segments.iter().any(|s| s.parent.is_none()) {
-                        return Err(Error::SecondRoot {
+                        return Err(SkeletonError::SecondRoot {
                             name: spec.name.to_string(),
                         });
                     }
                     None
                 }
                 Some(p) => Some(self.segments.iter().position(|s| s.name == p).ok_or_else(
-                    || Error::UnknownSegment {
+                    || SkeletonError::UnknownSegment {
                         name: p.to_string(),
                     },
                 )?),
             };
-        let bad = |what: &str| Error::BadSegment {
+        let bad = |what: &str| SkeletonError::BadSegment {
             name: spec.name.to_string(),
             what: what.to_string(),
         };
@@ -150,14 +150,14 @@ impl SkeletonBuilder {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownSegment`] if no segment was added (there is no root).
+    /// [`SkeletonError::UnknownSegment`] if no segment was added (there is no root).
     ///
     /// # Example
     ///
     /// See [`SkeletonBuilder::new`].
-    pub fn build(self) -> Result<Skeleton, Error> {
+    pub fn build(self) -> Result<Skeleton, SkeletonError> {
         if self.segments.is_empty() {
-            return Err(Error::UnknownSegment {
+            return Err(SkeletonError::UnknownSegment {
                 name: String::from("(root)"),
             });
         }
@@ -267,7 +267,7 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    /// [`SkeletonError::BadSegment`] if `height_m` is negative or not finite.
     ///
     /// # Example
     ///
@@ -278,7 +278,7 @@ impl Skeleton {
     /// assert!((s.segments()[6].length_m - 0.245 * 1.60).abs() < 1e-6); // r_thigh
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn paper_ten_link_for_height(height_m: f32) -> Result<Self, Error> {
+    pub fn paper_ten_link_for_height(height_m: f32) -> Result<Self, SkeletonError> {
         Self::preset(height_m, TEN_LINK)
     }
 
@@ -292,7 +292,7 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    /// [`SkeletonError::BadSegment`] if `height_m` is negative or not finite.
     ///
     /// # Example
     ///
@@ -304,7 +304,7 @@ impl Skeleton {
     /// assert_eq!(names, ["pelvis", "r_thigh", "r_shank", "r_foot", "l_thigh", "l_shank", "l_foot"]);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn lower_body_for_height(height_m: f32) -> Result<Self, Error> {
+    pub fn lower_body_for_height(height_m: f32) -> Result<Self, SkeletonError> {
         Self::preset(height_m, LOWER_BODY)
     }
 
@@ -317,7 +317,7 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::BadSegment`] if `height_m` is negative or not finite.
+    /// [`SkeletonError::BadSegment`] if `height_m` is negative or not finite.
     ///
     /// # Example
     ///
@@ -330,12 +330,15 @@ impl Skeleton {
     /// assert_eq!(s.segment_index("l_foot"), Some(14));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn full_body_for_height(height_m: f32) -> Result<Self, Error> {
+    pub fn full_body_for_height(height_m: f32) -> Result<Self, SkeletonError> {
         Self::preset(height_m, full_body_names())
     }
 
     /// The segments `names` of the whole-body table, scaled to `height_m`.
-    fn preset<'a>(height_m: f32, names: impl IntoIterator<Item = &'a str>) -> Result<Self, Error> {
+    fn preset<'a>(
+        height_m: f32,
+        names: impl IntoIterator<Item = &'a str>,
+    ) -> Result<Self, SkeletonError> {
         use winter::{
             ANKLE_FROM_HEEL, ANKLE_HEIGHT, FOOT, FOREARM, HAND, HEAD, HIP_WIDTH, PELVIS, SHANK,
             SHOULDER_WIDTH, THIGH, TRUNK, UPPER_ARM,
@@ -413,7 +416,7 @@ impl Skeleton {
         ];
         let h = height_m;
         if !(h.is_finite() && h >= 0.0) {
-            return Err(Error::BadSegment {
+            return Err(SkeletonError::BadSegment {
                 name: String::from("(all)"),
                 what: String::from("the height is negative or not finite"),
             });
@@ -423,7 +426,7 @@ impl Skeleton {
             let Some(&(name, parent, origin, direction, length)) =
                 table.iter().find(|row| row.0 == name)
             else {
-                return Err(Error::UnknownSegment {
+                return Err(SkeletonError::UnknownSegment {
                     name: String::from(name),
                 });
             };
@@ -456,7 +459,7 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownSegment`] for a name that is not a segment here.
+    /// [`SkeletonError::UnknownSegment`] for a name that is not a segment here.
     ///
     /// # Example
     ///
@@ -470,12 +473,12 @@ impl Skeleton {
     /// assert_eq!(names, ["pelvis", "thorax", "r_thigh", "r_shank", "l_thigh", "l_shank", "l_foot"]);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn pruned(&self, keep: &[&str]) -> Result<Self, Error> {
+    pub fn pruned(&self, keep: &[&str]) -> Result<Self, SkeletonError> {
         let mut kept = alloc::vec![false; self.segments.len()];
         for name in keep {
             let mut i = self
                 .segment_index(name)
-                .ok_or_else(|| Error::UnknownSegment {
+                .ok_or_else(|| SkeletonError::UnknownSegment {
                     name: String::from(*name),
                 })?;
             loop {
@@ -517,10 +520,10 @@ impl Skeleton {
     ///
     /// # Errors
     ///
-    /// [`Error::SegmentNotInSkeleton`] / [`Error::SensorNotInCalibration`]
+    /// [`SkeletonError::SegmentNotInSkeleton`] / [`SkeletonError::SensorNotInCalibration`]
     /// for a name that is not there (each lists the names that are);
-    /// [`Error::SegmentHasTwoSensors`] for a segment
-    /// named twice; [`Error::ModelMismatch`] if a sensor was calibrated with
+    /// [`SkeletonError::SegmentHasTwoSensors`] for a segment
+    /// named twice; [`SkeletonError::ModelMismatch`] if a sensor was calibrated with
     /// another `seg_from_body_n` than its segment has here (more than 0.01
     /// degree apart).
     ///
@@ -541,33 +544,33 @@ impl Skeleton {
         &self,
         calibration: &Calibration,
         sensor_on_segment: &[(&str, &str)],
-    ) -> Result<Rig, Error> {
+    ) -> Result<Rig, SkeletonError> {
         let mut sensor_of: Vec<Option<usize>> = vec![None; self.segments.len()];
         for &(sensor, segment) in sensor_on_segment {
-            let s = calibration
-                .sensor_id(sensor)
-                .ok_or_else(|| Error::SensorNotInCalibration {
+            let s = calibration.sensor_id(sensor).ok_or_else(|| {
+                SkeletonError::SensorNotInCalibration {
                     name: sensor.to_string(),
                     sensors: calibration
                         .sensors()
                         .iter()
                         .map(|s| s.name.clone())
                         .collect(),
-                })?;
-            let g = self
-                .segment_index(segment)
-                .ok_or_else(|| Error::SegmentNotInSkeleton {
-                    name: segment.to_string(),
-                    segments: self.segments.iter().map(|s| s.name.clone()).collect(),
-                })?;
+                }
+            })?;
+            let g =
+                self.segment_index(segment)
+                    .ok_or_else(|| SkeletonError::SegmentNotInSkeleton {
+                        name: segment.to_string(),
+                        segments: self.segments.iter().map(|s| s.name.clone()).collect(),
+                    })?;
             if sensor_of[g].is_some() {
-                return Err(Error::SegmentHasTwoSensors {
+                return Err(SkeletonError::SegmentHasTwoSensors {
                     segment: segment.to_string(),
                 });
             }
             let calibrated = calibration.sensors()[s.index()].seg_from_body_n;
             if angle_between_rad(calibrated, self.segments[g].seg_from_body_n).to_degrees() > 0.01 {
-                return Err(Error::ModelMismatch {
+                return Err(SkeletonError::ModelMismatch {
                     sensor: sensor.to_string(),
                 });
             }
@@ -675,7 +678,7 @@ impl Rig {
     ///
     /// # Errors
     ///
-    /// [`Error::WrongLength`] if `out` was made by another rig.
+    /// [`SkeletonError::WrongLength`] if `out` was made by another rig.
     ///
     /// # Example
     ///
@@ -694,7 +697,12 @@ impl Rig {
     /// assert!((ankle.y + 0.491 * 1.75).abs() < 1e-3); // hip to ankle, straight down
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn solve(&self, pose: &Pose, root_m: Vec3, out: &mut SkeletonPose) -> Result<(), Error> {
+    pub fn solve(
+        &self,
+        pose: &Pose,
+        root_m: Vec3,
+        out: &mut SkeletonPose,
+    ) -> Result<(), SkeletonError> {
         let n = self.skeleton.segments.len();
         for len in [
             out.scene_from_seg.len(),
@@ -703,7 +711,7 @@ impl Rig {
             out.end_m.len(),
         ] {
             if len != n {
-                return Err(Error::WrongLength {
+                return Err(SkeletonError::WrongLength {
                     expected: n,
                     got: len,
                 });
@@ -833,9 +841,9 @@ pub fn known_segment(name: &str) -> Option<&'static str> {
 ///
 /// # Errors
 ///
-/// [`Error::BadCsvLine`] naming the map's line for a line that is not
+/// [`SkeletonError::BadCsvLine`] naming the map's line for a line that is not
 /// `sensor,segment`, a sensor the recording does not have, or a segment
-/// there is not; [`Error::NoPelvisSensor`] when no sensor is on the pelvis
+/// there is not; [`SkeletonError::NoPelvisSensor`] when no sensor is on the pelvis
 /// (the reference) by known names.
 ///
 /// # Example
@@ -855,11 +863,11 @@ pub fn known_segment(name: &str) -> Option<&'static str> {
 pub fn segment_map(
     sensors: &[String],
     map: Option<&str>,
-) -> Result<alloc::collections::BTreeMap<String, String>, Error> {
+) -> Result<alloc::collections::BTreeMap<String, String>, SkeletonError> {
     let segments: Vec<&str> = full_body_names().collect();
     let mut out = alloc::collections::BTreeMap::new();
     if let Some(text) = map {
-        let bad = |k: usize, reason: String| Error::BadCsvLine {
+        let bad = |k: usize, reason: String| SkeletonError::BadCsvLine {
             line: k + 1,
             reason,
         };
@@ -897,7 +905,7 @@ pub fn segment_map(
         }
     }
     if !out.values().any(|s| s == "pelvis") {
-        return Err(Error::NoPelvisSensor {
+        return Err(SkeletonError::NoPelvisSensor {
             sensors: sensors.to_vec(),
         });
     }

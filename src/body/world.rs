@@ -29,7 +29,7 @@
 
 use glam::{Mat3, Quat, Vec3};
 
-use crate::error::Error;
+use crate::math::rotation::Fault;
 use crate::rotation::{canonical, check_quat};
 
 /// A world (global) frame convention.
@@ -215,7 +215,7 @@ pub fn convert_vector(v: Vec3, from: World, to: World) -> Vec3 {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad quaternion.
+/// [`WorldError::Fault`] for a bad quaternion.
 ///
 /// # Example
 ///
@@ -233,7 +233,11 @@ pub fn convert_vector(v: Vec3, from: World, to: World) -> Vec3 {
 /// assert!((unity * mirrored_v).abs_diff_eq(convert_vector(q * v, World::Enu, World::Unity), 1e-6));
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn convert_orientation(from_from_sensor: Quat, from: World, to: World) -> Result<Quat, Error> {
+pub fn convert_orientation(
+    from_from_sensor: Quat,
+    from: World,
+    to: World,
+) -> Result<Quat, WorldError> {
     let q = check_quat(from_from_sensor)?;
     let m = change_of_world(from, to);
     Ok(if m.determinant() > 0.0 {
@@ -252,7 +256,7 @@ pub fn convert_orientation(from_from_sensor: Quat, from: World, to: World) -> Re
 ///
 /// # Errors
 ///
-/// [`Error::NotUnit`] for registers that do not hold a unit quaternion
+/// [`WorldError::Fault`] ([`Fault::NotUnit`]) for registers that do not hold a unit quaternion
 /// (all zero before the fusion has started, for instance).
 ///
 /// # Example
@@ -265,7 +269,7 @@ pub fn convert_orientation(from_from_sensor: Quat, from: World, to: World) -> Re
 /// assert!(bno055_quat_from_registers([0, 0, 0, 0]).is_err());
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn bno055_quat_from_registers(raw: [i16; 4]) -> Result<Quat, Error> {
+pub fn bno055_quat_from_registers(raw: [i16; 4]) -> Result<Quat, WorldError> {
     const SCALE: f32 = 1.0 / 16384.0;
     let [w, x, y, z] = raw.map(|r| f32::from(r) * SCALE);
     Ok(check_quat(Quat::from_xyzw(x, y, z, w))?)
@@ -287,7 +291,7 @@ pub fn bno055_quat_from_registers(raw: [i16; 4]) -> Result<Quat, Error> {
 /// assert_eq!(q, mimu_calib::Quat::IDENTITY);
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn bno055_quat_from_bytes(bytes: [u8; 8]) -> Result<Quat, Error> {
+pub fn bno055_quat_from_bytes(bytes: [u8; 8]) -> Result<Quat, WorldError> {
     let r = |i: usize| i16::from_le_bytes([bytes[2 * i], bytes[2 * i + 1]]);
     bno055_quat_from_registers([r(0), r(1), r(2), r(3)])
 }
@@ -310,7 +314,7 @@ pub fn bno055_quat_from_bytes(bytes: [u8; 8]) -> Result<Quat, Error> {
 /// assert!((gl * Vec3::Z).abs_diff_eq(Vec3::Y, 1e-6)); // the chip's z is OpenGL's up
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn bno055_glob_from_sensor(raw: [i16; 4], world: World) -> Result<Quat, Error> {
+pub fn bno055_glob_from_sensor(raw: [i16; 4], world: World) -> Result<Quat, WorldError> {
     convert_orientation(bno055_quat_from_registers(raw)?, World::Bno055, world)
 }
 
@@ -406,21 +410,21 @@ impl Bno055Placement {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidAxisRemap`] if the configuration repeats an axis or uses
+/// [`WorldError::InvalidAxisRemap`] if the configuration repeats an axis or uses
 /// the value 3, or if the signs make a mirror (the chip's fusion needs a
 /// right-handed frame).
 ///
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Error, world::remapped_from_chip};
+/// use mimu_calib::world::{WorldError, remapped_from_chip};
 ///
 /// assert!(remapped_from_chip(0x24, 0x00).is_ok()); // the default
-/// assert!(matches!(remapped_from_chip(0x24, 0x01), Err(Error::InvalidAxisRemap { .. }))); // a mirror
-/// assert!(matches!(remapped_from_chip(0x20, 0x00), Err(Error::InvalidAxisRemap { .. }))); // x twice
+/// assert!(matches!(remapped_from_chip(0x24, 0x01), Err(WorldError::InvalidAxisRemap { .. }))); // a mirror
+/// assert!(matches!(remapped_from_chip(0x20, 0x00), Err(WorldError::InvalidAxisRemap { .. }))); // x twice
 /// ```
-pub fn remapped_from_chip(axis_map_config: u8, axis_map_sign: u8) -> Result<Quat, Error> {
-    let invalid = Error::InvalidAxisRemap {
+pub fn remapped_from_chip(axis_map_config: u8, axis_map_sign: u8) -> Result<Quat, WorldError> {
+    let invalid = WorldError::InvalidAxisRemap {
         axis_map_config,
         axis_map_sign,
     };
@@ -462,19 +466,19 @@ pub fn remapped_from_chip(axis_map_config: u8, axis_map_sign: u8) -> Result<Quat
 }
 
 impl core::str::FromStr for World {
-    type Err = Error;
+    type Err = WorldError;
 
     /// A world by its [`name`](World::name), in any case.
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownName`] naming the worlds there are.
-    fn from_str(text: &str) -> Result<Self, Error> {
+    /// [`WorldError::UnknownName`] naming the worlds there are.
+    fn from_str(text: &str) -> Result<Self, WorldError> {
         let t = text.trim();
         Self::ALL
             .into_iter()
             .find(|w| w.name().eq_ignore_ascii_case(t))
-            .ok_or_else(|| Error::UnknownName {
+            .ok_or_else(|| WorldError::UnknownName {
                 name: t.into(),
                 known: alloc::format!("worlds are {}", Self::ALL.map(Self::name).join(", ")),
             })
@@ -557,14 +561,14 @@ impl Axis {
 }
 
 impl core::str::FromStr for Axis {
-    type Err = Error;
+    type Err = WorldError;
 
     /// An axis by its [`name`](Axis::name), in any case.
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownName`] naming the axes there are.
-    fn from_str(text: &str) -> Result<Self, Error> {
+    /// [`WorldError::UnknownName`] naming the axes there are.
+    fn from_str(text: &str) -> Result<Self, WorldError> {
         let t = text.trim();
         let t = if t.len() == 1 {
             alloc::format!("+{t}")
@@ -574,7 +578,7 @@ impl core::str::FromStr for Axis {
         Self::ALL
             .into_iter()
             .find(|a| a.name().eq_ignore_ascii_case(&t))
-            .ok_or_else(|| Error::UnknownName {
+            .ok_or_else(|| WorldError::UnknownName {
                 name: text.trim().into(),
                 known: alloc::format!("axes are {}", Self::ALL.map(Self::name).join(", ")),
             })
@@ -589,7 +593,7 @@ impl crate::Calibrator {
     ///
     /// # Errors
     ///
-    /// [`Error::LeftHandedWorld`] for a left-handed world (Unity, Unreal):
+    /// [`WorldError::LeftHandedWorld`] for a left-handed world (Unity, Unreal):
     /// the crate's rotations are right-handed, so convert the sensors'
     /// orientations first, with
     /// [`world::convert_orientation`](convert_orientation).
@@ -604,10 +608,85 @@ impl crate::Calibrator {
     /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn in_world(world: World, options: crate::CalibrationOptions) -> Result<Self, Error> {
+    pub fn in_world(world: World, options: crate::CalibrationOptions) -> Result<Self, WorldError> {
         if !world.is_right_handed() {
-            return Err(Error::LeftHandedWorld { world });
+            return Err(WorldError::LeftHandedWorld { world });
         }
         Ok(Self::new(world.up(), options))
     }
 }
+
+/// What can go wrong with worlds and the BNO055's registers: a name that
+/// is no world or axis, a left-handed world where a right-handed one is
+/// needed, registers that hold no rotation.
+///
+/// `?` turns it into the crate's [`Error`](crate::Error)
+/// ([`Error::World`](crate::Error::World)), with the same text.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::world::{World, WorldError};
+///
+/// let e = "upside-down".parse::<World>().unwrap_err();
+/// assert!(matches!(e, WorldError::UnknownName { .. }));
+/// assert!(e.to_string().starts_with("\"upside-down\" is not known: the worlds are enu, "));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum WorldError {
+    /// A quaternion is unusable (NaN, infinite or not unit).
+    Fault(Fault),
+    /// BNO055 axis-remap registers that do not describe a rotation.
+    InvalidAxisRemap {
+        /// The `AXIS_MAP_CONFIG` value.
+        axis_map_config: u8,
+        /// The `AXIS_MAP_SIGN` value.
+        axis_map_sign: u8,
+    },
+    /// A left-handed world where a right-handed one is needed.
+    LeftHandedWorld {
+        /// The world.
+        world: World,
+    },
+    /// A name (of a world, an axis) that is not one of those known.
+    UnknownName {
+        /// The name given.
+        name: alloc::string::String,
+        /// What is known instead, as a phrase: `worlds are enu, nwu, ...`.
+        known: alloc::string::String,
+    },
+}
+
+impl From<Fault> for WorldError {
+    fn from(fault: Fault) -> Self {
+        Self::Fault(fault)
+    }
+}
+
+impl core::fmt::Display for WorldError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Fault(fault) => fault.fmt_alone(f),
+            Self::InvalidAxisRemap {
+                axis_map_config,
+                axis_map_sign,
+            } => write!(
+                f,
+                "the BNO055 axis remap 0x{axis_map_config:02x} / sign 0x{axis_map_sign:02x} is not a \
+                 rotation of the chip's axes"
+            ),
+            Self::LeftHandedWorld { world } => write!(
+                f,
+                "the {world:?} world is left-handed: convert the orientations to a right-handed \
+                 world first (world::convert_orientation)"
+            ),
+            Self::UnknownName { name, known } => {
+                write!(f, "{name:?} is not known: the {known}")
+            }
+        }
+    }
+}
+
+impl core::error::Error for WorldError {}

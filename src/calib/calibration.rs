@@ -7,9 +7,12 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
+use crate::apply::error::ApplyError;
+use crate::calib::error::CalibError;
+use crate::calib::options::Method;
 use crate::calib::options::{Metadata, Role, SensorId};
-use crate::error::Error;
-use crate::report::CalibrationReport;
+use crate::calib::report::{CalibrationReport, SensorReport, Warning};
+use crate::math::average::WindowStats;
 use crate::rotation::{canonical, check_quat, check_unit_vec3};
 
 /// One sensor of a [`Calibration`]: its name, role and offsets.
@@ -64,15 +67,9 @@ pub struct CalibratedSensor {
 /// finite. Without a report, the calibration reads as given offsets
 /// ([`Method::Imported`](crate::Method::Imported)). Loading takes `n log n` in the number of
 /// sensors.
+// serde's `Serialize` and `Deserialize` are implemented in `saved`, by way
+// of the saved document, so that this file does not import it.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(
-        try_from = "crate::calib::saved::SavedCalibration",
-        into = "crate::calib::saved::SavedCalibration"
-    )
-)]
 pub struct Calibration {
     pub(crate) up_glob: Vec3,
     pub(crate) glob_from_body_n: Quat,
@@ -136,11 +133,11 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::BadOffset`] for a rotation or vector that is not unit and
-    /// finite (naming it); [`Error::BadSavedCalibration`] for a body frame
+    /// [`CalibError::BadOffset`] for a rotation or vector that is not unit and
+    /// finite (naming it); [`CalibError::BadSavedCalibration`] for a body frame
     /// whose up is not `up_glob`, or a `reference` that is not the
-    /// reference sensor; [`Error::DuplicateSensor`],
-    /// [`Error::DuplicateReference`], [`Error::NoReference`].
+    /// reference sensor; [`CalibError::DuplicateSensor`],
+    /// [`CalibError::DuplicateReference`], [`CalibError::NoReference`].
     ///
     /// # Example
     ///
@@ -161,14 +158,14 @@ impl Calibration {
         glob_from_body_n: Quat,
         reference: &str,
         sensors: &[(&str, Role, Quat, Quat)],
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, CalibError> {
         let checked = |what: &dyn Fn() -> String, q: Quat| {
-            check_quat(q).map_err(|fault| Error::BadOffset {
+            check_quat(q).map_err(|fault| CalibError::BadOffset {
                 what: what(),
                 fault,
             })
         };
-        let up_glob = check_unit_vec3(up_glob).map_err(|fault| Error::BadOffset {
+        let up_glob = check_unit_vec3(up_glob).map_err(|fault| CalibError::BadOffset {
             what: String::from("up_glob"),
             fault,
         })?;
@@ -219,8 +216,8 @@ impl Calibration {
     }
 }
 
-pub(crate) fn bad_saved(reason: String) -> Error {
-    Error::BadSavedCalibration { reason }
+pub(crate) fn bad_saved(reason: String) -> CalibError {
+    CalibError::BadSavedCalibration { reason }
 }
 
 /// The sensors of a calibration, checked: distinct names (in n log n), one
@@ -229,18 +226,18 @@ pub(crate) fn bad_saved(reason: String) -> Error {
 pub(crate) fn checked_sensors(
     reference: &str,
     sensors: Vec<(String, Role, Quat, Quat)>,
-) -> Result<(usize, Vec<CalibratedSensor>), Error> {
+) -> Result<(usize, Vec<CalibratedSensor>), CalibError> {
     let mut seen: alloc::collections::BTreeSet<&str> = alloc::collections::BTreeSet::new();
     for (name, ..) in &sensors {
         if !seen.insert(name.as_str()) {
-            return Err(Error::DuplicateSensor { name: name.clone() });
+            return Err(CalibError::DuplicateSensor { name: name.clone() });
         }
     }
     let mut reference_at = None;
     for (i, (name, role, ..)) in sensors.iter().enumerate() {
         if *role == Role::Reference {
             if reference_at.is_some() {
-                return Err(Error::DuplicateReference { name: name.clone() });
+                return Err(CalibError::DuplicateReference { name: name.clone() });
             }
             reference_at = Some(i);
         }
@@ -253,7 +250,7 @@ pub(crate) fn checked_sensors(
             .join(", ")
     };
     let reference_at = match reference_at {
-        None => return Err(Error::NoReference),
+        None => return Err(CalibError::NoReference),
         Some(r) if sensors[r].0 == reference => r,
         Some(r) if seen.contains(reference) => {
             return Err(bad_saved(alloc::format!(
@@ -286,7 +283,7 @@ pub(crate) fn checked_sensors(
 }
 
 /// The body frame's up must be the world's: (3.4)-(3.7) make them one.
-pub(crate) fn check_up(up_glob: Vec3, glob_from_body_n: Quat) -> Result<(), Error> {
+pub(crate) fn check_up(up_glob: Vec3, glob_from_body_n: Quat) -> Result<(), CalibError> {
     let off_deg = (glob_from_body_n * Vec3::Y)
         .angle_between(up_glob)
         .to_degrees();
@@ -411,7 +408,7 @@ impl Calibration {
     }
 
     /// `error` with the sensor's name filled in where it names a sensor of
-    /// this calibration by index only ([`Error::BadSample`], from the
+    /// this calibration by index only ([`ApplyError::BadSample`], from the
     /// allocation-free hot loop): for the message a person reads.
     ///
     /// # Example
@@ -429,14 +426,14 @@ impl Calibration {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     #[must_use]
-    pub fn named(&self, error: Error) -> Error {
+    pub fn named(&self, error: ApplyError) -> ApplyError {
         match error {
-            Error::BadSample {
+            ApplyError::BadSample {
                 frame,
                 sensor,
                 name: None,
                 fault,
-            } if sensor < self.sensors.len() => Error::BadSample {
+            } if sensor < self.sensors.len() => ApplyError::BadSample {
                 frame,
                 sensor,
                 name: Some(self.sensors[sensor].name.clone()),
@@ -471,5 +468,107 @@ impl Calibration {
     #[must_use]
     pub fn report(&self) -> &CalibrationReport {
         &self.report
+    }
+}
+
+// The report's parts that know a calibration's sensors: here, so that the
+// report does not import the calibration.
+impl CalibrationReport {
+    /// The report of given offsets: every sensor with empty windows, and
+    /// [`Warning::Imported`].
+    pub(crate) fn imported(sensors: &[CalibratedSensor]) -> Self {
+        let empty = WindowStats {
+            used: 0,
+            dropped: 0,
+            rms_deg: 0.0,
+            max_deg: 0.0,
+        };
+        Self {
+            method: Method::Imported,
+            sensors: sensors
+                .iter()
+                .map(|s| SensorReport {
+                    name: s.name.clone(),
+                    role: s.role,
+                    npose: empty,
+                    tpose: None,
+                })
+                .collect(),
+            arms: Vec::new(),
+            arm_disagreement_deg: None,
+            trunk_turn_deg: None,
+            forward_elevation_deg: 0.0,
+            warnings: alloc::vec![Warning::Imported],
+            up_checked_deg: None,
+        }
+    }
+
+    /// Whether this report can be the report of `sensors`: the same sensors
+    /// in the same order with the same roles, arms that are arm sensors,
+    /// and every number finite (spreads not negative). A loaded file whose
+    /// report does not fit is refused.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    pub(crate) fn check_matches(&self, sensors: &[CalibratedSensor]) -> Result<(), String> {
+        if self.sensors.len() != sensors.len() {
+            return Err(alloc::format!(
+                "the report lists {} sensors, the calibration has {}",
+                self.sensors.len(),
+                sensors.len()
+            ));
+        }
+        for (r, s) in self.sensors.iter().zip(sensors) {
+            if r.name != s.name || r.role != s.role {
+                return Err(alloc::format!(
+                    "the report's sensor {:?} ({:?}) is not the calibration's {:?} ({:?})",
+                    r.name,
+                    r.role,
+                    s.name,
+                    s.role
+                ));
+            }
+            for w in core::iter::once(&r.npose).chain(r.tpose.as_ref()) {
+                if !(w.rms_deg.is_finite()
+                    && w.rms_deg >= 0.0
+                    && w.max_deg.is_finite()
+                    && w.max_deg >= 0.0)
+                {
+                    return Err(alloc::format!(
+                        "the report's spread of {:?} is not a finite angle",
+                        r.name
+                    ));
+                }
+            }
+        }
+        for a in &self.arms {
+            if !sensors
+                .iter()
+                .any(|s| s.name == a.name && matches!(s.role, Role::Arm(_)))
+            {
+                return Err(alloc::format!(
+                    "the report's arm {:?} is not an arm sensor",
+                    a.name
+                ));
+            }
+            let numbers = [
+                Some(a.rotation_deg),
+                Some(a.forward_elevation_deg),
+                a.fit_residual_deg,
+            ];
+            if numbers.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(alloc::format!(
+                    "the report's arm {:?} has a number that is not finite",
+                    a.name
+                ));
+            }
+        }
+        let others = [
+            self.arm_disagreement_deg,
+            self.trunk_turn_deg,
+            Some(self.forward_elevation_deg),
+        ];
+        if others.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(String::from("the report has a number that is not finite"));
+        }
+        Ok(())
     }
 }

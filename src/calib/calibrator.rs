@@ -8,10 +8,10 @@ use glam::{Quat, Vec3};
 
 use crate::average::{WindowStats, robust_mean};
 use crate::calib::calibration::{CalibratedSensor, Calibration};
+use crate::calib::error::CalibError;
 use crate::calib::options::{CalibrationOptions, Method, Role, SensorId};
-use crate::error::Error;
+use crate::calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::formulas::{segment_offset, sensor_offset};
-use crate::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::rotation::{check_quat, try_unit_vec3};
 use crate::{Phase, Side};
 
@@ -126,7 +126,7 @@ impl Calibrator {
     /// # Example
     ///
     /// See [`SensorId::index`].
-    pub fn add_sensor(&mut self, name: &str, role: Role) -> Result<SensorId, Error> {
+    pub fn add_sensor(&mut self, name: &str, role: Role) -> Result<SensorId, CalibError> {
         self.add_sensor_with_npose(name, role, Quat::IDENTITY)
     }
 
@@ -138,7 +138,7 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorNotInCalibration`] (with the names) if `reference` is
+    /// [`CalibError::SensorNotInCalibration`] (with the names) if `reference` is
     /// not among `names`; then as [`Calibrator::add_sensor`].
     ///
     /// # Example
@@ -156,10 +156,10 @@ impl Calibrator {
         &mut self,
         names: impl IntoIterator<Item = S>,
         reference: &str,
-    ) -> Result<(), Error> {
+    ) -> Result<(), CalibError> {
         let names: Vec<S> = names.into_iter().collect();
         if !names.iter().any(|n| n.as_ref() == reference) {
-            return Err(Error::SensorNotInCalibration {
+            return Err(CalibError::SensorNotInCalibration {
                 name: reference.to_string(),
                 sensors: names.iter().map(|n| n.as_ref().to_string()).collect(),
             });
@@ -187,42 +187,43 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`Error::DuplicateSensor`] for a name already used;
-    /// [`Error::DuplicateReference`] for a second [`Role::Reference`];
-    /// [`Error::SensorAfterFrames`] once frames have been pushed;
-    /// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad
+    /// [`CalibError::DuplicateSensor`] for a name already used;
+    /// [`CalibError::DuplicateReference`] for a second [`Role::Reference`];
+    /// [`CalibError::SensorAfterFrames`] once frames have been pushed;
+    /// [`CalibError::Fault`] for a bad
     /// `seg_from_body_n`.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Quat, Role, Vec3};
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Quat, Role, Vec3};
+    /// use mimu_calib::CalibError;
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// // A forearm whose segment frame is turned 90 degrees about its long axis.
     /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(core::f32::consts::FRAC_PI_2))?;
     /// assert_eq!(forearm.index(), 0);
-    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(Error::DuplicateSensor { .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(CalibError::DuplicateSensor { .. })));
+    /// # Ok::<(), CalibError>(())
     /// ```
     pub fn add_sensor_with_npose(
         &mut self,
         name: &str,
         role: Role,
         seg_from_body_n: Quat,
-    ) -> Result<SensorId, Error> {
+    ) -> Result<SensorId, CalibError> {
         if self.sensors.iter().any(|s| s.name == name) {
-            return Err(Error::DuplicateSensor {
+            return Err(CalibError::DuplicateSensor {
                 name: name.to_string(),
             });
         }
         if role == Role::Reference && self.reference.is_some() {
-            return Err(Error::DuplicateReference {
+            return Err(CalibError::DuplicateReference {
                 name: name.to_string(),
             });
         }
         if self.windows.iter().any(|w| !w.is_empty()) {
-            return Err(Error::SensorAfterFrames {
+            return Err(CalibError::SensorAfterFrames {
                 name: name.to_string(),
             });
         }
@@ -262,14 +263,15 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// As [`Calibrator::push`]; [`Error::WrongLength`] for another number
-    /// of readings; [`Error::BadReading`] for a reading that is not finite
+    /// As [`Calibrator::push`]; [`CalibError::WrongLength`] for another number
+    /// of readings; [`CalibError::BadReading`] for a reading that is not finite
     /// or is zero. A refused frame is not kept.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::CalibError;
     ///
     /// // a sensor lying flat in a z-up world: it feels +z
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default()); // but y is given as up
@@ -279,13 +281,13 @@ impl Calibrator {
     ///     cal.push_with_acc(&[Quat::IDENTITY], &[Vec3::new(0.0, 0.0, 9.81)])?;
     /// }
     /// let wrong_up = cal.finish(Method::Static { forward_in_reference: Vec3::X });
-    /// assert!(matches!(wrong_up, Err(Error::UpMismatch { sensor: 0, .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(wrong_up, Err(CalibError::UpMismatch { sensor: 0, .. })));
+    /// # Ok::<(), CalibError>(())
     /// ```
-    pub fn push_with_acc(&mut self, frame: &[Quat], acc_sensor: &[Vec3]) -> Result<(), Error> {
-        let phase = self.phase.ok_or(Error::NoPhase)?;
+    pub fn push_with_acc(&mut self, frame: &[Quat], acc_sensor: &[Vec3]) -> Result<(), CalibError> {
+        let phase = self.phase.ok_or(CalibError::NoPhase)?;
         if acc_sensor.len() != self.sensors.len() {
-            return Err(Error::WrongLength {
+            return Err(CalibError::WrongLength {
                 expected: self.sensors.len(),
                 got: acc_sensor.len(),
             });
@@ -294,7 +296,7 @@ impl Calibrator {
             .iter()
             .position(|a| !a.is_finite() || a.length_squared() == 0.0)
         {
-            return Err(Error::BadReading {
+            return Err(CalibError::BadReading {
                 sensor,
                 name: Some(self.sensors[sensor].name.clone()),
                 phase,
@@ -313,7 +315,7 @@ impl Calibrator {
 
     /// The worst angle between `up_glob` and gravity's up over the N-pose,
     /// degrees, if accelerometer data came with every N-pose frame.
-    pub(crate) fn up_against_gravity(&self, up_glob: Vec3) -> Result<Option<f32>, Error> {
+    pub(crate) fn up_against_gravity(&self, up_glob: Vec3) -> Result<Option<f32>, CalibError> {
         let n = self.sensors.len();
         let (frames, acc) = (&self.windows[0], &self.acc[0]);
         if n == 0 || acc.len() != frames.len() {
@@ -333,7 +335,7 @@ impl Calibrator {
             let mean = Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32);
             let angle = mean.angle_between(up_glob).to_degrees();
             if !(angle <= self.options.max_up_mismatch_deg) {
-                return Err(Error::UpMismatch {
+                return Err(CalibError::UpMismatch {
                     sensor: i,
                     name: self.sensors[i].name.clone(),
                     angle_deg: angle,
@@ -350,31 +352,32 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`Error::NoPhase`] before any [`begin`](Calibrator::begin);
-    /// [`Error::WrongLength`] for a frame without one quaternion per
-    /// sensor; [`Error::BadReading`] (naming the sensor, the phase and the
+    /// [`CalibError::NoPhase`] before any [`begin`](Calibrator::begin);
+    /// [`CalibError::WrongLength`] for a frame without one quaternion per
+    /// sensor; [`CalibError::BadReading`] (naming the sensor, the phase and the
     /// frame's index within it) for a non-finite or non-unit quaternion. A
     /// refused frame is not kept.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::CalibError;
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// cal.add_sensor("pelvis", Role::Reference)?;
     /// cal.begin(Phase::NPose);
     /// cal.push(&[Quat::IDENTITY])?;
     /// let bad = cal.push(&[Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)]);
-    /// assert!(matches!(bad, Err(Error::BadReading { sensor: 0, frame: 1, .. })));
+    /// assert!(matches!(bad, Err(CalibError::BadReading { sensor: 0, frame: 1, .. })));
     /// assert_eq!(cal.frames_in(Phase::NPose), 1); // the bad frame was not kept
-    /// # Ok::<(), Error>(())
+    /// # Ok::<(), CalibError>(())
     /// ```
-    pub fn push(&mut self, frame: &[Quat]) -> Result<(), Error> {
-        let phase = self.phase.ok_or(Error::NoPhase)?;
+    pub fn push(&mut self, frame: &[Quat]) -> Result<(), CalibError> {
+        let phase = self.phase.ok_or(CalibError::NoPhase)?;
         let n = self.sensors.len();
         if frame.len() != n {
-            return Err(Error::WrongLength {
+            return Err(CalibError::WrongLength {
                 expected: n,
                 got: frame.len(),
             });
@@ -387,7 +390,7 @@ impl Calibrator {
                 Ok(q) => window.push(q),
                 Err(fault) => {
                     window.truncate(start);
-                    return Err(Error::BadReading {
+                    return Err(CalibError::BadReading {
                         sensor,
                         name: Some(self.sensors[sensor].name.clone()),
                         phase,
@@ -456,13 +459,14 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`Error::NotStill`] for the first sensor that moved;
-    /// [`Error::EmptyPhase`] for a still phase without frames.
+    /// [`CalibError::NotStill`] for the first sensor that moved;
+    /// [`CalibError::EmptyPhase`] for a still phase without frames.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, Error, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::{CalibrationOptions, Calibrator, Phase, Quat, Role, Vec3};
+    /// use mimu_calib::CalibError;
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// cal.add_sensor("pelvis", Role::Reference)?;
@@ -474,10 +478,10 @@ impl Calibrator {
     /// for k in 0..50 {
     ///     cal.push(&[Quat::from_rotation_y(0.05 * k as f32)])?; // turning
     /// }
-    /// assert!(matches!(cal.check_still(Phase::NPose), Err(Error::NotStill { sensor: 0, .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(cal.check_still(Phase::NPose), Err(CalibError::NotStill { sensor: 0, .. })));
+    /// # Ok::<(), CalibError>(())
     /// ```
-    pub fn check_still(&self, phase: Phase) -> Result<(), Error> {
+    pub fn check_still(&self, phase: Phase) -> Result<(), CalibError> {
         let mut warnings = Vec::new();
         for (i, s) in self.sensors.iter().enumerate() {
             let checked = match phase {
@@ -516,15 +520,15 @@ impl Calibrator {
         phase: Phase,
         i: usize,
         warnings: &mut Vec<Warning>,
-    ) -> Result<(Quat, WindowStats), Error> {
+    ) -> Result<(Quat, WindowStats), CalibError> {
         let o = &self.options;
         let samples = self.column(phase, i);
         let (mean, stats) =
-            robust_mean(&samples, &o.outliers).ok_or(Error::EmptyPhase { phase })?;
+            robust_mean(&samples, &o.outliers).ok_or(CalibError::EmptyPhase { phase })?;
         let name = &self.sensors[i].name;
         // Written so that a NaN threshold refuses.
         if !(stats.rms_deg <= o.max_still_rms_deg) {
-            return Err(Error::NotStill {
+            return Err(CalibError::NotStill {
                 sensor: i,
                 name: name.clone(),
                 phase,
@@ -557,33 +561,33 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// - [`Error::NonFinite`] or [`Error::NotUnit`] for a bad `up_glob` (or
+    /// - [`CalibError::Fault`] for a bad `up_glob` (or
     ///   a bad `forward_in_reference` of [`Method::Static`]);
-    /// - [`Error::NoReference`]; [`Error::NoArm`] for [`Method::Paper`] and
+    /// - [`CalibError::NoReference`]; [`CalibError::NoArm`] for [`Method::Paper`] and
     ///   [`Method::Robust`] without an arm sensor;
-    /// - [`Error::EmptyPhase`] for an N-pose (any method) or a T-pose
+    /// - [`CalibError::EmptyPhase`] for an N-pose (any method) or a T-pose
     ///   ([`Method::Paper`], [`Method::Robust`]) without frames;
-    /// - [`Error::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
+    /// - [`CalibError::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
     ///   sensor whose N-pose, or (reference and arms) T-pose, spread exceeds
     ///   `options.max_still_rms_deg`;
-    /// - [`Error::ArmNotRaised`], [`Error::ArmAxisNearlyVertical`] for an
+    /// - [`CalibError::ArmNotRaised`], [`CalibError::ArmAxisNearlyVertical`] for an
     ///   arm raised too little or about a nearly vertical axis;
-    /// - [`Error::ArmsDisagree`] ([`Method::Robust`]) for arms more than
+    /// - [`CalibError::ArmsDisagree`] ([`Method::Robust`]) for arms more than
     ///   `options.max_arm_disagreement_deg` apart;
-    /// - [`Error::AxisNearlyVertical`] ([`Method::Static`]) for a reference
+    /// - [`CalibError::AxisNearlyVertical`] ([`Method::Static`]) for a reference
     ///   axis within `options.min_forward_from_vertical_deg` of vertical.
     ///
     /// # Example
     ///
     /// See [`Calibrator`].
-    pub fn finish(&self, method: Method) -> Result<Calibration, Error> {
+    pub fn finish(&self, method: Method) -> Result<Calibration, CalibError> {
         if method == Method::Imported {
-            return Err(Error::ImportedMethod);
+            return Err(CalibError::ImportedMethod);
         }
         let up_glob = try_unit_vec3(self.up_glob)?;
-        let reference = self.reference.ok_or(Error::NoReference)?;
+        let reference = self.reference.ok_or(CalibError::NoReference)?;
         if self.frames_in(Phase::NPose) == 0 {
-            return Err(Error::EmptyPhase {
+            return Err(CalibError::EmptyPhase {
                 phase: Phase::NPose,
             });
         }
@@ -599,10 +603,10 @@ impl Calibrator {
         let needs_arm = method.uses_arms();
         if needs_arm {
             if arms.is_empty() {
-                return Err(Error::NoArm);
+                return Err(CalibError::NoArm);
             }
             if self.frames_in(Phase::TPose) == 0 {
-                return Err(Error::EmptyPhase {
+                return Err(CalibError::EmptyPhase {
                     phase: Phase::TPose,
                 });
             }
@@ -614,27 +618,27 @@ impl Calibrator {
             Method::Static {
                 forward_in_reference,
             } => self.finish_static(up_glob, reference, forward_in_reference),
-            Method::Imported => Err(Error::ImportedMethod),
+            Method::Imported => Err(CalibError::ImportedMethod),
         }?;
         calibration.report.up_checked_deg = up_checked_deg;
         Ok(calibration)
     }
 
-    pub(crate) fn arm_error(&self, arm: usize, e: Error) -> Error {
+    pub(crate) fn arm_error(&self, arm: usize, e: CalibError) -> CalibError {
         let name = self.sensors[arm].name.clone();
         match e {
-            Error::InsufficientRotation {
+            CalibError::InsufficientRotation {
                 degrees,
                 min_degrees,
-            } => Error::ArmNotRaised {
+            } => CalibError::ArmNotRaised {
                 name,
                 degrees,
                 min_degrees,
             },
-            Error::AxisNearlyVertical {
+            CalibError::AxisNearlyVertical {
                 degrees_from_vertical,
                 min_degrees,
-            } => Error::ArmAxisNearlyVertical {
+            } => CalibError::ArmAxisNearlyVertical {
                 name,
                 degrees_from_vertical,
                 min_degrees,
@@ -685,7 +689,7 @@ impl Calibrator {
     pub(crate) fn npose_means(
         &self,
         warnings: &mut Vec<Warning>,
-    ) -> Result<(Vec<Quat>, Vec<SensorReport>), Error> {
+    ) -> Result<(Vec<Quat>, Vec<SensorReport>), CalibError> {
         let mut means = Vec::with_capacity(self.sensors.len());
         let mut reports = Vec::with_capacity(self.sensors.len());
         for (i, s) in self.sensors.iter().enumerate() {

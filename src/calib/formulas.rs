@@ -16,7 +16,8 @@
 
 use glam::{Mat3, Quat, Vec3};
 
-use crate::error::Error;
+use crate::calib::error::CalibError;
+use crate::math::rotation::Fault;
 use crate::rotation::{canonical, check_quat, check_unit_vec3, elevation_rad};
 use crate::{Side, math};
 
@@ -108,8 +109,8 @@ pub fn arm_rotation(glob_from_arm_n: Quat, glob_from_arm_t: Quat) -> Quat {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] or [`Error::NotUnit`] for a bad quaternion;
-/// [`Error::InsufficientRotation`] if `theta` is below
+/// [`CalibError::Fault`] for a bad quaternion;
+/// [`CalibError::InsufficientRotation`] if `theta` is below
 /// [`MIN_AXIS_ANGLE_DEG`].
 ///
 /// # Example
@@ -124,7 +125,7 @@ pub fn arm_rotation(glob_from_arm_n: Quat, glob_from_arm_t: Quat) -> Quat {
 /// assert!(axis.abs_diff_eq(Vec3::Z, 1e-5) && (angle - 2.0).abs() < 1e-3);
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), Error> {
+pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), CalibError> {
     rotation_axis_with_min(rotation, MIN_AXIS_ANGLE_DEG)
 }
 
@@ -143,13 +144,17 @@ pub fn rotation_axis(rotation: Quat) -> Result<(Vec3, f32), Error> {
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Error, Quat, formulas::rotation_axis_with_min};
+/// use mimu_calib::{Quat, formulas::rotation_axis_with_min};
+/// use mimu_calib::CalibError;
 ///
 /// let barely_raised = Quat::from_rotation_x(30f32.to_radians());
 /// let result = rotation_axis_with_min(barely_raised, 60.0);
-/// assert!(matches!(result, Err(Error::InsufficientRotation { min_degrees: 60.0, .. })));
+/// assert!(matches!(result, Err(CalibError::InsufficientRotation { min_degrees: 60.0, .. })));
 /// ```
-pub fn rotation_axis_with_min(rotation: Quat, min_angle_deg: f32) -> Result<(Vec3, f32), Error> {
+pub fn rotation_axis_with_min(
+    rotation: Quat,
+    min_angle_deg: f32,
+) -> Result<(Vec3, f32), CalibError> {
     let rotation = check_quat(rotation)?; // canonical
     let xyz = rotation.xyz();
     let sin_half = xyz.length();
@@ -165,7 +170,7 @@ pub fn rotation_axis_with_min(rotation: Quat, min_angle_deg: f32) -> Result<(Vec
     if angle.to_degrees() >= min_degrees {
         Ok((xyz / sin_half, angle))
     } else {
-        Err(Error::InsufficientRotation {
+        Err(CalibError::InsufficientRotation {
             degrees: angle.to_degrees(),
             min_degrees,
         })
@@ -218,9 +223,9 @@ pub fn forward_from_axis(axis_glob: Vec3, side: Side) -> Vec3 {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] for a non-finite input; [`Error::NotUnit`] if
-/// `up_glob` is not unit; [`Error::ZeroVector`] if `v_glob` is zero;
-/// [`Error::AxisNearlyVertical`] if `v_glob` is within
+/// [`CalibError::Fault`] ([`Fault::NonFinite`](crate::Fault::NonFinite)) for a non-finite input; [`CalibError::Fault`] ([`Fault::NotUnit`](crate::Fault::NotUnit)) if
+/// `up_glob` is not unit; [`CalibError::Fault`] ([`Fault::ZeroVector`](crate::Fault::ZeroVector)) if `v_glob` is zero;
+/// [`CalibError::AxisNearlyVertical`] if `v_glob` is within
 /// [`MIN_FROM_VERTICAL_DEG`] of `up_glob` or of `-up_glob`.
 ///
 /// # Example
@@ -232,7 +237,7 @@ pub fn forward_from_axis(axis_glob: Vec3, side: Side) -> Vec3 {
 /// assert!(x.abs_diff_eq(Vec3::X, 1e-6));
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn project_horizontal(v_glob: Vec3, up_glob: Vec3) -> Result<Vec3, Error> {
+pub fn project_horizontal(v_glob: Vec3, up_glob: Vec3) -> Result<Vec3, CalibError> {
     project_horizontal_with_min(v_glob, up_glob, MIN_FROM_VERTICAL_DEG)
 }
 
@@ -250,26 +255,27 @@ pub fn project_horizontal(v_glob: Vec3, up_glob: Vec3) -> Result<Vec3, Error> {
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Error, Vec3, formulas::project_horizontal_with_min};
+/// use mimu_calib::{Vec3, formulas::project_horizontal_with_min};
+/// use mimu_calib::CalibError;
 ///
 /// let steep = Vec3::new(1.0, 3.0, 0.0); // 18.4 degrees from vertical
 /// assert!(project_horizontal_with_min(steep, Vec3::Y, 10.0).is_ok());
 /// let result = project_horizontal_with_min(steep, Vec3::Y, 20.0);
-/// assert!(matches!(result, Err(Error::AxisNearlyVertical { .. })));
+/// assert!(matches!(result, Err(CalibError::AxisNearlyVertical { .. })));
 /// ```
 pub fn project_horizontal_with_min(
     v_glob: Vec3,
     up_glob: Vec3,
     min_from_vertical_deg: f32,
-) -> Result<Vec3, Error> {
+) -> Result<Vec3, CalibError> {
     let up_glob = check_unit_vec3(up_glob)?;
     if !v_glob.is_finite() {
-        return Err(Error::NonFinite);
+        return Err(CalibError::Fault(Fault::NonFinite));
     }
     // Scale first so that neither huge nor tiny vectors over- or underflow.
     let largest = v_glob.abs().max_element();
     if largest == 0.0 {
-        return Err(Error::ZeroVector);
+        return Err(CalibError::Fault(Fault::ZeroVector));
     }
     let v_glob = v_glob / largest;
     let degrees_from_vertical = 90.0 - elevation_rad(v_glob, up_glob).abs().to_degrees();
@@ -277,7 +283,7 @@ pub fn project_horizontal_with_min(
     if degrees_from_vertical >= min_from_vertical_deg {
         Ok((v_glob - up_glob * v_glob.dot(up_glob)).normalize())
     } else {
-        Err(Error::AxisNearlyVertical {
+        Err(CalibError::AxisNearlyVertical {
             degrees_from_vertical,
             min_degrees: min_from_vertical_deg,
         })
@@ -317,7 +323,7 @@ pub fn project_horizontal_with_min(
 /// assert!((glob_from_body * Vec3::Z).abs_diff_eq(Vec3::X, 1e-6)); // right: east
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn body_frame(forward_glob: Vec3, up_glob: Vec3) -> Result<Quat, Error> {
+pub fn body_frame(forward_glob: Vec3, up_glob: Vec3) -> Result<Quat, CalibError> {
     body_frame_with_min(forward_glob, up_glob, MIN_FROM_VERTICAL_DEG)
 }
 
@@ -342,7 +348,7 @@ pub fn body_frame_with_min(
     forward_glob: Vec3,
     up_glob: Vec3,
     min_from_vertical_deg: f32,
-) -> Result<Quat, Error> {
+) -> Result<Quat, CalibError> {
     let x_b = project_horizontal_with_min(forward_glob, up_glob, min_from_vertical_deg)?;
     // `up_glob` passed the unit check in the projection; normalise it as it did.
     let y_b = up_glob.normalize();

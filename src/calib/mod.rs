@@ -2,6 +2,8 @@
 //!
 //! | file | what |
 //! |---|---|
+//! | `error` | [`CalibError`], what goes wrong in a calibration |
+//! | `phase` | [`Side`](crate::Side) and [`Phase`](crate::Phase), the session's words |
 //! | `options` | [`Role`], [`Method`], [`CalibrationOptions`], [`MetaValue`] |
 //! | `calibrator` | the [`Calibrator`]: frames in, checked; `finish` |
 //! | `method/` | one file per method: `paper`, `robust`, `static` |
@@ -18,14 +20,17 @@
 
 pub(crate) mod calibration;
 pub(crate) mod calibrator;
+pub(crate) mod error;
 pub mod formulas;
 mod method;
 pub(crate) mod options;
 pub(crate) mod paper;
+pub(crate) mod phase;
 pub(crate) mod report;
 #[cfg(feature = "serde")]
 pub(crate) mod saved;
 
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
+pub use error::CalibError;
 pub use options::{CalibrationOptions, MetaValue, Metadata, Method, Role, SensorId};

@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::error::Error;
+use crate::calib::error::CalibError;
 use crate::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, rotation_axis_with_min, segment_offset,
     sensor_offset,
@@ -103,16 +103,16 @@ pub struct PaperCalibration {
 ///
 /// # Errors
 ///
-/// - [`Error::NonFinite`] or [`Error::NotUnit`] for a bad `up_glob` or a bad
+/// - [`CalibError::Fault`] for a bad `up_glob` or a bad
 ///   `seg_from_body_n` entry;
-/// - [`Error::BadReading`] for a bad reading, naming the sensor and the
+/// - [`CalibError::BadReading`] for a bad reading, naming the sensor and the
 ///   phase ([`Phase::NPose`] or [`Phase::TPose`], frame 0);
-/// - [`Error::NoSuchSensor`] if `arm.sensor` is out of range;
-/// - [`Error::WrongLength`] if `seg_from_body_n` has another length than
+/// - [`CalibError::NoSuchSensor`] if `arm.sensor` is out of range;
+/// - [`CalibError::WrongLength`] if `seg_from_body_n` has another length than
 ///   `glob_from_sensor_n`;
-/// - [`Error::InsufficientRotation`] if the arm turned less than
+/// - [`CalibError::InsufficientRotation`] if the arm turned less than
 ///   `options.min_arm_rotation_deg`;
-/// - [`Error::AxisNearlyVertical`] if the arm's axis is within
+/// - [`CalibError::AxisNearlyVertical`] if the arm's axis is within
 ///   `options.min_axis_from_vertical_deg` of vertical.
 ///
 /// # Example
@@ -142,11 +142,11 @@ pub fn paper_calibration(
     glob_from_sensor_n: &[Quat],
     seg_from_body_n: Option<&[Quat]>,
     options: &PaperOptions,
-) -> Result<PaperCalibration, Error> {
+) -> Result<PaperCalibration, CalibError> {
     let up_glob = check_unit_vec3(up_glob)?;
     let n_sensors = glob_from_sensor_n.len();
     if arm.sensor >= n_sensors {
-        return Err(Error::NoSuchSensor {
+        return Err(CalibError::NoSuchSensor {
             sensor: arm.sensor,
             n_sensors,
         });
@@ -154,13 +154,13 @@ pub fn paper_calibration(
     if let Some(s) = seg_from_body_n
         && s.len() != n_sensors
     {
-        return Err(Error::WrongLength {
+        return Err(CalibError::WrongLength {
             expected: n_sensors,
             got: s.len(),
         });
     }
     let reading = |sensor: usize, phase: Phase, q: Quat| {
-        check_quat(q).map_err(|fault| Error::BadReading {
+        check_quat(q).map_err(|fault| CalibError::BadReading {
             sensor,
             name: None,
             phase,
@@ -195,7 +195,7 @@ pub fn paper_calibration(
             };
             Ok(segment_offset(seg_from_body, body_from_i))
         })
-        .collect::<Result<Vec<_>, Error>>()?;
+        .collect::<Result<Vec<_>, CalibError>>()?;
     Ok(PaperCalibration {
         glob_from_body_n,
         body_from_sensor,

@@ -14,9 +14,9 @@ use serde::de::{self, MapAccess, SeqAccess, Visitor};
 use serde::ser::SerializeStruct;
 
 use crate::calib::calibration::{check_up, checked_sensors};
+use crate::calib::error::CalibError;
+use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, FORMAT_VERSION, Metadata, Role};
-use crate::error::Error;
-use crate::report::CalibrationReport;
 use crate::rotation::{check_quat, check_unit_vec3};
 
 /// How a value was written in the file.
@@ -184,6 +184,22 @@ pub(crate) struct SavedCalibration {
     metadata: Metadata,
 }
 
+// `Calibration` is saved and loaded as the document: its serde impls, by
+// way of `SavedCalibration` (what `#[serde(into, try_from)]` would write,
+// kept here so that the calibration does not import its saved form).
+impl serde::Serialize for Calibration {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        SavedCalibration::from(self.clone()).serialize(serializer)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Calibration {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let saved = SavedCalibration::deserialize(deserializer)?;
+        Self::try_from(saved).map_err(de::Error::custom)
+    }
+}
+
 impl From<Calibration> for SavedCalibration {
     fn from(c: Calibration) -> Self {
         Self {
@@ -207,15 +223,15 @@ impl From<Calibration> for SavedCalibration {
     }
 }
 
-fn bad(reason: impl Into<String>) -> Error {
-    Error::BadSavedCalibration {
+fn bad(reason: impl Into<String>) -> CalibError {
+    CalibError::BadSavedCalibration {
         reason: reason.into(),
     }
 }
 
-fn saved_quat(what: impl Fn() -> String, q: SavedQuat, version: u32) -> Result<Quat, Error> {
+fn saved_quat(what: impl Fn() -> String, q: SavedQuat, version: u32) -> Result<Quat, CalibError> {
     check_form(&what, q.form, version)?;
-    check_quat(q.q).map_err(|fault| Error::BadSavedValue {
+    check_quat(q.q).map_err(|fault| CalibError::BadSavedValue {
         what: what(),
         fault,
     })
@@ -223,7 +239,7 @@ fn saved_quat(what: impl Fn() -> String, q: SavedQuat, version: u32) -> Result<Q
 
 /// Version 2 writes named components: a bare array there is refused, so
 /// that `[1, 0, 0, 0]` written by hand cannot be read in the wrong order.
-fn check_form(what: &impl Fn() -> String, form: Form, version: u32) -> Result<(), Error> {
+fn check_form(what: &impl Fn() -> String, form: Form, version: u32) -> Result<(), CalibError> {
     match (version, form) {
         (1, Form::Named) | (2.., Form::Array) => Err(bad(format!(
             "{}: format version {version} writes {}",
@@ -239,18 +255,18 @@ fn check_form(what: &impl Fn() -> String, form: Form, version: u32) -> Result<()
 }
 
 impl TryFrom<SavedCalibration> for Calibration {
-    type Error = Error;
+    type Error = CalibError;
 
-    fn try_from(s: SavedCalibration) -> Result<Self, Error> {
+    fn try_from(s: SavedCalibration) -> Result<Self, CalibError> {
         let version = s.format_version;
         if !(1..=FORMAT_VERSION).contains(&version) {
-            return Err(Error::UnsupportedFormatVersion {
+            return Err(CalibError::UnsupportedFormatVersion {
                 found: version,
                 supported: FORMAT_VERSION,
             });
         }
         check_form(&|| String::from("up_glob"), s.up_glob.form, version)?;
-        let up_glob = check_unit_vec3(s.up_glob.v).map_err(|fault| Error::BadSavedValue {
+        let up_glob = check_unit_vec3(s.up_glob.v).map_err(|fault| CalibError::BadSavedValue {
             what: "up_glob".into(),
             fault,
         })?;
@@ -297,17 +313,18 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::BadSavedFile`] (with the line and column) for text that is
+    /// [`CalibError::BadSavedFile`] (with the line and column) for text that is
     /// not JSON of the right shape: a missing or unknown field, a wrong
     /// type; then the crate's own variants for what does not fit:
-    /// [`Error::UnsupportedFormatVersion`], [`Error::BadSavedValue`],
-    /// [`Error::BadSavedCalibration`], [`Error::DuplicateSensor`],
-    /// [`Error::DuplicateReference`], [`Error::NoReference`].
+    /// [`CalibError::UnsupportedFormatVersion`], [`CalibError::BadSavedValue`],
+    /// [`CalibError::BadSavedCalibration`], [`CalibError::DuplicateSensor`],
+    /// [`CalibError::DuplicateReference`], [`CalibError::NoReference`].
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Calibration, Error};
+    /// use mimu_calib::{Calibration};
+    /// use mimu_calib::CalibError;
     ///
     /// let text = r#"{"format_version": 2, "up_glob": {"x": 0, "y": 1, "z": 0},
     ///   "glob_from_body_n": {"w": 1, "x": 0, "y": 0, "z": 0}, "reference": "pelvis",
@@ -318,17 +335,17 @@ impl Calibration {
     /// let cal = Calibration::from_json(text)?; // written by hand: no report
     /// assert_eq!(cal.sensors()[0].seg_from_sensor.x, 0.8);
     /// let typo = text.replace("\"sensors\"", "\"sensers\"");
-    /// assert!(matches!(Calibration::from_json(&typo), Err(Error::BadSavedFile { line: 3, .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(Calibration::from_json(&typo), Err(CalibError::BadSavedFile { line: 3, .. })));
+    /// # Ok::<(), CalibError>(())
     /// ```
-    pub fn from_json(text: &str) -> Result<Self, Error> {
+    pub fn from_json(text: &str) -> Result<Self, CalibError> {
         let saved: SavedCalibration = serde_json::from_str(text).map_err(|e| {
             let full = alloc::string::ToString::to_string(&e);
             let reason = full
                 .rfind(" at line ")
                 .map_or(full.as_str(), |at| &full[..at])
                 .into();
-            Error::BadSavedFile {
+            CalibError::BadSavedFile {
                 line: e.line(),
                 column: e.column(),
                 reason,
@@ -342,7 +359,7 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`Error::BadSavedCalibration`] if the serialiser fails (it does not
+    /// [`CalibError::BadSavedCalibration`] if the serialiser fails (it does not
     /// for a calibration of this crate).
     ///
     /// # Example
@@ -357,7 +374,7 @@ impl Calibration {
     /// assert_eq!(Calibration::from_json(&text)?, cal);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn to_json(&self) -> Result<String, Error> {
+    pub fn to_json(&self) -> Result<String, CalibError> {
         serde_json::to_string_pretty(&SavedCalibration::from(self.clone()))
             .map_err(|e| bad(alloc::string::ToString::to_string(&e)))
     }

@@ -19,12 +19,14 @@
 //! calibration pose, flexion positive), not the signs of any OpenSim
 //! model's coordinates.
 
-use alloc::string::{String, ToString};
+use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::{self, Write};
 
+use crate::body::error::SkeletonError;
 use crate::calib::Calibration;
 use crate::error::Error;
+use crate::formats::FileError;
 use crate::joints::{AnkleAngles, CardanAngles, LowerBodyAngles, ShoulderAngles, TenLinkAngles};
 use crate::skeleton::{Rig, Skeleton, SkeletonPose};
 
@@ -82,7 +84,7 @@ pub trait AngleRow: Sized {
     /// # Errors
     ///
     /// As the type's own `from_pose`.
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error>;
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError>;
 }
 
 impl AngleRow for TenLinkAngles {
@@ -98,7 +100,7 @@ impl AngleRow for TenLinkAngles {
         c
     }
 
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error> {
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError> {
         Self::from_pose(skeleton, pose)
     }
 
@@ -129,7 +131,7 @@ impl AngleRow for LowerBodyAngles {
         c
     }
 
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, Error> {
+    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError> {
         Self::from_pose(skeleton, pose)
     }
 
@@ -147,10 +149,8 @@ impl AngleRow for LowerBodyAngles {
     }
 }
 
-fn io(e: fmt::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
+fn io(e: fmt::Error) -> FileError {
+    FileError::from(e)
 }
 
 impl AngleTable {
@@ -224,7 +224,7 @@ impl AngleTable {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorsMismatch`] (both lists) unless the recording has
+    /// [`FileError::SensorsMismatch`] (both lists) unless the recording has
     /// exactly the calibration's sensors; then as
     /// [`AngleTable::of_frames`].
     ///
@@ -262,29 +262,29 @@ impl AngleTable {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`] (naming the row it would be) for a time that
+    /// [`FileError::BadCsvLine`] (naming the row it would be) for a time that
     /// is not finite or not after the last row's, or a value that is not
-    /// finite; [`Error::WrongLength`] for a row of another length.
+    /// finite; [`FileError::WrongLength`] for a row of another length.
     ///
     /// # Example
     ///
     /// See [`AngleTable::write_mot`].
-    pub fn push_row(&mut self, t_s: f64, values: Vec<f32>) -> Result<(), Error> {
+    pub fn push_row(&mut self, t_s: f64, values: Vec<f32>) -> Result<(), FileError> {
         let line = self.rows.len() + 2;
         if values.len() != self.columns.len() {
-            return Err(Error::WrongLength {
+            return Err(FileError::WrongLength {
                 expected: self.columns.len(),
                 got: values.len(),
             });
         }
         if !t_s.is_finite() || self.rows.last().is_some_and(|(t, _)| !(t_s > *t)) {
-            return Err(Error::BadCsvLine {
+            return Err(FileError::BadCsvLine {
                 line,
                 reason: alloc::format!("time {t_s} is not finite or not after the last row's"),
             });
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(Error::BadCsvLine {
+            return Err(FileError::BadCsvLine {
                 line,
                 reason: alloc::format!("{} at {t_s} is not finite", self.columns[i]),
             });
@@ -298,8 +298,8 @@ impl AngleTable {
     /// # Errors
     ///
     /// As [`AngleTable::push_row`] (a table of other columns is
-    /// [`Error::WrongLength`]).
-    pub fn push<R: AngleRow>(&mut self, t_s: f64, angles: &R) -> Result<(), Error> {
+    /// [`FileError::WrongLength`]).
+    pub fn push<R: AngleRow>(&mut self, t_s: f64, angles: &R) -> Result<(), FileError> {
         self.push_row(t_s, angles.values())
     }
 
@@ -308,7 +308,7 @@ impl AngleTable {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if `out` fails.
+    /// [`FileError::Io`] if `out` fails.
     ///
     /// # Example
     ///
@@ -322,7 +322,7 @@ impl AngleTable {
     /// assert_eq!(csv, "t_s,knee_flexion_deg\n0,5.5\n");
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn write_csv(&self, out: &mut impl Write) -> Result<(), Error> {
+    pub fn write_csv(&self, out: &mut impl Write) -> Result<(), FileError> {
         out.write_str("t_s").map_err(io)?;
         for c in &self.columns {
             write!(out, ",{c}").map_err(io)?;
@@ -343,7 +343,7 @@ impl AngleTable {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if `out` fails.
+    /// [`FileError::Io`] if `out` fails.
     ///
     /// # Example
     ///
@@ -359,7 +359,7 @@ impl AngleTable {
     ///                  time\tr_knee_flexion\n0\t5.5\n0.01\t6\n");
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn write_mot(&self, out: &mut impl Write, name: &str) -> Result<(), Error> {
+    pub fn write_mot(&self, out: &mut impl Write, name: &str) -> Result<(), FileError> {
         writeln!(out, "{}", name.lines().next().unwrap_or("angles")).map_err(io)?;
         writeln!(out, "version=1").map_err(io)?;
         writeln!(out, "nRows={}", self.rows.len()).map_err(io)?;

@@ -389,7 +389,7 @@ impl BvhWriter {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`](crate::Error::Io) if `out` fails; whatever
+    /// [`FileError::Io`](crate::formats::FileError::Io) if `out` fails; whatever
     /// [`Calibration::apply`](crate::Calibration::apply) or
     /// [`Rig::solve`](crate::skeleton::Rig::solve) refuse.
     ///
@@ -418,9 +418,7 @@ impl BvhWriter {
         frames: &[(f64, Vec<Quat>)],
         root_m: glam::Vec3,
     ) -> Result<(), crate::Error> {
-        let io = |e: fmt::Error| crate::Error::Io {
-            reason: alloc::string::ToString::to_string(&e),
-        };
+        let io = crate::formats::FileError::from;
         // the frame time from the frames' own spacing
         #[allow(clippy::cast_possible_truncation)]
         let frame_time_s = match (frames.first(), frames.last()) {
@@ -450,7 +448,7 @@ impl BvhWriter {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorsMismatch`](crate::Error::SensorsMismatch) (both
+    /// [`FileError::SensorsMismatch`](crate::formats::FileError::SensorsMismatch) (both
     /// lists) unless the recording has exactly the calibration's sensors;
     /// then as [`BvhWriter::write_animation`].
     ///

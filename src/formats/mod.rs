@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
+//! | `error` | [`FileError`], what goes wrong reading or writing, with the `io::Error` kept | in and out |
 //! | `open` | any supported recording by its path: the layout detected, the file named in every error; feature `csv` | in |
 //! | `recording` | recordings of named sensors' orientations (and optionally accelerations), feature `std`; in the crate's CSV, `t_s,sensor,w,x,y,z`, both layouts, and streamed to disk as they arrive, feature `csv` | in and out |
 //! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `std` | in and out |
@@ -21,6 +22,7 @@
 
 pub mod angles;
 pub mod bvh;
+mod error;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod open;
@@ -36,3 +38,8 @@ pub mod ximu3;
 #[cfg(feature = "std")]
 #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
 pub mod xsens;
+
+pub use error::FileError;
+#[cfg(feature = "std")]
+#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
+pub use error::IoSource;

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::string::{String, ToString};
 use std::vec::Vec;
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::formats::recording::{Incomplete, Recorder, Recording, SampleReader};
 use crate::math::resample::ResampleOptions;
 
@@ -48,12 +48,12 @@ impl OpenOptions {
 }
 
 /// `error`, naming the file `path` unless its message already does.
-fn named(path: &Path, error: Error) -> Error {
+fn named(path: &Path, error: FileError) -> FileError {
     let name = path.display().to_string();
     if error.to_string().contains(&name) {
         error
     } else {
-        Error::InFile {
+        FileError::InFile {
             path: name,
             error: std::boxed::Box::new(error),
         }
@@ -61,10 +61,8 @@ fn named(path: &Path, error: Error) -> Error {
 }
 
 /// An I/O error on `path`, named.
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        reason: format!("{}: {e}", path.display()),
-    }
+fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
+    move |e| FileError::io(format!("{}: {e}", path.display()), e)
 }
 
 /// The rate of samples at `times_s` (seconds, in order): one over their
@@ -101,8 +99,8 @@ pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::Io`] naming the path when it cannot be read;
-/// [`Error::InFile`] naming the file around the reader's own error (a
+/// [`FileError::Io`] naming the path when it cannot be read;
+/// [`FileError::InFile`] naming the file around the reader's own error (a
 /// malformed line, a quaternion the crate's rule refuses, ...); the same
 /// for a path of an unknown kind, a folder that is neither layout, Xsens
 /// exports of which none says its rate, or a recording without a complete
@@ -121,7 +119,7 @@ pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
 /// assert_eq!(ximu3.sensors.len(), 7);
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
     std::fs::metadata(path).map_err(io(path))?;
     let recording = if path.is_dir() {
         open_dir(path, options)?
@@ -142,7 +140,7 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
             other => {
                 return Err(named(
                     path,
-                    Error::UnknownName {
+                    FileError::UnknownName {
                         name: other.into(),
                         known: "kinds of recording are .csv, .sto, or a folder".into(),
                     },
@@ -151,13 +149,13 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
         }
     };
     if recording.frames.is_empty() {
-        return Err(named(path, Error::NoFrames));
+        return Err(named(path, FileError::NoFrames));
     }
     Ok(recording)
 }
 
 /// A folder: Xsens exports, else an x-IMU3 log.
-fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
     let data = if path.join("IMUData").is_dir() {
         path.join("IMUData")
     } else {
@@ -190,7 +188,7 @@ fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
 /// The crate's CSV: shared timestamps, or (when most frames would be
 /// incomplete) each sensor on its own clock, resampled at its rate; its
 /// phases file where there is one.
-fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
+fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
     let file = || std::fs::File::open(path).map_err(io(path));
     let shared =
         Recording::read_samples_with(file()?, Incomplete::Drop).map_err(|e| named(path, e))?;
@@ -231,7 +229,7 @@ fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, Error> {
 
 /// Xsens exports in `data`, combined by OpenSense's mapping file, or named
 /// by their device ids without one.
-fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, Error> {
+fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, FileError> {
     use crate::formats::xsens::{combine, read_xsens_txt};
     // (file, sensor name)
     let mut named_files: Vec<(PathBuf, String)> = Vec::new();
@@ -253,7 +251,7 @@ fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, Error> {
         Some(xml_path) => {
             return Err(named(
                 xml_path,
-                Error::UnknownName {
+                FileError::UnknownName {
                     name: xml_path.display().to_string(),
                     known: "mapping files are read with the `xml` feature, not on in this build"
                         .into(),
@@ -291,14 +289,14 @@ fn open_xsens(data: &Path, xml: Option<&Path>) -> Result<Recording, Error> {
         rate = rate.or(x.rate_hz);
         files.push((name.as_str(), x));
     }
-    let rate = rate.ok_or_else(|| named(data, Error::NoRate))?;
+    let rate = rate.ok_or_else(|| named(data, FileError::NoRate))?;
     let mut recording = combine(&files, rate).map_err(|e| named(data, e))?;
     recording.notes.extend(notes);
     Ok(recording)
 }
 
 /// An x-IMU3 log's rate: its first device's ([`rate_hz`]).
-fn ximu3_rate(dir: &Path) -> Result<f64, Error> {
+fn ximu3_rate(dir: &Path) -> Result<f64, FileError> {
     let mut folders: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(io(dir))?
         .filter_map(Result::ok)
@@ -307,7 +305,7 @@ fn ximu3_rate(dir: &Path) -> Result<f64, Error> {
         .collect();
     folders.sort();
     let Some(first) = folders.first() else {
-        return Err(named(dir, Error::UnknownLayout));
+        return Err(named(dir, FileError::UnknownLayout));
     };
     let path = first.join("Quaternion.csv");
     let text = std::fs::read_to_string(&path).map_err(io(&path))?;

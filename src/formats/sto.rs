@@ -24,12 +24,12 @@ use std::vec::Vec;
 
 use glam::Quat;
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
 use crate::rotation::check_recorded_quat;
 
-fn bad(line: usize, reason: impl ToString) -> Error {
-    Error::BadCsvLine {
+fn bad(line: usize, reason: impl ToString) -> FileError {
+    FileError::BadCsvLine {
         line,
         reason: reason.to_string(),
     }
@@ -51,12 +51,12 @@ pub struct StoHeader {
 ///
 /// # Errors
 ///
-/// [`Error::BadCsvLine`] naming the line for: no `endheader`, a
+/// [`FileError::BadCsvLine`] naming the line for: no `endheader`, a
 /// `DataType` other than `Quaternion`, a `DataRate` that is not a positive,
 /// finite number, a column line that does not start with `time`, a column
 /// without a name or with another's, a row of another width, a cell that
 /// is not four numbers or not a quaternion by the crate's rule (finite,
-/// unit; it is normalised), or a time that does not increase; [`Error::Io`]
+/// unit; it is normalised), or a time that does not increase; [`FileError::Io`]
 /// if reading fails.
 ///
 /// # Example
@@ -70,17 +70,15 @@ pub struct StoHeader {
 /// assert_eq!(r.frames[1].1[0].x, 0.8); // w first in the file
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
+pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), FileError> {
     let mut reader = std::io::BufReader::new(input);
     let mut header = StoHeader::default();
     let mut text = String::new();
     let mut line = 0usize;
     // one line at a time, with whether it ended in a newline
-    let mut next = |text: &mut String| -> Result<Option<bool>, Error> {
+    let mut next = |text: &mut String| -> Result<Option<bool>, FileError> {
         text.clear();
-        let n = reader.read_line(text).map_err(|e| Error::Io {
-            reason: e.to_string(),
-        })?;
+        let n = reader.read_line(text).map_err(FileError::from)?;
         if n == 0 {
             return Ok(None);
         }
@@ -216,7 +214,7 @@ pub fn read_sto(input: impl Read) -> Result<(StoHeader, Recording), Error> {
 /// # Errors
 ///
 /// Whatever [`Recording::check`] refuses (nothing is written then);
-/// [`Error::Io`] if `out` fails.
+/// [`FileError::Io`] if `out` fails.
 ///
 /// # Example
 ///
@@ -234,12 +232,10 @@ pub fn write_sto(
     out: &mut impl core::fmt::Write,
     recording: &Recording,
     data_rate_hz: f64,
-) -> Result<(), Error> {
+) -> Result<(), FileError> {
     use core::fmt::Write as _;
     recording.check()?;
-    let io = |e: core::fmt::Error| Error::Io {
-        reason: e.to_string(),
-    };
+    let io = FileError::from;
     let mut text = String::new();
     writeln!(text).map_err(io)?;
     writeln!(text, "DataRate={data_rate_hz:.6}").map_err(io)?;

@@ -27,7 +27,7 @@ use std::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
 use crate::math::resample::{Pushed, ResampleOptions, Resampler};
 use crate::rotation::check_recorded_quat;
@@ -94,8 +94,8 @@ fn unique_names<'a>(folders: impl Iterator<Item = &'a str> + Clone) -> Vec<Strin
         .collect()
 }
 
-fn bad(line: usize, file: &Path, reason: impl ToString) -> Error {
-    Error::BadCsvLine {
+fn bad(line: usize, file: &Path, reason: impl ToString) -> FileError {
+    FileError::BadCsvLine {
         line,
         reason: std::format!("{}: {}", file.display(), reason.to_string()),
     }
@@ -108,12 +108,12 @@ fn bad(line: usize, file: &Path, reason: impl ToString) -> Error {
 ///
 /// # Errors
 ///
-/// [`Error::Io`] if `dir` cannot be listed or a file read;
-/// [`Error::BadCsvLine`] (naming the file and line) for a device folder
+/// [`FileError::Io`] if `dir` cannot be listed or a file read;
+/// [`FileError::BadCsvLine`] (naming the file and line) for a device folder
 /// without `Quaternion.csv`, a wrong header, a malformed row, a quaternion
 /// the crate's rule refuses (not finite or not unit), a timestamp repeated,
 /// or no samples; line 1 for a rate that is not positive and finite;
-/// [`Error::SpanTooLong`] for timestamps that span far more frames than the
+/// [`FileError::SpanTooLong`] for timestamps that span far more frames than the
 /// samples can fill.
 ///
 /// # Example
@@ -132,10 +132,8 @@ pub fn read_ximu3_dir(
     dir: &Path,
     rate_hz: f64,
     options: ResampleOptions,
-) -> Result<Recording, Error> {
-    let io = |e: std::io::Error| Error::Io {
-        reason: std::format!("{}: {e}", dir.display()),
-    };
+) -> Result<Recording, FileError> {
+    let io = |e: std::io::Error| FileError::io(std::format!("{}: {e}", dir.display()), e);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(bad(
             1,
@@ -221,7 +219,7 @@ pub fn read_ximu3_dir(
     }
     rec.sensors = unique_names(folders.iter().map(|(folder, _)| folder.as_str()));
     if let Some((j, k)) = repeated_name(rec.sensors.iter().map(String::as_str)) {
-        return Err(Error::DuplicateSensor {
+        return Err(FileError::DuplicateSensor {
             name: std::format!(
                 "{} (folders {:?} and {:?})",
                 rec.sensors[k],
@@ -246,7 +244,7 @@ pub fn read_ximu3_dir(
 /// A device's accelerometer readings from its `Inertial.csv` (timestamp in
 /// microseconds, `Accelerometer X (g)`, `Y`, `Z` found by name); `None`
 /// where the device has no such file.
-fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, Error> {
+fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError> {
     let text = match std::fs::read_to_string(file) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),

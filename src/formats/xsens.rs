@@ -23,12 +23,12 @@ use std::vec::Vec;
 
 use glam::{Mat3, Quat, Vec3};
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
 use crate::rotation::{canonical, check_recorded_quat};
 
-fn bad(line: usize, reason: impl ToString) -> Error {
-    Error::BadCsvLine {
+fn bad(line: usize, reason: impl ToString) -> FileError {
+    FileError::BadCsvLine {
         line,
         reason: reason.to_string(),
     }
@@ -59,12 +59,12 @@ enum Orientation {
 ///
 /// # Errors
 ///
-/// [`Error::BadCsvLine`] naming the line for: no column line, no
+/// [`FileError::BadCsvLine`] naming the line for: no column line, no
 /// `PacketCounter`, no orientation columns, a row of another width, a
 /// number that does not parse, a quaternion that the crate's rule refuses
 /// (not finite, or not unit; it is normalised), a matrix that is not a
 /// rotation, a counter that goes back or is above 65535 (it has 16 bits),
-/// an update rate that is not a positive, finite number; [`Error::Io`] if
+/// an update rate that is not a positive, finite number; [`FileError::Io`] if
 /// reading fails.
 ///
 /// # Example
@@ -78,7 +78,7 @@ enum Orientation {
 /// assert_eq!(x.glob_from_sensor[1].x, 0.8);
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
+pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
     let reader = std::io::BufReader::new(input);
     let mut out = XsensText::default();
     let mut columns: Option<(usize, usize, Orientation, Option<[usize; 3]>)> = None;
@@ -86,9 +86,7 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
     let mut wraps = 0u64;
     for (k, text) in reader.lines().enumerate() {
         let line = k + 1;
-        let text = text.map_err(|e| Error::Io {
-            reason: e.to_string(),
-        })?;
+        let text = text.map_err(FileError::from)?;
         let text = text.trim_end_matches('\r');
         if let Some(comment) = text.strip_prefix("//") {
             if let Some(rate) = comment.trim().strip_prefix("Update Rate:") {
@@ -148,7 +146,7 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
                 std::format!("{} fields, expected {width}", fields.len()),
             ));
         }
-        let number = |i: usize| -> Result<f32, Error> {
+        let number = |i: usize| -> Result<f32, FileError> {
             let f = fields[i].trim();
             let v: f32 = f.parse().map_err(|_| {
                 bad(
@@ -225,8 +223,8 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
 ///
 /// # Errors
 ///
-/// [`Error::BadCsvLine`] (line 1) for a rate that is not positive and
-/// finite, or no sensors; [`Error::DuplicateSensor`] for a name given
+/// [`FileError::BadCsvLine`] (line 1) for a rate that is not positive and
+/// finite, or no sensors; [`FileError::DuplicateSensor`] for a name given
 /// twice (or empty).
 ///
 /// # Example
@@ -240,7 +238,7 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, Error> {
 /// assert_eq!((r.frames.len(), r.dropped_frames, r.frames[1].0), (2, 1, 0.01));
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording, Error> {
+pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording, FileError> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) || sensors.is_empty() {
         return Err(bad(
             1,
@@ -252,7 +250,7 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
         .position(|(n, _)| n.is_empty())
         .or_else(|| repeated_name(sensors.iter().map(|(n, _)| *n)).map(|(_, k)| k))
     {
-        return Err(Error::DuplicateSensor {
+        return Err(FileError::DuplicateSensor {
             name: sensors[k].0.to_string(),
         });
     }
@@ -314,7 +312,7 @@ pub struct ImuMappings {
 ///
 /// # Errors
 ///
-/// [`Error::BadCsvLine`] naming the line for XML that does not parse, an
+/// [`FileError::BadCsvLine`] naming the line for XML that does not parse, an
 /// `ExperimentalSensor` without a `name` or a `name_in_model`, a sensor
 /// or a `name_in_model` given twice, or no `trial_prefix`.
 ///
@@ -333,7 +331,7 @@ pub struct ImuMappings {
 /// ```
 #[cfg(feature = "xml")]
 #[cfg_attr(docsrs, doc(cfg(feature = "xml")))]
-pub fn read_imu_mappings(xml: &str) -> Result<ImuMappings, Error> {
+pub fn read_imu_mappings(xml: &str) -> Result<ImuMappings, FileError> {
     use quick_xml::events::Event;
     let line_at = |pos: u64| {
         let pos = usize::try_from(pos).unwrap_or(usize::MAX).min(xml.len());

@@ -61,7 +61,6 @@
 //! years: exact in `f64`), so no arithmetic here can overflow; a round trip
 //! longer than [`ClockOptions::max_round_trip_us`] is refused.
 
-use crate::error::Error;
 use crate::live::LiveError;
 
 /// The largest timestamp accepted, microseconds: 2^53, so that every time
@@ -82,34 +81,7 @@ pub struct Exchange {
     pub host_receive_us: i64,
 }
 
-/// Why an [`Exchange`] is refused.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[non_exhaustive]
-pub enum ExchangeFault {
-    /// A timestamp is negative or above [`MAX_TIME_US`].
-    OutOfRange,
-    /// The response arrived before the request left (`t4 < t1`).
-    ResponseBeforeRequest,
-    /// The board answered before it received the request (`t3 < t2`).
-    AnsweredBeforeReceived,
-    /// The board's time exceeds the round trip (`δ < 0`).
-    NegativeDelay,
-    /// The round trip `t4 - t1` is longer than the options allow.
-    RoundTripTooLong,
-}
-
-impl core::fmt::Display for ExchangeFault {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            Self::OutOfRange => "a timestamp is negative or above 2^53 us",
-            Self::ResponseBeforeRequest => "the response arrived before the request left",
-            Self::AnsweredBeforeReceived => "the board answered before it received the request",
-            Self::NegativeDelay => "the board's time exceeds the round trip",
-            Self::RoundTripTooLong => "the round trip is too long",
-        })
-    }
-}
+pub use crate::live::error::ExchangeFault;
 
 impl Exchange {
     /// Checks the timestamps; see [`ExchangeFault`].
@@ -401,7 +373,7 @@ impl<const N: usize> ClockSync<N> {
     ///
     /// # Errors
     ///
-    /// [`LiveError::BadExchange`] (inside [`Error::Live`]) for timestamps
+    /// [`LiveError::BadExchange`] for timestamps
     /// that cannot be, are out of range, or a round trip too long; see
     /// [`Exchange::check`]. The filter is unchanged.
     ///
@@ -421,9 +393,9 @@ impl<const N: usize> ClockSync<N> {
     /// assert_eq!(sync.steps(), 1);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn push(&mut self, e: Exchange) -> Result<Update, Error> {
+    pub fn push(&mut self, e: Exchange) -> Result<Update, LiveError> {
         e.check(self.options.max_round_trip_us)
-            .map_err(|fault| Error::Live(LiveError::BadExchange { fault }))?;
+            .map_err(|fault| LiveError::BadExchange { fault })?;
         let mut update = Update::Kept;
         if let Some(est) = self.current {
             let t = e.host_mid_us();

@@ -10,7 +10,6 @@
 
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
-use std::string::ToString;
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
@@ -21,10 +20,8 @@ use crate::live::receiver::{BoardStatus, Frame, Receiver, ReceiverOptions};
 use crate::live::wire::Key;
 use crate::live::wire::MAX_PACKET;
 
-fn io(e: &std::io::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
+fn io(e: std::io::Error) -> Error {
+    Error::File(crate::formats::FileError::from(e))
 }
 
 /// Whether a socket error is one to retry or ignore rather than report.
@@ -92,7 +89,7 @@ impl Host {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if the socket cannot be bound; whatever
+    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket cannot be bound; whatever
     /// [`Receiver::new`] refuses.
     ///
     /// # Example
@@ -107,7 +104,7 @@ impl Host {
     /// ```
     pub fn bind(addr: &str, board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
         let receiver = Receiver::new(board_ids, options)?;
-        let socket = UdpSocket::bind(addr).map_err(|e| io(&e))?;
+        let socket = UdpSocket::bind(addr).map_err(io)?;
         Ok(Self {
             socket,
             epoch: Instant::now(),
@@ -121,13 +118,13 @@ impl Host {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`].
+    /// [`FileError::Io`](crate::formats::FileError::Io).
     ///
     /// # Example
     ///
     /// See [`Host::bind`].
     pub fn local_addr(&self) -> Result<SocketAddr, Error> {
-        self.socket.local_addr().map_err(|e| io(&e))
+        self.socket.local_addr().map_err(io)
     }
 
     /// The host clock, microseconds since the host was made.
@@ -179,7 +176,7 @@ impl Host {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if the socket fails for good (a bad packet is counted
+    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket fails for good (a bad packet is counted
     /// by the receiver, an interrupted call is retried, a transient error
     /// is passed over).
     ///
@@ -212,9 +209,7 @@ impl Host {
                 .timeout
                 .is_none_or(|t| t.abs_diff(wait) > Duration::from_micros(500))
             {
-                self.socket
-                    .set_read_timeout(Some(wait))
-                    .map_err(|e| io(&e))?;
+                self.socket.set_read_timeout(Some(wait)).map_err(io)?;
                 self.timeout = Some(wait);
             }
             // A burst of datagrams is taken at once (up to 64, or until the
@@ -234,7 +229,7 @@ impl Host {
                         }
                     }
                     Err(e) if transient(&e) => break,
-                    Err(e) => return Err(io(&e)),
+                    Err(e) => return Err(io(e)),
                 }
             }
         }
@@ -257,8 +252,8 @@ impl Host {
     ///
     /// # Errors
     ///
-    /// [`Error::NoSuchSensor`].
+    /// [`LiveError::NoSuchSensor`] (inside [`Error::Live`]).
     pub fn status(&self, index: usize) -> Result<BoardStatus, Error> {
-        self.receiver.status(index, self.now_us())
+        Ok(self.receiver.status(index, self.now_us())?)
     }
 }

@@ -40,9 +40,11 @@
 //!
 //! # Errors
 //!
-//! The live parts' errors are one variant of the crate's [`Error`],
-//! [`Error::Live`], carrying a [`LiveError`]: so a program has one error
-//! type, while the calibration variants are not crowded by the network's.
+//! The live parts return [`LiveError`] where only the live system can go
+//! wrong (the receiver, the clock, the wire format), and the crate's
+//! [`Error`](crate::Error) where a calibration or a socket can too (the
+//! host, the guided session); `?` turns a `LiveError` into
+//! [`Error::Live`](crate::Error::Live).
 
 pub mod assembly;
 pub mod clock;
@@ -55,101 +57,11 @@ pub mod receiver;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub use crate::formats::recording;
+mod error;
 pub mod session;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
 pub mod wire;
 
-#[allow(unused_imports)] // linked from the docs
-use crate::error::Error;
-
-/// What went wrong in the live system. Carried by [`Error::Live`].
-///
-/// # Example
-///
-/// ```
-/// use mimu_calib::Error;
-/// use mimu_calib::live::LiveError;
-/// use mimu_calib::live::receiver::{Receiver, ReceiverOptions};
-///
-/// let e = Receiver::new(&[3, 3], ReceiverOptions::default()).unwrap_err();
-/// assert_eq!(e, Error::Live(LiveError::DuplicateBoard { board: 3 }));
-/// assert_eq!(e.to_string(), "board 3 is configured twice");
-/// ```
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[non_exhaustive]
-pub enum LiveError {
-    /// A frame rate, latency or period that is not positive and finite.
-    BadRate,
-    /// A board id given twice.
-    DuplicateBoard {
-        /// The id.
-        board: u16,
-    },
-    /// A clock-synchronisation exchange whose timestamps cannot be.
-    BadExchange {
-        /// What is wrong with them.
-        fault: clock::ExchangeFault,
-    },
-    /// A received packet is unusable.
-    BadPacket {
-        /// What is wrong with it.
-        fault: wire::PacketFault,
-    },
-    /// A key file that is not a key.
-    BadKey {
-        /// What is wrong with it.
-        reason: alloc::string::String,
-    },
-    /// A pose started while boards are not live (a guided session's
-    /// button pressed too early).
-    BoardsNotLive {
-        /// The sensors whose boards are not live, by name.
-        not_live: alloc::vec::Vec<alloc::string::String>,
-    },
-    /// The T-pose started before the N-pose was recorded.
-    NPoseFirst,
-    /// A pose started while another is being recorded.
-    PoseInProgress {
-        /// The pose being recorded.
-        phase: crate::Phase,
-    },
-    /// A pose started after the session ended (calibrated or failed).
-    SessionEnded,
-}
-
-impl core::fmt::Display for LiveError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::BadRate => f.write_str("a rate, latency or period is not positive and finite"),
-            Self::DuplicateBoard { board } => write!(f, "board {board} is configured twice"),
-            Self::BadExchange { fault } => write!(f, "impossible clock exchange: {fault}"),
-            Self::BadPacket { fault } => write!(f, "bad packet: {fault}"),
-            Self::BadKey { reason } => write!(f, "bad key: {reason}"),
-            Self::BoardsNotLive { not_live } => write!(
-                f,
-                "not every board is live yet (waiting for {}): start the pose once they are",
-                not_live.join(", ")
-            ),
-            Self::NPoseFirst => f.write_str("record the N-pose first, then the T-pose"),
-            Self::PoseInProgress { phase } => {
-                write!(f, "the {phase} is being recorded: wait until it is done")
-            }
-            Self::SessionEnded => f.write_str("the session has ended: start a new one"),
-        }
-    }
-}
-
-impl From<LiveError> for Error {
-    fn from(e: LiveError) -> Self {
-        Self::Live(e)
-    }
-}
-
-impl From<wire::PacketFault> for Error {
-    fn from(fault: wire::PacketFault) -> Self {
-        Self::Live(LiveError::BadPacket { fault })
-    }
-}
+pub use error::LiveError;

@@ -34,6 +34,7 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
+use crate::calib::error::CalibError;
 use crate::error::Error;
 use crate::live::receiver::BoardState;
 use crate::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Role};
@@ -236,10 +237,14 @@ pub struct GuidedSession {
 /// The phases to record again after `error`.
 fn redo_for(error: &Error) -> Vec<Phase> {
     match error {
-        Error::NotStill { phase, .. } | Error::EmptyPhase { phase } => alloc::vec![*phase],
-        Error::ArmNotRaised { .. }
-        | Error::ArmAxisNearlyVertical { .. }
-        | Error::ArmsDisagree { .. } => alloc::vec![Phase::Raise, Phase::TPose],
+        Error::Calib(CalibError::NotStill { phase, .. } | CalibError::EmptyPhase { phase }) => {
+            alloc::vec![*phase]
+        }
+        Error::Calib(
+            CalibError::ArmNotRaised { .. }
+            | CalibError::ArmAxisNearlyVertical { .. }
+            | CalibError::ArmsDisagree { .. },
+        ) => alloc::vec![Phase::Raise, Phase::TPose],
         _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
     }
 }
@@ -617,7 +622,7 @@ impl GuidedSession {
         }
         self.countdown(phase, end_s - t_s);
         if complete && let Err(e) = self.calibrator.push(glob_from_sensor) {
-            self.fail(e);
+            self.fail(e.into());
             return;
         }
         if t_s >= next_check_s {
@@ -631,26 +636,26 @@ impl GuidedSession {
                         next_check_s: next_check_s + self.options.check_every_s,
                     };
                 }
-                Err(Error::EmptyPhase { .. }) => {}
+                Err(CalibError::EmptyPhase { .. }) => {}
                 Err(e) => self.moved(phase, t_s, e),
             }
         }
     }
 
-    fn moved(&mut self, phase: Phase, t_s: f64, e: Error) {
+    fn moved(&mut self, phase: Phase, t_s: f64, e: CalibError) {
         let reason = match &e {
-            Error::NotStill {
+            CalibError::NotStill {
                 sensor, rms_deg, ..
             } => Restart::Moved {
                 sensor: self.names.get(*sensor).cloned().unwrap_or_default(),
                 rms_deg: *rms_deg,
             },
             _ => {
-                self.fail(e);
+                self.fail(e.into());
                 return;
             }
         };
-        self.restart(phase, reason, t_s, e);
+        self.restart(phase, reason, t_s, e.into());
     }
 
     fn finish(&mut self) {
@@ -661,7 +666,7 @@ impl GuidedSession {
                     .push_back(SessionEvent::Calibrated(Box::new(cal)));
                 self.stage = Stage::Finished;
             }
-            Err(e) => self.fail(e),
+            Err(e) => self.fail(e.into()),
         }
     }
 }

@@ -5,7 +5,6 @@
 //! [`spawn_simulated_board`], playing a simulated session in real time.
 
 use std::net::{SocketAddr, UdpSocket};
-use std::string::ToString;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -167,10 +166,8 @@ pub struct BoardSim {
     pub key: Option<Key>,
 }
 
-fn io(e: &std::io::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
+fn io(e: std::io::Error) -> Error {
+    Error::File(crate::formats::FileError::from(e))
 }
 
 /// What a simulated person does.
@@ -296,7 +293,7 @@ impl SimPerson {
 ///
 /// # Errors
 ///
-/// [`Error::Io`] if its socket cannot be bound.
+/// [`FileError::Io`](crate::formats::FileError::Io) if its socket cannot be bound.
 pub fn spawn_simulated_board(
     sensor: u16,
     person: Arc<SimPerson>,
@@ -306,7 +303,7 @@ pub fn spawn_simulated_board(
     start_after: Duration,
     stop: Arc<AtomicBool>,
 ) -> Result<std::thread::JoinHandle<u64>, Error> {
-    let socket = UdpSocket::bind("127.0.0.1:0").map_err(|e| io(&e))?;
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(io)?;
     Ok(std::thread::spawn(move || {
         let boot = 0x5eed_0000 | u32::from(sensor) | 1;
         let mut board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);

@@ -58,7 +58,7 @@
 
 use glam::Quat;
 
-use crate::error::Error;
+use crate::live::LiveError;
 
 /// The wire format's version.
 pub const VERSION: u8 = 2;
@@ -130,7 +130,7 @@ impl Key {
     ///
     /// # Errors
     ///
-    /// [`Error::WrongLength`] for a key shorter than 16 bytes.
+    /// [`LiveError::WrongLength`] for a key shorter than 16 bytes.
     ///
     /// # Example
     ///
@@ -144,19 +144,20 @@ impl Key {
     /// ```
     #[cfg(feature = "auth")]
     #[cfg_attr(docsrs, doc(cfg(feature = "auth")))]
-    pub fn new(bytes: &[u8]) -> Result<Self, Error> {
+    pub fn new(bytes: &[u8]) -> Result<Self, LiveError> {
         use hmac::KeyInit;
         if bytes.len() < Self::MIN_LEN {
-            return Err(Error::WrongLength {
+            return Err(LiveError::WrongLength {
                 expected: Self::MIN_LEN,
                 got: bytes.len(),
             });
         }
-        let mac =
-            hmac::Hmac::<sha2::Sha256>::new_from_slice(bytes).map_err(|_| Error::WrongLength {
+        let mac = hmac::Hmac::<sha2::Sha256>::new_from_slice(bytes).map_err(|_| {
+            LiveError::WrongLength {
                 expected: Self::MIN_LEN,
                 got: bytes.len(),
-            })?;
+            }
+        })?;
         Ok(Self { mac, _private: () })
     }
 
@@ -308,57 +309,9 @@ pub struct Decoded {
     pub authenticated: bool,
 }
 
-/// What is wrong with a received packet.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[non_exhaustive]
-pub enum PacketFault {
-    /// Shorter than its kind needs.
-    Truncated {
-        /// The size its kind needs.
-        expected: usize,
-        /// The size received.
-        got: usize,
-    },
-    /// Longer than its kind allows.
-    Oversized {
-        /// The size its kind needs.
-        expected: usize,
-        /// The size received.
-        got: usize,
-    },
-    /// Does not start with [`MAGIC`]: not one of ours.
-    BadMagic,
-    /// Another version of the format.
-    UnsupportedVersion {
-        /// The version in the packet.
-        found: u8,
-    },
-    /// The CRC does not match: the packet was corrupted on the way.
-    BadChecksum,
-    /// An unknown packet kind.
-    UnknownKind {
-        /// The kind byte.
-        kind: u8,
-    },
-    /// Flag bits or reserved bytes that this version does not define.
-    UnknownFlags {
-        /// The flags byte.
-        flags: u8,
-    },
-    /// An unknown quaternion encoding.
-    UnknownEncoding {
-        /// The encoding byte.
-        encoding: u8,
-    },
-    /// Boot id 0 from a board (0 means "unknown", and only a host sends it).
-    ZeroBootId,
-    /// An authenticated packet, but no key to check it with.
-    KeyNeeded,
-    /// The tag does not match: not made with our key.
-    BadTag,
-}
+pub use crate::live::error::PacketFault;
 
+// The text names this format's version, so it is written here.
 impl core::fmt::Display for PacketFault {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -436,7 +389,7 @@ impl Packet {
     ///
     /// # Errors
     ///
-    /// [`Error::WrongLength`] if `buf` is shorter than
+    /// [`LiveError::WrongLength`] if `buf` is shorter than
     /// [`encoded_len`](Packet::encoded_len) (expected that, got its length).
     ///
     /// # Example
@@ -450,10 +403,10 @@ impl Packet {
     /// assert_eq!(Packet::decode(&buf[..n], None).map(|d| d.packet), Ok(p));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn encode(&self, buf: &mut [u8], key: Option<&Key>) -> Result<usize, Error> {
+    pub fn encode(&self, buf: &mut [u8], key: Option<&Key>) -> Result<usize, LiveError> {
         let len = self.encoded_len(key.is_some());
         let Some(out) = buf.get_mut(..len) else {
-            return Err(Error::WrongLength {
+            return Err(LiveError::WrongLength {
                 expected: len,
                 got: buf.len(),
             });

@@ -8,7 +8,7 @@ use alloc::vec::Vec;
 
 use glam::Quat;
 
-use crate::eigen::principal_eigenvector;
+use crate::math::eigen::principal_eigenvector;
 use crate::rotation::{angle_between_rad, canonical};
 
 /// The mean rotation of `samples`: the eigenvector of the largest

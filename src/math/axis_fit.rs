@@ -5,8 +5,8 @@
 
 use glam::{Quat, Vec3};
 
-use crate::eigen::principal_eigenvector;
 use crate::math;
+use crate::math::eigen::principal_eigenvector;
 use crate::rotation::canonical;
 
 /// The axis fitted to a set of rotations, by [`fit_axis`].

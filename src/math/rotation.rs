@@ -5,11 +5,10 @@
 
 use glam::{Quat, Vec3};
 
-use crate::error::{Error, Fault};
 use crate::math;
 
 /// How far from 1 the norm of a quaternion or unit vector taken from a user
-/// may be (absolute) before it is refused with [`Error::NotUnit`].
+/// may be (absolute) before it is refused with [`Fault::NotUnit`].
 ///
 /// Accepted values are normalised before use. The tolerance is wide enough
 /// for every real source of slightly-off norms: BNO055 quaternions are
@@ -20,6 +19,70 @@ use crate::math;
 /// quaternion with a lost or duplicated component, a zero quaternion, a
 /// scalar read into the wrong slot of a half-written buffer.
 pub const NORM_TOLERANCE: f32 = 0.01;
+
+/// What is wrong with one quaternion or vector taken from a user.
+///
+/// The checks of this module return it alone; the errors of the layers
+/// above carry it with where the value came from (which sensor, phase and
+/// frame: [`CalibError::BadReading`](crate::CalibError::BadReading),
+/// [`ApplyError::BadSample`](crate::ApplyError::BadSample)), or
+/// wrap it whole as [`Error::Fault`](crate::Error::Fault).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Fault, Quat, rotation::try_unit_quat};
+///
+/// let e = try_unit_quat(Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)).unwrap_err();
+/// assert_eq!(e, Fault::NotUnit { norm: 2.0 });
+/// assert_eq!(e.to_string(), "norm 2 is not 1 (tolerance 0.01)");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum Fault {
+    /// A component is NaN or infinite.
+    NonFinite,
+    /// The norm is further from 1 than [`NORM_TOLERANCE`].
+    NotUnit {
+        /// The norm that was found (computed in `f64`, so it does not overflow).
+        norm: f32,
+    },
+    /// A vector is zero (or so short that no direction can be taken from it).
+    ZeroVector,
+}
+
+impl core::fmt::Display for Fault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("a component is NaN or infinite"),
+            Self::NotUnit { norm } => {
+                write!(f, "norm {norm} is not 1 (tolerance {NORM_TOLERANCE})")
+            }
+            Self::ZeroVector => f.write_str("a vector has zero length"),
+        }
+    }
+}
+
+impl core::error::Error for Fault {}
+
+impl Fault {
+    /// The text of a fault met alone, not inside a reading's error: the
+    /// texts the crate's errors have always had for these cases
+    /// (`expected unit length, got norm 2 (tolerance 0.01)`).
+    pub(crate) fn fmt_alone(self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NonFinite => {
+                f.write_str("a quaternion or vector has a NaN or infinite component")
+            }
+            Self::NotUnit { norm } => write!(
+                f,
+                "expected unit length, got norm {norm} (tolerance {NORM_TOLERANCE})"
+            ),
+            Self::ZeroVector => f.write_str("a direction was taken from a zero-length vector"),
+        }
+    }
+}
 
 /// Returns `q` or `-q`, whichever has `w >= 0`: the canonical form of a
 /// rotation, in which every rotation this crate returns is given.
@@ -130,13 +193,13 @@ pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] if a component is NaN or infinite;
-/// [`Error::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
+/// [`Fault::NonFinite`] if a component is NaN or infinite;
+/// [`Fault::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
 ///
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Error, Quat, rotation::try_unit_quat};
+/// use mimu_calib::{Fault, Quat, rotation::try_unit_quat};
 ///
 /// // A BNO055 reading: raw 16-bit integers scaled by 2^-14, slightly off unit.
 /// let q = Quat::from_xyzw(0.0, 0.0, 11584.0, -11586.0) / 16384.0;
@@ -145,11 +208,11 @@ pub(crate) fn check_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
 ///
 /// // The same registers, unscaled, are refused.
 /// let raw = Quat::from_xyzw(0.0, 0.0, 11584.0, -11586.0);
-/// assert!(matches!(try_unit_quat(raw), Err(Error::NotUnit { .. })));
-/// # Ok::<(), Error>(())
+/// assert!(matches!(try_unit_quat(raw), Err(Fault::NotUnit { .. })));
+/// # Ok::<(), Fault>(())
 /// ```
-pub fn try_unit_quat(q: Quat) -> Result<Quat, Error> {
-    check_quat(q).map_err(Error::from)
+pub fn try_unit_quat(q: Quat) -> Result<Quat, Fault> {
+    check_quat(q)
 }
 
 /// Checks a unit vector taken from a user and returns it normalised.
@@ -158,20 +221,20 @@ pub fn try_unit_quat(q: Quat) -> Result<Quat, Error> {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] if a component is NaN or infinite;
-/// [`Error::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
+/// [`Fault::NonFinite`] if a component is NaN or infinite;
+/// [`Fault::NotUnit`] if its norm is further than [`NORM_TOLERANCE`] from 1.
 ///
 /// # Example
 ///
 /// ```
-/// use mimu_calib::{Error, Vec3, rotation::try_unit_vec3};
+/// use mimu_calib::{Fault, Vec3, rotation::try_unit_vec3};
 ///
 /// assert_eq!(try_unit_vec3(Vec3::Z)?, Vec3::Z);
-/// assert!(matches!(try_unit_vec3(Vec3::ZERO), Err(Error::NotUnit { .. })));
-/// # Ok::<(), Error>(())
+/// assert!(matches!(try_unit_vec3(Vec3::ZERO), Err(Fault::NotUnit { .. })));
+/// # Ok::<(), Fault>(())
 /// ```
-pub fn try_unit_vec3(v: Vec3) -> Result<Vec3, Error> {
-    check_unit_vec3(v).map_err(Error::from)
+pub fn try_unit_vec3(v: Vec3) -> Result<Vec3, Fault> {
+    check_unit_vec3(v)
 }
 
 /// The rotation angle of a unit quaternion, in radians, in `[0, pi]`.

@@ -5,6 +5,7 @@
 use crate::common;
 
 use crate::common::{garbage_quat, unit_quat};
+use mimu_calib::ApplyError;
 use mimu_calib::formulas::{body_in_global, segment_in_body, segment_in_global};
 use mimu_calib::glam;
 use mimu_calib::rotation::try_unit_quat;
@@ -132,9 +133,9 @@ proptest! {
         let sentinel = Quat::from_xyzw(9.0, 9.0, 9.0, 9.0);
         let mut out = vec![sentinel; flat.len()];
         match cal.apply_batch(&flat, &mut out) {
-            Err(Error::BadSample { frame, sensor, name: None, fault }) => {
+            Err(ApplyError::BadSample { frame, sensor, name: None, fault }) => {
                 prop_assert_eq!((frame, sensor), (s / 10, s % 10));
-                prop_assert_eq!(Err(Error::from(fault)), try_unit_quat(bad).map(|_| ()));
+                prop_assert_eq!(Err(fault), try_unit_quat(bad).map(|_| ()));
             }
             other => prop_assert!(false, "{:?}", other),
         }
@@ -151,7 +152,7 @@ proptest! {
         // apply on the bad frame: refused, and the pose keeps its results
         let before = pose.body_from_seg_all().to_vec();
         let bad_frame = &flat[s / 10 * 10..s / 10 * 10 + 10];
-        let refused = matches!(cal.apply(bad_frame, &mut pose), Err(Error::BadSample { frame: 0, .. }));
+        let refused = matches!(cal.apply(bad_frame, &mut pose), Err(ApplyError::BadSample { frame: 0, .. }));
         prop_assert!(refused);
         prop_assert_eq!(pose.body_from_seg_all(), &before[..]);
     }
@@ -184,7 +185,7 @@ fn wrong_lengths_are_refused_with_expected_and_got() {
     let mut pose = cal.new_pose();
     assert_eq!(
         cal.apply(&[Quat::IDENTITY; 9], &mut pose),
-        Err(Error::WrongLength {
+        Err(ApplyError::WrongLength {
             expected: 10,
             got: 9
         })
@@ -193,7 +194,7 @@ fn wrong_lengths_are_refused_with_expected_and_got() {
     let mut out = vec![Quat::IDENTITY; 29];
     assert_eq!(
         cal.apply_batch(&flat, &mut out),
-        Err(Error::WrongLength {
+        Err(ApplyError::WrongLength {
             expected: 30,
             got: 29
         })
@@ -201,7 +202,7 @@ fn wrong_lengths_are_refused_with_expected_and_got() {
     let mut out = vec![Quat::IDENTITY; 25];
     assert_eq!(
         cal.apply_batch(&flat[..25], &mut out),
-        Err(Error::NotWholeFrames {
+        Err(ApplyError::NotWholeFrames {
             len: 25,
             n_sensors: 10
         })
@@ -220,7 +221,7 @@ fn wrong_lengths_are_refused_with_expected_and_got() {
     let mut small = one.new_pose();
     assert_eq!(
         cal.apply(&[Quat::IDENTITY; 10], &mut small),
-        Err(Error::WrongLength {
+        Err(ApplyError::WrongLength {
             expected: 10,
             got: 1
         })
@@ -238,7 +239,7 @@ fn bad_sample_errors_say_which_frame_and_sensor() {
     let e = cal.apply_batch(&flat, &mut out).expect_err("bad");
     assert_eq!(
         e,
-        Error::BadSample {
+        ApplyError::BadSample {
             frame: 3,
             sensor: 7,
             name: None,
@@ -322,11 +323,16 @@ fn apply_and_apply_batch_do_not_allocate() {
     assert!(probe.count_total >= 1, "{probe:?}");
 }
 
-/// The hot loop returns `Result<(), Error>`: a larger `Error` costs every
-/// call (one frame's `apply` went from 53 to 58 ns when a variant with
-/// three `String`s made it 72 bytes). It stays at the 56 bytes it had.
+/// The hot loop returns `Result<(), ApplyError>`: a larger error costs
+/// every call (one frame's `apply` went from 53 to 58 ns when a variant
+/// with three `String`s made the crate's one error 72 bytes). It stays at
+/// most the 56 bytes the umbrella `Error` had when the hot loop returned it.
 #[test]
 fn the_error_the_hot_loop_returns_stays_at_most_56_bytes() {
-    let bytes = size_of::<Error>();
+    let bytes = size_of::<ApplyError>();
     assert!(bytes <= 56, "{bytes} bytes");
+    eprintln!(
+        "ApplyError {bytes} bytes, Error {} bytes",
+        size_of::<Error>()
+    );
 }

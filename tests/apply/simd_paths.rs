@@ -6,7 +6,8 @@
 //! length of every path is hit; with `w < 0` inputs, norms at 1 +- 0.0099
 //! (accepted) and 1 +- 0.0101 (refused), and NaN and infinity anywhere.
 
-use mimu_calib::{Calibration, Error, Quat, Role, SimdPath, Vec3};
+use mimu_calib::ApplyError;
+use mimu_calib::{Calibration, Quat, Role, SimdPath, Vec3};
 use proptest::prelude::*;
 
 fn paths() -> Vec<SimdPath> {
@@ -66,9 +67,9 @@ fn close(a: &[Quat], b: &[Quat]) -> bool {
 /// What a path gives for a batch and for each of its frames: the batch's
 /// result and output, and each frame's result and pose.
 type Outcome = (
-    Result<(), Error>,
+    Result<(), ApplyError>,
     Vec<Quat>,
-    Vec<(Result<(), Error>, Vec<Quat>, Vec<Quat>)>,
+    Vec<(Result<(), ApplyError>, Vec<Quat>, Vec<Quat>)>,
 );
 
 fn run(cal: &Calibration, path: SimdPath, frames: &[Quat]) -> Outcome {
@@ -202,7 +203,7 @@ fn a_poisoned_sample_anywhere_gives_every_path_the_same_error_and_writes() {
                 let mut out = vec![Quat::IDENTITY; frames.len()];
                 let e = cal.apply_batch(&frames, &mut out).expect_err("poisoned");
                 assert!(
-                    matches!(e, Error::BadSample { frame, sensor, .. } if frame * n + sensor == at),
+                    matches!(e, ApplyError::BadSample { frame, sensor, .. } if frame * n + sensor == at),
                     "{e}"
                 );
             }
@@ -245,7 +246,7 @@ fn a_missing_path_is_refused() {
         let mut out = [Quat::IDENTITY];
         assert_eq!(
             cal.apply_batch_on(path, &[Quat::IDENTITY], &mut out),
-            Err(Error::PathUnavailable { path })
+            Err(ApplyError::PathUnavailable { path })
         );
         assert!(
             cal.apply_on(path, &[Quat::IDENTITY], &mut cal.new_pose())

@@ -14,6 +14,7 @@ use mimu_calib::sim::{
     L_FOREARM, L_SHANK, L_THIGH, L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_THIGH, R_UPPER_ARM,
     Session, SessionConfig, THORAX,
 };
+use mimu_calib::skeleton::SkeletonError;
 use mimu_calib::{CalibrationOptions, Mat3, Method, Quat, Side, Vec3};
 use proptest::prelude::*;
 
@@ -425,6 +426,6 @@ fn ten_link_angles_collect_every_joint_of_the_model() {
     };
     assert!(matches!(
         TenLinkAngles::from_pose(&tiny, &one),
-        Err(mimu_calib::Error::UnknownSegment { .. })
+        Err(SkeletonError::UnknownSegment { .. })
     ));
 }

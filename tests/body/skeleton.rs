@@ -7,8 +7,9 @@ use crate::common::{all_sensors, angle_deg};
 use mimu_calib::sim::{
     L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };
+use mimu_calib::skeleton::SkeletonError;
 use mimu_calib::skeleton::{SegmentSpec, Skeleton, SkeletonBuilder, winter};
-use mimu_calib::{Calibration, Error, Quat, Vec3};
+use mimu_calib::{Calibration, Quat, Vec3};
 
 fn spec<'a>(name: &'a str, parent: Option<&'a str>) -> SegmentSpec<'a> {
     SegmentSpec {
@@ -27,19 +28,19 @@ fn the_builder_refuses_duplicates_unknown_parents_second_roots_and_bad_numbers()
     assert_eq!(b.add(spec("root", None)), Ok(0));
     assert_eq!(
         b.add(spec("root", Some("root"))),
-        Err(Error::DuplicateSegment {
+        Err(SkeletonError::DuplicateSegment {
             name: "root".into()
         })
     );
     assert_eq!(
         b.add(spec("a", Some("nowhere"))),
-        Err(Error::UnknownSegment {
+        Err(SkeletonError::UnknownSegment {
             name: "nowhere".into()
         })
     );
     assert_eq!(
         b.add(spec("other_root", None)),
-        Err(Error::SecondRoot {
+        Err(SkeletonError::SecondRoot {
             name: "other_root".into()
         })
     );
@@ -70,7 +71,7 @@ fn the_builder_refuses_duplicates_unknown_parents_second_roots_and_bad_numbers()
         },
     ] {
         assert!(
-            matches!(b.add(bad), Err(Error::BadSegment { .. })),
+            matches!(b.add(bad), Err(SkeletonError::BadSegment { .. })),
             "{bad:?}"
         );
     }
@@ -93,7 +94,7 @@ fn the_ten_link_model_has_winters_proportions_at_any_height() {
     }
     assert!(matches!(
         Skeleton::paper_ten_link_for_height(f32::NAN),
-        Err(Error::BadSegment { .. })
+        Err(SkeletonError::BadSegment { .. })
     ));
     assert!(Skeleton::paper_ten_link_for_height(-1.0).is_err());
 }
@@ -230,7 +231,7 @@ fn binding_errors_are_typed() {
     // each error lists the names there are
     assert_eq!(
         skeleton.bind(&cal, &[("no_such_sensor", "pelvis")]),
-        Err(Error::SensorNotInCalibration {
+        Err(SkeletonError::SensorNotInCalibration {
             name: "no_such_sensor".into(),
             sensors: names.clone(),
         })
@@ -238,11 +239,11 @@ fn binding_errors_are_typed() {
     let e = skeleton
         .bind(&cal, &[("calcn_r_imu", "r_foot")])
         .unwrap_err();
-    assert!(matches!(&e, Error::SensorNotInCalibration { .. }));
+    assert!(matches!(&e, SkeletonError::SensorNotInCalibration { .. }));
     let e = skeleton.bind(&cal, &[("pelvis", "r_foot")]).unwrap_err();
     assert_eq!(
         e,
-        Error::SegmentNotInSkeleton {
+        SkeletonError::SegmentNotInSkeleton {
             name: "r_foot".into(),
             segments: names,
         }
@@ -253,7 +254,7 @@ fn binding_errors_are_typed() {
     );
     assert_eq!(
         skeleton.bind(&cal, &[("r_thigh", "r_thigh"), ("r_shank", "r_thigh")]),
-        Err(Error::SegmentHasTwoSensors {
+        Err(SkeletonError::SegmentHasTwoSensors {
             segment: "r_thigh".into()
         })
     );
@@ -266,7 +267,7 @@ fn binding_errors_are_typed() {
     });
     assert_eq!(
         skeleton.bind(&other, &[("r_forearm", "r_forearm")]),
-        Err(Error::ModelMismatch {
+        Err(SkeletonError::ModelMismatch {
             sensor: "r_forearm".into()
         })
     );
@@ -276,7 +277,7 @@ fn binding_errors_are_typed() {
     wrong.end_m.pop();
     assert!(matches!(
         rig.solve(&cal.new_pose(), Vec3::ZERO, &mut wrong),
-        Err(Error::WrongLength { .. })
+        Err(SkeletonError::WrongLength { .. })
     ));
 }
 

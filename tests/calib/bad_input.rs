@@ -4,6 +4,7 @@
 #![allow(clippy::float_cmp)] // thresholds and norms pass through unchanged: exact equality is the check
 
 use crate::common::{garbage_quat, garbage_vec3, unit_quat};
+use mimu_calib::CalibError;
 use mimu_calib::formulas::{
     arm_rotation, bno055_to_opengl, body_frame, body_in_global, project_horizontal, rotation_axis,
     rotation_axis_with_min, segment_in_body, segment_in_global, segment_offset, sensor_offset,
@@ -12,16 +13,18 @@ use mimu_calib::formulas::{
 use mimu_calib::rotation::{
     angle_between_rad, angle_rad, canonical, elevation_rad, try_unit_quat, try_unit_vec3,
 };
-use mimu_calib::{
-    Error, Fault, PaperArm, PaperOptions, Phase, Quat, Side, Vec3, paper_calibration,
-};
+use mimu_calib::{Fault, PaperArm, PaperOptions, Phase, Quat, Side, Vec3, paper_calibration};
 use proptest::prelude::*;
 
 fn right_arm_t(n: Quat, deg: f32) -> Quat {
     Quat::from_axis_angle(-Vec3::X, deg.to_radians()) * n
 }
 
-fn paper(frame: &[Quat], arm: usize, arm_t: Quat) -> Result<mimu_calib::PaperCalibration, Error> {
+fn paper(
+    frame: &[Quat],
+    arm: usize,
+    arm_t: Quat,
+) -> Result<mimu_calib::PaperCalibration, CalibError> {
     let arm = PaperArm {
         sensor: arm,
         side: Side::Right,
@@ -31,7 +34,7 @@ fn paper(frame: &[Quat], arm: usize, arm_t: Quat) -> Result<mimu_calib::PaperCal
 }
 
 /// Display is lowercase-first and has no trailing punctuation.
-fn assert_display_style(e: &Error) {
+fn assert_display_style(e: &impl core::fmt::Display) {
     let s = e.to_string();
     let first = s.chars().next().expect("non-empty");
     assert!(
@@ -48,18 +51,18 @@ fn nan_or_infinite_quaternion_is_non_finite() {
         Quat::from_xyzw(0.0, f32::INFINITY, 0.0, 1.0),
         Quat::from_xyzw(0.0, 0.0, 0.0, f32::NEG_INFINITY),
     ] {
-        assert_eq!(rotation_axis(bad), Err(Error::NonFinite));
-        assert_eq!(try_unit_quat(bad), Err(Error::NonFinite));
+        assert_eq!(rotation_axis(bad), Err(CalibError::Fault(Fault::NonFinite)));
+        assert_eq!(try_unit_quat(bad), Err(Fault::NonFinite));
     }
     assert_eq!(
         project_horizontal(Vec3::new(f32::NAN, 0.0, 1.0), Vec3::Y),
-        Err(Error::NonFinite)
+        Err(CalibError::Fault(Fault::NonFinite))
     );
     assert_eq!(
         try_unit_vec3(Vec3::new(0.0, f32::NAN, 0.0)),
-        Err(Error::NonFinite)
+        Err(Fault::NonFinite)
     );
-    assert_display_style(&Error::NonFinite);
+    assert_display_style(&CalibError::Fault(Fault::NonFinite));
 }
 
 #[test]
@@ -77,7 +80,7 @@ fn zero_huge_or_scaled_quaternion_is_not_unit_with_its_norm() {
     ];
     for (q, norm) in cases {
         match rotation_axis(q) {
-            Err(Error::NotUnit { norm: got }) => {
+            Err(CalibError::Fault(Fault::NotUnit { norm: got })) => {
                 assert!(
                     got == norm || (got - norm).abs() <= norm * 1e-6,
                     "{got} vs {norm}"
@@ -87,12 +90,12 @@ fn zero_huge_or_scaled_quaternion_is_not_unit_with_its_norm() {
         }
     }
     let e = try_unit_vec3(Vec3::new(0.0, 2.0, 0.0)).unwrap_err();
-    assert_eq!(e, Error::NotUnit { norm: 2.0 });
+    assert_eq!(e, Fault::NotUnit { norm: 2.0 });
     assert_display_style(&e);
     // an up that is not unit is refused where a direction is projected
     assert!(matches!(
         project_horizontal(Vec3::X, Vec3::new(0.0, 2.0, 0.0)),
-        Err(Error::NotUnit { .. })
+        Err(CalibError::Fault(Fault::NotUnit { .. }))
     ));
 }
 
@@ -100,10 +103,13 @@ fn zero_huge_or_scaled_quaternion_is_not_unit_with_its_norm() {
 fn zero_vector_has_no_horizontal_direction() {
     assert_eq!(
         project_horizontal(Vec3::ZERO, Vec3::Y),
-        Err(Error::ZeroVector)
+        Err(CalibError::Fault(Fault::ZeroVector))
     );
-    assert_eq!(body_frame(Vec3::ZERO, Vec3::Z), Err(Error::ZeroVector));
-    assert_display_style(&Error::ZeroVector);
+    assert_eq!(
+        body_frame(Vec3::ZERO, Vec3::Z),
+        Err(CalibError::Fault(Fault::ZeroVector))
+    );
+    assert_display_style(&CalibError::Fault(Fault::ZeroVector));
 }
 
 #[test]
@@ -118,7 +124,7 @@ fn tiny_and_huge_forward_vectors_are_accepted() {
 fn rotation_below_one_degree_is_insufficient_rotation() {
     let e = rotation_axis(Quat::from_rotation_x(0.5f32.to_radians())).unwrap_err();
     match e {
-        Error::InsufficientRotation {
+        CalibError::InsufficientRotation {
             degrees,
             min_degrees,
         } => {
@@ -130,7 +136,7 @@ fn rotation_below_one_degree_is_insufficient_rotation() {
     assert_display_style(&e);
     assert!(matches!(
         rotation_axis(Quat::IDENTITY),
-        Err(Error::InsufficientRotation { .. })
+        Err(CalibError::InsufficientRotation { .. })
     ));
     // a NaN threshold refuses rather than accepts
     assert!(rotation_axis_with_min(Quat::from_rotation_x(1.0), f32::NAN).is_err());
@@ -141,7 +147,7 @@ fn arm_barely_raised_is_insufficient_rotation_with_the_angle() {
     let n = [Quat::from_rotation_y(0.4); 2];
     let e = paper(&n, 1, right_arm_t(n[1], 35.0)).unwrap_err();
     match e {
-        Error::InsufficientRotation {
+        CalibError::InsufficientRotation {
             degrees,
             min_degrees,
         } => {
@@ -157,7 +163,7 @@ fn arm_barely_raised_is_insufficient_rotation_with_the_angle() {
 fn direction_near_vertical_is_axis_nearly_vertical_with_its_angle() {
     let v = Vec3::new(5f32.to_radians().tan(), -1.0, 0.0); // 5 degrees from down
     match project_horizontal(v, Vec3::Y) {
-        Err(Error::AxisNearlyVertical {
+        Err(CalibError::AxisNearlyVertical {
             degrees_from_vertical,
             min_degrees,
         }) => {
@@ -168,13 +174,13 @@ fn direction_near_vertical_is_axis_nearly_vertical_with_its_angle() {
     }
     assert!(matches!(
         body_frame(Vec3::Z, Vec3::Z),
-        Err(Error::AxisNearlyVertical { .. })
+        Err(CalibError::AxisNearlyVertical { .. })
     ));
     // an arm swung forward about the vertical instead of raised sideways
     let n = [Quat::IDENTITY; 2];
     let t = Quat::from_rotation_y(90f32.to_radians()) * n[1];
     let e = paper(&n, 1, t).unwrap_err();
-    assert!(matches!(e, Error::AxisNearlyVertical { .. }), "{e:?}");
+    assert!(matches!(e, CalibError::AxisNearlyVertical { .. }), "{e:?}");
     assert_display_style(&e);
 }
 
@@ -196,7 +202,7 @@ fn seg_from_body_n_of_another_length_is_wrong_length() {
     .unwrap_err();
     assert_eq!(
         e,
-        Error::WrongLength {
+        CalibError::WrongLength {
             expected: 3,
             got: 2
         }
@@ -210,7 +216,7 @@ fn arm_index_out_of_range_or_empty_frame_is_no_such_sensor() {
     let e = paper(&n, 3, right_arm_t(n[0], 90.0)).unwrap_err();
     assert_eq!(
         e,
-        Error::NoSuchSensor {
+        CalibError::NoSuchSensor {
             sensor: 3,
             n_sensors: 3
         }
@@ -218,7 +224,7 @@ fn arm_index_out_of_range_or_empty_frame_is_no_such_sensor() {
     assert_display_style(&e);
     assert!(matches!(
         paper(&[], 0, Quat::IDENTITY),
-        Err(Error::NoSuchSensor { .. })
+        Err(CalibError::NoSuchSensor { .. })
     ));
 }
 
@@ -229,7 +235,7 @@ fn bad_reading_names_the_sensor_and_the_phase() {
     let e = paper(&n, 1, right_arm_t(n[1], 90.0)).unwrap_err();
     assert_eq!(
         e,
-        Error::BadReading {
+        CalibError::BadReading {
             sensor: 2,
             name: None,
             phase: Phase::NPose,
@@ -248,7 +254,7 @@ fn bad_reading_names_the_sensor_and_the_phase() {
     assert!(
         matches!(
             e,
-            Error::BadReading {
+            CalibError::BadReading {
                 sensor: 3,
                 phase: Phase::TPose,
                 fault: Fault::NotUnit { .. },
@@ -270,20 +276,20 @@ fn bad_up_or_bad_model_quaternion_is_refused() {
     let o = PaperOptions::default();
     assert_eq!(
         paper_calibration(Vec3::ZERO, arm, &n, None, &o),
-        Err(Error::NotUnit { norm: 0.0 })
+        Err(CalibError::Fault(Fault::NotUnit { norm: 0.0 }))
     );
     let model = [Quat::IDENTITY, Quat::from_xyzw(0.0, 0.0, 0.0, 3.0)];
     assert_eq!(
         paper_calibration(Vec3::Y, arm, &n, Some(&model), &o),
-        Err(Error::NotUnit { norm: 3.0 })
+        Err(CalibError::Fault(Fault::NotUnit { norm: 3.0 }))
     );
 }
 
 #[test]
 fn error_is_a_core_error_with_display() {
     fn takes_error(_: &dyn core::error::Error) {}
-    takes_error(&Error::ZeroVector);
-    assert_display_style(&Error::InsufficientRotation {
+    takes_error(&CalibError::Fault(Fault::ZeroVector));
+    assert_display_style(&CalibError::InsufficientRotation {
         degrees: 1.0,
         min_degrees: 60.0,
     });
@@ -348,7 +354,7 @@ proptest! {
         frame[which] = bad;
         let arm_t = right_arm_t(good[0], 90.0);
         match paper(&frame, 0, arm_t) {
-            Err(Error::BadReading { sensor, phase: Phase::NPose, .. }) => prop_assert_eq!(sensor, which),
+            Err(CalibError::BadReading { sensor, phase: Phase::NPose, .. }) => prop_assert_eq!(sensor, which),
             Err(e) => prop_assert!(try_unit_quat(bad).is_ok(), "{:?}", e),
             Ok(_) => prop_assert!(try_unit_quat(bad).is_ok()),
         }

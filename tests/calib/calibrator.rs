@@ -3,16 +3,19 @@
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
 use crate::common::{angle_deg, garbage_quat, world_up};
+use mimu_calib::CalibError;
+use mimu_calib::Fault;
 use mimu_calib::sim::{
     L_UPPER_ARM, N_SEGMENTS, PELVIS, R_THIGH, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };
+use mimu_calib::world::WorldError;
 use mimu_calib::{
-    CalibrationOptions, Calibrator, Error, Method, PaperArm, PaperOptions, Phase, Quat, Role, Side,
-    Vec3, Warning, paper_calibration,
+    CalibrationOptions, Calibrator, Method, PaperArm, PaperOptions, Phase, Quat, Role, Side, Vec3,
+    Warning, paper_calibration,
 };
 use proptest::prelude::*;
 
-fn finish(session: &Session, method: Method) -> Result<mimu_calib::Calibration, Error> {
+fn finish(session: &Session, method: Method) -> Result<mimu_calib::Calibration, CalibError> {
     session
         .calibrator(CalibrationOptions::default())
         .expect("simulated frames are valid")
@@ -316,7 +319,7 @@ fn a_sensor_that_moved_during_the_n_pose_is_refused_by_name() {
     drift(&mut s, R_THIGH, range, 10.0);
     let err = finish(&s, Method::Robust).expect_err("moved");
     match &err {
-        Error::NotStill {
+        CalibError::NotStill {
             sensor,
             name,
             phase,
@@ -347,7 +350,7 @@ fn an_arm_that_moved_during_the_t_pose_is_refused() {
     drift(&mut s, L_UPPER_ARM, range, 12.0);
     assert!(matches!(
         finish(&s, Method::Robust),
-        Err(Error::NotStill {
+        Err(CalibError::NotStill {
             sensor: L_UPPER_ARM,
             phase: Phase::TPose,
             ..
@@ -407,7 +410,7 @@ fn arms_raised_in_front_of_the_body_disagree_beyond_the_threshold() {
         ..short(14)
     });
     match finish(&s, Method::Robust) {
-        Err(Error::ArmsDisagree {
+        Err(CalibError::ArmsDisagree {
             degrees,
             max_degrees,
         }) => assert!((degrees - 38.0).abs() < 0.1 && (max_degrees - 30.0).abs() < 1e-6),
@@ -423,7 +426,7 @@ fn arms_barely_raised_are_refused_by_name() {
     });
     for method in [Method::Robust, Method::Paper] {
         match finish(&s, method) {
-            Err(Error::ArmNotRaised { name, degrees, .. }) => {
+            Err(CalibError::ArmNotRaised { name, degrees, .. }) => {
                 assert_eq!(name, "r_upper_arm");
                 assert!((degrees - 40.0).abs() < 0.1);
             }
@@ -465,7 +468,7 @@ fn an_arm_turned_about_the_vertical_is_refused() {
     let c = swung_about_vertical();
     for method in [Method::Robust, Method::Paper] {
         assert!(
-            matches!(c.finish(method), Err(Error::ArmAxisNearlyVertical { ref name, .. }) if name == "arm"),
+            matches!(c.finish(method), Err(CalibError::ArmAxisNearlyVertical { ref name, .. }) if name == "arm"),
         );
     }
 }
@@ -475,36 +478,36 @@ fn session_structure_errors_are_typed() {
     let mut c = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     assert_eq!(
         c.finish(Method::Robust).expect_err("empty"),
-        Error::NoReference
+        CalibError::NoReference
     );
     c.add_sensor("pelvis", Role::Reference).expect("new");
     assert_eq!(
         c.add_sensor("pelvis", Role::Segment),
-        Err(Error::DuplicateSensor {
+        Err(CalibError::DuplicateSensor {
             name: "pelvis".into()
         })
     );
     assert_eq!(
         c.add_sensor("waist", Role::Reference),
-        Err(Error::DuplicateReference {
+        Err(CalibError::DuplicateReference {
             name: "waist".into()
         })
     );
     assert!(matches!(
         c.add_sensor_with_npose("x", Role::Segment, Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)),
-        Err(Error::NotUnit { .. })
+        Err(CalibError::Fault(Fault::NotUnit { .. }))
     ));
-    assert_eq!(c.push(&[Quat::IDENTITY]), Err(Error::NoPhase));
+    assert_eq!(c.push(&[Quat::IDENTITY]), Err(CalibError::NoPhase));
     c.begin(Phase::NPose);
     assert_eq!(
         c.finish(Method::Robust).expect_err("no frames"),
-        Error::EmptyPhase {
+        CalibError::EmptyPhase {
             phase: Phase::NPose
         }
     );
     assert_eq!(
         c.push(&[Quat::IDENTITY; 2]),
-        Err(Error::WrongLength {
+        Err(CalibError::WrongLength {
             expected: 1,
             got: 2
         })
@@ -512,12 +515,18 @@ fn session_structure_errors_are_typed() {
     c.push(&[Quat::IDENTITY]).expect("valid");
     assert_eq!(
         c.add_sensor("late", Role::Segment),
-        Err(Error::SensorAfterFrames {
+        Err(CalibError::SensorAfterFrames {
             name: "late".into()
         })
     );
-    assert_eq!(c.finish(Method::Robust).expect_err("no arm"), Error::NoArm);
-    assert_eq!(c.finish(Method::Paper).expect_err("no arm"), Error::NoArm);
+    assert_eq!(
+        c.finish(Method::Robust).expect_err("no arm"),
+        CalibError::NoArm
+    );
+    assert_eq!(
+        c.finish(Method::Paper).expect_err("no arm"),
+        CalibError::NoArm
+    );
     assert!(
         c.finish(Method::Static {
             forward_in_reference: Vec3::X
@@ -528,18 +537,18 @@ fn session_structure_errors_are_typed() {
         c.finish(Method::Static {
             forward_in_reference: Vec3::Y
         }),
-        Err(Error::AxisNearlyVertical { .. })
+        Err(CalibError::AxisNearlyVertical { .. })
     ));
     assert!(matches!(
         c.finish(Method::Static {
             forward_in_reference: Vec3::ZERO
         }),
-        Err(Error::NotUnit { .. })
+        Err(CalibError::Fault(Fault::NotUnit { .. }))
     ));
     let bad_up = Calibrator::new(Vec3::new(0.0, 2.0, 0.0), CalibrationOptions::default());
     assert!(matches!(
         bad_up.finish(Method::Robust),
-        Err(Error::NotUnit { .. })
+        Err(CalibError::Fault(Fault::NotUnit { .. }))
     ));
 }
 
@@ -551,7 +560,7 @@ fn a_missing_t_pose_is_an_empty_phase_for_the_arm_methods() {
     for m in [Method::Robust, Method::Paper] {
         assert_eq!(
             c.finish(m).expect_err("no T-pose"),
-            Error::EmptyPhase {
+            CalibError::EmptyPhase {
                 phase: Phase::TPose
             }
         );
@@ -567,12 +576,12 @@ fn a_refused_frame_is_not_kept_and_the_calibrator_stays_usable() {
     bad[4] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
     assert_eq!(
         c.push(&bad),
-        Err(Error::BadReading {
+        Err(CalibError::BadReading {
             sensor: 4,
             name: Some("l_upper_arm".into()),
             phase: Phase::TPose,
             frame: before,
-            fault: mimu_calib::Fault::NonFinite
+            fault: Fault::NonFinite
         })
     );
     // the error names the sensor by name as well as index (the probe:
@@ -663,7 +672,7 @@ fn a_named_world_calibrates_with_its_up() {
     assert_eq!(calibration.up_glob(), -Vec3::Z);
     assert!(matches!(
         Calibrator::in_world(World::Unreal, CalibrationOptions::default()),
-        Err(Error::LeftHandedWorld {
+        Err(WorldError::LeftHandedWorld {
             world: World::Unreal
         })
     ));

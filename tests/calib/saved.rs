@@ -4,9 +4,10 @@
 //! part, never accepted and never a panic.
 #![cfg(feature = "json")]
 
+use mimu_calib::CalibError;
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::{
-    Calibration, CalibrationOptions, Error, FORMAT_VERSION, MetaValue, Method, Quat, Role, Vec3,
+    Calibration, CalibrationOptions, FORMAT_VERSION, MetaValue, Method, Quat, Role, Vec3,
 };
 use proptest::prelude::*;
 use serde_json::{Value, json};
@@ -27,11 +28,11 @@ fn saved() -> Value {
     serde_json::from_str(&calibration().to_json().expect("saves")).expect("JSON")
 }
 
-fn load(v: &Value) -> Result<Calibration, Error> {
+fn load(v: &Value) -> Result<Calibration, CalibError> {
     Calibration::from_json(&v.to_string())
 }
 
-fn reason(e: Error) -> String {
+fn reason(e: CalibError) -> String {
     e.to_string()
 }
 
@@ -91,7 +92,7 @@ fn a_missing_field_is_refused_by_name_and_line() {
         let mut v = saved();
         v.as_object_mut().expect("object").remove(field);
         match load(&v) {
-            Err(Error::BadSavedFile { reason, line, .. }) => {
+            Err(CalibError::BadSavedFile { reason, line, .. }) => {
                 assert!(
                     reason.contains("missing field") && reason.contains(field),
                     "{field}: {reason}"
@@ -122,7 +123,7 @@ fn a_hand_written_array_is_refused_in_version_2() {
     let mut v = saved();
     v["sensors"][0]["seg_from_body_n"] = json!([1.0, 0.0, 0.0, 0.0]);
     match load(&v) {
-        Err(Error::BadSavedCalibration { reason }) => {
+        Err(CalibError::BadSavedCalibration { reason }) => {
             assert!(
                 reason.contains("pelvis") && reason.contains("\"w\""),
                 "{reason}"
@@ -158,7 +159,7 @@ fn version_1_files_still_load_and_keep_their_rules() {
     named["glob_from_body_n"] = json!({"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0});
     assert!(matches!(
         load(&named),
-        Err(Error::BadSavedCalibration { .. })
+        Err(CalibError::BadSavedCalibration { .. })
     ));
 }
 
@@ -168,7 +169,7 @@ fn another_format_version_is_refused() {
     v["format_version"] = json!(3);
     assert_eq!(
         load(&v),
-        Err(Error::UnsupportedFormatVersion {
+        Err(CalibError::UnsupportedFormatVersion {
             found: 3,
             supported: 2
         })
@@ -188,7 +189,7 @@ fn a_non_unit_or_non_finite_rotation_is_refused_naming_it() {
     let mut v = saved();
     v["glob_from_body_n"] = json!({"w": 0.0, "x": 0.0, "y": 0.0, "z": 0.0});
     assert!(
-        matches!(load(&v), Err(Error::BadSavedValue { what, .. }) if what == "glob_from_body_n")
+        matches!(load(&v), Err(CalibError::BadSavedValue { what, .. }) if what == "glob_from_body_n")
     );
     let mut v = saved();
     v["up_glob"] = json!({"x": 0.0, "y": 3.0, "z": 0.0});
@@ -197,7 +198,7 @@ fn a_non_unit_or_non_finite_rotation_is_refused_naming_it() {
     // number beyond f32 is infinite
     let mut v = saved();
     v["glob_from_body_n"]["w"] = Value::Null;
-    assert!(matches!(load(&v), Err(Error::BadSavedFile { .. })));
+    assert!(matches!(load(&v), Err(CalibError::BadSavedFile { .. })));
     let mut v = saved();
     v["glob_from_body_n"]["w"] = json!(1e39);
     assert!(load(&v).is_err());
@@ -209,7 +210,7 @@ fn duplicate_names_and_a_wrong_reference_are_refused_saying_which() {
     v["sensors"][3]["name"] = json!("pelvis");
     assert_eq!(
         load(&v),
-        Err(Error::DuplicateSensor {
+        Err(CalibError::DuplicateSensor {
             name: "pelvis".into()
         })
     );
@@ -231,13 +232,13 @@ fn duplicate_names_and_a_wrong_reference_are_refused_saying_which() {
     let mut v = saved();
     v["sensors"][0]["role"] = json!("Segment");
     v.as_object_mut().expect("object").remove("report");
-    assert_eq!(load(&v), Err(Error::NoReference));
+    assert_eq!(load(&v), Err(CalibError::NoReference));
     let mut v = saved();
     v["sensors"][1]["role"] = json!("Reference");
     v.as_object_mut().expect("object").remove("report");
     assert_eq!(
         load(&v),
-        Err(Error::DuplicateReference {
+        Err(CalibError::DuplicateReference {
             name: "thorax".into()
         })
     );
@@ -312,8 +313,8 @@ fn an_inconsistent_report_or_up_is_refused() {
         // 1e39 does not fit an f32: with exact float parsing (serde_json's
         // float_roundtrip) the parser itself refuses it, naming the column
         let refused = match load(&v) {
-            Err(Error::BadSavedCalibration { .. }) => true,
-            Err(Error::BadSavedFile { reason, .. }) => {
+            Err(CalibError::BadSavedCalibration { .. }) => true,
+            Err(CalibError::BadSavedFile { reason, .. }) => {
                 what == "infinite spread" && reason == "number out of range"
             }
             _ => false,
@@ -369,22 +370,22 @@ fn offsets_from_another_tool_are_checked_and_work_like_any_calibration() {
     bad[2].3 = Quat::from_xyzw(0.0, 0.0, 0.0, 2.0);
     assert!(matches!(
         Calibration::from_offsets(Vec3::Y, measured.glob_from_body_n(), "pelvis", &bad),
-        Err(Error::BadOffset { what, .. }) if what.contains("r_upper_arm")
+        Err(CalibError::BadOffset { what, .. }) if what.contains("r_upper_arm")
     ));
     assert!(matches!(
         Calibration::from_offsets(Vec3::Z, measured.glob_from_body_n(), "pelvis", &offsets),
-        Err(Error::BadSavedCalibration { .. })
+        Err(CalibError::BadSavedCalibration { .. })
     ));
     assert!(matches!(
         Calibration::from_offsets(Vec3::Y, measured.glob_from_body_n(), "nobody", &offsets),
-        Err(Error::BadSavedCalibration { .. })
+        Err(CalibError::BadSavedCalibration { .. })
     ));
     assert!(matches!(
         session
             .calibrator(CalibrationOptions::default())
             .expect("valid")
             .finish(Method::Imported),
-        Err(Error::ImportedMethod)
+        Err(CalibError::ImportedMethod)
     ));
 }
 

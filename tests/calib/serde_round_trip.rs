@@ -2,6 +2,8 @@
 #![cfg(feature = "serde")]
 
 use crate::common::{ARMS, calibrate_paper};
+use mimu_calib::CalibError;
+use mimu_calib::formats::FileError;
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::{Error, Fault, PaperCalibration, PaperOptions, Phase, Side};
 
@@ -19,15 +21,35 @@ fn paper_calibration_round_trips_through_json_unchanged() {
 
 #[test]
 fn errors_options_and_enums_round_trip_through_json_unchanged() {
-    let e = Error::BadReading {
+    let e = CalibError::BadReading {
         sensor: 3,
         name: Some("r_forearm".into()),
         phase: Phase::TPose,
         frame: 7,
         fault: Fault::NotUnit { norm: 1.5 },
     };
+    let back: CalibError =
+        serde_json::from_str(&serde_json::to_string(&e).expect("ser")).expect("de");
+    assert_eq!(back, e);
+    // the umbrella too, each part's error inside it
+    let e = Error::Calib(e);
     let back: Error = serde_json::from_str(&serde_json::to_string(&e).expect("ser")).expect("de");
     assert_eq!(back, e);
+    // an io::Error keeps its kind and text (its source stays behind)
+    let io = Error::File(FileError::from(std::io::Error::new(
+        std::io::ErrorKind::PermissionDenied,
+        "no entry",
+    )));
+    let back: Error = serde_json::from_str(&serde_json::to_string(&io).expect("ser")).expect("de");
+    assert_eq!(back, io);
+    assert!(matches!(
+        back,
+        Error::File(FileError::Io {
+            kind: std::io::ErrorKind::PermissionDenied,
+            ..
+        })
+    ));
+    assert_eq!(back.to_string(), "input/output failed: no entry");
     let o = PaperOptions {
         min_arm_rotation_deg: 70.0,
         ..PaperOptions::default()

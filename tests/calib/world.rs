@@ -1,12 +1,14 @@
 //! World conventions and the BNO055 helpers against geometric truth.
 
 use crate::common::{angle_deg, unit_quat, unit_vec3};
+use mimu_calib::Fault;
 use mimu_calib::formulas::opengl_from_bno055;
+use mimu_calib::world::WorldError;
 use mimu_calib::world::{
     Bno055Placement, World, bno055_quat_from_bytes, bno055_quat_from_registers, change_of_world,
     convert_orientation, convert_vector, remapped_from_chip,
 };
-use mimu_calib::{Error, Mat3, Quat, Vec3};
+use mimu_calib::{Mat3, Quat, Vec3};
 use proptest::prelude::*;
 
 fn world() -> impl Strategy<Value = World> {
@@ -115,11 +117,11 @@ fn bno055_registers_decode_at_2_to_the_minus_14() {
     // all zero before fusion has started, and raw values read as if unscaled
     assert!(matches!(
         bno055_quat_from_registers([0; 4]),
-        Err(Error::NotUnit { .. })
+        Err(WorldError::Fault(Fault::NotUnit { .. }))
     ));
     assert!(matches!(
         bno055_quat_from_registers([i16::MAX; 4]),
-        Err(Error::NotUnit { .. })
+        Err(WorldError::Fault(Fault::NotUnit { .. }))
     ));
 }
 
@@ -160,7 +162,7 @@ fn axis_remap_registers_accept_exactly_the_24_rotations() {
                 }
                 Err(e) => assert_eq!(
                     e,
-                    Error::InvalidAxisRemap {
+                    WorldError::InvalidAxisRemap {
                         axis_map_config: config,
                         axis_map_sign: sign
                     }

@@ -94,7 +94,7 @@ pub fn calibrate_paper(
     arm_sensor: usize,
     side: Side,
     seg_from_body_n: Option<&[Quat]>,
-) -> Result<PaperCalibration, mimu_calib::Error> {
+) -> Result<PaperCalibration, mimu_calib::CalibError> {
     let arm = PaperArm {
         sensor: arm_sensor,
         side,

@@ -3,11 +3,12 @@
 //! format's layout (test-only): the header counts agree, the columns are
 //! named, and every value comes back bit for bit.
 
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::angles::{AngleRow, AngleTable};
 use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::skeleton::Skeleton;
-use mimu_calib::{CalibrationOptions, Error, Method, Vec3};
+use mimu_calib::{CalibrationOptions, Method, Vec3};
 
 fn table() -> AngleTable {
     let session = Session::generate(&SessionConfig {
@@ -120,11 +121,11 @@ fn a_bad_row_is_refused_saying_where() {
     t.push_row(0.0, vec![0.0; 18]).expect("valid");
     assert!(matches!(
         t.push_row(0.0, vec![0.0; 18]),
-        Err(Error::BadCsvLine { line: 3, .. })
+        Err(FileError::BadCsvLine { line: 3, .. })
     ));
     assert!(matches!(
         t.push_row(1.0, vec![0.0; 17]),
-        Err(Error::WrongLength {
+        Err(FileError::WrongLength {
             expected: 18,
             got: 17
         })
@@ -132,7 +133,7 @@ fn a_bad_row_is_refused_saying_where() {
     let mut nan = vec![0.0; 18];
     nan[5] = f32::NAN;
     match t.push_row(1.0, nan) {
-        Err(Error::BadCsvLine { reason, .. }) => {
+        Err(FileError::BadCsvLine { reason, .. }) => {
             assert!(reason.contains("r_knee_internal_rotation_deg"), "{reason}");
         }
         other => panic!("{other:?}"),

@@ -10,12 +10,13 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::{Incomplete, Recording};
 use mimu_calib::formats::sto::read_sto;
 use mimu_calib::formats::ximu3::read_ximu3_dir;
 use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
 use mimu_calib::live::assembly::ResampleOptions;
-use mimu_calib::{Calibration, Error, MetaValue, Quat};
+use mimu_calib::{Calibration, MetaValue, Quat};
 
 fn data(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -31,7 +32,7 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn reason(e: &Error) -> String {
+fn reason(e: &impl std::fmt::Display) -> String {
     e.to_string()
 }
 
@@ -80,7 +81,10 @@ fn a_span_of_1e15_seconds_is_refused_at_once_not_walked() {
         "{:?}",
         start.elapsed()
     );
-    assert!(matches!(e, Error::SpanTooLong { samples: 2, .. }), "{e:?}");
+    assert!(
+        matches!(e, FileError::SpanTooLong { samples: 2, .. }),
+        "{e:?}"
+    );
     assert!(reason(&e).contains("absurd"), "{e}");
     // a plausible upsampling (1 Hz to 100 Hz for a minute) still reads
     let mut slow = String::from("t_s,sensor,w,x,y,z\n");
@@ -142,7 +146,10 @@ fn every_reader_refuses_the_quaternions_the_crates_rule_refuses_naming_the_line(
             Recording::read_samples_resampled(csv(q).as_bytes(), 100.0, ResampleOptions::default())
                 .expect_err(q),
         ] {
-            assert!(matches!(e, Error::BadCsvLine { line: 3, .. }), "{q}: {e:?}");
+            assert!(
+                matches!(e, FileError::BadCsvLine { line: 3, .. }),
+                "{q}: {e:?}"
+            );
             let text = reason(&e);
             assert!(
                 text.contains("norm") || text.contains("NaN or infinite"),
@@ -151,13 +158,19 @@ fn every_reader_refuses_the_quaternions_the_crates_rule_refuses_naming_the_line(
         }
         let sto = format!("\nDataType=Quaternion\nendheader\ntime\tp\n0\t1,0,0,0\n0.01\t{q}\n");
         let e = read_sto(sto.as_bytes()).expect_err(q);
-        assert!(matches!(e, Error::BadCsvLine { line: 6, .. }), "{q}: {e:?}");
+        assert!(
+            matches!(e, FileError::BadCsvLine { line: 6, .. }),
+            "{q}: {e:?}"
+        );
         let txt = format!(
             "PacketCounter\tQuat_q0\tQuat_q1\tQuat_q2\tQuat_q3\n1\t1\t0\t0\t0\n2\t{}\n",
             q.replace(',', "\t")
         );
         let e = read_xsens_txt(txt.as_bytes()).expect_err(q);
-        assert!(matches!(e, Error::BadCsvLine { line: 3, .. }), "{q}: {e:?}");
+        assert!(
+            matches!(e, FileError::BadCsvLine { line: 3, .. }),
+            "{q}: {e:?}"
+        );
     }
     // slightly off unit (4 decimals, a BNO055's 2^-14 steps) is accepted and normalised
     let r = Recording::read_samples(csv("0.9559,0.2536,0.1477,0.0159").as_bytes()).expect("reads");
@@ -212,7 +225,7 @@ fn an_sto_column_twice_is_refused_naming_both_columns() {
     let e =
         read_sto("\nDataType=Quaternion\nendheader\ntime\tp\tp\n0\t1,0,0,0\t1,0,0,0\n".as_bytes())
             .expect_err("refused");
-    assert!(matches!(e, Error::BadCsvLine { line: 4, .. }), "{e:?}");
+    assert!(matches!(e, FileError::BadCsvLine { line: 4, .. }), "{e:?}");
     assert!(reason(&e).contains("columns 2 and 3 are both \"p\""), "{e}");
     let e = read_sto("\nendheader\ntime\t\n0\t1,0,0,0\n".as_bytes()).expect_err("refused");
     assert!(reason(&e).contains("no name"), "{e}");
@@ -226,7 +239,7 @@ fn a_sensor_listed_twice_in_the_mappings_is_refused_and_combine_refuses_duplicat
 <ExperimentalSensor name="_00B42268"><name_in_model>pelvis_imu</name_in_model></ExperimentalSensor>
 </ExperimentalSensors></XsensDataReaderSettings></OpenSimDocument>"#;
     let e = read_imu_mappings(xml).expect_err("refused");
-    assert!(matches!(e, Error::BadCsvLine { line: 4, .. }), "{e:?}");
+    assert!(matches!(e, FileError::BadCsvLine { line: 4, .. }), "{e:?}");
     assert!(reason(&e).contains("repeats"), "{e}");
     let same_name = xml.replace(
         "_00B42268\"><name_in_model>pelvis",
@@ -238,7 +251,7 @@ fn a_sensor_listed_twice_in_the_mappings_is_refused_and_combine_refuses_duplicat
     let e = combine(&[("torso_imu", x.clone()), ("torso_imu", x)], 100.0).expect_err("refused");
     assert_eq!(
         e,
-        Error::DuplicateSensor {
+        FileError::DuplicateSensor {
             name: "torso_imu".into()
         }
     );
@@ -252,7 +265,7 @@ fn rates_that_are_not_positive_and_finite_are_refused() {
         let sto = format!("\nDataRate={rate}\nDataType=Quaternion\nendheader\ntime\tp\n");
         let e = read_sto(sto.as_bytes()).expect_err(rate);
         assert!(
-            matches!(e, Error::BadCsvLine { line: 2, .. }),
+            matches!(e, FileError::BadCsvLine { line: 2, .. }),
             "{rate}: {e:?}"
         );
         let txt = format!(
@@ -260,7 +273,7 @@ fn rates_that_are_not_positive_and_finite_are_refused() {
         );
         let e = read_xsens_txt(txt.as_bytes()).expect_err(rate);
         assert!(
-            matches!(e, Error::BadCsvLine { line: 1, .. }),
+            matches!(e, FileError::BadCsvLine { line: 1, .. }),
             "{rate}: {e:?}"
         );
     }
@@ -276,7 +289,7 @@ fn xsens_counters_above_16_bits_are_refused_and_real_wraps_still_unwrap() {
         t
     };
     let e = read_xsens_txt(rows(&[1, 70_000, 5]).as_bytes()).expect_err("refused");
-    assert!(matches!(e, Error::BadCsvLine { line: 3, .. }), "{e:?}");
+    assert!(matches!(e, FileError::BadCsvLine { line: 3, .. }), "{e:?}");
     assert!(reason(&e).contains("above 65535"), "{e}");
     let x = read_xsens_txt(rows(&[65_534, 65_535, 0, 1]).as_bytes()).expect("a wrap");
     assert_eq!(x.packet_counter, [65_534, 65_535, 65_536, 65_537]);

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use mimu_calib::Error;
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::open::{OpenOptions, open, rate_hz};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::formats::sto::read_sto;
@@ -69,7 +69,7 @@ fn every_error_of_open_names_its_file() {
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "t_s,sensor,w,x,y,z\n0,a,2,0,0,0\n").expect("written");
     let e = open(&bad, &OpenOptions::default()).expect_err("refused");
-    assert!(matches!(&e, Error::InFile { .. }), "{e:?}");
+    assert!(matches!(&e, FileError::InFile { .. }), "{e:?}");
     assert!(
         e.to_string()
             .starts_with(&format!("{}: line 2", bad.display())),

@@ -3,6 +3,9 @@
 
 use crate::common;
 
+use mimu_calib::ApplyError;
+use mimu_calib::CalibError;
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat};
@@ -77,9 +80,9 @@ fn the_real_opensense_recording_reads() {
     );
 }
 
-fn line_of(e: Result<Recording, Error>) -> (usize, String) {
+fn line_of(e: Result<Recording, FileError>) -> (usize, String) {
     match e {
-        Err(Error::BadCsvLine { line, reason }) => (line, reason),
+        Err(FileError::BadCsvLine { line, reason }) => (line, reason),
         other => unreachable!("expected a bad line: {other:?}"),
     }
 }
@@ -131,7 +134,7 @@ fn every_malformed_line_is_named() {
         ("t_start_s,t_end_s\n", 1),
     ] {
         assert!(
-            matches!(r.read_phases(text.as_bytes()), Err(Error::BadCsvLine { line: l, .. }) if l == line),
+            matches!(r.read_phases(text.as_bytes()), Err(FileError::BadCsvLine { line: l, .. }) if l == line),
             "{text}"
         );
     }
@@ -240,7 +243,7 @@ fn write_samples_refuses_what_the_reader_refuses() {
     ] {
         let mut out = Vec::new();
         assert!(
-            matches!(r.write_samples(&mut out), Err(Error::BadCsvLine { .. })),
+            matches!(r.write_samples(&mut out), Err(FileError::BadCsvLine { .. })),
             "{what}"
         );
         assert!(out.is_empty(), "{what}: nothing written");
@@ -315,7 +318,7 @@ fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
     // the strict reader refuses it, naming the line
     assert!(matches!(
         Recording::read_samples(text.as_slice()),
-        Err(Error::BadCsvLine { line: 3, .. })
+        Err(FileError::BadCsvLine { line: 3, .. })
     ));
     let r = Recording::read_samples_resampled(text.as_slice(), 50.0, ResampleOptions::default())
         .expect("reads");
@@ -383,7 +386,7 @@ fn a_recording_replays_by_sensor_name_whatever_its_order() {
     let e = short
         .replay_into(&mut calibrator())
         .expect_err("a sensor missing");
-    assert!(matches!(&e, Error::SensorsMismatch { .. }));
+    assert!(matches!(&e, Error::File(FileError::SensorsMismatch { .. })));
     let text = e.to_string();
     assert!(
         text.contains("missing [r_forearm]") && text.contains("extra [r_hand]"),
@@ -457,24 +460,27 @@ fn accelerometer_columns_read_back_and_check_the_worlds_up() {
             cal.add_sensor(name, Session::role(i)).expect("distinct");
         }
         back.replay_into(&mut cal)?;
-        cal.finish(Method::Robust)
+        Ok::<_, Error>(cal.finish(Method::Robust)?)
     };
     let good = calibrate(s.config.up_glob).expect("the true up");
     let worst = good.report().up_checked_deg.expect("checked");
     assert!(worst < 1.0, "{worst} degrees");
-    assert!(matches!(calibrate(Vec3::X), Err(Error::UpMismatch { .. })));
+    assert!(matches!(
+        calibrate(Vec3::X),
+        Err(Error::Calib(CalibError::UpMismatch { .. }))
+    ));
     // a file with the columns needs them on every row
     let ragged = "t_s,sensor,w,x,y,z,ax,ay,az\n0,a,1,0,0,0,0,0,9.8\n0.01,a,1,0,0,0\n";
     assert!(matches!(
         Recording::read_samples(ragged.as_bytes()),
-        Err(Error::BadCsvLine { line: 3, .. })
+        Err(FileError::BadCsvLine { line: 3, .. })
     ));
     // and the writer refuses readings that are not one finite vector per sensor
     let mut bad = rec.clone();
     bad.acc[5][2] = Vec3::NAN;
     assert!(matches!(
         bad.write_samples(Vec::new()),
-        Err(Error::BadCsvLine { .. })
+        Err(FileError::BadCsvLine { .. })
     ));
     bad.acc.pop();
     assert!(bad.write_samples(Vec::new()).is_err());
@@ -552,12 +558,12 @@ fn a_calibration_applies_to_a_recording_by_sensor_name() {
     let last = SEGMENT_NAMES.len() - 1;
     assert_eq!(
         e,
-        Error::BadSample {
+        Error::Apply(ApplyError::BadSample {
             frame: 7,
             sensor: last,
             name: Some(SEGMENT_NAMES[last].to_string()),
             fault: mimu_calib::Fault::NotUnit { norm: 3.0 }
-        }
+        })
     );
     assert!(
         e.to_string()
@@ -602,13 +608,16 @@ fn the_ximu3_folders_bring_their_accelerometers_and_confirm_z_up() {
             end_s: 1.2,
         }];
         standing.replay_into(&mut cal)?;
-        cal.finish(Method::Static {
+        Ok::<_, Error>(cal.finish(Method::Static {
             forward_in_reference: -Vec3::Z,
-        })
+        })?)
     };
     let good = calibrate(Vec3::Z).expect("z up");
     let worst = good.report().up_checked_deg.expect("checked");
     eprintln!("x-IMU3 standing start: worst sensor {worst} degrees from z up");
     assert!(worst < 5.0, "{worst}");
-    assert!(matches!(calibrate(Vec3::Y), Err(Error::UpMismatch { .. })));
+    assert!(matches!(
+        calibrate(Vec3::Y),
+        Err(Error::Calib(CalibError::UpMismatch { .. }))
+    ));
 }

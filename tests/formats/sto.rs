@@ -4,7 +4,7 @@
 
 #![cfg(feature = "csv")]
 
-use mimu_calib::Error;
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::sto::{read_sto, write_sto};
 
 const OPENSIM: &str =
@@ -60,7 +60,7 @@ fn every_malformed_line_of_a_table_is_named() {
         ),
     ] {
         match read_sto(text.as_bytes()) {
-            Err(Error::BadCsvLine { line: l, reason }) => {
+            Err(FileError::BadCsvLine { line: l, reason }) => {
                 assert_eq!(l, line, "{what}: {reason}");
                 assert!(reason.contains(what), "{what}: {reason}");
             }

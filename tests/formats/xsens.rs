@@ -7,7 +7,8 @@
 
 use crate::common;
 
-use mimu_calib::Error;
+use mimu_calib::CalibError;
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
 
@@ -84,7 +85,7 @@ fn malformed_exports_and_mappings_are_refused_saying_where() {
         ),
     ] {
         match read_xsens_txt(text.as_bytes()) {
-            Err(Error::BadCsvLine { line: l, reason }) => {
+            Err(FileError::BadCsvLine { line: l, reason }) => {
                 assert_eq!(l, line, "{what}: {reason}");
                 assert!(reason.contains(what), "{what}: {reason}");
             }
@@ -102,7 +103,7 @@ fn malformed_exports_and_mappings_are_refused_saying_where() {
     );
     assert!(matches!(
         read_imu_mappings("<a><b></a>"),
-        Err(Error::BadCsvLine { line: 1, .. })
+        Err(FileError::BadCsvLine { line: 1, .. })
     ));
     assert!(read_imu_mappings("<ExperimentalSensor name=\"_1\"></ExperimentalSensor>").is_err());
 }
@@ -163,7 +164,7 @@ fn the_world_up_is_checked_against_the_accelerometers() {
             .contains("up checked against gravity")
     );
     match calibrate(Vec3::Y) {
-        Err(Error::UpMismatch {
+        Err(CalibError::UpMismatch {
             angle_deg, name, ..
         }) => {
             assert!(angle_deg > 80.0, "{name}: {angle_deg}");

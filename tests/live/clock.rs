@@ -2,7 +2,6 @@
 //! timestamps, step detection, and the honesty of the bound under steps,
 //! asymmetric delays, spikes and 100 ppm of drift.
 
-use mimu_calib::Error;
 use mimu_calib::live::LiveError;
 use mimu_calib::live::clock::{ClockSync, Exchange, ExchangeFault, MAX_TIME_US, Update};
 use proptest::prelude::*;
@@ -81,7 +80,7 @@ fn impossible_and_overflowing_exchanges_are_refused_and_change_nothing() {
     ] {
         assert_eq!(
             sync.push(bad),
-            Err(Error::Live(LiveError::BadExchange { fault })),
+            Err(LiveError::BadExchange { fault }),
             "{bad:?}"
         );
     }

@@ -8,6 +8,7 @@
 
 use crate::common;
 
+use mimu_calib::CalibError;
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
@@ -282,10 +283,10 @@ fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
     match events.last() {
         Some(SessionEvent::Failed {
             error:
-                Error::NotStill {
+                Error::Calib(CalibError::NotStill {
                     phase: Phase::NPose,
                     ..
-                },
+                }),
             redo,
         }) => {
             assert_eq!(redo, &[Phase::NPose]);

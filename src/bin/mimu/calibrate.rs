@@ -126,7 +126,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     // Every usage error is found before the recording is read.
     let forward = args.forward.as_deref().map(axis).transpose()?;
     let method = Method::from_name(&args.method, forward).map_err(|e| match e {
-        mimu_calib::Error::NoForwardAxis => Failure::Usage(
+        mimu_calib::CalibError::NoForwardAxis => Failure::Usage(
             "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
                 .into(),
         ),

@@ -1,5 +1,6 @@
 //! Reading any supported recording, and which sensor is on which segment.
 
+use mimu_calib::skeleton::SkeletonError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -78,10 +79,10 @@ pub fn segment_map(
     };
     mimu_calib::skeleton::segment_map(sensors, text.as_deref()).map_err(|e| match (map, &e) {
         // a map's error names its file and line
-        (Some(path), mimu_calib::Error::BadCsvLine { line, reason }) => {
+        (Some(path), SkeletonError::BadCsvLine { line, reason }) => {
             Failure::Input(format!("{} line {line}: {reason}", path.display()))
         }
-        (_, mimu_calib::Error::NoPelvisSensor { sensors }) => Failure::Input(format!(
+        (_, SkeletonError::NoPelvisSensor { sensors }) => Failure::Input(format!(
             "no sensor is known to be on the pelvis (sensors: {}): give --map with `sensor,segment` lines",
             sensors.join(", ")
         )),

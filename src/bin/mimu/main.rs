@@ -84,11 +84,27 @@ pub enum Failure {
     Input(String),
 }
 
-impl From<mimu_calib::Error> for Failure {
-    fn from(e: mimu_calib::Error) -> Self {
-        Self::Input(e.to_string())
-    }
+/// Every error of the library is bad input, said in its own words.
+macro_rules! input_failure {
+    ($($error:ty),*) => {$(
+        impl From<$error> for Failure {
+            fn from(e: $error) -> Self {
+                Self::Input(e.to_string())
+            }
+        }
+    )*};
 }
+
+input_failure!(
+    mimu_calib::Error,
+    mimu_calib::CalibError,
+    mimu_calib::ApplyError,
+    mimu_calib::Fault,
+    mimu_calib::skeleton::SkeletonError,
+    mimu_calib::world::WorldError,
+    mimu_calib::formats::FileError,
+    mimu_calib::live::LiveError
+);
 
 impl From<std::io::Error> for Failure {
     fn from(e: std::io::Error) -> Self {

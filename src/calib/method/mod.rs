@@ -6,8 +6,8 @@
 
 use glam::Vec3;
 
+use crate::calib::error::CalibError;
 use crate::calib::options::Method;
-use crate::error::Error;
 
 mod paper;
 mod robust;
@@ -92,21 +92,21 @@ impl Method {
     ///
     /// # Errors
     ///
-    /// [`Error::UnknownName`] for a name that is not a method's;
-    /// [`Error::NoForwardAxis`] for `static` without a forward axis.
+    /// [`CalibError::UnknownName`] for a name that is not a method's;
+    /// [`CalibError::NoForwardAxis`] for `static` without a forward axis.
     ///
     /// # Example
     ///
     /// See [`Method::name`].
-    pub fn from_name(name: &str, forward_in_reference: Option<Vec3>) -> Result<Self, Error> {
+    pub fn from_name(name: &str, forward_in_reference: Option<Vec3>) -> Result<Self, CalibError> {
         let name = name.trim().to_ascii_lowercase();
         match name.as_str() {
             paper::NAME => Ok(Self::Paper),
             robust::NAME => Ok(Self::Robust),
             r#static::NAME => Ok(Self::Static {
-                forward_in_reference: forward_in_reference.ok_or(Error::NoForwardAxis)?,
+                forward_in_reference: forward_in_reference.ok_or(CalibError::NoForwardAxis)?,
             }),
-            _ => Err(Error::UnknownName {
+            _ => Err(CalibError::UnknownName {
                 name,
                 known: alloc::format!("methods are {}", Self::NAMES.join(", ")),
             }),

@@ -6,10 +6,10 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::average::WindowStats;
+use crate::calib::error::CalibError;
+use crate::calib::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::error::Error;
 use crate::formulas::arm_rotation;
-use crate::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::rotation::twist_angle_rad;
 use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
 
@@ -28,7 +28,7 @@ impl Calibrator {
         up_glob: Vec3,
         reference: usize,
         (arm, side): (usize, Side),
-    ) -> Result<Calibration, Error> {
+    ) -> Result<Calibration, CalibError> {
         let o = &self.options;
         let n_frame = self.frame(Phase::NPose, 0);
         let t_frame = self.frame(Phase::TPose, 0);

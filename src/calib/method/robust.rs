@@ -8,14 +8,14 @@ use glam::Vec3;
 
 use crate::axis_fit::fit_axis;
 use crate::calib::calibrator::body_offsets;
+use crate::calib::error::CalibError;
+use crate::calib::report::{ArmReport, CalibrationReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::error::Error;
 use crate::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
     rotation_axis_with_min, trunk_compensated,
 };
 use crate::math;
-use crate::report::{ArmReport, CalibrationReport, Warning};
 use crate::rotation::{elevation_rad, twist_angle_rad};
 use crate::{Phase, Side};
 
@@ -34,7 +34,7 @@ impl Calibrator {
         up_glob: Vec3,
         reference: usize,
         arms: &[(usize, Side)],
-    ) -> Result<Calibration, Error> {
+    ) -> Result<Calibration, CalibError> {
         let o = &self.options;
         let mut warnings = Vec::new();
         let (n_means, mut sensor_reports) = self.npose_means(&mut warnings)?;
@@ -102,7 +102,7 @@ impl Calibrator {
         }
         if let Some(d) = disagreement {
             if !(d <= o.max_arm_disagreement_deg) {
-                return Err(Error::ArmsDisagree {
+                return Err(CalibError::ArmsDisagree {
                     degrees: d,
                     max_degrees: o.max_arm_disagreement_deg,
                 });

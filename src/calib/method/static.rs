@@ -7,10 +7,10 @@ use alloc::vec::Vec;
 use glam::Vec3;
 
 use crate::calib::calibrator::body_offsets;
+use crate::calib::error::CalibError;
+use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::error::Error;
 use crate::formulas::body_frame_with_min;
-use crate::report::CalibrationReport;
 use crate::rotation::{elevation_rad, try_unit_vec3};
 
 /// The method's name, as `mimu calibrate --method` takes it.
@@ -28,7 +28,7 @@ impl Calibrator {
         up_glob: Vec3,
         reference: usize,
         forward_in_reference: Vec3,
-    ) -> Result<Calibration, Error> {
+    ) -> Result<Calibration, CalibError> {
         let forward_in_reference = try_unit_vec3(forward_in_reference)?;
         let mut warnings = Vec::new();
         let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;

@@ -11,7 +11,7 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use super::*;
-use crate::error::Error;
+use crate::formats::FileError;
 
 /// A frame being read: its time, every sensor's sample and accelerometer
 /// reading so far, and its last line.
@@ -20,21 +20,23 @@ pub(crate) type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
 /// How to read a recording whose frames are not all complete.
 pub(crate) const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
 
-pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
-pub(crate) const SAMPLES_ACC_HEADER: [&str; 9] =
-    ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
 pub(crate) const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
 
-pub(crate) fn io(e: &std::io::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
-    }
+pub(crate) fn io(e: std::io::Error) -> FileError {
+    FileError::from(e)
 }
 
 #[allow(clippy::needless_pass_by_value)]
-pub(crate) fn csv_io(e: csv::Error) -> Error {
-    Error::Io {
-        reason: e.to_string(),
+pub(crate) fn csv_io(e: csv::Error) -> FileError {
+    let reason = e.to_string();
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => FileError::io(reason, e),
+        // a record the csv crate cannot parse or write: no io::Error behind it
+        _ => FileError::Io {
+            kind: std::io::ErrorKind::InvalidData,
+            reason,
+            source: crate::formats::IoSource::default(),
+        },
     }
 }
 
@@ -44,7 +46,7 @@ pub(crate) fn write_sample<W: Write>(
     name: &str,
     q: Quat,
     acc: Option<Vec3>,
-) -> Result<(), Error> {
+) -> Result<(), FileError> {
     let (t, qw, qx, qy, qz) = (
         t.to_string(),
         q.w.to_string(),
@@ -63,7 +65,10 @@ pub(crate) fn write_sample<W: Write>(
     .map_err(csv_io)
 }
 
-pub(crate) fn write_phase<W: Write>(w: &mut csv::Writer<W>, m: &PhaseMark) -> Result<(), Error> {
+pub(crate) fn write_phase<W: Write>(
+    w: &mut csv::Writer<W>,
+    m: &PhaseMark,
+) -> Result<(), FileError> {
     w.write_record([
         m.start_s.to_string().as_str(),
         m.end_s.to_string().as_str(),
@@ -89,7 +94,7 @@ impl Recording {
     /// # Errors
     ///
     /// Whatever [`Recording::check`] refuses (nothing is written then);
-    /// [`Error::Io`] if writing fails.
+    /// [`FileError::Io`] if writing fails.
     ///
     /// # Example
     ///
@@ -102,7 +107,7 @@ impl Recording {
     /// assert_eq!(String::from_utf8(csv).expect("text"), "t_s,sensor,w,x,y,z\n0,pelvis,1,0,0,0\n");
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn write_samples(&self, out: impl Write) -> Result<(), Error> {
+    pub fn write_samples(&self, out: impl Write) -> Result<(), FileError> {
         self.check()?;
         let mut w = csv::Writer::from_writer(out);
         if self.acc.is_empty() {
@@ -116,7 +121,7 @@ impl Recording {
                 write_sample(&mut w, *t, name, *q, acc)?;
             }
         }
-        w.flush().map_err(|e| io(&e))
+        w.flush().map_err(io)
     }
 
     /// Writes the phases, `t_start_s,t_end_s,phase` (`npose`, `raise`,
@@ -124,7 +129,7 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if writing fails.
+    /// [`FileError::Io`] if writing fails.
     ///
     /// # Example
     ///
@@ -137,13 +142,13 @@ impl Recording {
     /// assert_eq!(String::from_utf8(csv).expect("text"), "t_start_s,t_end_s,phase\n0,2,npose\n");
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn write_phases(&self, out: impl Write) -> Result<(), Error> {
+    pub fn write_phases(&self, out: impl Write) -> Result<(), FileError> {
         let mut w = csv::Writer::from_writer(out);
         w.write_record(PHASES_HEADER).map_err(csv_io)?;
         for m in &self.phases {
             write_phase(&mut w, m)?;
         }
-        w.flush().map_err(|e| io(&e))
+        w.flush().map_err(io)
     }
 
     /// Reads samples written by [`Recording::write_samples`] (or any file of
@@ -152,23 +157,23 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`], naming the line, for: a wrong header, a row
+    /// [`FileError::BadCsvLine`], naming the line, for: a wrong header, a row
     /// without six fields, a number that does not parse or is not finite, a
     /// time that goes back, a sensor twice in a frame, an unknown sensor or
-    /// a frame missing one; [`Error::Io`] if reading fails.
+    /// a frame missing one; [`FileError::Io`] if reading fails.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, formats::recording::Recording};
+    /// use mimu_calib::formats::{FileError, recording::Recording};
     ///
     /// let r = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,0,0\n0.01,a,1,0,0,0\n".as_bytes())?;
     /// assert_eq!((r.sensors.len(), r.frames.len()), (1, 2));
     /// let bad = Recording::read_samples("t_s,sensor,w,x,y,z\n0,a,1,0,zero,0\n".as_bytes());
-    /// assert!(matches!(bad, Err(Error::BadCsvLine { line: 2, .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(bad, Err(FileError::BadCsvLine { line: 2, .. })));
+    /// # Ok::<(), FileError>(())
     /// ```
-    pub fn read_samples(input: impl Read) -> Result<Self, Error> {
+    pub fn read_samples(input: impl Read) -> Result<Self, FileError> {
         Self::read_samples_with(input, Incomplete::Refuse)
     }
 
@@ -196,7 +201,7 @@ impl Recording {
     /// assert!(Recording::read_samples(file.as_bytes()).is_err());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn read_samples_with(input: impl Read, incomplete: Incomplete) -> Result<Self, Error> {
+    pub fn read_samples_with(input: impl Read, incomplete: Incomplete) -> Result<Self, FileError> {
         let drop = incomplete == Incomplete::Drop;
         let mut rec = Self::default();
         let mut rows = SampleReader::new(input)?;
@@ -300,9 +305,9 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`] naming the line for a malformed row or a
+    /// [`FileError::BadCsvLine`] naming the line for a malformed row or a
     /// sensor's sample repeated at the same time (line 1 for a rate that is
-    /// not positive and finite); [`Error::Io`].
+    /// not positive and finite); [`FileError::Io`].
     ///
     /// # Example
     ///
@@ -324,7 +329,7 @@ impl Recording {
         input: impl Read,
         rate_hz: f64,
         options: crate::math::resample::ResampleOptions,
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, FileError> {
         use crate::math::resample::{Pushed, Resampler};
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(bad(
@@ -391,7 +396,7 @@ impl Recording {
 
     /// Adds a frame being read (its accelerometer readings too, where the
     /// file has them).
-    fn push_frame(&mut self, (t, slots, line): Held) -> Result<(), Error> {
+    fn push_frame(&mut self, (t, slots, line): Held) -> Result<(), FileError> {
         let mut frame = Vec::with_capacity(self.sensors.len());
         let mut acc = Vec::new();
         for (i, name) in self.sensors.iter().enumerate() {
@@ -421,9 +426,9 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`], naming the line, for a wrong header, a row
+    /// [`FileError::BadCsvLine`], naming the line, for a wrong header, a row
     /// without three fields, a bad number, an end before its start or an
-    /// unknown phase name; [`Error::Io`] if reading fails.
+    /// unknown phase name; [`FileError::Io`] if reading fails.
     ///
     /// # Example
     ///
@@ -435,7 +440,7 @@ impl Recording {
     /// assert_eq!(r.phases[1].phase, Some(Phase::Raise));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn read_phases(&mut self, input: impl Read) -> Result<(), Error> {
+    pub fn read_phases(&mut self, input: impl Read) -> Result<(), FileError> {
         let mut phases = Vec::new();
         let mut rows = Rows::new(input, &[&PHASES_HEADER])?;
         while let Some((line, record)) = rows.next_row()? {

@@ -31,6 +31,7 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::error::Error;
+use crate::formats::FileError;
 use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 
@@ -86,7 +87,7 @@ impl PhaseMark {
 /// The most frames a resampling reader makes per sample it read (plus
 /// 100 000): upsampling a 1 Hz log to 100 Hz, or a long pause in one, stays
 /// far below it; a time off by years does not, and is refused
-/// ([`Error::SpanTooLong`]) rather than walked.
+/// ([`FileError::SpanTooLong`]) rather than walked.
 pub const MAX_FRAMES_PER_SAMPLE: f64 = 100.0;
 
 /// A recording: samples of named sensors, frames in time order.
@@ -180,13 +181,6 @@ pub(crate) fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
     }
 }
 
-pub(crate) fn bad(line: usize, reason: impl ToString) -> Error {
-    Error::BadCsvLine {
-        line,
-        reason: reason.to_string(),
-    }
-}
-
 impl Recording {
     /// Checks that [`Recording::read_samples`] will read back what
     /// [`Recording::write_samples`] writes: distinct, non-empty sensor
@@ -195,18 +189,18 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`] naming the line the bad value would have been
+    /// [`FileError::BadCsvLine`] naming the line the bad value would have been
     /// written on.
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, Quat, formats::recording::Recording};
+    /// use mimu_calib::{Quat, formats::{FileError, recording::Recording}};
     ///
     /// let r = Recording { sensors: vec!["a".into()], frames: vec![(0.0, vec![])], ..Recording::default() };
-    /// assert!(matches!(r.check(), Err(Error::BadCsvLine { line: 2, .. })));
+    /// assert!(matches!(r.check(), Err(FileError::BadCsvLine { line: 2, .. })));
     /// ```
-    pub fn check(&self) -> Result<(), Error> {
+    pub fn check(&self) -> Result<(), FileError> {
         if let Some(k) = self
             .sensors
             .iter()
@@ -278,14 +272,14 @@ impl Recording {
     ///
     /// The work is bounded by the input's size: a span that would make more
     /// than [`MAX_FRAMES_PER_SAMPLE`] frames per sample read (plus 100 000)
-    /// is refused with [`Error::SpanTooLong`], before any frame is made.
+    /// is refused with [`FileError::SpanTooLong`](crate::formats::FileError::SpanTooLong), before any frame is made.
     pub(crate) fn resample_into_frames(
         &mut self,
         streams: &[crate::math::resample::Resampler],
         acc: &mut [Vec<(f64, Vec3)>],
         rate_hz: f64,
         t0_us: f64,
-    ) -> Result<(), Error> {
+    ) -> Result<(), FileError> {
         for a in acc.iter_mut() {
             a.sort_by(|p, q| p.0.total_cmp(&q.0));
         }
@@ -308,7 +302,7 @@ impl Recording {
         #[allow(clippy::cast_precision_loss)]
         let limit = (samples as f64) * MAX_FRAMES_PER_SAMPLE + 100_000.0;
         if !(frames <= limit) {
-            return Err(Error::SpanTooLong {
+            return Err(FileError::SpanTooLong {
                 span_s: (end - start) / 1e6,
                 rate_hz,
                 frames,
@@ -349,7 +343,7 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorsMismatch`] (both lists) unless the recording has
+    /// [`FileError::SensorsMismatch`] (both lists) unless the recording has
     /// exactly the calibrator's sensors; whatever [`Calibrator::push`]
     /// refuses.
     ///
@@ -402,13 +396,13 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorsMismatch`], with both lists, unless the recording
+    /// [`FileError::SensorsMismatch`], with both lists, unless the recording
     /// has exactly the calibration's sensors (in any order).
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Calibration, Error, Quat, Role, Vec3, formats::recording::Recording};
+    /// use mimu_calib::{Calibration, Error, Quat, Role, Vec3, formats::{FileError, recording::Recording}};
     ///
     /// let i = Quat::IDENTITY;
     /// let offsets = [("pelvis", Role::Reference, i, i), ("r_thigh", Role::Segment, i, i)];
@@ -417,10 +411,10 @@ impl Recording {
     /// let r = Recording { sensors: vec!["r_thigh".into(), "pelvis".into()], frames: vec![(0.0, vec![a, Quat::IDENTITY])], ..Recording::default() };
     /// assert_eq!(r.matched_to(&cal)?.frames[0].1, [Quat::IDENTITY, a]);
     /// let other = Recording { sensors: vec!["pelvis".into(), "l_thigh".into()], ..Recording::default() };
-    /// assert!(matches!(other.matched_to(&cal), Err(Error::SensorsMismatch { .. })));
+    /// assert!(matches!(other.matched_to(&cal), Err(FileError::SensorsMismatch { .. })));
     /// # Ok::<(), Error>(())
     /// ```
-    pub fn matched_to(&self, calibration: &crate::Calibration) -> Result<Recording, Error> {
+    pub fn matched_to(&self, calibration: &crate::Calibration) -> Result<Recording, FileError> {
         let names: Vec<&str> = calibration
             .sensors()
             .iter()
@@ -447,27 +441,27 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`Error::SensorsMismatch`] unless the recording has exactly the
+    /// [`FileError::SensorsMismatch`] unless the recording has exactly the
     /// `expected` names (in any order).
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, formats::recording::Recording};
+    /// use mimu_calib::formats::{FileError, recording::Recording};
     ///
     /// let r = Recording { sensors: vec!["b".into(), "a".into()], ..Recording::default() };
     /// assert_eq!(r.order_of(&["a", "b"])?, [1, 0]);
-    /// assert!(matches!(r.order_of(&["a", "c"]), Err(Error::SensorsMismatch { .. })));
-    /// # Ok::<(), Error>(())
+    /// assert!(matches!(r.order_of(&["a", "c"]), Err(FileError::SensorsMismatch { .. })));
+    /// # Ok::<(), FileError>(())
     /// ```
-    pub fn order_of(&self, expected: &[&str]) -> Result<Vec<usize>, Error> {
+    pub fn order_of(&self, expected: &[&str]) -> Result<Vec<usize>, FileError> {
         let index: HashMap<&str, usize> = self
             .sensors
             .iter()
             .enumerate()
             .map(|(i, s)| (s.as_str(), i))
             .collect();
-        let mismatch = || Error::SensorsMismatch {
+        let mismatch = || FileError::SensorsMismatch {
             expected: expected.iter().map(|s| (*s).to_string()).collect(),
             got: self.sensors.clone(),
         };

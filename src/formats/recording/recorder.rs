@@ -5,7 +5,7 @@ use std::vec::Vec;
 
 use glam::Quat;
 
-use crate::error::Error;
+use crate::formats::FileError;
 
 use super::*;
 
@@ -49,8 +49,8 @@ impl Recorder {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`] (line 1) for empty or repeated names;
-    /// [`Error::Io`] if a file cannot be made.
+    /// [`FileError::BadCsvLine`] (line 1) for empty or repeated names;
+    /// [`FileError::Io`] if a file cannot be made.
     ///
     /// # Example
     ///
@@ -63,7 +63,7 @@ impl Recorder {
     /// rec.frame(0.01, &[Quat::IDENTITY; 2], &[true, true])?;
     /// rec.mark(PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 0.02 })?;
     /// rec.finish()?;
-    /// let mut back = Recording::read_samples(std::fs::File::open(&path).map_err(|e| mimu_calib::Error::Io { reason: e.to_string() })?)?;
+    /// let mut back = Recording::read_samples(std::fs::File::open(&path)?)?;
     /// assert_eq!((back.sensors.len(), back.frames.len(), back.torn_line), (2, 2, None));
     /// # let _ = std::fs::remove_file(&path); let _ = std::fs::remove_file(Recorder::phases_path(&path));
     /// # Ok::<(), mimu_calib::Error>(())
@@ -71,7 +71,7 @@ impl Recorder {
     pub fn create(
         path: impl AsRef<std::path::Path>,
         sensors: &[impl AsRef<str>],
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, FileError> {
         let path = path.as_ref();
         let sensors: Vec<String> = sensors.iter().map(|s| s.as_ref().to_string()).collect();
         Recording {
@@ -79,7 +79,7 @@ impl Recorder {
             ..Recording::default()
         }
         .check()?;
-        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(|e| io(&e));
+        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(io);
         let mut samples = csv::Writer::from_writer(open(path)?);
         let mut phases = csv::Writer::from_writer(open(&Self::phases_path(path))?);
         samples.write_record(SAMPLES_HEADER).map_err(csv_io)?;
@@ -105,10 +105,10 @@ impl Recorder {
     ///
     /// # Errors
     ///
-    /// [`Error::WrongLength`] for slices not one per sensor;
-    /// [`Error::BadCsvLine`] for a time not after the last frame's or a
+    /// [`FileError::WrongLength`] for slices not one per sensor;
+    /// [`FileError::BadCsvLine`] for a time not after the last frame's or a
     /// sample that is not finite (nothing is written then);
-    /// [`Error::Io`] if writing fails.
+    /// [`FileError::Io`] if writing fails.
     ///
     /// # Example
     ///
@@ -118,10 +118,10 @@ impl Recorder {
         t_s: f64,
         glob_from_sensor: &[Quat],
         present: &[bool],
-    ) -> Result<(), Error> {
+    ) -> Result<(), FileError> {
         for len in [glob_from_sensor.len(), present.len()] {
             if len != self.sensors.len() {
-                return Err(Error::WrongLength {
+                return Err(FileError::WrongLength {
                     expected: self.sensors.len(),
                     got: len,
                 });
@@ -146,7 +146,7 @@ impl Recorder {
         }
         self.last_t = Some(t_s);
         if self.flushed_t.is_none_or(|f| t_s - f >= Self::FLUSH_S) {
-            self.samples.flush().map_err(|e| io(&e))?;
+            self.samples.flush().map_err(io)?;
             self.flushed_t = Some(t_s);
         }
         Ok(())
@@ -156,21 +156,21 @@ impl Recorder {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if writing or syncing fails.
+    /// [`FileError::Io`] if writing or syncing fails.
     ///
     /// # Example
     ///
     /// See [`Recorder::create`].
-    pub fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
+    pub fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError> {
         write_phase(&mut self.phases, &mark)?;
         self.sync()
     }
 
-    fn sync(&mut self) -> Result<(), Error> {
-        self.samples.flush().map_err(|e| io(&e))?;
-        self.phases.flush().map_err(|e| io(&e))?;
-        self.samples.get_ref().sync_data().map_err(|e| io(&e))?;
-        self.phases.get_ref().sync_data().map_err(|e| io(&e))?;
+    fn sync(&mut self) -> Result<(), FileError> {
+        self.samples.flush().map_err(io)?;
+        self.phases.flush().map_err(io)?;
+        self.samples.get_ref().sync_data().map_err(io)?;
+        self.phases.get_ref().sync_data().map_err(io)?;
         self.flushed_t = self.last_t.or(self.flushed_t);
         Ok(())
     }
@@ -179,12 +179,12 @@ impl Recorder {
     ///
     /// # Errors
     ///
-    /// [`Error::Io`] if flushing or syncing fails.
+    /// [`FileError::Io`] if flushing or syncing fails.
     ///
     /// # Example
     ///
     /// See [`Recorder::create`].
-    pub fn finish(mut self) -> Result<(), Error> {
+    pub fn finish(mut self) -> Result<(), FileError> {
         self.sync()
     }
 }

@@ -8,10 +8,21 @@ use std::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::rotation::check_recorded_quat;
 
-use super::*;
+/// The samples file's header, without and with accelerations.
+pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];
+pub(crate) const SAMPLES_ACC_HEADER: [&str; 9] =
+    ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
+
+/// A malformed line: [`FileError::BadCsvLine`].
+pub(crate) fn bad(line: usize, reason: impl ToString) -> FileError {
+    FileError::BadCsvLine {
+        line,
+        reason: reason.to_string(),
+    }
+}
 
 /// Remembers the last byte read, so that a file ending inside a line
 /// shows, and where the newlines are in what the CSV reader has read ahead
@@ -80,7 +91,7 @@ impl<R: Read> Rows<R> {
 
     /// Rows after the header, which must be one of `headers`; which one it
     /// is, is in `header`.
-    pub(crate) fn new(input: R, headers: &[&[&str]]) -> Result<Self, Error> {
+    pub(crate) fn new(input: R, headers: &[&[&str]]) -> Result<Self, FileError> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -119,7 +130,7 @@ impl<R: Read> Rows<R> {
         Ok(rows)
     }
 
-    pub(crate) fn read_one(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
+    pub(crate) fn read_one(&mut self) -> Result<Option<(usize, csv::StringRecord)>, FileError> {
         if self.done {
             return Ok(None);
         }
@@ -147,7 +158,7 @@ impl<R: Read> Rows<R> {
     }
 
     /// The next row with exactly `width` fields, and its line.
-    pub(crate) fn next_row(&mut self) -> Result<Option<(usize, csv::StringRecord)>, Error> {
+    pub(crate) fn next_row(&mut self) -> Result<Option<(usize, csv::StringRecord)>, FileError> {
         let Some((line, record)) = self.ahead.take() else {
             return Ok(None);
         };
@@ -171,7 +182,7 @@ pub(crate) fn finite_field(
     record: &csv::StringRecord,
     i: usize,
     line: usize,
-) -> Result<f64, Error> {
+) -> Result<f64, FileError> {
     let v: f64 = record[i].trim().parse().map_err(|_| {
         bad(
             line,
@@ -208,7 +219,7 @@ pub struct Sample {
 /// too large to hold, or to read while they are written. Each row's fields
 /// are checked (six or nine, numbers, finite, the quaternion unit by the
 /// crate's rule and normalised); frames are not assembled
-/// ([`Recording::read_samples`] does that).
+/// ([`Recording::read_samples`](crate::formats::recording::Recording::read_samples) does that).
 pub struct SampleReader<R: Read> {
     rows: Rows<R>,
 }
@@ -218,7 +229,7 @@ impl<R: Read> SampleReader<R> {
     ///
     /// # Errors
     ///
-    /// [`Error::BadCsvLine`] at line 1 for a wrong header.
+    /// [`FileError::BadCsvLine`] at line 1 for a wrong header.
     ///
     /// # Example
     ///
@@ -232,7 +243,7 @@ impl<R: Read> SampleReader<R> {
     /// assert_eq!(rows.torn_line(), Some(5)); // cut while written: dropped, not misread
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn new(input: R) -> Result<Self, Error> {
+    pub fn new(input: R) -> Result<Self, FileError> {
         Ok(Self {
             rows: Rows::new(input, &[&SAMPLES_HEADER, &SAMPLES_ACC_HEADER])?,
         })
@@ -253,7 +264,7 @@ impl<R: Read> SampleReader<R> {
 }
 
 impl<R: Read> Iterator for SampleReader<R> {
-    type Item = Result<Sample, Error>;
+    type Item = Result<Sample, FileError>;
 
     fn next(&mut self) -> Option<Self::Item> {
         let (line, record) = match self.rows.next_row() {

@@ -68,7 +68,6 @@ use core::net::SocketAddr;
 
 use glam::Quat;
 
-use crate::error::Error;
 use crate::live::LiveError;
 use crate::live::clock::{Exchange, MAX_TIME_US, Update};
 use crate::live::wire::{Body, Decoded, MAX_PACKET, Packet, PacketFault};
@@ -120,7 +119,7 @@ impl Receiver {
     ///
     /// [`LiveError::BadRate`] for a rate, latency or period that is not
     /// positive and finite; [`LiveError::DuplicateBoard`] for an id given
-    /// twice (both inside [`Error::Live`]).
+    /// twice.
     ///
     /// # Example
     ///
@@ -131,7 +130,7 @@ impl Receiver {
     /// assert_eq!(rx.status(1, 0)?.state, BoardState::Silent);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn new(board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
+    pub fn new(board_ids: &[u16], options: ReceiverOptions) -> Result<Self, LiveError> {
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if !(positive(options.rate_hz)
             && options.latency_s.is_finite()
@@ -143,12 +142,12 @@ impl Receiver {
             && options.rebind_silence_s >= 0.0
             && positive(options.max_clock_bound_us))
         {
-            return Err(LiveError::BadRate.into());
+            return Err(LiveError::BadRate);
         }
         let mut boards: Vec<Board> = Vec::with_capacity(board_ids.len());
         for &id in board_ids {
             if boards.iter().any(|b| b.id == id) {
-                return Err(LiveError::DuplicateBoard { board: id }.into());
+                return Err(LiveError::DuplicateBoard { board: id });
             }
             boards.push(Board::new(id, &options));
         }
@@ -816,13 +815,13 @@ impl Receiver {
     ///
     /// # Errors
     ///
-    /// [`Error::NoSuchSensor`] for an index past the boards.
+    /// [`LiveError::NoSuchSensor`] for an index past the boards.
     ///
     /// # Example
     ///
     /// See [`Receiver::new`].
-    pub fn status(&self, index: usize, now_us: u64) -> Result<BoardStatus, Error> {
-        let b = self.boards.get(index).ok_or(Error::NoSuchSensor {
+    pub fn status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError> {
+        let b = self.boards.get(index).ok_or(LiveError::NoSuchSensor {
             sensor: index,
             n_sensors: self.boards.len(),
         })?;

@@ -1,0 +1,384 @@
+//! The calibration's error: what goes wrong between the first sensor added
+//! to a [`Calibrator`](crate::Calibrator) and a finished or loaded
+//! [`Calibration`](crate::Calibration).
+//!
+//! It uses only the session's words ([`Phase`]) and the math's [`Fault`],
+//! so that every file of the calibration can return it.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+use crate::calib::phase::Phase;
+use crate::math::rotation::Fault;
+
+/// What can go wrong in a calibration: the formulas, the
+/// [`Calibrator`](crate::Calibrator) and its
+/// [`finish`](crate::Calibrator::finish), the paper's one-sample
+/// calibration, and calibrations made from offsets or loaded from JSON.
+///
+/// Each variant carries the numbers a person needs to act on it: which
+/// sensor moved and by how much, how far an arm was raised. `Display` is
+/// lowercase, without trailing punctuation, as for the standard library's
+/// errors. Names in the variants are the sensor names given to
+/// [`Calibrator::add_sensor`](crate::Calibrator::add_sensor).
+///
+/// `?` turns it into the crate's [`Error`](crate::Error)
+/// ([`Error::Calib`](crate::Error::Calib)), with the same text.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{CalibError, Quat, formulas::rotation_axis};
+///
+/// match rotation_axis(Quat::from_rotation_x(0.001)) {
+///     Err(CalibError::InsufficientRotation { degrees, min_degrees }) => {
+///         assert!(degrees < min_degrees);
+///     }
+///     other => unreachable!("{other:?}"),
+/// }
+/// let e = rotation_axis(Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)).unwrap_err();
+/// assert_eq!(e.to_string(), "expected unit length, got norm 2 (tolerance 0.01)");
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum CalibError {
+    /// A quaternion or vector given to a formula is unusable (NaN,
+    /// infinite, not unit, or zero).
+    Fault(Fault),
+    /// A rotation is too small for its axis to mean anything: for the arm's
+    /// N-to-T rotation, the arm was barely raised.
+    InsufficientRotation {
+        /// The rotation angle that was found, in degrees.
+        degrees: f32,
+        /// The smallest angle accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// A direction that must be projected onto the horizontal plane points
+    /// (almost) straight up or down, so its horizontal part is noise.
+    AxisNearlyVertical {
+        /// The angle between the direction and the vertical, in degrees
+        /// (0 to 90: up and down count alike).
+        degrees_from_vertical: f32,
+        /// The smallest angle accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// A frame or slice has the wrong number of elements.
+    WrongLength {
+        /// The number of elements expected.
+        expected: usize,
+        /// The number of elements received.
+        got: usize,
+    },
+    /// A sensor index is out of range.
+    NoSuchSensor {
+        /// The index that was given.
+        sensor: usize,
+        /// The number of sensors.
+        n_sensors: usize,
+    },
+    /// One sensor reading is unusable.
+    BadReading {
+        /// Which sensor (its index in the frame).
+        sensor: usize,
+        /// Its name, where the sensors have names (a [`Calibrator`](crate::Calibrator)'s;
+        /// not [`paper_calibration`](crate::paper_calibration)'s).
+        name: Option<String>,
+        /// The phase the reading belongs to.
+        phase: Phase,
+        /// The index of the frame within that phase (0 for the first).
+        frame: usize,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+    /// Two sensors were given the same name.
+    DuplicateSensor {
+        /// The name.
+        name: String,
+    },
+    /// A second sensor was given [`Role::Reference`](crate::Role::Reference).
+    DuplicateReference {
+        /// The second sensor's name.
+        name: String,
+    },
+    /// A sensor was added after frames were pushed: every frame must have
+    /// the same sensors.
+    SensorAfterFrames {
+        /// The sensor's name.
+        name: String,
+    },
+    /// A sensor name that the calibrator lacks, with the sensors it has.
+    SensorNotInCalibration {
+        /// The name given.
+        name: String,
+        /// The sensors there are, in order.
+        sensors: Vec<String>,
+    },
+    /// No sensor has [`Role::Reference`](crate::Role::Reference).
+    NoReference,
+    /// The method needs an [`Role::Arm`](crate::Role::Arm) sensor and there
+    /// is none.
+    NoArm,
+    /// A frame was pushed before any [`Calibrator::begin`](crate::Calibrator::begin).
+    NoPhase,
+    /// A phase the method needs has no frames.
+    EmptyPhase {
+        /// The phase.
+        phase: Phase,
+    },
+    /// A sensor moved during a pose that should be still.
+    NotStill {
+        /// The sensor's index in the frame.
+        sensor: usize,
+        /// The sensor's name.
+        name: String,
+        /// The pose.
+        phase: Phase,
+        /// The RMS angle of its samples to their mean, in degrees.
+        rms_deg: f32,
+        /// The largest accepted, in degrees.
+        max_rms_deg: f32,
+    },
+    /// An arm turned too little between N-pose and T-pose.
+    ArmNotRaised {
+        /// The arm sensor's name.
+        name: String,
+        /// Its N-to-T rotation, in degrees.
+        degrees: f32,
+        /// The smallest accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// An arm's rotation axis is nearly vertical: it was swung forward or
+    /// turned rather than raised sideways.
+    ArmAxisNearlyVertical {
+        /// The arm sensor's name.
+        name: String,
+        /// The axis's angle to the vertical, in degrees.
+        degrees_from_vertical: f32,
+        /// The smallest accepted, in degrees.
+        min_degrees: f32,
+    },
+    /// The two arms give forward directions too far apart.
+    ArmsDisagree {
+        /// The angle between their horizontal forward directions, in degrees.
+        degrees: f32,
+        /// The largest accepted, in degrees.
+        max_degrees: f32,
+    },
+    /// The world's up that was given is not where gravity shows it: during
+    /// the N-pose, sensor `sensor`'s accelerometer, turned into the world,
+    /// points this far from `up_glob`.
+    UpMismatch {
+        /// The sensor's index.
+        sensor: usize,
+        /// Its name.
+        name: String,
+        /// The angle, degrees.
+        angle_deg: f32,
+        /// The largest allowed, degrees.
+        max_deg: f32,
+    },
+    /// [`Method::Imported`](crate::Method::Imported) names calibrations made
+    /// from given offsets; it cannot finish a session.
+    ImportedMethod,
+    /// [`Method::Static`](crate::Method::Static) was asked for by name
+    /// without the reference sensor's forward axis.
+    NoForwardAxis,
+    /// A method's name that is not one of [`Method::NAMES`](crate::Method::NAMES).
+    UnknownName {
+        /// The name given.
+        name: String,
+        /// What is known instead, as a phrase: `methods are paper, ...`.
+        known: String,
+    },
+    /// An offset given to [`Calibration::from_offsets`](crate::Calibration::from_offsets)
+    /// that is not a unit, finite rotation or vector.
+    BadOffset {
+        /// Which value (e.g. `sensor "r_thigh" seg_from_sensor`).
+        what: String,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+    /// A saved calibration has a format version this build cannot read.
+    UnsupportedFormatVersion {
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+    /// A saved calibration whose parts do not fit together (the report's
+    /// sensors are not the calibration's, the body frame's up is not the
+    /// world's, the reference is not the reference sensor, an array where
+    /// version 2 writes named components, ...).
+    BadSavedCalibration {
+        /// What is wrong, naming the part.
+        reason: String,
+    },
+    /// A saved calibration that is not a JSON document of the right shape
+    /// (from [`Calibration::from_json`](crate::Calibration::from_json)):
+    /// where, and what the parser says.
+    BadSavedFile {
+        /// The line, 1-based.
+        line: usize,
+        /// The column, 1-based.
+        column: usize,
+        /// The parser's message (a missing or unknown field, a type).
+        reason: String,
+    },
+    /// A saved calibration holds an unusable rotation or vector.
+    BadSavedValue {
+        /// Which value (e.g. `sensor "r_thigh" seg_from_sensor`).
+        what: String,
+        /// What is wrong with it.
+        fault: Fault,
+    },
+}
+
+impl From<Fault> for CalibError {
+    fn from(fault: Fault) -> Self {
+        Self::Fault(fault)
+    }
+}
+
+impl fmt::Display for CalibError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Fault(fault) => fault.fmt_alone(f),
+            Self::InsufficientRotation {
+                degrees,
+                min_degrees,
+            } => write!(
+                f,
+                "rotation of {degrees:.2} degrees is below the minimum of {min_degrees:.2} degrees: \
+                 raise the arm further"
+            ),
+            Self::AxisNearlyVertical {
+                degrees_from_vertical,
+                min_degrees,
+            } => write!(
+                f,
+                "axis is {degrees_from_vertical:.2} degrees from vertical, below the minimum of \
+                 {min_degrees:.2} degrees: its horizontal direction is not defined"
+            ),
+            Self::WrongLength { expected, got } => {
+                write!(f, "expected {expected} elements, got {got}")
+            }
+            Self::NoSuchSensor { sensor, n_sensors } => {
+                write!(
+                    f,
+                    "sensor index {sensor} is out of range for {n_sensors} sensors"
+                )
+            }
+            Self::BadReading {
+                sensor,
+                name: Some(name),
+                phase,
+                frame,
+                fault,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}), {phase} frame {frame}: {fault}"
+            ),
+            Self::BadReading {
+                sensor,
+                name: None,
+                phase,
+                frame,
+                fault,
+            } => write!(f, "sensor {sensor}, {phase} frame {frame}: {fault}"),
+            Self::DuplicateSensor { name } => write!(f, "sensor name {name:?} is used twice"),
+            Self::DuplicateReference { name } => write!(
+                f,
+                "sensor {name:?} is a second reference sensor: there must be exactly one"
+            ),
+            Self::SensorAfterFrames { name } => write!(
+                f,
+                "sensor {name:?} was added after frames were pushed: add every sensor first"
+            ),
+            Self::SensorNotInCalibration { name, sensors } => write!(
+                f,
+                "the calibration has no sensor {name:?}; it has {}",
+                sensors.join(", ")
+            ),
+            Self::NoReference => f.write_str("no sensor has the reference role"),
+            Self::NoArm => f.write_str("this method needs an arm sensor and there is none"),
+            Self::NoPhase => f.write_str("a frame was pushed before any phase was begun"),
+            Self::EmptyPhase { phase } => write!(f, "the {phase} phase has no frames"),
+            Self::NotStill {
+                sensor,
+                name,
+                phase,
+                rms_deg,
+                max_rms_deg,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}) moved during the {phase}: spread {rms_deg:.2} degrees \
+                 RMS, above the maximum of {max_rms_deg:.2}: hold still and record the {phase} again"
+            ),
+            Self::ArmNotRaised {
+                name,
+                degrees,
+                min_degrees,
+            } => write!(
+                f,
+                "arm {name:?} turned only {degrees:.1} degrees between N-pose and T-pose \
+                 (minimum {min_degrees:.1}): raise the arms fully to the side"
+            ),
+            Self::ArmAxisNearlyVertical {
+                name,
+                degrees_from_vertical,
+                min_degrees,
+            } => write!(
+                f,
+                "arm {name:?} turned about an axis {degrees_from_vertical:.1} degrees from \
+                 vertical (minimum {min_degrees:.1}): raise the arms sideways, not forward"
+            ),
+            Self::ArmsDisagree {
+                degrees,
+                max_degrees,
+            } => write!(
+                f,
+                "the arms disagree on forward by {degrees:.1} degrees (maximum {max_degrees:.1}): \
+                 raise both arms straight out to the sides, in one plane"
+            ),
+            Self::UpMismatch {
+                sensor,
+                name,
+                angle_deg,
+                max_deg,
+            } => write!(
+                f,
+                "sensor {sensor} ({name:?}): gravity points {angle_deg:.1} degrees from the up given \
+                 (at most {max_deg}): up_glob is not this world's up"
+            ),
+            Self::ImportedMethod => f.write_str(
+                "Method::Imported names calibrations made from given offsets: finish a session \
+                 with Paper, Robust or Static",
+            ),
+            Self::NoForwardAxis => f.write_str(
+                "the static method needs the reference sensor's axis that points forward (+x, -z, ...)",
+            ),
+            Self::UnknownName { name, known } => {
+                write!(f, "{name:?} is not known: the {known}")
+            }
+            Self::BadOffset { what, fault } => write!(f, "offset {what}: {fault}"),
+            Self::UnsupportedFormatVersion { found, supported } => write!(
+                f,
+                "saved calibration has format version {found}, this build reads versions 1 to {supported}"
+            ),
+            Self::BadSavedCalibration { reason } => write!(f, "saved calibration: {reason}"),
+            Self::BadSavedFile {
+                line,
+                column,
+                reason,
+            } => write!(
+                f,
+                "saved calibration, line {line} column {column}: {reason}"
+            ),
+            Self::BadSavedValue { what, fault } => write!(f, "saved calibration: {what}: {fault}"),
+        }
+    }
+}
+
+impl core::error::Error for CalibError {}
