@@ -68,6 +68,17 @@
 //! | `live/` | boards on the network, clocks, the receiver, the guided session ([`live`]) |
 //! | `src/bin/mimu` | the `mimu` program (feature `cli`), a shell over the library |
 //!
+//! **Errors, by who meets them.** Each folder's error sits beside its code,
+//! and each function returns its own folder's: [`Fault`] (`math/`: one
+//! value), [`CalibError`] (`calib/`), [`ApplyError`] (`apply/`, allocation-free),
+//! [`SkeletonError`](skeleton::SkeletonError) and
+//! [`WorldError`](world::WorldError) (`body/`),
+//! [`FileError`](formats::FileError) (`formats/`, the `io::Error` kept) and
+//! [`LiveError`](live::LiveError) (`live/`). [`Error`] is their umbrella:
+//! `?` turns any of them into it, with the same text and source; the
+//! functions that cross folders (angles over a recording, the guided
+//! session) return it.
+//!
 //! # Conventions
 //!
 //! Stated once here; every function links to it.

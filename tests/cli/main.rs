@@ -2,4 +2,5 @@
 //!
 //! One test binary per subsystem (issue 17): each file here is a module.
 
+mod layout;
 mod program;

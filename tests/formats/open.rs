@@ -93,6 +93,28 @@ fn every_error_of_open_names_its_file() {
     );
     let e = open(&dir.join("missing.csv"), &OpenOptions::default()).expect_err("missing");
     assert!(e.to_string().contains("missing.csv: No such file"), "{e}");
+    // the io::Error is kept: its kind, and itself as the source, through
+    // the umbrella too
+    assert!(
+        matches!(
+            &e,
+            FileError::Io {
+                kind: std::io::ErrorKind::NotFound,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let io = std::error::Error::source(&e).expect("the io::Error");
+    assert!(io.downcast_ref::<std::io::Error>().is_some(), "{io:?}");
+    let umbrella = mimu_calib::Error::from(e.clone());
+    assert_eq!(umbrella.to_string(), e.to_string());
+    let io = std::error::Error::source(&umbrella).expect("the io::Error");
+    assert_eq!(
+        io.downcast_ref::<std::io::Error>()
+            .map(std::io::Error::kind),
+        Some(std::io::ErrorKind::NotFound)
+    );
     let header = dir.join("header.csv");
     std::fs::write(&header, "t_s,sensor,w,x,y,z\n").expect("written");
     let e = open(&header, &OpenOptions::default()).expect_err("no frames");
