@@ -151,6 +151,16 @@ pub enum LiveError {
         /// The number received.
         got: usize,
     },
+    /// A SlimeVR IMU (tracker MAC and sensor id) given twice.
+    DuplicateImu {
+        /// The IMU, as `mac/sensor`.
+        imu: alloc::string::String,
+    },
+    /// A MAC address that is not six hexadecimal bytes.
+    BadMac {
+        /// The text given.
+        text: alloc::string::String,
+    },
     /// A sensor (board) index is out of range.
     NoSuchSensor {
         /// The index that was given.
@@ -181,6 +191,11 @@ impl core::fmt::Display for LiveError {
             Self::WrongLength { expected, got } => {
                 write!(f, "expected {expected} elements, got {got}")
             }
+            Self::DuplicateImu { imu } => write!(f, "IMU {imu} is configured twice"),
+            Self::BadMac { text } => write!(
+                f,
+                "{text:?} is not a MAC address (six hexadecimal bytes, aa:bb:cc:00:00:01)"
+            ),
             Self::NoSuchSensor { sensor, n_sensors } => write!(
                 f,
                 "sensor index {sensor} is out of range for {n_sensors} sensors"

@@ -11,6 +11,7 @@
 //! | [`assembly`] | one board's samples resampled at any time | `alloc` |
 //! | [`receiver`] | the host's whole protocol logic, sans-IO: bytes, addresses and time in; frames, status and packets to send out | `alloc` |
 //! | [`session`] | the guided N-pose / raise / T-pose session, as events any UI shows | `alloc` |
+//! | [`slimevr`] | SlimeVR's tracker protocol, received sans-IO like the receiver: existing SlimeVR trackers as sensors | `alloc` |
 //! | `host` | the thin UDP wrapper over the receiver | `std` |
 //! | `recording` | recordings streamed to CSV files, and read back in constant memory: moved to [`formats`](crate::formats)`::recording`, and still reachable here | `csv` |
 //! | `sim` | simulated boards: sans-IO, and on loopback | `sim` |
@@ -62,6 +63,7 @@ pub mod session;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+pub mod slimevr;
 pub mod wire;
 
 pub use error::LiveError;

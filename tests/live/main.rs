@@ -13,4 +13,5 @@ mod end_to_end;
 mod net;
 mod receiver;
 mod session;
+mod slimevr;
 mod wire;
