@@ -175,6 +175,15 @@ impl From<std::io::Error> for FileError {
     }
 }
 
+/// A malformed line: [`FileError::BadCsvLine`].
+#[cfg(feature = "std")]
+pub(crate) fn bad_line(line: usize, reason: impl alloc::string::ToString) -> FileError {
+    FileError::BadCsvLine {
+        line,
+        reason: reason.to_string(),
+    }
+}
+
 impl From<fmt::Error> for FileError {
     fn from(e: fmt::Error) -> Self {
         Self::Write {

@@ -22,7 +22,7 @@
 
 pub mod angles;
 pub mod bvh;
-mod error;
+pub(crate) mod error;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod open;

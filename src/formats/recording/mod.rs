@@ -32,6 +32,7 @@ use glam::{Quat, Vec3};
 
 use crate::error::Error;
 use crate::formats::FileError;
+use crate::formats::error::bad_line as bad;
 use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 

@@ -16,13 +16,7 @@ pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z
 pub(crate) const SAMPLES_ACC_HEADER: [&str; 9] =
     ["t_s", "sensor", "w", "x", "y", "z", "ax", "ay", "az"];
 
-/// A malformed line: [`FileError::BadCsvLine`].
-pub(crate) fn bad(line: usize, reason: impl ToString) -> FileError {
-    FileError::BadCsvLine {
-        line,
-        reason: reason.to_string(),
-    }
-}
+pub(crate) use crate::formats::error::bad_line as bad;
 
 /// Remembers the last byte read, so that a file ending inside a line
 /// shows, and where the newlines are in what the CSV reader has read ahead
