@@ -1,7 +1,9 @@
-//! The UDP host (feature `std`): a thin wrapper that feeds a
-//! [`Receiver`] from a socket and the system's monotonic clock, and sends
-//! what it asks to send. All the logic, and every test of a fault, is in
-//! the receiver.
+//! The UDP host (feature `std`): a thin wrapper that feeds a receiver
+//! (the crate's own [`Receiver`], or SlimeVR's
+//! [`SlimeReceiver`](crate::live::slimevr::SlimeReceiver)) from a socket
+//! and the system's monotonic clock, and sends what it asks to send. All
+//! the logic, and every test of a fault, is in the receiver; what the host
+//! needs of one is the [`Protocol`] trait.
 //!
 //! Host times are microseconds since the [`Host`] was made. An interrupted
 //! system call (EINTR, as a Ctrl-C handler causes) is retried, never an
@@ -13,9 +15,9 @@ use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
-#[cfg(feature = "auth")]
 use crate::live::LiveError;
-use crate::live::receiver::{BoardStatus, Frame, Receiver, ReceiverOptions};
+use crate::live::receiver::{BoardStatus, Frame, Receiver, ReceiverOptions, Transmit};
+use crate::live::slimevr::{ImuId, SlimeOptions, SlimeReceiver};
 #[cfg(feature = "auth")]
 use crate::live::wire::Key;
 use crate::live::wire::MAX_PACKET;
@@ -72,11 +74,118 @@ pub fn read_key_file(path: impl AsRef<std::path::Path>) -> Result<Key, Error> {
     })
 }
 
-/// The host side: a UDP socket and a [`Receiver`].
-pub struct Host {
+/// What a [`Host`] needs of a sans-IO receiver: datagrams in, packets to
+/// send, frames and each sensor's status out. Implemented by the crate's
+/// [`Receiver`] and by SlimeVR's
+/// [`SlimeReceiver`](crate::live::slimevr::SlimeReceiver).
+pub trait Protocol {
+    /// The largest datagram the protocol takes (the host's buffer).
+    const MAX_DATAGRAM: usize;
+    /// Handles one datagram received at host time `now_us`.
+    fn handle_datagram(&mut self, bytes: &[u8], from: SocketAddr, now_us: u64);
+    /// The next packet to send into `buf`, if one is due at `now_us`.
+    fn poll_transmit(&mut self, now_us: u64, buf: &mut [u8]) -> Option<Transmit>;
+    /// When the next packet is due, host microseconds.
+    fn transmit_due_us(&self) -> Option<u64>;
+    /// The next frame, if one is due at `now_us`.
+    fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool;
+    /// A frame of the right size.
+    fn new_frame(&self) -> Frame;
+    /// Sensor `index`'s status at `now_us`, in the crate's receiver's
+    /// terms.
+    ///
+    /// # Errors
+    ///
+    /// [`LiveError::NoSuchSensor`](crate::live::LiveError::NoSuchSensor).
+    fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError>;
+}
+
+impl Protocol for Receiver {
+    const MAX_DATAGRAM: usize = MAX_PACKET;
+
+    fn handle_datagram(&mut self, bytes: &[u8], from: SocketAddr, now_us: u64) {
+        self.handle(bytes, from, now_us);
+    }
+
+    fn poll_transmit(&mut self, now_us: u64, buf: &mut [u8]) -> Option<Transmit> {
+        Receiver::poll_transmit(self, now_us, buf)
+    }
+
+    fn transmit_due_us(&self) -> Option<u64> {
+        Receiver::transmit_due_us(self)
+    }
+
+    fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool {
+        Receiver::next_frame(self, now_us, frame)
+    }
+
+    fn new_frame(&self) -> Frame {
+        Receiver::new_frame(self)
+    }
+
+    fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError> {
+        self.status(index, now_us)
+    }
+}
+
+impl Protocol for SlimeReceiver {
+    const MAX_DATAGRAM: usize = crate::live::slimevr::packet::MAX_DATAGRAM;
+
+    fn handle_datagram(&mut self, bytes: &[u8], from: SocketAddr, now_us: u64) {
+        self.handle(bytes, from, now_us);
+    }
+
+    fn poll_transmit(&mut self, now_us: u64, buf: &mut [u8]) -> Option<Transmit> {
+        SlimeReceiver::poll_transmit(self, now_us, buf)
+    }
+
+    fn transmit_due_us(&self) -> Option<u64> {
+        self.poll_timeout()
+    }
+
+    fn next_frame(&mut self, now_us: u64, frame: &mut Frame) -> bool {
+        SlimeReceiver::next_frame(self, now_us, frame)
+    }
+
+    fn new_frame(&self) -> Frame {
+        SlimeReceiver::new_frame(self)
+    }
+
+    /// An IMU's status as a board's: `board` is its index, `received` its
+    /// rotations, `invalid`, `source_refused` and `reboots` as counted,
+    /// `late` the packets refused for their numbers, `requests_sent` and
+    /// `exchanges` the pings and their echoes, `clock_bound_us` its
+    /// values' time bound; no boot id.
+    fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError> {
+        let s = self.status(index, now_us)?;
+        let counters = crate::live::receiver::BoardCounters {
+            received: s.counters.rotations,
+            invalid: s.counters.invalid,
+            source_refused: s.counters.source_refused,
+            reboots: s.counters.reboots,
+            late: s.counters.out_of_order,
+            requests_sent: s.counters.pings,
+            exchanges: s.counters.pongs,
+            ..crate::live::receiver::BoardCounters::default()
+        };
+        Ok(BoardStatus {
+            board: u16::try_from(index).unwrap_or(u16::MAX),
+            state: s.state,
+            counters,
+            rate_hz: s.rate_hz,
+            age_s: s.age_s,
+            clock_bound_us: s.time_bound_us,
+            source: s.source,
+            boot: None,
+        })
+    }
+}
+
+/// The host side: a UDP socket and a receiver ([`Receiver`] unless said).
+pub struct Host<R: Protocol = Receiver> {
     socket: UdpSocket,
     epoch: Instant,
-    receiver: Receiver,
+    receiver: R,
     timeout: Option<Duration>,
     /// Datagrams that could not be sent (a transient socket error).
     pub send_errors: u64,
@@ -104,6 +213,63 @@ impl Host {
     /// ```
     pub fn bind(addr: &str, board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
         let receiver = Receiver::new(board_ids, options)?;
+        let socket = UdpSocket::bind(addr).map_err(io)?;
+        Ok(Self {
+            socket,
+            epoch: Instant::now(),
+            receiver,
+            timeout: None,
+            send_errors: 0,
+        })
+    }
+}
+
+impl Host<SlimeReceiver> {
+    /// A host for SlimeVR trackers listening on `addr` (`0.0.0.0:6969`,
+    /// SlimeVR's port, for real trackers), for the IMUs `imus` in frame
+    /// order.
+    ///
+    /// # Errors
+    ///
+    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket
+    /// cannot be bound; whatever
+    /// [`SlimeReceiver::new`](crate::live::slimevr::SlimeReceiver::new)
+    /// refuses.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::host::Host;
+    /// use mimu_calib::live::slimevr::{ImuId, SlimeOptions};
+    ///
+    /// let imu = ImuId { mac: "aa:bb:cc:00:00:01".parse()?, sensor: 0 };
+    /// let host = Host::bind_slimevr("127.0.0.1:0", &[imu], SlimeOptions::default())?;
+    /// assert!(host.local_addr()?.ip().is_loopback());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn bind_slimevr(addr: &str, imus: &[ImuId], options: SlimeOptions) -> Result<Self, Error> {
+        Self::with_receiver(addr, SlimeReceiver::new(imus, options)?)
+    }
+
+    /// A host that answers every SlimeVR tracker, for discovery
+    /// ([`SlimeReceiver::discover`](crate::live::slimevr::SlimeReceiver::discover)).
+    ///
+    /// # Errors
+    ///
+    /// As [`Host::bind_slimevr`].
+    pub fn discover_slimevr(addr: &str, options: SlimeOptions) -> Result<Self, Error> {
+        Self::with_receiver(addr, SlimeReceiver::discover(options)?)
+    }
+}
+
+impl<R: Protocol> Host<R> {
+    /// A host over `receiver`, listening on `addr`.
+    ///
+    /// # Errors
+    ///
+    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket
+    /// cannot be bound.
+    pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, Error> {
         let socket = UdpSocket::bind(addr).map_err(io)?;
         Ok(Self {
             socket,
@@ -150,13 +316,13 @@ impl Host {
 
     /// The receiver inside.
     #[must_use]
-    pub fn receiver(&self) -> &Receiver {
+    pub fn receiver(&self) -> &R {
         &self.receiver
     }
 
     /// Sends every packet the receiver has due.
     fn transmit(&mut self) {
-        let mut out = [0u8; MAX_PACKET];
+        let mut out = [0u8; 2048];
         while let Some(t) = self.receiver.poll_transmit(self.now_us(), &mut out) {
             loop {
                 match self.socket.send_to(&out[..t.len], t.to) {
@@ -190,7 +356,11 @@ impl Host {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn poll_until(&mut self, deadline: Instant) -> Result<(), Error> {
-        let mut buf = [0u8; MAX_PACKET + 1];
+        // one byte more than any protocol takes, so that an oversized
+        // datagram shows as one
+        let mut buf = [0u8; 2048];
+        let max = R::MAX_DATAGRAM.min(buf.len() - 1);
+        let buf = &mut buf[..=max];
         loop {
             self.transmit();
             let now = Instant::now();
@@ -216,10 +386,10 @@ impl Host {
             // deadline or a due request), before the timers are looked at
             // again.
             for _ in 0..64 {
-                match self.socket.recv_from(&mut buf) {
+                match self.socket.recv_from(buf) {
                     Ok((n, from)) => {
                         let now_us = self.now_us();
-                        self.receiver.handle(&buf[..n], from, now_us);
+                        self.receiver.handle_datagram(&buf[..n], from, now_us);
                         if self
                             .receiver
                             .transmit_due_us()
@@ -254,6 +424,6 @@ impl Host {
     ///
     /// [`LiveError::NoSuchSensor`] (inside [`Error::Live`]).
     pub fn status(&self, index: usize) -> Result<BoardStatus, Error> {
-        Ok(self.receiver.status(index, self.now_us())?)
+        Ok(self.receiver.board_status(index, self.now_us())?)
     }
 }

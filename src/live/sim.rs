@@ -365,3 +365,359 @@ pub fn spawn_simulated_board(
         lost
     }))
 }
+
+/// The simulator's y-up world turned into the z-up world a SlimeVR tracker
+/// reports in: `glob_zup_from_glob_yup`, a quarter turn about x (y up
+/// becomes z up).
+#[must_use]
+pub fn zup_from_yup() -> Quat {
+    Quat::from_rotation_x(core::f32::consts::FRAC_PI_2)
+}
+
+/// A simulated SlimeVR tracker, sans-IO: it speaks the protocol as the
+/// firmware does (SlimeVR-Tracker-ESP's `connection.cpp`): a handshake
+/// every second until answered, sensor infos until acknowledged, feature
+/// flags asked every 500 ms (up to 15 times), heartbeats answered, pings
+/// echoed, rotations sent only when they changed by more than 1e-4, in one
+/// bundle per call once the server asks for bundles, and the connection
+/// dropped after 3 s without a word from the server.
+#[derive(Debug, Clone)]
+pub struct SimTracker {
+    /// Its MAC.
+    pub mac: crate::live::slimevr::Mac,
+    /// Its IMUs' ids.
+    pub sensors: std::vec::Vec<u8>,
+    /// Its IMUs' type (SlimeVR's `SensorTypeID`; 5 is the BNO055).
+    pub imu_type: u8,
+    /// Whether its IMUs fuse their magnetometers.
+    pub magnetometer: bool,
+    number: u64,
+    server: Option<SocketAddr>,
+    bundle: bool,
+    acked: std::vec::Vec<bool>,
+    last_sent: std::vec::Vec<Option<Quat>>,
+    last_heard_us: f64,
+    next_handshake_us: f64,
+    info_due_us: std::vec::Vec<f64>,
+    next_features_us: f64,
+    features_asked: u32,
+    features_known: bool,
+}
+
+impl SimTracker {
+    /// A tracker with the IMUs `sensors`, just powered on.
+    #[must_use]
+    pub fn new(
+        mac: crate::live::slimevr::Mac,
+        sensors: &[u8],
+        imu_type: u8,
+        magnetometer: bool,
+    ) -> Self {
+        Self {
+            mac,
+            sensors: sensors.to_vec(),
+            imu_type,
+            magnetometer,
+            number: 0,
+            server: None,
+            bundle: false,
+            acked: std::vec![false; sensors.len()],
+            last_sent: std::vec![None; sensors.len()],
+            last_heard_us: 0.0,
+            next_handshake_us: 0.0,
+            info_due_us: std::vec![0.0; sensors.len()],
+            next_features_us: 0.0,
+            features_asked: 0,
+            features_known: false,
+        }
+    }
+
+    /// Power-cycled: disconnected, its packet numbers from 0 again.
+    pub fn reboot(&mut self) {
+        *self = Self::new(
+            self.mac,
+            &self.sensors.clone(),
+            self.imu_type,
+            self.magnetometer,
+        );
+    }
+
+    /// Whether a server has answered its handshake.
+    #[must_use]
+    pub fn is_connected(&self) -> bool {
+        self.server.is_some()
+    }
+
+    /// Whether the server asked it to bundle.
+    #[must_use]
+    pub fn bundles(&self) -> bool {
+        self.bundle
+    }
+
+    fn next_number(&mut self) -> u64 {
+        let n = self.number;
+        self.number += 1;
+        n
+    }
+
+    /// Takes one datagram from the server; the answer to send back to
+    /// `from`, if any, is written into `out` (its length returned).
+    pub fn receive(
+        &mut self,
+        bytes: &[u8],
+        from: SocketAddr,
+        now_us: f64,
+        out: &mut [u8],
+    ) -> Option<usize> {
+        use crate::live::slimevr::packet;
+        if self.server.is_none() {
+            // searching: only the handshake's answer counts
+            if bytes.len() >= 13 && bytes[0] == 3 && &bytes[1..13] == packet::HANDSHAKE_TEXT {
+                self.server = Some(from);
+                self.last_heard_us = now_us;
+                self.features_asked = 0;
+                self.features_known = false;
+                self.bundle = false;
+                self.info_due_us.fill(now_us);
+                self.next_features_us = now_us;
+            }
+            return None;
+        }
+        if Some(from) != self.server || bytes.len() < 4 {
+            return None;
+        }
+        self.last_heard_us = now_us;
+        match bytes[3] {
+            1 => {
+                let n = self.next_number();
+                Some(packet::encode_empty(out, packet::kind::HEARTBEAT_ANSWER, n))
+            }
+            10 => {
+                // the firmware echoes the packet as it came
+                let n = bytes.len().min(out.len());
+                out[..n].copy_from_slice(&bytes[..n]);
+                Some(n)
+            }
+            15 if bytes.len() >= 6 => {
+                if let Some(k) = self.sensors.iter().position(|s| *s == bytes[4]) {
+                    self.acked[k] = true;
+                }
+                None
+            }
+            22 if bytes.len() >= 13 => {
+                self.features_known = true;
+                self.bundle = bytes[12] & packet::FEATURE_BUNDLE != 0;
+                None
+            }
+            _ => None,
+        }
+    }
+
+    /// What it sends on its own at `now_us`, one datagram per call into
+    /// `out`, to the server (or to `server` while searching): the
+    /// handshake, sensor infos, the feature flags request. `None` when
+    /// nothing is due.
+    pub fn poll(
+        &mut self,
+        now_us: f64,
+        server: SocketAddr,
+        out: &mut [u8],
+    ) -> Option<(SocketAddr, usize)> {
+        use crate::live::slimevr::packet;
+        if let Some(to) = self.server {
+            if now_us - self.last_heard_us > 3e6 {
+                // the connection timed out: search again (the numbers go on)
+                self.server = None;
+                self.acked.fill(false);
+                self.next_handshake_us = now_us;
+            } else {
+                if let Some(k) = (0..self.sensors.len())
+                    .find(|&k| !self.acked[k] && now_us >= self.info_due_us[k])
+                {
+                    // each unacknowledged info again a second later
+                    self.info_due_us[k] = now_us + 1e6;
+                    let n = self.next_number();
+                    let len = packet::encode_sensor_info(
+                        out,
+                        n,
+                        self.sensors[k],
+                        self.imu_type,
+                        self.magnetometer,
+                    );
+                    return Some((to, len));
+                }
+                if !self.features_known
+                    && self.features_asked < 15
+                    && now_us >= self.next_features_us
+                {
+                    self.features_asked += 1;
+                    self.next_features_us = now_us + 5e5;
+                    let n = self.next_number();
+                    let mut len = packet::encode_empty(out, packet::kind::FEATURE_FLAGS, n);
+                    out[len] = 0b110; // the firmware's own flags (bits 1 and 2)
+                    len += 1;
+                    return Some((to, len));
+                }
+                return None;
+            }
+        }
+        if now_us >= self.next_handshake_us {
+            self.next_handshake_us = now_us + 1e6;
+            let len =
+                packet::encode_handshake(out, self.mac, i32::from(self.imu_type), "0.6.3-sim");
+            return Some((server, len));
+        }
+        None
+    }
+
+    /// Its IMUs' orientations now (`(sensor id, glob_from_sensor)`), as the
+    /// datagrams it sends: the changed ones, in one bundle when the server
+    /// asked for bundles, else one packet each. Each datagram is passed to
+    /// `send`. Returns the rotations sent.
+    pub fn rotations(
+        &mut self,
+        values: &[(u8, Quat)],
+        mut send: impl FnMut(&[u8]),
+    ) -> std::vec::Vec<(u8, Quat)> {
+        use crate::live::slimevr::packet;
+        if self.server.is_none() {
+            return std::vec::Vec::new();
+        }
+        let mut changed: std::vec::Vec<(u8, Quat)> = std::vec::Vec::new();
+        for &(sensor, q) in values {
+            let Some(k) = self.sensors.iter().position(|s| *s == sensor) else {
+                continue;
+            };
+            let moved = self.last_sent[k].is_none_or(|last| {
+                let d = glam::Vec4::from(last) - glam::Vec4::from(q);
+                d.abs().max_element() > 1e-4
+            });
+            if moved {
+                self.last_sent[k] = Some(q);
+                changed.push((sensor, q));
+            }
+        }
+        if changed.is_empty() {
+            return changed;
+        }
+        let mut out = [0u8; packet::MAX_DATAGRAM];
+        if self.bundle {
+            let n = self.next_number();
+            let len = packet::encode_rotation_bundle(&mut out, n, &changed);
+            send(&out[..len]);
+        } else {
+            for &(sensor, q) in &changed {
+                let n = self.next_number();
+                let len = packet::encode_rotation(&mut out, n, sensor, q);
+                send(&out[..len]);
+            }
+        }
+        changed
+    }
+}
+
+/// A simulated SlimeVR tracker's setup, for [`spawn_simulated_tracker`].
+#[derive(Debug, Clone)]
+pub struct TrackerSim {
+    /// Its MAC.
+    pub mac: crate::live::slimevr::Mac,
+    /// Its IMUs: `(sensor id, the simulated person's sensor it wears)`.
+    pub imus: std::vec::Vec<(u8, usize)>,
+    /// Power-cycle once, this long after it starts, seconds.
+    pub reboot_after_s: Option<f64>,
+    /// Send each IMU's orientation through a quarter turn (the simulator's
+    /// y-up world into a SlimeVR tracker's z-up one, [`zup_from_yup`]).
+    pub zup: bool,
+}
+
+/// What a simulated tracker sent: every rotation, `(sensor id, value)`,
+/// in order.
+pub type SentRotations = std::vec::Vec<(u8, Quat)>;
+
+/// Runs a simulated SlimeVR tracker on loopback in a thread: it finds the
+/// server at `server`, streams the person's orientations at the session's
+/// rate (bundled once the server asks), answers heartbeats and pings, and
+/// reboots if told to, until `stop` is set (or a scripted person's session
+/// ends). The thread returns what it sent.
+///
+/// # Errors
+///
+/// [`FileError::Io`](crate::formats::FileError::Io) if its socket cannot
+/// be bound.
+pub fn spawn_simulated_tracker(
+    sim: TrackerSim,
+    person: Arc<SimPerson>,
+    server: SocketAddr,
+    epoch: Instant,
+    start_after: Duration,
+    stop: Arc<AtomicBool>,
+) -> Result<std::thread::JoinHandle<SentRotations>, Error> {
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(io)?;
+    Ok(std::thread::spawn(move || {
+        let ids: std::vec::Vec<u8> = sim.imus.iter().map(|(s, _)| *s).collect();
+        let mut tracker = SimTracker::new(sim.mac, &ids, 5, true);
+        let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
+        let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
+        let scripted = matches!(
+            person.activity.lock().map(|g| *g),
+            Ok(Activity::Script { .. })
+        );
+        let frames = person.session().n_frames();
+        let start = epoch + start_after;
+        let mut sent = SentRotations::new();
+        let mut rebooted = false;
+        let mut buf = [0u8; 2048];
+        let mut out = [0u8; 2048];
+        let turn = if sim.zup {
+            zup_from_yup()
+        } else {
+            Quat::IDENTITY
+        };
+        for k in 0u32.. {
+            if stop.load(Ordering::Relaxed) || (scripted && k as usize >= frames) {
+                break;
+            }
+            let due = start + period * k;
+            if let Some(after) = sim.reboot_after_s
+                && !rebooted
+                && due >= start + Duration::from_secs_f64(after)
+            {
+                rebooted = true;
+                tracker.reboot();
+            }
+            // its own packets and the server's, until the sample is due
+            loop {
+                let now = Instant::now();
+                while let Some((to, len)) = tracker.poll(host_us(now), server, &mut out) {
+                    let _ = socket.send_to(&out[..len], to);
+                }
+                if now >= due {
+                    break;
+                }
+                let _ = socket.set_read_timeout(Some((due - now).max(Duration::from_micros(50))));
+                if let Ok((n, from)) = socket.recv_from(&mut buf)
+                    && let Some(len) =
+                        tracker.receive(&buf[..n], from, host_us(Instant::now()), &mut out)
+                {
+                    let _ = socket.send_to(&out[..len], from);
+                }
+            }
+            let t = host_us(due);
+            let values: std::vec::Vec<(u8, Quat)> = sim
+                .imus
+                .iter()
+                .map(|&(id, worn)| {
+                    (
+                        id,
+                        crate::rotation::canonical(turn * person.orientation(worn, t)),
+                    )
+                })
+                .collect();
+            let went = tracker.rotations(&values, |d| {
+                let _ = socket.send_to(d, server);
+            });
+            sent.extend(went);
+        }
+        sent
+    }))
+}

@@ -14,4 +14,5 @@ mod net;
 mod receiver;
 mod session;
 mod slimevr;
+mod slimevr_loopback;
 mod wire;
