@@ -98,6 +98,16 @@ pub trait Protocol {
     ///
     /// [`LiveError::NoSuchSensor`](crate::live::LiveError::NoSuchSensor).
     fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError>;
+
+    /// Whether sensor `index` reports in a heading it shares with the
+    /// others (a 9-axis fusion's magnetic north), where the protocol
+    /// says: `Some(false)` for a 6-axis IMU, whose heading is its own.
+    /// `None` where it is not said (the crate's own wire format, old
+    /// SlimeVR firmware).
+    fn heading_shared(&self, index: usize, now_us: u64) -> Option<bool> {
+        let _ = (index, now_us);
+        None
+    }
 }
 
 impl Protocol for Receiver {
@@ -178,6 +188,10 @@ impl Protocol for SlimeReceiver {
             source: s.source,
             boot: None,
         })
+    }
+
+    fn heading_shared(&self, index: usize, now_us: u64) -> Option<bool> {
+        self.status(index, now_us).ok().and_then(|s| s.magnetometer)
     }
 }
 
@@ -425,5 +439,12 @@ impl<R: Protocol> Host<R> {
     /// [`LiveError::NoSuchSensor`] (inside [`Error::Live`]).
     pub fn status(&self, index: usize) -> Result<BoardStatus, Error> {
         Ok(self.receiver.board_status(index, self.now_us())?)
+    }
+
+    /// Whether sensor `index` shares its heading with the others, where
+    /// the protocol says ([`Protocol::heading_shared`]).
+    #[must_use]
+    pub fn heading_shared(&self, index: usize) -> Option<bool> {
+        self.receiver.heading_shared(index, self.now_us())
     }
 }

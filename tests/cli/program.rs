@@ -662,3 +662,200 @@ fn live_takes_its_boards_from_a_file_and_refuses_a_wrong_one() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }
+
+#[test]
+fn live_slimevr_discovers_trackers_takes_them_from_a_file_and_refuses_wrong_use() {
+    use mimu_calib::live::sim::SimTracker;
+    use mimu_calib::live::slimevr::Mac;
+    use std::io::BufRead;
+    // usage: the flags of one protocol with the other, a missing trackers file
+    for (args, says) in [
+        (
+            vec!["live", "--trackers", "t.csv"],
+            "--trackers is for --protocol slimevr",
+        ),
+        (
+            vec!["live", "--discover", "2"],
+            "--discover is for --protocol slimevr",
+        ),
+        (
+            vec!["live", "--protocol", "slimevr"],
+            "needs --trackers FILE",
+        ),
+        (
+            vec![
+                "live",
+                "--protocol",
+                "slimevr",
+                "--key",
+                "k",
+                "--trackers",
+                "t.csv",
+            ],
+            "no authentication",
+        ),
+        (
+            vec!["live", "--protocol", "slimevr", "--discover", "0"],
+            "above 0",
+        ),
+    ] {
+        let o = mimu_within(&args, 20);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(says), "{args:?}: {}", text(&o));
+    }
+    // --discover: a simulated tracker on loopback is heard and listed as a
+    // trackers line with `?` for its segment; exit 0
+    let port = {
+        let probe = std::net::UdpSocket::bind("127.0.0.1:0").expect("a port");
+        probe.local_addr().expect("bound").port()
+    };
+    let server: std::net::SocketAddr = format!("127.0.0.1:{port}").parse().expect("addr");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let tracker = {
+        let stop = std::sync::Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let socket = std::net::UdpSocket::bind("127.0.0.1:0").expect("a port");
+            socket
+                .set_read_timeout(Some(std::time::Duration::from_millis(5)))
+                .expect("timeout");
+            let mut t = SimTracker::new(Mac([0xaa, 0xbb, 0xcc, 0, 0, 1]), &[0, 1], 5, false);
+            let epoch = std::time::Instant::now();
+            let (mut buf, mut out) = ([0u8; 2048], [0u8; 2048]);
+            let mut k = 0u32;
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                let now = epoch.elapsed().as_secs_f64() * 1e6;
+                while let Some((to, len)) = t.poll(now, server, &mut out) {
+                    let _ = socket.send_to(&out[..len], to);
+                }
+                if let Ok((n, from)) = socket.recv_from(&mut buf)
+                    && let Some(len) = t.receive(&buf[..n], from, now, &mut out)
+                {
+                    let _ = socket.send_to(&out[..len], from);
+                }
+                k += 1;
+                let q = |s: f32| mimu_calib::Quat::from_rotation_z(0.001 * k as f32 + s);
+                t.rotations(&[(0, q(0.0)), (1, q(1.0))], |d| {
+                    let _ = socket.send_to(d, server);
+                });
+            }
+        })
+    };
+    let o = mimu_within(
+        &[
+            "live",
+            "--protocol",
+            "slimevr",
+            "--port",
+            &port.to_string(),
+            "--discover",
+            "1.5",
+        ],
+        20,
+    );
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    tracker.join().expect("tracker");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.starts_with("mac,sensor_id,segment\n"), "{out}");
+    assert!(
+        out.contains("aa:bb:cc:00:00:01,0,?  # BNO055, firmware 0.6.3-sim"),
+        "{out}"
+    );
+    assert!(
+        out.contains("aa:bb:cc:00:00:01,1,?") && out.contains("6-axis"),
+        "{out}"
+    );
+    // the listing is a trackers file once its segments are written in
+    let filled = out
+        .replacen(",?", ",pelvis", 1)
+        .replacen(",?", ",thorax", 1);
+    let listed = mimu_calib::live::slimevr::read_trackers(&filled).expect("a trackers file");
+    assert_eq!(listed.len(), 2);
+
+    // --trackers: the listening line names every IMU by its segment
+    let dir = scratch("trackers");
+    let segments = [
+        "pelvis",
+        "thorax",
+        "r_upper_arm",
+        "r_forearm",
+        "l_upper_arm",
+        "l_forearm",
+        "r_thigh",
+        "r_shank",
+        "l_thigh",
+        "l_shank",
+    ];
+    let mut file = String::from("mac,sensor_id,segment\n");
+    for (k, s) in segments.iter().enumerate() {
+        file += &format!("AA-BB-CC-00-00-{k:02X},0,{s}\n");
+    }
+    let good = dir.join("trackers.csv");
+    std::fs::write(&good, &file).expect("written");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args([
+            "live",
+            "--protocol",
+            "slimevr",
+            "--port",
+            "0",
+            "--trackers",
+            good.to_str().expect("utf-8"),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let stdout = child.stdout.take().expect("piped");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    let line = lines
+        .by_ref()
+        .map(|l| l.expect("text"))
+        .find(|l| l.starts_with("listening on"))
+        .expect("listening");
+    std::thread::spawn(move || for _ in lines {});
+    assert!(
+        line.contains("SlimeVR trackers aa:bb:cc:00:00:00/0 (pelvis)")
+            && line.contains("aa:bb:cc:00:00:09/0 (l_shank)"),
+        "{line}"
+    );
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().expect("ends").code(), Some(0));
+    for (bad, says) in [
+        (
+            file.replace("AA-BB-CC-00-00-06,0,r_thigh\n", ""),
+            "no IMU on r_thigh",
+        ),
+        (
+            file.replace("0,r_thigh", "0,r_knee"),
+            "\"r_knee\", which is no segment",
+        ),
+        (
+            file.replace("AA-BB-CC-00-00-06", "AA-BB-CC-00-00"),
+            "line 8: \"AA-BB-CC-00-00\" is not a MAC address",
+        ),
+        (
+            file.replace("AA-BB-CC-00-00-06,0", "AA-BB-CC-00-00-05,0"),
+            "line 8: IMU aa:bb:cc:00:00:05/0 is given twice",
+        ),
+    ] {
+        let f = dir.join("bad_trackers.csv");
+        std::fs::write(&f, &bad).expect("written");
+        let o = mimu_within(
+            &[
+                "live",
+                "--protocol",
+                "slimevr",
+                "--port",
+                "0",
+                "--trackers",
+                f.to_str().expect("utf-8"),
+            ],
+            20,
+        );
+        assert_eq!(o.status.code(), Some(1), "{says}: {}", text(&o));
+        assert!(text(&o).contains(says), "{says}: {}", text(&o));
+    }
+}

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use mimu_calib::formats::recording::{PhaseMark, Recorder};
 use mimu_calib::joints::TenLinkAngles;
-use mimu_calib::live::host::{Host, read_key_file};
+use mimu_calib::live::host::{Host, Protocol, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
@@ -28,14 +28,15 @@ pub struct LiveArgs {
     /// Ten simulated boards on loopback, worn by a simulated person who
     /// does what the prompts say (no hardware).
     #[arg(long)]
-    simulate: Option<usize>,
+    pub simulate: Option<usize>,
     /// The address to listen on for boards (real boards on the network
     /// need 0.0.0.0).
     #[arg(long, default_value = "127.0.0.1")]
     bind: String,
-    /// The UDP port for boards (the paper's 5555).
-    #[arg(long, default_value_t = 5555)]
-    port: u16,
+    /// The UDP port for boards (default: the paper's 5555; SlimeVR's 6969
+    /// with --protocol slimevr).
+    #[arg(long)]
+    port: Option<u16>,
     /// Record to FILE (and the phases to FILE.phases.csv) as frames
     /// arrive: from the start, or with --web from the Record button.
     #[arg(long)]
@@ -43,7 +44,7 @@ pub struct LiveArgs {
     /// Authenticate every packet with the pre-shared key in FILE (at least
     /// 16 raw bytes).
     #[arg(long)]
-    key: Option<PathBuf>,
+    pub key: Option<PathBuf>,
     /// Serve the live page at ADDR (such as 127.0.0.1:8080; port 0 picks a
     /// free one): the body in 3D, the boards, the buttons, the angles.
     #[arg(long)]
@@ -55,11 +56,38 @@ pub struct LiveArgs {
     /// Default: boards 0 to 9 on those segments, in that order (the
     /// simulator's ten with --simulate).
     #[arg(long)]
-    boards: Option<PathBuf>,
+    pub boards: Option<PathBuf>,
+    /// What the boards speak: the crate's own wire format (`mimu`), or
+    /// SlimeVR's tracker protocol (`slimevr`: SlimeVR trackers as they
+    /// are, on SlimeVR's port 6969 unless --port says).
+    #[arg(long, value_enum, default_value = "mimu")]
+    pub protocol: WireProtocol,
+    /// With --protocol slimevr: which tracker IMU is on which segment, a
+    /// CSV file of `mac,sensor_id,segment` lines (such as
+    /// `aa:bb:cc:00:00:01,0,pelvis`; a header line and `#` comments
+    /// allowed), one IMU on each of the ten-link model's segments. Only
+    /// these trackers are answered.
+    #[arg(long)]
+    pub trackers: Option<PathBuf>,
+    /// With --protocol slimevr: answer every tracker for SECONDS, then
+    /// print one line per IMU heard (MAC, sensor id, IMU type, firmware,
+    /// packets/s, 6- or 9-axis), as a --trackers file with `?` for the
+    /// segment, and exit.
+    #[arg(long, value_name = "SECONDS")]
+    pub discover: Option<f64>,
+}
+
+/// What the boards speak.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum WireProtocol {
+    /// The crate's own wire format (version 2, optional key).
+    Mimu,
+    /// SlimeVR's tracker protocol.
+    Slimevr,
 }
 
 /// The ten-link model's segments, in its order: every board is on one.
-fn ten_link_names() -> Result<Vec<String>, Failure> {
+pub fn ten_link_names() -> Result<Vec<String>, Failure> {
     Ok(Skeleton::paper_ten_link_for_height(1.75)?
         .segments()
         .iter()
@@ -136,6 +164,7 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     // Every Ctrl-C only sets the flag: the loop ends, the recording closes.
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(fail)?;
     let names = ten_link_names()?;
+    let slimevr = args.protocol == WireProtocol::Slimevr;
     if let Some(n) = args.simulate
         && n != names.len()
     {
@@ -149,10 +178,16 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             "--boards is for real boards: the simulator has its own ten".into(),
         ));
     }
+    crate::slimevr::check_usage(args, slimevr)?;
+    let port = args.port.unwrap_or(if slimevr {
+        mimu_calib::live::slimevr::packet::PORT
+    } else {
+        5555
+    });
     let addr = if args.simulate.is_some() {
         "127.0.0.1:0".to_string()
     } else {
-        format!("{}:{}", args.bind, args.port)
+        format!("{}:{port}", args.bind)
     };
     // Every usage error before anything is bound or started.
     let address = |text: &str, flag: &str| {
@@ -167,6 +202,12 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     address(&addr, "bind")?;
     if let Some(web) = &args.web {
         address(web, "web")?;
+    }
+    if slimevr {
+        if let Some(seconds) = args.discover {
+            return crate::slimevr::discover(&addr, seconds, &stop);
+        }
+        return crate::slimevr::exec(args, &addr, names, &stop);
     }
     let key = match &args.key {
         Some(path) => Some(read_key_file(path)?),
@@ -187,25 +228,11 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let web = match &args.web {
-        Some(addr) => {
-            let web = crate::web::serve(addr, Arc::clone(&stop))?;
-            println!("web page: http://{}/", web.addr);
-            Some(web)
-        }
-        None => None,
-    };
+    let web = serve_web(args, &stop)?;
     let mut boards = Vec::new();
     let mut person = None;
     if args.simulate.is_some() {
-        let p = Arc::new(SimPerson::reactive(Session::generate(&SessionConfig {
-            seed: 42,
-            noise_deg: 0.3,
-            movement_s: 8.0,
-            right_arm_swing_deg: 4.0,
-            left_arm_swing_deg: 3.0,
-            ..SessionConfig::default()
-        })));
+        let p = Arc::new(simulated_person());
         for i in 0..names.len() {
             let sim = BoardSim {
                 offset_s: 100.0 * (i as f64 + 1.0),
@@ -239,13 +266,92 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     } else {
         Vec3::Z
     };
-    let mut live = Live::new(up_glob, args, web, person, names)?;
-    let result = live.run(&mut host, &stop);
-    let closed = live.close_recording(&host);
-    stop.store(true, Ordering::SeqCst);
+    let result = run_live(args, &mut host, up_glob, web, person, names, &stop);
     for b in boards {
         let _ = b.join();
     }
+    result
+}
+
+/// What the calibration cannot know when its sensors do not share a
+/// heading (6-axis IMUs), said after the report; `None` when they do, or
+/// when the protocol does not say (the crate's own boards: the paper's
+/// BNO055s in 9-axis NDOF mode).
+fn heading_note<R: Protocol>(
+    host: &Host<R>,
+    names: &[String],
+    protocol: WireProtocol,
+) -> Option<String> {
+    let said: Vec<Option<bool>> = (0..names.len()).map(|i| host.heading_shared(i)).collect();
+    let pick = |want: Option<bool>| -> Vec<&str> {
+        names
+            .iter()
+            .zip(&said)
+            .filter(|(_, s)| **s == want)
+            .map(|(n, _)| n.as_str())
+            .collect()
+    };
+    let (six, unknown) = (pick(Some(false)), pick(None));
+    let mut note = String::new();
+    if !six.is_empty() {
+        note.push_str(&format!(
+            "\nheading not shared: {} report 6-axis orientations, each in a heading of its own: \
+             their segments' headings are right at the N-pose and drift after it (SlimeVR \
+             assumes 0.15-0.40 deg/s, 9-24 deg a minute), and so do the joint angles about the \
+             vertical; put the trackers in 9-axis mode (see the README's SlimeVR section)\n",
+            six.join(", ")
+        ));
+    }
+    if protocol == WireProtocol::Slimevr && !unknown.is_empty() {
+        note.push_str(&format!(
+            "\nheading: {} did not say whether they fuse a magnetometer (older firmware): if \
+             they run 6-axis, their headings are their own and drift after the N-pose\n",
+            unknown.join(", ")
+        ));
+    }
+    (!note.is_empty()).then_some(note)
+}
+
+/// The person the simulated boards or trackers are worn by: does what
+/// the prompts say.
+pub fn simulated_person() -> SimPerson {
+    SimPerson::reactive(Session::generate(&SessionConfig {
+        seed: 42,
+        noise_deg: 0.3,
+        movement_s: 8.0,
+        right_arm_swing_deg: 4.0,
+        left_arm_swing_deg: 3.0,
+        ..SessionConfig::default()
+    }))
+}
+
+/// The live page, if asked for.
+pub fn serve_web(args: &LiveArgs, stop: &Arc<AtomicBool>) -> Result<Option<Web>, Failure> {
+    match &args.web {
+        Some(addr) => {
+            let web = crate::web::serve(addr, Arc::clone(stop))?;
+            println!("web page: http://{}/", web.addr);
+            Ok(Some(web))
+        }
+        None => Ok(None),
+    }
+}
+
+/// The live system over `host` until Ctrl-C: the session, the page, the
+/// recording (closed however it ends); then the simulated boards stop.
+pub fn run_live<R: Protocol>(
+    args: &LiveArgs,
+    host: &mut Host<R>,
+    up_glob: Vec3,
+    web: Option<Web>,
+    person: Option<Arc<SimPerson>>,
+    names: Vec<String>,
+    stop: &Arc<AtomicBool>,
+) -> Result<(), Failure> {
+    let mut live = Live::new(up_glob, args, web, person, names)?;
+    let result = live.run(host, stop);
+    let closed = live.close_recording(host);
+    stop.store(true, Ordering::SeqCst);
     result.and(closed)
 }
 
@@ -279,6 +385,8 @@ struct Live {
     angles: Option<TenLinkAngles>,
     /// The pose the session waits for (manual mode).
     ready_for: Option<Phase>,
+    /// What the boards speak.
+    protocol: WireProtocol,
     /// The newest complete frame, and whether it is newer than the body
     /// shown.
     latest: Vec<mimu_calib::Quat>,
@@ -298,7 +406,7 @@ fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSe
     Ok(GuidedSession::new(up_glob, &sensors, options)?)
 }
 
-fn secs(host: &Host) -> f64 {
+fn secs<R: Protocol>(host: &Host<R>) -> f64 {
     host.now_us() as f64 / 1e6
 }
 
@@ -338,6 +446,7 @@ impl Live {
             redo: Vec::new(),
             angles: None,
             ready_for: None,
+            protocol: args.protocol,
             latest: Vec::new(),
             fresh: false,
             version: 0,
@@ -352,7 +461,7 @@ impl Live {
         }
     }
 
-    fn run(&mut self, host: &mut Host, stop: &AtomicBool) -> Result<(), Failure> {
+    fn run<R: Protocol>(&mut self, host: &mut Host<R>, stop: &AtomicBool) -> Result<(), Failure> {
         if self.web.is_none()
             && let Some(path) = self.record_path.clone()
         {
@@ -418,7 +527,7 @@ impl Live {
         Ok(())
     }
 
-    fn events(&mut self, host: &Host) -> Result<(), Failure> {
+    fn events<R: Protocol>(&mut self, host: &Host<R>) -> Result<(), Failure> {
         while let Some(event) = self.session.poll_event() {
             match event {
                 SessionEvent::WaitingForBoards { not_live } => {
@@ -491,7 +600,10 @@ impl Live {
                     self.say(format!("{phase} recorded"));
                 }
                 SessionEvent::Calibrated(cal) => {
-                    let report = cal.report().to_string();
+                    let mut report = cal.report().to_string();
+                    if let Some(note) = heading_note(host, &self.names, self.protocol) {
+                        report.push_str(&note);
+                    }
                     println!("\n{report}");
                     self.report = Some(report);
                     self.redo.clear();
@@ -525,7 +637,7 @@ impl Live {
         Ok(())
     }
 
-    fn actions(&mut self, host: &Host) -> Result<(), Failure> {
+    fn actions<R: Protocol>(&mut self, host: &Host<R>) -> Result<(), Failure> {
         let Some(web) = &self.web else {
             return Ok(());
         };
@@ -540,7 +652,7 @@ impl Live {
         Ok(())
     }
 
-    fn act(&mut self, action: Action, host: &Host) -> Result<String, String> {
+    fn act<R: Protocol>(&mut self, action: Action, host: &Host<R>) -> Result<String, String> {
         match action {
             Action::NPose => {
                 if self.session.is_finished() {
@@ -590,7 +702,11 @@ impl Live {
         }
     }
 
-    fn start_recording(&mut self, host: &Host, path: &std::path::Path) -> Result<(), Failure> {
+    fn start_recording<R: Protocol>(
+        &mut self,
+        host: &Host<R>,
+        path: &std::path::Path,
+    ) -> Result<(), Failure> {
         let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
         let recorder = Recorder::create(path, &names)
             .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
@@ -603,7 +719,7 @@ impl Live {
         Ok(())
     }
 
-    fn close_recording(&mut self, host: &Host) -> Result<(), Failure> {
+    fn close_recording<R: Protocol>(&mut self, host: &Host<R>) -> Result<(), Failure> {
         let Some(mut r) = self.recording.take() else {
             return Ok(());
         };
@@ -641,7 +757,7 @@ impl Live {
     }
 
     /// The page's state, as JSON.
-    fn publish(&mut self, host: &Host) {
+    fn publish<R: Protocol>(&mut self, host: &Host<R>) {
         let Some(web) = &self.web else { return };
         let boards: Vec<serde_json::Value> = (0..self.names.len())
             .map(|i| {

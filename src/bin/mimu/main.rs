@@ -23,6 +23,7 @@ mod convert;
 mod input;
 mod live;
 mod report;
+mod slimevr;
 mod web;
 
 use std::process::ExitCode;
