@@ -1,6 +1,7 @@
 //! The sans-IO receiver: packets decoded, checked, admitted and assembled
 //! into frames on one core, with the HMAC tag off and on (issue 9's target:
-//! at least 1 M packets/s), and the decoder alone.
+//! at least 1 M packets/s), and the decoder alone; and SlimeVR's receiver
+//! (issue 18's target: at least 1 M packets/s).
 //!
 //! ```text
 //! cargo bench --bench receiver
@@ -153,5 +154,88 @@ fn receiver(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, receiver);
+/// SlimeVR's receiver: ten bound trackers, `PACKETS` rotation packets
+/// (one per tracker every 10 ms) in arrival order, and the same as bundles
+/// of two IMUs per tracker.
+fn slimevr_setup(
+    imus_per_tracker: u8,
+) -> (
+    mimu_calib::live::slimevr::SlimeReceiver,
+    Vec<(Vec<u8>, usize, u64)>,
+) {
+    use mimu_calib::live::slimevr::{ImuId, Mac, SlimeOptions, SlimeReceiver, packet};
+    let mac = |i: usize| Mac([2, 0, 0, 0, 0, u8::try_from(i).unwrap_or(0)]);
+    let imus: Vec<ImuId> = (0..BOARDS)
+        .flat_map(|i| {
+            (0..imus_per_tracker).map(move |s| ImuId {
+                mac: mac(i),
+                sensor: s,
+            })
+        })
+        .collect();
+    let mut rx = SlimeReceiver::new(&imus, SlimeOptions::default()).expect("valid");
+    let mut buf = [0u8; packet::MAX_DATAGRAM];
+    for i in 0..BOARDS {
+        let n = packet::encode_handshake(&mut buf, mac(i), 5, "0.6.3");
+        rx.handle(&buf[..n], addr(i), 0);
+    }
+    let mut packets = Vec::with_capacity(PACKETS);
+    for k in 0..PACKETS {
+        let (i, tick) = (k % BOARDS, k / BOARDS);
+        let q = |s: u8| Quat::from_rotation_z(0.001 * tick as f32 + f32::from(s));
+        let number = tick as u64 + 1;
+        let n = if imus_per_tracker == 1 {
+            packet::encode_rotation(&mut buf, number, 0, q(0))
+        } else {
+            let rotations: Vec<(u8, Quat)> = (0..imus_per_tracker).map(|s| (s, q(s))).collect();
+            packet::encode_rotation_bundle(&mut buf, number, &rotations)
+        };
+        packets.push((
+            buf[..n].to_vec(),
+            i,
+            1_000 + 10_000 * tick as u64 + k as u64,
+        ));
+    }
+    (rx, packets)
+}
+
+fn slimevr_run(
+    rx: &mut mimu_calib::live::slimevr::SlimeReceiver,
+    packets: &[(Vec<u8>, usize, u64)],
+) -> u64 {
+    let mut frame = rx.new_frame();
+    let mut out = [0u8; 128];
+    let mut frames = 0;
+    for (bytes, i, now) in packets {
+        rx.handle(bytes, addr(*i), *now);
+        while rx.poll_transmit(*now, &mut out).is_some() {}
+        while rx.next_frame(*now, &mut frame) {
+            frames += 1;
+        }
+    }
+    frames
+}
+
+fn slimevr(c: &mut Criterion) {
+    let (mut rx, packets) = slimevr_setup(1);
+    let frames = slimevr_run(&mut rx, &packets);
+    assert!(frames >= (PACKETS / BOARDS) as u64 - 10, "{frames} frames");
+    let mut g = c.benchmark_group("slimevr");
+    g.throughput(Throughput::Elements(PACKETS as u64));
+    for (name, imus) in [
+        ("handle+frames, rotation packets", 1),
+        ("handle+frames, bundles of 2 IMUs", 2),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter_batched(
+                || slimevr_setup(imus),
+                |(mut rx, packets)| black_box(slimevr_run(&mut rx, &packets)),
+                BatchSize::LargeInput,
+            );
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, receiver, slimevr);
 criterion_main!(benches);

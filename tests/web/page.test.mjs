@@ -8,6 +8,7 @@
 // reads back.
 //
 //   node tests/web/page.test.mjs target/release/mimu [screenshot.png]
+//   MIMU_PROTOCOL=slimevr node tests/web/page.test.mjs ...   (ten simulated SlimeVR trackers)
 
 import { spawn, execFileSync } from "node:child_process";
 import { mkdtempSync, existsSync, statSync } from "node:fs";
@@ -32,7 +33,8 @@ function check(ok, message) {
 }
 
 // the program, and the page's address from its first lines
-const live = spawn(mimu, ["live", "--simulate", "10", "--web", "127.0.0.1:0", "--record", recordPath], {
+const protocol = process.env.MIMU_PROTOCOL ? ["--protocol", process.env.MIMU_PROTOCOL] : [];
+const live = spawn(mimu, ["live", ...protocol, "--simulate", "10", "--web", "127.0.0.1:0", "--record", recordPath], {
   stdio: ["ignore", "pipe", "pipe"],
 });
 let out = "";
