@@ -198,6 +198,7 @@ fn serve(to: &str, trackers: Option<String>) -> Result<(), Box<dyn std::error::E
                 imus: vec![(0, i)],
                 reboot_after_s: None,
                 zup: true,
+                magnetometer: true,
             };
             spawn_simulated_tracker(
                 sim,

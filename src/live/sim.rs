@@ -628,6 +628,9 @@ pub struct TrackerSim {
     /// Send each IMU's orientation through a quarter turn (the simulator's
     /// y-up world into a SlimeVR tracker's z-up one, [`zup_from_yup`]).
     pub zup: bool,
+    /// Whether its IMUs say they fuse their magnetometers (9-axis) in their
+    /// sensor infos; `false` is SlimeVR's default, 6-axis.
+    pub magnetometer: bool,
 }
 
 /// What a simulated tracker sent: every rotation, `(sensor id, value)`,
@@ -655,7 +658,7 @@ pub fn spawn_simulated_tracker(
     let socket = UdpSocket::bind("127.0.0.1:0").map_err(io)?;
     Ok(std::thread::spawn(move || {
         let ids: std::vec::Vec<u8> = sim.imus.iter().map(|(s, _)| *s).collect();
-        let mut tracker = SimTracker::new(sim.mac, &ids, 5, true);
+        let mut tracker = SimTracker::new(sim.mac, &ids, 5, sim.magnetometer);
         let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
         let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
         let scripted = matches!(

@@ -859,3 +859,178 @@ fn live_slimevr_discovers_trackers_takes_them_from_a_file_and_refuses_wrong_use(
         assert!(text(&o).contains(says), "{says}: {}", text(&o));
     }
 }
+
+/// Issue 18's acceptance: ten simulated SlimeVR trackers on loopback,
+/// streaming bundles at 100 Hz, recorded by `mimu live --protocol slimevr
+/// --trackers FILE --record rec.csv` at 100 Hz each, bit for bit as sent;
+/// `mimu calibrate rec.csv --method robust --world zup` with the session's
+/// windows recovers every mounting within 3 degrees.
+#[test]
+fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_to_the_truth() {
+    use mimu_calib::live::sim::{SimPerson, TrackerSim, spawn_simulated_tracker};
+    use mimu_calib::live::slimevr::Mac;
+    use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
+    use std::io::BufRead;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::time::{Duration, Instant};
+    let dir = scratch("slimevr_record");
+    let mac = |i: usize| Mac([0x02, 0x5e, 0, 0, 0, u8::try_from(i).expect("ten")]);
+    let mut file = String::from("mac,sensor_id,segment\n");
+    for (i, s) in SEGMENT_NAMES.iter().enumerate() {
+        file += &format!("{},0,{s}\n", mac(i));
+    }
+    let trackers_file = dir.join("trackers.csv");
+    std::fs::write(&trackers_file, &file).expect("written");
+    let rec = dir.join("rec.csv");
+    let _ = std::fs::remove_file(&rec);
+    let port = {
+        let probe = std::net::UdpSocket::bind("127.0.0.1:0").expect("a port");
+        probe.local_addr().expect("bound").port()
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args([
+            "live",
+            "--protocol",
+            "slimevr",
+            "--port",
+            &port.to_string(),
+            "--trackers",
+            trackers_file.to_str().expect("utf-8"),
+            "--record",
+            rec.to_str().expect("utf-8"),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let stdout = child.stdout.take().expect("piped");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    lines
+        .by_ref()
+        .map(|l| l.expect("text"))
+        .find(|l| l.starts_with("listening on"))
+        .expect("listening");
+    std::thread::spawn(move || for _ in lines {});
+    let session = Session::generate(&SessionConfig {
+        seed: 11,
+        noise_deg: 0.3,
+        npose_s: 1.5,
+        raise_s: 1.2,
+        tpose_s: 1.5,
+        movement_s: 1.0,
+        ..SessionConfig::default()
+    });
+    let start_after = Duration::from_millis(800);
+    let epoch = Instant::now();
+    let person = Arc::new(SimPerson::scripted(
+        session,
+        start_after.as_secs_f64() * 1e6,
+    ));
+    let stop = Arc::new(AtomicBool::new(false));
+    let server: std::net::SocketAddr = format!("127.0.0.1:{port}").parse().expect("addr");
+    let threads: Vec<_> = (0..N_SEGMENTS)
+        .map(|i| {
+            let sim = TrackerSim {
+                mac: mac(i),
+                imus: vec![(0, i)],
+                reboot_after_s: None,
+                zup: true,
+                magnetometer: true,
+            };
+            spawn_simulated_tracker(
+                sim,
+                Arc::clone(&person),
+                server,
+                epoch,
+                start_after,
+                Arc::clone(&stop),
+            )
+            .expect("a port")
+        })
+        .collect();
+    let sent: Vec<_> = threads
+        .into_iter()
+        .map(|t| t.join().expect("tracker"))
+        .collect();
+    std::thread::sleep(Duration::from_millis(300));
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().expect("ends").code(), Some(0));
+    stop.store(true, Ordering::SeqCst);
+
+    // every recorded value is one its tracker sent, and each sensor has 100 a second
+    // the first frames, until every tracker's first value is in, are not whole
+    let recording = mimu_calib::formats::recording::Recording::read_samples_with(
+        std::fs::File::open(&rec).expect("the recording"),
+        mimu_calib::formats::recording::Incomplete::Drop,
+    )
+    .expect("reads back");
+    let session = person.session();
+    let bits = |q: mimu_calib::Quat| [q.x.to_bits(), q.y.to_bits(), q.z.to_bits(), q.w.to_bits()];
+    let t0 = recording.frames[0].0;
+    for (t, frame) in &recording.frames {
+        for (k, q) in frame.iter().enumerate() {
+            let i = SEGMENT_NAMES
+                .iter()
+                .position(|n| *n == recording.sensors[k])
+                .expect("named");
+            assert!(
+                sent[i].iter().any(|(_, s)| bits(*s) == bits(*q)),
+                "{} at {t} holds a value never sent",
+                recording.sensors[k]
+            );
+        }
+    }
+    let span = recording.frames.last().expect("frames").0 - t0;
+    let rate = (recording.frames.len() - 1) as f64 / span;
+    assert!((rate - 100.0).abs() < 2.0, "{rate} frames/s over {span} s");
+    // the session's windows, on the recording's clock (its first frame is
+    // the first rotation: the session's time 0)
+    let p = &session.phases;
+    let w = |r: &std::ops::Range<usize>| {
+        format!(
+            "{:.3}:{:.3}",
+            t0 + r.start as f64 / 100.0 + 0.1,
+            t0 + r.end as f64 / 100.0 - 0.1
+        )
+    };
+    let cal = dir.join("cal.json");
+    let o = mimu_within(
+        &[
+            "calibrate",
+            rec.to_str().expect("utf-8"),
+            "--method",
+            "robust",
+            "--world",
+            "zup",
+            "--npose",
+            &w(&p.npose),
+            "--raise",
+            &w(&p.raise),
+            "--tpose",
+            &w(&p.tpose),
+            "--output",
+            cal.to_str().expect("utf-8"),
+        ],
+        60,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let cal = mimu_calib::Calibration::from_json(&std::fs::read_to_string(&cal).expect("written"))
+        .expect("loads");
+    let mut worst = 0.0f32;
+    for s in cal.sensors() {
+        let i = SEGMENT_NAMES
+            .iter()
+            .position(|n| *n == s.name)
+            .expect("named");
+        let e = s
+            .seg_from_sensor
+            .angle_between(session.truth.seg_from_sensor[i])
+            .to_degrees();
+        worst = worst.max(e);
+        assert!(e < 3.0, "{}: mounting off by {e} degrees", s.name);
+    }
+    eprintln!("recorded {rate:.1} frames/s for {span:.1} s; worst mounting {worst:.2} degrees");
+}

@@ -73,6 +73,8 @@ fn ten_slimevr_trackers_over_loopback_are_recorded_as_sent_and_calibrate_to_the_
                 imus: vec![(0, i)],
                 reboot_after_s: (i == 7).then_some(reboot_s),
                 zup: true,
+                // two trackers run 6-axis, as SlimeVR's default firmware does
+                magnetometer: i < 8,
             };
             spawn_simulated_tracker(
                 sim,
@@ -181,6 +183,10 @@ fn ten_slimevr_trackers_over_loopback_are_recorded_as_sent_and_calibrate_to_the_
     assert!(c.unknown_mac > 0 && c.unknown_source > 0, "{c:?}");
     let st0 = host.status(0).expect("tracker 0");
     assert!(st0.counters.source_refused > 0, "{st0:?}");
+    // the trackers say which IMUs fuse a magnetometer, and the host says so
+    for i in 0..N_SEGMENTS {
+        assert_eq!(host.heading_shared(i), Some(i < 8), "tracker {i}");
+    }
     // the rebooted tracker is back within 1.5 s
     let st7 = host.status(7).expect("tracker 7");
     assert_eq!(st7.counters.reboots, 1, "{st7:?}");

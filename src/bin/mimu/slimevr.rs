@@ -148,6 +148,7 @@ pub fn exec(
                 imus: vec![(0, i)],
                 reboot_after_s: None,
                 zup: true,
+                magnetometer: true,
             };
             trackers.push(
                 spawn_simulated_tracker(
