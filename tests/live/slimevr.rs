@@ -263,6 +263,70 @@ fn fixed_point_rotations_accelerations_and_battery_read_as_the_server_reads_them
     );
 }
 
+/// The old firmware's rotation (type 1: `f32 x, y, z, w`, sensor 0; the
+/// server's `UDPPacket1Rotation`, UDPPacket.kt), the signal strength
+/// (`SignalStrengthPacket`, packets.h: `u8 sensorId` = 255, `u8
+/// signalStrength`, a signed dBm), and the tracker's feature flags (type
+/// 22: its flag bytes, `sendFeatureFlags` in connection.cpp).
+#[test]
+fn old_rotations_signal_strength_and_the_trackers_feature_flags_read_as_sent() {
+    let mut old = vec![0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 4];
+    for c in [0.0f32, 0.6, 0.0, 0.8] {
+        old.extend(be(c));
+    }
+    assert_eq!(
+        decode_all(&old).1,
+        [Message::Rotation {
+            sensor: 0,
+            data_type: 1,
+            quat: Quat::from_xyzw(0.0, 0.6, 0.0, 0.8),
+            accuracy: 0
+        }]
+    );
+    let rssi = [
+        0,
+        0,
+        0,
+        19,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        5,
+        255,
+        (-61i8).to_be_bytes()[0],
+    ];
+    assert_eq!(decode_all(&rssi).1, [Message::SignalStrength { dbm: -61 }]);
+    let flags = [0, 0, 0, 22, 0, 0, 0, 0, 0, 0, 0, 6, 0b0000_0110];
+    assert_eq!(decode_all(&flags).1, [Message::FeatureFlags]);
+    // every type shorter than its payload is refused, naming the type
+    for (kind, len) in [
+        (1u8, 16usize),
+        (4, 12),
+        (10, 4),
+        (12, 4),
+        (17, 19),
+        (19, 2),
+        (20, 5),
+        (23, 15),
+    ] {
+        let mut short = vec![0, 0, 0, kind, 0, 0, 0, 0, 0, 0, 0, 1];
+        short.extend(std::iter::repeat_n(0u8, len - 1));
+        assert_eq!(
+            decode_all(&short).0,
+            Err(SlimeFault::Truncated {
+                kind: u32::from(kind),
+                expected: len,
+                got: len - 1
+            }),
+            "type {kind}"
+        );
+    }
+}
+
 /// What the server sends: the 64-byte handshake reply (`HANDSHAKE_BUFFER`,
 /// UDPProtocolParser.kt line 165; the tracker compares 12 bytes from byte 1,
 /// connection.cpp line 564), the heartbeat (type 1, number 0), the ping
