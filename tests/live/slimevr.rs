@@ -870,3 +870,24 @@ proptest! {
         let _ = packet::decode(&buf[..cut], |_| {});
     }
 }
+
+#[test]
+fn discovery_keeps_at_most_256_trackers_of_8_imus_whatever_a_flood_claims() {
+    let mut rx = SlimeReceiver::discover(SlimeOptions::default()).expect("valid");
+    let mut buf = [0u8; 128];
+    for k in 0..1000u32 {
+        let [a, b, c, d] = k.to_be_bytes();
+        let mac = Mac([0x02, a, b, c, d, 1]);
+        let n = packet::encode_handshake(&mut buf, mac, 5, "x");
+        let from = SocketAddr::from(([10, 0, 0, 1], 1000 + u16::try_from(k).expect("small")));
+        let _ = rx.handle(&buf[..n], from, u64::from(k));
+        for sensor in 0..20u8 {
+            let n = packet::encode_rotation(&mut buf, u64::from(sensor) + 1, sensor, q(1));
+            let _ = rx.handle(&buf[..n], from, u64::from(k));
+        }
+    }
+    let heard = rx.heard();
+    assert_eq!(heard.len(), 256 * 8);
+    let c = rx.counters();
+    assert_eq!(c.unknown_mac, 1000 - 256);
+}

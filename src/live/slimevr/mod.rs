@@ -132,6 +132,10 @@ const HISTORY: usize = 32;
 /// Answers that may wait at once (more are dropped and counted).
 const MAX_REPLIES: usize = 256;
 
+/// Trackers that discovery keeps at most (more are counted as unknown): a
+/// flood of made-up MACs cannot grow it without bound.
+const MAX_DISCOVERED: usize = 256;
+
 /// One IMU: its id, its tracker, its last arrivals.
 #[derive(Debug, Clone)]
 struct Imu {
@@ -312,8 +316,8 @@ impl SlimeReceiver {
     }
 
     /// A receiver that answers every tracker's handshake and keeps every
-    /// IMU it hears, for finding the MACs ([`SlimeReceiver::heard`]). Its
-    /// frames are empty.
+    /// IMU it hears (up to 256 trackers of up to 8 IMUs each), for finding
+    /// the MACs ([`SlimeReceiver::heard`]). Its frames are empty.
     ///
     /// # Errors
     ///
@@ -503,7 +507,7 @@ impl SlimeReceiver {
     ) -> SlimeHandled {
         let t = match self.trackers.iter().position(|t| t.mac == mac) {
             Some(t) => t,
-            None if self.discovering => {
+            None if self.discovering && self.trackers.len() < MAX_DISCOVERED => {
                 self.trackers.push(Tracker::new(mac));
                 self.trackers.len() - 1
             }
@@ -567,7 +571,8 @@ impl SlimeReceiver {
             .find(|&i| self.imus[i].id.sensor == sensor);
         match found {
             Some(i) => Some(i),
-            None if self.discovering => {
+            // a tracker has a handful of IMUs: more ids are made up
+            None if self.discovering && self.trackers[t].imus.len() < 8 => {
                 let mac = self.trackers[t].mac;
                 Some(self.add_imu(ImuId { mac, sensor }))
             }
