@@ -12,9 +12,9 @@
 //! | [`receiver`] | the host's whole protocol logic, sans-IO: bytes, addresses and time in; frames, status and packets to send out | `alloc` |
 //! | [`session`] | the guided N-pose / raise / T-pose session, as events any UI shows | `alloc` |
 //! | [`slimevr`] | SlimeVR's tracker protocol, received sans-IO like the receiver: existing SlimeVR trackers as sensors | `alloc` |
-//! | `host` | the thin UDP wrapper over the receiver | `std` |
+//! | `host` | the thin UDP wrapper over either receiver (the `Protocol` trait) | `std` |
 //! | `recording` | recordings streamed to CSV files, and read back in constant memory: moved to [`formats`](crate::formats)`::recording`, and still reachable here | `csv` |
-//! | `sim` | simulated boards: sans-IO, and on loopback | `sim` |
+//! | `sim` | simulated boards and SlimeVR trackers: sans-IO, and on loopback | `sim` |
 //!
 //! # What the host trusts
 //!
