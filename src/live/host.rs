@@ -1,6 +1,6 @@
 //! The UDP host (feature `std`): a thin wrapper that feeds a receiver
 //! (the crate's own [`Receiver`], or SlimeVR's
-//! [`SlimeReceiver`](crate::live::slimevr::SlimeReceiver)) from a socket
+//! [`SlimeReceiver`]) from a socket
 //! and the system's monotonic clock, and sends what it asks to send. All
 //! the logic, and every test of a fault, is in the receiver; what the host
 //! needs of one is the [`Protocol`] trait.
@@ -77,7 +77,7 @@ pub fn read_key_file(path: impl AsRef<std::path::Path>) -> Result<Key, Error> {
 /// What a [`Host`] needs of a sans-IO receiver: datagrams in, packets to
 /// send, frames and each sensor's status out. Implemented by the crate's
 /// [`Receiver`] and by SlimeVR's
-/// [`SlimeReceiver`](crate::live::slimevr::SlimeReceiver).
+/// [`SlimeReceiver`].
 pub trait Protocol {
     /// The largest datagram the protocol takes (the host's buffer).
     const MAX_DATAGRAM: usize;
@@ -96,7 +96,7 @@ pub trait Protocol {
     ///
     /// # Errors
     ///
-    /// [`LiveError::NoSuchSensor`](crate::live::LiveError::NoSuchSensor).
+    /// [`LiveError::NoSuchSensor`].
     fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError>;
 
     /// Whether sensor `index` reports in a heading it shares with the

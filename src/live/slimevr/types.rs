@@ -197,8 +197,9 @@ pub enum SlimeRefusal {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlimeHandled {
     /// It was taken: this many rotations were kept (0 for a heartbeat's
-    /// answer, a sensor info, ...), from this tracker (its index in
-    /// [`SlimeReceiver::trackers`](super::SlimeReceiver::trackers)).
+    /// answer, a sensor info, ...), from this tracker (its index, whose MAC
+    /// [`SlimeReceiver::tracker_mac`](super::SlimeReceiver::tracker_mac)
+    /// gives).
     Taken {
         /// The tracker's index.
         tracker: usize,
