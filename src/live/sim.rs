@@ -378,7 +378,8 @@ pub fn zup_from_yup() -> Quat {
 /// firmware does (SlimeVR-Tracker-ESP's `connection.cpp`): a handshake
 /// every second until answered, sensor infos until acknowledged, feature
 /// flags asked every 500 ms (up to 15 times), heartbeats answered, pings
-/// echoed, rotations sent only when they changed by more than 1e-4, in one
+/// echoed, rotations sent only when a component changed by 1e-4 or more
+/// (`Quat::equalsWithEpsilon` in its `lib/math/quat.cpp`), in one
 /// bundle per call once the server asks for bundles, and the connection
 /// dropped after 3 s without a word from the server.
 #[derive(Debug, Clone)]
@@ -590,7 +591,7 @@ impl SimTracker {
             };
             let moved = self.last_sent[k].is_none_or(|last| {
                 let d = glam::Vec4::from(last) - glam::Vec4::from(q);
-                d.abs().max_element() > 1e-4
+                d.abs().max_element() >= 1e-4
             });
             if moved {
                 self.last_sent[k] = Some(q);
