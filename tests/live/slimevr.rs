@@ -891,3 +891,63 @@ fn discovery_keeps_at_most_256_trackers_of_8_imus_whatever_a_flood_claims() {
     let c = rx.counters();
     assert_eq!(c.unknown_mac, 1000 - 256);
 }
+
+#[test]
+fn a_tracker_that_reboots_as_real_ones_do_is_back_at_its_first_rotation() {
+    // a real reboot: seconds of silence (boot, Wi-Fi), then a handshake
+    // from the same address with the numbers from 0, then rotations
+    let mut rx = SlimeReceiver::new(&[imu(MAC, 0)], SlimeOptions::default()).expect("valid");
+    let mut t = Tracker::new(MAC, "10.0.0.5:6969");
+    t.handshake(&mut rx, 0);
+    let mut frame = rx.new_frame();
+    for k in 0..100u32 {
+        let now = 10_000 * u64::from(k);
+        t.rotation(&mut rx, now, 0, q(k));
+        while rx.next_frame(now, &mut frame) {}
+    }
+    // silent from 1 s to 4 s: held while live, then stale and out of the
+    // frames (a frame with no IMU present is not made)
+    let mut last_frame = 0.0;
+    for now in (1_000_000..4_000_000u64).step_by(10_000) {
+        while rx.next_frame(now, &mut frame) {
+            last_frame = frame.t_us;
+        }
+    }
+    assert_eq!(
+        rx.status(0, 4_000_000).expect("imu").state,
+        BoardState::Stale
+    );
+    assert!(
+        last_frame < 2_100_000.0,
+        "a frame at {last_frame} us from a stale tracker"
+    );
+    // back: the handshake rebinds at once, the first rotation is in the next frame
+    assert_eq!(
+        t.handshake(&mut rx, 4_000_000),
+        SlimeHandled::Bound { tracker: 0 }
+    );
+    assert_eq!(
+        t.rotation(&mut rx, 4_010_000, 0, q(500)),
+        SlimeHandled::Taken {
+            tracker: 0,
+            rotations: 1
+        }
+    );
+    let mut back_at = None;
+    for now in (4_010_000..4_200_000u64).step_by(10_000) {
+        while rx.next_frame(now, &mut frame) {
+            if frame.present[0] && back_at.is_none() {
+                back_at = Some(frame.t_us);
+                assert_eq!(frame.glob_from_sensor[0], q(500));
+            }
+        }
+    }
+    let back_at = back_at.expect("back in the frames");
+    assert!(
+        back_at - 4_010_000.0 <= 10_000.0,
+        "back {} us after its first rotation",
+        back_at - 4_010_000.0
+    );
+    let s = rx.status(0, 4_200_000).expect("imu");
+    assert_eq!((s.state, s.counters.reboots), (BoardState::Rebooted, 1));
+}

@@ -49,7 +49,9 @@
 //! rotation only when it changed (by 1e-4 in some component): a still
 //! tracker sends almost nothing, so silence with a live heartbeat means
 //! "unchanged", and a frame holds each IMU's last value, however old, for
-//! as long as its tracker answers.
+//! as long as its tracker answers; never into a silence longer than
+//! [`SlimeOptions::stale_after_s`] (a frame made later for a time inside
+//! one, once the tracker is back, leaves it out).
 //!
 //! **Liveness.** Every bound tracker gets a heartbeat and a ping every 500
 //! ms ([`SlimeOptions::heartbeat_period_s`], SlimeVR-Server's rate): a
@@ -195,11 +197,13 @@ impl Imu {
         (k < self.len).then(|| self.history[(self.head + HISTORY - 1 - k) % HISTORY])
     }
 
-    /// The newest value that arrived at or before `t_us`.
-    fn at(&self, t_us: f64) -> Option<Quat> {
+    /// The newest value that arrived at or before `t_us`, if it arrived at
+    /// or after `since_us`.
+    fn at(&self, t_us: f64, since_us: f64) -> Option<Quat> {
         (0..self.len)
             .filter_map(|k| self.nth_newest(k))
             .find(|(arrival, _)| us(*arrival) <= t_us)
+            .filter(|(arrival, _)| us(*arrival) >= since_us)
             .map(|(_, q)| q)
     }
 
@@ -232,7 +236,17 @@ struct Tracker {
     firmware: String,
     handshake_imu: Option<u8>,
     imus: Vec<usize>,
+    /// Its last silences longer than the stale time, `(last heard, heard
+    /// again)`, and its last binds, `(bound, bound)`, newest last: no frame
+    /// inside a silence holds its value, and no frame after one (or after a
+    /// bind) holds a value from before it.
+    gaps: [(u64, u64); GAPS],
+    n_gaps: usize,
 }
+
+/// Silences kept per tracker (the frames are at most a latency behind, so
+/// only the last one or two ever matter).
+const GAPS: usize = 4;
 
 impl Tracker {
     fn new(mac: Mac) -> Self {
@@ -251,7 +265,53 @@ impl Tracker {
             firmware: String::new(),
             handshake_imu: None,
             imus: Vec::new(),
+            gaps: [(0, 0); GAPS],
+            n_gaps: 0,
         }
+    }
+
+    fn push_gap(&mut self, gap: (u64, u64)) {
+        if self.n_gaps == GAPS {
+            self.gaps.copy_within(1.., 0);
+            self.n_gaps -= 1;
+        }
+        self.gaps[self.n_gaps] = gap;
+        self.n_gaps += 1;
+    }
+
+    /// Heard at `now_us`: a silence longer than `stale_us` before it is kept.
+    fn heard(&mut self, now_us: u64, stale_us: u64) {
+        if let Some(h) = self.last_heard_us
+            && now_us.saturating_sub(h) > stale_us
+        {
+            self.push_gap((h, now_us));
+        }
+        self.last_heard_us = Some(now_us);
+    }
+
+    /// The end of its last silence or bind at or before `t_us`: a value
+    /// from before it is not held at `t_us`.
+    fn fresh_since(&self, t_us: f64) -> f64 {
+        self.gaps[..self.n_gaps]
+            .iter()
+            .map(|&(_, b)| us(b))
+            .filter(|&b| b <= t_us)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Whether it was live at host time `t_us`: heard within `stale_us`
+    /// before it, and not inside one of its silences.
+    fn live_at(&self, t_us: f64, stale_us: u64) -> bool {
+        let stale = us(stale_us);
+        let Some(h) = self.last_heard_us else {
+            return false;
+        };
+        if t_us > us(h) + stale {
+            return false;
+        }
+        !self.gaps[..self.n_gaps]
+            .iter()
+            .any(|&(a, b)| t_us > us(a) + stale && t_us < us(b))
     }
 }
 
@@ -477,8 +537,9 @@ impl SlimeReceiver {
         let result = packet::decode(bytes, |m| {
             rotations += self.message(t, m, from, now_us);
         });
+        let stale_us = s_to_us(self.options.stale_after_s);
         let tracker = &mut self.trackers[t];
-        tracker.last_heard_us = Some(now_us);
+        tracker.heard(now_us, stale_us);
         tracker.since_bind += 1;
         if number != 0 {
             tracker.last_number = Some(number);
@@ -549,7 +610,10 @@ impl SlimeReceiver {
         }
         tracker.source = Some(from);
         tracker.last_number = None;
-        tracker.last_heard_us = Some(now_us);
+        tracker.heard(now_us, s_to_us(self.options.stale_after_s));
+        // what it sent before this bind (another boot, another heading) is
+        // not held after it
+        tracker.push_gap((now_us, now_us));
         tracker.since_bind = 0;
         tracker.next_heartbeat_us = now_us;
         tracker.next_ping_us = now_us;
@@ -786,10 +850,12 @@ impl SlimeReceiver {
                 frame.time_bound_us[i] = f64::INFINITY;
                 let tracker = self.imus[i].tracker;
                 let bound = self.time_bound_us(tracker);
-                if !self.is_live(tracker, now_us) || bound > self.options.max_time_bound_us {
+                let live = self.trackers[tracker].live_at(t, s_to_us(self.options.stale_after_s));
+                if !live || bound > self.options.max_time_bound_us {
                     continue;
                 }
-                if let Some(q) = self.imus[i].at(t) {
+                let since = self.trackers[tracker].fresh_since(t);
+                if let Some(q) = self.imus[i].at(t, since) {
                     frame.glob_from_sensor[i] = q;
                     frame.present[i] = true;
                     frame.time_bound_us[i] = bound;

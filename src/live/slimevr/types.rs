@@ -59,9 +59,10 @@ pub struct SlimeOptions {
     /// A handshake for a bound MAC from another address is refused while
     /// the bound address has been heard within this long, seconds; after
     /// that, the tracker is rebound to the new address (it got a new one).
-    /// The default, 3 s, is the firmware's own timeout: a still tracker is
-    /// normally silent for up to a heartbeat period (500 ms) between its
-    /// answers, and one silent for 3 s has dropped the connection itself.
+    /// The default, 1 s, is [`SlimeOptions::stale_after_s`]'s: another
+    /// address is refused while the tracker is live. It must stay well
+    /// above the heartbeat period: a still tracker is normally silent for
+    /// up to 500 ms between its answers.
     pub rebind_silence_s: f64,
     /// How far a value's arrival may trail its measurement within a
     /// bundle, seconds: the firmware bundles about 10 ms of packets.
@@ -86,7 +87,7 @@ impl Default for SlimeOptions {
             heartbeat_period_s: 0.5,
             ping_period_s: 0.5,
             stale_after_s: 1.0,
-            rebind_silence_s: 3.0,
+            rebind_silence_s: 1.0,
             bundle_jitter_s: 0.01,
             assumed_round_trip_s: 0.05,
             max_time_bound_us: 100_000.0,
