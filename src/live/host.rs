@@ -162,7 +162,8 @@ impl Protocol for SlimeReceiver {
     }
 
     /// An IMU's status as a board's: `board` is its index, `received` its
-    /// rotations, `invalid`, `source_refused` and `reboots` as counted,
+    /// rotations, `lost` its tracker's packets lost (gaps in their
+    /// numbers), `invalid`, `source_refused` and `reboots` as counted,
     /// `late` the packets refused for their numbers, `requests_sent` and
     /// `exchanges` the pings and their echoes, `clock_bound_us` its
     /// values' time bound; no boot id.
@@ -174,6 +175,7 @@ impl Protocol for SlimeReceiver {
             source_refused: s.counters.source_refused,
             reboots: s.counters.reboots,
             late: s.counters.out_of_order,
+            lost: s.counters.lost_packets,
             requests_sent: s.counters.pings,
             exchanges: s.counters.pongs,
             ..crate::live::receiver::BoardCounters::default()

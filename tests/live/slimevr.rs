@@ -644,6 +644,8 @@ fn late_duplicated_and_replayed_packets_are_refused_by_their_numbers_and_losses_
     }
     let s = rx.status(0, 40_000).expect("imu");
     assert_eq!((s.counters.rotations, s.counters.out_of_order), (2, 3));
+    // 2, 3 and 4 were lost on the way (3 came late: refused, still a gap)
+    assert_eq!(s.counters.lost_packets, 3);
     // the frames hold the newest taken, never the late one
     let mut frame = rx.new_frame();
     let mut last = None;
@@ -950,4 +952,20 @@ fn a_tracker_that_reboots_as_real_ones_do_is_back_at_its_first_rotation() {
     );
     let s = rx.status(0, 4_200_000).expect("imu");
     assert_eq!((s.state, s.counters.reboots), (BoardState::Rebooted, 1));
+}
+
+#[test]
+fn a_trackers_file_from_a_spreadsheet_reads_with_its_byte_order_mark_and_crlf_lines() {
+    let text = "\u{feff}mac,sensor_id,segment\r\nAA:BB:CC:00:00:01,0,pelvis\r\n# extension IMU\r\naa-bb-cc-00-00-01,1,thorax\r\n";
+    let lines = mimu_calib::live::slimevr::read_trackers(text).expect("reads");
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0], (imu(MAC, 0), "pelvis".to_string()));
+    assert_eq!(lines[1], (imu(MAC, 1), "thorax".to_string()));
+    // a bad line is named by its number
+    let e = mimu_calib::live::slimevr::read_trackers("mac,sensor_id,segment\naa:bb,0,pelvis\n")
+        .expect_err("bad MAC");
+    assert_eq!(
+        e.to_string(),
+        "line 2: \"aa:bb\" is not a MAC address (six hexadecimal bytes, aa:bb:cc:00:00:01)"
+    );
 }

@@ -542,6 +542,14 @@ impl SlimeReceiver {
         tracker.heard(now_us, stale_us);
         tracker.since_bind += 1;
         if number != 0 {
+            if let Some(last) = tracker.last_number {
+                let lost = number - last - 1; // number > last, checked above
+                if lost > 0 {
+                    for &i in &tracker.imus {
+                        self.imus[i].counters.lost_packets += lost;
+                    }
+                }
+            }
             tracker.last_number = Some(number);
         }
         match result {

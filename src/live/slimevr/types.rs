@@ -116,6 +116,9 @@ pub struct ImuCounters {
     /// Packets of its tracker refused because their number was not newer
     /// than the last (late, duplicated or replayed).
     pub out_of_order: u64,
+    /// Packets of its tracker lost on the way: the gaps in their numbers
+    /// (every packet is numbered, rotations or not).
+    pub lost_packets: u64,
     /// Pings sent to its tracker.
     pub pings: u64,
     /// Pings its tracker echoed.
@@ -304,6 +307,12 @@ pub fn read_trackers(text: &str) -> Result<Vec<(ImuId, String)>, crate::formats:
     for (k, raw) in text.lines().enumerate() {
         let line = k + 1;
         let bad = |reason: String| crate::formats::FileError::BadCsvLine { line, reason };
+        // a spreadsheet's byte-order mark before the first line is not text
+        let raw = if k == 0 {
+            raw.trim_start_matches('\u{feff}')
+        } else {
+            raw
+        };
         let t = raw.split('#').next().unwrap_or("").trim();
         if t.is_empty() || (out.is_empty() && t.to_ascii_lowercase().starts_with("mac,")) {
             continue;
