@@ -199,3 +199,145 @@ fn readings_come_with_both_signs_and_unit_length() {
     });
     assert!(s.readings.iter().all(|q| q.w >= 0.0));
 }
+
+// ---- the heading drift and the walk's extra degrees of freedom (issue 19) ----
+
+use mimu_calib::sim::HeadingDrift;
+
+#[test]
+fn a_drift_of_zero_leaves_every_reading_as_it_was() {
+    let s = Session::generate(&SessionConfig {
+        seed: 4,
+        ..SessionConfig::default()
+    });
+    let d = s.drifted(&HeadingDrift {
+        seed: 9,
+        max_rate_deg_s: 0.0,
+        random_walk_deg_sqrt_s: 0.0,
+        max_offset_deg: 0.0,
+    });
+    assert_eq!(d.readings.len(), s.readings.len());
+    for (a, b) in d.readings.iter().zip(&s.readings) {
+        assert!(angle_deg(*a, *b) < 1e-4);
+    }
+    assert!(d.delta_deg.iter().all(|x| *x == 0.0));
+}
+
+#[test]
+fn each_drifted_reading_is_the_reading_turned_about_up_by_its_sensors_delta() {
+    for up in [Vec3::Y, Vec3::Z] {
+        let s = Session::generate(&SessionConfig {
+            seed: 5,
+            up_glob: up,
+            movement_s: 20.0,
+            ..SessionConfig::default()
+        });
+        let drift = HeadingDrift {
+            seed: 2,
+            max_rate_deg_s: 0.4,
+            random_walk_deg_sqrt_s: 0.05,
+            max_offset_deg: 180.0,
+        };
+        let d = s.drifted(&drift);
+        for k in (0..s.n_frames()).step_by(97) {
+            for i in 0..N_SEGMENTS {
+                let j = k * N_SEGMENTS + i;
+                let turn = d.readings[j] * s.readings[j].inverse();
+                let want = Quat::from_axis_angle(up, d.delta_deg[j].to_radians());
+                assert!(angle_deg(turn, want) < 1e-3, "frame {k} sensor {i}");
+            }
+        }
+        // the same drift again: the same readings
+        assert_eq!(s.drifted(&drift), d);
+    }
+}
+
+#[test]
+fn drift_rates_and_offsets_stay_within_their_bounds_and_differ_between_sensors() {
+    let s = Session::generate(&SessionConfig {
+        seed: 6,
+        movement_s: 60.0,
+        ..SessionConfig::default()
+    });
+    let (rate, offset) = (0.4f32, 30.0f32);
+    let d = s.drifted(&HeadingDrift {
+        seed: 3,
+        max_rate_deg_s: rate,
+        random_walk_deg_sqrt_s: 0.0,
+        max_offset_deg: offset,
+    });
+    let last = s.n_frames() - 1;
+    let seconds = last as f32 / 100.0;
+    let mut rates = Vec::new();
+    for i in 0..N_SEGMENTS {
+        let first = d.delta_deg[i];
+        let end = d.delta_deg[last * N_SEGMENTS + i];
+        assert!(first.abs() <= offset, "sensor {i}: offset {first}");
+        let r = (end - first) / seconds;
+        assert!(r.abs() <= rate + 1e-4, "sensor {i}: rate {r}");
+        rates.push(r);
+    }
+    let spread = rates.iter().copied().fold(f32::MIN, f32::max)
+        - rates.iter().copied().fold(f32::MAX, f32::min);
+    assert!(spread > 0.1, "the sensors drift apart: {rates:?}");
+}
+
+#[test]
+fn near_hinge_knees_and_a_turning_walk_move_as_configured_and_are_off_by_default() {
+    let base = SessionConfig {
+        seed: 7,
+        movement_s: 20.0,
+        mounting: Mounting::Aligned,
+        random_signs: false,
+        ..SessionConfig::default()
+    };
+    // the knee's axis (z in the thigh and the shank) tilts by the ab/adduction
+    let knee_tilt = |s: &Session| {
+        s.phases
+            .movement
+            .clone()
+            .map(|k| {
+                let g = s.truth.glob_from_seg(k);
+                let rel = g[R_THIGH].inverse() * g[R_SHANK];
+                vec_angle_deg(rel * Vec3::Z, Vec3::Z)
+            })
+            .fold(0.0f64, f64::max)
+    };
+    let plain = Session::generate(&base);
+    assert!(
+        knee_tilt(&plain) < 1e-3,
+        "a pure hinge by default: {}",
+        knee_tilt(&plain)
+    );
+    let near = Session::generate(&SessionConfig {
+        knee_adduction_deg: 5.0,
+        ..base.clone()
+    });
+    let tilt = knee_tilt(&near);
+    assert!(
+        (4.0..=5.5).contains(&tilt),
+        "knee ab/adduction peaks at {tilt} deg"
+    );
+    // the pelvis's heading swings by the walk's turns
+    let heading = |s: &Session| {
+        s.phases
+            .movement
+            .clone()
+            .map(|k| {
+                let fwd = s.truth.glob_from_body_n.inverse()
+                    * (s.truth.glob_from_seg(k)[PELVIS] * Vec3::X);
+                f64::from(fwd.z.atan2(fwd.x).to_degrees())
+            })
+            .fold((f64::MAX, f64::MIN), |(lo, hi), h| (lo.min(h), hi.max(h)))
+    };
+    let (lo, hi) = heading(&plain);
+    let turning = Session::generate(&SessionConfig {
+        walk_turn_deg: 60.0,
+        ..base.clone()
+    });
+    let (tlo, thi) = heading(&turning);
+    assert!(
+        thi - tlo > hi - lo + 100.0,
+        "turns: {tlo}..{thi} against {lo}..{hi}"
+    );
+}
