@@ -8,10 +8,12 @@
 //! cargo run --release --example slimevr -- --count 100 --seconds 10
 //!
 //! # ten trackers for `mimu live`, playing a simulated session (N-pose,
-//! # raise, T-pose, walking) once: first the trackers file
-//! cargo run --release --example slimevr -- --to 127.0.0.1:6969 --trackers trackers.csv
-//! # ... with, in another terminal, started first:
+//! # raise, T-pose, walking) once: the trackers file,
+//! cargo run --release --example slimevr -- --write-trackers trackers.csv
+//! # the host, in another terminal,
 //! mimu live --protocol slimevr --trackers trackers.csv --record rec.csv
+//! # then the trackers (they print the session's windows for mimu calibrate)
+//! cargo run --release --example slimevr -- --to 127.0.0.1:6969
 //! ```
 
 use std::sync::Arc;
@@ -43,8 +45,17 @@ fn arg(name: &str) -> Option<String> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let count: usize = arg("--count").map_or(Ok(100), |s| s.parse())?;
     let seconds: f64 = arg("--seconds").map_or(Ok(5.0), |s| s.parse())?;
+    if let Some(path) = arg("--write-trackers") {
+        let mut text = String::from("mac,sensor_id,segment\n");
+        for (i, segment) in SEGMENT_NAMES.iter().enumerate() {
+            text += &format!("{},0,{segment}\n", mac(i));
+        }
+        std::fs::write(&path, text)?;
+        println!("wrote {path}");
+        return Ok(());
+    }
     if let Some(to) = arg("--to") {
-        return serve(&to, arg("--trackers"));
+        return serve(&to);
     }
     let imus: Vec<ImuId> = (0..count)
         .map(|i| ImuId {
@@ -156,16 +167,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// Ten trackers worn by a simulated person who plays one session, sent to
-/// `to`; the trackers file first, if asked.
-fn serve(to: &str, trackers: Option<String>) -> Result<(), Box<dyn std::error::Error>> {
-    if let Some(path) = trackers {
-        let mut text = String::from("mac,sensor_id,segment\n");
-        for (i, segment) in SEGMENT_NAMES.iter().enumerate() {
-            text += &format!("{},0,{segment}\n", mac(i));
-        }
-        std::fs::write(&path, text)?;
-        println!("wrote {path}");
-    }
+/// `to`.
+fn serve(to: &str) -> Result<(), Box<dyn std::error::Error>> {
     let server: std::net::SocketAddr = to.parse()?;
     let session = Session::generate(&SessionConfig {
         noise_deg: 0.3,
@@ -178,12 +181,12 @@ fn serve(to: &str, trackers: Option<String>) -> Result<(), Box<dyn std::error::E
     let window = |name: &str, r: &std::ops::Range<usize>| {
         format!(
             "--{name} {:.2}:{:.2}",
-            lead + r.start as f64 / 100.0 + 0.1,
-            lead + r.end as f64 / 100.0 - 0.1
+            r.start as f64 / 100.0 + 0.1,
+            r.end as f64 / 100.0 - 0.1
         )
     };
     println!(
-        "the session's windows, in seconds after the trackers start: {} {} {}",
+        "the session's windows, seconds after its start (its first rotation: add the recording's first time): {} {} {}",
         window("npose", &p.npose),
         window("raise", &p.raise),
         window("tpose", &p.tpose)
@@ -205,7 +208,7 @@ fn serve(to: &str, trackers: Option<String>) -> Result<(), Box<dyn std::error::E
                 Arc::clone(&person),
                 server,
                 epoch,
-                Duration::ZERO,
+                Duration::from_secs_f64(lead),
                 Arc::clone(&stop),
             )
         })
