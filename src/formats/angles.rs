@@ -21,7 +21,7 @@
 
 use alloc::string::String;
 use alloc::vec::Vec;
-use core::fmt::{self, Write};
+use core::fmt::Write;
 
 use crate::body::error::SkeletonError;
 use crate::calib::Calibration;
@@ -147,10 +147,6 @@ impl AngleRow for LowerBodyAngles {
         }
         v
     }
-}
-
-fn io(e: fmt::Error) -> FileError {
-    FileError::from(e)
 }
 
 impl AngleTable {
@@ -323,17 +319,17 @@ impl AngleTable {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn write_csv(&self, out: &mut impl Write) -> Result<(), FileError> {
-        out.write_str("t_s").map_err(io)?;
+        out.write_str("t_s").map_err(FileError::from)?;
         for c in &self.columns {
-            write!(out, ",{c}").map_err(io)?;
+            write!(out, ",{c}").map_err(FileError::from)?;
         }
-        out.write_char('\n').map_err(io)?;
+        out.write_char('\n').map_err(FileError::from)?;
         for (t, values) in &self.rows {
-            write!(out, "{t}").map_err(io)?;
+            write!(out, "{t}").map_err(FileError::from)?;
             for v in values {
-                write!(out, ",{v}").map_err(io)?;
+                write!(out, ",{v}").map_err(FileError::from)?;
             }
-            out.write_char('\n').map_err(io)?;
+            out.write_char('\n').map_err(FileError::from)?;
         }
         Ok(())
     }
@@ -360,23 +356,23 @@ impl AngleTable {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn write_mot(&self, out: &mut impl Write, name: &str) -> Result<(), FileError> {
-        writeln!(out, "{}", name.lines().next().unwrap_or("angles")).map_err(io)?;
-        writeln!(out, "version=1").map_err(io)?;
-        writeln!(out, "nRows={}", self.rows.len()).map_err(io)?;
-        writeln!(out, "nColumns={}", self.columns.len() + 1).map_err(io)?;
-        writeln!(out, "inDegrees=yes").map_err(io)?;
-        writeln!(out, "endheader").map_err(io)?;
-        out.write_str("time").map_err(io)?;
+        writeln!(out, "{}", name.lines().next().unwrap_or("angles")).map_err(FileError::from)?;
+        writeln!(out, "version=1").map_err(FileError::from)?;
+        writeln!(out, "nRows={}", self.rows.len()).map_err(FileError::from)?;
+        writeln!(out, "nColumns={}", self.columns.len() + 1).map_err(FileError::from)?;
+        writeln!(out, "inDegrees=yes").map_err(FileError::from)?;
+        writeln!(out, "endheader").map_err(FileError::from)?;
+        out.write_str("time").map_err(FileError::from)?;
         for c in &self.columns {
-            write!(out, "\t{}", c.strip_suffix("_deg").unwrap_or(c)).map_err(io)?;
+            write!(out, "\t{}", c.strip_suffix("_deg").unwrap_or(c)).map_err(FileError::from)?;
         }
-        out.write_char('\n').map_err(io)?;
+        out.write_char('\n').map_err(FileError::from)?;
         for (t, values) in &self.rows {
-            write!(out, "{t}").map_err(io)?;
+            write!(out, "{t}").map_err(FileError::from)?;
             for v in values {
-                write!(out, "\t{v}").map_err(io)?;
+                write!(out, "\t{v}").map_err(FileError::from)?;
             }
-            out.write_char('\n').map_err(io)?;
+            out.write_char('\n').map_err(FileError::from)?;
         }
         Ok(())
     }

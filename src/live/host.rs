@@ -22,10 +22,6 @@ use crate::live::slimevr::{ImuId, SlimeOptions, SlimeReceiver};
 use crate::live::wire::Key;
 use crate::live::wire::MAX_PACKET;
 
-fn io(e: std::io::Error) -> Error {
-    Error::File(crate::formats::FileError::from(e))
-}
-
 /// Whether a socket error is one to retry or ignore rather than report.
 fn transient(e: &std::io::Error) -> bool {
     matches!(
@@ -229,7 +225,7 @@ impl Host {
     /// ```
     pub fn bind(addr: &str, board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
         let receiver = Receiver::new(board_ids, options)?;
-        let socket = UdpSocket::bind(addr).map_err(io)?;
+        let socket = UdpSocket::bind(addr).map_err(Error::from)?;
         Ok(Self {
             socket,
             epoch: Instant::now(),
@@ -286,7 +282,7 @@ impl<R: Protocol> Host<R> {
     /// [`FileError::Io`](crate::formats::FileError::Io) if the socket
     /// cannot be bound.
     pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, Error> {
-        let socket = UdpSocket::bind(addr).map_err(io)?;
+        let socket = UdpSocket::bind(addr).map_err(Error::from)?;
         Ok(Self {
             socket,
             epoch: Instant::now(),
@@ -306,7 +302,7 @@ impl<R: Protocol> Host<R> {
     ///
     /// See [`Host::bind`].
     pub fn local_addr(&self) -> Result<SocketAddr, Error> {
-        self.socket.local_addr().map_err(io)
+        self.socket.local_addr().map_err(Error::from)
     }
 
     /// The host clock, microseconds since the host was made.
@@ -395,7 +391,9 @@ impl<R: Protocol> Host<R> {
                 .timeout
                 .is_none_or(|t| t.abs_diff(wait) > Duration::from_micros(500))
             {
-                self.socket.set_read_timeout(Some(wait)).map_err(io)?;
+                self.socket
+                    .set_read_timeout(Some(wait))
+                    .map_err(Error::from)?;
                 self.timeout = Some(wait);
             }
             // A burst of datagrams is taken at once (up to 64, or until the
@@ -415,7 +413,7 @@ impl<R: Protocol> Host<R> {
                         }
                     }
                     Err(e) if transient(&e) => break,
-                    Err(e) => return Err(io(e)),
+                    Err(e) => return Err(Error::from(e)),
                 }
             }
         }

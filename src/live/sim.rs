@@ -166,10 +166,6 @@ pub struct BoardSim {
     pub key: Option<Key>,
 }
 
-fn io(e: std::io::Error) -> Error {
-    Error::File(crate::formats::FileError::from(e))
-}
-
 /// What a simulated person does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Activity {
@@ -303,7 +299,7 @@ pub fn spawn_simulated_board(
     start_after: Duration,
     stop: Arc<AtomicBool>,
 ) -> Result<std::thread::JoinHandle<u64>, Error> {
-    let socket = UdpSocket::bind("127.0.0.1:0").map_err(io)?;
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(Error::from)?;
     Ok(std::thread::spawn(move || {
         let boot = 0x5eed_0000 | u32::from(sensor) | 1;
         let mut board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
@@ -656,7 +652,7 @@ pub fn spawn_simulated_tracker(
     start_after: Duration,
     stop: Arc<AtomicBool>,
 ) -> Result<std::thread::JoinHandle<SentRotations>, Error> {
-    let socket = UdpSocket::bind("127.0.0.1:0").map_err(io)?;
+    let socket = UdpSocket::bind("127.0.0.1:0").map_err(Error::from)?;
     Ok(std::thread::spawn(move || {
         let ids: std::vec::Vec<u8> = sim.imus.iter().map(|(s, _)| *s).collect();
         let mut tracker = SimTracker::new(sim.mac, &ids, 5, sim.magnetometer);

@@ -22,10 +22,6 @@ pub(crate) const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frame
 
 pub(crate) const PHASES_HEADER: [&str; 3] = ["t_start_s", "t_end_s", "phase"];
 
-pub(crate) fn io(e: std::io::Error) -> FileError {
-    FileError::from(e)
-}
-
 #[allow(clippy::needless_pass_by_value)]
 pub(crate) fn csv_io(e: csv::Error) -> FileError {
     let reason = e.to_string();
@@ -121,7 +117,7 @@ impl Recording {
                 write_sample(&mut w, *t, name, *q, acc)?;
             }
         }
-        w.flush().map_err(io)
+        w.flush().map_err(FileError::from)
     }
 
     /// Writes the phases, `t_start_s,t_end_s,phase` (`npose`, `raise`,
@@ -148,7 +144,7 @@ impl Recording {
         for m in &self.phases {
             write_phase(&mut w, m)?;
         }
-        w.flush().map_err(io)
+        w.flush().map_err(FileError::from)
     }
 
     /// Reads samples written by [`Recording::write_samples`] (or any file of

@@ -79,7 +79,7 @@ impl Recorder {
             ..Recording::default()
         }
         .check()?;
-        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(io);
+        let open = |p: &std::path::Path| std::fs::File::create(p).map_err(FileError::from);
         let mut samples = csv::Writer::from_writer(open(path)?);
         let mut phases = csv::Writer::from_writer(open(&Self::phases_path(path))?);
         samples.write_record(SAMPLES_HEADER).map_err(csv_io)?;
@@ -146,7 +146,7 @@ impl Recorder {
         }
         self.last_t = Some(t_s);
         if self.flushed_t.is_none_or(|f| t_s - f >= Self::FLUSH_S) {
-            self.samples.flush().map_err(io)?;
+            self.samples.flush().map_err(FileError::from)?;
             self.flushed_t = Some(t_s);
         }
         Ok(())
@@ -167,10 +167,13 @@ impl Recorder {
     }
 
     fn sync(&mut self) -> Result<(), FileError> {
-        self.samples.flush().map_err(io)?;
-        self.phases.flush().map_err(io)?;
-        self.samples.get_ref().sync_data().map_err(io)?;
-        self.phases.get_ref().sync_data().map_err(io)?;
+        self.samples.flush().map_err(FileError::from)?;
+        self.phases.flush().map_err(FileError::from)?;
+        self.samples
+            .get_ref()
+            .sync_data()
+            .map_err(FileError::from)?;
+        self.phases.get_ref().sync_data().map_err(FileError::from)?;
         self.flushed_t = self.last_t.or(self.flushed_t);
         Ok(())
     }

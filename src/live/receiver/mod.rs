@@ -82,6 +82,7 @@ pub use types::{
     BoardCounters, BoardState, BoardStatus, Frame, Handled, REORDER_WINDOW, ReceiverCounters,
     ReceiverOptions, Refusal, Transmit,
 };
+pub(crate) use types::{s_to_us, skip_to_data, us};
 
 /// The host's protocol logic for a set of boards. See the
 /// [module docs](self).
@@ -98,18 +99,6 @@ pub struct Receiver {
     frames: u64,
     /// Where the search for a due request starts (fair among boards).
     sync_cursor: usize,
-}
-
-/// Host microseconds as `f64` (exact below 2^53).
-#[allow(clippy::cast_precision_loss)]
-fn us(t: u64) -> f64 {
-    t as f64
-}
-
-/// Seconds to whole microseconds, saturating.
-#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-fn s_to_us(s: f64) -> u64 {
-    (s.max(0.0) * 1e6) as u64
 }
 
 impl Receiver {
@@ -786,11 +775,7 @@ impl Receiver {
             }
             // Nobody has anything at t: on to the grid point at the next data.
             match self.earliest_after(t, ready_until) {
-                Some(next) if next > t + period => {
-                    self.next_frame_us =
-                        Some(t + crate::math::floor_f64((next - t) / period) * period);
-                }
-                Some(_) => {}
+                Some(next) => skip_to_data(&mut self.next_frame_us, t, next, period),
                 None => return false,
             }
         }

@@ -314,3 +314,31 @@ impl Frame {
         self.present.iter().filter(|&&p| p).count()
     }
 }
+
+/// Host microseconds as `f64` (exact below 2^53).
+#[allow(clippy::cast_precision_loss)]
+pub(crate) fn us(t: u64) -> f64 {
+    t as f64
+}
+
+/// Seconds to whole microseconds, saturating.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+pub(crate) fn s_to_us(s: f64) -> u64 {
+    (s.max(0.0) * 1e6) as u64
+}
+
+/// After a frame time `t_us` with nothing to show: the next frame time is
+/// the grid point (every `period_us` from `t_us`) at or before the next
+/// data at `next_us`, when that is more than a period ahead. Both
+/// receivers' frame clocks skip a silence this way.
+pub(crate) fn skip_to_data(
+    next_frame_us: &mut Option<f64>,
+    t_us: f64,
+    next_us: f64,
+    period_us: f64,
+) {
+    if next_us > t_us + period_us {
+        *next_frame_us =
+            Some(t_us + crate::math::floor_f64((next_us - t_us) / period_us) * period_us);
+    }
+}

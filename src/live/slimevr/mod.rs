@@ -115,7 +115,7 @@ use core::net::SocketAddr;
 use glam::Quat;
 
 use crate::live::LiveError;
-use crate::live::receiver::{BoardState, Frame, Transmit};
+use crate::live::receiver::{BoardState, Frame, Transmit, s_to_us, skip_to_data, us};
 use crate::rotation::check_quat;
 
 pub mod packet;
@@ -321,18 +321,6 @@ enum Reply {
     Handshake,
     Features,
     SensorAck { sensor: u8, status: u8 },
-}
-
-/// Host microseconds as `f64` (exact below 2^53).
-#[allow(clippy::cast_precision_loss)]
-fn us(t: u64) -> f64 {
-    t as f64
-}
-
-/// Seconds to whole microseconds, saturating.
-#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-fn s_to_us(s: f64) -> u64 {
-    (s.max(0.0) * 1e6) as u64
 }
 
 /// The host's logic for SlimeVR trackers. See the [module docs](self).
@@ -799,13 +787,6 @@ impl SlimeReceiver {
             .min()
     }
 
-    /// Whether tracker `t` has been heard within the stale time at `now_us`.
-    fn is_live(&self, t: usize, now_us: u64) -> bool {
-        self.trackers[t]
-            .last_heard_us
-            .is_some_and(|h| now_us.saturating_sub(h) <= s_to_us(self.options.stale_after_s))
-    }
-
     /// The time bound of tracker `t`'s values, microseconds.
     fn time_bound_us(&self, t: usize) -> f64 {
         self.trackers[t]
@@ -837,6 +818,7 @@ impl SlimeReceiver {
         }
         let period = 1e6 / self.options.rate_hz;
         let ready_until = us(now_us) - self.options.latency_s * 1e6;
+        let stale_us = s_to_us(self.options.stale_after_s);
         loop {
             let t = match self.next_frame_us {
                 Some(t) => t,
@@ -858,7 +840,7 @@ impl SlimeReceiver {
                 frame.time_bound_us[i] = f64::INFINITY;
                 let tracker = self.imus[i].tracker;
                 let bound = self.time_bound_us(tracker);
-                let live = self.trackers[tracker].live_at(t, s_to_us(self.options.stale_after_s));
+                let live = self.trackers[tracker].live_at(t, stale_us);
                 if !live || bound > self.options.max_time_bound_us {
                     continue;
                 }
@@ -876,11 +858,7 @@ impl SlimeReceiver {
                 return true;
             }
             match self.earliest_after(t, ready_until) {
-                Some(next) if next > t + period => {
-                    self.next_frame_us =
-                        Some(t + crate::math::floor_f64((next - t) / period) * period);
-                }
-                Some(_) => {}
+                Some(next) => skip_to_data(&mut self.next_frame_us, t, next, period),
                 None => return false,
             }
         }
@@ -923,7 +901,7 @@ impl SlimeReceiver {
             BoardState::Silent
         } else if recent(tracker.refused_at_us) {
             BoardState::SourceRefused
-        } else if !self.is_live(imu.tracker, now_us) {
+        } else if !tracker.live_at(us(now_us), s_to_us(self.options.stale_after_s)) {
             BoardState::Stale
         } else if recent(tracker.rebooted_at_us) {
             BoardState::Rebooted
