@@ -7,6 +7,7 @@ use core::fmt;
 
 use crate::apply::error::ApplyError;
 use crate::body::error::SkeletonError;
+use crate::body::heading::HeadingError;
 use crate::body::world::WorldError;
 use crate::calib::error::CalibError;
 use crate::formats::FileError;
@@ -22,6 +23,7 @@ use crate::math::rotation::Fault;
 /// | [`Calib`](Error::Calib) | [`CalibError`] | the formulas, the [`Calibrator`](crate::Calibrator) and its `finish`, [`paper_calibration`](crate::paper_calibration), [`Calibration::from_offsets`](crate::Calibration::from_offsets) and `from_json` |
 /// | [`Apply`](Error::Apply) | [`ApplyError`] | the hot loop: [`Calibration::apply`](crate::Calibration::apply) and `apply_batch` |
 /// | [`Skeleton`](Error::Skeleton) | [`SkeletonError`](crate::skeleton::SkeletonError) | the skeleton builders, `bind`, `solve`, joint angles, `segment_map` |
+/// | [`Heading`](Error::Heading) | [`HeadingError`](crate::heading::HeadingError) | the heading corrector ([`heading`](crate::heading)) |
 /// | [`World`](Error::World) | [`WorldError`](crate::world::WorldError) | worlds, axes, BNO055 registers |
 /// | [`File`](Error::File) | [`FileError`](crate::formats::FileError) | the readers and writers, [`formats::open`](crate::formats::open::open) |
 /// | [`Live`](Error::Live) | [`LiveError`](crate::live::LiveError) | the receiver, the clock, the wire format |
@@ -63,6 +65,9 @@ pub enum Error {
     /// A skeleton, its binding or a joint angle failed: see
     /// [`SkeletonError`](crate::skeleton::SkeletonError).
     Skeleton(SkeletonError),
+    /// The heading corrector refused its input: see
+    /// [`HeadingError`](crate::heading::HeadingError).
+    Heading(HeadingError),
     /// A world, an axis or a BNO055 register failed: see
     /// [`WorldError`](crate::world::WorldError).
     World(WorldError),
@@ -93,6 +98,12 @@ impl From<ApplyError> for Error {
 impl From<SkeletonError> for Error {
     fn from(e: SkeletonError) -> Self {
         Self::Skeleton(e)
+    }
+}
+
+impl From<HeadingError> for Error {
+    fn from(e: HeadingError) -> Self {
+        Self::Heading(e)
     }
 }
 
@@ -134,6 +145,7 @@ impl fmt::Display for Error {
             Self::Calib(e) => e.fmt(f),
             Self::Apply(e) => e.fmt(f),
             Self::Skeleton(e) => e.fmt(f),
+            Self::Heading(e) => e.fmt(f),
             Self::World(e) => e.fmt(f),
             Self::File(e) => e.fmt(f),
             Self::Live(e) => e.fmt(f),
@@ -148,6 +160,7 @@ impl core::error::Error for Error {
             Self::Calib(e) => e.source(),
             Self::Apply(e) => e.source(),
             Self::Skeleton(e) => e.source(),
+            Self::Heading(e) => e.source(),
             Self::World(e) => e.source(),
             Self::File(e) => e.source(),
             Self::Live(e) => e.source(),

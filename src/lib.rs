@@ -242,7 +242,7 @@ pub mod sim;
 
 pub use apply::simd;
 pub use apply::{ApplyError, Pose};
-pub use body::{joints, skeleton, world};
+pub use body::{heading, joints, skeleton, world};
 pub use calib::formulas;
 pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
 pub use calib::phase::{Phase, Side};

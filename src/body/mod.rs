@@ -5,6 +5,7 @@
 //! (a skeleton binds to one); nothing of the live system or the formats.
 
 pub(crate) mod error;
+pub mod heading;
 pub mod joints;
 pub mod skeleton;
 pub mod world;

@@ -15,7 +15,7 @@ use glam::{Quat, Vec3};
 
 use crate::apply::Pose;
 pub use crate::body::error::SkeletonError;
-use crate::calib::Calibration;
+use crate::calib::{Calibration, SensorId};
 use crate::formulas::to_scene;
 use crate::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};
 
@@ -636,6 +636,27 @@ pub struct SkeletonPose {
 }
 
 impl Rig {
+    /// The sensor on segment `segment` (its index in the skeleton), if
+    /// any.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &[("r_thigh", "r_thigh")])?;
+    /// assert_eq!(rig.sensor_on(6), calibration.sensor_id("r_thigh"));
+    /// assert_eq!(rig.sensor_on(7), None); // the shank's sensor was not bound
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn sensor_on(&self, segment: usize) -> Option<SensorId> {
+        self.sensor_of.get(segment).copied().flatten().map(SensorId)
+    }
+
     /// The skeleton.
     ///
     /// # Example

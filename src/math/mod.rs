@@ -14,6 +14,18 @@ pub mod rotation;
 #[cfg(feature = "std")]
 mod imp {
     #[inline]
+    pub(crate) fn atan2_f64(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    #[inline]
+    pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
+        x.sin_cos()
+    }
+    #[inline]
+    pub(crate) fn exp_f64(x: f64) -> f64 {
+        x.exp()
+    }
+    #[inline]
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
         x.sqrt()
     }
@@ -41,6 +53,18 @@ mod imp {
 
 #[cfg(all(not(feature = "std"), feature = "libm"))]
 mod imp {
+    #[inline]
+    pub(crate) fn atan2_f64(y: f64, x: f64) -> f64 {
+        libm::atan2(y, x)
+    }
+    #[inline]
+    pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
+        (libm::sin(x), libm::cos(x))
+    }
+    #[inline]
+    pub(crate) fn exp_f64(x: f64) -> f64 {
+        libm::exp(x)
+    }
     #[inline]
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
         libm::sqrt(x)
@@ -71,6 +95,15 @@ mod imp {
 // this stub only keeps that message the first and only one.
 #[cfg(not(any(feature = "std", feature = "libm")))]
 mod imp {
+    pub(crate) fn atan2_f64(y: f64, _x: f64) -> f64 {
+        y
+    }
+    pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
+        (x, x)
+    }
+    pub(crate) fn exp_f64(x: f64) -> f64 {
+        x
+    }
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
         x
     }

@@ -6,5 +6,6 @@
 mod common;
 
 mod bvh;
+mod heading;
 mod joints;
 mod skeleton;

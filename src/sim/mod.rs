@@ -62,6 +62,11 @@ use rand_distr::StandardNormal;
 use crate::rotation::canonical;
 use crate::{CalibrationOptions, Calibrator, Error, Phase, Role, Side};
 
+mod drift;
+mod motion;
+
+pub use drift::{DriftedReadings, HeadingDrift};
+
 /// The number of segments (and sensors) of the paper's ten-link model.
 pub const N_SEGMENTS: usize = 10;
 
@@ -278,6 +283,13 @@ pub struct Truth {
     pub glob_from_seg_all: Vec<Quat>,
     /// The body frame (the trunk's) in the world at every frame.
     pub glob_from_body: Vec<Quat>,
+    /// Every sensor's position in the world, metres, frame-major
+    /// (`n_frames * N_SEGMENTS`): the ten-link skeleton of a person 1.75 m
+    /// tall, each sensor part of the way along its segment and a few
+    /// centimetres off its axis (drawn from the seed), the pelvis swaying
+    /// with the steps. See [`Session::specific_force`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub sensor_pos_m: Vec<Vec3>,
 }
 
 impl Truth {
@@ -394,14 +406,14 @@ struct Posture {
 }
 
 impl Posture {
-    /// `bodyn_from_seg` of every segment: the segment's orientation in the
-    /// body frame at N-pose.
-    fn bodyn_from_seg(&self, body_from_seg_n: &[Quat; N_SEGMENTS]) -> [Quat; N_SEGMENTS] {
+    /// Every segment's rotation from the N-pose, in the body frame at
+    /// N-pose (`bodyn_from_seg * seg_from_body(N)`).
+    fn parts(&self) -> [Quat; N_SEGMENTS] {
         let r_arm = self.trunk * self.r_arm;
         let l_arm = self.trunk * self.l_arm;
         let r_hip = self.trunk * self.r_hip;
         let l_hip = self.trunk * self.l_hip;
-        let parts = [
+        [
             self.trunk,
             self.trunk,
             r_arm,
@@ -412,7 +424,13 @@ impl Posture {
             r_hip * self.r_knee,
             l_hip,
             l_hip * self.l_knee,
-        ];
+        ]
+    }
+
+    /// `bodyn_from_seg` of every segment: the segment's orientation in the
+    /// body frame at N-pose.
+    fn bodyn_from_seg(&self, body_from_seg_n: &[Quat; N_SEGMENTS]) -> [Quat; N_SEGMENTS] {
+        let parts = self.parts();
         let mut out = [Quat::IDENTITY; N_SEGMENTS];
         for (o, (part, n)) in out.iter_mut().zip(parts.iter().zip(body_from_seg_n)) {
             *o = *part * *n;
@@ -479,6 +497,7 @@ impl Session {
             *b = s.conjugate();
         }
         let gait = Gait::draw(&mut rng);
+        let geometry = motion::Geometry::draw(config.seed);
 
         let tilt = Quat::from_rotation_z(config.raise_tilt_deg.to_radians());
         let r_axis =
@@ -509,8 +528,10 @@ impl Session {
         let mut readings = Vec::with_capacity(n_frames * N_SEGMENTS);
         let mut glob_from_seg_all = Vec::with_capacity(n_frames * N_SEGMENTS);
         let mut glob_from_body = Vec::with_capacity(n_frames);
+        let mut sensor_pos_m = Vec::with_capacity(n_frames * N_SEGMENTS);
         #[allow(clippy::cast_precision_loss)]
         for k in 0..n_frames {
+            let mut root = Vec3::ZERO;
             let posture = if phases.npose.contains(&k) {
                 Posture { ..still }
             } else if phases.raise.contains(&k) {
@@ -549,10 +570,12 @@ impl Session {
                     Quat::from_rotation_y(config.hip_rotation_deg.to_radians() * ramp * y)
                         * Quat::from_rotation_x(config.hip_adduction_deg.to_radians() * ramp * x)
                 };
+                let trunk = walk
+                    * Quat::from_rotation_y(turn + gait.trunk_yaw * s * ramp)
+                    * Quat::from_rotation_z(-gait.trunk_pitch * ramp * 0.5 * (1.0 + c));
+                root = trunk * geometry.sway_at(w, ramp);
                 Posture {
-                    trunk: walk
-                        * Quat::from_rotation_y(turn + gait.trunk_yaw * s * ramp)
-                        * Quat::from_rotation_z(-gait.trunk_pitch * ramp * 0.5 * (1.0 + c)),
+                    trunk,
                     r_arm: swing(-gait.shoulder * s) * r_arm,
                     l_arm: swing(gait.shoulder * s) * l_arm,
                     r_elbow: bend(gait.elbow, c),
@@ -564,6 +587,9 @@ impl Session {
                 }
             };
             glob_from_body.push(canonical(glob_from_body_n * posture.trunk));
+            for p in geometry.sensor_positions(&posture.parts(), root) {
+                sensor_pos_m.push(glob_from_body_n * p);
+            }
             for (i, bodyn_from_seg) in posture.bodyn_from_seg(&body_from_seg_n).iter().enumerate() {
                 let glob_from_seg = canonical(glob_from_body_n * *bodyn_from_seg);
                 glob_from_seg_all.push(glob_from_seg);
@@ -591,6 +617,7 @@ impl Session {
                 seg_from_body_n,
                 glob_from_seg_all,
                 glob_from_body,
+                sensor_pos_m,
             },
         }
     }
@@ -685,6 +712,49 @@ impl Session {
             .collect()
     }
 
+    /// Frame `k`'s accelerometer readings while the body moves, in sensor
+    /// order: the specific force `glob_from_sensor^-1 * (a + 9.81 up_glob)`
+    /// in each sensor's true frame (the truth's orientation, without the
+    /// readings' noise or drift), where `a` is the sensor's acceleration in
+    /// the world, the second difference of [`Truth::sensor_pos_m`] (one
+    /// frame in from either end). m/s². Still, it is [`Session::acc_sensor`].
+    ///
+    /// # Panics
+    ///
+    /// If `k >= self.n_frames()`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig, R_SHANK};
+    ///
+    /// let s = Session::generate(&SessionConfig::default());
+    /// let k = s.phases.npose.start + 10;
+    /// assert!((s.specific_force(k)[R_SHANK] - s.acc_sensor(k)[R_SHANK]).length() < 0.01);
+    /// let swing = s.phases.movement.start + 150; // the shank swings
+    /// assert!((s.specific_force(swing)[R_SHANK] - s.acc_sensor(swing)[R_SHANK]).length() > 0.1);
+    /// ```
+    #[must_use]
+    pub fn specific_force(&self, k: usize) -> Vec<Vec3> {
+        let n = self.n_frames();
+        let pos = |j: usize| &self.truth.sensor_pos_m[j * N_SEGMENTS..(j + 1) * N_SEGMENTS];
+        let j = k.clamp(1, n.saturating_sub(2).max(1));
+        let rate2 = self.config.rate_hz * self.config.rate_hz;
+        let g = motion::GRAVITY_M_S2 * self.config.up_glob.normalize();
+        (0..N_SEGMENTS)
+            .map(|i| {
+                let a = if n >= 3 {
+                    (pos(j + 1)[i] - 2.0 * pos(j)[i] + pos(j - 1)[i]) * rate2
+                } else {
+                    Vec3::ZERO
+                };
+                let glob_from_sensor =
+                    self.truth.glob_from_seg(k)[i] * self.truth.seg_from_sensor[i];
+                glob_from_sensor.inverse() * (a + g)
+            })
+            .collect()
+    }
+
     /// The number of frames.
     ///
     /// # Example
@@ -738,96 +808,5 @@ impl Session {
     pub fn frames(&self, range: Range<usize>) -> impl ExactSizeIterator<Item = &[Quat]> + '_ {
         self.readings[range.start * self.n_sensors..range.end * self.n_sensors]
             .chunks_exact(self.n_sensors)
-    }
-}
-
-/// A heading that drifts, sensor by sensor, as 6-axis fusion's does (a
-/// gyroscope's bias integrated about the vertical), and constant
-/// per-sensor heading offsets (6-axis trackers, each in a heading of its
-/// own from the start), for [`Session::drifted`].
-///
-/// Each sensor `i` gets `delta_i(t) = offset_i + rate_i t + walk_i(t)`
-/// about the world's up from the session's first frame: `offset_i` uniform
-/// in `+-max_offset_deg`, `rate_i` uniform in `+-max_rate_deg_s`, and
-/// `walk_i` a random walk of `random_walk_deg_sqrt_s` per square-root
-/// second. The reference (pelvis) sensor drifts too: only the relative
-/// headings are observable.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct HeadingDrift {
-    /// Seed of the drift's own random stream.
-    pub seed: u64,
-    /// The largest constant drift rate, degrees per second (SlimeVR
-    /// assumes 0.15 to 0.40).
-    pub max_rate_deg_s: f32,
-    /// The random walk's strength, degrees per square-root second.
-    pub random_walk_deg_sqrt_s: f32,
-    /// The largest constant offset, degrees (up to 180: any heading).
-    pub max_offset_deg: f32,
-}
-
-/// A session's readings with their headings drifted
-/// ([`Session::drifted`]), and the drift itself.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DriftedReadings {
-    /// The readings, frame-major as [`Session::readings`]: each one turned
-    /// by its sensor's drift about the world's up.
-    pub readings: Vec<Quat>,
-    /// Each reading's drift, degrees, frame-major.
-    pub delta_deg: Vec<f32>,
-}
-
-impl Session {
-    /// The readings with every sensor's heading drifting as `drift` says:
-    /// `R(up_glob, delta_i(t)) * reading`. The truth (mountings, segments)
-    /// is the session's own.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::sim::{HeadingDrift, Session, SessionConfig};
-    ///
-    /// let session = Session::generate(&SessionConfig { movement_s: 10.0, ..SessionConfig::default() });
-    /// let drift = HeadingDrift { seed: 1, max_rate_deg_s: 0.4, random_walk_deg_sqrt_s: 0.0, max_offset_deg: 0.0 };
-    /// let drifted = session.drifted(&drift);
-    /// let last = drifted.delta_deg.len() - 1;
-    /// assert!(drifted.delta_deg[0] == 0.0 && drifted.delta_deg[last].abs() <= 0.4 * 17.5);
-    /// ```
-    #[must_use]
-    pub fn drifted(&self, drift: &HeadingDrift) -> DriftedReadings {
-        let mut rng = ChaCha8Rng::seed_from_u64(drift.seed ^ 0xD41F_7000_0000_0001);
-        let mut uniform = |max: f32| max * (2.0 * rng.random::<f32>() - 1.0);
-        let offsets: Vec<f32> = (0..self.n_sensors)
-            .map(|_| uniform(drift.max_offset_deg))
-            .collect();
-        let rates: Vec<f32> = (0..self.n_sensors)
-            .map(|_| uniform(drift.max_rate_deg_s))
-            .collect();
-        let dt = 1.0 / self.config.rate_hz;
-        let step = drift.random_walk_deg_sqrt_s * dt.sqrt();
-        let up = self.config.up_glob.normalize();
-        let mut walks = alloc::vec![0.0f32; self.n_sensors];
-        let mut readings = Vec::with_capacity(self.readings.len());
-        let mut delta_deg = Vec::with_capacity(self.readings.len());
-        for k in 0..self.n_frames() {
-            #[allow(clippy::cast_precision_loss)]
-            let t = k as f32 * dt;
-            for i in 0..self.n_sensors {
-                if k > 0 && step > 0.0 {
-                    walks[i] += step * normal(&mut rng);
-                }
-                let d = offsets[i] + rates[i] * t + walks[i];
-                delta_deg.push(d);
-                readings.push(
-                    (Quat::from_axis_angle(up, d.to_radians())
-                        * self.readings[k * self.n_sensors + i])
-                        .normalize(),
-                );
-            }
-        }
-        DriftedReadings {
-            readings,
-            delta_deg,
-        }
     }
 }
