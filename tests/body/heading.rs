@@ -685,3 +685,174 @@ fn bad_input_gets_a_typed_error_and_changes_nothing() {
     let e = HeadingError::NoAccelerometers;
     assert!(e.to_string().contains("needs accelerometers"), "{e}");
 }
+
+/// The OpenSense walking trial (Xsens MTw, 9-axis, 25 s), its Static
+/// calibration from the first second (OpenSim's: the pelvis sensor's +z
+/// forward), lower-body angles; then every sensor's heading drifting at up
+/// to 0.4 deg/s (with a random walk), corrected through the joints, against
+/// the trial's own angles.
+#[test]
+fn the_opensense_walk_with_drift_added_keeps_knee_and_hip_flexion_within_2_deg() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    use mimu_calib::joints::LowerBodyAngles;
+    use mimu_calib::skeleton::segment_map;
+    use mimu_calib::{Calibrator, Phase, Role};
+
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/opensense_walk");
+    let recording = open(
+        &dir.join("IMUData"),
+        &OpenOptions::with_mappings(dir.join("myIMUMappings.xml")),
+    )
+    .expect("the trial reads");
+    assert!(
+        !recording.acc.is_empty(),
+        "the exports carry the accelerometers"
+    );
+    let t0 = recording.frames[0].0;
+    let mut calibrator = Calibrator::new(Vec3::Z, CalibrationOptions::default());
+    for name in &recording.sensors {
+        let role = if name == "pelvis_imu" {
+            Role::Reference
+        } else {
+            Role::Segment
+        };
+        calibrator.add_sensor(name, role).expect("distinct names");
+    }
+    calibrator.begin(Phase::NPose);
+    for (t, f) in &recording.frames {
+        if *t < t0 + 1.0 {
+            calibrator.push(f).expect("valid readings");
+        }
+    }
+    let calibration = calibrator
+        .finish(Method::Static {
+            forward_in_reference: Vec3::Z,
+        })
+        .expect("calibrates");
+    let segments = segment_map(&recording.sensors, None).expect("OpenSense's names");
+    let pairs: Vec<(&str, &str)> = segments
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    let worn: Vec<&str> = segments.values().map(String::as_str).collect();
+    let rig = Skeleton::full_body_for_height(1.75)
+        .and_then(|s| s.pruned(&worn))
+        .expect("the worn segments")
+        .bind(&calibration, &pairs)
+        .expect("binds");
+    let angles = |frames: &Frames| {
+        AngleTable::of_frames::<LowerBodyAngles>(&calibration, &rig, frames).expect("valid frames")
+    };
+    let matched = recording
+        .matched_to(&calibration)
+        .expect("the same sensors");
+    let truth = angles(&matched.frames);
+    // the drift: per sensor a rate in +-0.4 deg/s and a random walk
+    let n = matched.sensors.len();
+    let rates: Vec<f32> = (0..n)
+        .map(|i| 0.4 * if i % 2 == 0 { 1.0 } else { -1.0 } * (1.0 - 0.1 * i as f32))
+        .collect();
+    let mut walk = vec![0.0_f32; n];
+    let mut state: u64 = 19;
+    let mut drifted = matched.clone();
+    for (t, frame) in &mut drifted.frames {
+        for (i, q) in frame.iter_mut().enumerate() {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            #[allow(clippy::cast_precision_loss)]
+            let u = (state >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
+            walk[i] += 0.05 * 0.1 * 2.0 * u * 3.0_f32.sqrt();
+            #[allow(clippy::cast_possible_truncation)]
+            let delta = rates[i] * (*t - t0) as f32 + walk[i];
+            *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
+        }
+    }
+    let (corrected, headings) = drifted
+        .heading_corrected(&calibration, &rig, &HeadingOptions::default())
+        .expect("corrects");
+    let raw = rms_by_column(&angles(&drifted.frames), &truth, 5.0);
+    let fixed = rms_by_column(&angles(&corrected.frames), &truth, 5.0);
+    let show = |rms: &[(String, f64)]| {
+        rms.iter()
+            .filter(|(c, _)| c.contains("hip") || c.contains("knee"))
+            .map(|(c, v)| format!("{}={v:.2}", c.trim_end_matches("_deg")))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    eprintln!(
+        "OpenSense walk, drift 0.4 deg/s, from 5 s: uncorrected {}",
+        show(&raw)
+    );
+    eprintln!("OpenSense walk, corrected: {}", show(&fixed));
+    eprintln!(
+        "headings: {:?}",
+        headings
+            .iter()
+            .map(|h| (h.delta_deg, h.rating))
+            .collect::<Vec<_>>()
+    );
+    // the trial itself, corrected: what the joints say of its own headings
+    let (itself, own) = matched
+        .heading_corrected(&calibration, &rig, &HeadingOptions::default())
+        .expect("corrects");
+    let consistent = rms_by_column(&angles(&corrected.frames), &angles(&itself.frames), 5.0);
+    eprintln!(
+        "OpenSense walk, corrected with drift against corrected without: {}",
+        show(&consistent)
+    );
+    eprintln!(
+        "the trial's own headings by the joints: {:?}",
+        own.iter().map(|h| h.delta_deg).collect::<Vec<_>>()
+    );
+    let spread = |table: &AngleTable, column: &str| {
+        let c = table
+            .columns
+            .iter()
+            .position(|x| x == column)
+            .expect("column");
+        let v: Vec<f64> = table
+            .rows
+            .iter()
+            .filter(|r| r.0 >= t0 + 5.0)
+            .map(|r| f64::from(r.1[c]))
+            .collect();
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    // a better heading makes less of the knee's flexion look like
+    // ab/adduction and rotation
+    for column in [
+        "r_knee_abduction_deg",
+        "l_knee_abduction_deg",
+        "r_knee_internal_rotation_deg",
+        "l_knee_internal_rotation_deg",
+    ] {
+        let (before, after) = (
+            spread(&truth, column),
+            spread(&angles(&itself.frames), column),
+        );
+        eprintln!("{column} spread: trial {before:.2}, trial corrected {after:.2}");
+        assert!(
+            after <= before,
+            "{column}: {before:.2} deg before, {after:.2} corrected"
+        );
+    }
+    // the drift added is what the corrector takes out
+    for (name, v) in &consistent {
+        if name.contains("knee") || name.contains("hip") {
+            assert!(
+                *v <= 0.5,
+                "{name}: corrected with and without drift differ by {v:.2} deg RMS"
+            );
+        }
+    }
+    for (name, v) in &fixed {
+        if (name.contains("knee") || name.contains("hip")) && name.contains("flexion") {
+            assert!(
+                *v <= 2.0,
+                "{name}: {v:.2} deg RMS from the trial without drift"
+            );
+        }
+    }
+}

@@ -159,6 +159,100 @@ fn the_opensense_excerpt_goes_from_recording_to_angles_and_bvh() {
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }
 
+/// `--heading joints` on the OpenSense walk (its exports carry the
+/// accelerometers): every sensor's estimate said; a recording without
+/// accelerometers is refused, saying why.
+#[test]
+fn angles_and_bvh_take_the_heading_through_the_joints() {
+    let dir = scratch("heading");
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let walk = data("opensense_walk");
+    let o = mimu(&[
+        "calibrate",
+        &walk,
+        "--method",
+        "static",
+        "--forward",
+        "+z",
+        "--npose",
+        "0:1",
+        "-o",
+        cal,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let mot = dir.join("walk.mot");
+    let o = mimu(&[
+        "angles",
+        cal,
+        &walk,
+        "--heading",
+        "joints",
+        "-o",
+        mot.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let said = text(&o);
+    assert!(said.contains("heading through the joints"), "{said}");
+    assert!(
+        said.contains("pelvis_imu") && said.contains("reference"),
+        "{said}"
+    );
+    assert!(said.contains("tracking"), "{said}");
+    let bvh = dir.join("walk.bvh");
+    let o = mimu(&[
+        "bvh",
+        cal,
+        &walk,
+        "--heading",
+        "joints",
+        "-o",
+        bvh.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    // the same columns as without it
+    let plain = dir.join("plain.mot");
+    let o = mimu(&["angles", cal, &walk, "-o", plain.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", text(&o));
+    let header = |p: &PathBuf| {
+        std::fs::read_to_string(p)
+            .expect("written")
+            .lines()
+            .find(|l| l.starts_with("time"))
+            .map(str::to_string)
+    };
+    assert_eq!(header(&mot), header(&plain));
+    // no accelerometers in the CSV excerpt
+    let excerpt = data("opensense/orientations_0_2s.csv");
+    let o = mimu(&[
+        "calibrate",
+        &excerpt,
+        "--method",
+        "static",
+        "--forward",
+        "+z",
+        "-o",
+        cal,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = mimu(&[
+        "angles",
+        cal,
+        &excerpt,
+        "--heading",
+        "joints",
+        "-o",
+        mot.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("needs the sensors' accelerometers"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
 /// x-IMU3's device folders: resampled, in its north-west-up world, with
 /// the up checked against the accelerometers.
 #[test]

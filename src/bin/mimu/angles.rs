@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
 
-use crate::calibrated::{Body, load_calibration, rig, table_of};
+use crate::calibrated::{Body, Heading, load_calibration, rig, table_of, with_heading};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -16,6 +16,10 @@ pub struct Args {
     pub calibration: PathBuf,
     #[command(flatten)]
     pub recording: RecordingArgs,
+    /// The sensors' headings: as-is, or through the joints (6-axis
+    /// sensors, disturbed magnetometers; needs the accelerometers).
+    #[arg(long, value_enum, default_value_t = Heading::AsIs)]
+    pub heading: Heading,
     /// Where to write the angles: .csv or .mot.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -34,6 +38,13 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     let calibration = load_calibration(&args.calibration)?;
     let recording = args.recording.read()?;
     let (rig, body, _) = rig(&calibration)?;
+    let recording = with_heading(
+        args.heading,
+        &calibration,
+        &rig,
+        recording,
+        &args.recording.input,
+    )?;
     let table = match body {
         Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
         Body::TenLink => table_of::<TenLinkAngles>(&calibration, &rig, &recording)?,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use mimu_calib::Vec3;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
 
-use crate::calibrated::{load_calibration, rig};
+use crate::calibrated::{Heading, load_calibration, rig, with_heading};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -16,6 +16,10 @@ pub struct Args {
     pub calibration: PathBuf,
     #[command(flatten)]
     pub recording: RecordingArgs,
+    /// The sensors' headings: as-is, or through the joints (6-axis
+    /// sensors, disturbed magnetometers; needs the accelerometers).
+    #[arg(long, value_enum, default_value_t = Heading::AsIs)]
+    pub heading: Heading,
     /// Where to write the animation.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -27,6 +31,13 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     let calibration = load_calibration(&args.calibration)?;
     let recording = args.recording.read()?;
     let (rig, _, height) = rig(&calibration)?;
+    let recording = with_heading(
+        args.heading,
+        &calibration,
+        &rig,
+        recording,
+        &args.recording.input,
+    )?;
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("bvh");
     let mut text = String::new();

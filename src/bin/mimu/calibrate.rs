@@ -170,6 +170,15 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         ),
     );
     meta.insert("height_m".into(), MetaValue::Number(f64::from(args.height)));
+    // when the N-pose was, for `--heading joints` on the same recording
+    if let Some(npose) = recording
+        .phases
+        .iter()
+        .find(|m| m.phase == Some(Phase::NPose))
+    {
+        meta.insert("npose_start_s".into(), MetaValue::Number(npose.start_s));
+        meta.insert("npose_end_s".into(), MetaValue::Number(npose.end_s));
+    }
     meta.insert(
         "source".into(),
         MetaValue::Text(args.recording.input.display().to_string()),

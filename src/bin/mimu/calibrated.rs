@@ -6,6 +6,7 @@ use std::path::Path;
 
 use mimu_calib::formats::angles::{AngleRow, AngleTable};
 use mimu_calib::formats::recording::Recording;
+use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
 use mimu_calib::skeleton::{Rig, Skeleton};
 use mimu_calib::{Calibration, MetaValue};
 
@@ -109,4 +110,73 @@ pub fn table_of<R: AngleRow>(
     }
     bar.finish_and_clear();
     Ok(table)
+}
+
+/// What becomes of the sensors' headings before angles are taken.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Heading {
+    /// As the sensors report them (9-axis sensors in a clean field).
+    #[default]
+    AsIs,
+    /// Through the joints: every sensor's heading error (6-axis drift, a
+    /// disturbed magnetometer, trackers each with a heading of its own)
+    /// estimated from the joint centres' accelerations and taken out; needs
+    /// the accelerometers in the recording.
+    Joints,
+}
+
+/// When the calibration's N-pose was, if it was taken from `input`: the
+/// middle of the window its metadata keep.
+fn calibrated_at(calibration: &Calibration, input: &Path) -> CalibratedAt {
+    let meta = calibration.metadata();
+    let same = matches!(meta.get("source"), Some(MetaValue::Text(s)) if Path::new(s) == input);
+    match (same, meta.get("npose_start_s"), meta.get("npose_end_s")) {
+        (true, Some(MetaValue::Number(a)), Some(MetaValue::Number(b))) => {
+            CalibratedAt::Time(0.5 * (a + b))
+        }
+        _ => CalibratedAt::Start,
+    }
+}
+
+/// The recording with its headings through the joints taken out, if
+/// `heading` says so; every sensor's estimate on standard error.
+pub fn with_heading(
+    heading: Heading,
+    calibration: &Calibration,
+    rig: &Rig,
+    recording: Recording,
+    input: &Path,
+) -> Result<Recording, Failure> {
+    if heading == Heading::AsIs {
+        return Ok(recording);
+    }
+    if recording.acc.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: --heading joints needs the sensors' accelerometers, and the recording has none",
+            input.display()
+        )));
+    }
+    let options = HeadingOptions {
+        calibrated_at: calibrated_at(calibration, input),
+        ..HeadingOptions::default()
+    };
+    let (corrected, headings) = recording.heading_corrected(calibration, rig, &options)?;
+    eprintln!("note: heading through the joints, at the end (relative to the reference):");
+    for (sensor, h) in calibration.sensors().iter().zip(&headings) {
+        match h.rating {
+            Rating::Reference => eprintln!("  {:<14} reference", sensor.name),
+            Rating::NoJoint | Rating::Unknown => {
+                eprintln!("  {:<14} left as it is ({})", sensor.name, h.rating.name());
+            }
+            _ => eprintln!(
+                "  {:<14} {:+7.1} deg +- {:.1} ({}, joint centre {:.1} m/s2)",
+                sensor.name,
+                h.delta_deg,
+                h.uncertainty_deg,
+                h.rating.name(),
+                h.excitation_m_s2
+            ),
+        }
+    }
+    Ok(corrected)
 }

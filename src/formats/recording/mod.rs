@@ -38,6 +38,7 @@ use crate::{Calibrator, Phase};
 
 #[cfg(feature = "csv")]
 mod csv_file;
+mod heading;
 #[cfg(feature = "csv")]
 mod recorder;
 #[cfg(feature = "csv")]

@@ -1,0 +1,113 @@
+//! A recording with the heading through the joints taken out
+//! ([`Recording::heading_corrected`]).
+
+use std::format;
+use std::vec::Vec;
+
+use glam::Vec3;
+
+use super::Recording;
+use crate::Calibration;
+use crate::error::Error;
+use crate::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
+use crate::skeleton::Rig;
+
+/// Standard gravity, m/s².
+const G_M_S2: f32 = 9.806_65;
+
+impl Recording {
+    /// The recording with every sensor's heading error taken out by the
+    /// joints, offline (both ways in time,
+    /// [`heading::correct_frames`](crate::heading::correct_frames)): its
+    /// sensors in `calibration`'s order ([`Recording::matched_to`]), every
+    /// frame corrected, the accelerations and phases kept, and a note
+    /// saying what was done. Returns it with every sensor's estimate at
+    /// the end.
+    ///
+    /// Accelerations may be in any unit: a recording whose specific force
+    /// is about 1 on average (in g, as x-io's) is scaled to m/s² for the
+    /// options' thresholds.
+    ///
+    /// # Errors
+    ///
+    /// [`FileError::SensorsMismatch`](crate::formats::FileError::SensorsMismatch)
+    /// unless the recording has exactly the calibration's sensors;
+    /// [`HeadingError::NoAccelerometers`] if it has no accelerations;
+    /// otherwise as `correct_frames`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{HeadingDrift, Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::{formats::recording::Recording, heading::HeadingOptions, skeleton::Skeleton};
+    ///
+    /// let session = Session::generate(&SessionConfig { movement_s: 30.0, ..SessionConfig::default() });
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let drift = HeadingDrift { seed: 3, max_rate_deg_s: 0.4, random_walk_deg_sqrt_s: 0.0, max_offset_deg: 0.0 };
+    /// let drifted = session.drifted(&drift);
+    /// let recording = Recording {
+    ///     sensors: SEGMENT_NAMES.iter().map(|n| n.to_string()).collect(),
+    ///     frames: (0..session.n_frames()).map(|k| (k as f64 / 100.0, drifted.readings[k * 10..(k + 1) * 10].to_vec())).collect(),
+    ///     acc: (0..session.n_frames()).map(|k| session.specific_force(k)).collect(),
+    ///     ..Recording::default()
+    /// };
+    /// let (corrected, headings) = recording.heading_corrected(&calibration, &rig, &HeadingOptions::default())?;
+    /// assert_eq!(corrected.frames.len(), recording.frames.len());
+    /// let k = session.n_frames() - 1;
+    /// let truth = drifted.delta_deg[k * 10 + 9] - drifted.delta_deg[k * 10];
+    /// assert!((headings[9].delta_deg - truth).abs() < 1.0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn heading_corrected(
+        &self,
+        calibration: &Calibration,
+        rig: &Rig,
+        options: &HeadingOptions,
+    ) -> Result<(Recording, Vec<SensorHeading>), Error> {
+        let mut matched = self.matched_to(calibration)?;
+        if matched.acc.is_empty() {
+            return Err(HeadingError::NoAccelerometers.into());
+        }
+        let scale = acc_scale_to_m_s2(&matched.acc);
+        let acc: Vec<Vec<Vec3>> = if (scale - 1.0).abs() > f32::EPSILON {
+            matched
+                .acc
+                .iter()
+                .map(|f| f.iter().map(|a| *a * scale).collect())
+                .collect()
+        } else {
+            matched.acc.clone()
+        };
+        let corrected = correct_frames(calibration, rig, options, &matched.frames, &acc)?;
+        let worst = corrected
+            .headings
+            .iter()
+            .filter(|h| h.delta_deg.is_finite())
+            .map(|h| h.delta_deg.abs())
+            .fold(0.0_f32, f32::max);
+        matched.frames = corrected.frames;
+        matched.notes.push(format!(
+            "heading through the joints: every sensor's heading taken out, relative to the reference (at the end, up to {worst:.1} deg)"
+        ));
+        Ok((matched, corrected.headings))
+    }
+}
+
+/// The factor that brings accelerations to m/s²: 1 if their mean length is
+/// more than 3 (m/s² already), else standard gravity (in g).
+fn acc_scale_to_m_s2(acc: &[Vec<Vec3>]) -> f32 {
+    let (mut sum, mut n) = (0.0_f64, 0.0_f64);
+    for frame in acc.iter().step_by(acc.len() / 1000 + 1) {
+        for a in frame {
+            sum += f64::from(a.length());
+            n += 1.0;
+        }
+    }
+    if n > 0.0 && sum / n < 3.0 {
+        G_M_S2
+    } else {
+        1.0
+    }
+}
