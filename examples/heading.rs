@@ -8,7 +8,13 @@
 //! ```text
 //! cargo run --release --example heading                 # writes docs/heading_knee.svg
 //! cargo run --release --example heading -- out.svg
+//! cargo run --release --example heading -- --knee-csv knee.csv   # for tools/qmt_heading.py
 //! ```
+//!
+//! `--knee-csv FILE` writes, instead of the plot, the same walk in a z-up
+//! world: the right thigh's and shank's drifted segment orientations and
+//! angular velocities, the true relative heading and this crate's
+//! estimate, for a comparison with qmt's `headingCorrection`.
 
 use std::fmt::Write as _;
 
@@ -26,8 +32,14 @@ const TOP: f32 = 20.0;
 const BOTTOM: f32 = 40.0;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args()
-        .nth(1)
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--knee-csv") {
+        let path = args.get(1).ok_or("--knee-csv FILE")?;
+        return knee_csv(path);
+    }
+    let out = args
+        .first()
+        .cloned()
         .unwrap_or_else(|| "docs/heading_knee.svg".into());
     let session = Session::generate(&SessionConfig {
         seed: 1,
@@ -201,4 +213,85 @@ fn plot(lines: &[Line<'_>]) -> Result<String, std::fmt::Error> {
     }
     writeln!(s, "</svg>")?;
     Ok(s)
+}
+
+/// The right knee's data for `tools/qmt_heading.py` (see the top).
+fn knee_csv(path: &str) -> Result<(), Box<dyn std::error::Error>> {
+    use mimu_calib::Vec3;
+    use mimu_calib::sim::{R_SHANK, R_THIGH};
+    let session = Session::generate(&SessionConfig {
+        seed: 1,
+        up_glob: Vec3::Z,
+        movement_s: 600.0,
+        walk_turn_deg: 60.0,
+        knee_adduction_deg: 4.0,
+        hip_adduction_deg: 6.0,
+        hip_rotation_deg: 8.0,
+        ..SessionConfig::default()
+    });
+    let calibration = session
+        .calibrator(CalibrationOptions::default())?
+        .finish(Method::Robust)?;
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    let drifted = session.drifted(&HeadingDrift {
+        seed: 1,
+        max_rate_deg_s: 0.4,
+        random_walk_deg_sqrt_s: 0.05,
+        max_offset_deg: 0.0,
+    });
+    let frames: Vec<(f64, Vec<Quat>)> = drifted
+        .readings
+        .chunks_exact(N_SEGMENTS)
+        .enumerate()
+        .map(|(k, f)| (k as f64 / 100.0, f.to_vec()))
+        .collect();
+    let acc: Vec<_> = (0..session.n_frames())
+        .map(|k| session.specific_force(k))
+        .collect();
+    let corrected = correct_frames(
+        &calibration,
+        &rig,
+        &HeadingOptions::default(),
+        &frames,
+        &acc,
+    )?;
+    let mut pose = calibration.new_pose();
+    let mut segs: Vec<[Quat; 2]> = Vec::with_capacity(frames.len());
+    for (_, f) in &frames {
+        calibration.apply(f, &mut pose)?;
+        let all = pose.glob_from_seg_all();
+        segs.push([all[R_THIGH], all[R_SHANK]]);
+    }
+    // angular velocity in the segment's frame, from neighbouring frames
+    let gyr = |k: usize, i: usize| -> Vec3 {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(segs.len() - 1));
+        let d = segs[a][i].conjugate() * segs[b][i];
+        let d = if d.w < 0.0 { -d } else { d };
+        #[allow(clippy::cast_precision_loss)]
+        let dt = (b - a) as f32 / 100.0;
+        d.to_scaled_axis() / dt
+    };
+    let mut text = String::from(
+        "t_s,thigh_w,thigh_x,thigh_y,thigh_z,shank_w,shank_x,shank_y,shank_z,gyr_thigh_x,gyr_thigh_y,gyr_thigh_z,gyr_shank_x,gyr_shank_y,gyr_shank_z,true_delta_deg,mimu_delta_deg\n",
+    );
+    for (k, (t, _)) in frames.iter().enumerate() {
+        let [th, sh] = segs[k];
+        let (gt, gs) = (gyr(k, 0), gyr(k, 1));
+        let truth = drifted.delta_deg[k * N_SEGMENTS + R_SHANK]
+            - drifted.delta_deg[k * N_SEGMENTS + R_THIGH];
+        let ours = corrected.delta_deg[k * N_SEGMENTS + R_SHANK]
+            - corrected.delta_deg[k * N_SEGMENTS + R_THIGH];
+        writeln!(
+            text,
+            "{t:.2},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{truth},{ours}",
+            th.w, th.x, th.y, th.z, sh.w, sh.x, sh.y, sh.z, gt.x, gt.y, gt.z, gs.x, gs.y, gs.z
+        )?;
+    }
+    std::fs::write(path, text)?;
+    println!(
+        "{} frames of the right knee written to {path}",
+        frames.len()
+    );
+    Ok(())
 }
