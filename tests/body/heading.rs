@@ -768,9 +768,10 @@ fn the_opensense_walk_with_drift_added_keeps_knee_and_hip_flexion_within_2_deg()
             *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
         }
     }
-    let (corrected, headings) = drifted
+    let (corrected, summary) = drifted
         .heading_corrected(&calibration, &rig, &HeadingOptions::default())
         .expect("corrects");
+    let headings = &summary.headings;
     let raw = rms_by_column(&angles(&drifted.frames), &truth, 5.0);
     let fixed = rms_by_column(&angles(&corrected.frames), &truth, 5.0);
     let show = |rms: &[(String, f64)]| {
@@ -796,6 +797,7 @@ fn the_opensense_walk_with_drift_added_keeps_knee_and_hip_flexion_within_2_deg()
     let (itself, own) = matched
         .heading_corrected(&calibration, &rig, &HeadingOptions::default())
         .expect("corrects");
+    let own = &own.headings;
     let consistent = rms_by_column(&angles(&corrected.frames), &angles(&itself.frames), 5.0);
     eprintln!(
         "OpenSense walk, corrected with drift against corrected without: {}",
@@ -854,5 +856,44 @@ fn the_opensense_walk_with_drift_added_keeps_knee_and_hip_flexion_within_2_deg()
                 "{name}: {v:.2} deg RMS from the trial without drift"
             );
         }
+    }
+}
+
+/// A gap in the stream, or a time that steps back, restarts the smoothing
+/// without a wrong value: the estimates hold across it and go on after.
+#[test]
+fn a_gap_or_a_step_back_in_time_restarts_the_smoothing_and_keeps_the_estimates() {
+    let (calibration, rig, frames, acc, session) = short_walk(8);
+    let drifted = session.drifted(&HeadingDrift {
+        seed: 8,
+        max_rate_deg_s: 0.4,
+        random_walk_deg_sqrt_s: 0.0,
+        max_offset_deg: 0.0,
+    });
+    let mut c =
+        HeadingCorrector::new(&calibration, &rig, HeadingOptions::default()).expect("valid");
+    let mut out = vec![Quat::IDENTITY; N_SEGMENTS];
+    let n = frames.len();
+    for (k, ((t, f), a)) in frames.iter().zip(&acc).enumerate() {
+        // frames 3000 to 3199 lost (2 s), and frame 4000 sent again late
+        if (3000..3200).contains(&k) {
+            continue;
+        }
+        c.correct(*t, f, a, &mut out).expect("valid");
+        if k == 4000 {
+            c.correct(frames[3990].0, &frames[3990].1, &acc[3990], &mut out)
+                .expect("valid");
+        }
+    }
+    let k = n - 1;
+    for s in 1..N_SEGMENTS {
+        let truth = drifted.delta_deg[k * N_SEGMENTS + s] - drifted.delta_deg[k * N_SEGMENTS];
+        let h = c.headings()[s];
+        assert!(
+            h.delta_deg.is_finite() && (h.delta_deg - truth).abs() < 1.5,
+            "sensor {s}: {} against {truth}",
+            h.delta_deg
+        );
+        assert_eq!(h.rating, Rating::Tracking, "sensor {s}");
     }
 }

@@ -184,6 +184,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         MetaValue::Text(args.recording.input.display().to_string()),
     );
     println!("{}", calibration.report());
+    crate::calibrated::heading_note(&calibration, &recording, &args.recording.input);
     std::fs::write(&args.output, calibration.to_json()?).map_err(io_at(&args.output))?;
     println!("calibration written to {}", args.output.display());
     Ok(())

@@ -138,6 +138,39 @@ fn calibrated_at(calibration: &Calibration, input: &Path) -> CalibratedAt {
     }
 }
 
+/// After a calibration: if the recording has accelerometers and its
+/// joints say the sensors' headings moved apart after the N-pose by more
+/// than 2 deg, a note naming them and the flag that takes it out.
+pub fn heading_note(calibration: &Calibration, recording: &Recording, input: &Path) {
+    if recording.acc.is_empty() {
+        return;
+    }
+    let Ok((rig, _, _)) = rig(calibration) else {
+        return;
+    };
+    let options = HeadingOptions {
+        calibrated_at: calibrated_at(calibration, input),
+        ..HeadingOptions::default()
+    };
+    let Ok((_, summary)) = recording.heading_corrected(calibration, &rig, &options) else {
+        return;
+    };
+    let moved: Vec<String> = calibration
+        .sensors()
+        .iter()
+        .zip(&summary.max_drift_deg)
+        .filter(|(_, d)| **d > 2.0)
+        .map(|(s, d)| format!("{} {d:.1}", s.name))
+        .collect();
+    if !moved.is_empty() {
+        eprintln!(
+            "note: by the joints, these sensors' headings moved away from their N-pose headings by up to (deg): {}; \
+             --heading joints on angles and bvh takes that out",
+            moved.join(", ")
+        );
+    }
+}
+
 /// The recording with its headings through the joints taken out, if
 /// `heading` says so; every sensor's estimate on standard error.
 pub fn with_heading(
@@ -160,9 +193,9 @@ pub fn with_heading(
         calibrated_at: calibrated_at(calibration, input),
         ..HeadingOptions::default()
     };
-    let (corrected, headings) = recording.heading_corrected(calibration, rig, &options)?;
+    let (corrected, summary) = recording.heading_corrected(calibration, rig, &options)?;
     eprintln!("note: heading through the joints, at the end (relative to the reference):");
-    for (sensor, h) in calibration.sensors().iter().zip(&headings) {
+    for (sensor, h) in calibration.sensors().iter().zip(&summary.headings) {
         match h.rating {
             Rating::Reference => eprintln!("  {:<14} reference", sensor.name),
             Rating::NoJoint | Rating::Unknown => {

@@ -2,6 +2,7 @@
 //! ([`Recording::heading_corrected`]).
 
 use std::format;
+use std::vec;
 use std::vec::Vec;
 
 use glam::Vec3;
@@ -10,6 +11,18 @@ use super::Recording;
 use crate::Calibration;
 use crate::error::Error;
 use crate::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
+
+/// What [`Recording::heading_corrected`] found, per sensor in the
+/// calibration's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeadingSummary {
+    /// Every sensor's estimate at the end.
+    pub headings: Vec<SensorHeading>,
+    /// How far each sensor's heading moved, at most, from its value at the
+    /// calibration (the mounting's share), degrees: what the calibration
+    /// alone would have got wrong.
+    pub max_drift_deg: Vec<f32>,
+}
 use crate::skeleton::Rig;
 
 /// Standard gravity, m/s².
@@ -22,7 +35,7 @@ impl Recording {
     /// sensors in `calibration`'s order ([`Recording::matched_to`]), every
     /// frame corrected, the accelerations and phases kept, and a note
     /// saying what was done. Returns it with every sensor's estimate at
-    /// the end.
+    /// the end and how far its heading moved.
     ///
     /// Accelerations may be in any unit: a recording whose specific force
     /// is about 1 on average (in g, as x-io's) is scaled to m/s² for the
@@ -53,11 +66,12 @@ impl Recording {
     ///     acc: (0..session.n_frames()).map(|k| session.specific_force(k)).collect(),
     ///     ..Recording::default()
     /// };
-    /// let (corrected, headings) = recording.heading_corrected(&calibration, &rig, &HeadingOptions::default())?;
+    /// let (corrected, summary) = recording.heading_corrected(&calibration, &rig, &HeadingOptions::default())?;
     /// assert_eq!(corrected.frames.len(), recording.frames.len());
     /// let k = session.n_frames() - 1;
     /// let truth = drifted.delta_deg[k * 10 + 9] - drifted.delta_deg[k * 10];
-    /// assert!((headings[9].delta_deg - truth).abs() < 1.0);
+    /// assert!((summary.headings[9].delta_deg - truth).abs() < 1.0);
+    /// assert!(summary.max_drift_deg[9] >= truth.abs() - 1.0);
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn heading_corrected(
@@ -65,7 +79,7 @@ impl Recording {
         calibration: &Calibration,
         rig: &Rig,
         options: &HeadingOptions,
-    ) -> Result<(Recording, Vec<SensorHeading>), Error> {
+    ) -> Result<(Recording, HeadingSummary), Error> {
         let mut matched = self.matched_to(calibration)?;
         if matched.acc.is_empty() {
             return Err(HeadingError::NoAccelerometers.into());
@@ -81,17 +95,25 @@ impl Recording {
             matched.acc.clone()
         };
         let corrected = correct_frames(calibration, rig, options, &matched.frames, &acc)?;
-        let worst = corrected
-            .headings
-            .iter()
-            .filter(|h| h.delta_deg.is_finite())
-            .map(|h| h.delta_deg.abs())
-            .fold(0.0_f32, f32::max);
+        let n = corrected.headings.len();
+        let mut max_drift_deg = vec![0.0_f32; n];
+        for frame in corrected.delta_deg.chunks_exact(n.max(1)) {
+            for ((m, d), h) in max_drift_deg.iter_mut().zip(frame).zip(&corrected.headings) {
+                *m = m.max((d - h.mounting_deg).abs());
+            }
+        }
+        let worst = max_drift_deg.iter().copied().fold(0.0_f32, f32::max);
         matched.frames = corrected.frames;
         matched.notes.push(format!(
-            "heading through the joints: every sensor's heading taken out, relative to the reference (at the end, up to {worst:.1} deg)"
+            "heading through the joints: every sensor's heading taken out, relative to the reference (it moved up to {worst:.1} deg from the calibration's)"
         ));
-        Ok((matched, corrected.headings))
+        Ok((
+            matched,
+            HeadingSummary {
+                headings: corrected.headings,
+                max_drift_deg,
+            },
+        ))
     }
 }
 

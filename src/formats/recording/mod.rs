@@ -39,6 +39,7 @@ use crate::{Calibrator, Phase};
 #[cfg(feature = "csv")]
 mod csv_file;
 mod heading;
+pub use heading::HeadingSummary;
 #[cfg(feature = "csv")]
 mod recorder;
 #[cfg(feature = "csv")]
