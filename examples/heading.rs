@@ -21,9 +21,11 @@ use std::fmt::Write as _;
 use mimu_calib::formats::angles::AngleTable;
 use mimu_calib::heading::{HeadingOptions, correct_frames};
 use mimu_calib::joints::TenLinkAngles;
-use mimu_calib::sim::{HeadingDrift, N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::skeleton::Skeleton;
-use mimu_calib::{CalibrationOptions, Method, Quat};
+use mimu_calib::sim::{
+    DriftedReadings, HeadingDrift, N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig,
+};
+use mimu_calib::skeleton::{Rig, Skeleton};
+use mimu_calib::{Calibration, CalibrationOptions, Method, Quat, Vec3};
 
 const W: f32 = 900.0;
 const H: f32 = 300.0;
@@ -31,18 +33,20 @@ const LEFT: f32 = 60.0;
 const TOP: f32 = 20.0;
 const BOTTOM: f32 = 40.0;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.first().map(String::as_str) == Some("--knee-csv") {
-        let path = args.get(1).ok_or("--knee-csv FILE")?;
-        return knee_csv(path);
-    }
-    let out = args
-        .first()
-        .cloned()
-        .unwrap_or_else(|| "docs/heading_knee.svg".into());
+/// The walk both outputs use: ten minutes with turns, near-hinge knees
+/// and 3-DoF hips, calibrated (Robust) before the drift, and its readings
+/// drifting up to 0.4 deg/s each with a random walk.
+struct Walk {
+    session: Session,
+    calibration: Calibration,
+    rig: Rig,
+    drifted: DriftedReadings,
+}
+
+fn walk(up_glob: Vec3) -> Result<Walk, Box<dyn std::error::Error>> {
     let session = Session::generate(&SessionConfig {
         seed: 1,
+        up_glob,
         movement_s: 600.0,
         walk_turn_deg: 60.0,
         knee_adduction_deg: 4.0,
@@ -61,6 +65,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         random_walk_deg_sqrt_s: 0.05,
         max_offset_deg: 0.0,
     });
+    Ok(Walk {
+        session,
+        calibration,
+        rig,
+        drifted,
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--knee-csv") {
+        let path = args.get(1).ok_or("--knee-csv FILE")?;
+        return knee_csv(path);
+    }
+    let out = args
+        .first()
+        .cloned()
+        .unwrap_or_else(|| "docs/heading_knee.svg".into());
+    let Walk {
+        session,
+        calibration,
+        rig,
+        drifted,
+    } = walk(Vec3::Y)?;
     let frames_of = |readings: &[Quat]| -> Vec<(f64, Vec<Quat>)> {
         readings
             .chunks_exact(N_SEGMENTS)
@@ -217,29 +245,13 @@ fn plot(lines: &[Line<'_>]) -> Result<String, std::fmt::Error> {
 
 /// The right knee's data for `tools/qmt_heading.py` (see the top).
 fn knee_csv(path: &str) -> Result<(), Box<dyn std::error::Error>> {
-    use mimu_calib::Vec3;
     use mimu_calib::sim::{R_SHANK, R_THIGH};
-    let session = Session::generate(&SessionConfig {
-        seed: 1,
-        up_glob: Vec3::Z,
-        movement_s: 600.0,
-        walk_turn_deg: 60.0,
-        knee_adduction_deg: 4.0,
-        hip_adduction_deg: 6.0,
-        hip_rotation_deg: 8.0,
-        ..SessionConfig::default()
-    });
-    let calibration = session
-        .calibrator(CalibrationOptions::default())?
-        .finish(Method::Robust)?;
-    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
-    let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
-    let drifted = session.drifted(&HeadingDrift {
-        seed: 1,
-        max_rate_deg_s: 0.4,
-        random_walk_deg_sqrt_s: 0.05,
-        max_offset_deg: 0.0,
-    });
+    let Walk {
+        session,
+        calibration,
+        rig,
+        drifted,
+    } = walk(Vec3::Z)?;
     let frames: Vec<(f64, Vec<Quat>)> = drifted
         .readings
         .chunks_exact(N_SEGMENTS)
