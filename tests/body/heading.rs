@@ -897,3 +897,35 @@ fn a_gap_or_a_step_back_in_time_restarts_the_smoothing_and_keeps_the_estimates()
         assert_eq!(h.rating, Rating::Tracking, "sensor {s}");
     }
 }
+
+/// Nothing to correct: no frames, or sensors with no joint between them,
+/// pass through unchanged and say why.
+#[test]
+fn an_empty_recording_or_a_sensor_without_a_joint_passes_unchanged() {
+    let (calibration, _, frames, acc, _) = short_walk(9);
+    // only the pelvis and a forearm are bound: no joint between sensors
+    let rig = Skeleton::paper_ten_link()
+        .bind(
+            &calibration,
+            &[("pelvis", "pelvis"), ("r_forearm", "r_forearm")],
+        )
+        .expect("binds");
+    let options = HeadingOptions::default();
+    let empty = correct_frames(&calibration, &rig, &options, &[], &[]).expect("nothing to do");
+    assert!(empty.frames.is_empty() && empty.delta_deg.is_empty());
+    let out =
+        correct_frames(&calibration, &rig, &options, &frames[..500], &acc[..500]).expect("valid");
+    assert_eq!(out.frames, frames[..500].to_vec());
+    assert_eq!(out.headings[PELVIS].rating, Rating::Reference);
+    assert!(
+        out.headings[1..]
+            .iter()
+            .all(|h| h.rating == Rating::NoJoint)
+    );
+    let mut live = HeadingCorrector::new(&calibration, &rig, options).expect("valid");
+    let mut q = vec![Quat::IDENTITY; N_SEGMENTS];
+    for ((t, f), a) in frames.iter().zip(&acc).take(500) {
+        live.correct(*t, f, a, &mut q).expect("valid");
+        assert_eq!(&q, f);
+    }
+}

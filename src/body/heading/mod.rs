@@ -394,6 +394,11 @@ impl Plan {
     /// (H.4): the reading with heading error `delta` and mounting share
     /// `mounting` (radians) taken out.
     fn corrected(&self, sensor: usize, q: Quat, delta: f64, mounting: f64) -> Quat {
+        // nothing to take out (the reference): the reading as it came
+        #[allow(clippy::float_cmp)]
+        if delta == 0.0 && mounting == 0.0 {
+            return q;
+        }
         #[allow(clippy::cast_possible_truncation)]
         let (delta, mounting) = (delta as f32, mounting as f32);
         (Quat::from_axis_angle(self.up, -delta)
