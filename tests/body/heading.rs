@@ -929,3 +929,62 @@ fn an_empty_recording_or_a_sensor_without_a_joint_passes_unchanged() {
         assert_eq!(&q, f);
     }
 }
+
+/// The reference need not be the skeleton's root: with the thorax as the
+/// reference, the pelvis's heading is found back through the lumbar joint
+/// (the other way along it) and every other sensor's relative to the
+/// thorax.
+#[test]
+fn a_reference_off_the_root_is_followed_both_ways_along_the_joints() {
+    use mimu_calib::sim::THORAX;
+    use mimu_calib::{Calibrator, Phase, Role};
+    let session = walk(11, 1.0);
+    let drift = HeadingDrift {
+        seed: 11,
+        max_rate_deg_s: 0.4,
+        random_walk_deg_sqrt_s: 0.0,
+        max_offset_deg: 0.0,
+    };
+    let drifted = session.drifted(&drift);
+    let mut calibrator = Calibrator::new(session.config.up_glob, CalibrationOptions::default());
+    for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+        let role = if i == THORAX {
+            Role::Reference
+        } else {
+            Role::Segment
+        };
+        calibrator
+            .add_sensor_with_npose(name, role, session.truth.seg_from_body_n[i])
+            .expect("distinct names");
+    }
+    calibrator.begin(Phase::NPose);
+    for k in session.phases.npose.clone() {
+        calibrator.push(session.frame(k)).expect("valid");
+    }
+    let calibration = calibrator
+        .finish(Method::Static {
+            forward_in_reference: session.truth.seg_from_sensor[THORAX].conjugate() * Vec3::X,
+        })
+        .expect("calibrates");
+    let rig = rig(&calibration);
+    let frames = frames_of(&session, &drifted.readings);
+    let out = correct_frames(
+        &calibration,
+        &rig,
+        &HeadingOptions::default(),
+        &frames,
+        &acc_of(&session),
+    )
+    .expect("valid");
+    let k = frames.len() - 1;
+    for s in 0..N_SEGMENTS {
+        let truth =
+            drifted.delta_deg[k * N_SEGMENTS + s] - drifted.delta_deg[k * N_SEGMENTS + THORAX];
+        let got = out.delta_deg[k * N_SEGMENTS + s];
+        assert!(
+            (got - truth).abs() < 1.0,
+            "sensor {s}: {got} against {truth}"
+        );
+    }
+    assert_eq!(out.headings[THORAX].rating, Rating::Reference);
+}
