@@ -969,3 +969,111 @@ fn a_trackers_file_from_a_spreadsheet_reads_with_its_byte_order_mark_and_crlf_li
         "line 2: \"aa:bb\" is not a MAC address (six hexadecimal bytes, aa:bb:cc:00:00:01)"
     );
 }
+
+/// A type-23 packet (rotation and linear acceleration, fixed point), or a
+/// type-4 acceleration within 20 ms of a rotation, gives the frame the
+/// IMU's specific force: the linear acceleration (gravity removed, in the
+/// sensor's frame, as SlimeVR-Server's `rawRot.sandwich(accel)` reads it)
+/// plus gravity up the tracker's z-up world. Below protocol 22 the server
+/// turns the acceleration a quarter turn about z first
+/// (`SENSOR_OFFSET_CORRECTION`, TrackersUDPServer.kt), and so does this.
+#[test]
+fn linear_accelerations_become_the_frames_specific_force() {
+    use mimu_calib::Vec3;
+    // a tracker lying on its side: its sensor's y axis is up
+    let q_side = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    let gravity_in_sensor = q_side.inverse() * Vec3::new(0.0, 0.0, 9.806_65);
+    let handshake = |protocol: i32| {
+        let mut buf = [0u8; packet::MAX_DATAGRAM];
+        let n = packet::encode_handshake(&mut buf, MAC, 5, "0.6.3");
+        // the protocol version: the seventh i32 after the 12-byte header
+        buf[12 + 24..12 + 28].copy_from_slice(&protocol.to_be_bytes());
+        buf[..n].to_vec()
+    };
+    let type23 = |number: u64, q: Quat, a: Vec3| {
+        let mut b = vec![0, 0, 0, 23];
+        b.extend(number.to_be_bytes());
+        b.push(0);
+        #[allow(clippy::cast_possible_truncation)]
+        for v in [q.x, q.y, q.z, q.w] {
+            b.extend(((v * 32768.0).round().clamp(-32768.0, 32767.0) as i16).to_be_bytes());
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        for v in [a.x, a.y, a.z] {
+            b.extend(((v * 128.0).round() as i16).to_be_bytes());
+        }
+        b
+    };
+    let type4 = |number: u64, a: Vec3| {
+        let mut b = vec![0, 0, 0, 4];
+        b.extend(number.to_be_bytes());
+        for c in [a.x, a.y, a.z] {
+            b.extend(be(c));
+        }
+        b.push(0);
+        b
+    };
+    for protocol in [22, 21] {
+        let mut rx = SlimeReceiver::new(&[imu(MAC, 0)], SlimeOptions::default()).expect("valid");
+        let from = addr("10.0.0.5:6969");
+        assert_eq!(
+            rx.handle(&handshake(protocol), from, 1_000),
+            SlimeHandled::Bound { tracker: 0 }
+        );
+        drain(&mut rx, 1_000);
+        let linear = Vec3::new(1.0, -2.0, 0.5);
+        let mut frame = rx.new_frame();
+        let mut got = Vec::new();
+        for k in 1..=50u64 {
+            let now = 10_000 * k;
+            rx.handle(&type23(k, q_side, linear), from, now);
+            while rx.next_frame(now + 5_000, &mut frame) {
+                got.push(frame.acc_sensor[0]);
+            }
+        }
+        assert!(!got.is_empty());
+        let expected = if protocol >= 22 {
+            linear
+        } else {
+            Quat::from_rotation_z(-std::f32::consts::FRAC_PI_2) * linear
+        } + gravity_in_sensor;
+        for a in &got {
+            let a = a.expect("sent with every rotation");
+            assert!(
+                (a - expected).length() < 0.02,
+                "protocol {protocol}: {a} against {expected}"
+            );
+        }
+        // rotations without accelerations: none in the frames, once the
+        // frames (a latency behind) reach them
+        let mut later = Vec::new();
+        for k in 51..=100u64 {
+            let now = 10_000 * k;
+            let mut buf = [0u8; 64];
+            let n = packet::encode_rotation(&mut buf, k, 0, q_side);
+            rx.handle(&buf[..n], from, now);
+            while rx.next_frame(now + 5_000, &mut frame) {
+                later.push(frame.acc_sensor[0]);
+            }
+        }
+        assert!(
+            later.len() > 40 && later[10..].iter().all(Option::is_none),
+            "{later:?}"
+        );
+        // a type-4 acceleration 5 ms after each rotation goes with it
+        let mut paired = Vec::new();
+        for k in 101..=150u64 {
+            let now = 10_000 * k;
+            let mut buf = [0u8; 64];
+            let n = packet::encode_rotation(&mut buf, 2 * k, 0, q_side);
+            rx.handle(&buf[..n], from, now);
+            rx.handle(&type4(2 * k + 1, linear), from, now + 5_000);
+            while rx.next_frame(now + 8_000, &mut frame) {
+                paired.push(frame.acc_sensor[0]);
+            }
+        }
+        let with: Vec<Vec3> = paired.iter().filter_map(|a| *a).collect();
+        assert!(with.len() >= paired.len() / 2, "{paired:?}");
+        assert!(with.iter().all(|a| (*a - expected).length() < 1e-3));
+    }
+}

@@ -4,7 +4,7 @@
 use alloc::vec::Vec;
 use core::net::SocketAddr;
 
-use glam::Quat;
+use glam::{Quat, Vec3};
 
 use crate::live::clock::ClockOptions;
 use crate::live::wire::{Key, PacketFault};
@@ -272,6 +272,12 @@ pub struct Frame {
     /// clock's bound at the frame's time, plus, for a value held past the
     /// board's newest sample, how long it has been held.
     pub time_bound_us: Vec<f64>,
+    /// Each present board's specific force in its own frame, m/s² (what a
+    /// still accelerometer reads: 9.81 upward), where it sent one with
+    /// this value; `None` otherwise (the crate's own boards send none).
+    /// The heading through the joints needs them
+    /// ([`heading`](crate::heading)).
+    pub acc_sensor: Vec<Option<Vec3>>,
 }
 
 impl Frame {
@@ -283,6 +289,7 @@ impl Frame {
             glob_from_sensor: alloc::vec![Quat::IDENTITY; n],
             present: alloc::vec![false; n],
             time_bound_us: alloc::vec![f64::INFINITY; n],
+            acc_sensor: alloc::vec![None; n],
         }
     }
 

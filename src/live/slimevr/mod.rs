@@ -59,6 +59,17 @@
 //! for a server again. A tracker from which nothing has come for
 //! [`SlimeOptions::stale_after_s`] is stale and leaves the frames.
 //!
+//! **Accelerations.** A tracker that sends its linear acceleration (type
+//! 23 with the rotation, or type 4 on its own within 20 ms of it) gives
+//! the frame its IMU's specific force
+//! ([`Frame::acc_sensor`]): the linear acceleration, which the
+//! firmware sends in the sensor's frame with gravity removed (SlimeVR-Server
+//! turns it into the world with the raw rotation), plus gravity, 9.81 m/s²
+//! up the tracker's z-up world seen from the sensor. Below protocol 22 the
+//! firmware's acceleration is a quarter turn about z off its rotation's
+//! frame, and it is turned back as SlimeVR-Server does. The heading through
+//! the joints ([`heading`](crate::heading)) needs it.
+//!
 //! **What is never sent**: SlimeVR's resets, configuration flags, commands
 //! and vibration. The receiver answers handshakes, sensor infos and
 //! feature flags, and sends heartbeats and pings: nothing that changes a
@@ -112,8 +123,6 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::net::SocketAddr;
 
-use glam::Quat;
-
 use crate::live::LiveError;
 use crate::live::receiver::{BoardState, Frame, Transmit, s_to_us, skip_to_data, us};
 use crate::rotation::check_quat;
@@ -128,8 +137,8 @@ pub use types::{
     imu_type_name, read_trackers,
 };
 
-/// Arrivals kept per IMU: at 100 Hz, 320 ms, several times the latency.
-const HISTORY: usize = 32;
+mod imu;
+use imu::{Imu, specific_force};
 
 /// Answers that may wait at once (more are dropped and counted).
 const MAX_REPLIES: usize = 256;
@@ -137,85 +146,6 @@ const MAX_REPLIES: usize = 256;
 /// Trackers that discovery keeps at most (more are counted as unknown): a
 /// flood of made-up MACs cannot grow it without bound.
 const MAX_DISCOVERED: usize = 256;
-
-/// One IMU: its id, its tracker, its last arrivals.
-#[derive(Debug, Clone)]
-struct Imu {
-    id: ImuId,
-    tracker: usize,
-    /// Ring of (arrival, value), `head` the next slot.
-    history: [(u64, Quat); HISTORY],
-    head: usize,
-    len: usize,
-    counters: ImuCounters,
-    info: Option<packet::SensorInfo>,
-    /// Rotations counted since `rate_since_us`, and the last rate.
-    rate_since_us: Option<u64>,
-    rate_count: u32,
-    rate_hz: f64,
-    first_us: Option<u64>,
-    last_us: Option<u64>,
-}
-
-impl Imu {
-    fn new(id: ImuId, tracker: usize) -> Self {
-        Self {
-            id,
-            tracker,
-            history: [(0, Quat::IDENTITY); HISTORY],
-            head: 0,
-            len: 0,
-            counters: ImuCounters::default(),
-            info: None,
-            rate_since_us: None,
-            rate_count: 0,
-            rate_hz: 0.0,
-            first_us: None,
-            last_us: None,
-        }
-    }
-
-    fn push(&mut self, now_us: u64, q: Quat) {
-        self.history[self.head] = (now_us, q);
-        self.head = (self.head + 1) % HISTORY;
-        self.len = (self.len + 1).min(HISTORY);
-        self.counters.rotations += 1;
-        self.first_us.get_or_insert(now_us);
-        self.last_us = Some(now_us);
-        let since = *self.rate_since_us.get_or_insert(now_us);
-        self.rate_count += 1;
-        let elapsed = now_us.saturating_sub(since);
-        if elapsed >= 1_000_000 {
-            self.rate_hz = f64::from(self.rate_count) * 1e6 / us(elapsed);
-            self.rate_since_us = Some(now_us);
-            self.rate_count = 0;
-        }
-    }
-
-    /// The k-th newest arrival (0 the newest).
-    fn nth_newest(&self, k: usize) -> Option<(u64, Quat)> {
-        (k < self.len).then(|| self.history[(self.head + HISTORY - 1 - k) % HISTORY])
-    }
-
-    /// The newest value that arrived at or before `t_us`, if it arrived at
-    /// or after `since_us`.
-    fn at(&self, t_us: f64, since_us: f64) -> Option<Quat> {
-        (0..self.len)
-            .filter_map(|k| self.nth_newest(k))
-            .find(|(arrival, _)| us(*arrival) <= t_us)
-            .filter(|(arrival, _)| us(*arrival) >= since_us)
-            .map(|(_, q)| q)
-    }
-
-    /// The earliest arrival after `t_us`, up to `until_us`.
-    fn earliest_after(&self, t_us: f64, until_us: f64) -> Option<f64> {
-        (0..self.len)
-            .filter_map(|k| self.nth_newest(k))
-            .map(|(arrival, _)| us(arrival))
-            .filter(|a| *a > t_us && *a <= until_us)
-            .reduce(f64::min)
-    }
-}
 
 /// One tracker: its MAC, where it is bound, its liveness.
 #[derive(Debug, Clone)]
@@ -235,6 +165,9 @@ struct Tracker {
     rebooted_at_us: Option<u64>,
     firmware: String,
     handshake_imu: Option<u8>,
+    /// Its handshake's protocol version (below 22, its accelerations are
+    /// a quarter turn about z off its rotations' frame).
+    protocol: i32,
     imus: Vec<usize>,
     /// Its last silences longer than the stale time, `(last heard, heard
     /// again)`, and its last binds, `(bound, bound)`, newest last: no frame
@@ -264,6 +197,7 @@ impl Tracker {
             rebooted_at_us: None,
             firmware: String::new(),
             handshake_imu: None,
+            protocol: 0,
             imus: Vec::new(),
             gaps: [(0, 0); GAPS],
             n_gaps: 0,
@@ -493,12 +427,19 @@ impl SlimeReceiver {
             let mut handshake = None;
             return match packet::decode(bytes, |m| {
                 if let Message::Handshake(h) = m {
-                    handshake = Some((h.mac, h.imu, String::from_utf8_lossy(h.firmware)));
+                    handshake = Some((
+                        h.mac,
+                        h.imu,
+                        h.protocol_version,
+                        String::from_utf8_lossy(h.firmware),
+                    ));
                 }
             }) {
                 Err(fault) => self.malformed(fault),
                 Ok(_) => match handshake {
-                    Some((mac, imu, firmware)) => self.handshake(mac, imu, &firmware, from, now_us),
+                    Some((mac, imu, protocol, firmware)) => {
+                        self.handshake(mac, imu, protocol, &firmware, from, now_us)
+                    }
                     None => self.malformed(SlimeFault::NoMac),
                 },
             };
@@ -558,6 +499,7 @@ impl SlimeReceiver {
         &mut self,
         mac: Mac,
         imu: i32,
+        protocol: i32,
         firmware: &str,
         from: SocketAddr,
         now_us: u64,
@@ -618,6 +560,7 @@ impl SlimeReceiver {
             tracker.firmware = String::from(firmware);
         }
         tracker.handshake_imu = u8::try_from(imu).ok();
+        tracker.protocol = protocol;
         self.queue(from, Reply::Handshake);
         SlimeHandled::Bound { tracker: t }
     }
@@ -653,17 +596,21 @@ impl SlimeReceiver {
                 ..
             }
             | Message::RotationAcceleration { sensor, quat, .. } => {
-                let linear = matches!(m, Message::RotationAcceleration { .. });
+                let linear = match m {
+                    Message::RotationAcceleration { linear_acc, .. } => Some(linear_acc),
+                    _ => None,
+                };
                 let Some(i) = self.imu_of(t, sensor) else {
                     return 0;
                 };
                 let imu = &mut self.imus[i];
-                if linear {
+                if linear.is_some() {
                     imu.counters.linear_accelerations += 1;
                 }
+                let linear = linear.filter(|a| a.is_finite());
                 match check_quat(quat) {
                     Ok(q) => {
-                        imu.push(now_us, q);
+                        imu.push(now_us, q, linear);
                         1
                     }
                     Err(_) => {
@@ -672,9 +619,12 @@ impl SlimeReceiver {
                     }
                 }
             }
-            Message::Acceleration { sensor, .. } => {
+            Message::Acceleration { sensor, linear_acc } => {
                 if let Some(i) = self.imu_of(t, sensor) {
                     self.imus[i].counters.linear_accelerations += 1;
+                    if linear_acc.is_finite() {
+                        self.imus[i].linear(now_us, linear_acc);
+                    }
                 }
                 0
             }
@@ -838,6 +788,9 @@ impl SlimeReceiver {
             for i in 0..n {
                 frame.present[i] = false;
                 frame.time_bound_us[i] = f64::INFINITY;
+                if let Some(a) = frame.acc_sensor.get_mut(i) {
+                    *a = None;
+                }
                 let tracker = self.imus[i].tracker;
                 let bound = self.time_bound_us(tracker);
                 let live = self.trackers[tracker].live_at(t, stale_us);
@@ -845,10 +798,13 @@ impl SlimeReceiver {
                     continue;
                 }
                 let since = self.trackers[tracker].fresh_since(t);
-                if let Some(q) = self.imus[i].at(t, since) {
+                if let Some((q, linear)) = self.imus[i].at(t, since) {
                     frame.glob_from_sensor[i] = q;
                     frame.present[i] = true;
                     frame.time_bound_us[i] = bound;
+                    if let (Some(a), Some(slot)) = (linear, frame.acc_sensor.get_mut(i)) {
+                        *slot = Some(specific_force(q, a, self.trackers[tracker].protocol));
+                    }
                     any = true;
                 }
             }

@@ -105,8 +105,10 @@ pub struct ImuCounters {
     pub rotations: u64,
     /// Rotations refused by the crate's quaternion rule (NaN, not unit).
     pub invalid: u64,
-    /// Linear accelerations received (types 4 and 23): read, not recorded
-    /// (they are not the accelerometer's specific force).
+    /// Linear accelerations received (types 4 and 23): gravity removed, so
+    /// not the accelerometer's reading as sent; a frame's
+    /// [`acc_sensor`](crate::live::receiver::Frame::acc_sensor) adds gravity
+    /// back to the one sent with (or within 20 ms of) its rotation.
     pub linear_accelerations: u64,
     /// Handshakes or packets for its tracker from another address while
     /// the bound one was live: refused.
