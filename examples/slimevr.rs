@@ -202,6 +202,7 @@ fn serve(to: &str) -> Result<(), Box<dyn std::error::Error>> {
                 reboot_after_s: None,
                 zup: true,
                 magnetometer: true,
+                accelerations: false,
             };
             spawn_simulated_tracker(
                 sim,

@@ -250,6 +250,32 @@ impl SimPerson {
     /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`.
     #[must_use]
     pub fn orientation(&self, sensor: usize, host_us: f64) -> Quat {
+        self.session
+            .frame(self.index(host_us))
+            .get(sensor)
+            .copied()
+            .unwrap_or(Quat::IDENTITY)
+    }
+
+    /// Sensor `sensor`'s linear acceleration at host time `host_us`, m/s²
+    /// in its own frame, gravity removed (the session's specific force
+    /// less gravity), as SlimeVR firmware sends it.
+    #[must_use]
+    pub fn linear_acceleration(&self, sensor: usize, host_us: f64) -> glam::Vec3 {
+        let s = &self.session;
+        let k = self.index(host_us);
+        let (Some(f), Some(g), Some(m)) = (
+            s.specific_force(k).get(sensor).copied(),
+            s.truth.glob_from_seg(k).get(sensor).copied(),
+            s.truth.seg_from_sensor.get(sensor).copied(),
+        ) else {
+            return glam::Vec3::ZERO;
+        };
+        f - (g * m).inverse() * (9.81 * s.config.up_glob.normalize())
+    }
+
+    /// The session's frame the person is at, at host time `host_us`.
+    fn index(&self, host_us: f64) -> usize {
         let s = &self.session;
         let p = &s.phases;
         let rate = f64::from(s.config.rate_hz);
@@ -260,7 +286,7 @@ impl SimPerson {
             .activity
             .lock()
             .map_or(Activity::Free { since_us: 0.0 }, |g| *g);
-        let index = match activity {
+        match activity {
             Activity::Script { start_us } => k(start_us).min(s.n_frames().saturating_sub(1)),
             Activity::Asked { phase, since_us } => {
                 let j = k(since_us);
@@ -272,11 +298,7 @@ impl SimPerson {
                 }
             }
             Activity::Free { since_us } => cycle(&p.movement, k(since_us)),
-        };
-        s.frame(index)
-            .get(sensor)
-            .copied()
-            .unwrap_or(Quat::IDENTITY)
+        }
     }
 }
 
@@ -574,6 +596,19 @@ impl SimTracker {
     pub fn rotations(
         &mut self,
         values: &[(u8, Quat)],
+        send: impl FnMut(&[u8]),
+    ) -> std::vec::Vec<(u8, Quat)> {
+        self.rotations_and_accelerations(values, &[], send)
+    }
+
+    /// As [`SimTracker::rotations`], and every IMU's linear acceleration
+    /// in `linear` (`(sensor id, m/s² in the sensor's frame, gravity
+    /// removed)`) after them, in the same bundle or as type-4 packets, as
+    /// SlimeVR firmware sends them.
+    pub fn rotations_and_accelerations(
+        &mut self,
+        values: &[(u8, Quat)],
+        linear: &[(u8, glam::Vec3)],
         mut send: impl FnMut(&[u8]),
     ) -> std::vec::Vec<(u8, Quat)> {
         use crate::live::slimevr::packet;
@@ -594,18 +629,23 @@ impl SimTracker {
                 changed.push((sensor, q));
             }
         }
-        if changed.is_empty() {
+        if changed.is_empty() && linear.is_empty() {
             return changed;
         }
         let mut out = [0u8; packet::MAX_DATAGRAM];
         if self.bundle {
             let n = self.next_number();
-            let len = packet::encode_rotation_bundle(&mut out, n, &changed);
+            let len = packet::encode_bundle(&mut out, n, &changed, linear);
             send(&out[..len]);
         } else {
             for &(sensor, q) in &changed {
                 let n = self.next_number();
                 let len = packet::encode_rotation(&mut out, n, sensor, q);
+                send(&out[..len]);
+            }
+            for &(sensor, a) in linear {
+                let n = self.next_number();
+                let len = packet::encode_acceleration(&mut out, n, sensor, a);
                 send(&out[..len]);
             }
         }
@@ -628,6 +668,10 @@ pub struct TrackerSim {
     /// Whether its IMUs say they fuse their magnetometers (9-axis) in their
     /// sensor infos; `false` is SlimeVR's default, 6-axis.
     pub magnetometer: bool,
+    /// Whether it sends its IMUs' linear accelerations too (type 4, as
+    /// firmware with an accelerometer does), for the heading through the
+    /// joints.
+    pub accelerations: bool,
 }
 
 /// What a simulated tracker sent: every rotation, `(sensor id, value)`,
@@ -713,7 +757,15 @@ pub fn spawn_simulated_tracker(
                     )
                 })
                 .collect();
-            let went = tracker.rotations(&values, |d| {
+            let linear: std::vec::Vec<(u8, glam::Vec3)> = if sim.accelerations {
+                sim.imus
+                    .iter()
+                    .map(|&(id, worn)| (id, person.linear_acceleration(worn, t)))
+                    .collect()
+            } else {
+                std::vec::Vec::new()
+            };
+            let went = tracker.rotations_and_accelerations(&values, &linear, |d| {
                 let _ = socket.send_to(d, server);
             });
             sent.extend(went);

@@ -1031,6 +1031,7 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
                 reboot_after_s: None,
                 zup: true,
                 magnetometer: true,
+                accelerations: false,
             };
             spawn_simulated_tracker(
                 sim,

@@ -1077,3 +1077,50 @@ fn linear_accelerations_become_the_frames_specific_force() {
         assert!(with.iter().all(|a| (*a - expected).length() < 1e-3));
     }
 }
+
+/// The simulated tracker's accelerations: type 4 as the firmware lays it
+/// out (`f32 x, y, z`, then the sensor id), alone or in a bundle after the
+/// rotations, and the simulated person's linear acceleration is its
+/// specific force less gravity (zero standing still).
+#[test]
+fn simulated_accelerations_are_laid_out_as_the_firmware_sends_them() {
+    use mimu_calib::Vec3;
+    use mimu_calib::live::sim::SimPerson;
+    use mimu_calib::sim::{R_SHANK, Session, SessionConfig};
+    let a = Vec3::new(0.5, -0.25, 9.0);
+    let mut buf = [0u8; packet::MAX_DATAGRAM];
+    let n = packet::encode_acceleration(&mut buf, 2, 1, a);
+    let mut expected = vec![0, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0, 2];
+    for c in [0.5f32, -0.25, 9.0] {
+        expected.extend(be(c));
+    }
+    expected.push(1);
+    assert_eq!(&buf[..n], &expected[..]);
+    let q = Quat::from_rotation_x(0.3);
+    let n = packet::encode_bundle(&mut buf, 7, &[(0, q)], &[(0, a)]);
+    let (header, msgs) = decode_all(&buf[..n]);
+    assert_eq!(header.map(|h| h.number), Ok(7));
+    assert!(
+        matches!(
+            msgs[..],
+            [
+                Message::Rotation { sensor: 0, quat, .. },
+                Message::Acceleration { sensor: 0, linear_acc },
+            ] if quat == q && linear_acc == a
+        ),
+        "{msgs:?}"
+    );
+    let session = Session::generate(&SessionConfig::default());
+    let person = SimPerson::scripted(session.clone(), 0.0);
+    let at = |k: usize| k as f64 * 1e4 + 1.0; // inside frame k
+    assert!(person.linear_acceleration(R_SHANK, at(10)).length() < 0.01);
+    let k = session.phases.movement.start + 150;
+    let g = session.truth.glob_from_seg(k)[R_SHANK] * session.truth.seg_from_sensor[R_SHANK];
+    let expected =
+        session.specific_force(k)[R_SHANK] - g.inverse() * (9.81 * session.config.up_glob);
+    let got = person.linear_acceleration(R_SHANK, at(k));
+    assert!(
+        (got - expected).length() < 1e-4 && got.length() > 0.1,
+        "{got} against {expected}"
+    );
+}

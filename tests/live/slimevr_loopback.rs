@@ -75,6 +75,7 @@ fn ten_slimevr_trackers_over_loopback_are_recorded_as_sent_and_calibrate_to_the_
                 zup: true,
                 // two trackers run 6-axis, as SlimeVR's default firmware does
                 magnetometer: i < 8,
+                accelerations: false,
             };
             spawn_simulated_tracker(
                 sim,

@@ -149,6 +149,7 @@ pub fn exec(
                 reboot_after_s: None,
                 zup: true,
                 magnetometer: true,
+                accelerations: false,
             };
             trackers.push(
                 spawn_simulated_tracker(

@@ -616,6 +616,41 @@ fn rotation_payload(buf: &mut [u8], sensor: u8, q: Quat) -> usize {
     19
 }
 
+/// A linear acceleration (type 4: `f32 x, y, z` in m/s², gravity removed,
+/// in the sensor's frame, then the sensor's id) of `sensor`, numbered
+/// `number`, as firmware sends it beside its rotations. Returns its length.
+#[must_use]
+pub fn encode_acceleration(buf: &mut [u8], number: u64, sensor: u8, linear: Vec3) -> usize {
+    let n = header(buf, kind::ACCELERATION, number);
+    n + acceleration_payload(&mut buf[n..], sensor, linear)
+}
+
+fn acceleration_payload(buf: &mut [u8], sensor: u8, linear: Vec3) -> usize {
+    for (k, c) in [linear.x, linear.y, linear.z].into_iter().enumerate() {
+        buf[4 * k..4 * k + 4].copy_from_slice(&c.to_be_bytes());
+    }
+    buf[12] = sensor;
+    13
+}
+
+/// A bundle (type 100) numbered `number` of rotations, then linear
+/// accelerations (type 4), one per `(sensor, ...)`. Returns its length.
+#[must_use]
+pub fn encode_bundle(
+    buf: &mut [u8],
+    number: u64,
+    rotations: &[(u8, Quat)],
+    accelerations: &[(u8, Vec3)],
+) -> usize {
+    let mut n = encode_rotation_bundle(buf, number, rotations);
+    for &(sensor, a) in accelerations {
+        buf[n..n + 2].copy_from_slice(&17u16.to_be_bytes()); // 4 + 13
+        buf[n + 2..n + 6].copy_from_slice(&kind::ACCELERATION.to_be_bytes());
+        n += 6 + acceleration_payload(&mut buf[n + 6..], sensor, a);
+    }
+    n
+}
+
 /// A bundle (type 100) numbered `number` of rotations, one per
 /// `(sensor, q)`, as firmware that the server asked to bundle sends them.
 /// Returns its length.
