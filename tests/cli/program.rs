@@ -7,6 +7,17 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::{Mutex, MutexGuard};
+
+/// Held by the tests whose simulated trackers play in real time, and by
+/// those that keep both cores busy (the heading over a whole walk), so
+/// that the one never runs beside the other: on two cores a busy
+/// neighbour made a real-time tracker late and its N-pose window moved.
+fn one_at_a_time() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    LOCK.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
 fn mimu(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mimu"))
@@ -164,6 +175,7 @@ fn the_opensense_excerpt_goes_from_recording_to_angles_and_bvh() {
 /// accelerometers is refused, saying why.
 #[test]
 fn angles_and_bvh_take_the_heading_through_the_joints() {
+    let _alone = one_at_a_time();
     let dir = scratch("heading");
     let cal = dir.join("cal.json");
     let cal = cal.to_str().expect("utf-8");
@@ -433,6 +445,7 @@ fn http(addr: &str, method: &str, path: &str) -> (u16, String) {
 /// with a message, and Ctrl-C ending the program with status 0.
 #[test]
 fn the_live_page_serves_its_state_and_refuses_wrong_presses() {
+    let _alone = one_at_a_time();
     use std::io::BufRead;
     let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
         .args(["live", "--simulate", "10", "--web", "127.0.0.1:0"])
@@ -665,6 +678,7 @@ fn the_readme_and_cargo_toml_hold_what_a_newcomer_needs() {
 /// naming its line or the segments without a board.
 #[test]
 fn live_takes_its_boards_from_a_file_and_refuses_a_wrong_one() {
+    let _alone = one_at_a_time();
     use std::io::BufRead;
     let dir = scratch("boards");
     let segments = [
@@ -759,6 +773,7 @@ fn live_takes_its_boards_from_a_file_and_refuses_a_wrong_one() {
 
 #[test]
 fn live_slimevr_discovers_trackers_takes_them_from_a_file_and_refuses_wrong_use() {
+    let _alone = one_at_a_time();
     use mimu_calib::live::sim::SimTracker;
     use mimu_calib::live::slimevr::Mac;
     use std::io::BufRead;
@@ -961,6 +976,7 @@ fn live_slimevr_discovers_trackers_takes_them_from_a_file_and_refuses_wrong_use(
 /// windows recovers every mounting within 3 degrees.
 #[test]
 fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_to_the_truth() {
+    let _alone = one_at_a_time();
     use mimu_calib::live::sim::{SimPerson, TrackerSim, spawn_simulated_tracker};
     use mimu_calib::live::slimevr::Mac;
     use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
