@@ -271,7 +271,7 @@ impl SimPerson {
         ) else {
             return glam::Vec3::ZERO;
         };
-        f - (g * m).inverse() * (9.81 * s.config.up_glob.normalize())
+        f - (g * m).inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
     }
 
     /// The session's frame the person is at, at host time `host_us`.

@@ -5,6 +5,10 @@
 //! still window ([`average`]), the axis fit ([`axis_fit`]) and resampling
 //! by slerp (`resample`, public as [`live::assembly`](crate::live::assembly)).
 
+/// Standard gravity, m/s² (ISO 80000-3): what a still accelerometer reads,
+/// where a source gives accelerations without it or in g.
+pub(crate) const STANDARD_GRAVITY_M_S2: f32 = 9.806_65;
+
 pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;

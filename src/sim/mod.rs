@@ -67,6 +67,9 @@ mod motion;
 
 pub use drift::{DriftedReadings, HeadingDrift};
 
+/// The gravity the simulated accelerometers feel, m/s².
+pub(crate) const GRAVITY_M_S2: f32 = 9.81;
+
 /// The number of segments (and sensors) of the paper's ten-link model.
 pub const N_SEGMENTS: usize = 10;
 
@@ -708,7 +711,7 @@ impl Session {
         glob_from_seg
             .iter()
             .zip(&self.truth.seg_from_sensor)
-            .map(|(g, s)| (*g * *s).inverse() * (9.81 * self.config.up_glob))
+            .map(|(g, s)| (*g * *s).inverse() * (GRAVITY_M_S2 * self.config.up_glob))
             .collect()
     }
 
@@ -740,7 +743,7 @@ impl Session {
         let pos = |j: usize| &self.truth.sensor_pos_m[j * N_SEGMENTS..(j + 1) * N_SEGMENTS];
         let j = k.clamp(1, n.saturating_sub(2).max(1));
         let rate2 = self.config.rate_hz * self.config.rate_hz;
-        let g = motion::GRAVITY_M_S2 * self.config.up_glob.normalize();
+        let g = GRAVITY_M_S2 * self.config.up_glob.normalize();
         (0..N_SEGMENTS)
             .map(|i| {
                 let a = if n >= 3 {

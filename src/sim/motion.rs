@@ -9,9 +9,6 @@ use rand_chacha::ChaCha8Rng;
 use super::N_SEGMENTS;
 use crate::skeleton::Skeleton;
 
-/// The standard gravity the simulated accelerometers feel, m/s².
-pub(super) const GRAVITY_M_S2: f32 = 9.81;
-
 /// The body's geometry, drawn from its own random stream so that the
 /// readings of a seed do not depend on it.
 pub(super) struct Geometry {

@@ -125,6 +125,15 @@ pub enum Heading {
     Joints,
 }
 
+/// The corrector's options for `input`: the defaults, with the time of
+/// the calibration's N-pose if it was taken from `input`.
+fn heading_options(calibration: &Calibration, input: &Path) -> HeadingOptions {
+    HeadingOptions {
+        calibrated_at: calibrated_at(calibration, input),
+        ..HeadingOptions::default()
+    }
+}
+
 /// When the calibration's N-pose was, if it was taken from `input`: the
 /// middle of the window its metadata keep.
 fn calibrated_at(calibration: &Calibration, input: &Path) -> CalibratedAt {
@@ -148,10 +157,7 @@ pub fn heading_note(calibration: &Calibration, recording: &Recording, input: &Pa
     let Ok((rig, _, _)) = rig(calibration) else {
         return;
     };
-    let options = HeadingOptions {
-        calibrated_at: calibrated_at(calibration, input),
-        ..HeadingOptions::default()
-    };
+    let options = heading_options(calibration, input);
     let Ok((_, summary)) = recording.heading_corrected(calibration, &rig, &options) else {
         return;
     };
@@ -189,10 +195,7 @@ pub fn with_heading(
             input.display()
         )));
     }
-    let options = HeadingOptions {
-        calibrated_at: calibrated_at(calibration, input),
-        ..HeadingOptions::default()
-    };
+    let options = heading_options(calibration, input);
     let (corrected, summary) = recording.heading_corrected(calibration, rig, &options)?;
     eprintln!("note: heading through the joints, at the end (relative to the reference):");
     for (sensor, h) in calibration.sensors().iter().zip(&summary.headings) {

@@ -120,13 +120,8 @@ impl WindowStats {
         if self.n < 2 {
             return None;
         }
-        let dot = quad(&self.n_p, x_c, x_p);
-        let cross = quad(&self.n_j, x_c, x_p);
-        let rho = sqrt_f64(dot * dot + cross * cross);
+        let (dot, cross, rho, e) = self.fit(x_p, x_c);
         let n = f64::from(self.n);
-        let e = (quad(&self.g_c, x_c, x_c) + quad(&self.g_p, x_p, x_p)
-            - 2.0 * (quad(&self.n_v, x_c, x_p) + rho))
-            .max(0.0);
         let sigma2 = e / (3.0 * n - 1.0);
         Some(WindowEstimate {
             t_s: self.t_mid(),
@@ -142,12 +137,19 @@ impl WindowStats {
 
     /// (H.3) at the centres and at the best heading: the window's residual.
     pub(super) fn residual(&self, x_p: &[f64; 4], x_c: &[f64; 4]) -> f64 {
+        self.fit(x_p, x_c).3
+    }
+
+    /// (H.2) and (H.3) at the centres: `x_c^T N_P x_p`, `x_c^T N_J x_p`,
+    /// their length `rho`, and the residual at the best heading.
+    fn fit(&self, x_p: &[f64; 4], x_c: &[f64; 4]) -> (f64, f64, f64, f64) {
         let dot = quad(&self.n_p, x_c, x_p);
         let cross = quad(&self.n_j, x_c, x_p);
         let rho = sqrt_f64(dot * dot + cross * cross);
-        (quad(&self.g_c, x_c, x_c) + quad(&self.g_p, x_p, x_p)
+        let e = (quad(&self.g_c, x_c, x_c) + quad(&self.g_p, x_p, x_p)
             - 2.0 * (quad(&self.n_v, x_c, x_p) + rho))
-            .max(0.0)
+            .max(0.0);
+        (dot, cross, rho, e)
     }
 
     /// Adds this window's vertical part of (H.3), which no heading

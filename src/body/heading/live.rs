@@ -5,12 +5,12 @@ use alloc::vec::Vec;
 
 use glam::{DVec3, Quat, Vec3};
 
-use super::joint::{WindowEstimate, WindowStats, homogeneous};
+use super::joint::{WindowEstimate, WindowStats};
 use super::offline::interpolate;
 use super::track::{Noise, Smoothing, Track};
 use super::{
     CalibratedAt, HeadingError, HeadingInput, HeadingOptions, Plan, Rating, SETTLE_WINDOWS,
-    SensorHeading, Windows, refit_centres, window_estimate,
+    SensorHeading, Windows, informative, raw_estimate, refit_centres, window_estimate,
 };
 use crate::calib::Calibration;
 use crate::math::sqrt_f64;
@@ -168,7 +168,7 @@ impl HeadingCorrector {
                 got: out.len(),
             });
         }
-        let first = *self.first_s.get_or_insert(t_s);
+        self.first_s.get_or_insert(t_s);
         if self.windows.push(
             &self.plan,
             self.options.window_s,
@@ -187,11 +187,7 @@ impl HeadingCorrector {
             },
             &mut self.chain,
         );
-        let calibrated_s = match self.options.calibrated_at {
-            CalibratedAt::Start => Some(first),
-            CalibratedAt::Time(t) => Some(t),
-            CalibratedAt::Elsewhere => None,
-        };
+        let calibrated_s = self.calibrated_s();
         for s in 0..self.plan.n_sensors {
             let Some((delta, var)) = self.chain[s] else {
                 out[s] = frame[s];
@@ -234,6 +230,15 @@ impl HeadingCorrector {
     #[must_use]
     pub fn headings(&self) -> &[SensorHeading] {
         &self.headings
+    }
+
+    /// When the calibration's readings were (`None`: other readings).
+    fn calibrated_s(&self) -> Option<f64> {
+        match self.options.calibrated_at {
+            CalibratedAt::Start => self.first_s,
+            CalibratedAt::Time(t) => Some(t),
+            CalibratedAt::Elsewhere => None,
+        }
     }
 
     /// Sensor `s`'s heading at the calibration, once every joint between
@@ -285,25 +290,14 @@ impl HeadingCorrector {
                 &self.options,
                 2,
             );
-            let w = &self.closed[j];
-            self.excitation[j] = w
-                .estimate(
-                    &homogeneous(self.centres[j].0),
-                    &homogeneous(self.centres[j].1),
-                    correlated,
-                )
-                .map_or(0.0, |e| e.excitation_m_s2);
-            if let Some(e) = window_estimate(w, self.centres[j], correlated, &self.options) {
+            let raw = raw_estimate(&self.closed[j], self.centres[j], correlated);
+            self.excitation[j] = raw.map_or(0.0, |e| e.excitation_m_s2);
+            if let Some(e) = raw.and_then(|e| informative(e, &self.options)) {
                 self.tracks[j].update(&e, &self.noise);
                 self.informed_s[j] = Some(e.t_s);
                 self.informed[j] += 1;
             }
-            let calibrated_s = match self.options.calibrated_at {
-                CalibratedAt::Start => self.first_s,
-                CalibratedAt::Time(t) => Some(t),
-                CalibratedAt::Elsewhere => None,
-            };
-            if let Some(tc) = calibrated_s
+            if let Some(tc) = self.calibrated_s()
                 && self.mount[j].is_none()
                 && self.informed[j] >= SETTLE_WINDOWS
             {

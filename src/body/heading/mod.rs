@@ -516,6 +516,25 @@ impl Windows {
     }
 }
 
+/// One window's estimate for a joint at its centres, whatever its
+/// excitation; `None` for an empty window.
+fn raw_estimate(
+    w: &WindowStats,
+    centres: (DVec3, DVec3),
+    correlated: f64,
+) -> Option<WindowEstimate> {
+    w.estimate(&homogeneous(centres.0), &homogeneous(centres.1), correlated)
+}
+
+/// `e` with the floor on its variance, if the window excited the joint.
+fn informative(e: WindowEstimate, options: &HeadingOptions) -> Option<WindowEstimate> {
+    let floor = options.min_window_sigma_deg.to_radians();
+    (e.excitation_m_s2 >= options.min_excitation_m_s2).then_some(WindowEstimate {
+        var_rad2: e.var_rad2.max(floor * floor),
+        ..e
+    })
+}
+
 /// One window's estimate for a joint at its centres, with the floor on its
 /// variance; `None` if the window did not excite the joint.
 fn window_estimate(
@@ -524,12 +543,7 @@ fn window_estimate(
     correlated: f64,
     options: &HeadingOptions,
 ) -> Option<WindowEstimate> {
-    let e = w.estimate(&homogeneous(centres.0), &homogeneous(centres.1), correlated)?;
-    let floor = options.min_window_sigma_deg.to_radians();
-    (e.excitation_m_s2 >= options.min_excitation_m_s2).then_some(WindowEstimate {
-        var_rad2: e.var_rad2.max(floor * floor),
-        ..e
-    })
+    raw_estimate(w, centres, correlated).and_then(|e| informative(e, options))
 }
 
 /// The joint centres fitted to `windows` by turns (each window's heading

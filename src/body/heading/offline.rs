@@ -5,11 +5,11 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use super::joint::{WindowEstimate, WindowStats, homogeneous};
+use super::joint::{WindowEstimate, WindowStats};
 use super::track::{Noise, Track, smooth};
 use super::{
     CalibratedAt, HeadingError, HeadingInput, HeadingOptions, Plan, Rating, SensorHeading, Windows,
-    refit_centres, window_estimate,
+    raw_estimate, refit_centres, window_estimate,
 };
 use crate::calib::Calibration;
 use crate::math::sqrt_f64;
@@ -123,7 +123,7 @@ pub fn correct_frames(
             .collect();
         last_excitation[j] = all[j]
             .last()
-            .and_then(|w| w.estimate(&homogeneous(centres.0), &homogeneous(centres.1), correlated))
+            .and_then(|w| raw_estimate(w, centres, correlated))
             .map_or(0.0, |e| e.excitation_m_s2);
         tracks.push(smooth(&estimates, &noise));
     }

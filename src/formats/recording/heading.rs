@@ -11,6 +11,7 @@ use super::Recording;
 use crate::Calibration;
 use crate::error::Error;
 use crate::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
+use crate::math::STANDARD_GRAVITY_M_S2;
 
 /// What [`Recording::heading_corrected`] found, per sensor in the
 /// calibration's order.
@@ -24,9 +25,6 @@ pub struct HeadingSummary {
     pub max_drift_deg: Vec<f32>,
 }
 use crate::skeleton::Rig;
-
-/// Standard gravity, m/s².
-const G_M_S2: f32 = 9.806_65;
 
 impl Recording {
     /// The recording with every sensor's heading error taken out by the
@@ -85,16 +83,18 @@ impl Recording {
             return Err(HeadingError::NoAccelerometers.into());
         }
         let scale = acc_scale_to_m_s2(&matched.acc);
-        let acc: Vec<Vec<Vec3>> = if (scale - 1.0).abs() > f32::EPSILON {
-            matched
+        let scaled: Vec<Vec<Vec3>>;
+        let acc: &[Vec<Vec3>] = if (scale - 1.0).abs() > f32::EPSILON {
+            scaled = matched
                 .acc
                 .iter()
                 .map(|f| f.iter().map(|a| *a * scale).collect())
-                .collect()
+                .collect();
+            &scaled
         } else {
-            matched.acc.clone()
+            &matched.acc
         };
-        let corrected = correct_frames(calibration, rig, options, &matched.frames, &acc)?;
+        let corrected = correct_frames(calibration, rig, options, &matched.frames, acc)?;
         let n = corrected.headings.len();
         let mut max_drift_deg = vec![0.0_f32; n];
         for frame in corrected.delta_deg.chunks_exact(n.max(1)) {
@@ -128,7 +128,7 @@ fn acc_scale_to_m_s2(acc: &[Vec<Vec3>]) -> f32 {
         }
     }
     if n > 0.0 && sum / n < 3.0 {
-        G_M_S2
+        STANDARD_GRAVITY_M_S2
     } else {
         1.0
     }

@@ -6,6 +6,7 @@ use glam::{Quat, Vec3};
 use super::packet;
 use super::types::{ImuCounters, ImuId};
 use crate::live::receiver::us;
+use crate::math::STANDARD_GRAVITY_M_S2;
 
 /// Arrivals kept per IMU: at 100 Hz, 320 ms, several times the latency.
 const HISTORY: usize = 32;
@@ -129,5 +130,5 @@ pub(super) fn specific_force(glob_from_sensor: Quat, linear: Vec3, protocol: i32
     } else {
         linear
     };
-    linear + glob_from_sensor.inverse() * Vec3::new(0.0, 0.0, 9.806_65)
+    linear + glob_from_sensor.inverse() * Vec3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2)
 }
