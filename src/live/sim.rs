@@ -186,6 +186,8 @@ enum Activity {
 pub struct SimPerson {
     session: crate::sim::Session,
     activity: std::sync::Mutex<Activity>,
+    /// Per sensor: its heading's drift, (rad/s, rad at host time 0).
+    drift: std::vec::Vec<(f64, f64)>,
 }
 
 impl SimPerson {
@@ -196,6 +198,7 @@ impl SimPerson {
         Self {
             session,
             activity: std::sync::Mutex::new(Activity::Script { start_us }),
+            drift: std::vec::Vec::new(),
         }
     }
 
@@ -208,7 +211,44 @@ impl SimPerson {
                 phase: Phase::NPose,
                 since_us: 0.0,
             }),
+            drift: std::vec::Vec::new(),
         }
+    }
+
+    /// The same person, each sensor's orientation reported in a heading
+    /// of its own that drifts, as a 6-axis IMU's does: sensor `i`'s
+    /// reading turned about the world's up by `offset_deg + rate_deg_s *
+    /// t` (`drift[i] = (rate_deg_s, offset_deg)`, `t` host seconds).
+    /// Sensors past `drift` do not drift. The linear accelerations, in the
+    /// sensors' own frames, are unchanged.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::sim::SimPerson;
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let up = session.config.up_glob.normalize();
+    /// let person = SimPerson::reactive(session).drifting(&[(0.5, 10.0)]);
+    /// let (at_0, at_2) = (person.orientation(0, 0.0), person.orientation(0, 2e6));
+    /// // 10 deg from the start, 11 two seconds on, about the vertical
+    /// let turn = at_2 * at_0.inverse();
+    /// let (axis, angle) = turn.to_axis_angle();
+    /// assert!((angle.to_degrees() - 1.0).abs() < 1e-3 && axis.dot(up) > 0.999);
+    /// ```
+    #[must_use]
+    pub fn drifting(mut self, drift: &[(f32, f32)]) -> Self {
+        self.drift = drift
+            .iter()
+            .map(|&(rate, offset)| {
+                (
+                    f64::from(rate).to_radians(),
+                    f64::from(offset).to_radians(),
+                )
+            })
+            .collect();
+        self
     }
 
     /// The session the person is made of (its truth among it).
@@ -250,28 +290,39 @@ impl SimPerson {
     /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`.
     #[must_use]
     pub fn orientation(&self, sensor: usize, host_us: f64) -> Quat {
-        self.session
+        let q = self
+            .session
             .frame(self.index(host_us))
             .get(sensor)
             .copied()
-            .unwrap_or(Quat::IDENTITY)
+            .unwrap_or(Quat::IDENTITY);
+        match self.drift.get(sensor) {
+            #[allow(clippy::cast_possible_truncation)]
+            Some(&(rate, offset)) => {
+                let up = self.session.config.up_glob.normalize();
+                Quat::from_axis_angle(up, (offset + rate * host_us * 1e-6) as f32) * q
+            }
+            None => q,
+        }
     }
 
     /// Sensor `sensor`'s linear acceleration at host time `host_us`, m/s²
     /// in its own frame, gravity removed (the session's specific force
-    /// less gravity), as SlimeVR firmware sends it.
+    /// less gravity along the up of the orientation it reports), as
+    /// SlimeVR firmware sends it.
     #[must_use]
     pub fn linear_acceleration(&self, sensor: usize, host_us: f64) -> glam::Vec3 {
         let s = &self.session;
         let k = self.index(host_us);
-        let (Some(f), Some(g), Some(m)) = (
+        // the firmware takes gravity out along its own fusion's up: the
+        // orientation it reports
+        let (Some(f), Some(q)) = (
             s.specific_force(k).get(sensor).copied(),
-            s.truth.glob_from_seg(k).get(sensor).copied(),
-            s.truth.seg_from_sensor.get(sensor).copied(),
+            s.frame(k).get(sensor).copied(),
         ) else {
             return glam::Vec3::ZERO;
         };
-        f - (g * m).inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
+        f - q.inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
     }
 
     /// The session's frame the person is at, at host time `host_us`.
@@ -280,7 +331,8 @@ impl SimPerson {
         let p = &s.phases;
         let rate = f64::from(s.config.rate_hz);
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let k = |since: f64| ((host_us - since).max(0.0) * 1e-6 * rate) as usize;
+        // a hair over, so that a time on the session's grid is its sample
+        let k = |since: f64| ((host_us - since).max(0.0) * 1e-6 * rate + 1e-6) as usize;
         let cycle = |r: &core::ops::Range<usize>, j: usize| r.start + j % r.len().max(1);
         let activity = self
             .activity

@@ -971,8 +971,8 @@ fn a_trackers_file_from_a_spreadsheet_reads_with_its_byte_order_mark_and_crlf_li
 }
 
 /// A type-23 packet (rotation and linear acceleration, fixed point), or a
-/// type-4 acceleration within 20 ms of a rotation, gives the frame the
-/// IMU's specific force: the linear acceleration (gravity removed, in the
+/// type-4 acceleration (the newest, not older than the rotation by more
+/// than 20 ms), gives the frame the IMU's specific force: the linear acceleration (gravity removed, in the
 /// sensor's frame, as SlimeVR-Server's `rawRot.sandwich(accel)` reads it)
 /// plus gravity up the tracker's z-up world. Below protocol 22 the server
 /// turns the acceleration a quarter turn about z first
@@ -1075,6 +1075,33 @@ fn linear_accelerations_become_the_frames_specific_force() {
         let with: Vec<Vec3> = paired.iter().filter_map(|a| *a).collect();
         assert!(with.len() >= paired.len() / 2, "{paired:?}");
         assert!(with.iter().all(|a| (*a - expected).length() < 1e-3));
+        // the rotation stays (it changed by less than 1e-4), the
+        // accelerations go on: every frame takes the newest that came, with
+        // the rotation it holds (an arm starting to move before its
+        // rotation sends)
+        let ramp = |k: u64| Vec3::new(0.1 * (k - 150) as f32, 0.0, 0.0);
+        let mut still = Vec::new();
+        for k in 151..=180u64 {
+            let now = 10_000 * k;
+            rx.handle(&type4(400 + k, ramp(k)), from, now);
+            while rx.next_frame(now + 8_000, &mut frame) {
+                still.push((frame.t_us, frame.glob_from_sensor[0], frame.acc_sensor[0]));
+            }
+        }
+        let taken: Vec<_> = still.iter().filter(|f| f.0 >= 1_520_000.0).collect();
+        assert!(taken.len() >= 20, "{still:?}");
+        for (t, q, a) in taken {
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let k = (t / 10_000.0).floor() as u64;
+            let want = if protocol >= 22 {
+                ramp(k)
+            } else {
+                Quat::from_rotation_z(-std::f32::consts::FRAC_PI_2) * ramp(k)
+            } + gravity_in_sensor;
+            assert_eq!(*q, q_side);
+            let a = a.expect("the newest acceleration");
+            assert!((a - want).length() < 1e-3, "at {t}: {a} against {want}");
+        }
     }
 }
 

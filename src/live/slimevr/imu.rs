@@ -16,13 +16,15 @@ const HISTORY: usize = 32;
 pub(super) struct Imu {
     pub(super) id: ImuId,
     pub(super) tracker: usize,
-    /// Ring of (arrival, value, linear acceleration sent with it),
-    /// `head` the next slot.
-    pub(super) history: [(u64, Quat, Option<Vec3>); HISTORY],
-    /// The last linear acceleration sent on its own (type 4) and when.
-    pub(super) last_linear: Option<(u64, Vec3)>,
+    /// Ring of (arrival, value), `head` the next slot.
+    pub(super) history: [(u64, Quat); HISTORY],
     pub(super) head: usize,
     pub(super) len: usize,
+    /// Ring of (arrival, linear acceleration): the firmware sends its
+    /// accelerations as they come, whether the rotation changed or not.
+    pub(super) linear_history: [(u64, Vec3); HISTORY],
+    pub(super) linear_head: usize,
+    pub(super) linear_len: usize,
     pub(super) counters: ImuCounters,
     pub(super) info: Option<packet::SensorInfo>,
     /// Rotations counted since `rate_since_us`, and the last rate.
@@ -38,10 +40,12 @@ impl Imu {
         Self {
             id,
             tracker,
-            history: [(0, Quat::IDENTITY, None); HISTORY],
-            last_linear: None,
+            history: [(0, Quat::IDENTITY); HISTORY],
             head: 0,
             len: 0,
+            linear_history: [(0, Vec3::ZERO); HISTORY],
+            linear_head: 0,
+            linear_len: 0,
             counters: ImuCounters::default(),
             info: None,
             rate_since_us: None,
@@ -52,15 +56,12 @@ impl Imu {
         }
     }
 
+    /// A rotation, and the linear acceleration sent with it (type 23).
     pub(super) fn push(&mut self, now_us: u64, q: Quat, linear: Option<Vec3>) {
-        // a linear acceleration sent on its own goes with the rotation
-        // that arrived within the same 20 ms
-        let linear = linear.or_else(|| {
-            self.last_linear
-                .filter(|(at, _)| now_us.abs_diff(*at) <= LINEAR_WITH_ROTATION_US)
-                .map(|(_, a)| a)
-        });
-        self.history[self.head] = (now_us, q, linear);
+        if let Some(a) = linear {
+            self.linear(now_us, a);
+        }
+        self.history[self.head] = (now_us, q);
         self.head = (self.head + 1) % HISTORY;
         self.len = (self.len + 1).min(HISTORY);
         self.counters.rotations += 1;
@@ -76,46 +77,48 @@ impl Imu {
         }
     }
 
-    /// A linear acceleration sent on its own (type 4): kept for the next
-    /// rotation, and given to the newest if it came within 20 ms without.
+    /// A linear acceleration (type 4, or with a rotation).
     pub(super) fn linear(&mut self, now_us: u64, a: Vec3) {
-        self.last_linear = Some((now_us, a));
-        if self.len > 0 {
-            let newest = (self.head + HISTORY - 1) % HISTORY;
-            let (at, _, linear) = &mut self.history[newest];
-            if linear.is_none() && now_us.abs_diff(*at) <= LINEAR_WITH_ROTATION_US {
-                *linear = Some(a);
-            }
-        }
+        self.linear_history[self.linear_head] = (now_us, a);
+        self.linear_head = (self.linear_head + 1) % HISTORY;
+        self.linear_len = (self.linear_len + 1).min(HISTORY);
     }
 
-    /// The k-th newest arrival (0 the newest).
-    pub(super) fn nth_newest(&self, k: usize) -> Option<(u64, Quat, Option<Vec3>)> {
+    /// The k-th newest rotation (0 the newest).
+    pub(super) fn nth_newest(&self, k: usize) -> Option<(u64, Quat)> {
         (k < self.len).then(|| self.history[(self.head + HISTORY - 1 - k) % HISTORY])
     }
 
     /// The newest value that arrived at or before `t_us`, if it arrived at
-    /// or after `since_us`.
+    /// or after `since_us`; with the newest linear acceleration that
+    /// arrived at or before `t_us`, if it is not older than that value by
+    /// more than 20 ms (an IMU that stopped sending accelerations has
+    /// none, one that stopped sending rotations keeps its last).
     pub(super) fn at(&self, t_us: f64, since_us: f64) -> Option<(Quat, Option<Vec3>)> {
-        (0..self.len)
+        let (arrival, q) = (0..self.len)
             .filter_map(|k| self.nth_newest(k))
-            .find(|(arrival, _, _)| us(*arrival) <= t_us)
-            .filter(|(arrival, _, _)| us(*arrival) >= since_us)
-            .map(|(_, q, a)| (q, a))
+            .find(|(arrival, _)| us(*arrival) <= t_us)
+            .filter(|(arrival, _)| us(*arrival) >= since_us)?;
+        let linear = (0..self.linear_len)
+            .map(|k| self.linear_history[(self.linear_head + HISTORY - 1 - k) % HISTORY])
+            .find(|(at, _)| us(*at) <= t_us)
+            .filter(|(at, _)| at + LINEAR_WITH_ROTATION_US >= arrival && us(*at) >= since_us)
+            .map(|(_, a)| a);
+        Some((q, linear))
     }
 
     /// The earliest arrival after `t_us`, up to `until_us`.
     pub(super) fn earliest_after(&self, t_us: f64, until_us: f64) -> Option<f64> {
         (0..self.len)
             .filter_map(|k| self.nth_newest(k))
-            .map(|(arrival, _, _)| us(arrival))
+            .map(|(arrival, _)| us(arrival))
             .filter(|a| *a > t_us && *a <= until_us)
             .reduce(f64::min)
     }
 }
 
-/// How far apart a linear acceleration sent on its own and a rotation may
-/// arrive and still go together, microseconds.
+/// How much older than its rotation a linear acceleration may be and
+/// still go with it, microseconds.
 const LINEAR_WITH_ROTATION_US: u64 = 20_000;
 
 /// The specific force a tracker's accelerometer felt, in its sensor's

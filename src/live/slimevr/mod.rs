@@ -60,8 +60,11 @@
 //! [`SlimeOptions::stale_after_s`] is stale and leaves the frames.
 //!
 //! **Accelerations.** A tracker that sends its linear acceleration (type
-//! 23 with the rotation, or type 4 on its own within 20 ms of it) gives
-//! the frame its IMU's specific force
+//! 23 with the rotation, or type 4 on its own, as the firmware does
+//! whether the rotation changed or not) gives the frame its IMU's specific
+//! force: the newest acceleration at or before the frame's time, unless it
+//! is older than the rotation held by more than 20 ms (a tracker that
+//! stopped sending accelerations has none)
 //! ([`Frame::acc_sensor`]): the linear acceleration, which the
 //! firmware sends in the sensor's frame with gravity removed (SlimeVR-Server
 //! turns it into the world with the raw rotation), plus gravity, 9.81 m/s²
