@@ -988,3 +988,59 @@ fn a_reference_off_the_root_is_followed_both_ways_along_the_joints() {
     }
     assert_eq!(out.headings[THORAX].rating, Rating::Reference);
 }
+
+/// A recording cut and joined every 8 s (2 s of the walk left out each
+/// time): at each joint the orientations jump. The windows around the
+/// jumps are left out (a turn faster than 1500 deg/s between two samples),
+/// and the live estimates stay within 1.5 deg of the drift (0.22 uncut);
+/// taken in, they do not (17.6).
+#[test]
+fn orientations_that_jump_leave_their_windows_out() {
+    let session = walk(8, 2.0);
+    let calibration = calibrate(&session, &session.readings, Method::Robust);
+    let rig = rig(&calibration);
+    let drifted = session.drifted(&HeadingDrift {
+        seed: 8,
+        max_rate_deg_s: 0.4,
+        random_walk_deg_sqrt_s: 0.0,
+        max_offset_deg: 0.0,
+    });
+    let frames = frames_of(&session, &drifted.readings);
+    let acc = acc_of(&session);
+    // the source frame of each output frame: from the walk's start, 8 s
+    // kept, then 2 s left out
+    let start = session.phases.movement.start;
+    let source: Vec<usize> = (0..start)
+        .chain((start..session.n_frames()).filter(|k| (k - start) % 1000 < 800))
+        .collect();
+    let whole: Vec<usize> = (0..session.n_frames()).collect();
+    let worst = |options: HeadingOptions, source: &[usize]| -> f32 {
+        let mut c = HeadingCorrector::new(&calibration, &rig, options).expect("valid");
+        let mut out = vec![Quat::IDENTITY; N_SEGMENTS];
+        let mut worst: f32 = 0.0;
+        for (i, &k) in source.iter().enumerate() {
+            let t = i as f64 * 0.01;
+            c.correct(t, &frames[k].1, &acc[k], &mut out).expect("valid");
+            if t > 60.0 {
+                for (s, h) in c.headings().iter().enumerate() {
+                    let truth = drifted.delta_deg[k * N_SEGMENTS + s]
+                        - drifted.delta_deg[k * N_SEGMENTS + PELVIS];
+                    worst = worst.max((h.delta_deg - truth).abs());
+                }
+            }
+        }
+        worst
+    };
+    let uncut = worst(HeadingOptions::default(), &whole);
+    let gated = worst(HeadingOptions::default(), &source);
+    let taken_in = worst(
+        HeadingOptions {
+            max_angular_rate_deg_s: 1e9,
+            ..HeadingOptions::default()
+        },
+        &source,
+    );
+    eprintln!("cut and joined every 8 s, live from minute 1: worst {gated:.2} deg; windows kept {taken_in:.2}; uncut {uncut:.2}");
+    assert!(gated <= 1.5, "{gated:.2} deg");
+    assert!(taken_in > 3.0 * gated, "taken in: {taken_in:.2} deg");
+}

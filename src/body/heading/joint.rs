@@ -68,6 +68,9 @@ pub(super) struct WindowStats {
     n_v: M4,
     n_p: M4,
     n_j: M4,
+    /// Whether a sensor's orientation jumped in the window
+    /// (faster than [`HeadingOptions::max_angular_rate_deg_s`](super::HeadingOptions::max_angular_rate_deg_s)).
+    pub(super) jumped: bool,
 }
 
 /// What one window says of one joint's relative heading.

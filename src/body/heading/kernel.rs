@@ -11,7 +11,7 @@ use alloc::vec::Vec;
 use glam::{DMat3, DVec3, Quat, Vec3};
 
 use super::joint::U;
-use crate::math::{ceil_f64, exp_f64};
+use crate::math::{ceil_f64, exp_f64, sin_cos_f64};
 
 /// The kernel's two weight sets over `2h + 1` samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,11 +100,16 @@ pub(super) struct Smoother {
     force: Vec<DVec3>,
     /// The mean sample interval so far, seconds (0 before two samples).
     dt_s: f64,
+    /// The fastest turn between two samples that is motion, rad/s.
+    max_rate_rad_s: f64,
+    /// Per sensor: how many more samples the rings hold a jump of its
+    /// orientation (a turn faster than `max_rate_rad_s`).
+    jump_left: Vec<usize>,
 }
 
 impl Smoother {
     /// Rings for `n_sensors` sensors; allocates, [`Smoother::push`] does not.
-    pub(super) fn new(kernel: Kernel, n_sensors: usize) -> Self {
+    pub(super) fn new(kernel: Kernel, n_sensors: usize, max_rate_rad_s: f64) -> Self {
         let len = kernel.len();
         Self {
             kernel,
@@ -115,6 +120,8 @@ impl Smoother {
             rot: vec![DMat3::IDENTITY; len * n_sensors],
             force: vec![DVec3::ZERO; len * n_sensors],
             dt_s: 0.0,
+            max_rate_rad_s,
+            jump_left: vec![0; n_sensors],
         }
     }
 
@@ -129,11 +136,13 @@ impl Smoother {
     /// evenly spaced samples only.
     pub(super) fn push(&mut self, t_s: f64, frame: &[Quat], acc: &[Vec3]) {
         let len = self.kernel.len();
+        let mut step = 0.0;
         if self.count > 0 {
             let last = self.times[(self.head + len - 1) % len];
-            let step = t_s - last;
+            step = t_s - last;
             if !(step > 0.0) || (self.dt_s > 0.0 && step > 5.0 * self.dt_s) {
                 self.count = 0;
+                step = 0.0;
             } else if self.dt_s > 0.0 {
                 self.dt_s += (step - self.dt_s) * 0.02;
             } else {
@@ -141,14 +150,34 @@ impl Smoother {
             }
         }
         let slot = self.head;
+        let previous = (slot + len - 1) % len;
         self.times[slot] = t_s;
         for (i, (q, f)) in frame.iter().zip(acc).enumerate() {
             let m = DMat3::from_quat(q.normalize().as_dquat());
+            self.jump_left[i] = if step > 0.0 {
+                // the turn from the previous sample: cos = (tr(P^T M) - 1) / 2
+                let p = &self.rot[i * len + previous];
+                let trace = p.x_axis.dot(m.x_axis) + p.y_axis.dot(m.y_axis) + p.z_axis.dot(m.z_axis);
+                let cos_max = sin_cos_f64((self.max_rate_rad_s * step).min(core::f64::consts::PI)).1;
+                if 0.5 * (trace - 1.0) < cos_max {
+                    len
+                } else {
+                    self.jump_left[i].saturating_sub(1)
+                }
+            } else {
+                0
+            };
             self.rot[i * len + slot] = m;
             self.force[i * len + slot] = m * f.as_dvec3();
         }
         self.head = (slot + 1) % len;
         self.count = (self.count + 1).min(len);
+    }
+
+    /// Whether sensor `i`'s orientation jumped (turned faster than any
+    /// motion) within the samples the middle one's `U` is made of.
+    pub(super) fn jumped(&self, i: usize) -> bool {
+        self.jump_left.get(i).is_some_and(|n| *n > 0)
     }
 
     /// The middle sample's time and every sensor's `U` there, once the

@@ -161,13 +161,7 @@ impl HeadingCorrector {
         out: &mut [Quat],
     ) -> Result<(), HeadingError> {
         self.plan.check_frame(0, t_s, frame, acc)?;
-        if out.len() != self.plan.n_sensors {
-            return Err(HeadingError::WrongLength {
-                what: HeadingInput::Output,
-                expected: self.plan.n_sensors,
-                got: out.len(),
-            });
-        }
+        self.check_output(out)?;
         self.first_s.get_or_insert(t_s);
         if self.windows.push(
             &self.plan,
@@ -179,6 +173,70 @@ impl HeadingCorrector {
         ) {
             self.close_window();
         }
+        self.write(t_s, frame, out);
+        Ok(())
+    }
+
+    /// A frame without accelerations (a sensor that did not send one):
+    /// written to `out` with the heading errors estimated so far taken out,
+    /// (H.4), carried to `t_s` at their drift rates; nothing is learnt
+    /// from it. The next frame with accelerations restarts the smoothing
+    /// if this one left a gap in them.
+    ///
+    /// # Errors
+    ///
+    /// [`HeadingError::WrongLength`] unless `frame` and `out` have one
+    /// entry per sensor; [`HeadingError::BadSample`] for a reading that is
+    /// not a unit quaternion; [`HeadingError::NotFinite`] for a time that
+    /// is not finite. On error nothing changes.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Quat, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::heading::{HeadingCorrector, HeadingOptions, Rating};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig { movement_s: 1.0, ..SessionConfig::default() });
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let mut corrector = HeadingCorrector::new(&calibration, &rig, HeadingOptions::default())?;
+    /// let mut out = vec![Quat::IDENTITY; session.n_sensors];
+    /// // nothing estimated yet: the frame passes unchanged
+    /// corrector.correct_held(0.0, session.frame(0), &mut out)?;
+    /// assert_eq!(out, session.frame(0));
+    /// assert_eq!(corrector.headings()[7].rating, Rating::Unknown);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn correct_held(
+        &mut self,
+        t_s: f64,
+        frame: &[Quat],
+        out: &mut [Quat],
+    ) -> Result<(), HeadingError> {
+        self.plan.check_readings(0, t_s, frame)?;
+        self.check_output(out)?;
+        self.first_s.get_or_insert(t_s);
+        self.write(t_s, frame, out);
+        Ok(())
+    }
+
+    fn check_output(&self, out: &[Quat]) -> Result<(), HeadingError> {
+        if out.len() == self.plan.n_sensors {
+            Ok(())
+        } else {
+            Err(HeadingError::WrongLength {
+                what: HeadingInput::Output,
+                expected: self.plan.n_sensors,
+                got: out.len(),
+            })
+        }
+    }
+
+    /// `frame` with the estimates at `t_s` taken out, into `out`; every
+    /// sensor's estimate and rating brought to `t_s`.
+    fn write(&mut self, t_s: f64, frame: &[Quat], out: &mut [Quat]) {
         let (tracks, noise) = (&self.tracks, &self.noise);
         self.plan.chain(
             |j| {
@@ -219,7 +277,6 @@ impl HeadingCorrector {
                 };
             }
         }
-        Ok(())
     }
 
     /// Every sensor's estimate after the last frame, in sensor order.

@@ -138,6 +138,13 @@ pub struct HeadingOptions {
     /// Live: how many past windows the joint centres are fitted to
     /// (default 60).
     pub centre_windows: usize,
+    /// The fastest turn of a sensor between two samples that counts as
+    /// motion (default 1500 deg/s: a shank swings at up to 500 in walking,
+    /// 1000 in running; raise it for throwing, whose upper arm turns
+    /// faster still, up to the gyroscope's range, commonly 2000): where an
+    /// orientation turns faster (a reset, a glitch, a recording cut and
+    /// joined), its joints' windows say nothing and are left out.
+    pub max_angular_rate_deg_s: f64,
 }
 
 impl Default for HeadingOptions {
@@ -151,6 +158,7 @@ impl Default for HeadingOptions {
             min_window_sigma_deg: 0.2,
             calibrated_at: CalibratedAt::Start,
             centre_windows: 60,
+            max_angular_rate_deg_s: 1500.0,
         }
     }
 }
@@ -179,6 +187,9 @@ impl HeadingOptions {
             if !(x.is_finite() && x >= 0.0) {
                 return bad(name, "finite and not negative");
             }
+        }
+        if !positive(self.max_angular_rate_deg_s) {
+            return bad("max_angular_rate_deg_s", "positive and finite");
         }
         if self.centre_windows < 2 {
             return bad("centre_windows", "at least 2");
@@ -407,26 +418,14 @@ impl Plan {
         .normalize()
     }
 
-    fn check_frame(
-        &self,
-        k: usize,
-        t_s: f64,
-        frame: &[Quat],
-        acc: &[Vec3],
-    ) -> Result<(), HeadingError> {
-        let n = self.n_sensors;
-        if frame.len() != n {
+    /// Frame `k`'s time and readings: finite, one unit quaternion per
+    /// sensor.
+    fn check_readings(&self, k: usize, t_s: f64, frame: &[Quat]) -> Result<(), HeadingError> {
+        if frame.len() != self.n_sensors {
             return Err(HeadingError::WrongLength {
                 what: HeadingInput::Frame,
-                expected: n,
+                expected: self.n_sensors,
                 got: frame.len(),
-            });
-        }
-        if acc.len() != n {
-            return Err(HeadingError::WrongLength {
-                what: HeadingInput::Accelerations,
-                expected: n,
-                got: acc.len(),
             });
         }
         if !t_s.is_finite() {
@@ -441,6 +440,25 @@ impl Plan {
                 sensor,
                 fault,
             })?;
+        }
+        Ok(())
+    }
+
+    fn check_frame(
+        &self,
+        k: usize,
+        t_s: f64,
+        frame: &[Quat],
+        acc: &[Vec3],
+    ) -> Result<(), HeadingError> {
+        self.check_readings(k, t_s, frame)?;
+        let n = self.n_sensors;
+        if acc.len() != n {
+            return Err(HeadingError::WrongLength {
+                what: HeadingInput::Accelerations,
+                expected: n,
+                got: acc.len(),
+            });
         }
         if !acc.iter().all(|a| a.is_finite()) {
             return Err(HeadingError::NotFinite {
@@ -457,6 +475,7 @@ impl Plan {
 struct Windows {
     smoother: Smoother,
     u: Vec<U>,
+
     open: Vec<WindowStats>,
     start_s: Option<f64>,
 }
@@ -464,7 +483,11 @@ struct Windows {
 impl Windows {
     fn new(plan: &Plan, options: &HeadingOptions) -> Self {
         Self {
-            smoother: Smoother::new(Kernel::new(options.smoothing_samples), plan.n_sensors),
+            smoother: Smoother::new(
+                Kernel::new(options.smoothing_samples),
+                plan.n_sensors,
+                options.max_angular_rate_deg_s.to_radians(),
+            ),
             u: vec![[DVec3::ZERO; 4]; plan.n_sensors],
             open: vec![WindowStats::default(); plan.joints.len()],
             start_s: None,
@@ -505,6 +528,7 @@ impl Windows {
         let up = plan.up.as_dvec3();
         for (w, spec) in self.open.iter_mut().zip(&plan.joints) {
             w.add(tc, &self.u[spec.parent], &self.u[spec.child], up);
+            w.jumped |= self.smoother.jumped(spec.parent) || self.smoother.jumped(spec.child);
         }
         was_closed
     }
@@ -517,12 +541,16 @@ impl Windows {
 }
 
 /// One window's estimate for a joint at its centres, whatever its
-/// excitation; `None` for an empty window.
+/// excitation; `None` for an empty window or one in which a sensor's
+/// orientation jumped.
 fn raw_estimate(
     w: &WindowStats,
     centres: (DVec3, DVec3),
     correlated: f64,
 ) -> Option<WindowEstimate> {
+    if w.jumped {
+        return None;
+    }
     w.estimate(&homogeneous(centres.0), &homogeneous(centres.1), correlated)
 }
 
@@ -559,6 +587,8 @@ fn refit_centres<'a>(
     options: &HeadingOptions,
     rounds: usize,
 ) -> (DVec3, DVec3) {
+    // a window in which an orientation jumped fits no centre
+    let windows = windows.filter(|w| !w.jumped);
     let residual = |c: (DVec3, DVec3)| -> f64 {
         let (x_p, x_c) = (homogeneous(c.0), homogeneous(c.1));
         windows.clone().map(|w| w.residual(&x_p, &x_c)).sum()
