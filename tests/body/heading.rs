@@ -1044,3 +1044,44 @@ fn orientations_that_jump_leave_their_windows_out() {
     assert!(gated <= 1.5, "{gated:.2} deg");
     assert!(taken_in > 3.0 * gated, "taken in: {taken_in:.2} deg");
 }
+
+/// A frame without accelerations is corrected by the estimates so far:
+/// as the frame with them would be, and it changes no estimate.
+#[test]
+fn a_frame_without_accelerations_is_corrected_by_the_estimates_so_far() {
+    let (calibration, rig, frames, acc, _) = short_walk(9);
+    let mut c =
+        HeadingCorrector::new(&calibration, &rig, HeadingOptions::default()).expect("valid");
+    let mut out = vec![Quat::IDENTITY; N_SEGMENTS];
+    let n = frames.len();
+    for k in 0..n - 1 {
+        c.correct(frames[k].0, &frames[k].1, &acc[k], &mut out)
+            .expect("valid");
+    }
+    let (t, last) = &frames[n - 1];
+    let mut held = c.clone();
+    let mut out_held = vec![Quat::IDENTITY; N_SEGMENTS];
+    held.correct_held(*t, last, &mut out_held).expect("valid");
+    c.correct(*t, last, &acc[n - 1], &mut out).expect("valid");
+    // the angle between two rotations, well conditioned near zero
+    let angle = |a: Quat, b: Quat| {
+        2.0 * (a.inverse() * b).xyz().length().min(1.0).asin().to_degrees()
+    };
+    for (s, (a, b)) in out.iter().zip(&out_held).enumerate() {
+        assert!(
+            angle(*a, *b) < 0.01,
+            "sensor {s}: {a} against {b}"
+        );
+        // corrected: not the reading itself where the drift is known
+        if s != PELVIS {
+            assert!(angle(*b, last[s]) > 1.0, "sensor {s}");
+        }
+    }
+    assert!(
+        matches!(
+            held.correct_held(*t, &last[..3], &mut out_held),
+            Err(HeadingError::WrongLength { .. })
+        ),
+        "a short frame is refused"
+    );
+}
