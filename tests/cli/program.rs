@@ -1145,3 +1145,112 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
     }
     eprintln!("recorded {rate:.1} frames/s for {span:.1} s; worst mounting {worst:.2} degrees");
 }
+
+/// Issue 19's live path: `mimu live --simulate 10 --protocol slimevr
+/// --heading joints`, ten simulated 6-axis trackers whose headings drift
+/// from +0.4 to -0.4 deg/s, calibrated from the page's buttons; a minute
+/// later every board's `heading_deg` on the page follows its true drift
+/// relative to the pelvis, rated `tracking`, and the terminal status says
+/// how many are. `--heading joints` with the crate's own boards is a usage
+/// error: they send no accelerations.
+#[test]
+fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page() {
+    let _alone = one_at_a_time();
+    use std::io::BufRead;
+    let o = mimu_within(&["live", "--simulate", "10", "--heading", "joints"], 20);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("send none"), "{}", text(&o));
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args([
+            "live",
+            "--simulate",
+            "10",
+            "--protocol",
+            "slimevr",
+            "--heading",
+            "joints",
+            "--web",
+            "127.0.0.1:0",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("runs");
+    let stdout = child.stdout.take().expect("piped");
+    let mut lines = std::io::BufReader::new(stdout).lines();
+    let addr = loop {
+        let line = lines.next().expect("a line").expect("text");
+        if let Some(rest) = line.strip_prefix("web page: http://") {
+            break rest.trim_end_matches('/').to_string();
+        }
+    };
+    let said = std::sync::Arc::new(Mutex::new(String::new()));
+    let log = std::sync::Arc::clone(&said);
+    std::thread::spawn(move || {
+        for l in lines.map_while(Result::ok) {
+            if let Ok(mut s) = log.lock() {
+                s.push_str(&l);
+                s.push('\n');
+            }
+        }
+    });
+    let state = || -> serde_json::Value {
+        let (_, reply) = http(&addr, "GET", "/state");
+        let body = reply.split("\r\n\r\n").nth(1).unwrap_or("{}");
+        serde_json::from_str(body).unwrap_or(serde_json::Value::Null)
+    };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let mut pressed = (false, false);
+    let calibrated_at = loop {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "not calibrated: {}",
+            state()
+        );
+        let s = state();
+        match (s["stage"].as_str(), s["next"].as_str()) {
+            (Some("calibrated"), _) => break s["t_s"].as_f64().expect("a time"),
+            (_, Some("npose")) if !pressed.0 => {
+                pressed.0 = http(&addr, "POST", "/action/npose").0 == 200;
+            }
+            (_, Some("tpose")) if !pressed.1 => {
+                pressed.1 = http(&addr, "POST", "/action/tpose").0 == 200;
+            }
+            _ => {}
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    };
+    std::thread::sleep(std::time::Duration::from_secs(60));
+    let s = state();
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().expect("ends").code(), Some(0));
+    let t = s["t_s"].as_f64().expect("a time");
+    assert!(t > calibrated_at + 50.0, "{t} after {calibrated_at}");
+    assert_eq!(s["heading"], "joints");
+    let boards = s["boards"].as_array().expect("boards");
+    let rate = |i: usize| 0.4 - 0.8 * i as f64 / (boards.len() - 1) as f64;
+    let mut worst: f64 = 0.0;
+    for (i, b) in boards.iter().enumerate() {
+        let delta = b["heading_deg"].as_f64().expect("an estimate");
+        let truth = (rate(i) - rate(0)) * t;
+        let rating = b["heading_rating"].as_str().expect("a rating");
+        assert_eq!(rating, if i == 0 { "reference" } else { "tracking" }, "{b}");
+        worst = worst.max((delta - truth).abs());
+        assert!(
+            (delta - truth).abs() <= 3.0,
+            "{}: {delta:.1} deg against a drift of {truth:.1}",
+            b["name"]
+        );
+    }
+    eprintln!(
+        "mimu live --heading joints, {:.0} s after the calibration: worst {worst:.2} deg",
+        t - calibrated_at
+    );
+    let status = s["heading_status"].as_str().expect("a status");
+    assert!(status.starts_with("heading 9/9 tracking"), "{status}");
+    let said = said.lock().expect("the output").clone();
+    assert!(said.contains("--heading joints is on"), "{said}");
+}

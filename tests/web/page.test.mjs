@@ -9,6 +9,7 @@
 //
 //   node tests/web/page.test.mjs target/release/mimu [screenshot.png]
 //   MIMU_PROTOCOL=slimevr node tests/web/page.test.mjs ...   (ten simulated SlimeVR trackers)
+//   MIMU_PROTOCOL=slimevr MIMU_HEADING=joints node ...          (6-axis, drifting, corrected through the joints)
 
 import { spawn, execFileSync } from "node:child_process";
 import { mkdtempSync, existsSync, statSync } from "node:fs";
@@ -34,6 +35,7 @@ function check(ok, message) {
 
 // the program, and the page's address from its first lines
 const protocol = process.env.MIMU_PROTOCOL ? ["--protocol", process.env.MIMU_PROTOCOL] : [];
+if (process.env.MIMU_HEADING) protocol.push("--heading", process.env.MIMU_HEADING);
 const live = spawn(mimu, ["live", ...protocol, "--simulate", "10", "--web", "127.0.0.1:0", "--record", recordPath], {
   stdio: ["ignore", "pipe", "pipe"],
 });
@@ -146,6 +148,21 @@ try {
   for (let i = 0; i < a.length; i++) moved = Math.max(moved, Math.hypot(a[i][0] - b[i][0], a[i][1] - b[i][1], a[i][2] - b[i][2]));
   check(a.length === 10 && moved > 0.005, `the skeleton's joints move (${(moved * 1000).toFixed(1)} mm in 0.8 s)`);
   check(/knee flexion/.test(await page.textContent("#angles")), "the joint angles are shown");
+  if (process.env.MIMU_HEADING === "joints") {
+    // the report says the trackers' headings are their own, and what is on
+    check(/heading not shared/.test(done.report) && /--heading joints is on/.test(done.report),
+      "the report says the 6-axis trackers' headings are their own and that --heading joints is on");
+    // the boards' heading column: the reference, then estimates once the joints move
+    const cells = () => page.evaluate(() => [...document.getElementById("boards").rows].map((r) => r.cells[4].textContent));
+    const end = Date.now() + 20000;
+    let shown = await cells();
+    while (Date.now() < end && shown.filter((t) => /tracking/.test(t)).length < 9) {
+      await page.waitForTimeout(200);
+      shown = await cells();
+    }
+    check(shown[0] === "reference" && shown.slice(1).every((t) => /^-?\d+\.\d\u00b0 \u00b1\d+\.\d tracking$/.test(t)),
+      `each board's heading through the joints is on the page (${shown[0]}; ${shown[9]})`);
+  }
 
   // the drawing area is not blank: its pixels, read in the page
   await page.waitForTimeout(300);

@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use mimu_calib::formats::recording::{PhaseMark, Recorder};
+use mimu_calib::heading::{CalibratedAt, HeadingCorrector, HeadingOptions, Rating};
 use mimu_calib::joints::TenLinkAngles;
 use mimu_calib::live::host::{Host, Protocol, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
@@ -17,9 +18,10 @@ use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOpt
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{Session, SessionConfig};
 use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
-use mimu_calib::{Calibration, Phase, Pose, Role, Vec3};
+use mimu_calib::{Calibration, Phase, Pose, Quat, Role, Vec3};
 
 use crate::Failure;
+use crate::calibrated::Heading;
 use crate::web::{Action, Web};
 
 /// What `mimu live` takes.
@@ -75,6 +77,14 @@ pub struct LiveArgs {
     /// segment, and exit.
     #[arg(long, value_name = "SECONDS")]
     pub discover: Option<f64>,
+    /// The sensors' headings: as-is, or through the joints (6-axis
+    /// trackers, each with a heading of its own that drifts: estimated
+    /// from the joint centres' accelerations and taken out, live). Needs
+    /// the IMUs' accelerations: SlimeVR trackers only (the crate's own
+    /// boards send none). With --simulate, the simulated trackers run
+    /// 6-axis, each heading drifting by up to 0.4 deg/s.
+    #[arg(long, value_enum, default_value = "as-is")]
+    pub heading: Heading,
 }
 
 /// What the boards speak.
@@ -281,6 +291,7 @@ fn heading_note<R: Protocol>(
     host: &Host<R>,
     names: &[String],
     protocol: WireProtocol,
+    heading: Heading,
 ) -> Option<String> {
     let said: Vec<Option<bool>> = (0..names.len()).map(|i| host.heading_shared(i)).collect();
     let pick = |want: Option<bool>| -> Vec<&str> {
@@ -298,8 +309,16 @@ fn heading_note<R: Protocol>(
             "\nheading not shared: {} report 6-axis orientations, each in a heading of its own: \
              their segments' headings are right at the N-pose and drift after it (SlimeVR \
              assumes 0.15-0.40 deg/s, 9-24 deg a minute), and so do the joint angles about the \
-             vertical; put the trackers in 9-axis mode (see the README's SlimeVR section)\n",
-            six.join(", ")
+             vertical; {}\n",
+            six.join(", "),
+            if heading == Heading::Joints {
+                "--heading joints is on: each one's heading error is estimated through the \
+                 joints and taken out once the person moves (the status shows each)"
+            } else {
+                "run with --heading joints to take that out through the joints (the \
+                 trackers' accelerations needed), or put the trackers in 9-axis mode (see the \
+                 README's SlimeVR section)"
+            }
         ));
     }
     if protocol == WireProtocol::Slimevr && !unknown.is_empty() {
@@ -318,7 +337,7 @@ pub fn simulated_person() -> SimPerson {
     SimPerson::reactive(Session::generate(&SessionConfig {
         seed: 42,
         noise_deg: 0.3,
-        movement_s: 8.0,
+        movement_s: 60.0,
         right_arm_swing_deg: 4.0,
         left_arm_swing_deg: 3.0,
         ..SessionConfig::default()
@@ -389,9 +408,18 @@ struct Live {
     protocol: WireProtocol,
     /// The newest complete frame, and whether it is newer than the body
     /// shown.
-    latest: Vec<mimu_calib::Quat>,
+    latest: Vec<Quat>,
     fresh: bool,
     version: u64,
+    /// What becomes of the headings, and the corrector once calibrated
+    /// (through the joints).
+    heading: Heading,
+    corrector: Option<HeadingCorrector>,
+    /// The newest frame's specific forces, for the corrector.
+    acc: Vec<Vec3>,
+    /// Per sensor: whether its last value in a frame came without an
+    /// acceleration.
+    no_acc: Vec<bool>,
 }
 
 fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, Failure> {
@@ -450,6 +478,10 @@ impl Live {
             latest: Vec::new(),
             fresh: false,
             version: 0,
+            heading: args.heading,
+            corrector: None,
+            acc: Vec::new(),
+            no_acc: Vec::new(),
         })
     }
 
@@ -483,7 +515,7 @@ impl Live {
                         .frame(t_s, &frame.glob_from_sensor, frame.is_complete());
                 } else if frame.is_complete() {
                     // the body is solved only when it is shown (below)
-                    self.latest.clone_from(&frame.glob_from_sensor);
+                    self.take_frame(t_s, &frame)?;
                     self.fresh = true;
                 }
             }
@@ -511,6 +543,59 @@ impl Live {
         }
         println!();
         Ok(())
+    }
+
+    /// The newest complete frame, its headings corrected through the
+    /// joints if asked: learnt from where every IMU sent its acceleration,
+    /// else corrected by the estimates so far.
+    fn take_frame(
+        &mut self,
+        t_s: f64,
+        frame: &mimu_calib::live::receiver::Frame,
+    ) -> Result<(), Failure> {
+        let Some(c) = self.corrector.as_mut() else {
+            self.latest.clone_from(&frame.glob_from_sensor);
+            return Ok(());
+        };
+        let n = frame.glob_from_sensor.len();
+        self.latest.resize(n, Quat::IDENTITY);
+        self.acc.resize(n, Vec3::ZERO);
+        self.no_acc.resize(n, false);
+        for (i, a) in frame.acc_sensor.iter().enumerate().take(n) {
+            self.no_acc[i] = a.is_none();
+            self.acc[i] = a.unwrap_or(Vec3::ZERO);
+        }
+        if frame.acc_sensor.len() == n && !self.no_acc.iter().any(|x| *x) {
+            c.correct(t_s, &frame.glob_from_sensor, &self.acc, &mut self.latest)
+        } else {
+            c.correct_held(t_s, &frame.glob_from_sensor, &mut self.latest)
+        }
+        .map_err(Failure::from)
+    }
+
+    /// The headings through the joints in a line: how many sensors are
+    /// tracked, the largest correction, and those without accelerations.
+    fn heading_status(&self) -> Option<String> {
+        let c = self.corrector.as_ref()?;
+        let h = c.headings();
+        let corrected = h
+            .iter()
+            .filter(|x| !matches!(x.rating, Rating::Reference | Rating::NoJoint))
+            .count();
+        let tracking = h.iter().filter(|x| x.rating == Rating::Tracking).count();
+        let worst = h.iter().map(|x| x.delta_deg.abs()).fold(0.0f32, f32::max);
+        let missing: Vec<&str> = self
+            .names
+            .iter()
+            .zip(&self.no_acc)
+            .filter(|(_, m)| **m)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        let mut line = format!("heading {tracking}/{corrected} tracking, up to {worst:.1} deg");
+        if !missing.is_empty() {
+            line.push_str(&format!(", no accelerations from {}", missing.join(", ")));
+        }
+        Some(line)
     }
 
     /// The body and its angles from the newest complete frame, once.
@@ -601,7 +686,8 @@ impl Live {
                 }
                 SessionEvent::Calibrated(cal) => {
                     let mut report = cal.report().to_string();
-                    if let Some(note) = heading_note(host, &self.names, self.protocol) {
+                    if let Some(note) = heading_note(host, &self.names, self.protocol, self.heading)
+                    {
                         report.push_str(&note);
                     }
                     println!("\n{report}");
@@ -615,6 +701,19 @@ impl Live {
                         .map(|n| (n.as_str(), n.as_str()))
                         .collect();
                     let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
+                    // the calibration's readings were just before the
+                    // first frame the corrector takes
+                    self.corrector = match self.heading {
+                        Heading::AsIs => None,
+                        Heading::Joints => Some(HeadingCorrector::new(
+                            &cal,
+                            &rig,
+                            HeadingOptions {
+                                calibrated_at: CalibratedAt::Start,
+                                ..HeadingOptions::default()
+                            },
+                        )?),
+                    };
                     let (pose, body) = (cal.new_pose(), rig.new_skeleton_pose());
                     self.calibrated = Some((*cal, rig, pose, body));
                     self.say("calibrated: move freely".to_string());
@@ -660,6 +759,7 @@ impl Live {
                     self.session = new_session(self.up_glob, true, &self.names)
                         .map_err(|e| format!("{e:?}"))?;
                     self.calibrated = None;
+                    self.corrector = None;
                     self.angles = None;
                     self.report = None;
                     self.session.boards(secs(host), &self.states);
@@ -753,12 +853,16 @@ impl Live {
             a.r_elbow.flexion_deg,
             a.l_elbow.flexion_deg,
         );
+        if let Some(line) = self.heading_status() {
+            print!("| {line}   ");
+        }
         let _ = std::io::stdout().flush();
     }
 
     /// The page's state, as JSON.
     fn publish<R: Protocol>(&mut self, host: &Host<R>) {
         let Some(web) = &self.web else { return };
+        let heading = self.corrector.as_ref().map(HeadingCorrector::headings);
         let boards: Vec<serde_json::Value> = (0..self.names.len())
             .map(|i| {
                 let s = host.status(i);
@@ -768,6 +872,12 @@ impl Live {
                     "rate_hz": s.as_ref().map_or(0.0, |s| s.rate_hz),
                     "lost": s.as_ref().map_or(0, |s| s.counters.lost),
                     "received": s.as_ref().map_or(0, |s| s.counters.received),
+                    "heading_deg": heading.and_then(|h| h.get(i)).map(|h| h.delta_deg),
+                    "heading_rating": heading.and_then(|h| h.get(i)).map(|h| h.rating.name()),
+                    "heading_uncertainty_deg": heading
+                        .and_then(|h| h.get(i))
+                        .map(|h| h.uncertainty_deg)
+                        .filter(|u| u.is_finite()),
                 })
             })
             .collect();
@@ -834,6 +944,11 @@ impl Live {
             "skeleton": skeleton,
             "angles": angles,
             "recording": recording,
+            "heading": match self.heading {
+                Heading::AsIs => "as-is",
+                Heading::Joints => "joints",
+            },
+            "heading_status": self.heading_status(),
         })
         .to_string();
         if let Ok(mut shared) = web.shared.lock() {

@@ -104,7 +104,8 @@ input_failure!(
     mimu_calib::skeleton::SkeletonError,
     mimu_calib::world::WorldError,
     mimu_calib::formats::FileError,
-    mimu_calib::live::LiveError
+    mimu_calib::live::LiveError,
+    mimu_calib::heading::HeadingError
 );
 
 impl From<std::io::Error> for Failure {

@@ -12,6 +12,7 @@ use mimu_calib::live::sim::{TrackerSim, spawn_simulated_tracker};
 use mimu_calib::live::slimevr::{ImuId, Mac, SlimeOptions, imu_type_name, read_trackers};
 
 use crate::Failure;
+use crate::calibrated::Heading;
 use crate::live::{LiveArgs, WireProtocol, run_live, serve_web, simulated_person};
 
 /// The flags that belong to one protocol only, refused with the other.
@@ -25,6 +26,12 @@ pub fn check_usage(args: &LiveArgs, slimevr: bool) -> Result<(), Failure> {
         }
         if args.discover.is_some() {
             return usage("--discover is for --protocol slimevr");
+        }
+        if args.heading == Heading::Joints {
+            return usage(
+                "--heading joints needs the IMUs' accelerations: SlimeVR trackers send them \
+                 (--protocol slimevr); the crate's own boards (wire format 2) send none",
+            );
         }
         return Ok(());
     }
@@ -141,15 +148,25 @@ pub fn exec(
     let mut trackers = Vec::new();
     let mut person = None;
     if args.simulate.is_some() {
-        let p = Arc::new(simulated_person());
+        // through the joints: 6-axis trackers, each heading its own and
+        // drifting (from -0.4 to 0.4 deg/s), as SlimeVR's default runs
+        let joints = args.heading == Heading::Joints;
+        let drift: Vec<(f32, f32)> = if joints {
+            (0..names.len())
+                .map(|i| (0.4 - 0.8 * i as f32 / (names.len() - 1).max(1) as f32, 0.0))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let p = Arc::new(simulated_person().drifting(&drift));
         for i in 0..names.len() {
             let sim = TrackerSim {
                 mac: sim_mac(i),
                 imus: vec![(0, i)],
                 reboot_after_s: None,
                 zup: true,
-                magnetometer: true,
-                accelerations: false,
+                magnetometer: !joints,
+                accelerations: true,
             };
             trackers.push(
                 spawn_simulated_tracker(
@@ -165,8 +182,13 @@ pub fn exec(
         }
         person = Some(p);
         println!(
-            "{} simulated SlimeVR trackers started (bundles at 100 Hz, z-up)",
-            names.len()
+            "{} simulated SlimeVR trackers started (bundles at 100 Hz, z-up{})",
+            names.len(),
+            if joints {
+                ", 6-axis, headings drifting by up to 0.4 deg/s"
+            } else {
+                ", 9-axis"
+            }
         );
     }
     // SlimeVR trackers report in their IMUs' z-up world (the simulated ones too)
