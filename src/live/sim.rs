@@ -241,12 +241,7 @@ impl SimPerson {
     pub fn drifting(mut self, drift: &[(f32, f32)]) -> Self {
         self.drift = drift
             .iter()
-            .map(|&(rate, offset)| {
-                (
-                    f64::from(rate).to_radians(),
-                    f64::from(offset).to_radians(),
-                )
-            })
+            .map(|&(rate, offset)| (f64::from(rate).to_radians(), f64::from(offset).to_radians()))
             .collect();
         self
     }

@@ -1020,7 +1020,8 @@ fn orientations_that_jump_leave_their_windows_out() {
         let mut worst: f32 = 0.0;
         for (i, &k) in source.iter().enumerate() {
             let t = i as f64 * 0.01;
-            c.correct(t, &frames[k].1, &acc[k], &mut out).expect("valid");
+            c.correct(t, &frames[k].1, &acc[k], &mut out)
+                .expect("valid");
             if t > 60.0 {
                 for (s, h) in c.headings().iter().enumerate() {
                     let truth = drifted.delta_deg[k * N_SEGMENTS + s]
@@ -1040,7 +1041,9 @@ fn orientations_that_jump_leave_their_windows_out() {
         },
         &source,
     );
-    eprintln!("cut and joined every 8 s, live from minute 1: worst {gated:.2} deg; windows kept {taken_in:.2}; uncut {uncut:.2}");
+    eprintln!(
+        "cut and joined every 8 s, live from minute 1: worst {gated:.2} deg; windows kept {taken_in:.2}; uncut {uncut:.2}"
+    );
     assert!(gated <= 1.5, "{gated:.2} deg");
     assert!(taken_in > 3.0 * gated, "taken in: {taken_in:.2} deg");
 }
@@ -1065,13 +1068,15 @@ fn a_frame_without_accelerations_is_corrected_by_the_estimates_so_far() {
     c.correct(*t, last, &acc[n - 1], &mut out).expect("valid");
     // the angle between two rotations, well conditioned near zero
     let angle = |a: Quat, b: Quat| {
-        2.0 * (a.inverse() * b).xyz().length().min(1.0).asin().to_degrees()
+        2.0 * (a.inverse() * b)
+            .xyz()
+            .length()
+            .min(1.0)
+            .asin()
+            .to_degrees()
     };
     for (s, (a, b)) in out.iter().zip(&out_held).enumerate() {
-        assert!(
-            angle(*a, *b) < 0.01,
-            "sensor {s}: {a} against {b}"
-        );
+        assert!(angle(*a, *b) < 0.01, "sensor {s}: {a} against {b}");
         // corrected: not the reading itself where the drift is known
         if s != PELVIS {
             assert!(angle(*b, last[s]) > 1.0, "sensor {s}");

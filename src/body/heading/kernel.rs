@@ -157,8 +157,10 @@ impl Smoother {
             self.jump_left[i] = if step > 0.0 {
                 // the turn from the previous sample: cos = (tr(P^T M) - 1) / 2
                 let p = &self.rot[i * len + previous];
-                let trace = p.x_axis.dot(m.x_axis) + p.y_axis.dot(m.y_axis) + p.z_axis.dot(m.z_axis);
-                let cos_max = sin_cos_f64((self.max_rate_rad_s * step).min(core::f64::consts::PI)).1;
+                let trace =
+                    p.x_axis.dot(m.x_axis) + p.y_axis.dot(m.y_axis) + p.z_axis.dot(m.z_axis);
+                let cos_max =
+                    sin_cos_f64((self.max_rate_rad_s * step).min(core::f64::consts::PI)).1;
                 if 0.5 * (trace - 1.0) < cos_max {
                     len
                 } else {
