@@ -14,5 +14,6 @@ mod net;
 mod receiver;
 mod session;
 mod slimevr;
+mod slimevr_heading;
 mod slimevr_loopback;
 mod wire;
