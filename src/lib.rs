@@ -249,7 +249,7 @@ pub use calib::phase::{Phase, Side};
 pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 pub use calib::{
     CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
-    MetaValue, Metadata, Method, Role, SensorId,
+    MetaValue, Metadata, Method, Role, SensorId, StillWindow, find_still_window,
 };
 pub use error::Error;
 pub use glam;

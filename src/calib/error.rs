@@ -71,6 +71,39 @@ pub enum CalibError {
         /// The number of elements received.
         got: usize,
     },
+    /// No window of the recording stood still long enough for an N-pose
+    /// found by itself ([`find_still_window`](crate::find_still_window)):
+    /// the window closest to still, and the sensor that moved most in it.
+    NoStillWindow {
+        /// The sensor that moved most in the stillest window.
+        name: String,
+        /// How far it moved from its mean there, degrees.
+        moved_deg: f32,
+        /// The stillest window's first and last frame times, seconds.
+        start_s: f64,
+        /// See `start_s`.
+        end_s: f64,
+        /// The band every sample had to stay in, degrees
+        /// ([`CalibrationOptions::npose_band_deg`](crate::CalibrationOptions::npose_band_deg)).
+        band_deg: f32,
+        /// The shortest still window, seconds
+        /// ([`CalibrationOptions::npose_min_s`](crate::CalibrationOptions::npose_min_s)).
+        min_s: f32,
+    },
+    /// An option out of its range.
+    BadOption {
+        /// The option's name.
+        name: String,
+        /// What it must be.
+        must: String,
+    },
+    /// A recording too short to hold a still window of the length asked.
+    TooShortForStill {
+        /// The recording's length, seconds.
+        duration_s: f64,
+        /// The shortest still window, seconds.
+        min_s: f32,
+    },
     /// A sensor index is out of range.
     NoSuchSensor {
         /// The index that was given.
@@ -300,6 +333,26 @@ impl fmt::Display for CalibError {
                 f,
                 "the calibration has no sensor {name:?}; it has {}",
                 sensors.join(", ")
+            ),
+            Self::NoStillWindow {
+                name,
+                moved_deg,
+                start_s,
+                end_s,
+                band_deg,
+                min_s,
+            } => write!(
+                f,
+                "no window of {min_s} s stands still within {band_deg} degrees: in the stillest \
+                 ({start_s:.2} to {end_s:.2} s) {name:?} moved {moved_deg:.1} degrees from its \
+                 mean; give the N-pose window (--npose START:END), widen the band, or check \
+                 fewer sensors"
+            ),
+            Self::BadOption { name, must } => write!(f, "option {name} must be {must}"),
+            Self::TooShortForStill { duration_s, min_s } => write!(
+                f,
+                "the recording lasts {duration_s:.2} s, shorter than the {min_s} s still window \
+                 the N-pose needs"
             ),
             Self::NoReference => f.write_str("no sensor has the reference role"),
             Self::NoArm => f.write_str("this method needs an arm sensor and there is none"),

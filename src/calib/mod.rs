@@ -11,6 +11,7 @@
 //! | `formulas` | the paper's formulas (3.1)-(3.13), (4.1)-(4.3), one function each |
 //! | `paper` | the paper's whole calibration from single samples, as a pure function |
 //! | `report` | the quality report: what was measured, what to redo |
+//! | `still` | the N-pose found by itself: [`find_still_window`] |
 //! | `saved` | saved calibrations (JSON, feature `serde`) |
 //!
 //! It uses the math (`math`, `rotation`, `average`, `axis_fit`), the
@@ -29,8 +30,10 @@ pub(crate) mod phase;
 pub(crate) mod report;
 #[cfg(feature = "serde")]
 pub(crate) mod saved;
+pub(crate) mod still;
 
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
 pub use error::CalibError;
 pub use options::{CalibrationOptions, MetaValue, Metadata, Method, Role, SensorId};
+pub use still::{StillWindow, find_still_window};

@@ -148,6 +148,13 @@ pub struct CalibrationOptions {
     /// in degrees (default 2). Standing sway and sensor noise stay well
     /// below one degree; a person who moved goes far beyond.
     pub max_still_rms_deg: f32,
+    /// The N-pose found by itself ([`find_still_window`](crate::find_still_window)):
+    /// every sample of every checked sensor within this of its sensor's
+    /// mean over the window, degrees (default 1).
+    pub npose_band_deg: f32,
+    /// The N-pose found by itself: the shortest still window, seconds
+    /// (default 1).
+    pub npose_min_s: f32,
     /// Warning: a spread above this, in degrees (default 1).
     pub warn_still_rms_deg: f32,
     /// The outlier rule of each still window's mean.
@@ -197,6 +204,8 @@ impl Default for CalibrationOptions {
     fn default() -> Self {
         Self {
             max_still_rms_deg: 2.0,
+            npose_band_deg: 1.0,
+            npose_min_s: 1.0,
             warn_still_rms_deg: 1.0,
             outliers: OutlierRule::default(),
             warn_dropped_fraction: 0.1,

@@ -729,3 +729,135 @@ fn a_simulated_session_checks_up_against_its_accelerometers() {
             .contains("up checked against gravity")
     );
 }
+
+/// The N-pose found by itself (issue 20): on a simulated session it is
+/// the standing start, up to where the arms begin to rise; a sensor that
+/// never stops is named with how far it moved; options out of range and a
+/// recording too short are typed errors.
+#[test]
+fn the_npose_is_found_by_itself_and_a_sensor_that_never_stops_is_named() {
+    use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
+    use mimu_calib::{CalibError, CalibrationOptions, Quat, find_still_window};
+    let session = Session::generate(&SessionConfig {
+        seed: 4,
+        noise_deg: 0.1,
+        ..SessionConfig::default()
+    });
+    let rate = f64::from(session.config.rate_hz);
+    let frames: Vec<(f64, Vec<Quat>)> = (0..session.n_frames())
+        .map(|k| (k as f64 / rate, session.frame(k).to_vec()))
+        .collect();
+    let options = CalibrationOptions::default();
+    let w = find_still_window(&frames, &SEGMENT_NAMES, &[], &options).expect("a still start");
+    let npose_end = session.phases.npose.end as f64 / rate;
+    assert_eq!(w.first, 0);
+    assert!(
+        w.end_s <= npose_end + 0.2 && w.end_s >= npose_end - 0.5,
+        "found 0 to {:.2} s, the N-pose ends at {npose_end:.2}",
+        w.end_s
+    );
+    assert!(w.worst_deg <= options.npose_band_deg);
+    // the right forearm turns all the time: named, with how far
+    let turning: Vec<(f64, Vec<Quat>)> = frames
+        .iter()
+        .map(|(t, f)| {
+            let mut f = f.clone();
+            #[allow(clippy::cast_possible_truncation)]
+            let turn = Quat::from_rotation_y((0.3 * t) as f32);
+            f[3] = turn * f[3];
+            (*t, f)
+        })
+        .collect();
+    match find_still_window(&turning, &SEGMENT_NAMES, &[], &options) {
+        Err(e @ CalibError::NoStillWindow { .. }) => {
+            let CalibError::NoStillWindow {
+                name, moved_deg, ..
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert_eq!(name, SEGMENT_NAMES[3]);
+            assert!(*moved_deg > 5.0 && *moved_deg < 12.0, "{moved_deg}");
+            assert!(e.to_string().contains("r_forearm"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // left out of the check, it stops nothing
+    let checked: Vec<usize> = (0..N_SEGMENTS).filter(|s| *s != 3).collect();
+    let w = find_still_window(&turning, &SEGMENT_NAMES, &checked, &options).expect("still");
+    assert_eq!(w.first, 0);
+    // a band or length out of range, a recording too short
+    for bad in [
+        CalibrationOptions {
+            npose_band_deg: 0.0,
+            ..options
+        },
+        CalibrationOptions {
+            npose_min_s: f32::NAN,
+            ..options
+        },
+    ] {
+        assert!(matches!(
+            find_still_window(&frames, &SEGMENT_NAMES, &[], &bad),
+            Err(CalibError::BadOption { .. })
+        ));
+    }
+    assert!(matches!(
+        find_still_window(&frames[..50], &SEGMENT_NAMES, &[], &options),
+        Err(CalibError::TooShortForStill { .. })
+    ));
+    assert!(matches!(
+        find_still_window(&frames, &SEGMENT_NAMES, &[12], &options),
+        Err(CalibError::NoSuchSensor { sensor: 12, .. })
+    ));
+}
+
+/// On both real recordings the N-pose found by itself lies inside the
+/// standing start: OpenSense's walking trial (0 to 2.3 s) and x-io's
+/// lower-body log (0 to 1.3 s).
+#[test]
+fn the_npose_found_by_itself_lies_in_the_real_recordings_standing_starts() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    use mimu_calib::{CalibrationOptions, find_still_window};
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let walk = data.join("opensense_walk");
+    for (recording, standing_s) in [
+        (
+            open(
+                &walk.join("IMUData"),
+                &OpenOptions::with_mappings(walk.join("myIMUMappings.xml")),
+            )
+            .expect("the trial reads"),
+            2.3,
+        ),
+        (
+            open(
+                &data.join("ximu3/logged_lower_body"),
+                &OpenOptions::default(),
+            )
+            .expect("the log reads"),
+            1.3,
+        ),
+    ] {
+        let t0 = recording.frames[0].0;
+        let w = find_still_window(
+            &recording.frames,
+            &recording.sensors,
+            &[],
+            &CalibrationOptions::default(),
+        )
+        .expect("a still start");
+        eprintln!(
+            "N-pose auto: {:.2} to {:.2} s (worst {:.2} deg)",
+            w.start_s - t0,
+            w.end_s - t0,
+            w.worst_deg
+        );
+        assert!(
+            w.start_s - t0 >= 0.0 && w.end_s - t0 <= standing_s && w.end_s - w.start_s >= 1.0,
+            "{:.2} to {:.2} s",
+            w.start_s - t0,
+            w.end_s - t0
+        );
+    }
+}

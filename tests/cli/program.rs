@@ -1254,3 +1254,74 @@ fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page() {
     let said = said.lock().expect("the output").clone();
     assert!(said.contains("--heading joints is on"), "{said}");
 }
+
+/// `mimu calibrate ... --npose auto` (issue 20): the N-pose found by
+/// itself, said on standard error, inside the standing start of both real
+/// recordings; on a recording where a sensor never stops, the error names
+/// it and says what to do.
+#[test]
+fn calibrate_finds_the_npose_by_itself_and_says_where() {
+    let dir = scratch("npose_auto");
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    for (input, forward, world, standing_s) in [
+        (data("opensense_walk"), "+z", "zup", 2.3),
+        (data("ximu3/logged_lower_body"), "-z", "nwu", 1.3),
+    ] {
+        let o = mimu(&[
+            "calibrate",
+            &input,
+            "--forward",
+            forward,
+            "--world",
+            world,
+            "--npose",
+            "auto",
+            "-o",
+            cal,
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let said = text(&o);
+        let found = said
+            .lines()
+            .find_map(|l| l.strip_prefix("note: N-pose auto: "))
+            .unwrap_or_else(|| panic!("no note: {said}"));
+        let span = found.split_whitespace().next().expect("START:END");
+        let (a, b) = span.split_once(':').expect("START:END");
+        let (a, b): (f64, f64) = (a.parse().expect("a time"), b.parse().expect("a time"));
+        let t0 = mimu_calib::formats::open::open(
+            Path::new(&input),
+            &mimu_calib::formats::open::OpenOptions::default(),
+        )
+        .map_or(0.0, |r| r.frames[0].0);
+        assert!(
+            a - t0 >= 0.0 && b - t0 <= standing_s && b - a >= 1.0,
+            "{input}: {found}"
+        );
+    }
+    // a sensor that never stops: named, with what to do
+    let csv = dir.join("turning.csv");
+    let mut text_csv = String::from("t_s,sensor,w,x,y,z\n");
+    for k in 0..300 {
+        let t = f64::from(k) * 0.01;
+        let (s, c) = (0.15 * t).sin_cos();
+        text_csv += &format!("{t},pelvis,1,0,0,0\n{t},thorax,{c},0,0,{s}\n");
+    }
+    std::fs::write(&csv, text_csv).expect("written");
+    let o = mimu(&[
+        "calibrate",
+        csv.to_str().expect("utf-8"),
+        "--forward",
+        "+x",
+        "--npose",
+        "auto",
+        "-o",
+        cal,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("\"thorax\" moved") && text(&o).contains("--npose START:END"),
+        "{}",
+        text(&o)
+    );
+}

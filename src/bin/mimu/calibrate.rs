@@ -34,8 +34,10 @@ pub struct Args {
     /// blender, or zup / yup.
     #[arg(long, default_value = "zup")]
     pub world: String,
-    /// The N-pose (standing still) window, seconds: START:END (default
-    /// the recording's phases file, else 0:1).
+    /// The N-pose (standing still) window, seconds: START:END, or auto
+    /// (the first window of at least 1 s in which every sensor stays
+    /// within 1 deg of its mean, on for as long as it does). Default: the
+    /// recording's phases file, else 0:1.
     #[arg(long)]
     pub npose: Option<String>,
     /// The raise window, seconds: START:END (robust, paper).
@@ -86,10 +88,19 @@ fn calibrator(world: &str) -> Result<Calibrator, Failure> {
 /// A phase and the window its flag gives, if it was given.
 type FlagWindow = (Phase, Option<(f64, f64)>);
 
-/// The phase windows given by flags, parsed before anything is read.
+/// Whether `--npose auto` asks for the N-pose found by itself.
+fn npose_auto(args: &Args) -> bool {
+    args.npose
+        .as_deref()
+        .is_some_and(|t| t.trim().eq_ignore_ascii_case("auto"))
+}
+
+/// The phase windows given by flags, parsed before anything is read
+/// (`--npose auto` is found after).
 fn flag_windows(args: &Args) -> Result<Vec<FlagWindow>, Failure> {
+    let npose = if npose_auto(args) { &None } else { &args.npose };
     [
-        (Phase::NPose, &args.npose, "npose"),
+        (Phase::NPose, npose, "npose"),
         (Phase::Raise, &args.raise, "raise"),
         (Phase::TPose, &args.tpose, "tpose"),
     ]
@@ -98,12 +109,33 @@ fn flag_windows(args: &Args) -> Result<Vec<FlagWindow>, Failure> {
     .collect()
 }
 
-/// The phase windows: the flags, else the recording's own marks; the
-/// N-pose defaults to the first second.
-fn windows(flags: &[FlagWindow], recording: &Recording) -> Vec<PhaseMark> {
+/// The phase windows: the flags (the N-pose found by itself with `auto`),
+/// else the recording's own marks; the N-pose defaults to the first
+/// second.
+fn windows(
+    flags: &[FlagWindow],
+    auto: bool,
+    recording: &Recording,
+) -> Result<Vec<PhaseMark>, Failure> {
     let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
     let mut out = Vec::new();
     for &(phase, flag) in flags {
+        if auto && phase == Phase::NPose {
+            let found = mimu_calib::find_still_window(
+                &recording.frames,
+                &recording.sensors,
+                &[],
+                &CalibrationOptions::default(),
+            )?;
+            eprintln!(
+                "note: N-pose auto: {:.2}:{:.2} s (every sensor within {} deg of its mean)",
+                found.start_s,
+                found.end_s,
+                CalibrationOptions::default().npose_band_deg
+            );
+            out.push(PhaseMark::of(phase, found.start_s, found.end_s));
+            continue;
+        }
         match (flag, recorded(phase)) {
             (Some((a, b)), _) => out.push(PhaseMark::of(phase, a, b)),
             (None, Some(mark)) => out.push(*mark),
@@ -118,7 +150,7 @@ fn windows(flags: &[FlagWindow], recording: &Recording) -> Vec<PhaseMark> {
             (None, None) => {}
         }
     }
-    out
+    Ok(out)
 }
 
 /// Calibrates the recording and writes the calibration.
@@ -136,14 +168,18 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     let flags = flag_windows(args)?;
     let phases_file = crate::input::extension(&args.recording.input) == "csv"
         && mimu_calib::formats::recording::Recorder::phases_path(&args.recording.input).is_file();
-    if method.uses_arms() && !phases_file && flags.iter().any(|(_, w)| w.is_none()) {
+    let auto = npose_auto(args);
+    let missing = flags
+        .iter()
+        .any(|(phase, w)| w.is_none() && !(auto && *phase == Phase::NPose));
+    if method.uses_arms() && !phases_file && missing {
         return Err(Failure::Usage(
             "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
         ));
     }
     let mut recording = args.recording.read()?;
     let segments = segment_map(&recording.sensors, args.recording.segment_map())?;
-    recording.phases = windows(&flags, &recording);
+    recording.phases = windows(&flags, auto, &recording)?;
     if method.uses_arms() && recording.phases.len() < 3 {
         return Err(Failure::Input(format!(
             "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
