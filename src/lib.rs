@@ -246,10 +246,10 @@ pub use body::{heading, joints, skeleton, world};
 pub use calib::formulas;
 pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
 pub use calib::phase::{Phase, Side};
-pub use calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
+pub use calib::report::{ArmReport, CalibrationReport, HingeReport, SensorReport, Warning};
 pub use calib::{
     CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
-    MetaValue, Metadata, Method, Role, SensorId, StillWindow, find_still_window,
+    Hinge, MetaValue, Metadata, Method, Role, SensorId, StillWindow, find_still_window,
 };
 pub use error::Error;
 pub use glam;

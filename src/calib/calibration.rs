@@ -500,6 +500,7 @@ impl CalibrationReport {
             forward_elevation_deg: 0.0,
             warnings: alloc::vec![Warning::Imported],
             up_checked_deg: None,
+            hinges: Vec::new(),
         }
     }
 

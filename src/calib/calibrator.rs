@@ -9,7 +9,7 @@ use glam::{Quat, Vec3};
 use crate::average::{WindowStats, robust_mean};
 use crate::calib::calibration::{CalibratedSensor, Calibration};
 use crate::calib::error::CalibError;
-use crate::calib::options::{CalibrationOptions, Method, Role, SensorId};
+use crate::calib::options::{CalibrationOptions, Hinge, Method, Role, SensorId};
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::formulas::{segment_offset, sensor_offset};
 use crate::rotation::{check_quat, try_unit_vec3};
@@ -84,6 +84,10 @@ pub struct Calibrator {
     /// The accelerometers' readings beside the windows' frames, where
     /// given (frame-major, in each sensor's frame).
     pub(crate) acc: [Vec<Vec3>; 3],
+    /// The hinges for [`Method::Functional`]: (parent, child, which).
+    pub(crate) hinges: Vec<(usize, usize, Hinge)>,
+    /// The motion after the N-pose, frame-major ([`Calibrator::push_motion`]).
+    pub(crate) motion: Vec<Quat>,
 }
 
 pub(crate) const fn phase_index(phase: Phase) -> usize {
@@ -112,7 +116,97 @@ impl Calibrator {
             phase: None,
             windows: [Vec::new(), Vec::new(), Vec::new()],
             acc: [Vec::new(), Vec::new(), Vec::new()],
+            hinges: Vec::new(),
+            motion: Vec::new(),
         }
+    }
+
+    /// Names a hinge between two sensors already added, `parent` (thigh,
+    /// upper arm) and `child` (shank, forearm), for [`Method::Functional`],
+    /// which takes their heading from its axis.
+    ///
+    /// # Errors
+    ///
+    /// [`CalibError::SensorNotInCalibration`] for a name not added;
+    /// [`CalibError::DuplicateSensor`] for a sensor already in a hinge as
+    /// the same side, or a hinge from a sensor to itself.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator::push_motion`].
+    pub fn add_hinge(&mut self, parent: &str, child: &str, hinge: Hinge) -> Result<(), CalibError> {
+        let find = |name: &str| {
+            self.sensors
+                .iter()
+                .position(|s| s.name == name)
+                .ok_or_else(|| CalibError::SensorNotInCalibration {
+                    name: name.into(),
+                    sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
+                })
+        };
+        let (p, c) = (find(parent)?, find(child)?);
+        if p == c || self.hinges.iter().any(|h| h.0 == p || h.1 == c) {
+            return Err(CalibError::DuplicateSensor {
+                name: if p == c { parent } else { child }.into(),
+            });
+        }
+        self.hinges.push((p, c, hinge));
+        Ok(())
+    }
+
+    /// One frame of the motion after the N-pose (walking, or any flexing
+    /// of the knees and elbows), for [`Method::Functional`]: every
+    /// sensor's `glob_from_sensor`, in the order added.
+    ///
+    /// # Errors
+    ///
+    /// [`CalibError::WrongLength`] for a frame not one per sensor;
+    /// [`CalibError::BadMotionReading`] for a reading that is not a unit
+    /// quaternion (the frame is not kept).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig, SEGMENT_NAMES};
+    /// use mimu_calib::{CalibrationOptions, Hinge, Method, Phase};
+    ///
+    /// let session = Session::generate(&SessionConfig { movement_s: 20.0, ..SessionConfig::default() });
+    /// let mut cal = session.calibrator(CalibrationOptions::default())?;
+    /// for (thigh, shank) in [("r_thigh", "r_shank"), ("l_thigh", "l_shank")] {
+    ///     cal.add_hinge(thigh, shank, Hinge::Knee)?;
+    /// }
+    /// for frame in session.frames(session.phases.movement.clone()) {
+    ///     cal.push_motion(frame)?;
+    /// }
+    /// let functional = cal.finish(Method::Functional)?;
+    /// println!("{}", functional.report());
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn push_motion(&mut self, frame: &[Quat]) -> Result<(), CalibError> {
+        let n = self.sensors.len();
+        if frame.len() != n {
+            return Err(CalibError::WrongLength {
+                expected: n,
+                got: frame.len(),
+            });
+        }
+        let index = self.motion.len() / n.max(1);
+        let start = self.motion.len();
+        for (sensor, &q) in frame.iter().enumerate() {
+            match check_quat(q) {
+                Ok(q) => self.motion.push(q),
+                Err(fault) => {
+                    self.motion.truncate(start);
+                    return Err(CalibError::BadMotionReading {
+                        sensor,
+                        name: self.sensors[sensor].name.clone(),
+                        frame: index,
+                        fault,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Adds a sensor whose segment frame coincides with the body frame in
@@ -618,6 +712,7 @@ impl Calibrator {
             Method::Static {
                 forward_in_reference,
             } => self.finish_static(up_glob, reference, forward_in_reference),
+            Method::Functional => self.finish_functional(up_glob, reference),
             Method::Imported => Err(CalibError::ImportedMethod),
         }?;
         calibration.report.up_checked_deg = up_checked_deg;

@@ -90,6 +90,41 @@ pub enum CalibError {
         /// ([`CalibrationOptions::npose_min_s`](crate::CalibrationOptions::npose_min_s)).
         min_s: f32,
     },
+    /// [`Method::Functional`](crate::Method::Functional) without a hinge
+    /// ([`Calibrator::add_hinge`](crate::Calibrator::add_hinge)).
+    NoHinge,
+    /// A hinge barely flexed in the motion: its axis would be noise.
+    HingeNotMoved {
+        /// Its parent segment's sensor.
+        parent: String,
+        /// Its child segment's sensor.
+        child: String,
+        /// The largest flexion from the N-pose, degrees.
+        flexion_deg: f32,
+        /// The least accepted, degrees.
+        min_deg: f32,
+    },
+    /// A hinge's axis points (almost) straight up in the N-pose: not a
+    /// knee's or an elbow's, or the sensors are on the wrong segments.
+    HingeAxisNearlyVertical {
+        /// The sensor whose axis it is.
+        name: String,
+        /// Its angle from the vertical, degrees.
+        degrees_from_vertical: f32,
+        /// The least accepted, degrees.
+        min_degrees: f32,
+    },
+    /// A motion frame's reading is unusable.
+    BadMotionReading {
+        /// Which sensor (its index in the frame).
+        sensor: usize,
+        /// Its name.
+        name: String,
+        /// The index of the motion frame (0 for the first).
+        frame: usize,
+        /// What is wrong with it.
+        fault: Fault,
+    },
     /// An option out of its range.
     BadOption {
         /// The option's name.
@@ -349,6 +384,37 @@ impl fmt::Display for CalibError {
                  fewer sensors"
             ),
             Self::BadOption { name, must } => write!(f, "option {name} must be {must}"),
+            Self::NoHinge => f.write_str(
+                "the functional method needs a hinge (a knee or an elbow, both segments sensed)",
+            ),
+            Self::HingeNotMoved {
+                parent,
+                child,
+                flexion_deg,
+                min_deg,
+            } => write!(
+                f,
+                "the hinge {parent:?} -> {child:?} flexed only {flexion_deg:.1} degrees in the \
+                 motion (minimum {min_deg:.1}): walk, or bend the knees and elbows, after the N-pose"
+            ),
+            Self::HingeAxisNearlyVertical {
+                name,
+                degrees_from_vertical,
+                min_degrees,
+            } => write!(
+                f,
+                "the hinge axis of {name:?} is {degrees_from_vertical:.1} degrees from vertical in \
+                 the N-pose (minimum {min_degrees:.1}): is the sensor on the segment it is named for?"
+            ),
+            Self::BadMotionReading {
+                sensor,
+                name,
+                frame,
+                fault,
+            } => {
+                write!(f, "sensor {sensor} ({name:?}), motion frame {frame}: ")?;
+                fault.fmt_alone(f)
+            }
             Self::TooShortForStill { duration_s, min_s } => write!(
                 f,
                 "the recording lasts {duration_s:.2} s, shorter than the {min_s} s still window \

@@ -6,7 +6,7 @@
 //! | `phase` | [`Side`](crate::Side) and [`Phase`](crate::Phase), the session's words |
 //! | `options` | [`Role`], [`Method`], [`CalibrationOptions`], [`MetaValue`] |
 //! | `calibrator` | the [`Calibrator`]: frames in, checked; `finish` |
-//! | `method/` | one file per method: `paper`, `robust`, `static` |
+//! | `method/` | one file per method: `paper`, `robust`, `static`, `functional` |
 //! | `calibration` | the finished [`Calibration`] and its checks |
 //! | `formulas` | the paper's formulas (3.1)-(3.13), (4.1)-(4.3), one function each |
 //! | `paper` | the paper's whole calibration from single samples, as a pure function |
@@ -35,5 +35,5 @@ pub(crate) mod still;
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
 pub use error::CalibError;
-pub use options::{CalibrationOptions, MetaValue, Metadata, Method, Role, SensorId};
+pub use options::{CalibrationOptions, Hinge, MetaValue, Metadata, Method, Role, SensorId};
 pub use still::{StillWindow, find_still_window};

@@ -105,6 +105,14 @@ pub enum Method {
         /// for a pelvis sensor whose +z points forward.
         forward_in_reference: Vec3,
     },
+    /// No T-pose and no forward axis: the N-pose gives every sensor's up,
+    /// the motion after it (walking, or any flexing of the knees and
+    /// elbows: [`Calibrator::push_motion`](crate::Calibrator::push_motion))
+    /// each hinge's axis ([`Calibrator::add_hinge`](crate::Calibrator::add_hinge)),
+    /// which is its two segments' mediolateral axis; the body's heading is
+    /// the knees' mean axis (the elbows' without knees), and sensors with no
+    /// hinge take it, as [`Method::Static`] gives its own.
+    Functional,
     /// Not a way to finish a session: the method of a calibration whose
     /// offsets were given ([`Calibration::from_offsets`](crate::Calibration::from_offsets), or a saved file
     /// without a report), so that its report says nothing was measured.
@@ -155,6 +163,9 @@ pub struct CalibrationOptions {
     /// The N-pose found by itself: the shortest still window, seconds
     /// (default 1).
     pub npose_min_s: f32,
+    /// Error ([`Method::Functional`]): the least flexion of a hinge over
+    /// the motion, degrees (default 20): below it, its axis is noise.
+    pub min_hinge_flexion_deg: f32,
     /// Warning: a spread above this, in degrees (default 1).
     pub warn_still_rms_deg: f32,
     /// The outlier rule of each still window's mean.
@@ -206,6 +217,7 @@ impl Default for CalibrationOptions {
             max_still_rms_deg: 2.0,
             npose_band_deg: 1.0,
             npose_min_s: 1.0,
+            min_hinge_flexion_deg: 20.0,
             warn_still_rms_deg: 1.0,
             outliers: OutlierRule::default(),
             warn_dropped_fraction: 0.1,
@@ -220,4 +232,17 @@ impl Default for CalibrationOptions {
             max_up_mismatch_deg: 10.0,
         }
     }
+}
+
+/// A hinge joint between two sensed segments, for [`Method::Functional`]
+/// ([`Calibrator::add_hinge`](crate::Calibrator::add_hinge)): its flexion
+/// turns the child's distal end backwards (a knee) or forwards (an elbow),
+/// which signs its axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Hinge {
+    /// A knee: thigh (parent) and shank (child).
+    Knee,
+    /// An elbow: upper arm (parent) and forearm (child).
+    Elbow,
 }

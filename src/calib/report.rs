@@ -40,6 +40,11 @@ pub struct CalibrationReport {
     /// then the world's up was not checked.
     #[cfg_attr(feature = "serde", serde(default))]
     pub up_checked_deg: Option<f32>,
+    /// Per hinge fitted ([`Method::Functional`]), in the order added; its
+    /// two sensors take their heading from its axis, the others from the
+    /// reference.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub hinges: Vec<HingeReport>,
 }
 
 impl CalibrationReport {
@@ -95,6 +100,27 @@ pub struct ArmReport {
     pub fit_residual_deg: Option<f32>,
     /// How many samples the axis came from.
     pub axis_samples: usize,
+}
+
+/// What one hinge's axis fit gave ([`Method::Functional`]).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HingeReport {
+    /// The parent segment's sensor (thigh, upper arm).
+    pub parent: String,
+    /// The child segment's sensor (shank, forearm).
+    pub child: String,
+    /// Which hinge.
+    pub hinge: crate::Hinge,
+    /// How far the motion's turns stray from the fitted axis, degrees: the
+    /// larger of the two sensors' fits (0 for a perfect hinge; a knee's
+    /// ab/adduction and rotation add to it).
+    pub residual_deg: f32,
+    /// The largest flexion from the N-pose over the motion, degrees: how
+    /// well the motion excited the axis.
+    pub flexion_deg: f32,
+    /// How many samples the axis came from.
+    pub samples: usize,
 }
 
 /// Something a person should check or do again. The calibration was made;
@@ -298,6 +324,28 @@ impl fmt::Display for CalibrationReport {
                 )?,
                 None => writeln!(f, ", axis from {} sample(s)", a.axis_samples)?,
             }
+        }
+        for h in &self.hinges {
+            writeln!(
+                f,
+                "  hinge {} -> {} ({}): axis fit residual {:.2} deg over {} samples, flexed up to \
+                 {:.1} deg; both take their heading from it",
+                h.parent,
+                h.child,
+                match h.hinge {
+                    crate::Hinge::Knee => "knee",
+                    crate::Hinge::Elbow => "elbow",
+                },
+                h.residual_deg,
+                h.samples,
+                h.flexion_deg
+            )?;
+        }
+        if !self.hinges.is_empty() {
+            writeln!(
+                f,
+                "  the other sensors take their heading from the body's: the knees' mean axis"
+            )?;
         }
         if let Some(d) = self.arm_disagreement_deg {
             writeln!(

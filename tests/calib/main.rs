@@ -7,6 +7,7 @@ mod common;
 
 mod bad_input;
 mod calibrator;
+mod functional;
 mod known_answer;
 mod properties;
 mod saved;

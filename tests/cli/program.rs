@@ -1325,3 +1325,98 @@ fn calibrate_finds_the_npose_by_itself_and_says_where() {
         text(&o)
     );
 }
+
+/// `mimu calibrate WALK --method functional -o cal.json` (issue 20): a
+/// person who only walks gets a calibration with no flag but the world
+/// (the N-pose found by itself, no --forward, no T-pose); on OpenSense's
+/// walk the knees' ab/adduction over walking is lower than the static
+/// method's (a better flexion axis means less crosstalk), and knee
+/// flexion is the same within a degree RMS.
+#[test]
+fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crosstalk() {
+    let dir = scratch("functional");
+    let walk = data("opensense_walk");
+    let path = |n: &str| dir.join(n).to_str().expect("utf-8").to_string();
+    let o = mimu(&[
+        "calibrate",
+        &walk,
+        "--method",
+        "functional",
+        "-o",
+        &path("f.json"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let said = text(&o);
+    assert!(said.contains("note: N-pose auto: "), "{said}");
+    assert!(
+        said.contains("hinge femur_r_imu -> tibia_r_imu (knee)")
+            && said.contains("hinge femur_l_imu -> tibia_l_imu (knee)"),
+        "{said}"
+    );
+    let o = mimu(&[
+        "calibrate",
+        &walk,
+        "--forward",
+        "+z",
+        "--npose",
+        "auto",
+        "-o",
+        &path("s.json"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    // every column's RMS over walking (from 3 s), by name
+    let angles = |cal: &str, out: &str| -> std::collections::BTreeMap<String, f64> {
+        let o = mimu(&["angles", &path(cal), &walk, "-o", &path(out)]);
+        assert!(o.status.success(), "{}", text(&o));
+        let table = std::fs::read_to_string(path(out)).expect("written");
+        let mut lines = table.lines();
+        let names: Vec<String> = lines
+            .next()
+            .expect("a header")
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let mut sums = vec![(0.0, 0usize); names.len()];
+        for line in lines {
+            let v: Vec<f64> = line
+                .split(',')
+                .map(|x| x.parse().expect("a number"))
+                .collect();
+            if v[0] < 3.0 {
+                continue;
+            }
+            for (s, x) in sums.iter_mut().zip(&v) {
+                s.0 += x * x;
+                s.1 += 1;
+            }
+        }
+        names
+            .into_iter()
+            .zip(sums)
+            .map(|(n, (s, k))| (n, (s / k.max(1) as f64).sqrt()))
+            .collect()
+    };
+    let (f, s) = (angles("f.json", "f.csv"), angles("s.json", "s.csv"));
+    for side in ["r", "l"] {
+        let ab = format!("{side}_knee_abduction_deg");
+        let flex = format!("{side}_knee_flexion_deg");
+        eprintln!(
+            "{ab}: functional {:.2} RMS, static {:.2}; {flex}: {:.2} and {:.2}",
+            f[&ab], s[&ab], f[&flex], s[&flex]
+        );
+        assert!(f[&ab] < s[&ab], "{ab}: {:.2} against {:.2}", f[&ab], s[&ab]);
+        assert!((f[&flex] - s[&flex]).abs() < 1.0, "{flex}");
+    }
+    // --motion is the functional method's
+    let o = mimu(&[
+        "calibrate",
+        &walk,
+        "--forward",
+        "+z",
+        "--motion",
+        "3:20",
+        "-o",
+        &path("x.json"),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}

@@ -21,8 +21,10 @@ pub struct Args {
     /// from the reference sensor's axis given by --forward, OpenSim
     /// IMU Placer's method), robust (N-pose, raise and T-pose windows:
     /// averaged, checked, both arms, the axis fitted to the whole
-    /// raise) or paper (the paper's method, from single samples of the
-    /// N- and T-pose).
+    /// raise), paper (the paper's method, from single samples of the
+    /// N- and T-pose) or functional (the N-pose and the motion after it:
+    /// each knee's and elbow's hinge axis gives its segments' heading, the
+    /// knees' the body's; no --forward, no T-pose).
     #[arg(long, default_value = "static",
           value_parser = clap::builder::PossibleValuesParser::new(mimu_calib::Method::NAMES))]
     pub method: String,
@@ -46,6 +48,10 @@ pub struct Args {
     /// The T-pose window, seconds: START:END (robust, paper).
     #[arg(long)]
     pub tpose: Option<String>,
+    /// The motion window, seconds: START:END (functional; default the
+    /// whole recording after the N-pose).
+    #[arg(long)]
+    pub motion: Option<String>,
     /// The subject's height, metres, kept with the calibration.
     #[arg(long, default_value_t = 1.75)]
     pub height: f32,
@@ -88,11 +94,36 @@ fn calibrator(world: &str) -> Result<Calibrator, Failure> {
 /// A phase and the window its flag gives, if it was given.
 type FlagWindow = (Phase, Option<(f64, f64)>);
 
-/// Whether `--npose auto` asks for the N-pose found by itself.
+/// Whether `--npose auto` asks for the N-pose found by itself (the
+/// default for the functional method).
 fn npose_auto(args: &Args) -> bool {
-    args.npose
-        .as_deref()
-        .is_some_and(|t| t.trim().eq_ignore_ascii_case("auto"))
+    match args.npose.as_deref() {
+        Some(t) => t.trim().eq_ignore_ascii_case("auto"),
+        None => args.method.trim().eq_ignore_ascii_case("functional"),
+    }
+}
+
+/// The knees and elbows whose both segments are sensed, by sensor name:
+/// (parent, child, which).
+fn hinges(
+    segments: &std::collections::BTreeMap<String, String>,
+) -> Vec<(String, String, mimu_calib::Hinge)> {
+    use mimu_calib::Hinge;
+    let sensor_on = |segment: &str| {
+        segments
+            .iter()
+            .find(|(_, s)| s.as_str() == segment)
+            .map(|(name, _)| name.clone())
+    };
+    [
+        ("r_thigh", "r_shank", Hinge::Knee),
+        ("l_thigh", "l_shank", Hinge::Knee),
+        ("r_upper_arm", "r_forearm", Hinge::Elbow),
+        ("l_upper_arm", "l_forearm", Hinge::Elbow),
+    ]
+    .into_iter()
+    .filter_map(|(p, c, h)| Some((sensor_on(p)?, sensor_on(c)?, h)))
+    .collect()
 }
 
 /// The phase windows given by flags, parsed before anything is read
@@ -166,6 +197,15 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     })?;
     let mut calibrator = calibrator(&args.world)?;
     let flags = flag_windows(args)?;
+    let functional = method == Method::Functional;
+    let motion = args
+        .motion
+        .as_deref()
+        .map(|t| window(t, "motion"))
+        .transpose()?;
+    if motion.is_some() && !functional {
+        return Err(Failure::Usage("--motion is for --method functional".into()));
+    }
     let phases_file = crate::input::extension(&args.recording.input) == "csv"
         && mimu_calib::formats::recording::Recorder::phases_path(&args.recording.input).is_file();
     let auto = npose_auto(args);
@@ -194,6 +234,31 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         calibrator.add_sensor(name, role)?;
     }
     recording.replay_into(&mut calibrator)?;
+    if functional {
+        for (parent, child, hinge) in hinges(&segments) {
+            calibrator.add_hinge(&parent, &child, hinge)?;
+        }
+        // the motion: the window given, else all after the N-pose
+        let after = recording
+            .phases
+            .iter()
+            .find(|m| m.phase == Some(Phase::NPose))
+            .map_or(f64::NEG_INFINITY, |m| m.end_s);
+        let (a, b) = motion.unwrap_or((after, f64::INFINITY));
+        let mut pushed = 0usize;
+        for (t, frame) in &recording.frames {
+            if *t > a && *t <= b {
+                calibrator.push_motion(frame)?;
+                pushed += 1;
+            }
+        }
+        if pushed == 0 {
+            return Err(Failure::Input(format!(
+                "{}: no frames in the motion window ({a:.2} to {b:.2} s): --motion START:END",
+                args.recording.input.display()
+            )));
+        }
+    }
     let mut calibration = calibrator.finish(method)?;
     let meta = calibration.metadata_mut();
     meta.insert(

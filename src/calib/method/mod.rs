@@ -9,6 +9,7 @@ use glam::Vec3;
 use crate::calib::error::CalibError;
 use crate::calib::options::Method;
 
+mod functional;
 mod paper;
 mod robust;
 mod r#static;
@@ -19,9 +20,10 @@ const IMPORTED: &str = "imported (offsets given, nothing measured)";
 impl Method {
     /// The methods a session can be finished with, by
     /// [name](Method::name): what `mimu calibrate --method` offers.
-    pub const NAMES: [&'static str; 3] = [r#static::NAME, robust::NAME, paper::NAME];
+    pub const NAMES: [&'static str; 4] =
+        [r#static::NAME, robust::NAME, paper::NAME, functional::NAME];
 
-    /// The method's name (`static`, `robust`, `paper`; `imported` for
+    /// The method's name (`static`, `robust`, `paper`, `functional`; `imported` for
     /// [`Method::Imported`]).
     ///
     /// # Example
@@ -42,6 +44,7 @@ impl Method {
             Self::Paper => paper::NAME,
             Self::Robust => robust::NAME,
             Self::Static { .. } => r#static::NAME,
+            Self::Functional => functional::NAME,
             Self::Imported => "imported",
         }
     }
@@ -61,6 +64,7 @@ impl Method {
             Self::Paper => paper::DESCRIPTION,
             Self::Robust => robust::DESCRIPTION,
             Self::Static { .. } => r#static::DESCRIPTION,
+            Self::Functional => functional::DESCRIPTION,
             Self::Imported => IMPORTED,
         }
     }
@@ -82,6 +86,7 @@ impl Method {
             Self::Paper => paper::USES_ARMS,
             Self::Robust => robust::USES_ARMS,
             Self::Static { .. } => r#static::USES_ARMS,
+            Self::Functional => functional::USES_ARMS,
             Self::Imported => false,
         }
     }
@@ -102,6 +107,7 @@ impl Method {
         let name = name.trim().to_ascii_lowercase();
         match name.as_str() {
             paper::NAME => Ok(Self::Paper),
+            functional::NAME => Ok(Self::Functional),
             robust::NAME => Ok(Self::Robust),
             r#static::NAME => Ok(Self::Static {
                 forward_in_reference: forward_in_reference.ok_or(CalibError::NoForwardAxis)?,

@@ -89,6 +89,7 @@ impl Calibrator {
             trunk_turn_deg: Some(trunk_turn_deg),
             warnings,
             up_checked_deg: None,
+            hinges: Vec::new(),
         };
         Ok(self.calibration(
             up_glob,

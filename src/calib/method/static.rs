@@ -50,6 +50,7 @@ impl Calibrator {
             forward_elevation_deg: elevation_rad(forward_glob, up_glob).to_degrees(),
             warnings,
             up_checked_deg: None,
+            hinges: Vec::new(),
         };
         Ok(self.calibration(
             up_glob,

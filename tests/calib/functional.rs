@@ -1,0 +1,221 @@
+//! The functional method (issue 20): simulated walks with random mountings
+//! and heading, the thighs' and shanks' offsets against the truth, beside
+//! the Robust and Static methods on the same sessions.
+
+use mimu_calib::rotation::angle_between_rad;
+use mimu_calib::sim::{PELVIS, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{CalibrationOptions, Hinge, Method, Vec3};
+
+const LEGS: [&str; 5] = ["pelvis", "r_thigh", "r_shank", "l_thigh", "l_shank"];
+
+/// A session as people are (noise, arms raised a little in front, the
+/// raise tilted, the trunk turning), then a minute of walking with turns
+/// and 3-DoF hips; knees that are hinges, or that also ab/adduct by
+/// `knee_adduction_deg` in step with their flexion.
+fn session(seed: u64, knee_adduction_deg: f32) -> Session {
+    Session::generate(&SessionConfig {
+        seed,
+        noise_deg: 0.3,
+        npose_s: 3.0,
+        movement_s: 60.0,
+        right_arm_swing_deg: 6.0,
+        left_arm_swing_deg: 2.0,
+        raise_tilt_deg: 8.0,
+        trunk_turn_deg: 7.0,
+        walk_turn_deg: 60.0,
+        knee_adduction_deg,
+        hip_adduction_deg: 6.0,
+        hip_rotation_deg: 8.0,
+        ..SessionConfig::default()
+    })
+}
+
+/// A method's offset error of the pelvis, thighs and shanks, degrees: the
+/// angle between each calibrated `seg_from_sensor` and the truth's.
+fn leg_errors(s: &Session, method: Method) -> Result<Vec<f32>, mimu_calib::Error> {
+    let mut cal = s.calibrator(CalibrationOptions::default())?;
+    if method == Method::Functional {
+        cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
+        cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)?;
+        for f in s.frames(s.phases.movement.clone()) {
+            cal.push_motion(f)?;
+        }
+    }
+    let c = cal.finish(method)?;
+    Ok(LEGS
+        .iter()
+        .map(|name| {
+            let i = SEGMENT_NAMES.iter().position(|n| n == name).expect("a leg");
+            angle_between_rad(c.sensors()[i].seg_from_sensor, s.truth.seg_from_sensor[i])
+                .to_degrees()
+        })
+        .collect())
+}
+
+/// The sensor axis (+-x, +-y, +-z) nearest to `v`: what a person says
+/// when asked which axis of the pelvis sensor points forward.
+fn nearest_axis(v: Vec3) -> Vec3 {
+    let a = v.abs();
+    if a.x >= a.y && a.x >= a.z {
+        Vec3::X * v.x.signum()
+    } else if a.y >= a.z {
+        Vec3::Y * v.y.signum()
+    } else {
+        Vec3::Z * v.z.signum()
+    }
+}
+
+fn percentile(v: &mut [f32], p: f32) -> f32 {
+    v.sort_by(f32::total_cmp);
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        clippy::cast_precision_loss
+    )]
+    let k = ((v.len() - 1) as f32 * p).round() as usize;
+    v[k]
+}
+
+/// Every method's pelvis, thigh and shank offset errors over `seeds`:
+/// (name, median, 95th percentile), functional first.
+fn errors_by_method(
+    seeds: std::ops::Range<u64>,
+    knee_adduction_deg: f32,
+) -> Vec<(&'static str, f32, f32)> {
+    let mut by_method: Vec<(&'static str, Vec<f32>)> = vec![
+        ("functional", Vec::new()),
+        ("robust", Vec::new()),
+        ("static", Vec::new()),
+    ];
+    for seed in seeds {
+        let s = session(seed, knee_adduction_deg);
+        let methods = [
+            Method::Functional,
+            Method::Robust,
+            // the pelvis sensor's axis nearest its true forward, as a
+            // person would name it
+            Method::Static {
+                forward_in_reference: nearest_axis(
+                    s.truth.seg_from_sensor[PELVIS].conjugate() * Vec3::X,
+                ),
+            },
+        ];
+        for ((_, errors), m) in by_method.iter_mut().zip(methods) {
+            errors.extend(leg_errors(&s, m).expect("calibrates"));
+        }
+    }
+    by_method
+        .into_iter()
+        .map(|(name, mut e)| {
+            let (median, p95) = (percentile(&mut e, 0.5), percentile(&mut e, 0.95));
+            eprintln!(
+                "knee ab/adduction {knee_adduction_deg} deg, {name}: pelvis, thighs and shanks, {} offsets: median {median:.2} deg, 95th percentile {p95:.2}",
+                e.len()
+            );
+            (name, median, p95)
+        })
+        .collect()
+}
+
+/// 40 seeded sessions with hinge knees: the functional method's pelvis,
+/// thigh and shank offsets have a median error of at most 1 deg and a
+/// 95th percentile of at most 3, below Robust's floor (2.0: the arms'
+/// asymmetric swing) and far below Static's with a named axis (21).
+#[test]
+fn functional_pelvis_thighs_and_shanks_beat_the_n_t_floor_over_40_sessions() {
+    let e = errors_by_method(0..40, 0.0);
+    let (_, median, p95) = e[0];
+    assert!(
+        median <= 1.0 && p95 <= 3.0,
+        "functional: {median:.2}, {p95:.2}"
+    );
+    assert!(median < e[1].1 && median < e[2].1, "{e:?}");
+}
+
+/// Knees that ab/adduct in step with their flexion (4 deg at full
+/// flexion) turn about a fixed axis tilted from the segments' own: the
+/// functional axis is that axis, so each leg's heading follows it (about
+/// 5 deg off the simulator's segment frame), mirrored left and right, so
+/// that the pelvis, their mean, stays right.
+#[test]
+fn knees_that_ab_adduct_in_step_tilt_the_functional_axis_and_not_the_pelvis() {
+    let e = errors_by_method(0..10, 4.0);
+    let (_, median, _) = e[0];
+    assert!(median > 2.0 && median < 10.0, "{e:?}");
+    for seed in 0..10 {
+        let s = session(seed, 4.0);
+        let pelvis = leg_errors(&s, Method::Functional).expect("calibrates")[0];
+        assert!(pelvis < 0.5, "seed {seed}: the pelvis {pelvis:.2} deg off");
+    }
+}
+
+/// What a person gets wrong gets a typed error naming it: no hinge, a
+/// hinge that never flexed, a bad motion reading, a hinge named twice.
+#[test]
+fn the_functional_method_refuses_what_it_cannot_use() {
+    use mimu_calib::{CalibError, Quat};
+    let s = session(1, 0.0);
+    let mut cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("a session");
+    assert_eq!(
+        cal.finish(Method::Functional).err(),
+        Some(CalibError::NoHinge)
+    );
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
+        .expect("named");
+    assert!(matches!(
+        cal.add_hinge("r_thigh", "l_shank", Hinge::Knee),
+        Err(CalibError::DuplicateSensor { .. })
+    ));
+    assert!(matches!(
+        cal.add_hinge("r_thigh", "r_foot", Hinge::Knee),
+        Err(CalibError::SensorNotInCalibration { .. })
+    ));
+    // standing still is no motion
+    for f in s.frames(s.phases.npose.clone()) {
+        cal.push_motion(f).expect("valid");
+    }
+    match cal.finish(Method::Functional) {
+        Err(e @ CalibError::HingeNotMoved { .. }) => {
+            assert!(e.to_string().contains("\"r_thigh\" -> \"r_shank\""), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut bad = s.frame(0).to_vec();
+    bad[2] = Quat::from_xyzw(0.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        cal.push_motion(&bad),
+        Err(CalibError::BadMotionReading { sensor: 2, .. })
+    ));
+    assert!(matches!(
+        cal.push_motion(&bad[..3]),
+        Err(CalibError::WrongLength { .. })
+    ));
+}
+
+/// A functional calibration saves and loads as itself.
+#[test]
+fn a_functional_calibration_round_trips_through_json() {
+    let s = session(2, 0.0);
+    let mut cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("a session");
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
+        .expect("named");
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
+        .expect("named");
+    for f in s.frames(s.phases.movement.clone()) {
+        cal.push_motion(f).expect("valid");
+    }
+    let c = cal.finish(Method::Functional).expect("calibrates");
+    let text = c.to_json().expect("saves");
+    let back = mimu_calib::Calibration::from_json(&text).expect("loads");
+    assert_eq!(back, c);
+    assert_eq!(back.report().hinges.len(), 2);
+    assert!(
+        back.report()
+            .to_string()
+            .contains("hinge r_thigh -> r_shank (knee)")
+    );
+}
