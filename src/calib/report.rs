@@ -121,6 +121,13 @@ pub struct HingeReport {
     pub flexion_deg: f32,
     /// How many samples the axis came from.
     pub samples: usize,
+    /// The axis in the parent's sensor frame, unit, flexion positive
+    /// (F.1).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub axis_in_parent: glam::Vec3,
+    /// The axis in the child's sensor frame, unit, flexion positive.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub axis_in_child: glam::Vec3,
 }
 
 /// Something a person should check or do again. The calibration was made;

@@ -131,6 +131,8 @@ impl Calibrator {
                 residual_deg: fit_p.residual_deg.max(fit_c.residual_deg),
                 flexion_deg,
                 samples: fit_c.samples,
+                axis_in_parent: fit_p.axis,
+                axis_in_child: fit_c.axis,
             });
         }
         // (F.3): the body's right, from the knees (else the elbows)
