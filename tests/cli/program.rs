@@ -1407,6 +1407,52 @@ fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crossta
         assert!(f[&ab] < s[&ab], "{ab}: {:.2} against {:.2}", f[&ab], s[&ab]);
         assert!((f[&flex] - s[&flex]).abs() < 1.0, "{flex}");
     }
+    // against OpenSim's own IMU inverse kinematics of the trial (a peer's
+    // answer, tools/opensim_ik.py): knee flexion within 3 deg RMS over
+    // walking, correlation at least 0.9, both sides
+    let ik = std::fs::read_to_string(Path::new(&walk).join("opensim_ik_knee_hip.csv"))
+        .expect("the reference");
+    let table = std::fs::read_to_string(path("f.csv")).expect("written");
+    let header: Vec<&str> = table.lines().next().expect("a header").split(',').collect();
+    let ours: Vec<Vec<f64>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    let theirs: Vec<Vec<f64>> = ik
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    let t0 = ours[0][0];
+    for (side, col) in [("r", 1), ("l", 2)] {
+        let k = header
+            .iter()
+            .position(|h| *h == format!("{side}_knee_flexion_deg"))
+            .expect("a knee column");
+        // the same frames: both tables have one row per frame of the trial
+        let pairs: Vec<(f64, f64)> = ours
+            .iter()
+            .zip(&theirs)
+            .filter(|(a, _)| a[0] - t0 >= 3.0)
+            .map(|(a, b)| (a[k], b[col]))
+            .collect();
+        let n = pairs.len() as f64;
+        let rms = (pairs.iter().map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n).sqrt();
+        let (ma, mb) = (
+            pairs.iter().map(|p| p.0).sum::<f64>() / n,
+            pairs.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let cov: f64 = pairs.iter().map(|(a, b)| (a - ma) * (b - mb)).sum();
+        let va: f64 = pairs.iter().map(|(a, _)| (a - ma) * (a - ma)).sum();
+        let vb: f64 = pairs.iter().map(|(_, b)| (b - mb) * (b - mb)).sum();
+        let r = cov / (va * vb).sqrt();
+        eprintln!("{side} knee flexion against OpenSim's IK: {rms:.2} deg RMS, r {r:.3}");
+        assert!(
+            ours.len() == theirs.len() && rms <= 3.0 && r >= 0.9,
+            "{side}: {rms:.2}, {r:.3}"
+        );
+    }
     // --motion is the functional method's
     let o = mimu(&[
         "calibrate",
