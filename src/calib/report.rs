@@ -191,6 +191,13 @@ pub enum Warning {
         /// Whether the method removed it.
         compensated: bool,
     },
+    /// The two knees' (or elbows') axes disagree on the body's right
+    /// ([`Method::Functional`]): a hinge whose sensors are on other
+    /// segments, or sensors that do not share a heading (6-axis).
+    HingesDisagree {
+        /// The angle between the two sides' horizontal axes, in degrees.
+        degrees: f32,
+    },
     /// No raise was recorded: the arm axis came from the mean T-pose alone.
     NoRaise,
     /// The offsets were given, not measured ([`Method::Imported`]): nothing
@@ -238,6 +245,12 @@ impl fmt::Display for Warning {
                 f,
                 "{name} did not turn about one axis ({residual_deg:.1} deg RMS off): raise the \
                  arm in one smooth sideways motion, elbow straight"
+            ),
+            Self::HingesDisagree { degrees } => write!(
+                f,
+                "the two sides' hinge axes disagree on the body's right by {degrees:.1} deg: are \
+                 the sensors on the segments they are named for, and do they share a heading \
+                 (9-axis)?"
             ),
             Self::ArmsDisagree { degrees } => write!(
                 f,
@@ -349,9 +362,25 @@ impl fmt::Display for CalibrationReport {
             )?;
         }
         if !self.hinges.is_empty() {
+            let others: Vec<&str> = self
+                .sensors
+                .iter()
+                .map(|s| s.name.as_str())
+                .filter(|n| !self.hinges.iter().any(|h| h.parent == *n || h.child == *n))
+                .collect();
+            let from = if self.hinges.iter().any(|h| h.hinge == crate::Hinge::Knee) {
+                "the knees' mean axis"
+            } else {
+                "the elbows' mean axis"
+            };
             writeln!(
                 f,
-                "  the other sensors take their heading from the body's: the knees' mean axis"
+                "  heading from the body's ({from}): {}",
+                if others.is_empty() {
+                    "no other sensor".into()
+                } else {
+                    others.join(", ")
+                }
             )?;
         }
         if let Some(d) = self.arm_disagreement_deg {

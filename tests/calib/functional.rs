@@ -219,3 +219,38 @@ fn a_functional_calibration_round_trips_through_json() {
             .contains("hinge r_thigh -> r_shank (knee)")
     );
 }
+
+/// The two knees' axes must agree on the body's right: a left leg whose
+/// two sensors report in a heading of their own (40 deg off, 6-axis) is
+/// calibrated (each hinge is fitted in its sensors' own world) and warned
+/// of.
+#[test]
+fn knees_that_disagree_on_the_bodys_right_are_warned_of() {
+    use mimu_calib::{Quat, Warning};
+    let mut s = session(3, 0.0);
+    let up = s.config.up_glob.normalize();
+    let turn = Quat::from_axis_angle(up, 40f32.to_radians());
+    let left: Vec<usize> = ["l_thigh", "l_shank"]
+        .iter()
+        .map(|n| SEGMENT_NAMES.iter().position(|m| m == n).expect("a leg"))
+        .collect();
+    let n = s.n_sensors;
+    for k in 0..s.n_frames() {
+        for &i in &left {
+            s.readings[k * n + i] = turn * s.readings[k * n + i];
+        }
+    }
+    let mut cal = s.calibrator(CalibrationOptions::default()).expect("a session");
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee).expect("named");
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee).expect("named");
+    for f in s.frames(s.phases.movement.clone()) {
+        cal.push_motion(f).expect("valid");
+    }
+    let c = cal.finish(Method::Functional).expect("calibrates");
+    let warned = c.report().warnings.iter().find_map(|w| match w {
+        Warning::HingesDisagree { degrees } => Some(*degrees),
+        _ => None,
+    });
+    let degrees = warned.unwrap_or_else(|| panic!("no warning: {}", c.report()));
+    assert!((degrees - 40.0).abs() < 2.0, "{degrees}");
+}

@@ -30,7 +30,7 @@ use crate::axis_fit::fit_axis;
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
 use crate::calib::options::Hinge;
-use crate::calib::report::{CalibrationReport, HingeReport};
+use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::math::atan2;
@@ -65,6 +65,8 @@ impl Calibrator {
         let mut hinge_reports = Vec::with_capacity(self.hinges.len());
         let mut knees = Vec3::ZERO;
         let mut elbows = Vec3::ZERO;
+        // per hinge kind, each side's right (for the sides' agreement)
+        let mut sides: Vec<(Hinge, Vec3)> = Vec::new();
         for &(p, c, kind) in &self.hinges {
             let r_n = n_means[p].inverse() * n_means[c];
             let rel = (0..frames).map(|k| {
@@ -123,6 +125,7 @@ impl Calibrator {
                 Hinge::Knee => knees += zp + zc,
                 Hinge::Elbow => elbows += zp + zc,
             }
+            sides.push((kind, (zp + zc).normalize_or_zero()));
             let (parent, child) = names();
             hinge_reports.push(HingeReport {
                 parent,
@@ -134,6 +137,16 @@ impl Calibrator {
                 axis_in_parent: fit_p.axis,
                 axis_in_child: fit_c.axis,
             });
+        }
+        // the two sides of a kind should agree on the body's right
+        for kind in [Hinge::Knee, Hinge::Elbow] {
+            let of: Vec<Vec3> = sides.iter().filter(|s| s.0 == kind).map(|s| s.1).collect();
+            if let [a, b] = of[..] {
+                let degrees = atan2(a.cross(b).length(), a.dot(b)).to_degrees();
+                if degrees > self.options.warn_arm_disagreement_deg {
+                    warnings.push(Warning::HingesDisagree { degrees });
+                }
+            }
         }
         // (F.3): the body's right, from the knees (else the elbows)
         let body_right = if knees.length_squared() > 0.0 {
