@@ -14,7 +14,9 @@
 //! method or with what the paper lists as future work and more
 //! ([`Method::Robust`]: averaged still windows, stillness checks, trunk
 //! compensation, an axis fitted to the whole raise, both arms), or from a
-//! known axis of the reference sensor ([`Method::Static`]), and says in a
+//! known axis of the reference sensor ([`Method::Static`]), or from the
+//! knees' and elbows' hinge axes in any motion after the N-pose, with no
+//! T-pose and no axis to name ([`Method::Functional`]), and says in a
 //! [`CalibrationReport`] what to redo.
 //!
 //! ```
