@@ -240,9 +240,13 @@ fn knees_that_disagree_on_the_bodys_right_are_warned_of() {
             s.readings[k * n + i] = turn * s.readings[k * n + i];
         }
     }
-    let mut cal = s.calibrator(CalibrationOptions::default()).expect("a session");
-    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee).expect("named");
-    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee).expect("named");
+    let mut cal = s
+        .calibrator(CalibrationOptions::default())
+        .expect("a session");
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
+        .expect("named");
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
+        .expect("named");
     for f in s.frames(s.phases.movement.clone()) {
         cal.push_motion(f).expect("valid");
     }
