@@ -88,6 +88,9 @@ pub struct Calibrator {
     pub(crate) hinges: Vec<(usize, usize, Hinge)>,
     /// The motion after the N-pose, frame-major ([`Calibrator::push_motion`]).
     pub(crate) motion: Vec<Quat>,
+    /// The sensors held to the stillness limit, if not all
+    /// ([`Calibrator::set_still_checked`]).
+    pub(crate) still_checked: Option<Vec<usize>>,
 }
 
 pub(crate) const fn phase_index(phase: Phase) -> usize {
@@ -118,7 +121,61 @@ impl Calibrator {
             acc: [Vec::new(), Vec::new(), Vec::new()],
             hinges: Vec::new(),
             motion: Vec::new(),
+            still_checked: None,
         }
+    }
+
+    /// Holds only the sensors named to the stillness limit
+    /// ([`CalibrationOptions::max_still_rms_deg`]): the others' still
+    /// windows are averaged as they are, and a spread above the limit is a
+    /// [`Warning::Unsteady`] in the report instead of an error. For a
+    /// recording that exists, whose hands moved while the trunk and legs
+    /// stood still. An empty list holds every sensor again.
+    ///
+    /// # Errors
+    ///
+    /// [`CalibError::SensorNotInCalibration`] for a name not added.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    /// use mimu_calib::{CalibError, CalibrationOptions, Method, Quat, Vec3};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// // the right forearm fidgets through the N-pose
+    /// let mut moving = session.clone();
+    /// for k in moving.phases.npose.clone() {
+    ///     let i = k * moving.n_sensors + 3;
+    ///     moving.readings[i] = Quat::from_rotation_x(0.2 * (k as f32 * 0.3).sin()) * moving.readings[i];
+    /// }
+    /// let mut cal = moving.calibrator(CalibrationOptions::default())?;
+    /// let forward = Method::Static { forward_in_reference: session.truth.seg_from_sensor[0].conjugate() * Vec3::X };
+    /// assert!(matches!(cal.finish(forward), Err(CalibError::NotStill { sensor: 3, .. })));
+    /// cal.set_still_checked(&["pelvis", "thorax", "r_thigh", "r_shank", "l_thigh", "l_shank"])?;
+    /// let c = cal.finish(forward)?;
+    /// assert!(!c.report().is_clean(), "the fidget is still reported");
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn set_still_checked(&mut self, names: &[&str]) -> Result<(), CalibError> {
+        if names.is_empty() {
+            self.still_checked = None;
+            return Ok(());
+        }
+        let checked = names
+            .iter()
+            .map(|name| {
+                self.sensors
+                    .iter()
+                    .position(|s| s.name == *name)
+                    .ok_or_else(|| CalibError::SensorNotInCalibration {
+                        name: (*name).into(),
+                        sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
+                    })
+            })
+            .collect::<Result<Vec<usize>, CalibError>>()?;
+        self.still_checked = Some(checked);
+        Ok(())
     }
 
     /// Names a hinge between two sensors already added, `parent` (thigh,
@@ -620,8 +677,9 @@ impl Calibrator {
         let (mean, stats) =
             robust_mean(&samples, &o.outliers).ok_or(CalibError::EmptyPhase { phase })?;
         let name = &self.sensors[i].name;
+        let held = self.still_checked.as_ref().is_none_or(|c| c.contains(&i));
         // Written so that a NaN threshold refuses.
-        if !(stats.rms_deg <= o.max_still_rms_deg) {
+        if held && !(stats.rms_deg <= o.max_still_rms_deg) {
             return Err(CalibError::NotStill {
                 sensor: i,
                 name: name.clone(),

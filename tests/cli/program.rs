@@ -1466,3 +1466,64 @@ fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crossta
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
+
+/// Stillness a person can set (issue 21, item 3): a recording whose thorax
+/// wobbles through the first second is refused with what to try (a still
+/// window found in it, a limit that accepts the spread, the sensors to
+/// hold), never "record again"; each suggestion works.
+#[test]
+fn a_recording_that_moved_says_what_to_try_and_each_try_works() {
+    let dir = scratch("still");
+    let csv = dir.join("wobble.csv");
+    let mut text_csv = String::from("t_s,sensor,w,x,y,z\n");
+    for k in 0..300 {
+        let t = f64::from(k) * 0.01;
+        let a = if t < 1.0 {
+            0.1 * (std::f64::consts::TAU * 2.0 * t).sin()
+        } else {
+            0.0
+        };
+        text_csv += &format!(
+            "{t:.2},pelvis,1,0,0,0\n{t:.2},thorax,{},{},0,0\n",
+            (a / 2.0).cos(),
+            (a / 2.0).sin()
+        );
+    }
+    std::fs::write(&csv, text_csv).expect("written");
+    let csv = csv.to_str().expect("utf-8").to_string();
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["calibrate", csv.as_str(), "--forward", "+x", "-o", cal];
+        args.extend_from_slice(extra);
+        mimu(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let said = text(&o);
+    assert!(
+        said.contains("\"thorax\" moved during the N-pose (0.00:1.00 s)")
+            && !said.contains("again"),
+        "{said}"
+    );
+    for suggestion in ["--npose 0.99:2.99", "--still-limit 5", "--still pelvis"] {
+        assert!(said.contains(suggestion), "{suggestion}: {said}");
+    }
+    for (flag, value) in [
+        ("--npose", "0.99:2.99"),
+        ("--still-limit", "5"),
+        ("--still", "pelvis"),
+    ] {
+        let o = run(&[flag, value]);
+        assert!(o.status.success(), "{flag} {value}: {}", text(&o));
+    }
+    // held or not, a moving sensor is still in the report
+    let o = run(&["--still", "pelvis"]);
+    assert!(text(&o).contains("thorax moved a little"), "{}", text(&o));
+    // a name that is no sensor, a limit that is no limit
+    let o = run(&["--still", "nobody"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("no sensor \"nobody\""), "{}", text(&o));
+    let o = run(&["--still-limit", "-1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}

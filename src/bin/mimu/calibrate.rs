@@ -52,6 +52,15 @@ pub struct Args {
     /// whole recording after the N-pose).
     #[arg(long)]
     pub motion: Option<String>,
+    /// The largest spread of a still window, degrees RMS to its mean
+    /// (default 2): above it a sensor moved.
+    #[arg(long, value_name = "DEG")]
+    pub still_limit: Option<f32>,
+    /// Hold only these sensors (comma-separated names) to the stillness
+    /// limit; the others' still windows are taken as they are, with a
+    /// warning (for a recording whose hands moved while the body stood).
+    #[arg(long, value_name = "SENSOR,...", value_delimiter = ',')]
+    pub still: Option<Vec<String>>,
     /// The subject's height, metres, kept with the calibration.
     #[arg(long, default_value_t = 1.75)]
     pub height: f32,
@@ -74,8 +83,7 @@ fn axis(text: &str) -> Result<Vec3, Failure> {
 
 /// A calibrator for the world named `world` ([`World`]'s names), or for an
 /// up only (`zup`, `yup`).
-fn calibrator(world: &str) -> Result<Calibrator, Failure> {
-    let options = CalibrationOptions::default();
+fn calibrator(world: &str, options: CalibrationOptions) -> Result<Calibrator, Failure> {
     match world.trim().to_ascii_lowercase().as_str() {
         "zup" => return Ok(Calibrator::new(Vec3::Z, options)),
         "yup" => return Ok(Calibrator::new(Vec3::Y, options)),
@@ -195,7 +203,17 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         ),
         other => Failure::Usage(other.to_string()),
     })?;
-    let mut calibrator = calibrator(&args.world)?;
+    let mut options = CalibrationOptions::default();
+    if let Some(limit) = args.still_limit {
+        if !(limit.is_finite() && limit > 0.0) {
+            return Err(Failure::Usage(format!(
+                "--still-limit takes degrees above 0, not {limit}"
+            )));
+        }
+        options.max_still_rms_deg = limit;
+        options.warn_still_rms_deg = options.warn_still_rms_deg.min(limit);
+    }
+    let mut calibrator = calibrator(&args.world, options)?;
     let flags = flag_windows(args)?;
     let functional = method == Method::Functional;
     let motion = args
@@ -233,6 +251,14 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
             .map_or(Role::Segment, |segment| Role::for_segment(segment, arms));
         calibrator.add_sensor(name, role)?;
     }
+    if let Some(still) = &args.still {
+        let names: Vec<&str> = still
+            .iter()
+            .map(|s| s.trim())
+            .filter(|s| !s.is_empty())
+            .collect();
+        calibrator.set_still_checked(&names)?;
+    }
     recording.replay_into(&mut calibrator)?;
     if functional {
         for (parent, child, hinge) in hinges(&segments) {
@@ -259,7 +285,9 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
             )));
         }
     }
-    let mut calibration = calibrator.finish(method)?;
+    let mut calibration = calibrator
+        .finish(method)
+        .map_err(|e| not_still_advice(e, &recording, &options))?;
     let meta = calibration.metadata_mut();
     meta.insert(
         "segments".into(),
@@ -289,4 +317,60 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     std::fs::write(&args.output, calibration.to_json()?).map_err(io_at(&args.output))?;
     println!("calibration written to {}", args.output.display());
     Ok(())
+}
+
+/// A sensor that moved in a still window of a recording that exists: what
+/// to try instead of recording again (another window, a wider limit,
+/// leaving the sensor out of the check).
+fn not_still_advice(
+    e: mimu_calib::CalibError,
+    recording: &Recording,
+    options: &CalibrationOptions,
+) -> Failure {
+    let mimu_calib::CalibError::NotStill {
+        name,
+        phase,
+        rms_deg,
+        max_rms_deg,
+        ..
+    } = &e
+    else {
+        return e.into();
+    };
+    let window = recording
+        .phases
+        .iter()
+        .find(|m| m.phase == Some(*phase))
+        .map_or(String::new(), |m| {
+            format!(" ({:.2}:{:.2} s)", m.start_s, m.end_s)
+        });
+    let mut tries = Vec::new();
+    if *phase == Phase::NPose
+        && let Ok(w) =
+            mimu_calib::find_still_window(&recording.frames, &recording.sensors, &[], options)
+    {
+        tries.push(format!(
+            "--npose {:.2}:{:.2} (the first window in which every sensor stays within {} deg of its mean)",
+            w.start_s, w.end_s, options.npose_band_deg
+        ));
+    }
+    tries.push(format!(
+        "--still-limit {:.0} (to accept this spread)",
+        rms_deg.ceil()
+    ));
+    let others: Vec<&str> = recording
+        .sensors
+        .iter()
+        .map(String::as_str)
+        .filter(|s| s != name)
+        .collect();
+    tries.push(format!(
+        "--still {} (every sensor but {name:?} held to the limit)",
+        others.join(",")
+    ));
+    Failure::Input(format!(
+        "{name:?} moved during the {phase}{window}: spread {rms_deg:.2} degrees RMS, above the \
+         limit of {max_rms_deg:.2}; try {}",
+        tries.join(", or ")
+    ))
 }
