@@ -16,8 +16,9 @@
 //!
 //! The `.mot` columns drop the `_deg` suffix, as OpenSim's names do; the
 //! angles follow the crate's [joints](crate::joints) (ISB, zero at the
-//! calibration pose, flexion positive), not the signs of any OpenSim
-//! model's coordinates.
+//! calibration pose, flexion positive). [`AngleTable::named`] with
+//! [`Names::OpenSim`] renames and signs them as the coordinates of
+//! OpenSim's Rajagopal 2015 model, so that the `.mot` drives it.
 
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -33,7 +34,8 @@ use crate::skeleton::{Rig, Skeleton, SkeletonPose};
 /// A table of joint angles: named columns in degrees, a row per time.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AngleTable {
-    /// The columns' names, each ending in `_deg`.
+    /// The columns' names: the crate's, each ending in `_deg`, or another
+    /// naming's ([`AngleTable::named`]).
     pub columns: Vec<String>,
     /// Every row: its time in seconds and one value per column.
     pub rows: Vec<(f64, Vec<f32>)>,
@@ -375,5 +377,96 @@ impl AngleTable {
             out.write_char('\n').map_err(FileError::from)?;
         }
         Ok(())
+    }
+}
+
+/// Whose names (and signs) an angle table's columns use
+/// ([`AngleTable::named`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Names {
+    /// The crate's: ISB's joint coordinate systems, `r_hip_flexion_deg`,
+    /// ... (the default).
+    #[default]
+    Isb,
+    /// The coordinates of OpenSim's Rajagopal 2015 model (`hip_flexion_r`,
+    /// `hip_adduction_r`, `knee_angle_r`, ...) with its signs, so that a
+    /// `.mot` drives the model. Angles the model has no coordinate for are
+    /// left out ([`OPENSIM_COORDINATES`]).
+    OpenSim,
+}
+
+/// The crate's angle columns that are coordinates of OpenSim's Rajagopal
+/// 2015 model: `(column, coordinate, sign)`, the coordinate's value being
+/// `sign * column`. Left out: the knees' ab/adduction and rotation (the
+/// model's knee has one degree of freedom), the ankles' inversion and
+/// rotation (its subtalar joint is another axis), the shoulders (ISB's
+/// Y-X-Y is not the model's `arm_flex`, `arm_add`, `arm_rot` sequence) and
+/// the elbows' pronation (its zero is the N-pose's, palms on the thighs,
+/// not the model's).
+pub const OPENSIM_COORDINATES: &[(&str, &str, f32)] = &[
+    ("lumbar_flexion_deg", "lumbar_extension", -1.0),
+    ("lumbar_abduction_deg", "lumbar_bending", 1.0),
+    ("lumbar_internal_rotation_deg", "lumbar_rotation", 1.0),
+    ("r_hip_flexion_deg", "hip_flexion_r", 1.0),
+    ("r_hip_abduction_deg", "hip_adduction_r", -1.0),
+    ("r_hip_internal_rotation_deg", "hip_rotation_r", 1.0),
+    ("r_knee_flexion_deg", "knee_angle_r", 1.0),
+    ("r_ankle_dorsiflexion_deg", "ankle_angle_r", 1.0),
+    ("r_elbow_flexion_deg", "elbow_flex_r", 1.0),
+    ("l_hip_flexion_deg", "hip_flexion_l", 1.0),
+    ("l_hip_abduction_deg", "hip_adduction_l", -1.0),
+    ("l_hip_internal_rotation_deg", "hip_rotation_l", 1.0),
+    ("l_knee_flexion_deg", "knee_angle_l", 1.0),
+    ("l_ankle_dorsiflexion_deg", "ankle_angle_l", 1.0),
+    ("l_elbow_flexion_deg", "elbow_flex_l", 1.0),
+];
+
+impl AngleTable {
+    /// The table in `names`' naming: the same table for [`Names::Isb`];
+    /// for [`Names::OpenSim`], the columns that are coordinates of the
+    /// Rajagopal 2015 model, renamed and signed as its coordinates
+    /// ([`OPENSIM_COORDINATES`]), the others left out.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::{AngleTable, Names};
+    ///
+    /// let mut t = AngleTable {
+    ///     columns: vec!["r_hip_abduction_deg".into(), "r_knee_abduction_deg".into()],
+    ///     rows: vec![],
+    /// };
+    /// t.push_row(0.0, vec![4.0, 2.0])?;
+    /// let o = t.named(Names::OpenSim);
+    /// assert_eq!(o.columns, ["hip_adduction_r"]);
+    /// assert_eq!(o.rows[0].1, [-4.0]);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn named(&self, names: Names) -> AngleTable {
+        match names {
+            Names::Isb => self.clone(),
+            Names::OpenSim => {
+                let kept: Vec<(usize, &str, f32)> = self
+                    .columns
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, c)| {
+                        OPENSIM_COORDINATES
+                            .iter()
+                            .find(|(ours, _, _)| ours == c)
+                            .map(|(_, theirs, sign)| (i, *theirs, *sign))
+                    })
+                    .collect();
+                AngleTable {
+                    columns: kept.iter().map(|(_, n, _)| (*n).into()).collect(),
+                    rows: self
+                        .rows
+                        .iter()
+                        .map(|(t, v)| (*t, kept.iter().map(|(i, _, s)| s * v[*i]).collect()))
+                        .collect(),
+                }
+            }
+        }
     }
 }

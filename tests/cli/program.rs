@@ -1527,3 +1527,101 @@ fn a_recording_that_moved_says_what_to_try_and_each_try_works() {
     let o = run(&["--still-limit", "-1"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
+
+/// `mimu angles ... --names opensim` (issue 21, item 1): on OpenSense's
+/// walk every column but `time` is a coordinate of OpenSim's Rajagopal 2015
+/// model (read from the model file); over walking, hip flexion, knee angle
+/// and ankle angle are within 5 deg RMS of OpenSim's own IK with
+/// correlation at least 0.9 on both sides, and hip adduction correlates
+/// positively with OpenSim's.
+#[test]
+fn angles_named_for_opensim_are_the_models_coordinates_and_follow_its_ik() {
+    let dir = scratch("names_opensim");
+    let walk = data("opensense_walk");
+    let path = |n: &str| dir.join(n).to_str().expect("utf-8").to_string();
+    let o = mimu(&[
+        "calibrate",
+        &walk,
+        "--forward",
+        "+z",
+        "--npose",
+        "auto",
+        "-o",
+        &path("cal.json"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = mimu(&[
+        "angles",
+        &path("cal.json"),
+        &walk,
+        "--names",
+        "opensim",
+        "-o",
+        &path("a.mot"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let model =
+        std::fs::read_to_string(Path::new(&walk).join("Rajagopal_2015.osim")).expect("the model");
+    let coordinates: Vec<&str> = model
+        .split("<Coordinate name=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert!(coordinates.len() > 30, "{coordinates:?}");
+    let mot = std::fs::read_to_string(path("a.mot")).expect("written");
+    let body = mot.split("endheader\n").nth(1).expect("a header");
+    let mut lines = body.lines();
+    let header: Vec<&str> = lines.next().expect("the columns").split('\t').collect();
+    assert_eq!(header[0], "time");
+    for c in &header[1..] {
+        assert!(coordinates.contains(c), "{c} is no coordinate of the model");
+    }
+    let ours: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split('\t')
+                .map(|x| x.parse().expect("a number"))
+                .collect()
+        })
+        .collect();
+    let ik = std::fs::read_to_string(Path::new(&walk).join("opensim_ik_knee_hip.csv"))
+        .expect("the reference");
+    let mut ik_lines = ik.lines();
+    let ik_header: Vec<&str> = ik_lines.next().expect("a header").split(',').collect();
+    let theirs: Vec<Vec<f64>> = ik_lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(ours.len(), theirs.len());
+    let t0 = ours[0][0];
+    let compare = |name: &str| -> (f64, f64) {
+        let a = header.iter().position(|h| *h == name).expect("ours");
+        let b = ik_header.iter().position(|h| *h == name).expect("theirs");
+        let pairs: Vec<(f64, f64)> = ours
+            .iter()
+            .zip(&theirs)
+            .filter(|(x, _)| x[0] - t0 >= 3.0)
+            .map(|(x, y)| (x[a], y[b]))
+            .collect();
+        let n = pairs.len() as f64;
+        let rms = (pairs.iter().map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt();
+        let (mx, my) = (
+            pairs.iter().map(|p| p.0).sum::<f64>() / n,
+            pairs.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let cov: f64 = pairs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+        let vx: f64 = pairs.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+        let vy: f64 = pairs.iter().map(|(_, y)| (y - my) * (y - my)).sum();
+        (rms, cov / (vx * vy).sqrt())
+    };
+    for side in ["r", "l"] {
+        for c in ["hip_flexion", "knee_angle", "ankle_angle"] {
+            let name = format!("{c}_{side}");
+            let (rms, r) = compare(&name);
+            eprintln!("{name}: {rms:.2} deg RMS against OpenSim's IK, r {r:.3}");
+            assert!(rms <= 5.0 && r >= 0.9, "{name}: {rms:.2}, {r:.3}");
+        }
+        let name = format!("hip_adduction_{side}");
+        let (rms, r) = compare(&name);
+        eprintln!("{name}: {rms:.2} deg RMS against OpenSim's IK, r {r:.3}");
+        assert!(r > 0.0, "{name}: {r:.3}");
+    }
+}

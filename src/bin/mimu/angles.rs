@@ -20,9 +20,24 @@ pub struct Args {
     /// sensors, disturbed magnetometers; needs the accelerometers).
     #[arg(long, value_enum, default_value_t = Heading::AsIs)]
     pub heading: Heading,
+    /// The columns' names: isb (the crate's, `r_hip_flexion_deg`, ...) or
+    /// opensim (the coordinates of OpenSim's Rajagopal 2015 model, with
+    /// its signs, so that the .mot drives the model; angles it has no
+    /// coordinate for are left out).
+    #[arg(long, value_enum, default_value = "isb")]
+    pub names: NameSet,
     /// Where to write the angles: .csv or .mot.
     #[arg(short, long)]
     pub output: PathBuf,
+}
+
+/// The columns' names (`--names`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum NameSet {
+    /// The crate's (ISB).
+    Isb,
+    /// OpenSim's Rajagopal 2015 model's coordinates.
+    Opensim,
 }
 
 /// Writes the recording's joint angles.
@@ -49,6 +64,10 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
         Body::TenLink => table_of::<TenLinkAngles>(&calibration, &rig, &recording)?,
     };
+    let table = table.named(match args.names {
+        NameSet::Isb => mimu_calib::formats::angles::Names::Isb,
+        NameSet::Opensim => mimu_calib::formats::angles::Names::OpenSim,
+    });
     let mut text = String::new();
     if ext == "csv" {
         table.write_csv(&mut text)?;
