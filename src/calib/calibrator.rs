@@ -125,6 +125,17 @@ impl Calibrator {
         }
     }
 
+    /// The place of the sensor called `name` in every frame.
+    fn sensor_index(&self, name: &str) -> Result<usize, CalibError> {
+        self.sensors
+            .iter()
+            .position(|s| s.name == name)
+            .ok_or_else(|| CalibError::SensorNotInCalibration {
+                name: name.into(),
+                sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
+            })
+    }
+
     /// Holds only the sensors named to the stillness limit
     /// ([`CalibrationOptions::max_still_rms_deg`]): the others' still
     /// windows are averaged as they are, and a spread above the limit is a
@@ -164,15 +175,7 @@ impl Calibrator {
         }
         let checked = names
             .iter()
-            .map(|name| {
-                self.sensors
-                    .iter()
-                    .position(|s| s.name == *name)
-                    .ok_or_else(|| CalibError::SensorNotInCalibration {
-                        name: (*name).into(),
-                        sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
-                    })
-            })
+            .map(|name| self.sensor_index(name))
             .collect::<Result<Vec<usize>, CalibError>>()?;
         self.still_checked = Some(checked);
         Ok(())
@@ -192,16 +195,7 @@ impl Calibrator {
     ///
     /// See [`Calibrator::push_motion`].
     pub fn add_hinge(&mut self, parent: &str, child: &str, hinge: Hinge) -> Result<(), CalibError> {
-        let find = |name: &str| {
-            self.sensors
-                .iter()
-                .position(|s| s.name == name)
-                .ok_or_else(|| CalibError::SensorNotInCalibration {
-                    name: name.into(),
-                    sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
-                })
-        };
-        let (p, c) = (find(parent)?, find(child)?);
+        let (p, c) = (self.sensor_index(parent)?, self.sensor_index(child)?);
         if p == c || self.hinges.iter().any(|h| h.0 == p || h.1 == c) {
             return Err(CalibError::DuplicateSensor {
                 name: if p == c { parent } else { child }.into(),

@@ -30,18 +30,27 @@ fn session(seed: u64, knee_adduction_deg: f32) -> Session {
     })
 }
 
+/// The session calibrated by the functional method, its two knees the
+/// hinges and its walk the motion.
+fn functional(s: &Session) -> Result<mimu_calib::Calibration, mimu_calib::Error> {
+    let mut cal = s.calibrator(CalibrationOptions::default())?;
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)?;
+    for f in s.frames(s.phases.movement.clone()) {
+        cal.push_motion(f)?;
+    }
+    Ok(cal.finish(Method::Functional)?)
+}
+
 /// A method's offset error of the pelvis, thighs and shanks, degrees: the
 /// angle between each calibrated `seg_from_sensor` and the truth's.
 fn leg_errors(s: &Session, method: Method) -> Result<Vec<f32>, mimu_calib::Error> {
-    let mut cal = s.calibrator(CalibrationOptions::default())?;
-    if method == Method::Functional {
-        cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
-        cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)?;
-        for f in s.frames(s.phases.movement.clone()) {
-            cal.push_motion(f)?;
-        }
-    }
-    let c = cal.finish(method)?;
+    let c = if method == Method::Functional {
+        functional(s)?
+    } else {
+        s.calibrator(CalibrationOptions::default())?
+            .finish(method)?
+    };
     Ok(LEGS
         .iter()
         .map(|name| {
@@ -198,17 +207,7 @@ fn the_functional_method_refuses_what_it_cannot_use() {
 #[test]
 fn a_functional_calibration_round_trips_through_json() {
     let s = session(2, 0.0);
-    let mut cal = s
-        .calibrator(CalibrationOptions::default())
-        .expect("a session");
-    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
-        .expect("named");
-    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
-        .expect("named");
-    for f in s.frames(s.phases.movement.clone()) {
-        cal.push_motion(f).expect("valid");
-    }
-    let c = cal.finish(Method::Functional).expect("calibrates");
+    let c = functional(&s).expect("calibrates");
     let text = c.to_json().expect("saves");
     let back = mimu_calib::Calibration::from_json(&text).expect("loads");
     assert_eq!(back, c);
@@ -240,17 +239,7 @@ fn knees_that_disagree_on_the_bodys_right_are_warned_of() {
             s.readings[k * n + i] = turn * s.readings[k * n + i];
         }
     }
-    let mut cal = s
-        .calibrator(CalibrationOptions::default())
-        .expect("a session");
-    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
-        .expect("named");
-    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
-        .expect("named");
-    for f in s.frames(s.phases.movement.clone()) {
-        cal.push_motion(f).expect("valid");
-    }
-    let c = cal.finish(Method::Functional).expect("calibrates");
+    let c = functional(&s).expect("calibrates");
     let warned = c.report().warnings.iter().find_map(|w| match w {
         Warning::HingesDisagree { degrees } => Some(*degrees),
         _ => None,

@@ -1369,19 +1369,9 @@ fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crossta
         let o = mimu(&["angles", &path(cal), &walk, "-o", &path(out)]);
         assert!(o.status.success(), "{}", text(&o));
         let table = std::fs::read_to_string(path(out)).expect("written");
-        let mut lines = table.lines();
-        let names: Vec<String> = lines
-            .next()
-            .expect("a header")
-            .split(',')
-            .map(str::to_string)
-            .collect();
+        let (names, rows) = numeric_table(&table, ',');
         let mut sums = vec![(0.0, 0usize); names.len()];
-        for line in lines {
-            let v: Vec<f64> = line
-                .split(',')
-                .map(|x| x.parse().expect("a number"))
-                .collect();
+        for v in rows {
             if v[0] < 3.0 {
                 continue;
             }
@@ -1413,17 +1403,8 @@ fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crossta
     let ik = std::fs::read_to_string(Path::new(&walk).join("opensim_ik_knee_hip.csv"))
         .expect("the reference");
     let table = std::fs::read_to_string(path("f.csv")).expect("written");
-    let header: Vec<&str> = table.lines().next().expect("a header").split(',').collect();
-    let ours: Vec<Vec<f64>> = table
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
-        .collect();
-    let theirs: Vec<Vec<f64>> = ik
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
-        .collect();
+    let (header, ours) = numeric_table(&table, ',');
+    let (_, theirs) = numeric_table(&ik, ',');
     let t0 = ours[0][0];
     for (side, col) in [("r", 1), ("l", 2)] {
         let k = header
@@ -1437,16 +1418,7 @@ fn calibrate_functional_needs_no_flag_but_the_world_and_lowers_the_knees_crossta
             .filter(|(a, _)| a[0] - t0 >= 3.0)
             .map(|(a, b)| (a[k], b[col]))
             .collect();
-        let n = pairs.len() as f64;
-        let rms = (pairs.iter().map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n).sqrt();
-        let (ma, mb) = (
-            pairs.iter().map(|p| p.0).sum::<f64>() / n,
-            pairs.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let cov: f64 = pairs.iter().map(|(a, b)| (a - ma) * (b - mb)).sum();
-        let va: f64 = pairs.iter().map(|(a, _)| (a - ma) * (a - ma)).sum();
-        let vb: f64 = pairs.iter().map(|(_, b)| (b - mb) * (b - mb)).sum();
-        let r = cov / (va * vb).sqrt();
+        let (rms, r) = rms_and_correlation(&pairs);
         eprintln!("{side} knee flexion against OpenSim's IK: {rms:.2} deg RMS, r {r:.3}");
         assert!(
             ours.len() == theirs.len() && rms <= 3.0 && r >= 0.9,
@@ -1570,26 +1542,17 @@ fn angles_named_for_opensim_are_the_models_coordinates_and_follow_its_ik() {
     assert!(coordinates.len() > 30, "{coordinates:?}");
     let mot = std::fs::read_to_string(path("a.mot")).expect("written");
     let body = mot.split("endheader\n").nth(1).expect("a header");
-    let mut lines = body.lines();
-    let header: Vec<&str> = lines.next().expect("the columns").split('\t').collect();
+    let (header, ours) = numeric_table(body, '\t');
     assert_eq!(header[0], "time");
     for c in &header[1..] {
-        assert!(coordinates.contains(c), "{c} is no coordinate of the model");
+        assert!(
+            coordinates.contains(&c.as_str()),
+            "{c} is no coordinate of the model"
+        );
     }
-    let ours: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split('\t')
-                .map(|x| x.parse().expect("a number"))
-                .collect()
-        })
-        .collect();
     let ik = std::fs::read_to_string(Path::new(&walk).join("opensim_ik_knee_hip.csv"))
         .expect("the reference");
-    let mut ik_lines = ik.lines();
-    let ik_header: Vec<&str> = ik_lines.next().expect("a header").split(',').collect();
-    let theirs: Vec<Vec<f64>> = ik_lines
-        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
-        .collect();
+    let (ik_header, theirs) = numeric_table(&ik, ',');
     assert_eq!(ours.len(), theirs.len());
     let t0 = ours[0][0];
     let compare = |name: &str| -> (f64, f64) {
@@ -1601,16 +1564,7 @@ fn angles_named_for_opensim_are_the_models_coordinates_and_follow_its_ik() {
             .filter(|(x, _)| x[0] - t0 >= 3.0)
             .map(|(x, y)| (x[a], y[b]))
             .collect();
-        let n = pairs.len() as f64;
-        let rms = (pairs.iter().map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt();
-        let (mx, my) = (
-            pairs.iter().map(|p| p.0).sum::<f64>() / n,
-            pairs.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let cov: f64 = pairs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
-        let vx: f64 = pairs.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
-        let vy: f64 = pairs.iter().map(|(_, y)| (y - my) * (y - my)).sum();
-        (rms, cov / (vx * vy).sqrt())
+        rms_and_correlation(&pairs)
     };
     for side in ["r", "l"] {
         for c in ["hip_flexion", "knee_angle", "ankle_angle"] {
@@ -1624,4 +1578,34 @@ fn angles_named_for_opensim_are_the_models_coordinates_and_follow_its_ik() {
         eprintln!("{name}: {rms:.2} deg RMS against OpenSim's IK, r {r:.3}");
         assert!(r > 0.0, "{name}: {r:.3}");
     }
+}
+
+/// The RMS difference of `(ours, theirs)` pairs and their correlation.
+fn rms_and_correlation(pairs: &[(f64, f64)]) -> (f64, f64) {
+    let n = pairs.len() as f64;
+    let rms = (pairs.iter().map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n).sqrt();
+    let (ma, mb) = (
+        pairs.iter().map(|p| p.0).sum::<f64>() / n,
+        pairs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let cov: f64 = pairs.iter().map(|(a, b)| (a - ma) * (b - mb)).sum();
+    let va: f64 = pairs.iter().map(|(a, _)| (a - ma) * (a - ma)).sum();
+    let vb: f64 = pairs.iter().map(|(_, b)| (b - mb) * (b - mb)).sum();
+    (rms, cov / (va * vb).sqrt())
+}
+
+/// A table of numbers with a header line (CSV with `sep` ',', a `.mot`'s
+/// body with '\t'): its column names and its rows.
+fn numeric_table(text: &str, sep: char) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("a header")
+        .split(sep)
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(sep).map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    (header, rows)
 }

@@ -151,6 +151,8 @@ impl Smoother {
         }
         let slot = self.head;
         let previous = (slot + len - 1) % len;
+        // the cosine of the largest turn that is motion over this step
+        let cos_max = sin_cos_f64((self.max_rate_rad_s * step).min(core::f64::consts::PI)).1;
         self.times[slot] = t_s;
         for (i, (q, f)) in frame.iter().zip(acc).enumerate() {
             let m = DMat3::from_quat(q.normalize().as_dquat());
@@ -159,8 +161,6 @@ impl Smoother {
                 let p = &self.rot[i * len + previous];
                 let trace =
                     p.x_axis.dot(m.x_axis) + p.y_axis.dot(m.y_axis) + p.z_axis.dot(m.z_axis);
-                let cos_max =
-                    sin_cos_f64((self.max_rate_rad_s * step).min(core::f64::consts::PI)).1;
                 if 0.5 * (trace - 1.0) < cos_max {
                     len
                 } else {

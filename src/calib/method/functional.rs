@@ -34,7 +34,7 @@ use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::math::atan2;
-use crate::rotation::canonical;
+use crate::rotation::{angle_rad, canonical};
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "functional";
@@ -78,7 +78,7 @@ impl Calibrator {
                 .unzip();
             let flexion_deg = child_turns
                 .iter()
-                .map(|d| (2.0 * atan2(d.xyz().length(), d.w.abs())).to_degrees())
+                .map(|d| angle_rad(*d).to_degrees())
                 .fold(0.0f32, f32::max);
             let names = || (self.sensors[p].name.clone(), self.sensors[c].name.clone());
             if !(flexion_deg >= min_deg) {
