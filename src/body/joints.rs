@@ -25,7 +25,13 @@
 //! ankle              shank -> foot            Z-X-Y     dorsiflexion = a, inversion = b, internal rotation = c
 //! shoulder           thorax -> upper arm      Y-X-Y     on the mirrored (left-hand) rotation:
 //!                                                       plane of elevation = -a, elevation = b, internal rotation = -c
+//! shoulder, X-Z-Y    thorax -> upper arm      X-Z-Y     abduction = -a, flexion = b, internal rotation = c
+//! shoulder, Z-X-Y    thorax -> upper arm      Z-X-Y     flexion = a, abduction = -b, internal rotation = c (OpenSim's)
 //! ```
+//!
+//! The shoulder's sequence is chosen by [`ShoulderSequence`]; the elbow's
+//! pronation is zero at the N-pose (palms on the thighs) or, by
+//! [`PronationZero`], at ISB's anatomical position (palms forward).
 //!
 //! Gimbal lock: a Z-X-Y sequence locks at 90 degrees of its middle angle
 //! (abduction, or lateral bending), far outside these joints' range; the
@@ -305,6 +311,154 @@ pub fn shoulder_angles(thorax_from_upper_arm: Quat, side: Side) -> ShoulderAngle
         plane_of_elevation_deg: -a.to_degrees(),
         elevation_deg,
         internal_rotation_deg: -c.to_degrees(),
+        gimbal_lock,
+    }
+}
+
+/// Which Euler sequence the shoulder's angles (thorax to upper arm) use.
+///
+/// ```text
+/// sequence  angles (right side; the left mirrored, same clinical signs)   gimbal lock
+/// Isb       Y-X-Y: plane of elevation, elevation, internal rotation      elevation 0 or 180: the arm hanging (N-pose)
+/// Xzy       X-Z-Y: abduction, flexion, internal rotation                 flexion +-90: the arm straight forward or up behind
+/// Zxy       Z-X-Y: flexion, abduction, internal rotation                 abduction +-90: the arm straight out sideways (T-pose)
+/// ```
+///
+/// `Isb` is Wu et al. (2005)'s recommendation and the default; it is
+/// undefined with the arm hanging, where every recording's N-pose is.
+/// `Xzy` is what Šenk and Chèze (2006) and Phadke et al. (2011) found
+/// best for humerothoracic motion (and what Xsens MVN exports as
+/// `jointAngleXZY`); `Zxy` is the sequence of OpenSim's Rajagopal 2015
+/// model (`arm_flex`, `arm_add`, `arm_rot`) and of the hip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum ShoulderSequence {
+    /// ISB's Y-X-Y ([`shoulder_angles`]).
+    #[default]
+    Isb,
+    /// X-Z-Y ([`shoulder_angles_xzy`]).
+    Xzy,
+    /// Z-X-Y ([`shoulder_angles_zxy`]).
+    Zxy,
+}
+
+/// Where the forearm's pronation is zero (the elbow's third angle).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum PronationZero {
+    /// At the calibration's N-pose, the palms on the thighs (thumbs
+    /// forward): the default, as every angle is zero at the N-pose.
+    #[default]
+    NPose,
+    /// At ISB's anatomical position (Wu et al. 2005), the palms facing
+    /// forward: [`anatomical_pronation_deg`], 90 degrees more than from
+    /// the N-pose. OpenSim's `pro_sup` has this zero.
+    Anatomical,
+}
+
+/// The forearm's pronation from ISB's anatomical position (palms
+/// forward), given its pronation from the N-pose (palms on the thighs),
+/// wrapped to `(-180, 180]`: the anatomical forearm frame is the N-pose's
+/// turned back by 90 degrees of supination about the forearm's long axis
+/// (`q_anat = q_N * Ry(90)` in right-side form), which adds 90 to the
+/// Z-X-Y sequence's last angle and leaves the first two as they are.
+///
+/// This takes the N-pose to be palms on the thighs; a person who held
+/// them otherwise moves this zero with them.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::joints::anatomical_pronation_deg;
+///
+/// assert_eq!(anatomical_pronation_deg(0.0), 90.0); // N-pose: 90 deg pronated from palms forward
+/// assert_eq!(anatomical_pronation_deg(-90.0), 0.0); // palms forward
+/// assert_eq!(anatomical_pronation_deg(120.0), -150.0); // wrapped
+/// ```
+#[must_use]
+pub fn anatomical_pronation_deg(from_npose_deg: f32) -> f32 {
+    wrap_deg(from_npose_deg + 90.0)
+}
+
+/// The shoulder in an X-Z-Y or Z-X-Y sequence (degrees).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ShoulderCardanAngles {
+    /// The sequence: [`ShoulderSequence::Xzy`] or [`ShoulderSequence::Zxy`].
+    pub sequence: ShoulderSequence,
+    /// About the thorax's mediolateral axis (z): the arm forward positive.
+    pub flexion_deg: f32,
+    /// About the anterior axis (x): the arm out sideways positive.
+    pub abduction_deg: f32,
+    /// About the humerus: internal rotation positive.
+    pub internal_rotation_deg: f32,
+    /// Within [`GIMBAL_LOCK_DEG`] of the sequence's lock (the middle angle
+    /// at 90 degrees: flexion for X-Z-Y, abduction for Z-X-Y), where the
+    /// first and last angles mix.
+    pub gimbal_lock: bool,
+}
+
+/// The shoulder (upper arm relative to thorax) in X-Z-Y: abduction about
+/// the thorax's anterior axis first, then flexion, then internal rotation
+/// about the humerus (Šenk and Chèze 2006). Defined with the arm hanging;
+/// locked with it straight forward (flexion 90).
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions);
+/// the left side is mirrored, so that signs are the same on both sides.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, Vec3, joints::shoulder_angles_xzy};
+///
+/// // the N-pose: every angle 0, and far from the lock
+/// let n = shoulder_angles_xzy(Quat::IDENTITY, Side::Right);
+/// assert!(n.flexion_deg.abs() < 1e-3 && !n.gimbal_lock);
+/// // the right arm raised 40 degrees forward (about +z), then turned in 10
+/// let q = Quat::from_rotation_z(40f32.to_radians()) * Quat::from_rotation_y(10f32.to_radians());
+/// let a = shoulder_angles_xzy(q, Side::Right);
+/// assert!((a.flexion_deg - 40.0).abs() < 1e-3 && (a.internal_rotation_deg - 10.0).abs() < 1e-3);
+/// // the left arm out sideways 30 degrees (about +x on the left)
+/// let l = shoulder_angles_xzy(Quat::from_axis_angle(Vec3::X, 30f32.to_radians()), Side::Left);
+/// assert!((l.abduction_deg - 30.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn shoulder_angles_xzy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderCardanAngles {
+    let (a, b, c) = right_side(thorax_from_upper_arm, side).to_euler(EulerRot::XZY);
+    let (a, b, c) = (a.to_degrees(), b.to_degrees(), c.to_degrees());
+    ShoulderCardanAngles {
+        sequence: ShoulderSequence::Xzy,
+        flexion_deg: b,
+        abduction_deg: -a,
+        internal_rotation_deg: c,
+        gimbal_lock: 90.0 - b.abs() < GIMBAL_LOCK_DEG,
+    }
+}
+
+/// The shoulder (upper arm relative to thorax) in Z-X-Y, as the hip:
+/// flexion, abduction, internal rotation; the sequence of OpenSim's
+/// Rajagopal 2015 model (`arm_flex` about z, `arm_add` about x, the
+/// negative of abduction, `arm_rot` about y). Locked with the arm straight
+/// out sideways (abduction 90, the T-pose).
+///
+/// Frames and signs follow the crate's [conventions](crate#conventions).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Quat, Side, joints::shoulder_angles_zxy};
+///
+/// let q = Quat::from_rotation_z(30f32.to_radians()); // forward 30
+/// assert!((shoulder_angles_zxy(q, Side::Left).flexion_deg - 30.0).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn shoulder_angles_zxy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderCardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(right_side(thorax_from_upper_arm, side));
+    ShoulderCardanAngles {
+        sequence: ShoulderSequence::Zxy,
+        flexion_deg: a,
+        abduction_deg: -b,
+        internal_rotation_deg: c,
         gimbal_lock,
     }
 }

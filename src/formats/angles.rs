@@ -24,11 +24,17 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::Write;
 
+use crate::Side;
 use crate::body::error::SkeletonError;
 use crate::calib::Calibration;
 use crate::error::Error;
 use crate::formats::FileError;
-use crate::joints::{AnkleAngles, CardanAngles, LowerBodyAngles, ShoulderAngles, TenLinkAngles};
+use crate::joints::{
+    AnkleAngles, CardanAngles, LowerBodyAngles, PronationZero, ShoulderAngles, ShoulderSequence,
+    TenLinkAngles, anatomical_pronation_deg, ankle_angles, elbow_angles, hip_angles, knee_angles,
+    lumbar_angles, shoulder_angles, shoulder_angles_xzy, shoulder_angles_zxy,
+};
+use crate::rotation::canonical;
 use crate::skeleton::{Rig, Skeleton, SkeletonPose};
 
 /// A table of joint angles: named columns in degrees, a row per time.
@@ -397,12 +403,15 @@ pub enum Names {
 
 /// The crate's angle columns that are coordinates of OpenSim's Rajagopal
 /// 2015 model: `(column, coordinate, sign)`, the coordinate's value being
-/// `sign * column`. Left out: the knees' ab/adduction and rotation (the
-/// model's knee has one degree of freedom), the ankles' inversion and
-/// rotation (its subtalar joint is another axis), the shoulders (ISB's
-/// Y-X-Y is not the model's `arm_flex`, `arm_add`, `arm_rot` sequence) and
-/// the elbows' pronation (its zero is the N-pose's, palms on the thighs,
-/// not the model's).
+/// `sign * column`, checked against the model's joints coordinate by
+/// coordinate (`tests/formats/opensim_names.rs`). The shoulders' and the
+/// forearms' need the columns of [`AngleOptions::OPENSIM`] (Z-X-Y
+/// shoulders, as the model's `acromial` joints turn; pronation from the
+/// anatomical position, the model's `pro_sup` zero). Left out: the knees'
+/// ab/adduction and rotation (the model's knee has one degree of freedom),
+/// the ankles' inversion and rotation (its subtalar joint is another
+/// axis), the elbows' carrying angle (fixed in the model), and the
+/// shoulders in another sequence.
 pub const OPENSIM_COORDINATES: &[(&str, &str, f32)] = &[
     ("lumbar_flexion_deg", "lumbar_extension", -1.0),
     ("lumbar_abduction_deg", "lumbar_bending", 1.0),
@@ -419,6 +428,14 @@ pub const OPENSIM_COORDINATES: &[(&str, &str, f32)] = &[
     ("l_knee_flexion_deg", "knee_angle_l", 1.0),
     ("l_ankle_dorsiflexion_deg", "ankle_angle_l", 1.0),
     ("l_elbow_flexion_deg", "elbow_flex_l", 1.0),
+    ("r_shoulder_zxy_flexion_deg", "arm_flex_r", 1.0),
+    ("r_shoulder_zxy_abduction_deg", "arm_add_r", -1.0),
+    ("r_shoulder_zxy_internal_rotation_deg", "arm_rot_r", 1.0),
+    ("r_elbow_pronation_anatomical_deg", "pro_sup_r", 1.0),
+    ("l_shoulder_zxy_flexion_deg", "arm_flex_l", 1.0),
+    ("l_shoulder_zxy_abduction_deg", "arm_add_l", -1.0),
+    ("l_shoulder_zxy_internal_rotation_deg", "arm_rot_l", 1.0),
+    ("l_elbow_pronation_anatomical_deg", "pro_sup_l", 1.0),
 ];
 
 impl AngleTable {
@@ -468,5 +485,426 @@ impl AngleTable {
                 }
             }
         }
+    }
+}
+
+/// The options of an [`AngleSet`]: the shoulders' sequence and where the
+/// forearms' pronation is zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AngleOptions {
+    /// The shoulders' Euler sequence (default ISB's Y-X-Y).
+    pub shoulder: ShoulderSequence,
+    /// The elbows' pronation zero (default the N-pose's).
+    pub pronation_zero: PronationZero,
+}
+
+impl AngleOptions {
+    /// What the coordinates of OpenSim's Rajagopal 2015 model need
+    /// ([`Names::OpenSim`]): Z-X-Y shoulders (`arm_flex`, `arm_add`,
+    /// `arm_rot`) and pronation from the anatomical position (`pro_sup`).
+    pub const OPENSIM: Self = Self {
+        shoulder: ShoulderSequence::Zxy,
+        pronation_zero: PronationZero::Anatomical,
+    };
+}
+
+/// A joint of an [`AngleSet`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum JointKind {
+    Lumbar,
+    Hip,
+    Knee,
+    Ankle,
+    Shoulder,
+    Elbow,
+}
+
+impl JointKind {
+    /// The joint's name in the columns, and its parent and child segments
+    /// (`{s}` the side's prefix).
+    fn names(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Self::Lumbar => ("lumbar", "pelvis", "thorax"),
+            Self::Hip => ("hip", "pelvis", "thigh"),
+            Self::Knee => ("knee", "thigh", "shank"),
+            Self::Ankle => ("ankle", "shank", "foot"),
+            Self::Shoulder => ("shoulder", "thorax", "upper_arm"),
+            Self::Elbow => ("elbow", "upper_arm", "forearm"),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct SetJoint {
+    kind: JointKind,
+    side: Side,
+    parent: usize,
+    child: usize,
+}
+
+/// The joint angles of every joint a skeleton has, by [`AngleOptions`]:
+/// the lumbar joint, then per side (right, then left) hip, knee, ankle,
+/// shoulder and elbow, each where the skeleton has both its segments. The
+/// columns are those of [`TenLinkAngles`] and [`LowerBodyAngles`] (in the
+/// same order, where the joints are the same), with two differences:
+///
+/// - each shoulder adds a column `{side}_shoulder_near_lock`, 1 where its
+///   sequence is within [`GIMBAL_LOCK_DEG`](crate::joints::GIMBAL_LOCK_DEG)
+///   of its gimbal lock (its first and last angles then mixed), else 0;
+/// - a shoulder in another sequence than ISB's, and a pronation from the
+///   anatomical position, are named so: `r_shoulder_xzy_flexion_deg`,
+///   `r_shoulder_xzy_abduction_deg`, `r_shoulder_xzy_internal_rotation_deg`
+///   (`zxy` likewise), and `r_elbow_pronation_anatomical_deg`.
+///
+/// Each shoulder is the upper arm relative to the thorax (humerothoracic),
+/// whether or not the skeleton has a clavicle.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
+/// use mimu_calib::joints::ShoulderSequence;
+/// use mimu_calib::skeleton::Skeleton;
+///
+/// let options = AngleOptions { shoulder: ShoulderSequence::Xzy, ..AngleOptions::default() };
+/// let set = AngleSet::new(&Skeleton::paper_ten_link(), options);
+/// assert_eq!(set.columns()[9..13], ["r_shoulder_xzy_flexion_deg", "r_shoulder_xzy_abduction_deg",
+///                                   "r_shoulder_xzy_internal_rotation_deg", "r_shoulder_near_lock"]);
+/// // a lower body has no lumbar joint, shoulders or elbows
+/// let lower = AngleSet::new(&Skeleton::lower_body_for_height(1.75)?, options);
+/// assert_eq!(lower.columns().len(), 18);
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct AngleSet {
+    joints: Vec<SetJoint>,
+    columns: Vec<String>,
+    options: AngleOptions,
+    segments: usize,
+}
+
+impl AngleSet {
+    /// The angles of every joint of `skeleton` (see [`AngleSet`]).
+    ///
+    /// # Example
+    ///
+    /// See [`AngleSet`].
+    #[must_use]
+    pub fn new(skeleton: &Skeleton, options: AngleOptions) -> Self {
+        use JointKind::{Ankle, Elbow, Hip, Knee, Lumbar, Shoulder};
+        let mut joints = Vec::new();
+        let mut columns = Vec::new();
+        let mut add = |kind: JointKind, side: Side, prefix: &str| {
+            let (joint, parent, child) = kind.names();
+            let segment = |name: &str| {
+                if kind == Lumbar || name == "pelvis" || name == "thorax" {
+                    skeleton.segment_index(name)
+                } else {
+                    skeleton.segment_index(&alloc::format!("{prefix}_{name}"))
+                }
+            };
+            let (Some(parent), Some(child)) = (segment(parent), segment(child)) else {
+                return;
+            };
+            joints.push(SetJoint {
+                kind,
+                side,
+                parent,
+                child,
+            });
+            let joint = if kind == Lumbar {
+                String::from(joint)
+            } else {
+                alloc::format!("{prefix}_{joint}")
+            };
+            match (kind, options.shoulder, options.pronation_zero) {
+                (Ankle, _, _) => ankle(&mut columns, &joint),
+                (Shoulder, ShoulderSequence::Isb, _) => shoulder(&mut columns, &joint),
+                (Shoulder, sequence, _) => {
+                    let s = if sequence == ShoulderSequence::Xzy {
+                        "xzy"
+                    } else {
+                        "zxy"
+                    };
+                    for what in ["flexion", "abduction", "internal_rotation"] {
+                        columns.push(alloc::format!("{joint}_{s}_{what}_deg"));
+                    }
+                }
+                (Elbow, _, PronationZero::Anatomical) => {
+                    for what in ["flexion", "abduction", "pronation_anatomical"] {
+                        columns.push(alloc::format!("{joint}_{what}_deg"));
+                    }
+                }
+                _ => cardan(&mut columns, &joint),
+            }
+            if kind == Shoulder {
+                columns.push(alloc::format!("{joint}_near_lock"));
+            }
+        };
+        add(Lumbar, Side::Right, "");
+        for (side, prefix) in [(Side::Right, "r"), (Side::Left, "l")] {
+            for kind in [Hip, Knee, Ankle, Shoulder, Elbow] {
+                add(kind, side, prefix);
+            }
+        }
+        Self {
+            joints,
+            columns,
+            options,
+            segments: skeleton.segments().len(),
+        }
+    }
+
+    /// The columns, in order.
+    ///
+    /// # Example
+    ///
+    /// See [`AngleSet`].
+    #[must_use]
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// The options the set was made with.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let set = AngleSet::new(&Skeleton::paper_ten_link(), AngleOptions::OPENSIM);
+    /// assert_eq!(set.options(), AngleOptions::OPENSIM);
+    /// ```
+    #[must_use]
+    pub fn options(&self) -> AngleOptions {
+        self.options
+    }
+
+    /// The angles of one solved skeleton pose, in the columns' order, into
+    /// `out` (cleared first; no allocation once it has the room).
+    ///
+    /// # Errors
+    ///
+    /// [`SkeletonError::WrongLength`] if `pose` is of a skeleton with
+    /// another number of segments than the set's.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let set = AngleSet::new(rig.skeleton(), AngleOptions::default());
+    /// let (mut pose, mut body, mut row) = (calibration.new_pose(), rig.new_skeleton_pose(), Vec::new());
+    /// calibration.apply(session.frame(0), &mut pose)?; // N-pose: the ISB shoulders are locked
+    /// rig.solve(&pose, Vec3::ZERO, &mut body)?;
+    /// set.values(&body, &mut row)?;
+    /// let lock = set.columns().iter().position(|c| c == "r_shoulder_near_lock").expect("a column");
+    /// assert_eq!(row[lock], 1.0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn values(&self, pose: &SkeletonPose, out: &mut Vec<f32>) -> Result<(), SkeletonError> {
+        if pose.scene_from_seg.len() != self.segments {
+            return Err(SkeletonError::WrongLength {
+                expected: self.segments,
+                got: pose.scene_from_seg.len(),
+            });
+        }
+        out.clear();
+        for j in &self.joints {
+            let q =
+                canonical(pose.scene_from_seg[j.parent].conjugate() * pose.scene_from_seg[j.child]);
+            match j.kind {
+                JointKind::Lumbar => cardan_values(out, &lumbar_angles(q)),
+                JointKind::Hip => cardan_values(out, &hip_angles(q, j.side)),
+                JointKind::Knee => cardan_values(out, &knee_angles(q, j.side)),
+                JointKind::Ankle => ankle_values(out, &ankle_angles(q, j.side)),
+                JointKind::Shoulder => {
+                    let locked = match self.options.shoulder {
+                        ShoulderSequence::Isb => {
+                            let a = shoulder_angles(q, j.side);
+                            shoulder_values(out, &a);
+                            a.gimbal_lock
+                        }
+                        sequence => {
+                            let a = if sequence == ShoulderSequence::Xzy {
+                                shoulder_angles_xzy(q, j.side)
+                            } else {
+                                shoulder_angles_zxy(q, j.side)
+                            };
+                            out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
+                            a.gimbal_lock
+                        }
+                    };
+                    out.push(if locked { 1.0 } else { 0.0 });
+                }
+                JointKind::Elbow => {
+                    let mut a = elbow_angles(q, j.side);
+                    if self.options.pronation_zero == PronationZero::Anatomical {
+                        a.internal_rotation_deg = anatomical_pronation_deg(a.internal_rotation_deg);
+                    }
+                    cardan_values(out, &a);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl AngleTable {
+    /// The angles of `set` for every frame (time in seconds, every
+    /// sensor's `glob_from_sensor` in the calibration's order) through
+    /// `calibration` and `rig`: as [`AngleTable::of_frames`], with the
+    /// joints and options of an [`AngleSet`] (made for `rig`'s skeleton).
+    ///
+    /// # Errors
+    ///
+    /// As [`AngleTable::of_frames`]; [`SkeletonError::WrongLength`] if
+    /// `set` was made for another skeleton.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::formats::angles::{AngleOptions, AngleSet, AngleTable, Names};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let frames: Vec<(f64, Vec<_>)> = (0..50).map(|k| (f64::from(k) * 0.01, session.frame(k as usize).to_vec())).collect();
+    /// let set = AngleSet::new(rig.skeleton(), AngleOptions::OPENSIM);
+    /// let table = AngleTable::of_frames_in(&set, &calibration, &rig, &frames)?.named(Names::OpenSim);
+    /// assert!(table.columns.iter().any(|c| c == "arm_flex_r"));
+    /// assert!(table.columns.iter().any(|c| c == "pro_sup_l"));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn of_frames_in(
+        set: &AngleSet,
+        calibration: &Calibration,
+        rig: &Rig,
+        frames: &[(f64, Vec<glam::Quat>)],
+    ) -> Result<Self, Error> {
+        let mut table = AngleTable {
+            columns: set.columns.clone(),
+            rows: Vec::with_capacity(frames.len()),
+        };
+        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
+        for (k, (t, frame)) in frames.iter().enumerate() {
+            calibration
+                .apply(frame, &mut pose)
+                .map_err(|e| calibration.named(e).in_frame(k))?;
+            rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
+            let mut row = Vec::with_capacity(set.columns.len());
+            set.values(&body, &mut row)?;
+            table.push_row(*t, row)?;
+        }
+        Ok(table)
+    }
+}
+
+/// The ranges (degrees) of the coordinates of OpenSim's Rajagopal 2015
+/// model that [`OPENSIM_COORDINATES`] writes, as its file gives them
+/// (`<range>`, every one `clamped` there): `(coordinate, min, max)`.
+/// Checked against the model file (`tests/formats/opensim_names.rs`).
+pub const OPENSIM_RANGES_DEG: &[(&str, f32, f32)] = &[
+    ("lumbar_extension", -90.0, 90.0),
+    ("lumbar_bending", -90.0, 90.0),
+    ("lumbar_rotation", -90.0, 90.0),
+    ("hip_flexion_r", -30.0, 120.0),
+    ("hip_adduction_r", -50.0, 30.0),
+    ("hip_rotation_r", -40.0, 40.0),
+    ("knee_angle_r", 0.0, 120.0003),
+    ("ankle_angle_r", -40.0, 30.0),
+    ("arm_flex_r", -90.0, 90.0),
+    ("arm_add_r", -120.0, 90.0),
+    ("arm_rot_r", -90.0, 90.0),
+    ("elbow_flex_r", 0.0, 150.0004),
+    ("pro_sup_r", 0.0, 90.0),
+    ("hip_flexion_l", -30.0, 120.0),
+    ("hip_adduction_l", -50.0, 30.0),
+    ("hip_rotation_l", -40.0, 40.0),
+    ("knee_angle_l", 0.0, 120.0003),
+    ("ankle_angle_l", -40.0, 30.0),
+    ("arm_flex_l", -90.0, 90.0),
+    ("arm_add_l", -120.0, 90.0),
+    ("arm_rot_l", -90.0, 90.0),
+    ("elbow_flex_l", 0.0, 150.0004),
+    ("pro_sup_l", 0.0, 90.0),
+];
+
+/// What [`AngleTable::clamp_to`] did to one column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clamped {
+    /// The column.
+    pub column: String,
+    /// Its range, degrees.
+    pub range_deg: (f32, f32),
+    /// How many rows were below the range.
+    pub below: usize,
+    /// How many rows were above it.
+    pub above: usize,
+    /// The farthest a value was outside it, degrees.
+    pub worst_deg: f32,
+}
+
+impl AngleTable {
+    /// Clamps every column named in `ranges` (`(column, min, max)`,
+    /// degrees) to its range, as a model with clamped coordinates would
+    /// (OpenSim's Rajagopal 2015 model cannot assemble with a knee beyond
+    /// straight: [`OPENSIM_RANGES_DEG`]); what was clamped, a column each,
+    /// so that a program can say so. Columns not in `ranges` are left as
+    /// they are.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::{AngleTable, OPENSIM_RANGES_DEG};
+    ///
+    /// let mut t = AngleTable { columns: vec!["knee_angle_r".into(), "other".into()], rows: vec![] };
+    /// t.push_row(0.0, vec![-8.0, -8.0])?;
+    /// t.push_row(0.01, vec![30.0, 30.0])?;
+    /// let clamped = t.clamp_to(OPENSIM_RANGES_DEG);
+    /// assert_eq!(t.rows[0].1, [0.0, -8.0]);
+    /// assert_eq!((clamped[0].below, clamped[0].worst_deg), (1, 8.0));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn clamp_to(&mut self, ranges: &[(&str, f32, f32)]) -> Vec<Clamped> {
+        let mut out = Vec::new();
+        for (i, c) in self.columns.iter().enumerate() {
+            let Some(&(_, lo, hi)) = ranges.iter().find(|(name, _, _)| name == c) else {
+                continue;
+            };
+            let mut clamped = Clamped {
+                column: c.clone(),
+                range_deg: (lo, hi),
+                below: 0,
+                above: 0,
+                worst_deg: 0.0,
+            };
+            for (_, values) in &mut self.rows {
+                let v = values[i];
+                if v < lo {
+                    clamped.below += 1;
+                    clamped.worst_deg = clamped.worst_deg.max(lo - v);
+                } else if v > hi {
+                    clamped.above += 1;
+                    clamped.worst_deg = clamped.worst_deg.max(v - hi);
+                }
+                values[i] = v.clamp(lo, hi);
+            }
+            if clamped.below + clamped.above > 0 {
+                out.push(clamped);
+            }
+        }
+        out
     }
 }

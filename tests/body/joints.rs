@@ -7,8 +7,8 @@ use crate::common;
 use crate::common::{garbage_quat, unit_quat};
 use mimu_calib::glam::EulerRot;
 use mimu_calib::joints::{
-    CardanAngles, ankle_angles, elbow_angles, hip_angles, knee_angles, lumbar_angles,
-    shoulder_angles,
+    CardanAngles, anatomical_pronation_deg, ankle_angles, elbow_angles, hip_angles, knee_angles,
+    lumbar_angles, shoulder_angles, shoulder_angles_xzy, shoulder_angles_zxy,
 };
 use mimu_calib::sim::{
     L_FOREARM, L_SHANK, L_THIGH, L_UPPER_ARM, PELVIS, R_FOREARM, R_SHANK, R_THIGH, R_UPPER_ARM,
@@ -428,4 +428,117 @@ fn ten_link_angles_collect_every_joint_of_the_model() {
         TenLinkAngles::from_pose(&tiny, &one),
         Err(SkeletonError::UnknownSegment { .. })
     ));
+}
+
+// ---- the shoulder in X-Z-Y and Z-X-Y (issue 21, item 4) ----
+
+/// The shoulders' X-Z-Y and Z-X-Y signs from what the arm does, on both
+/// sides: the arm (hanging along -y) swung forward (toward +x), out
+/// sideways (toward the side: +z on the right, -z on the left), and the
+/// humerus turned in (its front, +x, toward the body's midline).
+#[test]
+fn shoulder_xzy_and_zxy_signs_follow_what_the_arm_does_on_both_sides() {
+    let deg = 25.0;
+    let turn = |from: Vec3, to: Vec3| {
+        Quat::from_rotation_arc(from, from * rad(deg).cos() + to * rad(deg).sin())
+    };
+    for side in [Side::Right, Side::Left] {
+        let (lateral, medial) = if side == Side::Right {
+            (Vec3::Z, -Vec3::Z)
+        } else {
+            (-Vec3::Z, Vec3::Z)
+        };
+        let forward = turn(-Vec3::Y, Vec3::X);
+        let sideways = turn(-Vec3::Y, lateral);
+        let inward = turn(Vec3::X, medial);
+        for f in [shoulder_angles_xzy, shoulder_angles_zxy] {
+            let (a, b, c) = (f(forward, side), f(sideways, side), f(inward, side));
+            assert!(
+                close(a.flexion_deg, deg) && close(a.abduction_deg, 0.0),
+                "{side:?} {a:?}"
+            );
+            assert!(
+                close(b.abduction_deg, deg) && close(b.flexion_deg, 0.0),
+                "{side:?} {b:?}"
+            );
+            assert!(close(c.internal_rotation_deg, deg), "{side:?} {c:?}");
+            assert!(!(a.gimbal_lock || b.gimbal_lock || c.gimbal_lock));
+        }
+        // each sequence's lock: X-Z-Y with the arm straight forward, Z-X-Y
+        // straight out sideways; ISB's with the arm hanging
+        let straight_forward = Quat::from_rotation_arc(-Vec3::Y, Vec3::X);
+        let straight_out = Quat::from_rotation_arc(-Vec3::Y, lateral);
+        assert!(shoulder_angles_xzy(straight_forward, side).gimbal_lock);
+        assert!(!shoulder_angles_xzy(straight_out, side).gimbal_lock);
+        assert!(shoulder_angles_zxy(straight_out, side).gimbal_lock);
+        assert!(!shoulder_angles_zxy(straight_forward, side).gimbal_lock);
+        assert!(!shoulder_angles_xzy(Quat::IDENTITY, side).gimbal_lock);
+        assert!(shoulder_angles(Quat::IDENTITY, side).gimbal_lock);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1024))]
+
+    /// X-Z-Y: the product Rx(-abduction) Rz(flexion) Ry(rotation) (right
+    /// side; mirrored for the left), built from axis-angle turns, not from
+    /// an Euler routine, decomposes back to those angles.
+    #[test]
+    fn shoulder_xzy_decomposes_back_to_the_turns_it_was_built_from(
+        flex in -80.0f32..80.0, abd in -170.0f32..170.0, rot in -170.0f32..170.0,
+    ) {
+        let right = Quat::from_axis_angle(Vec3::X, rad(-abd))
+            * Quat::from_axis_angle(Vec3::Z, rad(flex))
+            * Quat::from_axis_angle(Vec3::Y, rad(rot));
+        for (q, side) in [(right, Side::Right), (mirror(right), Side::Left)] {
+            let a = shoulder_angles_xzy(q, side);
+            prop_assert!(close(a.flexion_deg, flex) && close(a.abduction_deg, abd)
+                && close(a.internal_rotation_deg, rot) && !a.gimbal_lock, "{side:?} {a:?}");
+        }
+    }
+
+    /// Z-X-Y: Rz(flexion) Rx(-abduction) Ry(rotation) decomposes back, as
+    /// the hip's sequence does.
+    #[test]
+    fn shoulder_zxy_decomposes_back_to_the_turns_it_was_built_from(
+        flex in -170.0f32..170.0, abd in -80.0f32..80.0, rot in -170.0f32..170.0,
+    ) {
+        let right = Quat::from_axis_angle(Vec3::Z, rad(flex))
+            * Quat::from_axis_angle(Vec3::X, rad(-abd))
+            * Quat::from_axis_angle(Vec3::Y, rad(rot));
+        for (q, side) in [(right, Side::Right), (mirror(right), Side::Left)] {
+            let a = shoulder_angles_zxy(q, side);
+            prop_assert!(close(a.flexion_deg, flex) && close(a.abduction_deg, abd)
+                && close(a.internal_rotation_deg, rot) && !a.gimbal_lock, "{side:?} {a:?}");
+        }
+    }
+
+    /// The pronation from palms forward is the pronation from the N-pose
+    /// plus 90 degrees, by the geometry of the anatomical forearm frame:
+    /// the N-pose frame turned back (supinated) 90 degrees about the
+    /// forearm's long axis, `q_anat = q_N Ry(90)`, decomposed the same way.
+    #[test]
+    fn anatomical_pronation_is_the_npose_pronation_of_the_frame_turned_back_90(
+        flex in 0.0f32..140.0, abd in -20.0f32..20.0, pro in -80.0f32..80.0,
+    ) {
+        let right = Quat::from_euler(EulerRot::ZXY, rad(flex), rad(-abd), rad(pro));
+        for (q, side) in [(right, Side::Right), (mirror(right), Side::Left)] {
+            let npose = elbow_angles(q, side);
+            let anatomical_frame = if side == Side::Right {
+                q * Quat::from_rotation_y(rad(90.0))
+            } else {
+                q * mirror(Quat::from_rotation_y(rad(90.0)))
+            };
+            let anat = elbow_angles(anatomical_frame, side);
+            prop_assert!(close(anatomical_pronation_deg(npose.internal_rotation_deg), anat.internal_rotation_deg),
+                "{side:?} {npose:?} {anat:?}");
+            prop_assert!(close(anat.flexion_deg, npose.flexion_deg) && close(anat.abduction_deg, npose.abduction_deg));
+        }
+    }
+
+    /// No input makes the shoulder's other sequences panic.
+    #[test]
+    fn no_quaternion_makes_the_other_shoulder_sequences_panic(q in garbage_quat()) {
+        let _ = (shoulder_angles_xzy(q, Side::Left), shoulder_angles_zxy(q, Side::Right));
+    }
 }

@@ -140,3 +140,149 @@ fn a_bad_row_is_refused_saying_where() {
     }
     assert_eq!(t.rows.len(), 1, "a refused row is not kept");
 }
+
+/// The angle set (issue 21, items 4 and 5) with the default options gives
+/// the typed sets' columns and values, with each shoulder's lock flag
+/// added; it is 1 exactly where the typed shoulder says gimbal lock.
+#[test]
+fn the_default_angle_set_is_the_typed_sets_with_a_lock_flag_per_shoulder() {
+    use mimu_calib::formats::angles::{AngleOptions, AngleSet};
+    let session = Session::generate(&SessionConfig {
+        movement_s: 2.0,
+        ..SessionConfig::default()
+    });
+    let cal = session
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("calibrates");
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let frames: Vec<(f64, Vec<_>)> = (0..session.n_frames())
+        .step_by(7)
+        .map(|k| (k as f64 / 100.0, session.frame(k).to_vec()))
+        .collect();
+    for skeleton in [
+        Skeleton::paper_ten_link(),
+        Skeleton::full_body_for_height(1.75).expect("a skeleton"),
+    ] {
+        let rig = skeleton.bind(&cal, &pairs).expect("binds");
+        let set = AngleSet::new(rig.skeleton(), AngleOptions::default());
+        let ours = AngleTable::of_frames_in(&set, &cal, &rig, &frames).expect("angles");
+        let typed = if skeleton.segments().len() == 10 {
+            AngleTable::of_frames::<TenLinkAngles>(&cal, &rig, &frames).expect("angles")
+        } else {
+            // the full body: the lower body's angles are among the set's
+            AngleTable::of_frames::<LowerBodyAngles>(&cal, &rig, &frames).expect("angles")
+        };
+        for (i, c) in typed.columns.iter().enumerate() {
+            let j = ours
+                .columns
+                .iter()
+                .position(|o| o == c)
+                .expect("the same column");
+            for (a, b) in ours.rows.iter().zip(&typed.rows) {
+                assert_eq!(a.1[j].to_bits(), b.1[i].to_bits(), "{c}");
+            }
+        }
+        for side in ["r", "l"] {
+            let Some(lock) = ours
+                .columns
+                .iter()
+                .position(|c| *c == format!("{side}_shoulder_near_lock"))
+            else {
+                continue;
+            };
+            let elevation = ours
+                .columns
+                .iter()
+                .position(|c| *c == format!("{side}_shoulder_elevation_deg"))
+                .expect("ISB");
+            let locked = ours.rows.iter().filter(|r| r.1[lock] > 0.5).count();
+            assert!(locked > 0 && locked < ours.rows.len(), "{side}: {locked}");
+            for r in &ours.rows {
+                let e = r.1[elevation];
+                assert_eq!(r.1[lock] > 0.5, !(5.0..=175.0).contains(&e), "{side}: {e}");
+            }
+        }
+    }
+}
+
+/// With X-Z-Y shoulders and the anatomical pronation zero, the columns say
+/// so, the shoulders are never locked in a session whose arms hang, raise
+/// sideways and swing (X-Z-Y locks only straight forward), and the
+/// pronation is the N-pose's plus 90.
+#[test]
+fn xzy_shoulders_and_anatomical_pronation_are_named_and_hold_through_a_session() {
+    use mimu_calib::formats::angles::{AngleOptions, AngleSet};
+    use mimu_calib::joints::{PronationZero, ShoulderSequence};
+    let session = Session::generate(&SessionConfig::default());
+    let cal = session
+        .calibrator(CalibrationOptions::default())
+        .expect("valid")
+        .finish(Method::Robust)
+        .expect("calibrates");
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    let rig = Skeleton::paper_ten_link()
+        .bind(&cal, &pairs)
+        .expect("binds");
+    let frames: Vec<(f64, Vec<_>)> = (0..session.n_frames())
+        .map(|k| (k as f64 / 100.0, session.frame(k).to_vec()))
+        .collect();
+    let options = AngleOptions {
+        shoulder: ShoulderSequence::Xzy,
+        pronation_zero: PronationZero::Anatomical,
+    };
+    let xzy =
+        AngleTable::of_frames_in(&AngleSet::new(rig.skeleton(), options), &cal, &rig, &frames)
+            .expect("angles");
+    let isb = AngleTable::of_frames_in(
+        &AngleSet::new(rig.skeleton(), AngleOptions::default()),
+        &cal,
+        &rig,
+        &frames,
+    )
+    .expect("angles");
+    let col = |t: &AngleTable, name: &str| {
+        t.columns
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("{name}: {:?}", t.columns))
+    };
+    for side in ["r", "l"] {
+        let lock = col(&xzy, &format!("{side}_shoulder_near_lock"));
+        let flexion = col(&xzy, &format!("{side}_shoulder_xzy_flexion_deg"));
+        let abduction = col(&xzy, &format!("{side}_shoulder_xzy_abduction_deg"));
+        let isb_lock = col(&isb, &format!("{side}_shoulder_near_lock"));
+        assert!(
+            xzy.rows.iter().all(|r| r.1[lock] < 0.5),
+            "{side}: X-Z-Y locked somewhere"
+        );
+        assert!(
+            isb.rows.iter().any(|r| r.1[isb_lock] > 0.5),
+            "{side}: ISB never locked"
+        );
+        // the largest step between frames: no jump
+        let step = |c: usize| {
+            xzy.rows
+                .windows(2)
+                .map(|w| (w[1].1[c] - w[0].1[c]).abs())
+                .fold(0.0f32, f32::max)
+        };
+        for c in [flexion, abduction, flexion + 2] {
+            assert!(step(c) < 10.0, "{}: {}", xzy.columns[c], step(c));
+        }
+        // the T-pose raises the arms about 90 deg sideways
+        let tpose = session.phases.tpose.start + 10;
+        assert!(
+            (xzy.rows[tpose].1[abduction] - 90.0).abs() < 8.0,
+            "{side}: {}",
+            xzy.rows[tpose].1[abduction]
+        );
+        let pro = col(&xzy, &format!("{side}_elbow_pronation_anatomical_deg"));
+        let npose_pro = col(&isb, &format!("{side}_elbow_internal_rotation_deg"));
+        for (a, b) in xzy.rows.iter().zip(&isb.rows) {
+            let d = (a.1[pro] - b.1[npose_pro] - 90.0 + 540.0) % 360.0 - 180.0;
+            assert!(d.abs() < 1e-3, "{side}: {} vs {}", a.1[pro], b.1[npose_pro]);
+        }
+    }
+}

@@ -9,6 +9,7 @@ mod angles;
 mod hostile_files;
 mod open;
 mod opensense;
+mod opensim_names;
 mod recording;
 mod sto;
 mod xsens;

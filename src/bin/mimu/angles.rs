@@ -2,9 +2,11 @@
 
 use std::path::PathBuf;
 
-use mimu_calib::joints::{LowerBodyAngles, TenLinkAngles};
+use mimu_calib::formats::angles::{AngleOptions, AngleSet, Names, OPENSIM_RANGES_DEG};
 
-use crate::calibrated::{Body, Heading, load_calibration, rig, table_of, with_heading};
+use crate::calibrated::{
+    Heading, Pronation, Shoulder, load_calibration, rig, table_of, with_heading,
+};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -26,9 +28,45 @@ pub struct Args {
     /// coordinate for are left out).
     #[arg(long, value_enum, default_value = "isb")]
     pub names: NameSet,
+    /// The shoulders' sequence: isb (Y-X-Y: plane of elevation, elevation,
+    /// rotation; locked with the arm hanging), xzy (flexion, abduction,
+    /// rotation; locked with the arm straight forward) or zxy (OpenSim's).
+    /// Each shoulder also gets a column `..._near_lock`, 1 where its
+    /// sequence is within 5 deg of its lock. [default: isb; zxy with
+    /// --names opensim]
+    #[arg(long, value_enum)]
+    pub shoulder: Option<Shoulder>,
+    /// Where the forearms' pronation is zero: npose (palms on the thighs)
+    /// or anatomical (ISB's, palms forward: 90 deg more). [default: npose;
+    /// anatomical with --names opensim]
+    #[arg(long, value_enum)]
+    pub pronation: Option<Pronation>,
     /// Where to write the angles: .csv or .mot.
     #[arg(short, long)]
     pub output: PathBuf,
+}
+
+/// The angles' options: the flags', or what OpenSim's names need.
+fn options(args: &Args) -> Result<AngleOptions, Failure> {
+    let shoulder = args.shoulder.map(Shoulder::sequence);
+    let pronation = args.pronation.map(Pronation::zero);
+    if args.names == NameSet::Opensim {
+        let o = AngleOptions::OPENSIM;
+        if shoulder.is_some_and(|s| s != o.shoulder)
+            || pronation.is_some_and(|p| p != o.pronation_zero)
+        {
+            return Err(Failure::Usage(
+                "--names opensim writes the model's own coordinates: its shoulders in Z-X-Y (arm_flex, arm_add, arm_rot) \
+                 and pronation from palms forward (pro_sup); leave out --shoulder and --pronation, or use --names isb"
+                    .into(),
+            ));
+        }
+        return Ok(o);
+    }
+    Ok(AngleOptions {
+        shoulder: shoulder.unwrap_or_default(),
+        pronation_zero: pronation.unwrap_or_default(),
+    })
 }
 
 /// The columns' names (`--names`).
@@ -50,9 +88,10 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
             output.display()
         )));
     }
+    let options = options(args)?;
     let calibration = load_calibration(&args.calibration)?;
     let recording = args.recording.read()?;
-    let (rig, body, _) = rig(&calibration)?;
+    let (rig, _) = rig(&calibration)?;
     let recording = with_heading(
         args.heading,
         &calibration,
@@ -60,14 +99,26 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         recording,
         &args.recording.input,
     )?;
-    let table = match body {
-        Body::Lower => table_of::<LowerBodyAngles>(&calibration, &rig, &recording)?,
-        Body::TenLink => table_of::<TenLinkAngles>(&calibration, &rig, &recording)?,
-    };
-    let table = table.named(match args.names {
-        NameSet::Isb => mimu_calib::formats::angles::Names::Isb,
-        NameSet::Opensim => mimu_calib::formats::angles::Names::OpenSim,
-    });
+    let set = AngleSet::new(rig.skeleton(), options);
+    let mut table = table_of(&set, &calibration, &rig, &recording)?;
+    if args.names == NameSet::Opensim {
+        table = table.named(Names::OpenSim);
+        // the model's coordinates are clamped to their ranges (it cannot
+        // assemble a knee beyond straight): so are these, said
+        for c in table.clamp_to(OPENSIM_RANGES_DEG) {
+            let (lo, hi) = c.range_deg;
+            eprintln!(
+                "note: {}: {} of {} frames outside the model's range ({lo:.0} to {hi:.0} deg; {} below, {} above), \
+                 by up to {:.1} deg: clamped to it, as OpenSim clamps the coordinate; --names isb keeps them",
+                c.column,
+                c.below + c.above,
+                table.rows.len(),
+                c.below,
+                c.above,
+                c.worst_deg
+            );
+        }
+    }
     let mut text = String::new();
     if ext == "csv" {
         table.write_csv(&mut text)?;

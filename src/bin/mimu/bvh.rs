@@ -30,7 +30,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     let output = args.output.as_path();
     let calibration = load_calibration(&args.calibration)?;
     let recording = args.recording.read()?;
-    let (rig, _, height) = rig(&calibration)?;
+    let (rig, height) = rig(&calibration)?;
     let recording = with_heading(
         args.heading,
         &calibration,

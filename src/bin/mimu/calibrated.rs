@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use mimu_calib::formats::angles::{AngleRow, AngleTable};
+use mimu_calib::formats::angles::{AngleSet, AngleTable};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
 use mimu_calib::skeleton::{Rig, Skeleton};
@@ -38,15 +38,9 @@ fn segments_of(calibration: &Calibration) -> Result<BTreeMap<String, String>, Fa
     segment_map(&names, None)
 }
 
-/// Which angles a rig gives.
-#[derive(Clone, Copy)]
-pub enum Body {
-    Lower,
-    TenLink,
-}
-
-/// The skeleton the calibration's segments need, bound.
-pub fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
+/// The skeleton the calibration's segments need, bound, and the height it
+/// was made for.
+pub fn rig(calibration: &Calibration) -> Result<(Rig, f32), Failure> {
     let segments = segments_of(calibration)?;
     let height = match calibration.metadata().get("height_m") {
         #[allow(clippy::cast_possible_truncation)]
@@ -57,18 +51,12 @@ pub fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
     let covers = |s: &Skeleton| segments.values().all(|v| s.segment_index(v).is_some());
     let lower = Skeleton::lower_body_for_height(height)?;
     let ten = Skeleton::paper_ten_link_for_height(height)?;
-    let (skeleton, body) = if covers(&lower) {
-        (lower, Body::Lower)
+    let skeleton = if covers(&lower) {
+        lower
     } else if covers(&ten) {
-        (ten, Body::TenLink)
+        ten
     } else {
-        // the ten-link angles where its segments are all worn
-        let worn = ten
-            .segments()
-            .iter()
-            .all(|g| segments.values().any(|v| *v == g.name));
-        let body = if worn { Body::TenLink } else { Body::Lower };
-        (Skeleton::full_body_for_height(height)?, body)
+        Skeleton::full_body_for_height(height)?
     };
     let pairs: Vec<(&str, &str)> = segments
         .iter()
@@ -78,7 +66,7 @@ pub fn rig(calibration: &Calibration) -> Result<(Rig, Body, f32), Failure> {
     // in a lower body's animation
     let worn: Vec<&str> = segments.values().map(String::as_str).collect();
     let skeleton = skeleton.pruned(&worn)?;
-    Ok((skeleton.bind(calibration, &pairs)?, body, height))
+    Ok((skeleton.bind(calibration, &pairs)?, height))
 }
 
 /// A progress bar on standard error for `n` frames (hidden when it is not
@@ -94,17 +82,21 @@ pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// Angles of every frame, in chunks, with a progress bar.
-pub fn table_of<R: AngleRow>(
+/// The angles of `set` for every frame, in chunks, with a progress bar.
+pub fn table_of(
+    set: &AngleSet,
     calibration: &Calibration,
     rig: &Rig,
     recording: &Recording,
 ) -> Result<AngleTable, Failure> {
     let matched = recording.matched_to(calibration)?;
     let bar = progress(matched.frames.len(), "angles");
-    let mut table = AngleTable::of::<R>();
+    let mut table = AngleTable {
+        columns: set.columns().to_vec(),
+        rows: Vec::with_capacity(matched.frames.len()),
+    };
     for chunk in matched.frames.chunks(500) {
-        let part = AngleTable::of_frames::<R>(calibration, rig, chunk)?;
+        let part = AngleTable::of_frames_in(set, calibration, rig, chunk)?;
         table.rows.extend(part.rows);
         bar.inc(chunk.len() as u64);
     }
@@ -154,7 +146,7 @@ pub fn heading_note(calibration: &Calibration, recording: &Recording, input: &Pa
     if recording.acc.is_empty() {
         return;
     }
-    let Ok((rig, _, _)) = rig(calibration) else {
+    let Ok((rig, _)) = rig(calibration) else {
         return;
     };
     let options = heading_options(calibration, input);
@@ -215,4 +207,50 @@ pub fn with_heading(
         }
     }
     Ok(corrected)
+}
+
+/// The shoulders' Euler sequence (`--shoulder`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Shoulder {
+    /// ISB's Y-X-Y: plane of elevation, elevation, internal rotation
+    /// (locked with the arm hanging, as in the N-pose).
+    #[default]
+    Isb,
+    /// X-Z-Y: flexion, abduction, internal rotation (defined with the arm
+    /// hanging; locked with it straight forward).
+    Xzy,
+    /// Z-X-Y, OpenSim's arm_flex, arm_add, arm_rot: flexion, abduction,
+    /// internal rotation (locked with the arm straight out sideways).
+    Zxy,
+}
+
+impl Shoulder {
+    pub fn sequence(self) -> mimu_calib::joints::ShoulderSequence {
+        use mimu_calib::joints::ShoulderSequence;
+        match self {
+            Self::Isb => ShoulderSequence::Isb,
+            Self::Xzy => ShoulderSequence::Xzy,
+            Self::Zxy => ShoulderSequence::Zxy,
+        }
+    }
+}
+
+/// Where the forearms' pronation is zero (`--pronation`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Pronation {
+    /// At the N-pose, the palms on the thighs.
+    #[default]
+    Npose,
+    /// At ISB's anatomical position, the palms forward (90 deg more).
+    Anatomical,
+}
+
+impl Pronation {
+    pub fn zero(self) -> mimu_calib::joints::PronationZero {
+        use mimu_calib::joints::PronationZero;
+        match self {
+            Self::Npose => PronationZero::NPose,
+            Self::Anatomical => PronationZero::Anatomical,
+        }
+    }
 }
