@@ -312,8 +312,14 @@ impl Skeleton {
     /// ([`Skeleton::paper_ten_link_for_height`], the same indices 0 to 9),
     /// then `head` (on the thorax, up to the top of the head), `r_hand` and
     /// `l_hand` (on the forearms), `r_foot` and `l_foot` (on the shanks, as
-    /// in [`Skeleton::lower_body_for_height`]): fifteen segments, the ones
-    /// a full-body IMU suit commonly carries sensors on.
+    /// in [`Skeleton::lower_body_for_height`]), `r_clavicle` and
+    /// `l_clavicle` (on the thorax, from the top of the sternum out to the
+    /// shoulder joints: the shoulder girdle, where Xsens MVN's `Shoulder`
+    /// sensors are): seventeen segments, the ones a full-body IMU suit
+    /// commonly carries sensors on. The upper arms hang from the thorax, as
+    /// in the ten-link model, so that a shoulder's angles are the arm's
+    /// relative to the thorax (humerothoracic) with or without a clavicle
+    /// sensor.
     ///
     /// # Errors
     ///
@@ -325,9 +331,10 @@ impl Skeleton {
     /// use mimu_calib::skeleton::Skeleton;
     ///
     /// let s = Skeleton::full_body_for_height(1.75)?;
-    /// assert_eq!(s.segments().len(), 15);
+    /// assert_eq!(s.segments().len(), 17);
     /// assert_eq!(s.segment_index("r_shank"), Some(7)); // as in the ten-link model
     /// assert_eq!(s.segment_index("l_foot"), Some(14));
+    /// assert_eq!(s.segment_index("l_clavicle"), Some(16));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn full_body_for_height(height_m: f32) -> Result<Self, SkeletonError> {
@@ -349,7 +356,7 @@ impl Skeleton {
         // ankle to toe: forward by the foot's front part, down to the floor
         let toe = Vec3::new(FOOT * (1.0 - ANKLE_FROM_HEEL), -ANKLE_HEIGHT, 0.0);
         // (name, parent, origin, direction, length), as fractions of height
-        let table: [(&str, Option<&str>, Vec3, Vec3, f32); 15] = [
+        let table: [(&str, Option<&str>, Vec3, Vec3, f32); 17] = [
             ("pelvis", None, Vec3::ZERO, up, PELVIS),
             ("thorax", Some("pelvis"), up * PELVIS, up, thorax),
             (
@@ -412,6 +419,22 @@ impl Skeleton {
                 down * SHANK,
                 toe.normalize(),
                 toe.length(),
+            ),
+            // the shoulder girdle, from the top of the sternum out to the
+            // shoulder joint (the arms hang from the thorax all the same)
+            (
+                "r_clavicle",
+                Some("thorax"),
+                up * thorax,
+                Vec3::Z,
+                SHOULDER_WIDTH / 2.0,
+            ),
+            (
+                "l_clavicle",
+                Some("thorax"),
+                up * thorax,
+                -Vec3::Z,
+                SHOULDER_WIDTH / 2.0,
             ),
         ];
         let h = height_m;
@@ -604,7 +627,15 @@ const LOWER_BODY: [&str; 7] = [
 ];
 
 /// What the full body adds to the ten-link model, in order.
-const FULL_BODY_EXTRAS: [&str; 5] = ["head", "r_hand", "l_hand", "r_foot", "l_foot"];
+const FULL_BODY_EXTRAS: [&str; 7] = [
+    "head",
+    "r_hand",
+    "l_hand",
+    "r_foot",
+    "l_foot",
+    "r_clavicle",
+    "l_clavicle",
+];
 
 /// The full body's segment names, in its order
 /// ([`Skeleton::full_body_for_height`]).
@@ -784,10 +815,14 @@ impl Rig {
 /// Sensor names that the data sets this crate reads use, with the segment
 /// (of [`Skeleton::full_body_for_height`]) each is on: OpenSim/OpenSense
 /// (`pelvis_imu`, `femur_r_imu`, ...), x-io's x-IMU3 IMU-Mocap (`Pelvis`,
-/// `Right Upper Leg`, ...) and Xsens MVN's segment names (`T8`,
-/// `RightUpperLeg`, ...). A sensor named after a segment (`pelvis`,
-/// `r_thigh`, ...) is on that segment too; see [`known_segment`].
-pub const KNOWN_SENSOR_NAMES: [(&str, &str); 38] = [
+/// `Right Upper Leg`, ...) and Xsens MVN's segment names (`Pelvis`, `T8`,
+/// `Head`, `RightShoulder`, `RightUpperArm`, `RightForeArm`, `RightHand`,
+/// `RightUpperLeg`, `RightLowerLeg`, `RightFoot` and Left: the seventeen
+/// an MVN suit carries sensors on; its `L5`, `L3`, `T12`, `Neck` and toes
+/// carry none and have no segment here). A sensor named after a segment
+/// (`pelvis`, `r_thigh`, ...) is on that segment too; see
+/// [`known_segment`].
+pub const KNOWN_SENSOR_NAMES: [(&str, &str); 43] = [
     // OpenSim / OpenSense
     ("pelvis_imu", "pelvis"),
     ("torso_imu", "thorax"),
@@ -818,8 +853,13 @@ pub const KNOWN_SENSOR_NAMES: [(&str, &str); 38] = [
     ("Left Upper Arm", "l_upper_arm"),
     ("Left Forearm", "l_forearm"),
     ("Head", "head"),
-    // Xsens MVN segment names
+    // Xsens MVN segment names (Pelvis and Head as x-io's)
     ("T8", "thorax"),
+    ("RightShoulder", "r_clavicle"),
+    ("LeftShoulder", "l_clavicle"),
+    ("RightHand", "r_hand"),
+    ("LeftHand", "l_hand"),
+    ("LeftForeArm", "l_forearm"),
     ("RightUpperLeg", "r_thigh"),
     ("RightLowerLeg", "r_shank"),
     ("RightFoot", "r_foot"),

@@ -403,7 +403,11 @@ impl Calibrator {
     /// N-pose frame comes with them, [`finish`](Calibrator::finish) checks
     /// `up_glob` against gravity: `glob_from_sensor * acc`, averaged over
     /// the N-pose, must point within `options.max_up_mismatch_deg` of
-    /// `up_glob`, for every sensor; the report says how far the worst was
+    /// `up_glob` for the median sensor held still (every sensor, unless
+    /// [`Calibrator::set_still_checked`] named some: the others may move,
+    /// and feel their own acceleration), else `up_glob` is not this world's
+    /// up; a sensor beyond it alone is a [`Warning::UpOff`] (it moved, or
+    /// its accelerometer is off); the report says how far the worst was
     /// ([`CalibrationReport::up_checked_deg`](crate::CalibrationReport::up_checked_deg)).
     ///
     /// # Errors
@@ -459,15 +463,28 @@ impl Calibrator {
     }
 
     /// The worst angle between `up_glob` and gravity's up over the N-pose,
-    /// degrees, if accelerometer data came with every N-pose frame.
-    pub(crate) fn up_against_gravity(&self, up_glob: Vec3) -> Result<Option<f32>, CalibError> {
+    /// degrees, if accelerometer data came with every N-pose frame, and a
+    /// warning for each sensor beyond the limit while the world is right.
+    ///
+    /// The world is wrong when the median sensor held still is beyond
+    /// `options.max_up_mismatch_deg` (a wrong up turns every sensor's
+    /// gravity alike); one sensor beyond it alone felt more than gravity
+    /// (it moved, or its accelerometer is off), which is a warning.
+    pub(crate) fn up_against_gravity(
+        &self,
+        up_glob: Vec3,
+    ) -> Result<(Option<f32>, Vec<Warning>), CalibError> {
         let n = self.sensors.len();
         let (frames, acc) = (&self.windows[0], &self.acc[0]);
         if n == 0 || acc.len() != frames.len() {
-            return Ok(None);
+            return Ok((None, Vec::new()));
         }
-        let mut worst = 0.0f32;
-        for i in 0..n {
+        // a sensor let off the stillness check may move, and feel its own
+        // acceleration on top of gravity: only those held still say where
+        // up is
+        let held = |i: usize| self.still_checked.as_ref().is_none_or(|c| c.contains(&i));
+        let mut angles: Vec<(usize, f32)> = Vec::with_capacity(n);
+        for i in (0..n).filter(|&i| held(i)) {
             // in f64: a long window of near-equal vectors
             let mut sum = [0.0f64; 3];
             for (q, a) in frames.iter().zip(acc).skip(i).step_by(n) {
@@ -479,17 +496,36 @@ impl Calibrator {
             #[allow(clippy::cast_possible_truncation)]
             let mean = Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32);
             let angle = mean.angle_between(up_glob).to_degrees();
-            if !(angle <= self.options.max_up_mismatch_deg) {
-                return Err(CalibError::UpMismatch {
-                    sensor: i,
-                    name: self.sensors[i].name.clone(),
-                    angle_deg: angle,
-                    max_deg: self.options.max_up_mismatch_deg,
-                });
-            }
-            worst = worst.max(angle);
+            // NaN (no mean direction) sorts last and counts as beyond
+            angles.push((i, if angle.is_nan() { f32::INFINITY } else { angle }));
         }
-        Ok(Some(worst))
+        if angles.is_empty() {
+            return Ok((None, Vec::new()));
+        }
+        let max = self.options.max_up_mismatch_deg;
+        let mut sorted = angles.clone();
+        sorted.sort_by(|a, b| a.1.total_cmp(&b.1));
+        // the upper median: of two sensors, the worse
+        let (median_sensor, median) = sorted[sorted.len() / 2];
+        if !(median <= max) {
+            return Err(CalibError::UpMismatch {
+                sensor: median_sensor,
+                name: self.sensors[median_sensor].name.clone(),
+                angle_deg: median,
+                max_deg: max,
+            });
+        }
+        let warnings = angles
+            .iter()
+            .filter(|(_, a)| !(*a <= max))
+            .map(|&(i, angle_deg)| Warning::UpOff {
+                name: self.sensors[i].name.clone(),
+                angle_deg,
+                max_deg: max,
+            })
+            .collect();
+        let worst = sorted.last().map(|(_, a)| *a);
+        Ok((worst, warnings))
     }
 
     /// Adds one frame to the current phase: `glob_from_sensor` of every
@@ -757,7 +793,7 @@ impl Calibrator {
                 });
             }
         }
-        let up_checked_deg = self.up_against_gravity(up_glob)?;
+        let (up_checked_deg, up_warnings) = self.up_against_gravity(up_glob)?;
         let mut calibration = match method {
             Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
             Method::Robust => self.finish_robust(up_glob, reference, &arms),
@@ -768,6 +804,7 @@ impl Calibrator {
             Method::Imported => Err(CalibError::ImportedMethod),
         }?;
         calibration.report.up_checked_deg = up_checked_deg;
+        calibration.report.warnings.extend(up_warnings);
         Ok(calibration)
     }
 

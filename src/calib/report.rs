@@ -200,6 +200,18 @@ pub enum Warning {
     },
     /// No raise was recorded: the arm axis came from the mean T-pose alone.
     NoRaise,
+    /// One sensor's accelerometer, averaged over the N-pose, points
+    /// farther from up than the limit while the others agree with it: it
+    /// moved (its own acceleration on top of gravity), or its accelerometer
+    /// is off.
+    UpOff {
+        /// The sensor's name.
+        name: String,
+        /// The angle between its mean specific force and up, degrees.
+        angle_deg: f32,
+        /// The limit, degrees.
+        max_deg: f32,
+    },
     /// The offsets were given, not measured ([`Method::Imported`]): nothing
     /// in this report was checked.
     Imported,
@@ -245,6 +257,16 @@ impl fmt::Display for Warning {
                 f,
                 "{name} did not turn about one axis ({residual_deg:.1} deg RMS off): raise the \
                  arm in one smooth sideways motion, elbow straight"
+            ),
+            Self::UpOff {
+                name,
+                angle_deg,
+                max_deg,
+            } => write!(
+                f,
+                "{name}: its accelerometer points {angle_deg:.1} deg from up over the N-pose \
+                 (at most {max_deg:.0}) while the others agree with up: it moved, or its \
+                 accelerometer is off"
             ),
             Self::HingesDisagree { degrees } => write!(
                 f,
@@ -404,7 +426,7 @@ impl fmt::Display for CalibrationReport {
         match self.up_checked_deg {
             Some(deg) => writeln!(
                 f,
-                "  up checked against gravity: within {deg:.1} deg for every sensor"
+                "  up checked against gravity: within {deg:.1} deg for every sensor checked"
             )?,
             None => writeln!(
                 f,

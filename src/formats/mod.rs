@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | [`bvh`] | Biovision hierarchy: a skeleton and its animation (Blender, MotionBuilder, SlimeVR) | out |
 //! | [`angles`] | joint angles over time, as CSV and as OpenSim `.mot` (degrees) | out |
+//! | `mvnx` | Xsens MVN's MVNX export: sensor and segment orientations, MVN's model poses; feature `xml` | in and out |
 //! | `error` | [`FileError`], what goes wrong reading or writing, with the `io::Error` kept | in and out |
 //! | `open` | any supported recording by its path: the layout detected, the file named in every error; feature `csv` | in |
 //! | `recording` | recordings of named sensors' orientations (and optionally accelerations), feature `std`; in the crate's CSV, `t_s,sensor,w,x,y,z`, both layouts, and streamed to disk as they arrive, feature `csv` | in and out |
@@ -23,6 +24,9 @@
 pub mod angles;
 pub mod bvh;
 pub(crate) mod error;
+#[cfg(feature = "xml")]
+#[cfg_attr(docsrs, doc(cfg(feature = "xml")))]
+pub mod mvnx;
 #[cfg(feature = "csv")]
 #[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
 pub mod open;

@@ -7,6 +7,7 @@
 //! | a folder of `*.txt` (in it, or in its `IMUData/`) | Xsens MT Manager exports, named by OpenSense's `myIMUMappings.xml` ([`OpenOptions::mappings`], else the one beside `IMUData/` or in the folder; feature `xml`), else by each file's device id |
 //! | a folder of device folders with `Quaternion.csv` | an x-IMU3 log, at its rate |
 //! | `*.sto` | an OpenSim orientation table |
+//! | `*.mvnx` | an Xsens MVN export's sensor orientations (and accelerations), MVN's z-up world; feature `xml` |
 //! | `*.csv` | the crate's CSV, with its phases (`<file>.phases.csv`) where they are; sensors on their own clocks are resampled at their rate |
 //!
 //! What the reading did that a person should know (frames dropped,
@@ -137,12 +138,21 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> 
                     .1
             }
             "csv" => open_csv(path, options)?,
+            #[cfg(feature = "xml")]
+            "mvnx" => {
+                let text = std::fs::read_to_string(path).map_err(io(path))?;
+                crate::formats::mvnx::read_mvnx(&text)
+                    .map_err(|e| named(path, e))?
+                    .into_sensors()
+            }
             other => {
                 return Err(named(
                     path,
                     FileError::UnknownName {
                         name: other.into(),
-                        known: "kinds of recording are .csv, .sto, or a folder".into(),
+                        known:
+                            "kinds of recording are .csv, .sto, .mvnx (feature xml), or a folder"
+                                .into(),
                     },
                 ));
             }

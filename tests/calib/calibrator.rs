@@ -861,3 +861,72 @@ fn the_npose_found_by_itself_lies_in_the_real_recordings_standing_starts() {
         );
     }
 }
+
+/// The world's up is checked against gravity by the sensors held still:
+/// one sensor that moved through the N-pose (its accelerometer feeling
+/// its own acceleration too) is a warning naming it, not a wrong world;
+/// a wrong up still turns every sensor's gravity and is refused; a sensor
+/// let off the stillness check is not counted at all.
+#[test]
+fn one_moving_sensors_accelerometer_is_a_warning_and_a_wrong_up_an_error() {
+    use mimu_calib::sim::{Session, SessionConfig};
+    use mimu_calib::{CalibError, CalibrationOptions, Method, Phase, Warning};
+    let session = Session::generate(&SessionConfig::default());
+    let calibrate = |up: Vec3, shaken: usize, still: Option<&[&str]>| {
+        let mut cal = Calibrator::new(up, CalibrationOptions::default());
+        for (i, name) in SEGMENT_NAMES.iter().enumerate() {
+            cal.add_sensor_with_npose(name, Session::role(i), session.truth.seg_from_body_n[i])
+                .expect("distinct");
+        }
+        if let Some(names) = still {
+            cal.set_still_checked(names).expect("sensors");
+        }
+        cal.begin(Phase::NPose);
+        for k in session.phases.npose.clone() {
+            let mut acc = session.acc_sensor(k);
+            // a sideways jolt of 4 m/s2 in the shaken sensor's frame
+            acc[shaken] += Vec3::new(4.0, 0.0, 0.0);
+            cal.push_with_acc(session.frame(k), &acc).expect("valid");
+        }
+        cal.finish(Method::Static {
+            forward_in_reference: session.truth.seg_from_sensor[0].conjugate() * Vec3::X,
+        })
+    };
+    let up = session.config.up_glob;
+    let c = calibrate(up, 7, None).expect("the world is right");
+    let warned: Vec<&Warning> = c
+        .report()
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, Warning::UpOff { .. }))
+        .collect();
+    assert!(
+        matches!(warned.as_slice(), [Warning::UpOff { name, angle_deg, .. }] if name == "r_shank" && *angle_deg > 20.0),
+        "{warned:?}"
+    );
+    assert!(
+        c.report()
+            .to_string()
+            .contains("r_shank: its accelerometer points")
+    );
+    // let off the stillness check, it is not counted
+    let held: Vec<&str> = SEGMENT_NAMES
+        .iter()
+        .copied()
+        .filter(|n| *n != "r_shank")
+        .collect();
+    let c = calibrate(up, 7, Some(&held)).expect("the world is right");
+    assert!(
+        !c.report()
+            .warnings
+            .iter()
+            .any(|w| matches!(w, Warning::UpOff { .. }))
+    );
+    assert!(c.report().up_checked_deg.expect("checked") < 1.0);
+    // a wrong up: every sensor's gravity is off
+    let wrong = Quat::from_rotation_x(0.5) * up;
+    assert!(matches!(
+        calibrate(wrong, 7, None),
+        Err(CalibError::UpMismatch { angle_deg, .. }) if angle_deg > 20.0
+    ));
+}

@@ -185,3 +185,64 @@ pub fn assert_near_truth(session: &Session, cal: &mimu_calib::Calibration, max_d
         assert!(e < max_deg, "{}: {e}", s.name);
     }
 }
+
+/// The ten-link model's segments by MVN's names, in the simulator's order.
+pub const MVN_TEN_LINK: [&str; 10] = [
+    "Pelvis",
+    "T8",
+    "RightUpperArm",
+    "RightForeArm",
+    "LeftUpperArm",
+    "LeftForeArm",
+    "RightUpperLeg",
+    "RightLowerLeg",
+    "LeftUpperLeg",
+    "LeftLowerLeg",
+];
+
+/// A simulated session (ten-link, at its rate) as Xsens MVN would export
+/// it, named by MVN's segments: the sensors' orientations and specific
+/// forces, the true segment orientations, and two model poses.
+pub fn mvnx_of_session(session: &Session) -> mimu_calib::formats::mvnx::Mvnx {
+    use mimu_calib::formats::mvnx::{Mvnx, MvnxPose};
+    use mimu_calib::formats::recording::Recording;
+    let rate = f64::from(session.config.rate_hz);
+    let names: Vec<String> = MVN_TEN_LINK.iter().map(ToString::to_string).collect();
+    let n = session.n_frames();
+    let t = |k: usize| k as f64 / rate;
+    let sensors = Recording {
+        sensors: names.clone(),
+        frames: (0..n).map(|k| (t(k), session.frame(k).to_vec())).collect(),
+        acc: (0..n).map(|k| session.specific_force(k)).collect(),
+        ..Recording::default()
+    };
+    let segment_orientations = Recording {
+        sensors: names.clone(),
+        frames: (0..n)
+            .map(|k| (t(k), session.truth.glob_from_seg(k).to_vec()))
+            .collect(),
+        ..Recording::default()
+    };
+    let poses = vec![
+        MvnxPose {
+            kind: "identity".into(),
+            glob_from_seg: vec![Quat::IDENTITY; 10],
+        },
+        MvnxPose {
+            kind: "tpose".into(),
+            glob_from_seg: session
+                .truth
+                .glob_from_seg(session.phases.tpose.start)
+                .to_vec(),
+        },
+    ];
+    Mvnx {
+        subject: "simulated <subject> & co".into(),
+        configuration: "FullBody".into(),
+        frame_rate_hz: rate,
+        segments: names,
+        poses,
+        sensors,
+        segment_orientations,
+    }
+}

@@ -7,6 +7,7 @@ mod common;
 
 mod angles;
 mod hostile_files;
+mod mvnx;
 mod open;
 mod opensense;
 mod opensim_names;

@@ -11,7 +11,7 @@ use crate::input::{RecordingArgs, segment_map, window};
 use crate::{Failure, io_at};
 
 /// Calibrate a recording (the crate's CSV, OpenSim .sto, an Xsens export
-/// folder with myIMUMappings.xml, or an x-IMU3 log folder) and print its
+/// folder with myIMUMappings.xml, an Xsens MVN .mvnx, or an x-IMU3 log folder) and print its
 /// quality report.
 #[derive(clap::Args)]
 pub struct Args {
