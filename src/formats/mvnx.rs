@@ -92,7 +92,8 @@ pub struct Mvnx {
 /// # Errors
 ///
 /// [`FileError::BadCsvLine`] naming the line for XML that does not parse,
-/// a file with no `subject`, no segments or no sensors, a frame whose
+/// a file with no `subject`, no segments or no sensors, a segment or
+/// sensor without a label or given twice, a `frameRate` that is no rate, a frame whose
 /// `time` is missing, not a number or not after the one before, a list of
 /// another length than its frame's segments or sensors, a value that is
 /// not a finite number, a quaternion that is not a rotation, or a sample
@@ -149,6 +150,7 @@ pub fn read_mvnx(xml: &str) -> Result<Mvnx, FileError> {
     let mut sensors: Vec<String> = Vec::new();
     let mut path: Vec<String> = Vec::new();
     let mut frame: Option<Frame> = None;
+    let mut frames_seen = false;
     loop {
         let pos = reader.buffer_position();
         let event = reader
@@ -183,9 +185,16 @@ pub fn read_mvnx(xml: &str) -> Result<Mvnx, FileError> {
                             None => 0.0,
                         };
                     }
+                    "segment" | "sensor" | "segments" | "sensors" if frames_seen => {
+                        return Err(bad(
+                            line,
+                            format!("<{name}> after the frames: segments and sensors come first"),
+                        ));
+                    }
                     "segment" if path.last().map(String::as_str) == Some("segments") => {
-                        let label =
-                            attr("label").ok_or_else(|| bad(line, "a segment without a label"))?;
+                        let label = attr("label")
+                            .filter(|l| !l.trim().is_empty())
+                            .ok_or_else(|| bad(line, "a segment without a label"))?;
                         let id = attr("id")
                             .and_then(|i| i.trim().parse::<u64>().ok())
                             .unwrap_or(segments.len() as u64 + 1);
@@ -198,14 +207,22 @@ pub fn read_mvnx(xml: &str) -> Result<Mvnx, FileError> {
                         segments.push((id, label));
                     }
                     "sensor" if path.last().map(String::as_str) == Some("sensors") => {
-                        let label =
-                            attr("label").ok_or_else(|| bad(line, "a sensor without a label"))?;
+                        let label = attr("label")
+                            .filter(|l| !l.trim().is_empty())
+                            .ok_or_else(|| bad(line, "a sensor without a label"))?;
                         if sensors.contains(&label) {
                             return Err(bad(line, format!("sensor {label:?} given twice")));
                         }
                         sensors.push(label);
                     }
                     "frame" => {
+                        if !frames_seen && (segments.is_empty() || sensors.is_empty()) {
+                            return Err(bad(
+                                line,
+                                "a frame before the segments and sensors it lists values for",
+                            ));
+                        }
+                        frames_seen = true;
                         let time =
                             attr("time").ok_or_else(|| bad(line, "a frame without a time"))?;
                         let time_ms = time
@@ -373,7 +390,13 @@ fn finish_frame(
             .chunks_exact(3)
             .zip(&glob_from_sensor)
             .map(|(a, q)| q.conjugate() * (Vec3::new(a[0], a[1], a[2]) + Vec3::Z * GRAVITY_M_S2))
-            .collect();
+            .collect::<Vec<Vec3>>();
+        if specific.iter().any(|a| !a.is_finite()) {
+            return Err(bad(
+                line,
+                "sensorFreeAcceleration: a value too large to be one",
+            ));
+        }
         out.sensors.acc.push(specific);
     } else if !out.sensors.acc.is_empty() {
         return Err(bad(

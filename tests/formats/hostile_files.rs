@@ -718,3 +718,52 @@ fn fuzzed_saved_calibrations_are_refused_or_load_to_what_they_save() {
     );
     assert!(cases > 50 && accepted > 0, "{accepted} of {cases}");
 }
+
+#[test]
+fn fuzzed_mvnx_files_are_refused_or_valid() {
+    use mimu_calib::formats::mvnx::{read_mvnx, write_mvnx};
+    use mimu_calib::sim::{Session, SessionConfig};
+    let session = Session::generate(&SessionConfig {
+        up_glob: mimu_calib::Vec3::Z,
+        movement_s: 0.1,
+        ..SessionConfig::default()
+    });
+    let mut mvnx = crate::common::mvnx_of_session(&session);
+    mvnx.sensors.frames.truncate(3);
+    mvnx.sensors.acc.truncate(3);
+    mvnx.segment_orientations.frames.truncate(3);
+    let mut xml = String::new();
+    write_mvnx(&mut xml, &mvnx).expect("writes");
+    let seeds = [xml.into_bytes()];
+    let (cases, accepted) = fuzz("read_mvnx", &seeds, |b| {
+        match read_mvnx(&String::from_utf8_lossy(b)) {
+            Ok(m) => {
+                assert_valid(&m.sensors, "read_mvnx sensors");
+                assert!(m.sensors.acc.is_empty() || m.sensors.acc.len() == m.sensors.frames.len());
+                assert!(m.sensors.acc.iter().flatten().all(|a| a.is_finite()));
+                for (k, g) in m.segments.iter().enumerate() {
+                    assert!(
+                        !g.is_empty() && !m.segments[..k].contains(g),
+                        "{:?}",
+                        m.segments
+                    );
+                }
+                for (_, frame) in &m.segment_orientations.frames {
+                    assert_eq!(frame.len(), m.segments.len());
+                    assert!(
+                        frame
+                            .iter()
+                            .all(|q| q.is_finite() && (q.length() - 1.0).abs() < 1e-5)
+                    );
+                }
+                for p in &m.poses {
+                    assert_eq!(p.glob_from_seg.len(), m.segments.len());
+                }
+                assert!(m.frame_rate_hz.is_finite() && m.frame_rate_hz >= 0.0);
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(cases > 100 && accepted > 0, "{accepted} of {cases}");
+}

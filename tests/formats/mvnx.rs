@@ -219,6 +219,24 @@ fn a_malformed_mvnx_is_refused_naming_its_line() {
             file(ok).replace("label=\"T8\"", "label=\"Pelvis\""),
         ),
         (
+            "a sensor without a name",
+            file(ok).replace("label=\"T8\"", "label=\" \""),
+        ),
+        (
+            "a sensor after the frames",
+            file(ok).replace(
+                "</frames>",
+                "</frames><sensors><sensor label=\"X\"/></sensors>",
+            ),
+        ),
+        (
+            "a frame before the sensors",
+            file(ok).replace(
+                "<subject label=\"s\" frameRate=\"60\">",
+                &format!("<subject label=\"s\" frameRate=\"60\"><frames>{ok}</frames>"),
+            ),
+        ),
+        (
             "a rate that is no rate",
             file(ok).replace("frameRate=\"60\"", "frameRate=\"-1\""),
         ),
