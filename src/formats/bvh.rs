@@ -45,6 +45,7 @@ use core::fmt::{self, Write};
 
 use glam::{EulerRot, Quat};
 
+use crate::joints::ShoulderSequence;
 use crate::skeleton::{Skeleton, SkeletonPose};
 
 /// Segments in depth-first order (the order of the channels), from the
@@ -130,6 +131,23 @@ fn euler(order: [Axis; 3]) -> EulerRot {
     }
 }
 
+/// A segment's channels by the module's rule: the root about up first,
+/// every other joint with its own long axis in the middle.
+fn default_channels(seg: &crate::skeleton::Segment, front: Front) -> [Axis; 3] {
+    let r = front.file_from_scene();
+    let right = Axis::of(r * glam::Vec3::Z);
+    let forward = Axis::of(r * glam::Vec3::X);
+    if seg.parent.is_none() {
+        return [Axis::Y, right, forward];
+    }
+    let along = Axis::of(r * seg.seg_from_body_n.conjugate() * seg.direction);
+    match along {
+        Axis::Y => [right, Axis::Y, forward],
+        a if a == forward => [right, forward, Axis::Y],
+        _ => [forward, right, Axis::Y],
+    }
+}
+
 /// Writes a skeleton's animation as BVH: the hierarchy, the motion header,
 /// then a frame at a time, each joint in its own channel order and every
 /// angle unwrapped against the frame before (see the [module docs](self)).
@@ -193,24 +211,10 @@ impl BvhWriter {
     /// ```
     #[must_use]
     pub fn new(skeleton: &Skeleton, front: Front) -> Self {
-        let r = front.file_from_scene();
-        let right = Axis::of(r * glam::Vec3::Z);
-        let forward = Axis::of(r * glam::Vec3::X);
         let order = depth_first(skeleton);
         let channels = order
             .iter()
-            .map(|&i| {
-                let seg = &skeleton.segments()[i];
-                if seg.parent.is_none() {
-                    return [Axis::Y, right, forward];
-                }
-                let along = Axis::of(r * seg.seg_from_body_n.conjugate() * seg.direction);
-                match along {
-                    Axis::Y => [right, Axis::Y, forward],
-                    a if a == forward => [right, forward, Axis::Y],
-                    _ => [forward, right, Axis::Y],
-                }
-            })
+            .map(|&i| default_channels(&skeleton.segments()[i], front))
             .collect();
         Self {
             skeleton: skeleton.clone(),
@@ -220,6 +224,49 @@ impl BvhWriter {
             previous: None,
             root_pivot: root_pivot(skeleton),
         }
+    }
+
+    /// The upper arms' channels in the shoulder's `sequence`, in the body
+    /// frame's axes (as [`joints`](crate::joints) decomposes it):
+    /// [`ShoulderSequence::Xzy`] writes forward, right, along the arm
+    /// (`Xrotation Zrotation Yrotation` facing +x), so that the file's
+    /// angles lock only with an arm straight forward;
+    /// [`ShoulderSequence::Zxy`] right, forward, along (OpenSim's, locked
+    /// with an arm straight out sideways). A BVH channel list cannot turn
+    /// about one axis twice, so [`ShoulderSequence::Isb`]'s Y-X-Y keeps
+    /// the default order (right, along, forward: flexion first, locked
+    /// only with the humerus turned 90 degrees about itself).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::bvh::{BvhWriter, Front};
+    /// use mimu_calib::joints::ShoulderSequence;
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let w = BvhWriter::new(&Skeleton::paper_ten_link(), Front::PlusX).with_shoulder(ShoulderSequence::Xzy);
+    /// let mut text = String::new();
+    /// w.write_hierarchy(&mut text)?;
+    /// let arm = text.split("JOINT r_upper_arm").nth(1).expect("the arm");
+    /// assert!(arm.lines().find(|l| l.contains("CHANNELS")).expect("channels").contains("Xrotation Zrotation Yrotation"));
+    /// # Ok::<(), core::fmt::Error>(())
+    /// ```
+    #[must_use]
+    pub fn with_shoulder(mut self, sequence: ShoulderSequence) -> Self {
+        let r = self.front.file_from_scene();
+        let (right, forward) = (Axis::of(r * glam::Vec3::Z), Axis::of(r * glam::Vec3::X));
+        for (k, &i) in self.order.iter().enumerate() {
+            let seg = &self.skeleton.segments()[i];
+            if seg.name != "r_upper_arm" && seg.name != "l_upper_arm" {
+                continue;
+            }
+            self.channels[k] = match sequence {
+                ShoulderSequence::Isb => default_channels(seg, self.front),
+                ShoulderSequence::Xzy => [forward, right, Axis::Y],
+                ShoulderSequence::Zxy => [right, forward, Axis::Y],
+            };
+        }
+        self
     }
 
     /// Writes the `HIERARCHY` section: every segment as a joint, leaves

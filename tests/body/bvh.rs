@@ -509,3 +509,75 @@ fn a_lower_body_bvh_has_no_zero_length_bone_and_its_joints_are_where_the_rig_put
     let thorax_origin = Skeleton::paper_ten_link().segments()[1].origin_m;
     assert!(thorax.1.abs_diff_eq(thorax_origin, 1e-5));
 }
+
+/// `with_shoulder(Xzy)` (issue 21, item 4): the upper arms' channels are
+/// forward, right, along the arm; each frame's three read back compose to
+/// the joint's rotation; the right arm's values are the crate's X-Z-Y
+/// angles (abduction negated about +x, flexion about +z, rotation); and
+/// the middle angle never comes near its lock in a session whose arms
+/// hang, raise sideways and swing.
+#[test]
+fn xzy_shoulders_write_the_crates_xzy_angles_in_their_channels() {
+    use mimu_calib::Side;
+    use mimu_calib::joints::{ShoulderSequence, shoulder_angles_xzy};
+    let s = Session::generate(&SessionConfig::default());
+    let cal = common::robust(&s);
+    let pairs = common::all_sensors();
+    let skeleton = Skeleton::paper_ten_link();
+    let rig = skeleton.bind(&cal, &pairs).expect("binds");
+    let frames: Vec<(f64, Vec<Quat>)> = (0..s.n_frames())
+        .step_by(5)
+        .map(|k| (k as f64 / 100.0, s.frame(k).to_vec()))
+        .collect();
+    let mut text = String::new();
+    BvhWriter::new(&skeleton, Front::PlusX)
+        .with_shoulder(ShoulderSequence::Xzy)
+        .write_animation(&mut text, &cal, &rig, &frames, Vec3::ZERO)
+        .expect("writes");
+    let p = parse(&text);
+    let names: Vec<&str> = p.joints.iter().map(|(n, _, _)| n.as_str()).collect();
+    let r = names
+        .iter()
+        .position(|n| *n == "r_upper_arm")
+        .expect("the arm");
+    let l = names
+        .iter()
+        .position(|n| *n == "l_upper_arm")
+        .expect("the arm");
+    for j in [r, l] {
+        assert_eq!(
+            p.channels[j],
+            ["Xrotation", "Zrotation", "Yrotation"],
+            "{}",
+            names[j]
+        );
+    }
+    let (mut pose, mut body) = (cal.new_pose(), rig.new_skeleton_pose());
+    let thorax = skeleton.segment_index("thorax").expect("a segment");
+    let arm = skeleton.segment_index("r_upper_arm").expect("a segment");
+    let mut largest_middle: f32 = 0.0;
+    for (line, (_, frame)) in p.motion.iter().zip(&frames) {
+        cal.apply(frame, &mut pose).expect("valid");
+        rig.solve(&pose, Vec3::ZERO, &mut body).expect("same rig");
+        let q = body.scene_from_seg[thorax].conjugate() * body.scene_from_seg[arm];
+        assert!(angle_deg(joint_rotation(&p, line, r), q) < 1e-3);
+        let a = shoulder_angles_xzy(q, Side::Right);
+        let first = 3 + 3 * r;
+        let wrap = |d: f32| (d + 540.0) % 360.0 - 180.0;
+        assert!(
+            wrap(line[first] + a.abduction_deg).abs() < 1e-3,
+            "{} vs {a:?}",
+            line[first]
+        );
+        assert!(
+            wrap(line[first + 1] - a.flexion_deg).abs() < 1e-3,
+            "{} vs {a:?}",
+            line[first + 1]
+        );
+        assert!(wrap(line[first + 2] - a.internal_rotation_deg).abs() < 1e-3);
+        for j in [r, l] {
+            largest_middle = largest_middle.max(line[3 + 3 * j + 1].abs());
+        }
+    }
+    assert!(largest_middle < 60.0, "{largest_middle}");
+}

@@ -1154,7 +1154,7 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
 /// how many are. `--heading joints` with the crate's own boards is a usage
 /// error: they send no accelerations.
 #[test]
-fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page() {
+fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page_with_xzy_shoulders() {
     let _alone = one_at_a_time();
     use std::io::BufRead;
     let o = mimu_within(&["live", "--simulate", "10", "--heading", "joints"], 20);
@@ -1170,6 +1170,8 @@ fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page() {
             "slimevr",
             "--heading",
             "joints",
+            "--shoulder",
+            "xzy",
             "--web",
             "127.0.0.1:0",
         ])
@@ -1251,6 +1253,21 @@ fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page() {
     );
     let status = s["heading_status"].as_str().expect("a status");
     assert!(status.starts_with("heading 9/9 tracking"), "{status}");
+    // --shoulder xzy (issue 21, item 4): the page has the shoulders in
+    // X-Z-Y, with their lock flags, besides ISB's elevation
+    let a = &s["angles"];
+    assert_eq!(a["shoulder_sequence"], "xzy", "{a}");
+    for side in ["r", "l"] {
+        for what in ["flexion", "abduction", "internal_rotation", "elevation"] {
+            assert!(
+                a[format!("{side}_shoulder_{what}")]
+                    .as_f64()
+                    .is_some_and(f64::is_finite),
+                "{a}"
+            );
+        }
+        assert!(a[format!("{side}_shoulder_near_lock")].is_boolean(), "{a}");
+    }
     let said = said.lock().expect("the output").clone();
     assert!(said.contains("--heading joints is on"), "{said}");
 }

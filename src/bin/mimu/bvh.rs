@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use mimu_calib::Vec3;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
 
-use crate::calibrated::{Heading, load_calibration, rig, with_heading};
+use crate::calibrated::{Heading, Shoulder, load_calibration, rig, with_heading};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -20,6 +20,12 @@ pub struct Args {
     /// sensors, disturbed magnetometers; needs the accelerometers).
     #[arg(long, value_enum, default_value_t = Heading::AsIs)]
     pub heading: Heading,
+    /// The upper arms' channel order: isb (the default order, flexion
+    /// first: a BVH cannot hold ISB's Y-X-Y, which turns about one axis
+    /// twice), xzy (abduction, flexion, rotation: locked only with an arm
+    /// straight forward) or zxy (OpenSim's).
+    #[arg(long, value_enum, default_value_t = Shoulder::Isb)]
+    pub shoulder: Shoulder,
     /// Where to write the animation.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -42,13 +48,15 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     bar.set_message("bvh");
     let mut text = String::new();
     // facing +z: Blender's default import shows the subject from the front
-    BvhWriter::new(rig.skeleton(), Front::PlusZ).write_recording(
-        &mut text,
-        &calibration,
-        &rig,
-        &recording,
-        Vec3::new(0.0, 0.53 * height, 0.0),
-    )?;
+    BvhWriter::new(rig.skeleton(), Front::PlusZ)
+        .with_shoulder(args.shoulder.sequence())
+        .write_recording(
+            &mut text,
+            &calibration,
+            &rig,
+            &recording,
+            Vec3::new(0.0, 0.53 * height, 0.0),
+        )?;
     bar.finish_and_clear();
     std::fs::write(output, text).map_err(io_at(output))?;
     println!(

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use mimu_calib::formats::recording::{PhaseMark, Recorder};
 use mimu_calib::heading::{CalibratedAt, HeadingCorrector, HeadingOptions, Rating};
-use mimu_calib::joints::TenLinkAngles;
+use mimu_calib::joints::{ShoulderCardanAngles, TenLinkAngles};
 use mimu_calib::live::host::{Host, Protocol, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
@@ -21,7 +21,7 @@ use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
 use mimu_calib::{Calibration, Phase, Pose, Quat, Role, Vec3};
 
 use crate::Failure;
-use crate::calibrated::Heading;
+use crate::calibrated::{Heading, Shoulder};
 use crate::web::{Action, Web};
 
 /// What `mimu live` takes.
@@ -85,6 +85,11 @@ pub struct LiveArgs {
     /// 6-axis, each heading drifting by up to 0.4 deg/s.
     #[arg(long, value_enum, default_value = "as-is")]
     pub heading: Heading,
+    /// The shoulders' sequence for the angles shown: isb (elevation; its
+    /// plane and rotation lock with the arm hanging), xzy (flexion and
+    /// abduction, defined with the arm hanging) or zxy (OpenSim's).
+    #[arg(long, value_enum, default_value_t = Shoulder::Isb)]
+    pub shoulder: Shoulder,
 }
 
 /// What the boards speak.
@@ -402,6 +407,10 @@ struct Live {
     report: Option<String>,
     redo: Vec<String>,
     angles: Option<TenLinkAngles>,
+    /// The shoulders in another sequence than ISB's (right, left), and
+    /// which.
+    shoulders: Option<[ShoulderCardanAngles; 2]>,
+    shoulder: Shoulder,
     /// The pose the session waits for (manual mode).
     ready_for: Option<Phase>,
     /// What the boards speak.
@@ -473,6 +482,8 @@ impl Live {
             report: None,
             redo: Vec::new(),
             angles: None,
+            shoulders: None,
+            shoulder: args.shoulder,
             ready_for: None,
             protocol: args.protocol,
             latest: Vec::new(),
@@ -608,6 +619,8 @@ impl Live {
             cal.apply(&self.latest, pose).map_err(|e| cal.named(e))?;
             rig.solve(pose, Vec3::ZERO, body)?;
             self.angles = Some(TenLinkAngles::from_pose(rig.skeleton(), body)?);
+            self.shoulders =
+                crate::live_angles::other_shoulders(self.shoulder, rig.skeleton(), body);
         }
         Ok(())
     }
@@ -843,15 +856,8 @@ impl Live {
         use std::io::Write;
         let Some(a) = &self.angles else { return };
         print!(
-            "\r  knee flexion R {:6.1} L {:6.1} | hip flexion R {:6.1} L {:6.1} | shoulder elevation R {:6.1} L {:6.1} | elbow flexion R {:6.1} L {:6.1}   ",
-            a.r_knee.flexion_deg,
-            a.l_knee.flexion_deg,
-            a.r_hip.flexion_deg,
-            a.l_hip.flexion_deg,
-            a.r_shoulder.elevation_deg,
-            a.l_shoulder.elevation_deg,
-            a.r_elbow.flexion_deg,
-            a.l_elbow.flexion_deg,
+            "\r  {}   ",
+            crate::live_angles::terminal_line(a, self.shoulders.as_ref(), self.shoulder)
         );
         if let Some(line) = self.heading_status() {
             print!("| {line}   ");
@@ -897,18 +903,10 @@ impl Live {
                 "ends_m": body.end_m.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
             })
         });
-        let angles = self.angles.as_ref().map(|a| {
-            serde_json::json!({
-                "r_hip_flexion": a.r_hip.flexion_deg,
-                "l_hip_flexion": a.l_hip.flexion_deg,
-                "r_knee_flexion": a.r_knee.flexion_deg,
-                "l_knee_flexion": a.l_knee.flexion_deg,
-                "r_shoulder_elevation": a.r_shoulder.elevation_deg,
-                "l_shoulder_elevation": a.l_shoulder.elevation_deg,
-                "r_elbow_flexion": a.r_elbow.flexion_deg,
-                "l_elbow_flexion": a.l_elbow.flexion_deg,
-            })
-        });
+        let angles = self
+            .angles
+            .as_ref()
+            .map(|a| crate::live_angles::page_json(a, self.shoulders.as_ref(), self.shoulder));
         let recording = match (&self.recording, &self.last_recording) {
             (Some(r), _) => serde_json::json!({
                 "active": true,

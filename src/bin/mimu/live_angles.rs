@@ -1,0 +1,114 @@
+//! The joint angles `mimu live` shows: on the terminal's status line and
+//! in the page's state, with the shoulders in the sequence asked for.
+
+use mimu_calib::Side;
+use mimu_calib::joints::{
+    ShoulderCardanAngles, TenLinkAngles, shoulder_angles_xzy, shoulder_angles_zxy,
+};
+use mimu_calib::skeleton::{Skeleton, SkeletonPose};
+
+use crate::calibrated::Shoulder;
+
+/// The shoulders (right, left) in `shoulder`'s sequence when it is not
+/// ISB's (which [`TenLinkAngles`] has): the upper arms relative to the
+/// thorax in the solved `body`.
+pub fn other_shoulders(
+    shoulder: Shoulder,
+    skeleton: &Skeleton,
+    body: &SkeletonPose,
+) -> Option<[ShoulderCardanAngles; 2]> {
+    let f = match shoulder {
+        Shoulder::Isb => return None,
+        Shoulder::Xzy => shoulder_angles_xzy,
+        Shoulder::Zxy => shoulder_angles_zxy,
+    };
+    let at = |name: &str| {
+        skeleton
+            .segment_index(name)
+            .and_then(|i| body.scene_from_seg.get(i).copied())
+    };
+    let thorax = at("thorax")?;
+    Some([
+        f(thorax.conjugate() * at("r_upper_arm")?, Side::Right),
+        f(thorax.conjugate() * at("l_upper_arm")?, Side::Left),
+    ])
+}
+
+/// The terminal's line of angles.
+pub fn terminal_line(
+    a: &TenLinkAngles,
+    shoulders: Option<&[ShoulderCardanAngles; 2]>,
+    shoulder: Shoulder,
+) -> String {
+    let shoulders = match shoulders {
+        Some([r, l]) => {
+            let lock = |s: &ShoulderCardanAngles| if s.gimbal_lock { " (near lock)" } else { "" };
+            format!(
+                "shoulder flexion/abduction ({}) R {:6.1}/{:6.1}{} L {:6.1}/{:6.1}{}",
+                if shoulder == Shoulder::Xzy {
+                    "X-Z-Y"
+                } else {
+                    "Z-X-Y"
+                },
+                r.flexion_deg,
+                r.abduction_deg,
+                lock(r),
+                l.flexion_deg,
+                l.abduction_deg,
+                lock(l)
+            )
+        }
+        None => format!(
+            "shoulder elevation R {:6.1} L {:6.1}",
+            a.r_shoulder.elevation_deg, a.l_shoulder.elevation_deg
+        ),
+    };
+    format!(
+        "knee flexion R {:6.1} L {:6.1} | hip flexion R {:6.1} L {:6.1} | {shoulders} | elbow flexion R {:6.1} L {:6.1}",
+        a.r_knee.flexion_deg,
+        a.l_knee.flexion_deg,
+        a.r_hip.flexion_deg,
+        a.l_hip.flexion_deg,
+        a.r_elbow.flexion_deg,
+        a.l_elbow.flexion_deg,
+    )
+}
+
+/// The page's angles: the plot's series, the shoulders' sequence and lock
+/// flags, and the shoulders in that sequence when it is not ISB's.
+pub fn page_json(
+    a: &TenLinkAngles,
+    shoulders: Option<&[ShoulderCardanAngles; 2]>,
+    shoulder: Shoulder,
+) -> serde_json::Value {
+    let sequence = match shoulder {
+        Shoulder::Isb => "isb",
+        Shoulder::Xzy => "xzy",
+        Shoulder::Zxy => "zxy",
+    };
+    let mut angles = serde_json::json!({
+        "r_hip_flexion": a.r_hip.flexion_deg,
+        "l_hip_flexion": a.l_hip.flexion_deg,
+        "r_knee_flexion": a.r_knee.flexion_deg,
+        "l_knee_flexion": a.l_knee.flexion_deg,
+        "r_shoulder_elevation": a.r_shoulder.elevation_deg,
+        "l_shoulder_elevation": a.l_shoulder.elevation_deg,
+        "r_elbow_flexion": a.r_elbow.flexion_deg,
+        "l_elbow_flexion": a.l_elbow.flexion_deg,
+        "shoulder_sequence": sequence,
+        "r_shoulder_near_lock": a.r_shoulder.gimbal_lock,
+        "l_shoulder_near_lock": a.l_shoulder.gimbal_lock,
+    });
+    if let (Some([r, l]), Some(map)) = (shoulders, angles.as_object_mut()) {
+        for (side, s) in [("r", r), ("l", l)] {
+            map.insert(format!("{side}_shoulder_flexion"), s.flexion_deg.into());
+            map.insert(format!("{side}_shoulder_abduction"), s.abduction_deg.into());
+            map.insert(
+                format!("{side}_shoulder_internal_rotation"),
+                s.internal_rotation_deg.into(),
+            );
+            map.insert(format!("{side}_shoulder_near_lock"), s.gimbal_lock.into());
+        }
+    }
+    angles
+}
