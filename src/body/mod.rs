@@ -7,5 +7,6 @@
 pub(crate) mod error;
 pub mod heading;
 pub mod joints;
+pub(crate) mod rig_for;
 pub mod skeleton;
 pub mod world;

@@ -11,6 +11,8 @@ use alloc::string::{String, ToString};
 use alloc::vec;
 use alloc::vec::Vec;
 
+pub use crate::body::rig_for::{rig_for, segments_of};
+
 use glam::{Quat, Vec3};
 
 use crate::apply::Pose;

@@ -3,9 +3,8 @@
 
 use std::path::PathBuf;
 
-use mimu_calib::formats::recording::{PhaseMark, Recording};
-use mimu_calib::world::World;
-use mimu_calib::{CalibrationOptions, Calibrator, MetaValue, Method, Phase, Role, Vec3};
+use mimu_calib::formats::recording::{CalibrateSpec, NPoseWindow, PhaseMark, Recording, WorldUp};
+use mimu_calib::{CalibError, CalibrationOptions, Method, Phase, Vec3};
 
 use crate::input::{RecordingArgs, segment_map, window};
 use crate::{Failure, io_at};
@@ -81,24 +80,6 @@ fn axis(text: &str) -> Result<Vec3, Failure> {
         })
 }
 
-/// A calibrator for the world named `world` ([`World`]'s names), or for an
-/// up only (`zup`, `yup`).
-fn calibrator(world: &str, options: CalibrationOptions) -> Result<Calibrator, Failure> {
-    match world.trim().to_ascii_lowercase().as_str() {
-        "zup" => return Ok(Calibrator::new(Vec3::Z, options)),
-        "yup" => return Ok(Calibrator::new(Vec3::Y, options)),
-        _ => {}
-    }
-    let named: World = world.parse().map_err(|_| {
-        Failure::Usage(format!(
-            "--world takes {}, zup or yup, not {:?}",
-            World::ALL.map(World::name).join(", "),
-            world.trim().to_ascii_lowercase()
-        ))
-    })?;
-    Ok(Calibrator::in_world(named, options)?)
-}
-
 /// A phase and the window its flag gives, if it was given.
 type FlagWindow = (Phase, Option<(f64, f64)>);
 
@@ -109,29 +90,6 @@ fn npose_auto(args: &Args) -> bool {
         Some(t) => t.trim().eq_ignore_ascii_case("auto"),
         None => args.method.trim().eq_ignore_ascii_case("functional"),
     }
-}
-
-/// The knees and elbows whose both segments are sensed, by sensor name:
-/// (parent, child, which).
-fn hinges(
-    segments: &std::collections::BTreeMap<String, String>,
-) -> Vec<(String, String, mimu_calib::Hinge)> {
-    use mimu_calib::Hinge;
-    let sensor_on = |segment: &str| {
-        segments
-            .iter()
-            .find(|(_, s)| s.as_str() == segment)
-            .map(|(name, _)| name.clone())
-    };
-    [
-        ("r_thigh", "r_shank", Hinge::Knee),
-        ("l_thigh", "l_shank", Hinge::Knee),
-        ("r_upper_arm", "r_forearm", Hinge::Elbow),
-        ("l_upper_arm", "l_forearm", Hinge::Elbow),
-    ]
-    .into_iter()
-    .filter_map(|(p, c, h)| Some((sensor_on(p)?, sensor_on(c)?, h)))
-    .collect()
 }
 
 /// The phase windows given by flags, parsed before anything is read
@@ -148,56 +106,12 @@ fn flag_windows(args: &Args) -> Result<Vec<FlagWindow>, Failure> {
     .collect()
 }
 
-/// The phase windows: the flags (the N-pose found by itself with `auto`),
-/// else the recording's own marks; the N-pose defaults to the first
-/// second.
-fn windows(
-    flags: &[FlagWindow],
-    auto: bool,
-    recording: &Recording,
-) -> Result<Vec<PhaseMark>, Failure> {
-    let recorded = |phase: Phase| recording.phases.iter().find(|m| m.phase == Some(phase));
-    let mut out = Vec::new();
-    for &(phase, flag) in flags {
-        if auto && phase == Phase::NPose {
-            let found = mimu_calib::find_still_window(
-                &recording.frames,
-                &recording.sensors,
-                &[],
-                &CalibrationOptions::default(),
-            )?;
-            eprintln!(
-                "note: N-pose auto: {:.2}:{:.2} s (every sensor within {} deg of its mean)",
-                found.start_s,
-                found.end_s,
-                CalibrationOptions::default().npose_band_deg
-            );
-            out.push(PhaseMark::of(phase, found.start_s, found.end_s));
-            continue;
-        }
-        match (flag, recorded(phase)) {
-            (Some((a, b)), _) => out.push(PhaseMark::of(phase, a, b)),
-            (None, Some(mark)) => out.push(*mark),
-            (None, None) if phase == Phase::NPose => {
-                let t0 = recording.frames[0].0;
-                eprintln!(
-                    "note: the N-pose window is the first second ({t0:.2} to {:.2} s); --npose START:END to change it",
-                    t0 + 1.0
-                );
-                out.push(PhaseMark::of(phase, t0, t0 + 1.0));
-            }
-            (None, None) => {}
-        }
-    }
-    Ok(out)
-}
-
 /// Calibrates the recording and writes the calibration.
 pub fn exec(args: &Args) -> Result<(), Failure> {
     // Every usage error is found before the recording is read.
     let forward = args.forward.as_deref().map(axis).transpose()?;
     let method = Method::from_name(&args.method, forward).map_err(|e| match e {
-        mimu_calib::CalibError::NoForwardAxis => Failure::Usage(
+        CalibError::NoForwardAxis => Failure::Usage(
             "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
                 .into(),
         ),
@@ -213,7 +127,10 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         options.max_still_rms_deg = limit;
         options.warn_still_rms_deg = options.warn_still_rms_deg.min(limit);
     }
-    let mut calibrator = calibrator(&args.world, options)?;
+    let world: WorldUp = args
+        .world
+        .parse()
+        .map_err(|e: mimu_calib::Error| Failure::Usage(format!("--world: {e}")))?;
     let flags = flag_windows(args)?;
     let functional = method == Method::Functional;
     let motion = args
@@ -235,83 +152,50 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
             "--method robust and paper need the N-pose, raise and T-pose windows: a phases file beside the recording, or --npose, --raise and --tpose".into(),
         ));
     }
-    let mut recording = args.recording.read()?;
+    let recording = args.recording.read()?;
     let segments = segment_map(&recording.sensors, args.recording.segment_map())?;
-    recording.phases = windows(&flags, auto, &recording)?;
-    if method.uses_arms() && recording.phases.len() < 3 {
-        return Err(Failure::Input(format!(
-            "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
-            args.recording.input.display()
-        )));
-    }
-    let arms = method.uses_arms();
-    for name in &recording.sensors {
-        let role = segments
-            .get(name)
-            .map_or(Role::Segment, |segment| Role::for_segment(segment, arms));
-        calibrator.add_sensor(name, role)?;
-    }
-    if let Some(still) = &args.still {
-        let names: Vec<&str> = still
+    let given = |phase: Phase| {
+        flags
             .iter()
-            .map(|s| s.trim())
-            .filter(|s| !s.is_empty())
-            .collect();
-        calibrator.set_still_checked(&names)?;
-    }
-    recording.replay_into(&mut calibrator)?;
-    if functional {
-        for (parent, child, hinge) in hinges(&segments) {
-            calibrator.add_hinge(&parent, &child, hinge)?;
-        }
-        // the motion: the window given, else all after the N-pose
-        let after = recording
-            .phases
-            .iter()
-            .find(|m| m.phase == Some(Phase::NPose))
-            .map_or(f64::NEG_INFINITY, |m| m.end_s);
-        let (a, b) = motion.unwrap_or((after, f64::INFINITY));
-        let mut pushed = 0usize;
-        for (t, frame) in &recording.frames {
-            if *t > a && *t <= b {
-                calibrator.push_motion(frame)?;
-                pushed += 1;
-            }
-        }
-        if pushed == 0 {
-            return Err(Failure::Input(format!(
-                "{}: no frames in the motion window ({a:.2} to {b:.2} s): --motion START:END",
+            .find(|(p, _)| *p == phase)
+            .and_then(|(_, w)| *w)
+    };
+    let mut spec = CalibrateSpec::new(method);
+    spec.world = world;
+    spec.npose = match (auto, given(Phase::NPose)) {
+        (true, _) => NPoseWindow::Auto,
+        (false, Some((a, b))) => NPoseWindow::Given(a, b),
+        (false, None) => NPoseWindow::Recorded,
+    };
+    spec.raise = given(Phase::Raise);
+    spec.tpose = given(Phase::TPose);
+    spec.motion = motion;
+    spec.options = options;
+    spec.still = args.still.clone().unwrap_or_default();
+    spec.segments = Some(segments);
+    spec.height_m = args.height;
+    spec.source = Some(args.recording.input.display().to_string());
+    let done = recording.calibrate(&spec).map_err(|e| match e {
+        mimu_calib::Error::Calib(CalibError::EmptyPhase { phase }) if phase != Phase::NPose => {
+            Failure::Input(format!(
+                "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
                 args.recording.input.display()
-            )));
+            ))
         }
+        mimu_calib::Error::Calib(e @ CalibError::NotStill { .. }) => {
+            let windows = recording
+                .calibration_windows(&spec, &mut Vec::new())
+                .unwrap_or_default();
+            not_still_advice(e, &recording, &windows, &options)
+        }
+        other => other.into(),
+    })?;
+    for note in &done.notes {
+        eprintln!("note: {note}");
     }
-    let mut calibration = calibrator
-        .finish(method)
-        .map_err(|e| not_still_advice(e, &recording, &options))?;
-    let meta = calibration.metadata_mut();
-    meta.insert(
-        "segments".into(),
-        MetaValue::Map(
-            segments
-                .iter()
-                .map(|(k, v)| (k.clone(), MetaValue::Text(v.clone())))
-                .collect(),
-        ),
-    );
-    meta.insert("height_m".into(), MetaValue::Number(f64::from(args.height)));
-    // when the N-pose was, for `--heading joints` on the same recording
-    if let Some(npose) = recording
-        .phases
-        .iter()
-        .find(|m| m.phase == Some(Phase::NPose))
-    {
-        meta.insert("npose_start_s".into(), MetaValue::Number(npose.start_s));
-        meta.insert("npose_end_s".into(), MetaValue::Number(npose.end_s));
-    }
-    meta.insert(
-        "source".into(),
-        MetaValue::Text(args.recording.input.display().to_string()),
-    );
+    let mut recording = recording;
+    recording.phases = done.phases;
+    let calibration = done.calibration;
     println!("{}", calibration.report());
     crate::calibrated::heading_note(&calibration, &recording, &args.recording.input);
     std::fs::write(&args.output, calibration.to_json()?).map_err(io_at(&args.output))?;
@@ -323,11 +207,12 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
 /// to try instead of recording again (another window, a wider limit,
 /// leaving the sensor out of the check).
 fn not_still_advice(
-    e: mimu_calib::CalibError,
+    e: CalibError,
     recording: &Recording,
+    windows: &[PhaseMark],
     options: &CalibrationOptions,
 ) -> Failure {
-    let mimu_calib::CalibError::NotStill {
+    let CalibError::NotStill {
         name,
         phase,
         rms_deg,
@@ -337,8 +222,7 @@ fn not_still_advice(
     else {
         return e.into();
     };
-    let window = recording
-        .phases
+    let window = windows
         .iter()
         .find(|m| m.phase == Some(*phase))
         .map_or(String::new(), |m| {

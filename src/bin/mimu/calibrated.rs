@@ -1,16 +1,14 @@
 //! What `angles`, `bvh` and `report` share: a saved calibration, the
 //! segments its sensors are on, and the skeleton they need.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
+use mimu_calib::Calibration;
 use mimu_calib::formats::angles::{AngleSet, AngleTable};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
-use mimu_calib::skeleton::{Rig, Skeleton};
-use mimu_calib::{Calibration, MetaValue};
+use mimu_calib::skeleton::Rig;
 
-use crate::input::segment_map;
 use crate::{Failure, io_at};
 
 pub fn load_calibration(path: &Path) -> Result<Calibration, Failure> {
@@ -18,55 +16,16 @@ pub fn load_calibration(path: &Path) -> Result<Calibration, Failure> {
     Calibration::from_json(&text).map_err(|e| Failure::Input(format!("{}: {e}", path.display())))
 }
 
-/// Which segments the calibration's sensors are on: its metadata, else
-/// the known names.
-fn segments_of(calibration: &Calibration) -> Result<BTreeMap<String, String>, Failure> {
-    if let Some(MetaValue::Map(m)) = calibration.metadata().get("segments") {
-        return Ok(m
-            .iter()
-            .filter_map(|(k, v)| match v {
-                MetaValue::Text(s) => Some((k.clone(), s.clone())),
-                _ => None,
-            })
-            .collect());
-    }
-    let names: Vec<String> = calibration
-        .sensors()
-        .iter()
-        .map(|s| s.name.clone())
-        .collect();
-    segment_map(&names, None)
-}
-
 /// The skeleton the calibration's segments need, bound, and the height it
-/// was made for.
+/// was made for ([`mimu_calib::skeleton::rig_for`]).
 pub fn rig(calibration: &Calibration) -> Result<(Rig, f32), Failure> {
-    let segments = segments_of(calibration)?;
-    let height = match calibration.metadata().get("height_m") {
-        #[allow(clippy::cast_possible_truncation)]
-        Some(MetaValue::Number(h)) => *h as f32,
-        _ => 1.75,
-    };
-    // the smallest preset that has every segment a sensor is on
-    let covers = |s: &Skeleton| segments.values().all(|v| s.segment_index(v).is_some());
-    let lower = Skeleton::lower_body_for_height(height)?;
-    let ten = Skeleton::paper_ten_link_for_height(height)?;
-    let skeleton = if covers(&lower) {
-        lower
-    } else if covers(&ten) {
-        ten
-    } else {
-        Skeleton::full_body_for_height(height)?
-    };
-    let pairs: Vec<(&str, &str)> = segments
-        .iter()
-        .map(|(k, v)| (k.as_str(), v.as_str()))
-        .collect();
-    // only the segments worn (and those they hang from): no arms or head
-    // in a lower body's animation
-    let worn: Vec<&str> = segments.values().map(String::as_str).collect();
-    let skeleton = skeleton.pruned(&worn)?;
-    Ok((skeleton.bind(calibration, &pairs)?, height))
+    mimu_calib::skeleton::rig_for(calibration).map_err(|e| match e {
+        mimu_calib::skeleton::SkeletonError::NoPelvisSensor { sensors } => Failure::Input(format!(
+            "no sensor is known to be on the pelvis (sensors: {}): give --map with `sensor,segment` lines",
+            sensors.join(", ")
+        )),
+        other => other.into(),
+    })
 }
 
 /// A progress bar on standard error for `n` frames (hidden when it is not
@@ -126,17 +85,9 @@ fn heading_options(calibration: &Calibration, input: &Path) -> HeadingOptions {
     }
 }
 
-/// When the calibration's N-pose was, if it was taken from `input`: the
-/// middle of the window its metadata keep.
+/// When the calibration's N-pose was, if it was taken from `input`.
 fn calibrated_at(calibration: &Calibration, input: &Path) -> CalibratedAt {
-    let meta = calibration.metadata();
-    let same = matches!(meta.get("source"), Some(MetaValue::Text(s)) if Path::new(s) == input);
-    match (same, meta.get("npose_start_s"), meta.get("npose_end_s")) {
-        (true, Some(MetaValue::Number(a)), Some(MetaValue::Number(b))) => {
-            CalibratedAt::Time(0.5 * (a + b))
-        }
-        _ => CalibratedAt::Start,
-    }
+    CalibratedAt::for_source(calibration, Some(&input.display().to_string()))
 }
 
 /// After a calibration: if the recording has accelerometers and its

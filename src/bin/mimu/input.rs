@@ -98,16 +98,8 @@ pub fn extension(path: &Path) -> String {
         .to_ascii_lowercase()
 }
 
-/// `START:END` seconds.
+/// `START:END` seconds ([`mimu_calib::formats::recording::parse_window`]).
 pub fn window(text: &str, what: &str) -> Result<(f64, f64), Failure> {
-    let bad = || Failure::Usage(format!("--{what} takes START:END in seconds, not {text:?}"));
-    let (a, b) = text.split_once(':').ok_or_else(bad)?;
-    let (a, b): (f64, f64) = (
-        a.trim().parse().map_err(|_| bad())?,
-        b.trim().parse().map_err(|_| bad())?,
-    );
-    if !(a.is_finite() && b.is_finite() && b > a) {
-        return Err(bad());
-    }
-    Ok((a, b))
+    mimu_calib::formats::recording::parse_window(text, what)
+        .map_err(|_| Failure::Usage(format!("--{what} takes START:END in seconds, not {text:?}")))
 }

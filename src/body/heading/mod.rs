@@ -109,6 +109,42 @@ pub enum CalibratedAt {
     Elsewhere,
 }
 
+impl CalibratedAt {
+    /// When `calibration`'s N-pose was, for a recording read from
+    /// `source`: the middle of the window its metadata keep
+    /// (`npose_start_s`, `npose_end_s`) if it was calibrated from the same
+    /// source (its `source`), else [`CalibratedAt::Start`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Calibration, MetaValue, Quat, Role, Vec3, heading::CalibratedAt};
+    ///
+    /// let i = Quat::IDENTITY;
+    /// let mut cal = Calibration::from_offsets(Vec3::Y, i, "pelvis", &[("pelvis", Role::Reference, i, i)])?;
+    /// let meta = cal.metadata_mut();
+    /// meta.insert("source".into(), MetaValue::Text("walk.csv".into()));
+    /// meta.insert("npose_start_s".into(), MetaValue::Number(1.0));
+    /// meta.insert("npose_end_s".into(), MetaValue::Number(2.0));
+    /// assert_eq!(CalibratedAt::for_source(&cal, Some("walk.csv")), CalibratedAt::Time(1.5));
+    /// assert_eq!(CalibratedAt::for_source(&cal, Some("run.csv")), CalibratedAt::Start);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn for_source(calibration: &Calibration, source: Option<&str>) -> Self {
+        use crate::MetaValue;
+        let meta = calibration.metadata();
+        let same =
+            matches!((meta.get("source"), source), (Some(MetaValue::Text(s)), Some(t)) if s == t);
+        match (same, meta.get("npose_start_s"), meta.get("npose_end_s")) {
+            (true, Some(MetaValue::Number(a)), Some(MetaValue::Number(b))) => {
+                Self::Time(0.5 * (a + b))
+            }
+            _ => Self::Start,
+        }
+    }
+}
+
 /// How the corrector weighs its evidence. Units are in the names.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -36,9 +36,11 @@ use crate::formats::error::bad_line as bad;
 use crate::rotation::check_recorded_quat;
 use crate::{Calibrator, Phase};
 
+mod calibrate;
 #[cfg(feature = "csv")]
 mod csv_file;
 mod heading;
+pub use calibrate::{CalibrateSpec, Calibrated, NPoseWindow, WorldUp, parse_window};
 pub use heading::HeadingSummary;
 #[cfg(feature = "csv")]
 mod recorder;
@@ -369,10 +371,20 @@ impl Recording {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn replay_into(&self, calibrator: &mut Calibrator) -> Result<(), Error> {
+        self.replay_windows_into(&self.phases, calibrator)
+    }
+
+    /// [`Recording::replay_into`] with the windows `phases` instead of the
+    /// recording's own.
+    fn replay_windows_into(
+        &self,
+        phases: &[PhaseMark],
+        calibrator: &mut Calibrator,
+    ) -> Result<(), Error> {
         let expected: Vec<&str> = calibrator.sensor_names().collect();
         let order = self.order_of(&expected)?;
         let (mut frame, mut acc_frame) = (Vec::with_capacity(order.len()), Vec::new());
-        for mark in &self.phases {
+        for mark in phases {
             let Some(phase) = mark.phase else { continue };
             calibrator.begin(phase);
             for (k, (t, recorded)) in self.frames.iter().enumerate() {
