@@ -78,9 +78,24 @@ pub enum ApplyError {
 impl ApplyError {
     /// A [`ApplyError::BadSample`] from one frame's
     /// [`Calibration::apply`](crate::Calibration::apply) (which names frame
-    /// 0) renamed to frame `frame` of a whole run.
+    /// 0) renamed to frame `frame` of a whole run; any other error as it
+    /// is. For a caller that applies a recording frame by frame.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{ApplyError, CalibrationOptions, Method, Quat, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut frame = session.frame(0).to_vec();
+    /// frame[3] = Quat::from_xyzw(0.0, 0.0, 0.0, 2.0);
+    /// let e = calibration.apply(&frame, &mut calibration.new_pose()).expect_err("not unit");
+    /// assert!(matches!(e.in_frame(7), ApplyError::BadSample { frame: 7, sensor: 3, .. }));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
     #[must_use]
-    pub(crate) fn in_frame(self, frame: usize) -> Self {
+    pub fn in_frame(self, frame: usize) -> Self {
         match self {
             Self::BadSample {
                 frame: 0,

@@ -161,12 +161,29 @@ pub(crate) fn check_quat(q: Quat) -> Result<Quat, Fault> {
     }
 }
 
-/// Checks one quaternion read from a file ([`check_norm`]); returns it
-/// normalised, with the sign it was written with (a recording keeps its
-/// samples' signs, so that it writes back as it was read). Every reader
-/// of recordings applies this one rule.
+/// Checks one recorded quaternion (read from a file, or handed over in an
+/// array): finite, and unit to within the crate's tolerance; returns it
+/// normalised (bit for bit as it was when it is unit already), with the
+/// sign it was recorded with (a recording keeps its samples' signs, so
+/// that it writes back as it was read). Every reader of recordings
+/// applies this one rule.
+///
+/// # Errors
+///
+/// [`Fault::NonFinite`] or [`Fault::NotUnit`].
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Fault, Quat, rotation::check_recorded_quat};
+///
+/// let q = Quat::from_xyzw(0.0, 0.0, 0.0, -1.0);
+/// assert_eq!(check_recorded_quat(q), Ok(q)); // sign kept
+/// assert!(matches!(check_recorded_quat(Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)), Err(Fault::NotUnit { .. })));
+/// ```
 #[cfg(feature = "std")]
-pub(crate) fn check_recorded_quat(q: Quat) -> Result<Quat, Fault> {
+#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
+pub fn check_recorded_quat(q: Quat) -> Result<Quat, Fault> {
     let norm = check_norm(&q.to_array())?;
     if (norm - 1.0).abs() <= ALREADY_UNIT {
         Ok(q)

@@ -37,14 +37,8 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
             }
         }
         "sto" => {
-            let rate = match (recording.frames.first(), recording.frames.last()) {
-                (Some(a), Some(b)) if recording.frames.len() > 1 => {
-                    ((recording.frames.len() - 1) as f64 / (b.0 - a.0) * 1e3).round() / 1e3
-                }
-                _ => 100.0,
-            };
             let mut text = String::new();
-            mimu_calib::formats::sto::write_sto(&mut text, &recording, rate)?;
+            mimu_calib::formats::sto::write_sto(&mut text, &recording, recording.mean_rate_hz())?;
             std::fs::write(output, text).map_err(io_at(output))?;
         }
         other => {

@@ -374,6 +374,34 @@ impl Recording {
         self.replay_windows_into(&self.phases, calibrator)
     }
 
+    /// The recording's rate, Hz: its frames' count less one over its span,
+    /// to a thousandth of a hertz (100 for fewer than two frames, or no
+    /// span); what an OpenSim table's `DataRate` is written as.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, formats::recording::Recording};
+    ///
+    /// let r = Recording {
+    ///     sensors: vec!["a".into()],
+    ///     frames: (0..61).map(|k| (f64::from(k) / 60.0, vec![Quat::IDENTITY])).collect(),
+    ///     ..Recording::default()
+    /// };
+    /// assert_eq!(r.mean_rate_hz(), 60.0);
+    /// assert_eq!(Recording::default().mean_rate_hz(), 100.0);
+    /// ```
+    #[must_use]
+    pub fn mean_rate_hz(&self) -> f64 {
+        match (self.frames.first(), self.frames.last()) {
+            #[allow(clippy::cast_precision_loss)]
+            (Some(a), Some(b)) if self.frames.len() > 1 && b.0 > a.0 => {
+                ((self.frames.len() - 1) as f64 / (b.0 - a.0) * 1e3).round() / 1e3
+            }
+            _ => 100.0,
+        }
+    }
+
     /// [`Recording::replay_into`] with the windows `phases` instead of the
     /// recording's own.
     fn replay_windows_into(
