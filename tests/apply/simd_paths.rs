@@ -143,8 +143,18 @@ fn poison() -> impl Strategy<Value = Quat> {
     ]
 }
 
+/// Random batches per run: 96, or `MIMU_SIMD_CASES` (CI sets fewer under
+/// qemu, where each case is some fifteen times slower).
+fn cases() -> u32 {
+    std::env::var("MIMU_SIMD_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(96)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
 
     /// path(frames) == portable(frames), results to 1e-6 and errors exactly.
     #[test]
