@@ -227,7 +227,8 @@ impl fmt::Display for Warning {
             } => write!(
                 f,
                 "{name} moved a little during the {phase} ({rms_deg:.2} deg RMS): stand still \
-                 and record the {phase} again for a better result"
+                 and record the {phase} again for a better result (or, in a recording that \
+                 exists, take a stiller window)"
             ),
             Self::Outliers {
                 name,
