@@ -382,40 +382,14 @@ impl Recording {
     /// beside it) or `.sto` (an OpenSim orientation table), as `mimu
     /// convert` does.
     fn write(&self, path: &str) -> PyResult<()> {
-        let p = Path::new(path);
-        let ext = p
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        let io = |e: std::io::Error| FileError::new_err(format!("{path}: {e}"));
-        match ext.as_str() {
-            "csv" => {
-                let file = std::fs::File::create(p).map_err(io)?;
-                self.inner
-                    .write_samples(std::io::BufWriter::new(file))
-                    .map_err(py_err)?;
-                if !self.inner.phases.is_empty() {
-                    let phases = mimu_calib::formats::recording::Recorder::phases_path(p);
-                    let file = std::fs::File::create(&phases).map_err(io)?;
-                    self.inner.write_phases(file).map_err(py_err)?;
-                }
-                Ok(())
+        mimu_calib::formats::open::save(&self.inner, Path::new(path)).map_err(|e| match e {
+            mimu_calib::formats::FileError::InFile { error, .. }
+                if matches!(*error, mimu_calib::formats::FileError::UnknownName { .. }) =>
+            {
+                BadOption::new_err(format!("{path}: recordings are written as .csv or .sto"))
             }
-            "sto" => {
-                let mut text = String::new();
-                mimu_calib::formats::sto::write_sto(
-                    &mut text,
-                    &self.inner,
-                    self.inner.mean_rate_hz(),
-                )
-                .map_err(py_err)?;
-                std::fs::write(p, text).map_err(io)
-            }
-            other => Err(BadOption::new_err(format!(
-                "{path}: recordings are written as .csv or .sto, not {other:?}"
-            ))),
-        }
+            other => py_err(other),
+        })
     }
 
     fn __len__(&self) -> usize {

@@ -342,6 +342,31 @@ pub enum ShoulderSequence {
     Zxy,
 }
 
+impl ShoulderSequence {
+    /// The shoulder in this sequence when it is X-Z-Y or Z-X-Y
+    /// ([`shoulder_angles_xzy`], [`shoulder_angles_zxy`]); `None` for ISB's
+    /// Y-X-Y, whose angles are [`shoulder_angles`]'.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, Side, joints::ShoulderSequence};
+    ///
+    /// let q = Quat::from_rotation_z(20f32.to_radians());
+    /// let a = ShoulderSequence::Xzy.cardan(q, Side::Right).expect("a Cardan sequence");
+    /// assert!((a.flexion_deg - 20.0).abs() < 1e-3);
+    /// assert!(ShoulderSequence::Isb.cardan(q, Side::Right).is_none());
+    /// ```
+    #[must_use]
+    pub fn cardan(self, thorax_from_upper_arm: Quat, side: Side) -> Option<ShoulderCardanAngles> {
+        match self {
+            Self::Isb => None,
+            Self::Xzy => Some(shoulder_angles_xzy(thorax_from_upper_arm, side)),
+            Self::Zxy => Some(shoulder_angles_zxy(thorax_from_upper_arm, side)),
+        }
+    }
+}
+
 /// Where the forearm's pronation is zero (the elbow's third angle).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -32,7 +32,7 @@ use crate::formats::FileError;
 use crate::joints::{
     AnkleAngles, CardanAngles, LowerBodyAngles, PronationZero, ShoulderAngles, ShoulderSequence,
     TenLinkAngles, anatomical_pronation_deg, ankle_angles, elbow_angles, hip_angles, knee_angles,
-    lumbar_angles, shoulder_angles, shoulder_angles_xzy, shoulder_angles_zxy,
+    lumbar_angles, shoulder_angles,
 };
 use crate::rotation::canonical;
 use crate::skeleton::{Rig, Skeleton, SkeletonPose};
@@ -727,19 +727,14 @@ impl AngleSet {
                 JointKind::Knee => cardan_values(out, &knee_angles(q, j.side)),
                 JointKind::Ankle => ankle_values(out, &ankle_angles(q, j.side)),
                 JointKind::Shoulder => {
-                    let locked = match self.options.shoulder {
-                        ShoulderSequence::Isb => {
-                            let a = shoulder_angles(q, j.side);
-                            shoulder_values(out, &a);
+                    let locked = match self.options.shoulder.cardan(q, j.side) {
+                        Some(a) => {
+                            out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
                             a.gimbal_lock
                         }
-                        sequence => {
-                            let a = if sequence == ShoulderSequence::Xzy {
-                                shoulder_angles_xzy(q, j.side)
-                            } else {
-                                shoulder_angles_zxy(q, j.side)
-                            };
-                            out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
+                        None => {
+                            let a = shoulder_angles(q, j.side);
+                            shoulder_values(out, &a);
                             a.gimbal_lock
                         }
                     };

@@ -164,6 +164,73 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> 
     Ok(recording)
 }
 
+/// Writes `recording` to `path` by its extension, as [`open`] reads it
+/// back: `.csv` (the crate's layout, with its phases beside it in
+/// `<file>.phases.csv` when it has any) or `.sto` (an OpenSim orientation
+/// table at [`Recording::mean_rate_hz`]).
+///
+/// # Errors
+///
+/// [`FileError::UnknownName`] for another extension; [`FileError::Io`],
+/// naming the file, if it cannot be written; what the writers refuse (a
+/// sample that is no rotation, a frame of another width).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::Quat;
+/// use mimu_calib::formats::open::{OpenOptions, open, save};
+/// use mimu_calib::formats::recording::Recording;
+///
+/// let r = Recording {
+///     sensors: vec!["pelvis".into()],
+///     frames: (0..3).map(|k| (f64::from(k) * 0.01, vec![Quat::IDENTITY])).collect(),
+///     ..Recording::default()
+/// };
+/// let path = std::env::temp_dir().join(format!("mimu_save_doc_{}.sto", std::process::id()));
+/// save(&r, &path)?;
+/// assert_eq!(open(&path, &OpenOptions::default())?.frames, r.frames);
+/// assert!(save(&r, std::path::Path::new("walk.txt")).is_err());
+/// # std::fs::remove_file(&path).ok();
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn save(recording: &Recording, path: &Path) -> Result<(), FileError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "csv" => {
+            let file = std::fs::File::create(path).map_err(io(path))?;
+            recording
+                .write_samples(std::io::BufWriter::new(file))
+                .map_err(|e| named(path, e))?;
+            if !recording.phases.is_empty() {
+                let phases = Recorder::phases_path(path);
+                let file = std::fs::File::create(&phases).map_err(io(&phases))?;
+                recording
+                    .write_phases(file)
+                    .map_err(|e| named(&phases, e))?;
+            }
+            Ok(())
+        }
+        "sto" => {
+            let mut text = String::new();
+            crate::formats::sto::write_sto(&mut text, recording, recording.mean_rate_hz())
+                .map_err(|e| named(path, e))?;
+            std::fs::write(path, text).map_err(io(path))
+        }
+        other => Err(named(
+            path,
+            FileError::UnknownName {
+                name: other.into(),
+                known: "recordings are written as .csv or .sto".into(),
+            },
+        )),
+    }
+}
+
 /// A folder: Xsens exports, else an x-IMU3 log.
 fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
     let data = if path.join("IMUData").is_dir() {

@@ -6,42 +6,16 @@
 //! lock where ISB's Y-X-Y is locked.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use crate::common::mvnx_of_session;
+use crate::program::{mimu, numeric_table, text};
 use mimu_calib::formats::mvnx::write_mvnx;
 use mimu_calib::joints::elbow_angles;
 use mimu_calib::sim::{Mounting, Session, SessionConfig};
 use mimu_calib::{Quat, Side, Vec3};
 
-fn mimu(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mimu"))
-        .args(args)
-        .output()
-        .expect("the program runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
 fn table(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).expect("written");
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .expect("a header")
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
-        .collect();
-    (header, rows)
+    numeric_table(&std::fs::read_to_string(path).expect("written"), ',')
 }
 
 #[test]

@@ -19,7 +19,7 @@ fn one_at_a_time() -> MutexGuard<'static, ()> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-fn mimu(args: &[&str]) -> Output {
+pub(crate) fn mimu(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mimu"))
         .args(args)
         .output()
@@ -47,7 +47,7 @@ fn mimu_within(args: &[&str], seconds: u64) -> Output {
     child.wait_with_output().expect("output")
 }
 
-fn text(o: &Output) -> String {
+pub(crate) fn text(o: &Output) -> String {
     format!(
         "{}{}",
         String::from_utf8_lossy(&o.stdout),
@@ -1613,7 +1613,7 @@ fn rms_and_correlation(pairs: &[(f64, f64)]) -> (f64, f64) {
 
 /// A table of numbers with a header line (CSV with `sep` ',', a `.mot`'s
 /// body with '\t'): its column names and its rows.
-fn numeric_table(text: &str, sep: char) -> (Vec<String>, Vec<Vec<f64>>) {
+pub(crate) fn numeric_table(text: &str, sep: char) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut lines = text.lines();
     let header = lines
         .next()

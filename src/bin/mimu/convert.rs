@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
+use crate::Failure;
 use crate::input::RecordingArgs;
-use crate::{Failure, io_at};
 
 /// From one recording format to another: the crate's CSV (.csv) or
 /// OpenSim's .sto.
@@ -26,28 +26,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         )));
     }
     let recording = args.recording.read()?;
-    match ext.as_str() {
-        "csv" => {
-            let file = std::fs::File::create(output).map_err(io_at(output))?;
-            recording.write_samples(std::io::BufWriter::new(file))?;
-            if !recording.phases.is_empty() {
-                let path = mimu_calib::formats::recording::Recorder::phases_path(output);
-                let file = std::fs::File::create(&path).map_err(io_at(&path))?;
-                recording.write_phases(file)?;
-            }
-        }
-        "sto" => {
-            let mut text = String::new();
-            mimu_calib::formats::sto::write_sto(&mut text, &recording, recording.mean_rate_hz())?;
-            std::fs::write(output, text).map_err(io_at(output))?;
-        }
-        other => {
-            return Err(Failure::Usage(format!(
-                "{}: recordings are written as .csv or .sto, not {other:?}",
-                output.display()
-            )));
-        }
-    }
+    mimu_calib::formats::open::save(&recording, output)?;
     println!(
         "{} sensors, {} frames written to {}",
         recording.sensors.len(),

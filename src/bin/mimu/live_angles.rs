@@ -2,9 +2,7 @@
 //! in the page's state, with the shoulders in the sequence asked for.
 
 use mimu_calib::Side;
-use mimu_calib::joints::{
-    ShoulderCardanAngles, TenLinkAngles, shoulder_angles_xzy, shoulder_angles_zxy,
-};
+use mimu_calib::joints::{ShoulderCardanAngles, TenLinkAngles};
 use mimu_calib::skeleton::{Skeleton, SkeletonPose};
 
 use crate::calibrated::Shoulder;
@@ -17,11 +15,7 @@ pub fn other_shoulders(
     skeleton: &Skeleton,
     body: &SkeletonPose,
 ) -> Option<[ShoulderCardanAngles; 2]> {
-    let f = match shoulder {
-        Shoulder::Isb => return None,
-        Shoulder::Xzy => shoulder_angles_xzy,
-        Shoulder::Zxy => shoulder_angles_zxy,
-    };
+    let sequence = shoulder.sequence();
     let at = |name: &str| {
         skeleton
             .segment_index(name)
@@ -29,8 +23,8 @@ pub fn other_shoulders(
     };
     let thorax = at("thorax")?;
     Some([
-        f(thorax.conjugate() * at("r_upper_arm")?, Side::Right),
-        f(thorax.conjugate() * at("l_upper_arm")?, Side::Left),
+        sequence.cardan(thorax.conjugate() * at("r_upper_arm")?, Side::Right)?,
+        sequence.cardan(thorax.conjugate() * at("l_upper_arm")?, Side::Left)?,
     ])
 }
 
