@@ -251,7 +251,8 @@ pub use calib::phase::{Phase, Side};
 pub use calib::report::{ArmReport, CalibrationReport, HingeReport, SensorReport, Warning};
 pub use calib::{
     CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
-    Hinge, MetaValue, Metadata, Method, Role, SensorId, StillWindow, find_still_window,
+    HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, Role, SensorHeadings,
+    SensorId, StillWindow, find_still_window,
 };
 pub use error::Error;
 pub use glam;

@@ -10,7 +10,7 @@ use glam::{Quat, Vec3};
 use crate::apply::error::ApplyError;
 use crate::calib::error::CalibError;
 use crate::calib::options::Method;
-use crate::calib::options::{Metadata, Role, SensorId};
+use crate::calib::options::{HeadingSource, Metadata, MountingHeading, Role, SensorId};
 use crate::calib::report::{CalibrationReport, SensorReport, Warning};
 use crate::math::average::WindowStats;
 use crate::rotation::{canonical, check_quat, check_unit_vec3};
@@ -30,6 +30,11 @@ pub struct CalibratedSensor {
     pub body_from_sensor: Quat,
     /// Its offset to its segment, (3.10).
     pub seg_from_sensor: Quat,
+    /// Whose world's heading `seg_from_sensor` holds: the body's (every
+    /// method, for a sensor without a hinge next to it) or its own (the
+    /// functional method's hinge sensors: the true mounting).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub heading: MountingHeading,
 }
 
 /// The result of a calibration: every sensor's offsets, the body frame at
@@ -48,9 +53,12 @@ pub struct CalibratedSensor {
 ///   "sensors": [                                          in frame order
 ///     {"name": "pelvis", "role": "Reference",             or "Segment", or {"Arm": "Right"}
 ///      "seg_from_body_n": {"w": 1, "x": 0, "y": 0, "z": 0},
-///      "seg_from_sensor": {"w": .., "x": .., "y": .., "z": ..}},   (3.10)
+///      "seg_from_sensor": {"w": .., "x": .., "y": .., "z": ..},    (3.10)
+///      "mounting_heading": "own"},                        optional: "body" (absent) or "own"
 ///     ...
 ///   ],
+///   "body_heading_from": [{"sensor": "r_thigh", "weight": 0.25}, ...],
+///                                                         optional: absent for the reference alone
 ///   "report": {...},                                      optional: the CalibrationReport
 ///   "metadata": {"subject": "S01", "height_m": 1.75}      optional: any JSON object
 /// }
@@ -64,7 +72,13 @@ pub struct CalibratedSensor {
 /// non-finite rotation, a body frame whose up is not `up_glob`, duplicate
 /// names, a `reference` that is not the reference sensor, and a report
 /// whose sensors are not the calibration's or whose numbers are not
-/// finite. Without a report, the calibration reads as given offsets
+/// finite, a `body_heading_from` naming unknown sensors or with weights
+/// that are not positive and summing to 1. `mounting_heading` says whose
+/// heading a sensor's mounting holds ([`MountingHeading`]), and
+/// `body_heading_from` the sensors whose worlds the body's heading came
+/// from ([`Calibration::body_heading_from`]); the heading through the
+/// joints needs both where the sensors do not share a heading. Without a
+/// report, the calibration reads as given offsets
 /// ([`Method::Imported`](crate::Method::Imported)). Loading takes `n log n` in the number of
 /// sensors.
 // serde's `Serialize` and `Deserialize` are implemented in `saved`, by way
@@ -83,6 +97,9 @@ pub struct Calibration {
     /// `seg_from_sensor^-1` of every sensor, for the run-time path:
     /// derived, kept so that `apply` does not recompute it.
     pub(crate) sensor_from_seg: Vec<Quat>,
+    /// The sensors whose worlds the body's heading came from, with their
+    /// weights (summing to 1).
+    pub(crate) body_heading_from: Vec<HeadingSource>,
 }
 
 impl Calibration {
@@ -107,6 +124,7 @@ impl Calibration {
             measured: true,
             metadata: Metadata::new(),
             sensor_from_seg,
+            body_heading_from: alloc::vec![HeadingSource::only(reference)],
         }
     }
 
@@ -276,6 +294,7 @@ pub(crate) fn checked_sensors(
                 role,
                 seg_from_body_n,
                 seg_from_sensor,
+                heading: MountingHeading::Body,
             },
         )
         .collect();
@@ -460,6 +479,49 @@ impl Calibration {
         self.up_glob
     }
 
+    /// The sensors whose worlds the body's heading (`glob_from_body_n`) was
+    /// taken in, with their weights (summing to 1): the reference for the
+    /// static method and given offsets, the arms for the N/T methods, the
+    /// hinge sensors for the functional method. Where the sensors do not
+    /// share a heading, each sensor whose mounting holds the body's heading
+    /// ([`MountingHeading::Body`]) holds the difference of its world's
+    /// heading at the N-pose to these worlds' weighted mean, which the
+    /// heading through the joints takes out again.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let names: Vec<&str> = cal.body_heading_from().iter().map(|s| cal.sensors()[s.sensor.index()].name.as_str()).collect();
+    /// assert_eq!(names, ["r_upper_arm", "l_upper_arm"]); // both arms, half each
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn body_heading_from(&self) -> &[HeadingSource] {
+        &self.body_heading_from
+    }
+
+    /// Whether the sensors share one heading, as the report says
+    /// ([`CalibrationReport::headings`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, SensorHeadings, sim::{Session, SessionConfig}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let cal = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// assert_eq!(cal.sensor_headings(), SensorHeadings::Unknown); // the N/T method cannot tell
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn sensor_headings(&self) -> crate::SensorHeadings {
+        self.report.headings
+    }
+
     /// What the calibration measured, and what to check or redo.
     ///
     /// # Example
@@ -501,6 +563,8 @@ impl CalibrationReport {
             warnings: alloc::vec![Warning::Imported],
             up_checked_deg: None,
             hinges: Vec::new(),
+            headings: crate::SensorHeadings::Unknown,
+            heading_spread_deg: None,
         }
     }
 

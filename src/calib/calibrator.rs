@@ -9,7 +9,7 @@ use glam::{Quat, Vec3};
 use crate::average::{WindowStats, robust_mean};
 use crate::calib::calibration::{CalibratedSensor, Calibration};
 use crate::calib::error::CalibError;
-use crate::calib::options::{CalibrationOptions, Hinge, Method, Role, SensorId};
+use crate::calib::options::{CalibrationOptions, Hinge, Method, MountingHeading, Role, SensorId};
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::formulas::{segment_offset, sensor_offset};
 use crate::rotation::{check_quat, try_unit_vec3};
@@ -909,6 +909,7 @@ impl Calibrator {
                 seg_from_body_n: s.seg_from_body_n,
                 body_from_sensor,
                 seg_from_sensor: segment_offset(s.seg_from_body_n, body_from_sensor),
+                heading: MountingHeading::Body,
             })
             .collect();
         Calibration::new(up_glob, glob_from_body_n, reference, sensors, report)

@@ -114,6 +114,60 @@ pub enum CalibError {
         /// The least accepted, degrees.
         min_degrees: f32,
     },
+    /// A hinge's motion is not a hinge's: the fit's residual (the RMS of
+    /// the angular velocities off the axis that the two sides disagree on,
+    /// relative to the whole) is above the limit. The sensors are on other
+    /// segments, slipped, or the joint turned about more than one axis.
+    NotAHinge {
+        /// Its parent segment's sensor.
+        parent: String,
+        /// Its child segment's sensor.
+        child: String,
+        /// The fit's residual, degrees.
+        residual_deg: f32,
+        /// The largest accepted, degrees.
+        max_deg: f32,
+    },
+    /// Without a shared heading, which way a hinge's two axes point
+    /// relative to each other shows only where the axis leaves the
+    /// horizontal (a hip's ab/adduction and rotation, the pelvis's
+    /// obliquity); the motion never did that enough to tell.
+    HingeSignUnclear {
+        /// Its parent segment's sensor.
+        parent: String,
+        /// Its child segment's sensor.
+        child: String,
+        /// How clearly it showed, 0 to 1.
+        margin: f32,
+        /// The least accepted.
+        min_margin: f32,
+    },
+    /// A hinge's flexion does not run one way from the straight N-pose:
+    /// a knee or elbow that seems to bend both ways, or backwards, in the
+    /// motion. The N-pose was not straight, the sensors are on other
+    /// segments, or it is no knee or elbow.
+    FlexionWrongWay {
+        /// Its parent segment's sensor.
+        parent: String,
+        /// Its child segment's sensor.
+        child: String,
+        /// The share of the motion that bent it more than 10 deg the wrong
+        /// way, percent.
+        backwards_percent: f32,
+        /// How clearly the flexion's direction showed, 0 to 1.
+        margin: f32,
+    },
+    /// The arms disagree on forward by more than any pose explains: the
+    /// sensors do not share a heading (6-axis sensors, or 9-axis ones
+    /// indoors), which the N/T methods need.
+    HeadingsDiffer {
+        /// The angle between the arms' horizontal forward directions,
+        /// degrees.
+        degrees: f32,
+        /// The most that a pose explains, degrees (twice
+        /// [`CalibrationOptions::max_arm_disagreement_deg`](crate::CalibrationOptions::max_arm_disagreement_deg)).
+        max_pose_deg: f32,
+    },
     /// A motion frame's reading is unusable.
     BadMotionReading {
         /// Which sensor (its index in the frame).
@@ -397,6 +451,50 @@ impl fmt::Display for CalibError {
                 "the hinge {parent:?} -> {child:?} flexed only {flexion_deg:.1} degrees in the \
                  motion (minimum {min_deg:.1}): walk, or bend the knees and elbows, after the N-pose"
             ),
+            Self::NotAHinge {
+                parent,
+                child,
+                residual_deg,
+                max_deg,
+            } => write!(
+                f,
+                "the joint {parent:?} -> {child:?} did not move as a hinge (fit residual \
+                 {residual_deg:.1} degrees, maximum {max_deg:.1}): check that the sensors are on \
+                 these segments and did not slip"
+            ),
+            Self::HingeSignUnclear {
+                parent,
+                child,
+                margin,
+                min_margin,
+            } => write!(
+                f,
+                "the joint {parent:?} -> {child:?}: without a shared heading, the motion did not \
+                 show which way its two sensors' axes point (margin {margin:.2}, minimum \
+                 {min_margin:.2}): walk a few steps naturally, turning, rather than bending it in \
+                 one plane"
+            ),
+            Self::FlexionWrongWay {
+                parent,
+                child,
+                backwards_percent,
+                margin,
+            } => write!(
+                f,
+                "the joint {parent:?} -> {child:?} seems to bend both ways from the N-pose \
+                 ({backwards_percent:.0}% of the motion more than 10 degrees the wrong way, \
+                 margin {margin:.2}): stand straight in the N-pose, and check that the sensors \
+                 are on these segments"
+            ),
+            Self::HeadingsDiffer {
+                degrees,
+                max_pose_deg,
+            } => write!(
+                f,
+                "the arms disagree on forward by {degrees:.1} degrees, more than a pose explains \
+                 ({max_pose_deg:.1}): these sensors do not share a heading (6-axis?): use \
+                 --method functional or static"
+            ),
             Self::HingeAxisNearlyVertical {
                 name,
                 degrees_from_vertical,
@@ -459,7 +557,9 @@ impl fmt::Display for CalibError {
             } => write!(
                 f,
                 "the arms disagree on forward by {degrees:.1} degrees (maximum {max_degrees:.1}): \
-                 raise both arms straight out to the sides, in one plane"
+                 raise both arms straight out to the sides, in one plane; or, if the sensors have \
+                 no magnetometer (6-axis), they do not share a heading: use --method functional \
+                 or static"
             ),
             Self::UpMismatch {
                 sensor,

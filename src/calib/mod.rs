@@ -35,5 +35,8 @@ pub(crate) mod still;
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
 pub use error::CalibError;
-pub use options::{CalibrationOptions, Hinge, MetaValue, Metadata, Method, Role, SensorId};
+pub use options::{
+    CalibrationOptions, HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, Role,
+    SensorHeadings, SensorId,
+};
 pub use still::{StillWindow, find_still_window};

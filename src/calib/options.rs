@@ -209,6 +209,28 @@ pub struct CalibrationOptions {
     /// ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)), in degrees (default 10). A wrong up
     /// is otherwise silent: the calibration is clean and every angle wrong.
     pub max_up_mismatch_deg: f32,
+    /// Error ([`Method::Functional`]): the largest residual of a hinge's fit,
+    /// degrees (default 12): above it the joint did not move as a hinge
+    /// ([`CalibError::NotAHinge`](crate::CalibError::NotAHinge)).
+    #[cfg_attr(feature = "serde", serde(default = "default_max_hinge_residual_deg"))]
+    pub max_hinge_residual_deg: f32,
+    /// Error ([`Method::Functional`] without a shared heading): the least
+    /// margin by which the motion tells a hinge's two axes' relative sign
+    /// and its flexion's direction, 0 to 1 (default 0.2).
+    #[cfg_attr(feature = "serde", serde(default = "default_min_hinge_sign_margin"))]
+    pub min_hinge_sign_margin: f32,
+    /// The largest angle, degrees, by which the hinge sensors' N-pose
+    /// headings of the body's right may differ for them to be taken as
+    /// sharing one heading (default 30): toes out, a knee's own tilt and
+    /// the fit's error stay well inside it, while sensors each in a heading
+    /// of its own (6-axis) differ by anything up to 180.
+    #[cfg_attr(feature = "serde", serde(default = "default_max_shared_heading_deg"))]
+    pub max_shared_heading_deg: f32,
+    /// Whether the sensors share one heading, where the source says so
+    /// (SlimeVR's 6-axis mode, a recording's notes); by default
+    /// ([`SensorHeadings::Unknown`]) the functional method measures it.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub sensor_headings: SensorHeadings,
 }
 
 impl Default for CalibrationOptions {
@@ -230,6 +252,10 @@ impl Default for CalibrationOptions {
             warn_arm_disagreement_deg: 10.0,
             warn_trunk_turn_deg: 10.0,
             max_up_mismatch_deg: 10.0,
+            max_hinge_residual_deg: 12.0,
+            min_hinge_sign_margin: 0.2,
+            max_shared_heading_deg: 30.0,
+            sensor_headings: SensorHeadings::Unknown,
         }
     }
 }
@@ -245,4 +271,164 @@ pub enum Hinge {
     Knee,
     /// An elbow: upper arm (parent) and forearm (child).
     Elbow,
+}
+
+#[cfg(feature = "serde")]
+const fn default_max_hinge_residual_deg() -> f32 {
+    12.0
+}
+
+#[cfg(feature = "serde")]
+const fn default_min_hinge_sign_margin() -> f32 {
+    0.2
+}
+
+#[cfg(feature = "serde")]
+const fn default_max_shared_heading_deg() -> f32 {
+    30.0
+}
+
+/// Whether a calibration's sensors report in one shared heading: 9-axis
+/// sensors in a clean magnetic field do, each 6-axis sensor (no
+/// magnetometer, or one switched off) has a heading of its own, fixed at
+/// power-on and drifting slowly after.
+///
+/// A calibration says which ([`CalibrationReport::headings`](crate::CalibrationReport::headings)):
+/// measured by the functional method (do the hinges' axes agree on the
+/// body's right?), or as the source declared it
+/// ([`CalibrationOptions::sensor_headings`]). With [`SensorHeadings::Own`]
+/// the joint angles need the heading through the joints
+/// ([`heading`](crate::heading)), which the programs then use by
+/// themselves.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::SensorHeadings;
+///
+/// assert_eq!("own".parse::<SensorHeadings>(), Ok(SensorHeadings::Own));
+/// assert_eq!(SensorHeadings::Shared.name(), "shared");
+/// assert!("6-axis".parse::<SensorHeadings>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum SensorHeadings {
+    /// Not known: nothing measured it, and the source did not say.
+    #[default]
+    Unknown,
+    /// One heading for all (9-axis sensors).
+    Shared,
+    /// Each sensor in a heading of its own (6-axis sensors).
+    Own,
+}
+
+impl SensorHeadings {
+    /// Every name [`SensorHeadings::name`] gives, in order.
+    pub const NAMES: [&'static str; 3] = ["unknown", "shared", "own"];
+
+    /// Its name: `unknown`, `shared` or `own`.
+    ///
+    /// # Example
+    ///
+    /// See [`SensorHeadings`].
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Unknown => "unknown",
+            Self::Shared => "shared",
+            Self::Own => "own",
+        }
+    }
+}
+
+impl core::str::FromStr for SensorHeadings {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "unknown" => Ok(Self::Unknown),
+            "shared" => Ok(Self::Shared),
+            "own" => Ok(Self::Own),
+            _ => Err(alloc::format!(
+                "unknown sensor headings {s:?}: expected one of {}",
+                Self::NAMES.join(", ")
+            )),
+        }
+    }
+}
+
+/// Whose world's heading a sensor's mounting (`seg_from_sensor`) holds.
+///
+/// A sensor in a heading of its own sees its segment turned about the
+/// vertical by that heading. A calibration that takes a sensor's heading
+/// from the body's (every method, for a sensor with no hinge next to it)
+/// puts that turn into the sensor's mounting, relative to the world whose
+/// heading the body's came from
+/// ([`Calibration::body_heading_from`](crate::Calibration::body_heading_from));
+/// one that takes it from the sensor's own motion (the functional method's
+/// hinge sensors) gives its true mounting. The heading through the joints
+/// ([`heading`](crate::heading)) takes out what each holds.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::MountingHeading;
+///
+/// assert_eq!(MountingHeading::default(), MountingHeading::Body);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum MountingHeading {
+    /// The body's heading at the N-pose, in the world of the sensors it came
+    /// from: the mounting holds the difference of the sensor's world to
+    /// theirs.
+    #[default]
+    Body,
+    /// The sensor's own: its true mounting, no world's heading in it.
+    Own,
+}
+
+/// One of the sensors whose worlds a calibration's body heading came from
+/// ([`Calibration::body_heading_from`](crate::Calibration::body_heading_from)).
+///
+/// The body's heading is the weighted mean of what each source said of
+/// it, each in its own world; `offset_deg` is how far its world's heading
+/// was measured from the first source's at the calibration (0 for the
+/// first, and where the sources share a heading), so that the heading
+/// through the joints resolves their relative headings to the same turn
+/// as the calibration did ([`heading`](crate::heading), (H.5)).
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{Calibration, HeadingSource, Quat, Role, Vec3};
+///
+/// let i = Quat::IDENTITY;
+/// let cal = Calibration::from_offsets(Vec3::Y, i, "pelvis", &[("pelvis", Role::Reference, i, i)])?;
+/// let HeadingSource { sensor, weight, offset_deg } = cal.body_heading_from()[0];
+/// assert_eq!((sensor, weight, offset_deg), (cal.reference(), 1.0, 0.0)); // the reference alone
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingSource {
+    /// The sensor.
+    pub sensor: SensorId,
+    /// Its weight (the weights sum to 1).
+    pub weight: f32,
+    /// Its world's heading from the first source's at the calibration,
+    /// degrees, within a half turn.
+    pub offset_deg: f32,
+}
+
+impl HeadingSource {
+    /// The sensor alone.
+    pub(crate) fn only(sensor: usize) -> Self {
+        Self {
+            sensor: SensorId(sensor),
+            weight: 1.0,
+            offset_deg: 0.0,
+        }
+    }
 }

@@ -45,6 +45,18 @@ pub struct CalibrationReport {
     /// reference.
     #[cfg_attr(feature = "serde", serde(default))]
     pub hinges: Vec<HingeReport>,
+    /// Whether the sensors share one heading: measured (the functional
+    /// method: do the hinge sensors agree on the body's right?), or as the
+    /// source declared ([`CalibrationOptions::sensor_headings`](crate::CalibrationOptions::sensor_headings)).
+    /// With [`SensorHeadings::Own`](crate::SensorHeadings::Own) the joint
+    /// angles need the heading through the joints.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub headings: crate::SensorHeadings,
+    /// The largest angle between the hinge sensors' N-pose headings of the
+    /// body's right, each in its own world, degrees (the functional
+    /// method): what [`headings`](CalibrationReport::headings) was measured by.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub heading_spread_deg: Option<f32>,
 }
 
 impl CalibrationReport {
@@ -405,6 +417,27 @@ impl fmt::Display for CalibrationReport {
                     others.join(", ")
                 }
             )?;
+        }
+        match (self.headings, self.heading_spread_deg) {
+            (crate::SensorHeadings::Own, spread) => {
+                write!(f, "  sensor headings: own (6-axis)")?;
+                if let Some(d) = spread {
+                    write!(
+                        f,
+                        ", the hinge sensors' headings of the body's right differ by up to {d:.0} deg"
+                    )?;
+                }
+                writeln!(
+                    f,
+                    "; joint angles need the heading through the joints (accelerations)"
+                )?;
+            }
+            (crate::SensorHeadings::Shared, Some(d)) => writeln!(
+                f,
+                "  sensor headings: shared (the hinge sensors agree on the body's right within {d:.1} deg)"
+            )?,
+            (crate::SensorHeadings::Shared, None) => writeln!(f, "  sensor headings: shared")?,
+            (crate::SensorHeadings::Unknown, _) => {}
         }
         if let Some(d) = self.arm_disagreement_deg {
             writeln!(

@@ -13,8 +13,10 @@ use glam::{Quat, Vec3};
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 use serde::ser::SerializeStruct;
 
+use crate::calib::calibration::CalibratedSensor;
 use crate::calib::calibration::{check_up, checked_sensors};
 use crate::calib::error::CalibError;
+use crate::calib::options::{HeadingSource, MountingHeading, SensorId};
 use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, FORMAT_VERSION, Metadata, Role};
 use crate::rotation::{check_quat, check_unit_vec3};
@@ -167,6 +169,28 @@ pub(crate) struct SavedSensor {
     role: Role,
     seg_from_body_n: SavedQuat,
     seg_from_sensor: SavedQuat,
+    /// Whose heading the mounting holds; absent for the body's.
+    #[serde(default, skip_serializing_if = "is_body")]
+    mounting_heading: MountingHeading,
+}
+
+fn is_body(h: &MountingHeading) -> bool {
+    *h == MountingHeading::Body
+}
+
+/// One of the sensors whose worlds the body's heading came from.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SavedWeight {
+    sensor: String,
+    weight: f32,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    offset_deg: f32,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(x: &f32) -> bool {
+    *x == 0.0
 }
 
 /// A calibration as saved.
@@ -178,6 +202,9 @@ pub(crate) struct SavedCalibration {
     glob_from_body_n: SavedQuat,
     reference: String,
     sensors: Vec<SavedSensor>,
+    /// Absent for the reference's world alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    body_heading_from: Option<Vec<SavedWeight>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     report: Option<CalibrationReport>,
     #[serde(default, skip_serializing_if = "Metadata::is_empty")]
@@ -202,8 +229,20 @@ impl<'de> serde::Deserialize<'de> for Calibration {
 
 impl From<Calibration> for SavedCalibration {
     fn from(c: Calibration) -> Self {
+        let body_heading_from = (c.body_heading_from[..] != [HeadingSource::only(c.reference)])
+            .then(|| {
+                c.body_heading_from
+                    .iter()
+                    .map(|h| SavedWeight {
+                        sensor: c.sensors[h.sensor.0].name.clone(),
+                        weight: h.weight,
+                        offset_deg: h.offset_deg,
+                    })
+                    .collect()
+            });
         Self {
             format_version: FORMAT_VERSION,
+            body_heading_from,
             up_glob: c.up_glob.into(),
             glob_from_body_n: c.glob_from_body_n.into(),
             reference: c.sensors[c.reference].name.clone(),
@@ -215,6 +254,7 @@ impl From<Calibration> for SavedCalibration {
                     role: s.role,
                     seg_from_body_n: s.seg_from_body_n.into(),
                     seg_from_sensor: s.seg_from_sensor.into(),
+                    mounting_heading: s.heading,
                 })
                 .collect(),
             report: c.measured.then_some(c.report),
@@ -274,6 +314,7 @@ impl TryFrom<SavedCalibration> for Calibration {
             saved_quat(|| "glob_from_body_n".into(), s.glob_from_body_n, version)?;
         check_up(up_glob, glob_from_body_n)?;
         let mut sensors = Vec::with_capacity(s.sensors.len());
+        let mut headings = Vec::with_capacity(s.sensors.len());
         for saved in s.sensors {
             let name = saved.name;
             let seg_from_body_n = saved_quat(
@@ -286,9 +327,17 @@ impl TryFrom<SavedCalibration> for Calibration {
                 saved.seg_from_sensor,
                 version,
             )?;
+            headings.push(saved.mounting_heading);
             sensors.push((name, saved.role, seg_from_body_n, seg_from_sensor));
         }
-        let (reference, sensors) = checked_sensors(&s.reference, sensors)?;
+        let (reference, mut sensors) = checked_sensors(&s.reference, sensors)?;
+        for (sensor, heading) in sensors.iter_mut().zip(headings) {
+            sensor.heading = heading;
+        }
+        let body_heading_from = match s.body_heading_from {
+            None => alloc::vec![HeadingSource::only(reference)],
+            Some(weights) => checked_weights(&sensors, weights)?,
+        };
         let report = match s.report {
             Some(report) => {
                 report.check_matches(&sensors).map_err(bad)?;
@@ -302,8 +351,54 @@ impl TryFrom<SavedCalibration> for Calibration {
             None => Self::imported(up_glob, glob_from_body_n, reference, sensors),
         };
         cal.metadata = s.metadata;
+        cal.body_heading_from = body_heading_from;
         Ok(cal)
     }
+}
+
+/// `body_heading_from` as saved, checked: known sensors, each once, finite
+/// positive weights summing to 1.
+fn checked_weights(
+    sensors: &[CalibratedSensor],
+    weights: Vec<SavedWeight>,
+) -> Result<Vec<HeadingSource>, CalibError> {
+    if weights.is_empty() {
+        return Err(bad("body_heading_from: no sensor"));
+    }
+    let mut out: Vec<HeadingSource> = Vec::with_capacity(weights.len());
+    for w in weights {
+        let i = sensors
+            .iter()
+            .position(|s| s.name == w.sensor)
+            .ok_or_else(|| bad(format!("body_heading_from: no sensor {:?}", w.sensor)))?;
+        if out.iter().any(|h| h.sensor.0 == i) {
+            return Err(bad(format!("body_heading_from: {:?} twice", w.sensor)));
+        }
+        if !(w.weight.is_finite() && w.weight > 0.0 && w.weight <= 1.0) {
+            return Err(bad(format!(
+                "body_heading_from: {:?} has weight {}, not in 0 to 1",
+                w.sensor, w.weight
+            )));
+        }
+        if !(w.offset_deg.is_finite() && w.offset_deg.abs() <= 180.0) {
+            return Err(bad(format!(
+                "body_heading_from: {:?} has offset {} deg, not within a half turn",
+                w.sensor, w.offset_deg
+            )));
+        }
+        out.push(HeadingSource {
+            sensor: SensorId(i),
+            weight: w.weight,
+            offset_deg: w.offset_deg,
+        });
+    }
+    let sum: f32 = out.iter().map(|h| h.weight).sum();
+    if !((sum - 1.0).abs() <= 1e-3) {
+        return Err(bad(format!(
+            "body_heading_from: weights sum to {sum}, not 1"
+        )));
+    }
+    Ok(out)
 }
 
 #[cfg(feature = "json")]

@@ -243,7 +243,8 @@ fn redo_for(error: &Error) -> Vec<Phase> {
         Error::Calib(
             CalibError::ArmNotRaised { .. }
             | CalibError::ArmAxisNearlyVertical { .. }
-            | CalibError::ArmsDisagree { .. },
+            | CalibError::ArmsDisagree { .. }
+            | CalibError::HeadingsDiffer { .. },
         ) => alloc::vec![Phase::Raise, Phase::TPose],
         _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
     }

@@ -12,6 +12,7 @@ pub(crate) const STANDARD_GRAVITY_M_S2: f32 = 9.806_65;
 pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;
+pub(crate) mod hinge_fit;
 pub(crate) mod resample;
 pub mod rotation;
 

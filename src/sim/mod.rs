@@ -173,6 +173,21 @@ pub struct SessionConfig {
     /// (default 0).
     #[cfg_attr(feature = "serde", serde(default))]
     pub hip_rotation_deg: f32,
+    /// The knees' laxity with the gait, degrees (default 0): ab/adduction
+    /// and internal/external rotation of this amplitude, at twice the gait's
+    /// frequency, in step with neither the flexion nor the hip, so that no
+    /// fixed axis describes the
+    /// motion (unlike `knee_adduction_deg`, in step with the flexion, which
+    /// turns about a fixed axis tilted from the segments'): the imperfect
+    /// hinge of a real knee.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub knee_laxity_deg: f32,
+    /// How far each leg turns outwards about the vertical at the hip from
+    /// the N-pose on, degrees (default 0): toes out, an N-pose that is not
+    /// perfect. The segments' truth has it; a method that takes the legs'
+    /// heading from the body's is off by it.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub toe_out_deg: f32,
 }
 
 impl Default for SessionConfig {
@@ -199,6 +214,8 @@ impl Default for SessionConfig {
             knee_adduction_deg: 0.0,
             hip_adduction_deg: 0.0,
             hip_rotation_deg: 0.0,
+            knee_laxity_deg: 0.0,
+            toe_out_deg: 0.0,
         }
     }
 }
@@ -515,14 +532,19 @@ impl Session {
                 Quat::from_axis_angle(l_axis, elevation * p),
             )
         };
+        let toe_out = config.toe_out_deg.to_radians();
+        let (r_toe, l_toe) = (
+            Quat::from_rotation_y(-toe_out),
+            Quat::from_rotation_y(toe_out),
+        );
         let still = Posture {
             trunk: Quat::IDENTITY,
             r_arm: Quat::IDENTITY,
             l_arm: Quat::IDENTITY,
             r_elbow: Quat::IDENTITY,
             l_elbow: Quat::IDENTITY,
-            r_hip: Quat::IDENTITY,
-            l_hip: Quat::IDENTITY,
+            r_hip: r_toe,
+            l_hip: l_toe,
             r_knee: Quat::IDENTITY,
             l_knee: Quat::IDENTITY,
         };
@@ -566,8 +588,17 @@ impl Session {
                 let walk = Quat::from_rotation_y(
                     config.walk_turn_deg.to_radians() * ramp * (TAU * t / 20.0).sin(),
                 );
-                let knee_ad = |x: f32| {
-                    Quat::from_rotation_x(config.knee_adduction_deg.to_radians() * ramp * x)
+                // ab/adduction about the shank's forward in step with the
+                // flexion (x: 0 to 1), and the laxity: ab/adduction and
+                // rotation about the long axis at twice the gait's
+                // frequency (a double hump per stride, in step with neither
+                // the flexion nor the hip), y the side's sign
+                let lax = config.knee_laxity_deg.to_radians() * ramp;
+                let (lax_ad, lax_rot) = ((2.0 * w + 0.5).sin(), (2.0 * w + 1.7).sin());
+                let knee_ad = |x: f32, y: f32| {
+                    Quat::from_rotation_x(
+                        config.knee_adduction_deg.to_radians() * ramp * x + lax * lax_ad * y,
+                    ) * Quat::from_rotation_y(lax * lax_rot * y)
                 };
                 let hip_3d = |x: f32, y: f32| {
                     Quat::from_rotation_y(config.hip_rotation_deg.to_radians() * ramp * y)
@@ -583,10 +614,10 @@ impl Session {
                     l_arm: swing(gait.shoulder * s) * l_arm,
                     r_elbow: bend(gait.elbow, c),
                     l_elbow: bend(gait.elbow, -c),
-                    r_hip: swing(gait.hip * s) * hip_3d(c, s),
-                    l_hip: swing(-gait.hip * s) * hip_3d(-c, -s),
-                    r_knee: bend(-gait.knee, -c) * knee_ad(0.5 * (1.0 - c)),
-                    l_knee: bend(-gait.knee, c) * knee_ad(-0.5 * (1.0 + c)),
+                    r_hip: r_toe * swing(gait.hip * s) * hip_3d(c, s),
+                    l_hip: l_toe * swing(-gait.hip * s) * hip_3d(-c, -s),
+                    r_knee: bend(-gait.knee, -c) * knee_ad(0.5 * (1.0 - c), 1.0),
+                    l_knee: bend(-gait.knee, c) * knee_ad(-0.5 * (1.0 + c), -1.0),
                 }
             };
             glob_from_body.push(canonical(glob_from_body_n * posture.trunk));

@@ -219,13 +219,14 @@ fn a_functional_calibration_round_trips_through_json() {
     );
 }
 
-/// The two knees' axes must agree on the body's right: a left leg whose
-/// two sensors report in a heading of their own (40 deg off, 6-axis) is
-/// calibrated (each hinge is fitted in its sensors' own world) and warned
-/// of.
+/// A left leg whose two sensors report in a heading of their own (40 deg
+/// off the others', 6-axis): the calibration measures that its sensors do
+/// not share a heading (the knees' axes disagree on the body's right by
+/// the 40 deg), and fits each hinge in its sensors' own worlds; told that
+/// they share one, it warns that the knees disagree, by the 40 deg.
 #[test]
-fn knees_that_disagree_on_the_bodys_right_are_warned_of() {
-    use mimu_calib::{Quat, Warning};
+fn knees_that_disagree_on_the_bodys_right_mean_own_headings_or_a_warning() {
+    use mimu_calib::{Quat, SensorHeadings, Warning};
     let mut s = session(3, 0.0);
     let up = s.config.up_glob.normalize();
     let turn = Quat::from_axis_angle(up, 40f32.to_radians());
@@ -240,6 +241,32 @@ fn knees_that_disagree_on_the_bodys_right_are_warned_of() {
         }
     }
     let c = functional(&s).expect("calibrates");
+    assert_eq!(c.sensor_headings(), SensorHeadings::Own, "{}", c.report());
+    let spread = c.report().heading_spread_deg.expect("measured");
+    assert!((spread - 40.0).abs() < 3.0, "{spread}");
+    assert!(
+        !c.report()
+            .warnings
+            .iter()
+            .any(|w| matches!(w, Warning::HingesDisagree { .. })),
+        "{}",
+        c.report()
+    );
+    // told that they share a heading: fitted so, and warned of
+    let mut cal = s
+        .calibrator(CalibrationOptions {
+            sensor_headings: SensorHeadings::Shared,
+            ..CalibrationOptions::default()
+        })
+        .expect("sensors");
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
+        .expect("names");
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
+        .expect("names");
+    for f in s.frames(s.phases.movement.clone()) {
+        cal.push_motion(f).expect("frames");
+    }
+    let c = cal.finish(Method::Functional).expect("calibrates");
     let warned = c.report().warnings.iter().find_map(|w| match w {
         Warning::HingesDisagree { degrees } => Some(*degrees),
         _ => None,

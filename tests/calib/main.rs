@@ -9,6 +9,7 @@ mod bad_input;
 mod calibrator;
 mod functional;
 mod known_answer;
+mod own_heading;
 mod properties;
 mod saved;
 mod serde_round_trip;

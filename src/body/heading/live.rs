@@ -246,18 +246,29 @@ impl HeadingCorrector {
             &mut self.chain,
         );
         let calibrated_s = self.calibrated_s();
+        // each sensor's heading at the calibration: once the joints on the
+        // way have settled it; until then the present one
+        let at_n = |s: usize, now: f64| self.mount_of(s).unwrap_or(now);
+        // (H.5): the body's world then
+        let body_n = match calibrated_s {
+            None => 0.0,
+            Some(_) => self
+                .plan
+                .body_heading(|k| self.chain[k].map_or(0.0, |(d, _)| at_n(k, d))),
+        };
         for s in 0..self.plan.n_sensors {
             let Some((delta, var)) = self.chain[s] else {
                 out[s] = frame[s];
                 continue;
             };
-            // the share at the calibration: the heading then, once the
-            // joints on the way have settled it; until then all of it
             let mounting = match calibrated_s {
                 None => 0.0,
-                Some(_) => self.mount_of(s).unwrap_or(delta),
+                Some(_) => {
+                    let then = self.mount_of(s).unwrap_or(delta);
+                    self.plan.mounting_share(s, then, body_n)
+                }
             };
-            out[s] = self.plan.corrected(s, frame[s], delta, mounting);
+            out[s] = self.plan.corrected(s, frame[s], delta - body_n, mounting);
             let h = &mut self.headings[s];
             #[allow(clippy::cast_possible_truncation)]
             {

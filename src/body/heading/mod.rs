@@ -55,7 +55,27 @@
 //! ```
 //!
 //! with `u_i` the sensor's up at the N-pose; `glob_from_sensor'` goes to
-//! [`Calibration::apply`] as before.
+//! [`Calibration::apply`] as before. That holds where the body's heading
+//! came from the reference's world and every mounting holds its sensor's
+//! world's difference to it. In general the body's frame was calibrated in
+//! the world of the sensors [`Calibration::body_heading_from`] names (the
+//! arms' for the N/T methods, the knees' for the functional one), and a
+//! sensor whose mounting is its own ([`MountingHeading::Own`]) holds no
+//! heading at all:
+//!
+//! ```text
+//! delta_B = sum_k w_k delta_k(t_N)                  the body's world     (H.5)
+//!           (each delta_k - delta_1 on the turn nearest the offset
+//!           the calibration measured)
+//! share_i = 0 (own mounting),  delta_i(t_N) - delta_B (the body's)
+//! glob_from_sensor' = R(up, delta_B - delta_i(t)) * glob_from_sensor * R(u_i, share_i)
+//! ```
+//!
+//! so that every segment comes out in the body's world at the N-pose,
+//! whatever heading each sensor's world had and whatever method calibrated
+//! it.
+//!
+//! [`MountingHeading::Own`]: crate::MountingHeading::Own
 //!
 //! # What it cannot see
 //!
@@ -339,6 +359,13 @@ struct Plan {
     order: Vec<usize>,
     /// Per sensor: the direction that was up in its frame at the N-pose.
     up_in_sensor: Vec<Vec3>,
+    /// Per sensor: whether its mounting is its own (holds no world's
+    /// heading, [`MountingHeading::Own`](crate::MountingHeading::Own)).
+    own_mounting: Vec<bool>,
+    /// The sensors whose worlds the body's heading came from, their
+    /// weights and their worlds' offsets from the first's, radians
+    /// ([`Calibration::body_heading_from`]).
+    body_from: Vec<(usize, f64, f64)>,
 }
 
 impl Plan {
@@ -417,7 +444,56 @@ impl Plan {
             via,
             order,
             up_in_sensor,
+            own_mounting: calibration
+                .sensors()
+                .iter()
+                .map(|s| s.heading == crate::MountingHeading::Own)
+                .collect(),
+            body_from: calibration
+                .body_heading_from()
+                .iter()
+                .map(|h| {
+                    (
+                        h.sensor.index(),
+                        f64::from(h.weight),
+                        f64::from(h.offset_deg).to_radians(),
+                    )
+                })
+                .collect(),
         })
+    }
+
+    /// (H.5): the heading of the world the body's frame was calibrated in,
+    /// relative to the reference's, from each sensor's heading at the
+    /// calibration `at_n(s)`: the weighted mean over the sensors it came
+    /// from (0 where it came from the reference alone).
+    fn body_heading(&self, at_n: impl Fn(usize) -> f64) -> f64 {
+        use core::f64::consts::TAU;
+        let Some(&(first, ..)) = self.body_from.first() else {
+            return 0.0;
+        };
+        let d0 = at_n(first);
+        // each source's difference to the first on the turn the
+        // calibration measured it on
+        self.body_from
+            .iter()
+            .map(|&(s, w, offset)| {
+                let d = at_n(s) - d0;
+                w * (d0 + d - TAU * floor_f64((d - offset) / TAU + 0.5))
+            })
+            .sum()
+    }
+
+    /// (H.5): the share of sensor `s`'s heading that its mounting holds,
+    /// from its heading at the calibration `at_n` and the body's
+    /// `body_n`: none for its own mounting, else the difference of its
+    /// world to the body's then.
+    fn mounting_share(&self, s: usize, at_n: f64, body_n: f64) -> f64 {
+        if self.own_mounting[s] {
+            0.0
+        } else {
+            at_n - body_n
+        }
     }
 
     /// Every sensor's heading error from the joints' relative headings:
@@ -438,8 +514,9 @@ impl Plan {
         }
     }
 
-    /// (H.4): the reading with heading error `delta` and mounting share
-    /// `mounting` (radians) taken out.
+    /// (H.4): the reading with heading error `delta` (relative to the
+    /// body's world at the calibration) and mounting share `mounting`
+    /// (radians) taken out.
     fn corrected(&self, sensor: usize, q: Quat, delta: f64, mounting: f64) -> Quat {
         // nothing to take out (the reference): the reading as it came
         #[allow(clippy::float_cmp)]

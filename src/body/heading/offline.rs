@@ -129,15 +129,22 @@ pub fn correct_frames(
     }
     let at = |j: usize, t: f64| -> Option<(f64, f64)> { interpolate(&tracks[j], t, &noise) };
     let mut chain = vec![None; n];
-    let mounting: Vec<f64> = match options.calibrated_at {
-        CalibratedAt::Elsewhere => vec![0.0; n],
+    // (H.5): each sensor's heading at the calibration, the body's then, and
+    // each mounting's share
+    let (body_n, mounting): (f64, Vec<f64>) = match options.calibrated_at {
+        CalibratedAt::Elsewhere => (0.0, vec![0.0; n]),
         CalibratedAt::Start | CalibratedAt::Time(_) => {
             let tc = match options.calibrated_at {
                 CalibratedAt::Time(t) => t,
                 _ => frames.first().map_or(0.0, |f| f.0),
             };
             plan.chain(|j| at(j, tc), &mut chain);
-            chain.iter().map(|c| c.map_or(0.0, |(d, _)| d)).collect()
+            let at_n: Vec<f64> = chain.iter().map(|c| c.map_or(0.0, |(d, _)| d)).collect();
+            let body_n = plan.body_heading(|s| at_n[s]);
+            let shares = (0..n)
+                .map(|s| plan.mounting_share(s, at_n[s], body_n))
+                .collect();
+            (body_n, shares)
         }
     };
     let mut out = Vec::with_capacity(frames.len());
@@ -148,7 +155,7 @@ pub fn correct_frames(
             .iter()
             .enumerate()
             .map(|(s, q)| match chain[s] {
-                Some((d, _)) => plan.corrected(s, *q, d, mounting[s]),
+                Some((d, _)) => plan.corrected(s, *q, d - body_n, mounting[s]),
                 None => *q,
             })
             .collect();

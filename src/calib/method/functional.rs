@@ -1,40 +1,55 @@
-//! The functional method: no T-pose and no forward axis. The N-pose gives
-//! every sensor's up; the motion (walking, or any flexing of the knees and
-//! elbows) gives each hinge's axis in both of its sensors' frames (Seel,
-//! Raisch and Schauer 2014, from orientations here); a hinge's axis is its
-//! segments' mediolateral axis, and fixes their heading. The body's heading
-//! is the mean of the knees' axes (the elbows' without knees); sensors with
+//! The functional method: no T-pose and no forward axis, and no shared
+//! heading needed. The N-pose gives every sensor's up; the motion (walking,
+//! or any flexing of the knees and elbows) gives each hinge's axis in both
+//! of its sensors' frames; a hinge's axis is its segments' mediolateral
+//! axis, and fixes their heading, each in its own sensor's world. The
+//! body's heading is the knees' (the elbows' without knees); sensors with
 //! no hinge next to them take the body's, as the static method does.
 //!
 //! ```text
-//! R_k   = glob_from_p_k^-1 glob_from_c_k           (child in parent, sample k)
-//! E_k   = R_k R_N^-1,  D_k = R_N^-1 R_k            (turns from the N-pose's)
-//! j_p   = fit_axis(E_k),  j_c = fit_axis(D_k)       (F.1)  flexion positive
+//! (j_p, j_c) = hinge axes, flexion positive:                          (F.1)
+//!              (J.1)-(J.3) from each sensor's own angular velocity and up
+//!              (no shared heading needed), or (J.4) from the relative
+//!              orientation where the hinge sensors share one heading
 //! z_i   = horizontal(glob_from_i_N (-j_i))  knees,  (+j_i)  elbows      (F.2)
-//! right = normalize(sum of the knees' z_i);  forward = up x right      (F.3)
+//! psi   = mean over the knees' sensors of heading(z_i), each in its own
+//!         world; right = (cos psi, sin psi) in the horizontal;
+//!         forward = up x right                                         (F.3)
 //! glob_from_seg_i_N = R(up, angle(z_body, z_i)) glob_from_body_N       (F.4)
 //! ```
 //!
 //! Knee flexion turns the shank's distal end backwards, about the body's
 //! left; elbow flexion turns the forearm's forwards, about the body's
-//! right: (F.2)'s signs. Each sensor's heading is taken in its own world
-//! by (F.4), so trackers each with a heading of their own (6-axis) are
-//! calibrated too, as long as each hinge's two sensors share one; the
-//! body's heading (F.3) needs the knees' sensors to share the reference's.
+//! right: (F.2)'s signs. (F.4) gives each hinge sensor its segment's
+//! heading in its own world, so its `seg_from_sensor` is its true mounting
+//! ([`MountingHeading::Own`](crate::MountingHeading::Own)) whatever
+//! heading that world has. The others take the body's heading, which came
+//! from the knees' sensors' worlds ([`Calibration::body_heading_from`]):
+//! where the sensors share a heading that is the reference's too; where
+//! they do not ([`SensorHeadings::Own`](crate::SensorHeadings::Own)), the
+//! heading through the joints relates each world to the pelvis's, and
+//! takes each mounting's share out.
+//!
+//! Whether the sensors share a heading is measured: the hinge sensors'
+//! headings of the body's right (F.2) agree within
+//! [`CalibrationOptions::max_shared_heading_deg`](crate::CalibrationOptions::max_shared_heading_deg)
+//! where they do, and differ by anything up to 180 deg where each has its
+//! own. With a shared heading, (J.4) fits the axes (more accurate: the
+//! relative orientation is known); without, (J.1)-(J.3), whose signs the
+//! motion must show (refused otherwise, naming the joint).
 
 use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::axis_fit::fit_axis;
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
-use crate::calib::options::Hinge;
+use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeadings, SensorId};
 use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::math::atan2;
-use crate::rotation::{angle_rad, canonical};
+use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading};
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "functional";
@@ -44,6 +59,73 @@ pub(crate) const DESCRIPTION: &str = "functional (N-pose up, hinge axes from the
 
 /// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
 pub(crate) const USES_ARMS: bool = false;
+
+/// The largest share of the motion a hinge may flex more than 10 deg the
+/// wrong way (hyperextension, noise at the straight knee).
+const MAX_BACKWARDS: f32 = 0.2;
+
+/// The samples over which (J.6) holds the two worlds' relative heading
+/// constant (4 s at 100 Hz: a drift of 0.4 deg/s moves 1.6 deg in one).
+const HEADING_WINDOW: usize = 400;
+
+/// One hinge's two fits and what they give.
+struct Fitted {
+    parent: usize,
+    child: usize,
+    kind: Hinge,
+    heading_free: HingeAxes,
+    shared: Option<HingeAxes>,
+}
+
+/// A horizontal unit vector's heading, radians, in the basis `(e1, e2)`.
+fn heading_of(v: Vec3, e1: Vec3, e2: Vec3) -> f32 {
+    atan2(v.dot(e2), v.dot(e1))
+}
+
+/// An angle wrapped into `-pi..pi`.
+fn wrap(a: f32) -> f32 {
+    use core::f32::consts::{PI, TAU};
+    let mut a = a;
+    while a > PI {
+        a -= TAU;
+    }
+    while a < -PI {
+        a += TAU;
+    }
+    a
+}
+
+/// (J.6)'s choice among its optima: the least `residual^2 +
+/// backwards_rms^2` (the hinge's fit and its range of motion: a knee or an
+/// elbow does not bend the wrong way from the straight N-pose), with the
+/// margin by which it beat the best whose axis differs by more than 10 deg
+/// in either sensor (`relative_sign_margin`, 0 to 1).
+fn choose_own(candidates: Vec<HingeAxes>) -> Option<HingeAxes> {
+    let score =
+        |a: &HingeAxes| a.residual_deg * a.residual_deg + a.backwards_rms_deg * a.backwards_rms_deg;
+    let best = *candidates
+        .iter()
+        .filter(|a| score(a).is_finite())
+        .min_by(|a, b| score(a).total_cmp(&score(b)))?;
+    // cos 10 deg
+    let apart = |a: Vec3, b: Vec3| a.dot(b) < 0.984_807_8;
+    let runner_up = candidates
+        .iter()
+        .filter(|a| apart(a.in_parent, best.in_parent) || apart(a.in_child, best.in_child))
+        .map(score)
+        .filter(|s| s.is_finite())
+        .fold(f32::INFINITY, f32::min);
+    let s = score(&best);
+    let margin = if runner_up.is_finite() && runner_up + s > 0.0 {
+        ((runner_up - s) / (runner_up + s)).max(0.0)
+    } else {
+        1.0
+    };
+    Some(HingeAxes {
+        relative_sign_margin: margin,
+        ..best
+    })
+}
 
 impl Calibrator {
     pub(crate) fn finish_functional(
@@ -56,106 +138,224 @@ impl Calibrator {
         if self.hinges.is_empty() {
             return Err(CalibError::NoHinge);
         }
+        let o = &self.options;
         let n = self.sensors.len();
         let frames = self.motion.len() / n.max(1);
-        let min_deg = self.options.min_hinge_flexion_deg;
-        let min_vertical = self.options.min_forward_from_vertical_deg;
-        // per sensor: its segment's right, horizontal, in its own world
-        let mut right: Vec<Option<Vec3>> = alloc::vec![None; n];
-        let mut hinge_reports = Vec::with_capacity(self.hinges.len());
-        let mut knees = Vec3::ZERO;
-        let mut elbows = Vec3::ZERO;
-        // per hinge kind, each side's right (for the sides' agreement)
-        let mut sides: Vec<(Hinge, Vec3)> = Vec::new();
+        let column =
+            |i: usize| -> Vec<Quat> { (0..frames).map(|k| self.motion[k * n + i]).collect() };
+        let names =
+            |p: usize, c: usize| (self.sensors[p].name.clone(), self.sensors[c].name.clone());
+        // (F.1): both fits of every hinge
+        let mut fitted = Vec::with_capacity(self.hinges.len());
         for &(p, c, kind) in &self.hinges {
-            let r_n = n_means[p].inverse() * n_means[c];
-            let rel = (0..frames).map(|k| {
-                let f = &self.motion[k * n..(k + 1) * n];
-                f[p].inverse() * f[c]
-            });
-            let (parent_turns, child_turns): (Vec<Quat>, Vec<Quat>) = rel
-                .map(|r| (canonical(r * r_n.inverse()), canonical(r_n.inverse() * r)))
-                .unzip();
-            let flexion_deg = child_turns
-                .iter()
-                .map(|d| angle_rad(*d).to_degrees())
-                .fold(0.0f32, f32::max);
-            let names = || (self.sensors[p].name.clone(), self.sensors[c].name.clone());
-            if !(flexion_deg >= min_deg) {
-                let (parent, child) = names();
-                return Err(CalibError::HingeNotMoved {
+            let (qp, qc) = (column(p), column(c));
+            let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
+            let not_moved = |flexion_deg: f32| {
+                let (parent, child) = names(p, c);
+                CalibError::HingeNotMoved {
                     parent,
                     child,
                     flexion_deg,
-                    min_deg,
-                });
-            }
-            let (Some(fit_p), Some(fit_c)) = (fit_axis(parent_turns), fit_axis(child_turns)) else {
-                let (parent, child) = names();
-                return Err(CalibError::HingeNotMoved {
-                    parent,
-                    child,
-                    flexion_deg: 0.0,
-                    min_deg,
-                });
+                    min_deg: o.min_hinge_flexion_deg,
+                }
             };
-            // (F.2): the segments' right
-            let sign = match kind {
+            let relative: Vec<Quat> = qp.iter().zip(&qc).map(|(a, b)| a.inverse() * *b).collect();
+            let shared = motion.fit_shared(&relative);
+            // (J.6): the two worlds' relative heading an unknown of its own,
+            // then (J.4) on the relative orientations it gives
+            let axes_of = |track: &Vec<f64>| {
+                let relative: Vec<Quat> = qp
+                    .iter()
+                    .zip(&qc)
+                    .zip(track)
+                    .map(|((a, b), d)| {
+                        #[allow(clippy::cast_possible_truncation)]
+                        let turn = Quat::from_axis_angle(up_glob.normalize(), *d as f32);
+                        a.inverse() * turn * *b
+                    })
+                    .collect();
+                motion.fit_shared(&relative)
+            };
+            let own = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
+                .and_then(|fits| choose_own(fits.iter().filter_map(axes_of).collect()));
+            let heading_free = own.ok_or_else(|| not_moved(0.0))?;
+            if !(heading_free.flexion_max_deg >= o.min_hinge_flexion_deg) {
+                return Err(not_moved(heading_free.flexion_max_deg));
+            }
+            fitted.push(Fitted {
+                parent: p,
+                child: c,
+                kind,
+                heading_free,
+                shared,
+            });
+        }
+        // (F.2) for a fit: each sensor's segment's right, horizontal, in its
+        // own world
+        let right_of = |f: &Fitted, axes: &HingeAxes| -> Result<(Vec3, Vec3), CalibError> {
+            let sign = match f.kind {
                 Hinge::Knee => -1.0,
                 Hinge::Elbow => 1.0,
             };
             let horizontal = |i: usize, axis: Vec3| -> Result<Vec3, CalibError> {
-                project_horizontal_with_min(n_means[i] * (sign * axis), up_glob, min_vertical)
-                    .map_err(|e| match e {
-                        CalibError::AxisNearlyVertical {
-                            degrees_from_vertical,
-                            min_degrees,
-                        } => CalibError::HingeAxisNearlyVertical {
-                            name: self.sensors[i].name.clone(),
-                            degrees_from_vertical,
-                            min_degrees,
-                        },
-                        other => other,
-                    })
+                project_horizontal_with_min(
+                    n_means[i] * (sign * axis),
+                    up_glob,
+                    o.min_forward_from_vertical_deg,
+                )
+                .map_err(|e| match e {
+                    CalibError::AxisNearlyVertical {
+                        degrees_from_vertical,
+                        min_degrees,
+                    } => CalibError::HingeAxisNearlyVertical {
+                        name: self.sensors[i].name.clone(),
+                        degrees_from_vertical,
+                        min_degrees,
+                    },
+                    other => other,
+                })
             };
-            let (zp, zc) = (horizontal(p, fit_p.axis)?, horizontal(c, fit_c.axis)?);
-            right[p] = Some(zp);
-            right[c] = Some(zc);
-            match kind {
-                Hinge::Knee => knees += zp + zc,
-                Hinge::Elbow => elbows += zp + zc,
+            Ok((
+                horizontal(f.parent, axes.in_parent)?,
+                horizontal(f.child, axes.in_child)?,
+            ))
+        };
+        // do the hinge sensors share a heading? the largest angle between
+        // their rights, each in its own world, from the heading-free axes
+        let mut rights = Vec::with_capacity(2 * fitted.len());
+        for f in &fitted {
+            let (zp, zc) = right_of(f, &f.heading_free)?;
+            rights.push(zp);
+            rights.push(zc);
+        }
+        let mut spread = 0.0f32;
+        for (i, a) in rights.iter().enumerate() {
+            for b in &rights[i + 1..] {
+                spread = spread.max(atan2(a.cross(*b).length(), a.dot(*b)).to_degrees());
             }
-            sides.push((kind, (zp + zc).normalize_or_zero()));
-            let (parent, child) = names();
+        }
+        let headings = match o.sensor_headings {
+            SensorHeadings::Unknown if spread <= o.max_shared_heading_deg => SensorHeadings::Shared,
+            SensorHeadings::Unknown => SensorHeadings::Own,
+            declared => declared,
+        };
+        let shared = headings == SensorHeadings::Shared;
+        // the checks: a hinge, signed, flexing one way
+        let mut hinge_reports = Vec::with_capacity(fitted.len());
+        let mut right: Vec<Option<Vec3>> = alloc::vec![None; n];
+        for f in &fitted {
+            let (parent, child) = names(f.parent, f.child);
+            let axes = match (&f.shared, shared) {
+                // (J.4), signed as (J.3) signs the heading-free fit
+                (Some(s), true) => {
+                    if s.in_parent.dot(f.heading_free.in_parent) < 0.0 {
+                        HingeAxes {
+                            in_parent: -s.in_parent,
+                            in_child: -s.in_child,
+                            ..*s
+                        }
+                    } else {
+                        *s
+                    }
+                }
+                _ => f.heading_free,
+            };
+            let residual_deg = if shared {
+                axes.residual_deg
+            } else {
+                f.heading_free.residual_deg
+            };
+            let max_residual = o.max_hinge_residual_deg;
+            if !(residual_deg <= max_residual) {
+                return Err(CalibError::NotAHinge {
+                    parent,
+                    child,
+                    residual_deg,
+                    max_deg: max_residual,
+                });
+            }
+            let hf = &f.heading_free;
+            if !shared && !(hf.relative_sign_margin >= o.min_hinge_sign_margin) {
+                return Err(CalibError::HingeSignUnclear {
+                    parent,
+                    child,
+                    margin: hf.relative_sign_margin,
+                    min_margin: o.min_hinge_sign_margin,
+                });
+            }
+            if !(hf.flexion_sign_margin >= o.min_hinge_sign_margin)
+                || hf.backwards_fraction > MAX_BACKWARDS
+            {
+                return Err(CalibError::FlexionWrongWay {
+                    parent,
+                    child,
+                    backwards_percent: 100.0 * hf.backwards_fraction,
+                    margin: hf.flexion_sign_margin,
+                });
+            }
+            let (zp, zc) = right_of(f, &axes)?;
+            right[f.parent] = Some(zp);
+            right[f.child] = Some(zc);
             hinge_reports.push(HingeReport {
                 parent,
                 child,
-                hinge: kind,
-                residual_deg: fit_p.residual_deg.max(fit_c.residual_deg),
-                flexion_deg,
-                samples: fit_c.samples,
-                axis_in_parent: fit_p.axis,
-                axis_in_child: fit_c.axis,
+                hinge: f.kind,
+                residual_deg,
+                flexion_deg: hf.flexion_max_deg,
+                samples: axes.samples,
+                axis_in_parent: axes.in_parent,
+                axis_in_child: axes.in_child,
             });
         }
-        // the two sides of a kind should agree on the body's right
-        for kind in [Hinge::Knee, Hinge::Elbow] {
-            let of: Vec<Vec3> = sides.iter().filter(|s| s.0 == kind).map(|s| s.1).collect();
-            if let [a, b] = of[..] {
-                let degrees = atan2(a.cross(b).length(), a.dot(b)).to_degrees();
-                if degrees > self.options.warn_arm_disagreement_deg {
-                    warnings.push(Warning::HingesDisagree { degrees });
+        // with a shared heading the two sides must agree on the body's right
+        if shared {
+            for kind in [Hinge::Knee, Hinge::Elbow] {
+                let of: Vec<Vec3> = fitted
+                    .iter()
+                    .filter(|f| f.kind == kind)
+                    .filter_map(|f| Some((right[f.parent]? + right[f.child]?).normalize_or_zero()))
+                    .collect();
+                if let [a, b] = of[..] {
+                    let degrees = atan2(a.cross(b).length(), a.dot(b)).to_degrees();
+                    if degrees > o.warn_arm_disagreement_deg {
+                        warnings.push(Warning::HingesDisagree { degrees });
+                    }
                 }
             }
         }
-        // (F.3): the body's right, from the knees (else the elbows)
-        let body_right = if knees.length_squared() > 0.0 {
-            knees
+        // (F.3): the body's heading, the mean of the knees' sensors' (else
+        // the elbows'), each in its own world
+        let e1 = up_glob.any_orthonormal_vector();
+        let e2 = up_glob.cross(e1);
+        let kind = if fitted.iter().any(|f| f.kind == Hinge::Knee) {
+            Hinge::Knee
         } else {
-            elbows
+            Hinge::Elbow
         };
+        let sources: Vec<usize> = fitted
+            .iter()
+            .filter(|f| f.kind == kind)
+            .flat_map(|f| [f.parent, f.child])
+            .collect();
+        let first = sources
+            .first()
+            .and_then(|&i| right[i])
+            .map_or(0.0, |z| heading_of(z, e1, e2));
+        // each source's world's offset from the first's, as measured: the
+        // difference of what they say of the body's right
+        let offsets: Vec<f32> = sources
+            .iter()
+            .map(|&i| right[i].map_or(0.0, |z| wrap(heading_of(z, e1, e2) - first)))
+            .collect();
+        #[allow(clippy::cast_precision_loss)]
+        let weight = 1.0 / sources.len().max(1) as f32;
+        let psi = first + offsets.iter().sum::<f32>() * weight;
+        let (sin, cos) = crate::math::sin_cos_f64(f64::from(psi));
+        #[allow(clippy::cast_possible_truncation)]
+        let body_right = cos as f32 * e1 + sin as f32 * e2;
         let forward_glob = up_glob.cross(body_right);
-        let glob_from_body_n = body_frame_with_min(forward_glob, up_glob, min_vertical)?;
+        let glob_from_body_n =
+            body_frame_with_min(forward_glob, up_glob, o.min_forward_from_vertical_deg)?;
         let body_z = glob_from_body_n * Vec3::Z;
         // (F.4): each hinge sensor's own heading, the others the body's
         let mut body_from_sensor = body_offsets(glob_from_body_n, &n_means);
@@ -176,13 +376,30 @@ impl Calibrator {
             warnings,
             up_checked_deg: None,
             hinges: hinge_reports,
+            headings,
+            heading_spread_deg: Some(spread),
         };
-        Ok(self.calibration(
+        let mut cal = self.calibration(
             up_glob,
             reference,
             glob_from_body_n,
             &body_from_sensor,
             report,
-        ))
+        );
+        for (s, z) in cal.sensors.iter_mut().zip(&right) {
+            if z.is_some() {
+                s.heading = MountingHeading::Own;
+            }
+        }
+        cal.body_heading_from = sources
+            .iter()
+            .zip(&offsets)
+            .map(|(&i, offset)| HeadingSource {
+                sensor: SensorId(i),
+                weight,
+                offset_deg: offset.to_degrees(),
+            })
+            .collect();
+        Ok(cal)
     }
 }

@@ -90,13 +90,18 @@ impl Calibrator {
             warnings,
             up_checked_deg: None,
             hinges: Vec::new(),
+            headings: self.options.sensor_headings,
+            heading_spread_deg: None,
         };
-        Ok(self.calibration(
+        let mut cal = self.calibration(
             up_glob,
             reference,
             paper.glob_from_body_n,
             &paper.body_from_sensor,
             report,
-        ))
+        );
+        // the arm's world gave the body's heading
+        cal.body_heading_from = alloc::vec![crate::calib::options::HeadingSource::only(arm)];
+        Ok(cal)
     }
 }

@@ -101,6 +101,13 @@ impl Calibrator {
             }
         }
         if let Some(d) = disagreement {
+            let max_pose_deg = 2.0 * o.max_arm_disagreement_deg;
+            if d > max_pose_deg {
+                return Err(CalibError::HeadingsDiffer {
+                    degrees: d,
+                    max_pose_deg,
+                });
+            }
             if !(d <= o.max_arm_disagreement_deg) {
                 return Err(CalibError::ArmsDisagree {
                     degrees: d,
@@ -125,13 +132,30 @@ impl Calibrator {
             warnings,
             up_checked_deg: None,
             hinges: Vec::new(),
+            headings: self.options.sensor_headings,
+            heading_spread_deg: None,
         };
-        Ok(self.calibration(
+        let mut cal = self.calibration(
             up_glob,
             reference,
             glob_from_body_n,
             &body_from_sensor,
             report,
-        ))
+        );
+        // the arms' worlds gave the body's heading, as their mean (the sum
+        // of unit horizontals bisects them); their worlds' offset is taken
+        // as 0: accepted arms agree within max_arm_disagreement_deg, well
+        // inside the half turn that resolves it
+        #[allow(clippy::cast_precision_loss)]
+        let weight = 1.0 / arms.len().max(1) as f32;
+        cal.body_heading_from = arms
+            .iter()
+            .map(|&(arm, _)| crate::HeadingSource {
+                sensor: crate::SensorId(arm),
+                weight,
+                offset_deg: 0.0,
+            })
+            .collect();
+        Ok(cal)
     }
 }

@@ -51,6 +51,8 @@ impl Calibrator {
             warnings,
             up_checked_deg: None,
             hinges: Vec::new(),
+            headings: self.options.sensor_headings,
+            heading_spread_deg: None,
         };
         Ok(self.calibration(
             up_glob,

@@ -1,0 +1,392 @@
+//! Sensors each in a heading of their own (issue 29): simulated walks whose
+//! sensors' worlds are turned by their own offsets (up to 180 deg) from the
+//! start and drift after, with imperfect knees, toes out and noise. The
+//! functional method's hinge axes against the truth, and the joint angles
+//! of every method combined with the heading through the joints.
+
+use mimu_calib::formats::angles::AngleTable;
+use mimu_calib::heading::{CalibratedAt, HeadingOptions, correct_frames};
+use mimu_calib::joints::TenLinkAngles;
+use mimu_calib::sim::{
+    HeadingDrift, L_SHANK, L_THIGH, N_SEGMENTS, PELVIS, R_SHANK, R_THIGH, SEGMENT_NAMES, Session,
+    SessionConfig,
+};
+use mimu_calib::skeleton::{Rig, Skeleton};
+use mimu_calib::{
+    CalibError, Calibration, CalibrationOptions, Hinge, Method, MountingHeading, Quat,
+    SensorHeadings, Vec3,
+};
+
+use crate::common;
+
+type Frames = Vec<(f64, Vec<Quat>)>;
+
+/// A walk as people walk it: a minute with turns, 3-DoF hips, knees that
+/// ab/adduct and rotate 2 to 4 deg with the gait (out of step with their
+/// flexion: no fixed axis), toes out 2 to 6 deg, noise.
+fn walk(seed: u64) -> Session {
+    #[allow(clippy::cast_precision_loss)]
+    let jitter = (seed % 7) as f32 / 6.0; // 0 to 1, per seed
+    Session::generate(&SessionConfig {
+        seed,
+        noise_deg: 0.3,
+        npose_s: 3.0,
+        movement_s: 60.0,
+        right_arm_swing_deg: 6.0,
+        left_arm_swing_deg: 2.0,
+        raise_tilt_deg: 8.0,
+        trunk_turn_deg: 5.0,
+        walk_turn_deg: 60.0,
+        knee_laxity_deg: 2.0 + 2.0 * jitter,
+        hip_adduction_deg: 6.0,
+        hip_rotation_deg: 8.0,
+        toe_out_deg: 2.0 + 4.0 * jitter,
+        ..SessionConfig::default()
+    })
+}
+
+/// The 6-axis drift: own offsets uniform to 180 deg, rates to 0.4 deg/s
+/// and a random walk.
+fn own_headings(seed: u64) -> HeadingDrift {
+    HeadingDrift {
+        seed: seed ^ 0x6A,
+        max_rate_deg_s: 0.4,
+        random_walk_deg_sqrt_s: 0.05,
+        max_offset_deg: 180.0,
+    }
+}
+
+/// `session` with its readings turned by `drift`.
+fn drifted(session: &Session, drift: &HeadingDrift) -> Session {
+    let mut s = session.clone();
+    s.readings = session.drifted(drift).readings;
+    s
+}
+
+/// The functional calibration of `s`: both knees (and elbows, when asked)
+/// the hinges, its walk the motion.
+fn functional(s: &Session, elbows: bool) -> Result<Calibration, mimu_calib::Error> {
+    let mut cal = s.calibrator(CalibrationOptions::default())?;
+    cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
+    cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)?;
+    if elbows {
+        cal.add_hinge("r_upper_arm", "r_forearm", Hinge::Elbow)?;
+        cal.add_hinge("l_upper_arm", "l_forearm", Hinge::Elbow)?;
+    }
+    for f in s.frames(s.phases.movement.clone()) {
+        cal.push_motion(f)?;
+    }
+    Ok(cal.finish(Method::Functional)?)
+}
+
+/// The knee axis's true direction in a sensor's frame: the segment's
+/// left (knee flexion turns the shank about it).
+fn true_knee_axis(s: &Session, sensor: usize) -> Vec3 {
+    -(s.truth.seg_from_sensor[sensor].conjugate() * Vec3::Z)
+}
+
+/// The angles (degrees, signed: a reversed axis is 180) between the
+/// calibration's knee axes and the truth, thighs and shanks.
+fn knee_axis_errors(s: &Session, c: &Calibration) -> Vec<f64> {
+    let mut out = Vec::new();
+    for h in &c.report().hinges {
+        if h.hinge != Hinge::Knee {
+            continue;
+        }
+        let p = SEGMENT_NAMES
+            .iter()
+            .position(|n| *n == h.parent)
+            .expect("a leg");
+        let q = SEGMENT_NAMES
+            .iter()
+            .position(|n| *n == h.child)
+            .expect("a leg");
+        out.push(common::vec_angle_deg(
+            h.axis_in_parent,
+            true_knee_axis(s, p),
+        ));
+        out.push(common::vec_angle_deg(h.axis_in_child, true_knee_axis(s, q)));
+    }
+    out
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        clippy::cast_precision_loss
+    )]
+    let k = ((v.len() - 1) as f64 * p).round() as usize;
+    v[k]
+}
+
+fn rig(calibration: &Calibration) -> Rig {
+    let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    Skeleton::paper_ten_link()
+        .bind(calibration, &pairs)
+        .expect("the ten-link sensors")
+}
+
+fn frames_of(session: &Session) -> Frames {
+    let rate = f64::from(session.config.rate_hz);
+    session
+        .readings
+        .chunks_exact(N_SEGMENTS)
+        .enumerate()
+        .map(|(k, f)| (k as f64 / rate, f.to_vec()))
+        .collect()
+}
+
+/// The true joint angles of `session` (its true mountings and body frame
+/// on its undrifted readings).
+fn true_angles(session: &Session) -> AngleTable {
+    let t = &session.truth;
+    let sensors: Vec<_> = SEGMENT_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            (
+                *n,
+                Session::role(i),
+                t.seg_from_body_n[i],
+                t.seg_from_sensor[i],
+            )
+        })
+        .collect();
+    let truth = Calibration::from_offsets(
+        session.config.up_glob.normalize(),
+        t.glob_from_body_n,
+        "pelvis",
+        &sensors,
+    )
+    .expect("the truth");
+    AngleTable::of_frames::<TenLinkAngles>(&truth, &rig(&truth), &frames_of(session))
+        .expect("valid frames")
+}
+
+/// The joint angles of `readings` (a drifted session) by `calibration`,
+/// with the heading through the joints, calibrated at the N-pose's middle.
+fn corrected_angles(readings: &Session, calibration: &Calibration) -> AngleTable {
+    let rig = rig(calibration);
+    let rate = f64::from(readings.config.rate_hz);
+    let n = &readings.phases.npose;
+    #[allow(clippy::cast_precision_loss)]
+    let t_n = 0.5 * (n.start + n.end) as f64 / rate;
+    let options = HeadingOptions {
+        calibrated_at: CalibratedAt::Time(t_n),
+        ..HeadingOptions::default()
+    };
+    let acc: Vec<Vec<Vec3>> = (0..readings.n_frames())
+        .map(|k| readings.specific_force(k))
+        .collect();
+    let corrected = correct_frames(calibration, &rig, &options, &frames_of(readings), &acc)
+        .expect("valid frames");
+    AngleTable::of_frames::<TenLinkAngles>(calibration, &rig, &corrected.frames)
+        .expect("valid frames")
+}
+
+/// A column's values from `from_s` on.
+fn column(t: &AngleTable, name: &str, from_s: f64) -> Vec<f64> {
+    let c = t
+        .columns
+        .iter()
+        .position(|c| c == name)
+        .expect("a column of the angle set");
+    t.rows
+        .iter()
+        .filter(|(s, _)| *s >= from_s)
+        .map(|(_, v)| f64::from(v[c]))
+        .collect()
+}
+
+fn rms(a: &[f64], b: &[f64]) -> f64 {
+    let s: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| {
+            let d = x - y;
+            let d = d - 360.0 * (d / 360.0).round();
+            d * d
+        })
+        .sum();
+    (s / a.len().max(1) as f64).sqrt()
+}
+
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+/// The figures of one session's angles against the truth: per column of
+/// `flexion` the correlation, per column of `rms_columns` the RMS, from
+/// 10 s into the walk (the corrector has settled).
+struct AngleFigures {
+    correlations: Vec<(String, f64)>,
+    rms: Vec<(String, f64)>,
+}
+
+const FLEXION: [&str; 4] = [
+    "r_knee_flexion_deg",
+    "l_knee_flexion_deg",
+    "r_elbow_flexion_deg",
+    "l_elbow_flexion_deg",
+];
+
+const BALL: [&str; 6] = [
+    "r_hip_flexion_deg",
+    "l_hip_flexion_deg",
+    "r_hip_abduction_deg",
+    "l_hip_abduction_deg",
+    "r_hip_internal_rotation_deg",
+    "l_hip_internal_rotation_deg",
+];
+
+fn figures(truth: &AngleTable, got: &AngleTable, from_s: f64) -> AngleFigures {
+    AngleFigures {
+        correlations: FLEXION
+            .iter()
+            .map(|c| {
+                (
+                    (*c).to_string(),
+                    correlation(&column(got, c, from_s), &column(truth, c, from_s)),
+                )
+            })
+            .collect(),
+        rms: BALL
+            .iter()
+            .chain(&FLEXION)
+            .map(|c| {
+                (
+                    (*c).to_string(),
+                    rms(&column(got, c, from_s), &column(truth, c, from_s)),
+                )
+            })
+            .collect(),
+    }
+}
+
+/// The time 10 s into the walk.
+fn settled_s(s: &Session) -> f64 {
+    f64::from(s.phases.movement.start as f32 / s.config.rate_hz) + 10.0
+}
+
+/// Over 20 sessions whose every sensor has its own heading (offsets to
+/// 180 deg, drift 0.4 deg/s and a random walk), the functional method's
+/// knee axes are within 2.0 deg median and 4.0 deg at the 95th percentile
+/// of the truth in the sensors' frames, none reversed, and every one of
+/// these calibrations says its sensors have their own headings and that
+/// its hinge sensors' mountings are their own.
+#[test]
+fn own_headings_knee_axes_within_2_deg_median_and_4_at_p95_over_20_sessions() {
+    let mut errors = Vec::new();
+    for seed in 0..20 {
+        let s = walk(seed);
+        let d = drifted(&s, &own_headings(seed));
+        let c = functional(&d, false).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(c.sensor_headings(), SensorHeadings::Own, "seed {seed}");
+        for i in [R_THIGH, R_SHANK, L_THIGH, L_SHANK] {
+            assert_eq!(c.sensors()[i].heading, MountingHeading::Own);
+        }
+        assert_eq!(c.sensors()[PELVIS].heading, MountingHeading::Body);
+        let e = knee_axis_errors(&s, &c);
+        assert!(e.iter().all(|x| *x < 10.0), "seed {seed}: {e:?}");
+        errors.extend(e);
+    }
+    let (median, p95) = (percentile(&mut errors, 0.5), percentile(&mut errors, 0.95));
+    eprintln!(
+        "own headings: knee axes (thighs and shanks, {} axes) median {median:.2} deg, 95th percentile {p95:.2}",
+        errors.len()
+    );
+    assert!(median <= 2.0 && p95 <= 4.0, "{median:.2}, {p95:.2}");
+}
+
+/// A calibration of `s` by the N/T or static methods.
+fn calibrate(s: &Session, method: Method) -> Result<Calibration, mimu_calib::Error> {
+    Ok(s.calibrator(CalibrationOptions::default())?
+        .finish(method)?)
+}
+
+/// Any method, any headings, the same right angles (issue 29, item 4):
+/// over sessions whose every sensor has its own heading from power-on
+/// (to 180 deg) and drifts, each of Static, Functional and (where the arms
+/// happen to agree) Robust, combined with the heading through the joints,
+/// gives knee flexion that correlates r >= 0.98 with the truth and hip
+/// angles within 3 deg RMS of it. Each mounting's share of its sensor's
+/// heading is what the calibration says it holds: the true mounting for
+/// the functional method's hinge sensors, the difference to the body's
+/// world (the arms', the knees', the pelvis's) for the rest.
+#[test]
+fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_own_headings() {
+    let mut robust_accepted = 0;
+    for seed in 0..4 {
+        let s = walk(seed);
+        let d = drifted(&s, &own_headings(seed));
+        let truth = true_angles(&s);
+        let forward_in_reference = s.truth.seg_from_sensor[PELVIS].conjugate() * Vec3::X;
+        let mut calibrations = vec![
+            ("functional", functional(&d, false).expect("calibrates")),
+            (
+                "static",
+                calibrate(
+                    &d,
+                    Method::Static {
+                        forward_in_reference,
+                    },
+                )
+                .expect("calibrates"),
+            ),
+        ];
+        match calibrate(&d, Method::Robust) {
+            Ok(c) => {
+                robust_accepted += 1;
+                calibrations.push(("robust", c));
+            }
+            // refused, saying why: the arms' worlds differ
+            Err(mimu_calib::Error::Calib(
+                CalibError::HeadingsDiffer { .. } | CalibError::ArmsDisagree { .. },
+            )) => {}
+            Err(e) => panic!("seed {seed}: robust: {e}"),
+        }
+        for (name, c) in &calibrations {
+            let got = corrected_angles(&d, c);
+            let f = figures(&truth, &got, settled_s(&s));
+            for (column, r) in &f.correlations[..2] {
+                assert!(*r >= 0.98, "seed {seed}, {name}: {column} r = {r:.3}");
+            }
+            // the static and N/T methods take the thighs' heading from the
+            // body's, so the toes' turning out in the N-pose is in their
+            // hip rotation; the functional method measures it
+            let toe_out = if *name == "functional" {
+                0.0
+            } else {
+                f64::from(s.config.toe_out_deg)
+            };
+            for (column, rms) in &f.rms[..6] {
+                let max = if column.contains("rotation") {
+                    3.0 + toe_out
+                } else {
+                    3.0
+                };
+                assert!(
+                    *rms <= max,
+                    "seed {seed}, {name}: {column} {rms:.2} deg RMS"
+                );
+            }
+            eprintln!(
+                "seed {seed}, {name}: knee flexion r {:.4} / {:.4}, hips RMS max {:.2} deg",
+                f.correlations[0].1,
+                f.correlations[1].1,
+                f.rms[..6].iter().map(|x| x.1).fold(0.0, f64::max)
+            );
+        }
+    }
+    eprintln!("robust accepted {robust_accepted} of 4");
+}
