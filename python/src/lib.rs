@@ -817,12 +817,14 @@ fn calibrate(
 /// - `shoulder`: "isb" (Y-X-Y), "xzy" or "zxy"; `pronation`: "npose" or
 ///   "anatomical" (default "isb"/"npose"; OpenSim's own with "opensim").
 /// - `heading`: "as-is", or "joints" (every sensor's heading error taken
-///   out through the joints; needs the accelerometers).
+///   out through the joints; needs the accelerometers). Not given: joints
+///   where the calibration says its sensors each have their own heading
+///   (6-axis; with a `UserWarning` saying so), else as-is.
 ///
 /// Every joint whose two segments carry sensors is in it; each shoulder
 /// has a `*_near_lock` column, 1.0 near its sequence's gimbal lock.
 #[pyfunction]
-#[pyo3(signature = (cal, rec, names="isb", *, shoulder=None, pronation=None, heading="as-is"))]
+#[pyo3(signature = (cal, rec, names="isb", *, shoulder=None, pronation=None, heading=None))]
 fn angles<'py>(
     py: Python<'py>,
     cal: &Calibration,
@@ -830,7 +832,7 @@ fn angles<'py>(
     names: &str,
     shoulder: Option<&str>,
     pronation: Option<&str>,
-    heading: &str,
+    heading: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opensim = match names.trim().to_ascii_lowercase().as_str() {
         "isb" => false,
@@ -882,16 +884,28 @@ fn angles<'py>(
             pronation_zero: pronation.unwrap_or_default(),
         }
     };
-    let joints = match heading.trim().to_ascii_lowercase().as_str() {
-        "as-is" | "asis" => false,
-        "joints" => true,
-        other => {
-            return Err(BadOption::new_err(format!(
-                "heading takes \"as-is\" or \"joints\", not {other:?}"
-            )));
-        }
-    };
     let calibration = &cal.inner;
+    let joints = match heading.map(|h| h.trim().to_ascii_lowercase()) {
+        None if calibration.sensor_headings() == mimu_calib::SensorHeadings::Own => {
+            PyErr::warn(
+                py,
+                py.get_type::<pyo3::exceptions::PyUserWarning>().as_any(),
+                c"the calibration says its sensors each have their own heading (6-axis): taking them through the joints (heading=\"joints\"); heading=\"as-is\" keeps them",
+                1,
+            )?;
+            true
+        }
+        None => false,
+        Some(h) => match h.as_str() {
+            "as-is" | "asis" => false,
+            "joints" => true,
+            other => {
+                return Err(BadOption::new_err(format!(
+                    "heading takes \"as-is\" or \"joints\", not {other:?}"
+                )));
+            }
+        },
+    };
     let (rig, _) = mimu_calib::skeleton::rig_for(calibration).map_err(py_err)?;
     let recording = if joints {
         let options = HeadingOptions {

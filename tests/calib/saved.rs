@@ -413,3 +413,53 @@ proptest! {
         }
     }
 }
+
+/// Where the body's heading came from is saved (the N/T method: both
+/// arms, half each) and checked on load: a sensor that is not there, a
+/// weight out of 0..1, weights that do not sum to 1, an offset beyond a
+/// half turn, or a mounting heading that is neither "body" nor "own" are
+/// refused, naming `body_heading_from` or the field.
+#[test]
+fn where_the_bodys_heading_came_from_is_saved_and_checked() {
+    let v = saved();
+    let from = &v["body_heading_from"];
+    assert_eq!(
+        from,
+        &json!([{"sensor": "r_upper_arm", "weight": 0.5}, {"sensor": "l_upper_arm", "weight": 0.5}])
+    );
+    assert_eq!(load(&v).expect("loads"), calibration());
+    let with = |f: &dyn Fn(&mut Value)| {
+        let mut v = v.clone();
+        f(&mut v);
+        load(&v)
+    };
+    for (what, change) in [
+        (
+            "no sensor",
+            &(|v: &mut Value| v["body_heading_from"][0]["sensor"] = json!("r_wing"))
+                as &dyn Fn(&mut Value),
+        ),
+        ("weight", &|v: &mut Value| {
+            v["body_heading_from"][0]["weight"] = json!(-0.5);
+            v["body_heading_from"][1]["weight"] = json!(1.5);
+        }),
+        ("sum to", &|v: &mut Value| {
+            v["body_heading_from"][0]["weight"] = json!(0.9);
+        }),
+        ("half turn", &|v: &mut Value| {
+            v["body_heading_from"][1]["offset_deg"] = json!(270.0);
+        }),
+        ("no sensor", &|v: &mut Value| {
+            v["body_heading_from"] = json!([]);
+        }),
+    ] {
+        let e = with(change).expect_err(what);
+        assert!(
+            reason(e.clone()).contains("body_heading_from") && reason(e).contains(what),
+            "{what}"
+        );
+    }
+    let e = with(&|v: &mut Value| v["sensors"][3]["mounting_heading"] = json!("sideways"))
+        .expect_err("an unknown mounting heading");
+    assert!(reason(e).contains("sideways"));
+}

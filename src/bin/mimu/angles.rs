@@ -20,8 +20,10 @@ pub struct Args {
     pub recording: RecordingArgs,
     /// The sensors' headings: as-is, or through the joints (6-axis
     /// sensors, disturbed magnetometers; needs the accelerometers).
-    #[arg(long, value_enum, default_value_t = Heading::AsIs)]
-    pub heading: Heading,
+    /// [default: joints where the calibration says its sensors each have
+    /// their own heading, else as-is]
+    #[arg(long, value_enum)]
+    pub heading: Option<Heading>,
     /// The columns' names: isb (the crate's, `r_hip_flexion_deg`, ...) or
     /// opensim (the coordinates of OpenSim's Rajagopal 2015 model, with
     /// its signs, so that the .mot drives the model; angles it has no

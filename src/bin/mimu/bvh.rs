@@ -18,8 +18,10 @@ pub struct Args {
     pub recording: RecordingArgs,
     /// The sensors' headings: as-is, or through the joints (6-axis
     /// sensors, disturbed magnetometers; needs the accelerometers).
-    #[arg(long, value_enum, default_value_t = Heading::AsIs)]
-    pub heading: Heading,
+    /// [default: joints where the calibration says its sensors each have
+    /// their own heading, else as-is]
+    #[arg(long, value_enum)]
+    pub heading: Option<Heading>,
     /// The upper arms' channel order: isb (the default order, flexion
     /// first: a BVH cannot hold ISB's Y-X-Y, which turns about one axis
     /// twice), xzy (abduction, flexion, rotation: locked only with an arm

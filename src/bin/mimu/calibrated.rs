@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use mimu_calib::Calibration;
 use mimu_calib::formats::angles::{AngleSet, AngleTable};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
 use mimu_calib::skeleton::Rig;
+use mimu_calib::{Calibration, SensorHeadings};
 
 use crate::{Failure, io_at};
 
@@ -120,21 +120,46 @@ pub fn heading_note(calibration: &Calibration, recording: &Recording, input: &Pa
     }
 }
 
+/// The heading to use: `asked`, else through the joints where the
+/// calibration says its sensors each have their own heading (said on
+/// standard error), else as-is.
+fn heading_for(asked: Option<Heading>, calibration: &Calibration) -> Heading {
+    match asked {
+        Some(h) => h,
+        None if calibration.sensor_headings() == SensorHeadings::Own => {
+            eprintln!(
+                "note: the calibration says its sensors each have their own heading (6-axis): \
+                 taking them through the joints (--heading joints); --heading as-is keeps them"
+            );
+            Heading::Joints
+        }
+        None => Heading::AsIs,
+    }
+}
+
 /// The recording with its headings through the joints taken out, if
-/// `heading` says so; every sensor's estimate on standard error.
+/// `heading` says so (or, not given, the calibration: [`heading_for`]);
+/// every sensor's estimate on standard error.
 pub fn with_heading(
-    heading: Heading,
+    heading: Option<Heading>,
     calibration: &Calibration,
     rig: &Rig,
     recording: Recording,
     input: &Path,
 ) -> Result<Recording, Failure> {
+    let heading = heading_for(heading, calibration);
     if heading == Heading::AsIs {
         return Ok(recording);
     }
     if recording.acc.is_empty() {
+        let why = if calibration.sensor_headings() == SensorHeadings::Own {
+            " (the calibration says its sensors each have their own heading; --heading as-is \
+             writes them as they are, wrong at every joint between two sensors' worlds)"
+        } else {
+            ""
+        };
         return Err(Failure::Input(format!(
-            "{}: --heading joints needs the sensors' accelerometers, and the recording has none",
+            "{}: --heading joints needs the sensors' accelerometers, and the recording has none{why}",
             input.display()
         )));
     }
