@@ -210,8 +210,11 @@ pub struct CalibrationOptions {
     /// is otherwise silent: the calibration is clean and every angle wrong.
     pub max_up_mismatch_deg: f32,
     /// Error ([`Method::Functional`]): the largest residual of a hinge's fit,
-    /// degrees (default 12): above it the joint did not move as a hinge
-    /// ([`CalibError::NotAHinge`](crate::CalibError::NotAHinge)).
+    /// degrees (default 15): above it the joint did not move as a hinge
+    /// ([`CalibError::NotAHinge`](crate::CalibError::NotAHinge)). Real
+    /// knees walking fit to 9 to 10 deg (OpenSense's Xsens trial: soft
+    /// tissue, the knee's own rotation); a forearm sensor that turns with
+    /// pronation, fitted as a hinge, far more.
     #[cfg_attr(feature = "serde", serde(default = "default_max_hinge_residual_deg"))]
     pub max_hinge_residual_deg: f32,
     /// Error ([`Method::Functional`] without a shared heading): the least
@@ -252,7 +255,7 @@ impl Default for CalibrationOptions {
             warn_arm_disagreement_deg: 10.0,
             warn_trunk_turn_deg: 10.0,
             max_up_mismatch_deg: 10.0,
-            max_hinge_residual_deg: 12.0,
+            max_hinge_residual_deg: 15.0,
             min_hinge_sign_margin: 0.2,
             max_shared_heading_deg: 30.0,
             sensor_headings: SensorHeadings::Unknown,
@@ -275,7 +278,7 @@ pub enum Hinge {
 
 #[cfg(feature = "serde")]
 const fn default_max_hinge_residual_deg() -> f32 {
-    12.0
+    15.0
 }
 
 #[cfg(feature = "serde")]

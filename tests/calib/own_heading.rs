@@ -390,3 +390,94 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
     }
     eprintln!("robust accepted {robust_accepted} of 4");
 }
+
+/// A real walk nobody here made (OpenSense's Xsens MTw trial: eight 9-axis
+/// sensors sharing one heading, 25 s) with every sensor's world turned by
+/// a heading of its own (to 180 deg) from the start and drifting at up to
+/// 0.4 deg/s with a random walk: the functional calibration measures that
+/// the sensors do not share a heading, and with the heading through the
+/// joints its knee and hip flexion are within 2 deg RMS of the untouched
+/// trial's, calibrated the same way (from 5 s: the corrector settled).
+#[cfg(feature = "xml")]
+#[test]
+fn the_opensense_walk_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_2_deg() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    use mimu_calib::formats::recording::{CalibrateSpec, Recording};
+    use mimu_calib::joints::LowerBodyAngles;
+    use mimu_calib::skeleton::rig_for;
+
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/opensense_walk");
+    let recording = open(
+        &dir.join("IMUData"),
+        &OpenOptions::with_mappings(dir.join("myIMUMappings.xml")),
+    )
+    .expect("the trial reads");
+    let t0 = recording.frames[0].0;
+    let mut spec = CalibrateSpec::new(Method::Functional);
+    spec.source = Some("walk".into());
+    let angles = |c: &Calibration, r: &Recording| {
+        let (rig, _) = rig_for(c).expect("the worn segments");
+        let matched = r.matched_to(c).expect("the same sensors");
+        AngleTable::of_frames::<LowerBodyAngles>(c, &rig, &matched.frames).expect("valid frames")
+    };
+    let untouched = recording.calibrate(&spec).expect("calibrates").calibration;
+    let reference = angles(&untouched, &recording);
+    for seed in 0..3u64 {
+        // every sensor's world: an offset, a rate and a random walk
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            #[allow(clippy::cast_precision_loss)]
+            let u = (state >> 40) as f32 / (1u64 << 24) as f32;
+            2.0 * u - 1.0
+        };
+        let n = recording.sensors.len();
+        let offsets: Vec<f32> = (0..n).map(|_| 180.0 * uniform()).collect();
+        let rates: Vec<f32> = (0..n).map(|_| 0.4 * uniform()).collect();
+        let mut walk = vec![0.0f32; n];
+        let mut turned = recording.clone();
+        for (t, frame) in &mut turned.frames {
+            for (i, q) in frame.iter_mut().enumerate() {
+                walk[i] += 0.05 * 0.1 * 3.0f32.sqrt() * uniform();
+                #[allow(clippy::cast_possible_truncation)]
+                let delta = offsets[i] + rates[i] * (*t - t0) as f32 + walk[i];
+                *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
+            }
+        }
+        let own = turned.calibrate(&spec).expect("calibrates").calibration;
+        assert_eq!(
+            own.sensor_headings(),
+            SensorHeadings::Own,
+            "{}",
+            own.report()
+        );
+        let (rig, _) = rig_for(&own).expect("the worn segments");
+        let options = HeadingOptions {
+            calibrated_at: CalibratedAt::for_source(&own, Some("walk")),
+            ..HeadingOptions::default()
+        };
+        let (corrected, _) = turned
+            .matched_to(&own)
+            .expect("the same sensors")
+            .heading_corrected(&own, &rig, &options)
+            .expect("corrects");
+        let got = angles(&own, &corrected);
+        let mut shown = Vec::new();
+        for c in [
+            "r_knee_flexion_deg",
+            "l_knee_flexion_deg",
+            "r_hip_flexion_deg",
+            "l_hip_flexion_deg",
+        ] {
+            let e = rms(&column(&got, c, t0 + 5.0), &column(&reference, c, t0 + 5.0));
+            shown.push(format!("{c} {e:.2}"));
+            assert!(
+                e <= 2.0,
+                "seed {seed}: {c} {e:.2} deg RMS from the untouched trial"
+            );
+        }
+        eprintln!("OpenSense walk turned (seed {seed}): {}", shown.join(", "));
+    }
+}

@@ -95,10 +95,10 @@ fn wrap(a: f32) -> f32 {
     a
 }
 
-/// (J.6)'s choice among its optima: the least `residual^2 +
+/// (J.5): the choice among (J.3)'s optima: the least `residual^2 +
 /// backwards_rms^2` (the hinge's fit and its range of motion: a knee or an
 /// elbow does not bend the wrong way from the straight N-pose), with the
-/// margin by which it beat the best whose axis differs by more than 10 deg
+/// margin by which it beat the best whose axis differs by 45 deg or more
 /// in either sensor (`relative_sign_margin`, 0 to 1).
 fn choose_own(candidates: Vec<HingeAxes>) -> Option<HingeAxes> {
     let score =
@@ -107,8 +107,10 @@ fn choose_own(candidates: Vec<HingeAxes>) -> Option<HingeAxes> {
         .iter()
         .filter(|a| score(a).is_finite())
         .min_by(|a, b| score(a).total_cmp(&score(b)))?;
-    // cos 10 deg
-    let apart = |a: Vec3, b: Vec3| a.dot(b) < 0.984_807_8;
+    // another solution, not the same one's valley: 45 deg or more apart
+    // (a real knee's cost is flat along one direction, and its optima
+    // spread along it by 10 to 20 deg)
+    let apart = |a: Vec3, b: Vec3| a.dot(b) < core::f32::consts::FRAC_1_SQRT_2;
     let runner_up = candidates
         .iter()
         .filter(|a| apart(a.in_parent, best.in_parent) || apart(a.in_child, best.in_child))
