@@ -481,3 +481,53 @@ fn the_opensense_walk_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_
         eprintln!("OpenSense walk turned (seed {seed}): {}", shown.join(", "));
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 4, ..proptest::prelude::ProptestConfig::default() })]
+
+    /// (H.5), the identity item 4 asks for: for any heading of every
+    /// sensor's world (constant, each its own, to 180 deg either way), a
+    /// calibration from those readings combined with the heading through
+    /// the joints gives the same angles as the truth, whatever share of
+    /// the headings the calibration's mountings hold: Static (the
+    /// pelvis's world), Robust where its arms agree (the arms' worlds,
+    /// the share lost before (H.5): hips and knees 26 to 44 deg off) and
+    /// Functional (true mountings on the legs, the knees' worlds for the
+    /// rest).
+    #[test]
+    fn any_sensors_headings_any_method_corrected_angles_equal_the_truths(
+        seed in 100u64..10_000,
+        offsets in proptest::collection::vec(-180.0f32..180.0, N_SEGMENTS),
+    ) {
+        let s = Session::generate(&SessionConfig {
+            seed,
+            noise_deg: 0.2,
+            npose_s: 3.0,
+            movement_s: 30.0,
+            walk_turn_deg: 60.0,
+            hip_adduction_deg: 6.0,
+            hip_rotation_deg: 8.0,
+            // the two arms within 20 deg of each other: Robust accepts
+            ..SessionConfig::default()
+        });
+        let up = s.config.up_glob.normalize();
+        let mut d = s.clone();
+        let mut offsets = offsets;
+        offsets[mimu_calib::sim::R_UPPER_ARM] = offsets[mimu_calib::sim::L_UPPER_ARM] + 20.0 * (offsets[0] / 180.0);
+        for (k, q) in d.readings.iter_mut().enumerate() {
+            *q = (Quat::from_axis_angle(up, offsets[k % N_SEGMENTS].to_radians()) * *q).normalize();
+        }
+        let truth = true_angles(&s);
+        let forward_in_reference = s.truth.seg_from_sensor[PELVIS].conjugate() * Vec3::X;
+        for (name, c) in [
+            ("static", calibrate(&d, Method::Static { forward_in_reference }).expect("calibrates")),
+            ("robust", calibrate(&d, Method::Robust).expect("the arms agree within 20 deg")),
+            ("functional", functional(&d, false).expect("calibrates")),
+        ] {
+            let f = figures(&truth, &corrected_angles(&d, &c), settled_s(&s));
+            for (column, rms) in f.rms.iter().filter(|(c, _)| !c.contains("elbow")) {
+                proptest::prop_assert!(*rms <= 3.0, "{name}: {column} {rms:.2} deg RMS");
+            }
+        }
+    }
+}
