@@ -12,7 +12,23 @@ same trial:
     python3 -m venv .venv && .venv/bin/pip install qmt numpy scipy
     .venv/bin/python tools/qmt_hinge.py tests/data/opensense_walk walk_functional.json
 
-and runs qmt's jointAxisEstHingeOlsson (TU Berlin, Olsson et al. 2020) on
+With `--turn SEED FOLDER OUT` it first writes a copy of FOLDER to OUT whose
+every sensor's world is turned about the vertical by a heading of its own
+(uniform to 180 deg, then drifting up to 0.4 deg/s with a random walk:
+6-axis sensors, issue 29); calibrate that copy and compare its axes with
+qmt's on the untouched trial (qmt uses each sensor's own accelerations and
+angular velocity, which no heading of its world changes):
+
+    .venv/bin/python tools/qmt_hinge.py --turn 1 tests/data/opensense_walk /tmp/turned
+    cargo run --release --bin mimu --features cli -- \
+        calibrate /tmp/turned --method functional -o turned.json
+    .venv/bin/python tools/qmt_hinge.py tests/data/opensense_walk turned.json
+
+The line "the axes' own agreement through the N-pose" uses the untouched
+trial's relative orientation, so for a turned calibration it says how well
+its two axes, fitted each in its own world, still describe one hinge.
+
+It runs qmt's jointAxisEstHingeOlsson (TU Berlin, Olsson et al. 2020) on
 each knee's thigh and shank sensors over the motion after the calibration's
 N-pose, then prints the angle between qmt's axis and the crate's (the
 calibration report's `axis_in_parent`, `axis_in_child`) in each sensor's
@@ -106,5 +122,42 @@ def main(folder, calibration):
             )
 
 
+def turn(seed, folder, out):
+    """A copy of `folder` with every sensor's world turned about z by its
+    own heading: an offset, a rate and a random walk."""
+    import shutil
+
+    rng = np.random.default_rng(int(seed))
+    os.makedirs(os.path.join(out, "IMUData"), exist_ok=True)
+    shutil.copy(os.path.join(folder, "myIMUMappings.xml"), out)
+    for path in sorted(glob.glob(os.path.join(folder, "IMUData", "*.txt"))):
+        offset, rate = rng.uniform(-180, 180), rng.uniform(-0.4, 0.4)
+        with open(path) as f:
+            lines = f.readlines()
+        body = [i for i, l in enumerate(lines) if not l.startswith("//")]
+        header = lines[body[0]].rstrip("\n").split("\t")
+        cols = [[header.index(f"Mat[{i + 1}][{j + 1}]") for j in range(3)] for i in range(3)]
+        walk = 0.0
+        for n, i in enumerate(body[1:]):
+            row = lines[i].rstrip("\n").split("\t")
+            if len(row) < len(header):
+                continue
+            walk += 0.05 * np.sqrt(0.01) * rng.standard_normal()
+            delta = np.radians(offset + rate * n / 100.0 + walk)
+            m = np.array([[float(row[cols[a][b]]) for b in range(3)] for a in range(3)])
+            c, s_ = np.cos(delta), np.sin(delta)
+            m = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]]) @ m
+            for a in range(3):
+                for b in range(3):
+                    row[cols[a][b]] = f"{m[a, b]:.6f}"
+            lines[i] = "\t".join(row) + "\n"
+        with open(os.path.join(out, "IMUData", os.path.basename(path)), "w") as f:
+            f.writelines(lines)
+        print(f"{os.path.basename(path)}: offset {offset:.1f} deg, drift {rate:.3f} deg/s")
+
+
 if __name__ == "__main__":
-    main(*sys.argv[1:3])
+    if sys.argv[1] == "--turn":
+        turn(*sys.argv[2:5])
+    else:
+        main(*sys.argv[1:3])

@@ -261,11 +261,11 @@ impl HeadingCorrector {
                 out[s] = frame[s];
                 continue;
             };
-            let mounting = match calibrated_s {
-                None => 0.0,
+            let (then, mounting) = match calibrated_s {
+                None => (0.0, 0.0),
                 Some(_) => {
                     let then = self.mount_of(s).unwrap_or(delta);
-                    self.plan.mounting_share(s, then, body_n)
+                    (then, self.plan.mounting_share(s, then, body_n))
                 }
             };
             out[s] = self.plan.corrected(s, frame[s], delta - body_n, mounting);
@@ -275,6 +275,7 @@ impl HeadingCorrector {
                 h.delta_deg = delta.to_degrees() as f32;
                 h.uncertainty_deg = sqrt_f64(var.max(0.0)).to_degrees() as f32;
                 h.mounting_deg = mounting.to_degrees() as f32;
+                h.calibration_deg = then.to_degrees() as f32;
             }
             if let Some((j, _, _)) = self.plan.via[s] {
                 #[allow(clippy::cast_possible_truncation)]

@@ -316,8 +316,14 @@ pub struct SensorHeading {
     pub delta_deg: f32,
     /// Its uncertainty, one sigma, degrees (infinite while unknown).
     pub uncertainty_deg: f32,
-    /// The share the mounting held, degrees (`delta_i(t_N)` of (H.4)).
+    /// The share the mounting held, degrees (`share_i` of (H.5):
+    /// `delta_i(t_N)` of (H.4) where the body's heading is the
+    /// reference's and the mounting the body's, 0 for an own mounting).
     pub mounting_deg: f32,
+    /// The heading at the calibration, degrees (`delta_i(t_N)`; 0 for a
+    /// calibration from other readings): `delta_deg` minus this is how
+    /// far the sensor's heading moved since.
+    pub calibration_deg: f32,
     /// The RMS horizontal acceleration of its joint's centre over the last
     /// window, m/s².
     pub excitation_m_s2: f32,
@@ -330,6 +336,7 @@ impl SensorHeading {
         delta_deg: 0.0,
         uncertainty_deg: f32::INFINITY,
         mounting_deg: 0.0,
+        calibration_deg: 0.0,
         excitation_m_s2: 0.0,
         rating: Rating::Unknown,
     };

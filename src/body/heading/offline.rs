@@ -131,8 +131,8 @@ pub fn correct_frames(
     let mut chain = vec![None; n];
     // (H.5): each sensor's heading at the calibration, the body's then, and
     // each mounting's share
-    let (body_n, mounting): (f64, Vec<f64>) = match options.calibrated_at {
-        CalibratedAt::Elsewhere => (0.0, vec![0.0; n]),
+    let (body_n, mounting, at_n): (f64, Vec<f64>, Vec<f64>) = match options.calibrated_at {
+        CalibratedAt::Elsewhere => (0.0, vec![0.0; n], vec![0.0; n]),
         CalibratedAt::Start | CalibratedAt::Time(_) => {
             let tc = match options.calibrated_at {
                 CalibratedAt::Time(t) => t,
@@ -144,7 +144,7 @@ pub fn correct_frames(
             let shares = (0..n)
                 .map(|s| plan.mounting_share(s, at_n[s], body_n))
                 .collect();
-            (body_n, shares)
+            (body_n, shares, at_n)
         }
     };
     let mut out = Vec::with_capacity(frames.len());
@@ -190,6 +190,7 @@ pub fn correct_frames(
                     delta_deg: d.to_degrees() as f32,
                     uncertainty_deg: sqrt_f64(v.max(0.0)).to_degrees() as f32,
                     mounting_deg: mounting[s].to_degrees() as f32,
+                    calibration_deg: at_n[s].to_degrees() as f32,
                     excitation_m_s2: last_excitation[j] as f32,
                     rating: if tracks[j].iter().any(|x| t_end - x.t_s <= 5.0) {
                         Rating::Tracking

@@ -99,7 +99,7 @@ impl Recording {
         let mut max_drift_deg = vec![0.0_f32; n];
         for frame in corrected.delta_deg.chunks_exact(n.max(1)) {
             for ((m, d), h) in max_drift_deg.iter_mut().zip(frame).zip(&corrected.headings) {
-                *m = m.max((d - h.mounting_deg).abs());
+                *m = m.max((d - h.calibration_deg).abs());
             }
         }
         let worst = max_drift_deg.iter().copied().fold(0.0_f32, f32::max);
