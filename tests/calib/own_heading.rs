@@ -240,7 +240,9 @@ const FLEXION: [&str; 4] = [
     "l_elbow_flexion_deg",
 ];
 
-const BALL: [&str; 6] = [
+const BALL: [&str; 8] = [
+    "r_shoulder_elevation_deg",
+    "l_shoulder_elevation_deg",
     "r_hip_flexion_deg",
     "l_hip_flexion_deg",
     "r_hip_abduction_deg",
@@ -358,7 +360,7 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
         for (name, c) in &calibrations {
             let got = corrected_angles(&d, c);
             let f = figures(&truth, &got, settled_s(&s));
-            for (column, r) in &f.correlations[..2] {
+            for (column, r) in &f.correlations {
                 assert!(*r >= 0.98, "seed {seed}, {name}: {column} r = {r:.3}");
             }
             // the static and N/T methods take the thighs' heading from the
@@ -369,8 +371,8 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
             } else {
                 f64::from(s.config.toe_out_deg)
             };
-            for (column, rms) in &f.rms[..6] {
-                let max = if column.contains("rotation") {
+            for (column, rms) in &f.rms[..BALL.len()] {
+                let max = if column.contains("hip_internal_rotation") {
                     3.0 + toe_out
                 } else {
                     3.0
@@ -381,10 +383,9 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
                 );
             }
             eprintln!(
-                "seed {seed}, {name}: knee flexion r {:.4} / {:.4}, hips RMS max {:.2} deg",
-                f.correlations[0].1,
-                f.correlations[1].1,
-                f.rms[..6].iter().map(|x| x.1).fold(0.0, f64::max)
+                "seed {seed}, {name}: flexion r (knees, elbows) {:.4?}, hips and shoulders RMS max {:.2} deg",
+                f.correlations.iter().map(|x| x.1).collect::<Vec<_>>(),
+                f.rms[..BALL.len()].iter().map(|x| x.1).fold(0.0, f64::max)
             );
         }
     }
