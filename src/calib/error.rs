@@ -114,9 +114,9 @@ pub enum CalibError {
         /// The least accepted, degrees.
         min_degrees: f32,
     },
-    /// A hinge's motion is not a hinge's: the fit's residual (the RMS of
-    /// the angular velocities off the axis that the two sides disagree on,
-    /// relative to the whole) is above the limit. The sensors are on other
+    /// A hinge's motion is not a hinge's: the fit's residual (the RMS
+    /// angle between the child's axis carried into the parent's frame and
+    /// the parent's) is above the limit. The sensors are on other
     /// segments, slipped, or the joint turned about more than one axis.
     NotAHinge {
         /// Its parent segment's sensor.
@@ -502,7 +502,9 @@ impl fmt::Display for CalibError {
             } => write!(
                 f,
                 "the hinge axis of {name:?} is {degrees_from_vertical:.1} degrees from vertical in \
-                 the N-pose (minimum {min_degrees:.1}): is the sensor on the segment it is named for?"
+                 the N-pose (minimum {min_degrees:.1}; a knee's and an elbow's are horizontal): is \
+                 the sensor on the segment it is named for, or did the forearm turn (pronation) \
+                 more than the elbow bent?"
             ),
             Self::BadMotionReading {
                 sensor,

@@ -217,6 +217,18 @@ pub struct CalibrationOptions {
     /// pronation, fitted as a hinge, far more.
     #[cfg_attr(feature = "serde", serde(default = "default_max_hinge_residual_deg"))]
     pub max_hinge_residual_deg: f32,
+    /// Error ([`Method::Functional`]): the least angle of a hinge's axis
+    /// from the vertical in the N-pose, degrees (default 55): a knee's and
+    /// an elbow's axes are mediolateral, horizontal within a few degrees
+    /// standing straight; one near vertical is a forearm's pronation fitted
+    /// as the hinge (a forearm sensor turns with it), or a sensor on
+    /// another segment
+    /// ([`CalibError::HingeAxisNearlyVertical`](crate::CalibError::HingeAxisNearlyVertical)).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "default_min_hinge_axis_from_vertical_deg")
+    )]
+    pub min_hinge_axis_from_vertical_deg: f32,
     /// Error ([`Method::Functional`] without a shared heading): the least
     /// margin by which the motion tells a hinge's two axes' relative sign
     /// and its flexion's direction, 0 to 1 (default 0.2).
@@ -256,6 +268,7 @@ impl Default for CalibrationOptions {
             warn_trunk_turn_deg: 10.0,
             max_up_mismatch_deg: 10.0,
             max_hinge_residual_deg: 15.0,
+            min_hinge_axis_from_vertical_deg: 55.0,
             min_hinge_sign_margin: 0.2,
             max_shared_heading_deg: 30.0,
             sensor_headings: SensorHeadings::Unknown,
@@ -279,6 +292,11 @@ pub enum Hinge {
 #[cfg(feature = "serde")]
 const fn default_max_hinge_residual_deg() -> f32 {
     15.0
+}
+
+#[cfg(feature = "serde")]
+const fn default_min_hinge_axis_from_vertical_deg() -> f32 {
+    55.0
 }
 
 #[cfg(feature = "serde")]

@@ -210,6 +210,20 @@ pub enum Warning {
         /// The angle between the two sides' horizontal axes, in degrees.
         degrees: f32,
     },
+    /// An elbow the functional method could not use as a hinge (it barely
+    /// flexed, it did not move as one, or its axis's sign or heading was
+    /// not clear) was left out: its two sensors take the body's heading,
+    /// as the static method gives every sensor, and the knees' fits stand.
+    /// A forearm sensor turns with pronation, so a real elbow is a hinge
+    /// only where the forearm did not pronate while it flexed.
+    HingeLeftOut {
+        /// The upper arm's sensor.
+        parent: String,
+        /// The forearm's sensor.
+        child: String,
+        /// Why, as the refusal would have said it.
+        reason: String,
+    },
     /// No raise was recorded: the arm axis came from the mean T-pose alone.
     NoRaise,
     /// One sensor's accelerometer, averaged over the N-pose, points
@@ -280,6 +294,16 @@ impl fmt::Display for Warning {
                 "{name}: its accelerometer points {angle_deg:.1} deg from up over the N-pose \
                  (at most {max_deg:.0}) while the others agree with up: it moved, or its \
                  accelerometer is off"
+            ),
+            Self::HingeLeftOut {
+                parent,
+                child,
+                reason,
+            } => write!(
+                f,
+                "the elbow {parent} -> {child} was left out of the calibration ({reason}); its \
+                 sensors take the body's heading, as the static method gives them: bend the \
+                 elbows without turning the palms to fit them"
             ),
             Self::HingesDisagree { degrees } => write!(
                 f,

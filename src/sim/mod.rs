@@ -188,6 +188,11 @@ pub struct SessionConfig {
     /// heading from the body's is off by it.
     #[cfg_attr(feature = "serde", serde(default))]
     pub toe_out_deg: f32,
+    /// The forearms' pronation and supination with the gait, degrees
+    /// (default 0): a turn about the forearm's long axis, out of step with
+    /// the elbow's flexion, so that a forearm sensor is not on a hinge.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub forearm_pronation_deg: f32,
 }
 
 impl Default for SessionConfig {
@@ -216,6 +221,7 @@ impl Default for SessionConfig {
             hip_rotation_deg: 0.0,
             knee_laxity_deg: 0.0,
             toe_out_deg: 0.0,
+            forearm_pronation_deg: 0.0,
         }
     }
 }
@@ -600,6 +606,11 @@ impl Session {
                         config.knee_adduction_deg.to_radians() * ramp * x + lax * lax_ad * y,
                     ) * Quat::from_rotation_y(lax * lax_rot * y)
                 };
+                let pronation = |y: f32| {
+                    Quat::from_rotation_y(
+                        config.forearm_pronation_deg.to_radians() * ramp * (w + 0.9).sin() * y,
+                    )
+                };
                 let hip_3d = |x: f32, y: f32| {
                     Quat::from_rotation_y(config.hip_rotation_deg.to_radians() * ramp * y)
                         * Quat::from_rotation_x(config.hip_adduction_deg.to_radians() * ramp * x)
@@ -612,8 +623,8 @@ impl Session {
                     trunk,
                     r_arm: swing(-gait.shoulder * s) * r_arm,
                     l_arm: swing(gait.shoulder * s) * l_arm,
-                    r_elbow: bend(gait.elbow, c),
-                    l_elbow: bend(gait.elbow, -c),
+                    r_elbow: bend(gait.elbow, c) * pronation(1.0),
+                    l_elbow: bend(gait.elbow, -c) * pronation(-1.0),
                     r_hip: r_toe * swing(gait.hip * s) * hip_3d(c, s),
                     l_hip: l_toe * swing(-gait.hip * s) * hip_3d(-c, -s),
                     r_knee: bend(-gait.knee, -c) * knee_ad(0.5 * (1.0 - c), 1.0),

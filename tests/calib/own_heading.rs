@@ -14,7 +14,7 @@ use mimu_calib::sim::{
 use mimu_calib::skeleton::{Rig, Skeleton};
 use mimu_calib::{
     CalibError, Calibration, CalibrationOptions, Hinge, Method, MountingHeading, Quat,
-    SensorHeadings, Vec3,
+    SensorHeadings, Vec3, Warning,
 };
 
 use crate::common;
@@ -531,4 +531,58 @@ proptest::proptest! {
             }
         }
     }
+}
+
+/// Forearms that pronate and supinate 40 deg while the elbows flex (a
+/// forearm sensor turns with pronation: not on a hinge), every sensor in
+/// its own heading: no elbow is accepted with an axis more than 10 deg
+/// off; one that does not fit is left out and named in the report
+/// (`Warning::HingeLeftOut`), its sensors take the body's heading, and
+/// with the heading through the joints the elbows' flexion still
+/// correlates r >= 0.98 with the truth.
+#[test]
+fn pronating_forearms_are_left_out_named_or_fitted_right_never_wrong() {
+    let mut left_out = 0;
+    for seed in 0..4 {
+        let mut config = walk(seed).config;
+        config.forearm_pronation_deg = 40.0;
+        let s = Session::generate(&config);
+        let d = drifted(&s, &own_headings(seed));
+        let c = functional(&d, true).expect("the knees calibrate");
+        for h in c.report().hinges.iter().filter(|h| h.hinge == Hinge::Elbow) {
+            let p = SEGMENT_NAMES
+                .iter()
+                .position(|n| *n == h.parent)
+                .expect("an arm");
+            // elbow flexion turns the forearm about the upper arm's right
+            let truth = s.truth.seg_from_sensor[p].conjugate() * Vec3::Z;
+            let e = common::vec_angle_deg(h.axis_in_parent, truth);
+            assert!(e < 10.0, "seed {seed}: {} axis {e:.1} deg off", h.parent);
+        }
+        let named: Vec<&str> = c
+            .report()
+            .warnings
+            .iter()
+            .filter_map(|w| match w {
+                Warning::HingeLeftOut { parent, .. } => Some(parent.as_str()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(
+            named.len()
+                + c.report()
+                    .hinges
+                    .iter()
+                    .filter(|h| h.hinge == Hinge::Elbow)
+                    .count(),
+            2,
+            "seed {seed}: each elbow fitted or named"
+        );
+        left_out += named.len();
+        let f = figures(&true_angles(&s), &corrected_angles(&d, &c), settled_s(&s));
+        for (column, r) in &f.correlations {
+            assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
+        }
+    }
+    eprintln!("pronating forearms: {left_out} of 8 elbows left out");
 }

@@ -38,6 +38,7 @@
 //! relative orientation is known); without, (J.1)-(J.3), whose signs the
 //! motion must show (refused otherwise, naming the joint).
 
+use alloc::string::ToString;
 use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
@@ -129,6 +130,46 @@ fn choose_own(candidates: Vec<HingeAxes>) -> Option<HingeAxes> {
     })
 }
 
+/// The checks every fitted hinge must pass, naming it: a hinge
+/// (`residual_deg` at most the limit), its axes' sign clear where
+/// `sign_matters` (no shared heading), and flexing one way.
+fn check_hinge(
+    parent: &str,
+    child: &str,
+    hf: &HingeAxes,
+    residual_deg: f32,
+    sign_matters: bool,
+    o: &crate::CalibrationOptions,
+) -> Result<(), CalibError> {
+    let (parent, child) = (parent.into(), child.into());
+    if !(residual_deg <= o.max_hinge_residual_deg) {
+        return Err(CalibError::NotAHinge {
+            parent,
+            child,
+            residual_deg,
+            max_deg: o.max_hinge_residual_deg,
+        });
+    }
+    if sign_matters && !(hf.relative_sign_margin >= o.min_hinge_sign_margin) {
+        return Err(CalibError::HingeSignUnclear {
+            parent,
+            child,
+            margin: hf.relative_sign_margin,
+            min_margin: o.min_hinge_sign_margin,
+        });
+    }
+    if !(hf.flexion_sign_margin >= o.min_hinge_sign_margin) || hf.backwards_fraction > MAX_BACKWARDS
+    {
+        return Err(CalibError::FlexionWrongWay {
+            parent,
+            child,
+            backwards_percent: 100.0 * hf.backwards_fraction,
+            margin: hf.flexion_sign_margin,
+        });
+    }
+    Ok(())
+}
+
 impl Calibrator {
     pub(crate) fn finish_functional(
         &self,
@@ -149,6 +190,7 @@ impl Calibrator {
             |p: usize, c: usize| (self.sensors[p].name.clone(), self.sensors[c].name.clone());
         // (F.1): both fits of every hinge
         let mut fitted = Vec::with_capacity(self.hinges.len());
+        let mut first_left_out: Option<CalibError> = None;
         for &(p, c, kind) in &self.hinges {
             let (qp, qc) = (column(p), column(c));
             let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
@@ -180,10 +222,51 @@ impl Calibrator {
             };
             let own = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
                 .and_then(|fits| choose_own(fits.iter().filter_map(axes_of).collect()));
-            let heading_free = own.ok_or_else(|| not_moved(0.0))?;
-            if !(heading_free.flexion_max_deg >= o.min_hinge_flexion_deg) {
-                return Err(not_moved(heading_free.flexion_max_deg));
-            }
+            let usable = own.ok_or_else(|| not_moved(0.0)).and_then(|hf| {
+                if !(hf.flexion_max_deg >= o.min_hinge_flexion_deg) {
+                    return Err(not_moved(hf.flexion_max_deg));
+                }
+                let (parent, child) = names(p, c);
+                check_hinge(&parent, &child, &hf, hf.residual_deg, true, o)?;
+                // horizontal in the N-pose, in both sensors
+                for (i, axis) in [(p, hf.in_parent), (c, hf.in_child)] {
+                    let a = (n_means[i] * axis).normalize_or_zero();
+                    let from_vertical = atan2(
+                        a.cross(up_glob.normalize()).length(),
+                        a.dot(up_glob.normalize()).abs(),
+                    )
+                    .to_degrees();
+                    if !(from_vertical >= o.min_hinge_axis_from_vertical_deg) {
+                        return Err(CalibError::HingeAxisNearlyVertical {
+                            name: self.sensors[i].name.clone(),
+                            degrees_from_vertical: from_vertical,
+                            min_degrees: o.min_hinge_axis_from_vertical_deg,
+                        });
+                    }
+                }
+                Ok(hf)
+            });
+            // a knee must fit (it gives the body's heading); an elbow that
+            // does not is left out, said
+            let heading_free = match (usable, kind) {
+                (Ok(hf), _) => hf,
+                (Err(e), Hinge::Elbow) => {
+                    let (parent, child) = names(p, c);
+                    first_left_out.get_or_insert_with(|| e.clone());
+                    warnings.push(Warning::HingeLeftOut {
+                        parent,
+                        child,
+                        reason: e.to_string(),
+                    });
+                    continue;
+                }
+                (Err(e), Hinge::Knee) => match own {
+                    // a knee whose sign was unclear without a shared heading
+                    // may still be shared; the checks below decide
+                    Some(hf) if matches!(e, CalibError::HingeSignUnclear { .. }) => hf,
+                    _ => return Err(e),
+                },
+            };
             fitted.push(Fitted {
                 parent: p,
                 child: c,
@@ -191,6 +274,10 @@ impl Calibrator {
                 heading_free,
                 shared,
             });
+        }
+        // nothing left: the first hinge's refusal
+        if fitted.is_empty() {
+            return Err(first_left_out.unwrap_or(CalibError::NoHinge));
         }
         // (F.2) for a fit: each sensor's segment's right, horizontal, in its
         // own world
@@ -267,34 +354,8 @@ impl Calibrator {
             } else {
                 f.heading_free.residual_deg
             };
-            let max_residual = o.max_hinge_residual_deg;
-            if !(residual_deg <= max_residual) {
-                return Err(CalibError::NotAHinge {
-                    parent,
-                    child,
-                    residual_deg,
-                    max_deg: max_residual,
-                });
-            }
             let hf = &f.heading_free;
-            if !shared && !(hf.relative_sign_margin >= o.min_hinge_sign_margin) {
-                return Err(CalibError::HingeSignUnclear {
-                    parent,
-                    child,
-                    margin: hf.relative_sign_margin,
-                    min_margin: o.min_hinge_sign_margin,
-                });
-            }
-            if !(hf.flexion_sign_margin >= o.min_hinge_sign_margin)
-                || hf.backwards_fraction > MAX_BACKWARDS
-            {
-                return Err(CalibError::FlexionWrongWay {
-                    parent,
-                    child,
-                    backwards_percent: 100.0 * hf.backwards_fraction,
-                    margin: hf.flexion_sign_margin,
-                });
-            }
+            check_hinge(&parent, &child, hf, residual_deg, !shared, o)?;
             let (zp, zc) = right_of(f, &axes)?;
             right[f.parent] = Some(zp);
             right[f.child] = Some(zc);
