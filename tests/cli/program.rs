@@ -170,6 +170,98 @@ fn the_opensense_excerpt_goes_from_recording_to_angles_and_bvh() {
     std::fs::remove_dir_all(&dir).expect("cleaned");
 }
 
+/// The OpenSense walk with every sensor's world turned by a heading of its
+/// own (6-axis, written as Xsens exports again): `mimu calibrate --method
+/// functional` says the sensors each have their own heading, and `mimu
+/// angles` then takes them through the joints without being told, and
+/// says so; `--heading as-is` keeps them, and says nothing of it.
+#[test]
+fn angles_take_own_headings_through_the_joints_by_themselves() {
+    let _alone = one_at_a_time();
+    let dir = scratch("own-heading");
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/opensense_walk");
+    let turned = dir.join("turned");
+    std::fs::create_dir_all(turned.join("IMUData")).expect("made");
+    std::fs::copy(
+        walk.join("myIMUMappings.xml"),
+        turned.join("myIMUMappings.xml"),
+    )
+    .expect("copied");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(walk.join("IMUData"))
+        .expect("the exports")
+        .map(|e| e.expect("an entry").path())
+        .collect();
+    files.sort();
+    for (i, path) in files.iter().enumerate() {
+        #[allow(clippy::cast_precision_loss)]
+        let turn = mimu_calib::Quat::from_rotation_z((-170.0 + 47.0 * i as f32).to_radians());
+        let m = mimu_calib::glam::Mat3::from_quat(turn);
+        let text = std::fs::read_to_string(path).expect("an export");
+        let mut cols: Option<Vec<usize>> = None;
+        let mut out = String::new();
+        for line in text.lines() {
+            let mut row: Vec<String> = line.split('\t').map(str::to_string).collect();
+            if line.starts_with("//") {
+            } else if cols.is_none() {
+                // Mat[i][j] in column-major order, as the header names them
+                cols = Some(
+                    (0..3)
+                        .flat_map(|j| (0..3).map(move |i| (i, j)))
+                        .map(|(i, j)| {
+                            row.iter()
+                                .position(|c| *c == format!("Mat[{}][{}]", i + 1, j + 1))
+                                .expect("an orientation matrix")
+                        })
+                        .collect(),
+                );
+            } else if let Some(c) = &cols {
+                if let Some(v) = c
+                    .iter()
+                    .map(|&k| row.get(k)?.parse::<f32>().ok())
+                    .collect::<Option<Vec<f32>>>()
+                {
+                    let r = m * mimu_calib::glam::Mat3::from_cols_slice(&v);
+                    for (k, x) in c.iter().zip(r.to_cols_array()) {
+                        row[*k] = format!("{x:.6}");
+                    }
+                }
+            }
+            out.push_str(&row.join("\t"));
+            out.push('\n');
+        }
+        std::fs::write(
+            turned
+                .join("IMUData")
+                .join(path.file_name().expect("named")),
+            out,
+        )
+        .expect("written");
+    }
+    let turned = turned.to_str().expect("utf-8");
+    let cal = dir.join("cal.json");
+    let cal = cal.to_str().expect("utf-8");
+    let o = mimu(&["calibrate", turned, "--method", "functional", "-o", cal]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("sensor headings: own"), "{}", text(&o));
+    let mot = dir.join("walk.mot");
+    let mot = mot.to_str().expect("utf-8");
+    let o = mimu(&["angles", cal, turned, "-o", mot]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("taking them through the joints"),
+        "{}",
+        text(&o)
+    );
+    let o = mimu(&["angles", cal, turned, "--heading", "as-is", "-o", mot]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        !text(&o).contains("taking them through the joints"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&dir).expect("cleaned");
+}
+
 /// `--heading joints` on the OpenSense walk (its exports carry the
 /// accelerometers): every sensor's estimate said; a recording without
 /// accelerometers is refused, saying why.

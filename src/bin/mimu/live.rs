@@ -9,6 +9,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use mimu_calib::SensorHeadings;
 use mimu_calib::formats::recording::{PhaseMark, Recorder};
 use mimu_calib::heading::{CalibratedAt, HeadingCorrector, HeadingOptions, Rating};
 use mimu_calib::joints::{ShoulderCardanAngles, TenLinkAngles};
@@ -82,9 +83,12 @@ pub struct LiveArgs {
     /// from the joint centres' accelerations and taken out, live). Needs
     /// the IMUs' accelerations: SlimeVR trackers only (the crate's own
     /// boards send none). With --simulate, the simulated trackers run
-    /// 6-axis, each heading drifting by up to 0.4 deg/s.
-    #[arg(long, value_enum, default_value = "as-is")]
-    pub heading: Heading,
+    /// 6-axis, each heading drifting by up to 0.4 deg/s. [default: joints
+    /// where trackers report 6-axis orientations or the calibration says
+    /// its sensors each have their own heading (said when calibrated),
+    /// else as-is]
+    #[arg(long, value_enum)]
+    pub heading: Option<Heading>,
     /// The shoulders' sequence for the angles shown: isb (elevation; its
     /// plane and rotation lock with the arm hanging), xzy (flexion and
     /// abduction, defined with the arm hanging) or zxy (OpenSim's).
@@ -421,7 +425,8 @@ struct Live {
     fresh: bool,
     version: u64,
     /// What becomes of the headings, and the corrector once calibrated
-    /// (through the joints).
+    /// (through the joints): as asked, else decided at the calibration.
+    heading_asked: Option<Heading>,
     heading: Heading,
     corrector: Option<HeadingCorrector>,
     /// The newest frame's specific forces, for the corrector.
@@ -489,7 +494,8 @@ impl Live {
             latest: Vec::new(),
             fresh: false,
             version: 0,
-            heading: args.heading,
+            heading_asked: args.heading,
+            heading: args.heading.unwrap_or_default(),
             corrector: None,
             acc: Vec::new(),
             no_acc: Vec::new(),
@@ -698,6 +704,25 @@ impl Live {
                     self.say(format!("{phase} recorded"));
                 }
                 SessionEvent::Calibrated(cal) => {
+                    // not asked: through the joints where the sensors do
+                    // not share a heading, by the trackers' word or the
+                    // calibration's
+                    let six_axis =
+                        (0..self.names.len()).any(|i| host.heading_shared(i) == Some(false));
+                    self.heading = self.heading_asked.unwrap_or_else(|| {
+                        // the accelerations come from SlimeVR's trackers only
+                        let own = six_axis || cal.sensor_headings() == SensorHeadings::Own;
+                        if own && self.protocol == WireProtocol::Slimevr {
+                            println!(
+                                "note: the sensors each have their own heading (6-axis): taking \
+                                 them through the joints (--heading joints); --heading as-is \
+                                 keeps them"
+                            );
+                            Heading::Joints
+                        } else {
+                            Heading::AsIs
+                        }
+                    });
                     let mut report = cal.report().to_string();
                     if let Some(note) = heading_note(host, &self.names, self.protocol, self.heading)
                     {

@@ -27,7 +27,7 @@ pub fn check_usage(args: &LiveArgs, slimevr: bool) -> Result<(), Failure> {
         if args.discover.is_some() {
             return usage("--discover is for --protocol slimevr");
         }
-        if args.heading == Heading::Joints {
+        if args.heading == Some(Heading::Joints) {
             return usage(
                 "--heading joints needs the IMUs' accelerations: SlimeVR trackers send them \
                  (--protocol slimevr); the crate's own boards (wire format 2) send none",
@@ -150,7 +150,7 @@ pub fn exec(
     if args.simulate.is_some() {
         // through the joints: 6-axis trackers, each heading its own and
         // drifting (from -0.4 to 0.4 deg/s), as SlimeVR's default runs
-        let joints = args.heading == Heading::Joints;
+        let joints = args.heading == Some(Heading::Joints);
         let drift: Vec<(f32, f32)> = if joints {
             (0..names.len())
                 .map(|i| (0.4 - 0.8 * i as f32 / (names.len() - 1).max(1) as f32, 0.0))
