@@ -195,7 +195,7 @@ fn angles_take_own_headings_through_the_joints_by_themselves() {
     for (i, path) in files.iter().enumerate() {
         #[allow(clippy::cast_precision_loss)]
         let turn = mimu_calib::Quat::from_rotation_z((-170.0 + 47.0 * i as f32).to_radians());
-        let m = mimu_calib::glam::Mat3::from_quat(turn);
+        let m = mimu_calib::Mat3::from_quat(turn);
         let text = std::fs::read_to_string(path).expect("an export");
         let mut cols: Option<Vec<usize>> = None;
         let mut out = String::new();
@@ -214,16 +214,15 @@ fn angles_take_own_headings_through_the_joints_by_themselves() {
                         })
                         .collect(),
                 );
-            } else if let Some(c) = &cols {
-                if let Some(v) = c
+            } else if let Some(c) = &cols
+                && let Some(v) = c
                     .iter()
                     .map(|&k| row.get(k)?.parse::<f32>().ok())
                     .collect::<Option<Vec<f32>>>()
-                {
-                    let r = m * mimu_calib::glam::Mat3::from_cols_slice(&v);
-                    for (k, x) in c.iter().zip(r.to_cols_array()) {
-                        row[*k] = format!("{x:.6}");
-                    }
+            {
+                let r = m * mimu_calib::Mat3::from_cols_slice(&v);
+                for (k, x) in c.iter().zip(r.to_cols_array()) {
+                    row[*k] = format!("{x:.6}");
                 }
             }
             out.push_str(&row.join("\t"));
