@@ -494,7 +494,7 @@ proptest::proptest! {
     /// pelvis's world), Robust where its arms agree (the arms' worlds,
     /// the share lost before (H.5): hips and knees 26 to 44 deg off) and
     /// Functional (true mountings on the legs, the knees' worlds for the
-    /// rest).
+    /// rest). Within 5 deg RMS: the identity's failure is 20 deg and more.
     #[test]
     fn any_sensors_headings_any_method_corrected_angles_equal_the_truths(
         seed in 100u64..10_000,
@@ -526,8 +526,11 @@ proptest::proptest! {
             ("functional", functional(&d, false).expect("calibrates")),
         ] {
             let f = figures(&truth, &corrected_angles(&d, &c), settled_s(&s));
+            // a share lost shows as 20 deg and more; 5 leaves room for the
+            // functional method's axes on a 30 s walk (1 to 3 deg of hip
+            // rotation)
             for (column, rms) in f.rms.iter().filter(|(c, _)| !c.contains("elbow")) {
-                proptest::prop_assert!(*rms <= 3.0, "{name}: {column} {rms:.2} deg RMS");
+                proptest::prop_assert!(*rms <= 5.0, "{name}: {column} {rms:.2} deg RMS");
             }
         }
     }

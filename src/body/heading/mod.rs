@@ -34,7 +34,11 @@
 //! `E` is quadratic in the centres for fixed headings: the fit alternates,
 //! from the guess (each sensor halfway along its segment) and from the fit
 //! of the vertical part alone (which no heading changes), and keeps the one
-//! of smaller residual. The smoothing applies one Gaussian to the specific
+//! of smaller residual; offline, where the calibration came from the same
+//! readings, the guesses' vertical parts come first (a mounting holds a
+//! share of its sensor's heading, which turns a guess's horizontal part),
+//! then the whole guesses carried into each sensor's own frame by the
+//! shares that fit found ((H.5)). The smoothing applies one Gaussian to the specific
 //! force and its second difference to the orientation, so that (H.1) holds
 //! for the smoothed signals exactly as for the raw ones. The estimates of
 //! one-second windows feed a Kalman filter of heading and drift rate per
@@ -468,6 +472,38 @@ impl Plan {
                 })
                 .collect(),
         })
+    }
+
+    /// Every joint's first guesses of its centre in its two sensors'
+    /// frames, as the calibration's mountings put them.
+    fn priors(&self) -> Vec<(DVec3, DVec3)> {
+        self.joints.iter().map(|j| j.prior).collect()
+    }
+
+    /// The guesses' vertical parts (along each sensor's up at the N-pose):
+    /// what no share of a heading in a mounting changes.
+    fn vertical_priors(&self) -> Vec<(DVec3, DVec3)> {
+        let vertical = |s: usize, v: DVec3| {
+            let u = self.up_in_sensor[s].as_dvec3();
+            u * u.dot(v)
+        };
+        self.joints
+            .iter()
+            .map(|j| (vertical(j.parent, j.prior.0), vertical(j.child, j.prior.1)))
+            .collect()
+    }
+
+    /// The guesses carried into each sensor's own frame: turned about its
+    /// up at the N-pose by its mounting's share `shares[s]` (radians).
+    fn priors_turned(&self, shares: &[f64]) -> Vec<(DVec3, DVec3)> {
+        let turned = |s: usize, v: DVec3| {
+            let u = self.up_in_sensor[s].as_dvec3();
+            glam::DQuat::from_axis_angle(u, shares[s]) * v
+        };
+        self.joints
+            .iter()
+            .map(|j| (turned(j.parent, j.prior.0), turned(j.child, j.prior.1)))
+            .collect()
     }
 
     /// (H.5): the heading of the world the body's frame was calibrated in,

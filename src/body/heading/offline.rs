@@ -3,7 +3,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 
 use super::joint::{WindowEstimate, WindowStats};
 use super::track::{Noise, Track, smooth};
@@ -105,48 +105,56 @@ pub fn correct_frames(
     }
     let correlated = windows.smoother.kernel().correlated_samples();
     let noise = options.noise();
-    // per joint: centres, estimates, smoothed tracks
-    let mut tracks: Vec<Vec<Track>> = Vec::with_capacity(n_joints);
-    let mut last_excitation = vec![0.0; n_joints];
-    for (j, spec) in plan.joints.iter().enumerate() {
-        let centres = refit_centres(
-            all[j].iter(),
-            spec.prior,
-            spec.prior,
-            correlated,
-            options,
-            8,
-        );
-        let estimates: Vec<WindowEstimate> = all[j]
-            .iter()
-            .filter_map(|w| window_estimate(w, centres, correlated, options))
-            .collect();
-        last_excitation[j] = all[j]
-            .last()
-            .and_then(|w| raw_estimate(w, centres, correlated))
-            .map_or(0.0, |e| e.excitation_m_s2);
-        tracks.push(smooth(&estimates, &noise));
-    }
-    let at = |j: usize, t: f64| -> Option<(f64, f64)> { interpolate(&tracks[j], t, &noise) };
+    // per joint: centres, estimates, smoothed tracks, from first guesses
+    // of the centres in each sensor's frame
+    let fit = |priors: &[(DVec3, DVec3)]| -> (Vec<Vec<Track>>, Vec<f64>) {
+        let mut tracks: Vec<Vec<Track>> = Vec::with_capacity(n_joints);
+        let mut last_excitation = vec![0.0; n_joints];
+        for (j, prior) in priors.iter().enumerate() {
+            let centres = refit_centres(all[j].iter(), *prior, *prior, correlated, options, 8);
+            let estimates: Vec<WindowEstimate> = all[j]
+                .iter()
+                .filter_map(|w| window_estimate(w, centres, correlated, options))
+                .collect();
+            last_excitation[j] = all[j]
+                .last()
+                .and_then(|w| raw_estimate(w, centres, correlated))
+                .map_or(0.0, |e| e.excitation_m_s2);
+            tracks.push(smooth(&estimates, &noise));
+        }
+        (tracks, last_excitation)
+    };
     let mut chain = vec![None; n];
     // (H.5): each sensor's heading at the calibration, the body's then, and
-    // each mounting's share
-    let (body_n, mounting, at_n): (f64, Vec<f64>, Vec<f64>) = match options.calibrated_at {
-        CalibratedAt::Elsewhere => (0.0, vec![0.0; n], vec![0.0; n]),
+    // each mounting's share, from tracks
+    let shares_at = |tracks: &[Vec<Track>], chain: &mut Vec<Option<(f64, f64)>>| {
+        let tc = match options.calibrated_at {
+            CalibratedAt::Time(t) => t,
+            _ => frames.first().map_or(0.0, |f| f.0),
+        };
+        plan.chain(|j| interpolate(&tracks[j], tc, &noise), chain);
+        let at_n: Vec<f64> = chain.iter().map(|c| c.map_or(0.0, |(d, _)| d)).collect();
+        let body_n = plan.body_heading(|s| at_n[s]);
+        let shares: Vec<f64> = (0..n)
+            .map(|s| plan.mounting_share(s, at_n[s], body_n))
+            .collect();
+        (body_n, shares, at_n)
+    };
+    let ((tracks, last_excitation), (body_n, mounting, at_n)) = match options.calibrated_at {
+        CalibratedAt::Elsewhere => (fit(&plan.priors()), (0.0, vec![0.0; n], vec![0.0; n])),
         CalibratedAt::Start | CalibratedAt::Time(_) => {
-            let tc = match options.calibrated_at {
-                CalibratedAt::Time(t) => t,
-                _ => frames.first().map_or(0.0, |f| f.0),
-            };
-            plan.chain(|j| at(j, tc), &mut chain);
-            let at_n: Vec<f64> = chain.iter().map(|c| c.map_or(0.0, |(d, _)| d)).collect();
-            let body_n = plan.body_heading(|s| at_n[s]);
-            let shares = (0..n)
-                .map(|s| plan.mounting_share(s, at_n[s], body_n))
-                .collect();
-            (body_n, shares, at_n)
+            // the mountings hold shares of the headings not known yet, and
+            // so do the first guesses: first from their vertical parts
+            // (which no heading changes), then from the whole guesses
+            // carried into each sensor's own frame by the shares found
+            let (first, _) = fit(&plan.vertical_priors());
+            let (_, shares, _) = shares_at(&first, &mut chain);
+            let fitted = fit(&plan.priors_turned(&shares));
+            let found = shares_at(&fitted.0, &mut chain);
+            (fitted, found)
         }
     };
+    let at = |j: usize, t: f64| -> Option<(f64, f64)> { interpolate(&tracks[j], t, &noise) };
     let mut out = Vec::with_capacity(frames.len());
     let mut delta_deg = Vec::with_capacity(frames.len() * n);
     for (t, frame) in frames {
