@@ -6,6 +6,9 @@
 //! ```text
 //! cargo bench --bench heading
 //! ```
+//!
+//! And the functional calibration of 6-axis sensors (issue 29), whose
+//! hinge fits search each knee's relative heading.
 
 use std::hint::black_box;
 
@@ -80,5 +83,50 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The functional calibration of sensors each in a heading of their own
+/// (issue 29): a minute of walking, both knees the hinges, every sensor's
+/// world turned by its own offset (to 180 deg) and drifting.
+fn functional(c: &mut Criterion) {
+    use mimu_calib::Hinge;
+    let session = Session::generate(&SessionConfig {
+        seed: 2,
+        noise_deg: 0.3,
+        npose_s: 3.0,
+        movement_s: 60.0,
+        walk_turn_deg: 60.0,
+        hip_adduction_deg: 6.0,
+        hip_rotation_deg: 8.0,
+        knee_laxity_deg: 3.0,
+        ..SessionConfig::default()
+    });
+    let mut drifted = session.clone();
+    drifted.readings = session
+        .drifted(&HeadingDrift {
+            seed: 2,
+            max_rate_deg_s: 0.4,
+            random_walk_deg_sqrt_s: 0.05,
+            max_offset_deg: 180.0,
+        })
+        .readings;
+    let mut group = c.benchmark_group("functional");
+    group.sample_size(10);
+    group.bench_function("own headings, 2 knees, 60 s at 100 Hz", |b| {
+        b.iter(|| {
+            let mut cal = drifted
+                .calibrator(CalibrationOptions::default())
+                .expect("a session");
+            cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
+                .expect("named");
+            cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)
+                .expect("named");
+            for f in drifted.frames(drifted.phases.movement.clone()) {
+                cal.push_motion(f).expect("valid");
+            }
+            black_box(cal.finish(Method::Functional).expect("calibrates"))
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, functional);
 criterion_main!(benches);
