@@ -20,6 +20,8 @@
 //!   alternated with (J.2) on R_k(delta_k), from many starts           (J.3)
 //! theta = phi_c(j_c) - phi_p(j_p)                                      (J.4)
 //! chosen: the least residual^2 + (RMS of theta's negative part)^2      (J.5)
+//! two axes (an elbow: flexion j1 in the parent, pronation j2 along
+//!   the child): j1 . R_k(delta_k) j2 = c, delta as in (J.3)           (J.6)
 //! ```
 //!
 //! (J.4) is the flexion, heading-free: `phi_i` is the turn of segment `i`
@@ -33,6 +35,17 @@
 //! better. A wrong axis flexes both ways; (J.5) weighs that with the fit
 //! (the hinge's range of motion as a constraint), and says by how much the
 //! choice beat the best other axis (`relative_sign_margin`).
+//!
+//! (J.6) is for a forearm, whose sensor turns with pronation: a hinge fit
+//! there finds the pronation axis. The angle between a two-axis joint's
+//! axes is its own (Laidig et al. 2017), whatever the two angles; without
+//! pronation `j2` is not determined, so an elbow is a hinge where (J.3)
+//! fits it within 3 deg, and two axes only beyond. Its candidates must
+//! point horizontal in the N-pose and flex less than 150 deg; on the
+//! simulated walks with 40 deg of pronation it recovers both axes within
+//! 0.5 deg where the sensors share a heading in the sessions whose elbows
+//! flex 30 deg or more, and rarely with own headings (the caller leaves
+//! such an elbow out, named).
 //!
 //! Why (J.3) and not the angular-velocity constraint of Seel et al. 2012,
 //! `|w_p x j_p| = |w_c x j_c|`, which needs no heading either: it uses only
@@ -415,11 +428,15 @@ fn window_track(
         #[allow(clippy::cast_precision_loss)]
         centres.push(((w * window + end) as f64 * 0.5, d, sqrt_f64(s * s + c * c)));
     }
-    // a heading drifts slowly and smoothly: each window's heading replaced
-    // by the weighted straight line through it and its neighbours within
-    // SPAN windows (the whole motion when shorter), so that the windows
-    // cannot absorb a hinge's imperfection between them
-    let smoothed: Vec<(f64, f64)> = (0..centres.len())
+    interpolate(&smooth_windows(&centres), len)
+}
+
+/// A heading drifts slowly and smoothly: each window's heading `(middle,
+/// heading, weight)` replaced by the weighted straight line through it and
+/// its neighbours within [`SPAN`] windows (the whole motion when shorter),
+/// so that the windows cannot absorb a joint's imperfection between them.
+fn smooth_windows(centres: &[(f64, f64, f64)]) -> Vec<(f64, f64)> {
+    (0..centres.len())
         .map(|i| {
             let lo = i.saturating_sub(SPAN);
             let hi = (i + SPAN + 1).min(centres.len());
@@ -444,8 +461,7 @@ fn window_track(
             };
             (t, md + slope * (t - mt))
         })
-        .collect();
-    interpolate(&smoothed, len)
+        .collect()
 }
 
 /// How many windows either side [`window_track`]'s straight lines span.
@@ -565,6 +581,302 @@ pub(crate) fn fit_own_heading(
             .map(|(i, d)| ((i * stride) as f64, *d))
             .collect();
         *track = interpolate(&points, len);
+    }
+    (!out.is_empty()).then_some(out)
+}
+
+/// The unit eigenvector of a symmetric 3x3 matrix's least eigenvalue.
+fn least_eigenvector3(m: [[f64; 3]; 3]) -> DVec3 {
+    let trace = m[0][0] + m[1][1] + m[2][2];
+    let mut f = [[0.0f64; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            f[i][j] = if i == j { trace - m[i][j] } else { -m[i][j] };
+        }
+    }
+    let (v, _, _) = principal_eigenvector(f);
+    DVec3::from_array(v).normalize_or_zero()
+}
+
+/// The axis `j` that keeps `j . v_k` most constant: the least eigenvector
+/// of the `v_k`'s spread.
+fn constant_projection(v: &[DVec3]) -> DVec3 {
+    #[allow(clippy::cast_precision_loss)]
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().copied().sum::<DVec3>() / n;
+    let mut m = [[0.0f64; 3]; 3];
+    for x in v {
+        let d = (*x - mean).to_array();
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += d[i] * d[j];
+            }
+        }
+    }
+    least_eigenvector3(m)
+}
+
+/// A two-axis joint's samples (J.6), decimated as (J.3)'s.
+struct TwoAxis {
+    p: Vec<glam::DQuat>,
+    c: Vec<glam::DQuat>,
+    up: DVec3,
+    window: usize,
+    /// The child's up in its frame at the N-pose: its long axis, hanging.
+    long_axis: DVec3,
+    p_n: glam::DQuat,
+    c_n: glam::DQuat,
+}
+
+impl TwoAxis {
+    fn relative(&self, track: &[f64]) -> Vec<glam::DQuat> {
+        self.p
+            .iter()
+            .zip(&self.c)
+            .zip(track)
+            .map(|((a, b), d)| a.inverse() * glam::DQuat::from_axis_angle(self.up, *d) * *b)
+            .collect()
+    }
+
+    /// The axes for fixed relative orientations, alternating from `j2`;
+    /// with the constant `c` and the mean square of `j1 . R_k j2 - c`.
+    fn axes(&self, rel: &[glam::DQuat], mut j2: DVec3) -> (DVec3, DVec3, f64, f64) {
+        let mut j1 = DVec3::X;
+        for _ in 0..30 {
+            let v: Vec<DVec3> = rel.iter().map(|r| *r * j2).collect();
+            j1 = constant_projection(&v);
+            let w: Vec<DVec3> = rel.iter().map(|r| r.inverse() * j1).collect();
+            let next = constant_projection(&w);
+            let next = if next.dot(self.long_axis) < 0.0 {
+                -next
+            } else {
+                next
+            };
+            let still = next.dot(j2) > 1.0 - 1e-12;
+            j2 = next;
+            if still {
+                break;
+            }
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let n = rel.len().max(1) as f64;
+        let k = rel.iter().map(|r| j1.dot(*r * j2)).sum::<f64>() / n;
+        let e = rel
+            .iter()
+            .map(|r| {
+                let e = j1.dot(*r * j2) - k;
+                e * e
+            })
+            .sum::<f64>()
+            / n;
+        (j1, j2, k, e)
+    }
+
+    /// Each window's heading for fixed axes: the least of `sum (A cos d +
+    /// B sin d + C - k)^2`, smoothed as (J.3)'s.
+    fn track(&self, j1: DVec3, j2: DVec3, k: f64) -> Vec<f64> {
+        use core::f64::consts::PI;
+        let (n, window, up) = (self.p.len(), self.window, self.up);
+        let n_windows = (n / window).max(1);
+        let mut centres: Vec<(f64, f64, f64)> = Vec::with_capacity(n_windows);
+        for w in 0..n_windows {
+            let end = if w + 1 == n_windows {
+                n
+            } else {
+                (w + 1) * window
+            };
+            let (mut aa, mut bb, mut ab, mut ac, mut bc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in w * window..end {
+                let a = self.p[i] * j1;
+                let b = self.c[i] * j2;
+                let b_h = b - up * b.dot(up);
+                let a_h = a - up * a.dot(up);
+                let (ca, cb, cc) = (
+                    a_h.dot(b_h),
+                    a.dot(up.cross(b_h)),
+                    a.dot(up) * b.dot(up) - k,
+                );
+                aa += ca * ca;
+                bb += cb * cb;
+                ab += ca * cb;
+                ac += ca * cc;
+                bc += cb * cc;
+            }
+            let f = |d: f64| {
+                let (s, co) = crate::math::sin_cos_f64(d);
+                co * co * aa + s * s * bb + 2.0 * s * co * ab + 2.0 * co * ac + 2.0 * s * bc
+            };
+            let (mut best_d, mut best) = (0.0, f64::INFINITY);
+            for i in 0..72 {
+                let d = -PI + PI * f64::from(i) / 36.0;
+                let v = f(d);
+                if v < best {
+                    (best_d, best) = (d, v);
+                }
+            }
+            let (mut lo, mut hi) = (best_d - PI / 36.0, best_d + PI / 36.0);
+            for _ in 0..30 {
+                let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if f(m1) < f(m2) {
+                    hi = m2;
+                } else {
+                    lo = m1;
+                }
+            }
+            let mut d = 0.5 * (lo + hi);
+            if let Some(&(_, prev, _)) = centres.last() {
+                d = prev + wrap(d - prev);
+            }
+            #[allow(clippy::cast_precision_loss)]
+            centres.push(((w * window + end) as f64 * 0.5, d, sqrt_f64(aa + bb)));
+        }
+        interpolate(&smooth_windows(&centres), n)
+    }
+
+    /// The fit as a hinge's report: the flexion (`R_k j2`'s turn about
+    /// `j1` from the N-pose) signs `j1`; `in_child` is `j1` at the N-pose
+    /// in the child's frame.
+    fn axes_report(
+        &self,
+        rel: &[glam::DQuat],
+        track_n: f64,
+        j1: DVec3,
+        j2: DVec3,
+        e: f64,
+    ) -> HingeAxes {
+        let rel_n = self.p_n.inverse() * glam::DQuat::from_axis_angle(self.up, track_n) * self.c_n;
+        let from = rel_n * j2;
+        let from = from - j1 * from.dot(j1);
+        let thetas: Vec<f64> = rel
+            .iter()
+            .map(|r| {
+                let to = *r * j2;
+                let to = to - j1 * to.dot(j1);
+                atan2_f64(j1.dot(from.cross(to)), from.dot(to))
+            })
+            .collect();
+        let (mut pos, mut neg) = (0.0, 0.0);
+        for t in &thetas {
+            if *t > 0.0 {
+                pos += t * t;
+            } else {
+                neg += t * t;
+            }
+        }
+        let sign = if neg > pos { -1.0 } else { 1.0 };
+        let margin = if pos + neg > 0.0 {
+            (pos - neg).abs() / (pos + neg)
+        } else {
+            0.0
+        };
+        let (mut back, mut beyond, mut max) = (0.0, 0usize, 0.0f64);
+        for t in &thetas {
+            let t = sign * t;
+            max = max.max(t);
+            if t < 0.0 {
+                back += t * t;
+            }
+            if t < -10f64.to_radians() {
+                beyond += 1;
+            }
+        }
+        let j1 = sign * j1;
+        #[allow(clippy::cast_precision_loss)]
+        let count = thetas.len().max(1) as f64;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+        HingeAxes {
+            in_parent: j1.as_vec3().normalize(),
+            in_child: (rel_n.inverse() * j1).as_vec3().normalize(),
+            residual_deg: libm_asin(sqrt_f64(e)).to_degrees() as f32,
+            samples: thetas.len(),
+            relative_sign_margin: 1.0,
+            flexion_sign_margin: margin as f32,
+            flexion_max_deg: max.to_degrees() as f32,
+            backwards_fraction: (beyond as f64 / count) as f32,
+            backwards_rms_deg: sqrt_f64(back / count).to_degrees() as f32,
+        }
+    }
+}
+
+/// (J.6): a two-axis joint (an elbow: flexion about `j1`, fixed in the
+/// parent's sensor frame, then pronation about `j2`, the child's long
+/// axis, fixed in its frame) from two sensors each in a world of its own
+/// heading. The angle between the two axes is the joint's own, so
+/// `j1 . R_k(delta_k) j2 = c` for every sample (Laidig et al. 2017's
+/// constraint); `delta` an unknown per window as in (J.3). For fixed
+/// headings the axes alternate as the least eigenvectors of `R_k j2`'s
+/// and `R_k^T j1`'s spreads (`j2` first the child's up in the N-pose: its
+/// long axis, hanging); for fixed axes each window's heading minimises
+/// `sum (A cos d + B sin d + C - c)^2`. Constant headings every 5 deg are
+/// tried, the best local minima refined with per-window headings, and
+/// every one returned as a hinge's report (flexion positive; `in_child`
+/// the flexion axis at the N-pose in the child's frame) for the caller's
+/// choice (J.5). Without pronation `j2` is not determined: a hinge then.
+pub(crate) fn fit_two_axis(
+    parent: &[Quat],
+    child: &[Quat],
+    up_glob: Vec3,
+    window: usize,
+    (parent_n, child_n): (Quat, Quat),
+) -> Option<Vec<HingeAxes>> {
+    use core::f64::consts::PI;
+    let len = parent.len().min(child.len());
+    if len < 10 {
+        return None;
+    }
+    let stride = len.div_ceil(MAX_SAMPLES).max(1);
+    let up = up_glob.as_dvec3().normalize();
+    let c_n = child_n.as_dquat().normalize();
+    let t = TwoAxis {
+        p: parent[..len]
+            .iter()
+            .step_by(stride)
+            .map(|q| q.as_dquat().normalize())
+            .collect(),
+        c: child[..len]
+            .iter()
+            .step_by(stride)
+            .map(|q| q.as_dquat().normalize())
+            .collect(),
+        up,
+        window: (window / stride).max(10),
+        long_axis: c_n.inverse() * up,
+        p_n: parent_n.as_dquat().normalize(),
+        c_n,
+    };
+    let n = t.p.len();
+    // constant headings every 5 deg, and their local minima
+    let grid: Vec<(f64, f64)> = (0..72)
+        .map(|i| {
+            let d = -PI + PI * f64::from(i) / 36.0;
+            (d, t.axes(&t.relative(&alloc::vec![d; n]), t.long_axis).3)
+        })
+        .collect();
+    let mut minima: Vec<(f64, f64)> = (0..72)
+        .filter(|&i| grid[i].1 <= grid[(i + 71) % 72].1 && grid[i].1 <= grid[(i + 1) % 72].1)
+        .map(|i| grid[i])
+        .collect();
+    minima.sort_by(|a, b| a.1.total_cmp(&b.1));
+    minima.truncate(6);
+    let mut out = Vec::with_capacity(minima.len());
+    for (d, _) in minima {
+        let mut track = alloc::vec![d; n];
+        let mut rel = t.relative(&track);
+        let (mut j1, mut j2, mut k, mut e) = t.axes(&rel, t.long_axis);
+        for _ in 0..MAX_ITERATIONS {
+            let next = t.track(j1, j2, k);
+            let next_rel = t.relative(&next);
+            let (a, b, kk, ne) = t.axes(&next_rel, j2);
+            if !(ne < e) {
+                break;
+            }
+            let gain = e - ne;
+            (track, rel, j1, j2, k, e) = (next, next_rel, a, b, kk, ne);
+            if gain < 1e-12 {
+                break;
+            }
+        }
+        out.push(t.axes_report(&rel, track[0], j1, j2, e));
     }
     (!out.is_empty()).then_some(out)
 }

@@ -537,21 +537,32 @@ proptest::proptest! {
 }
 
 /// Forearms that pronate and supinate 40 deg while the elbows flex (a
-/// forearm sensor turns with pronation: not on a hinge), every sensor in
-/// its own heading: no elbow is accepted with an axis more than 10 deg
-/// off; one that does not fit is left out and named in the report
-/// (`Warning::HingeLeftOut`), its sensors take the body's heading, and
-/// with the heading through the joints the elbows' flexion still
-/// correlates r >= 0.98 with the truth.
+/// forearm sensor turns with pronation: not on a hinge), the sensors
+/// sharing a heading or each in its own: an elbow is fitted with two axes
+/// (J.6), or, where that does not hold, left out and named in the report
+/// (`Warning::HingeLeftOut`), its sensors taking the body's heading; none
+/// is accepted with an axis more than 10 deg off, some are fitted, and
+/// with the heading through the joints the elbows' flexion correlates
+/// r >= 0.98 with the truth.
 #[test]
 fn pronating_forearms_are_left_out_named_or_fitted_right_never_wrong() {
-    let mut left_out = 0;
-    for seed in 0..4 {
+    let (mut left_out, mut fitted) = (0, [0usize; 2]);
+    for (seed, own) in (0..2).flat_map(|s| [(s, false), (s, true)]) {
         let mut config = walk(seed).config;
         config.forearm_pronation_deg = 40.0;
         let s = Session::generate(&config);
-        let d = drifted(&s, &own_headings(seed));
+        let d = if own {
+            drifted(&s, &own_headings(seed))
+        } else {
+            s.clone()
+        };
         let c = functional(&d, true).expect("the knees calibrate");
+        fitted[usize::from(own)] += c
+            .report()
+            .hinges
+            .iter()
+            .filter(|h| h.hinge == Hinge::Elbow)
+            .count();
         for h in c.report().hinges.iter().filter(|h| h.hinge == Hinge::Elbow) {
             let p = SEGMENT_NAMES
                 .iter()
@@ -587,5 +598,9 @@ fn pronating_forearms_are_left_out_named_or_fitted_right_never_wrong() {
             assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
         }
     }
-    eprintln!("pronating forearms: {left_out} of 8 elbows left out");
+    eprintln!(
+        "pronating forearms: of 8 elbows {left_out} left out; fitted {} sharing a heading, {} in own headings",
+        fitted[0], fitted[1]
+    );
+    assert!(fitted[0] >= 2, "{fitted:?}");
 }

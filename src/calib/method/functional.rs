@@ -8,9 +8,10 @@
 //!
 //! ```text
 //! (j_p, j_c) = hinge axes, flexion positive:                          (F.1)
-//!              (J.1)-(J.3) from each sensor's own angular velocity and up
-//!              (no shared heading needed), or (J.4) from the relative
-//!              orientation where the hinge sensors share one heading
+//!              (J.3), (J.5) with the two worlds' relative heading an
+//!              unknown (no shared heading needed), (J.2) where the hinge
+//!              sensors share one; an elbow whose forearm pronates, the
+//!              flexion axis of (J.6) (in the forearm: at the N-pose)
 //! z_i   = horizontal(glob_from_i_N (-j_i))  knees,  (+j_i)  elbows      (F.2)
 //! psi   = mean over the knees' sensors of heading(z_i), each in its own
 //!         world; right = (cos psi, sin psi) in the horizontal;
@@ -34,9 +35,13 @@
 //! headings of the body's right (F.2) agree within
 //! [`CalibrationOptions::max_shared_heading_deg`](crate::CalibrationOptions::max_shared_heading_deg)
 //! where they do, and differ by anything up to 180 deg where each has its
-//! own. With a shared heading, (J.4) fits the axes (more accurate: the
-//! relative orientation is known); without, (J.1)-(J.3), whose signs the
-//! motion must show (refused otherwise, naming the joint).
+//! own. With a shared heading, (J.2) fits the axes (more accurate: the
+//! relative orientation is known); without, (J.3) and (J.5), whose choice
+//! the motion must make clear (refused otherwise, naming the joint). A
+//! knee that fails a check refuses the calibration; an elbow is left out,
+//! named ([`Warning::HingeLeftOut`](crate::Warning::HingeLeftOut)), and
+//! its sensors take the body's heading. The formulas (J.1)-(J.6) are in
+//! `math/hinge_fit.rs`.
 
 use alloc::string::ToString;
 use alloc::vec::Vec;
@@ -50,7 +55,7 @@ use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::math::atan2;
-use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading};
+use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading, fit_two_axis};
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "functional";
@@ -65,7 +70,16 @@ pub(crate) const USES_ARMS: bool = false;
 /// wrong way (hyperextension, noise at the straight knee).
 const MAX_BACKWARDS: f32 = 0.2;
 
-/// The samples over which (J.6) holds the two worlds' relative heading
+/// The largest residual of an elbow's hinge fit that keeps it a hinge,
+/// degrees: beyond, the forearm turned with pronation, and the elbow is
+/// fitted with two axes (J.6).
+const ELBOW_HINGE_MAX_DEG: f32 = 3.0;
+
+/// The largest flexion an elbow reaches, degrees: a two-axis fit beyond
+/// it is a wrong one.
+const MAX_ELBOW_FLEXION_DEG: f32 = 150.0;
+
+/// The samples over which (J.3) holds the two worlds' relative heading
 /// constant (4 s at 100 Hz: a drift of 0.4 deg/s moves 1.6 deg in one).
 const HEADING_WINDOW: usize = 400;
 
@@ -96,7 +110,7 @@ fn wrap(a: f32) -> f32 {
     a
 }
 
-/// (J.5): the choice among (J.3)'s optima: the least `residual^2 +
+/// (J.5): the choice among (J.3)'s or (J.6)'s optima: the least `residual^2 +
 /// backwards_rms^2` (the hinge's fit and its range of motion: a knee or an
 /// elbow does not bend the wrong way from the straight N-pose), with the
 /// margin by which it beat the best whose axis differs by 45 deg or more
@@ -191,6 +205,12 @@ impl Calibrator {
         // (F.1): both fits of every hinge
         let mut fitted = Vec::with_capacity(self.hinges.len());
         let mut first_left_out: Option<CalibError> = None;
+        // a sensor's axis's angle from the vertical at the N-pose, degrees
+        let from_vertical = |i: usize, axis: Vec3| -> f32 {
+            let a = (n_means[i] * axis).normalize_or_zero();
+            let up = up_glob.normalize();
+            atan2(a.cross(up).length(), a.dot(up).abs()).to_degrees()
+        };
         for &(p, c, kind) in &self.hinges {
             let (qp, qc) = (column(p), column(c));
             let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
@@ -205,8 +225,8 @@ impl Calibrator {
             };
             let relative: Vec<Quat> = qp.iter().zip(&qc).map(|(a, b)| a.inverse() * *b).collect();
             let shared = motion.fit_shared(&relative);
-            // (J.6): the two worlds' relative heading an unknown of its own,
-            // then (J.4) on the relative orientations it gives
+            // (J.3): the two worlds' relative heading an unknown of its own,
+            // then (J.2) on the relative orientations it gives
             let axes_of = |track: &Vec<f64>| {
                 let relative: Vec<Quat> = qp
                     .iter()
@@ -220,8 +240,33 @@ impl Calibrator {
                     .collect();
                 motion.fit_shared(&relative)
             };
-            let own = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
+            let hinge = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
                 .and_then(|fits| choose_own(fits.iter().filter_map(axes_of).collect()));
+            // an elbow that does not fit as a hinge: two axes, flexion in
+            // the upper arm and pronation along the forearm (J.6)
+            let two_axis = kind == Hinge::Elbow
+                && !hinge.is_some_and(|h| h.residual_deg <= ELBOW_HINGE_MAX_DEG);
+            let own = if two_axis {
+                fit_two_axis(&qp, &qc, up_glob, HEADING_WINDOW, (n_means[p], n_means[c]))
+                    .and_then(|fits| {
+                        choose_own(
+                            fits.into_iter()
+                                .filter(|a| {
+                                    a.flexion_max_deg <= MAX_ELBOW_FLEXION_DEG
+                                        && from_vertical(p, a.in_parent)
+                                            >= o.min_hinge_axis_from_vertical_deg
+                                        && from_vertical(c, a.in_child)
+                                            >= o.min_hinge_axis_from_vertical_deg
+                                })
+                                .collect(),
+                        )
+                    })
+                    .or(hinge)
+            } else {
+                hinge
+            };
+            // the shared-heading hinge fit means nothing for two axes
+            let shared = if two_axis { None } else { shared };
             let usable = own.ok_or_else(|| not_moved(0.0)).and_then(|hf| {
                 if !(hf.flexion_max_deg >= o.min_hinge_flexion_deg) {
                     return Err(not_moved(hf.flexion_max_deg));
@@ -230,12 +275,7 @@ impl Calibrator {
                 check_hinge(&parent, &child, &hf, hf.residual_deg, true, o)?;
                 // horizontal in the N-pose, in both sensors
                 for (i, axis) in [(p, hf.in_parent), (c, hf.in_child)] {
-                    let a = (n_means[i] * axis).normalize_or_zero();
-                    let from_vertical = atan2(
-                        a.cross(up_glob.normalize()).length(),
-                        a.dot(up_glob.normalize()).abs(),
-                    )
-                    .to_degrees();
+                    let from_vertical = from_vertical(i, axis);
                     if !(from_vertical >= o.min_hinge_axis_from_vertical_deg) {
                         return Err(CalibError::HingeAxisNearlyVertical {
                             name: self.sensors[i].name.clone(),
@@ -335,7 +375,7 @@ impl Calibrator {
         for f in &fitted {
             let (parent, child) = names(f.parent, f.child);
             let axes = match (&f.shared, shared) {
-                // (J.4), signed as (J.3) signs the heading-free fit
+                // (J.2), signed as (J.4) signs the heading-free fit
                 (Some(s), true) => {
                     if s.in_parent.dot(f.heading_free.in_parent) < 0.0 {
                         HingeAxes {
