@@ -604,3 +604,76 @@ fn pronating_forearms_are_left_out_named_or_fitted_right_never_wrong() {
     );
     assert!(fitted[0] >= 2, "{fitted:?}");
 }
+
+/// x-io's lower-body log (seven x-IMU3s, 9-axis, 18.6 s: the calibration
+/// pose, then deep knee bends) with every sensor's world turned by a
+/// heading of its own and drifting: the functional calibration says the
+/// sensors do not share a heading, and with the heading through the joints
+/// its knee and hip flexion are within 2 deg RMS of the untouched log's
+/// (calibrated the same way, from 5 s).
+#[test]
+fn the_ximu3_log_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_2_deg() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    use mimu_calib::formats::recording::{CalibrateSpec, Recording};
+    use mimu_calib::joints::LowerBodyAngles;
+    use mimu_calib::skeleton::rig_for;
+
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/ximu3/lower_body_acc.csv");
+    let recording = open(&path, &OpenOptions::default()).expect("the log reads");
+    assert!(
+        !recording.acc.is_empty(),
+        "the log carries the accelerometers"
+    );
+    let t0 = recording.frames[0].0;
+    let mut spec = CalibrateSpec::new(Method::Functional);
+    spec.source = Some("log".into());
+    let angles = |c: &Calibration, r: &Recording| {
+        let (rig, _) = rig_for(c).expect("the worn segments");
+        let matched = r.matched_to(c).expect("the same sensors");
+        AngleTable::of_frames::<LowerBodyAngles>(c, &rig, &matched.frames).expect("valid frames")
+    };
+    let untouched = recording.calibrate(&spec).expect("calibrates").calibration;
+    let reference = angles(&untouched, &recording);
+    let n = recording.sensors.len();
+    let offsets: Vec<f32> = (0..n).map(|i| -170.0 + 53.0 * i as f32).collect();
+    let rates: Vec<f32> = (0..n).map(|i| 0.4 - 0.13 * i as f32).collect();
+    let mut turned = recording.clone();
+    for (t, frame) in &mut turned.frames {
+        for (i, q) in frame.iter_mut().enumerate() {
+            #[allow(clippy::cast_possible_truncation)]
+            let delta = offsets[i] + rates[i] * (*t - t0) as f32;
+            *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
+        }
+    }
+    let own = turned.calibrate(&spec).expect("calibrates").calibration;
+    assert_eq!(
+        own.sensor_headings(),
+        SensorHeadings::Own,
+        "{}",
+        own.report()
+    );
+    let (rig, _) = rig_for(&own).expect("the worn segments");
+    let options = HeadingOptions {
+        calibrated_at: CalibratedAt::for_source(&own, Some("log")),
+        ..HeadingOptions::default()
+    };
+    let (corrected, _) = turned
+        .matched_to(&own)
+        .expect("the same sensors")
+        .heading_corrected(&own, &rig, &options)
+        .expect("corrects");
+    let got = angles(&own, &corrected);
+    let mut shown = Vec::new();
+    for c in [
+        "r_knee_flexion_deg",
+        "l_knee_flexion_deg",
+        "r_hip_flexion_deg",
+        "l_hip_flexion_deg",
+    ] {
+        let e = rms(&column(&got, c, t0 + 5.0), &column(&reference, c, t0 + 5.0));
+        shown.push(format!("{c} {e:.2}"));
+        assert!(e <= 2.0, "{c} {e:.2} deg RMS from the untouched log");
+    }
+    eprintln!("x-io log turned: {}", shown.join(", "));
+}
