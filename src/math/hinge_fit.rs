@@ -64,7 +64,7 @@ use alloc::vec::Vec;
 use glam::{DMat3, DVec3, Quat, Vec3};
 
 use crate::math::eigen::principal_eigenvector;
-use crate::math::{atan2_f64, sqrt_f64};
+use crate::math::{atan2_f64, sqrt_f64, wrap_f64 as wrap};
 
 /// What a hinge fit found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -353,19 +353,6 @@ fn interpolate(points: &[(f64, f64)], len: usize) -> Vec<f64> {
 fn libm_asin(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     atan2_f64(x, sqrt_f64(1.0 - x * x))
-}
-
-/// An angle wrapped into `-pi..pi`.
-fn wrap(a: f64) -> f64 {
-    use core::f64::consts::{PI, TAU};
-    let mut a = a;
-    while a > PI {
-        a -= TAU;
-    }
-    while a < -PI {
-        a += TAU;
-    }
-    a
 }
 
 /// (J.2) with the child's world turned by `track[k]` about `up`: the top

@@ -9,6 +9,12 @@
 /// where a source gives accelerations without it or in g.
 pub(crate) const STANDARD_GRAVITY_M_S2: f32 = 9.806_65;
 
+/// An angle `x` (radians) wrapped to `[-pi, pi)`.
+pub(crate) fn wrap_f64(x: f64) -> f64 {
+    use core::f64::consts::{PI, TAU};
+    x - TAU * floor_f64((x + PI) / TAU)
+}
+
 pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;

@@ -392,20 +392,83 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
     eprintln!("robust accepted {robust_accepted} of 4");
 }
 
+/// A real recording with every sensor's world turned about z by
+/// `turn(sensor, t_s)` degrees (called in time order, sensor by sensor):
+/// the functional calibration of the turned copy says its sensors do not
+/// share a heading, and with the heading through the joints its knee and
+/// hip flexion are compared with the untouched recording's, calibrated the
+/// same way (from 5 s: the corrector settled). Each column's RMS
+/// difference, degrees.
+#[cfg(feature = "xml")]
+fn turned_flexion_rms(
+    recording: &mimu_calib::formats::recording::Recording,
+    mut turn: impl FnMut(usize, f64) -> f32,
+) -> Vec<(&'static str, f64)> {
+    use mimu_calib::formats::recording::{CalibrateSpec, Recording};
+    use mimu_calib::joints::LowerBodyAngles;
+    use mimu_calib::skeleton::rig_for;
+
+    let t0 = recording.frames[0].0;
+    let mut spec = CalibrateSpec::new(Method::Functional);
+    spec.source = Some("recording".into());
+    let angles = |c: &Calibration, r: &Recording| {
+        let (rig, _) = rig_for(c).expect("the worn segments");
+        let matched = r.matched_to(c).expect("the same sensors");
+        AngleTable::of_frames::<LowerBodyAngles>(c, &rig, &matched.frames).expect("valid frames")
+    };
+    let untouched = recording.calibrate(&spec).expect("calibrates").calibration;
+    let reference = angles(&untouched, recording);
+    let mut turned = recording.clone();
+    for (t, frame) in &mut turned.frames {
+        for (i, q) in frame.iter_mut().enumerate() {
+            *q = (Quat::from_rotation_z(turn(i, *t - t0).to_radians()) * *q).normalize();
+        }
+    }
+    let own = turned.calibrate(&spec).expect("calibrates").calibration;
+    assert_eq!(
+        own.sensor_headings(),
+        SensorHeadings::Own,
+        "{}",
+        own.report()
+    );
+    let (rig, _) = rig_for(&own).expect("the worn segments");
+    let options = HeadingOptions {
+        calibrated_at: CalibratedAt::for_source(&own, Some("recording")),
+        ..HeadingOptions::default()
+    };
+    let (corrected, _) = turned
+        .matched_to(&own)
+        .expect("the same sensors")
+        .heading_corrected(&own, &rig, &options)
+        .expect("corrects");
+    let got = angles(&own, &corrected);
+    [
+        "r_knee_flexion_deg",
+        "l_knee_flexion_deg",
+        "r_hip_flexion_deg",
+        "l_hip_flexion_deg",
+    ]
+    .into_iter()
+    .map(|c| {
+        (
+            c,
+            rms(&column(&got, c, t0 + 5.0), &column(&reference, c, t0 + 5.0)),
+        )
+    })
+    .collect()
+}
+
 /// A real walk nobody here made (OpenSense's Xsens MTw trial: eight 9-axis
 /// sensors sharing one heading, 25 s) with every sensor's world turned by
 /// a heading of its own (to 180 deg) from the start and drifting at up to
 /// 0.4 deg/s with a random walk: the functional calibration measures that
 /// the sensors do not share a heading, and with the heading through the
 /// joints its knee and hip flexion are within 2 deg RMS of the untouched
-/// trial's, calibrated the same way (from 5 s: the corrector settled).
+/// trial's ([`turned_flexion_rms`]).
 #[cfg(feature = "xml")]
 #[test]
 fn the_opensense_walk_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_2_deg() {
     use mimu_calib::formats::open::{OpenOptions, open};
-    use mimu_calib::formats::recording::{CalibrateSpec, Recording};
-    use mimu_calib::joints::LowerBodyAngles;
-    use mimu_calib::skeleton::rig_for;
 
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/opensense_walk");
     let recording = open(
@@ -413,16 +476,6 @@ fn the_opensense_walk_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_
         &OpenOptions::with_mappings(dir.join("myIMUMappings.xml")),
     )
     .expect("the trial reads");
-    let t0 = recording.frames[0].0;
-    let mut spec = CalibrateSpec::new(Method::Functional);
-    spec.source = Some("walk".into());
-    let angles = |c: &Calibration, r: &Recording| {
-        let (rig, _) = rig_for(c).expect("the worn segments");
-        let matched = r.matched_to(c).expect("the same sensors");
-        AngleTable::of_frames::<LowerBodyAngles>(c, &rig, &matched.frames).expect("valid frames")
-    };
-    let untouched = recording.calibrate(&spec).expect("calibrates").calibration;
-    let reference = angles(&untouched, &recording);
     for seed in 0..3u64 {
         // every sensor's world: an offset, a rate and a random walk
         let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
@@ -438,48 +491,19 @@ fn the_opensense_walk_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_
         let offsets: Vec<f32> = (0..n).map(|_| 180.0 * uniform()).collect();
         let rates: Vec<f32> = (0..n).map(|_| 0.4 * uniform()).collect();
         let mut walk = vec![0.0f32; n];
-        let mut turned = recording.clone();
-        for (t, frame) in &mut turned.frames {
-            for (i, q) in frame.iter_mut().enumerate() {
-                walk[i] += 0.05 * 0.1 * 3.0f32.sqrt() * uniform();
-                #[allow(clippy::cast_possible_truncation)]
-                let delta = offsets[i] + rates[i] * (*t - t0) as f32 + walk[i];
-                *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
-            }
-        }
-        let own = turned.calibrate(&spec).expect("calibrates").calibration;
-        assert_eq!(
-            own.sensor_headings(),
-            SensorHeadings::Own,
-            "{}",
-            own.report()
-        );
-        let (rig, _) = rig_for(&own).expect("the worn segments");
-        let options = HeadingOptions {
-            calibrated_at: CalibratedAt::for_source(&own, Some("walk")),
-            ..HeadingOptions::default()
-        };
-        let (corrected, _) = turned
-            .matched_to(&own)
-            .expect("the same sensors")
-            .heading_corrected(&own, &rig, &options)
-            .expect("corrects");
-        let got = angles(&own, &corrected);
-        let mut shown = Vec::new();
-        for c in [
-            "r_knee_flexion_deg",
-            "l_knee_flexion_deg",
-            "r_hip_flexion_deg",
-            "l_hip_flexion_deg",
-        ] {
-            let e = rms(&column(&got, c, t0 + 5.0), &column(&reference, c, t0 + 5.0));
-            shown.push(format!("{c} {e:.2}"));
+        let figures = turned_flexion_rms(&recording, |i, t| {
+            walk[i] += 0.05 * 0.1 * 3.0f32.sqrt() * uniform();
+            #[allow(clippy::cast_possible_truncation)]
+            let delta = offsets[i] + rates[i] * t as f32 + walk[i];
+            delta
+        });
+        for (c, e) in &figures {
             assert!(
-                e <= 2.0,
+                *e <= 2.0,
                 "seed {seed}: {c} {e:.2} deg RMS from the untouched trial"
             );
         }
-        eprintln!("OpenSense walk turned (seed {seed}): {}", shown.join(", "));
+        eprintln!("OpenSense walk turned (seed {seed}): {figures:.2?}");
     }
 }
 
@@ -610,13 +634,11 @@ fn pronating_forearms_are_left_out_named_or_fitted_right_never_wrong() {
 /// heading of its own and drifting: the functional calibration says the
 /// sensors do not share a heading, and with the heading through the joints
 /// its knee and hip flexion are within 2 deg RMS of the untouched log's
-/// (calibrated the same way, from 5 s).
+/// ([`turned_flexion_rms`]).
+#[cfg(feature = "xml")]
 #[test]
 fn the_ximu3_log_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_2_deg() {
     use mimu_calib::formats::open::{OpenOptions, open};
-    use mimu_calib::formats::recording::{CalibrateSpec, Recording};
-    use mimu_calib::joints::LowerBodyAngles;
-    use mimu_calib::skeleton::rig_for;
 
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/ximu3/lower_body_acc.csv");
@@ -625,55 +647,12 @@ fn the_ximu3_log_turned_sensor_by_sensor_keeps_knee_and_hip_flexion_within_2_deg
         !recording.acc.is_empty(),
         "the log carries the accelerometers"
     );
-    let t0 = recording.frames[0].0;
-    let mut spec = CalibrateSpec::new(Method::Functional);
-    spec.source = Some("log".into());
-    let angles = |c: &Calibration, r: &Recording| {
-        let (rig, _) = rig_for(c).expect("the worn segments");
-        let matched = r.matched_to(c).expect("the same sensors");
-        AngleTable::of_frames::<LowerBodyAngles>(c, &rig, &matched.frames).expect("valid frames")
-    };
-    let untouched = recording.calibrate(&spec).expect("calibrates").calibration;
-    let reference = angles(&untouched, &recording);
-    let n = recording.sensors.len();
-    let offsets: Vec<f32> = (0..n).map(|i| -170.0 + 53.0 * i as f32).collect();
-    let rates: Vec<f32> = (0..n).map(|i| 0.4 - 0.13 * i as f32).collect();
-    let mut turned = recording.clone();
-    for (t, frame) in &mut turned.frames {
-        for (i, q) in frame.iter_mut().enumerate() {
-            #[allow(clippy::cast_possible_truncation)]
-            let delta = offsets[i] + rates[i] * (*t - t0) as f32;
-            *q = (Quat::from_rotation_z(delta.to_radians()) * *q).normalize();
-        }
+    #[allow(clippy::cast_precision_loss, clippy::cast_possible_truncation)]
+    let figures = turned_flexion_rms(&recording, |i, t| {
+        -170.0 + 53.0 * i as f32 + (0.4 - 0.13 * i as f32) * t as f32
+    });
+    for (c, e) in &figures {
+        assert!(*e <= 2.0, "{c} {e:.2} deg RMS from the untouched log");
     }
-    let own = turned.calibrate(&spec).expect("calibrates").calibration;
-    assert_eq!(
-        own.sensor_headings(),
-        SensorHeadings::Own,
-        "{}",
-        own.report()
-    );
-    let (rig, _) = rig_for(&own).expect("the worn segments");
-    let options = HeadingOptions {
-        calibrated_at: CalibratedAt::for_source(&own, Some("log")),
-        ..HeadingOptions::default()
-    };
-    let (corrected, _) = turned
-        .matched_to(&own)
-        .expect("the same sensors")
-        .heading_corrected(&own, &rig, &options)
-        .expect("corrects");
-    let got = angles(&own, &corrected);
-    let mut shown = Vec::new();
-    for c in [
-        "r_knee_flexion_deg",
-        "l_knee_flexion_deg",
-        "r_hip_flexion_deg",
-        "l_hip_flexion_deg",
-    ] {
-        let e = rms(&column(&got, c, t0 + 5.0), &column(&reference, c, t0 + 5.0));
-        shown.push(format!("{c} {e:.2}"));
-        assert!(e <= 2.0, "{c} {e:.2} deg RMS from the untouched log");
-    }
-    eprintln!("x-io log turned: {}", shown.join(", "));
+    eprintln!("x-io log turned: {figures:.2?}");
 }

@@ -3,10 +3,8 @@
 //! forward only live, and with the Rauch-Tung-Striebel smoother offline.
 
 use alloc::vec::Vec;
-use core::f64::consts::{PI, TAU};
 
 use super::joint::WindowEstimate;
-use crate::math::floor_f64;
 
 /// The process noise: how fast heading and rate may wander.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,10 +17,7 @@ pub(super) struct Noise {
     pub(super) rate_prior: f64,
 }
 
-/// `x` wrapped to `[-pi, pi)`.
-pub(super) fn wrap(x: f64) -> f64 {
-    x - TAU * floor_f64((x + PI) / TAU)
-}
+pub(super) use crate::math::wrap_f64 as wrap;
 
 /// The state at one time: heading `d` (unwrapped), rate `v`, covariance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -230,6 +225,7 @@ impl Smoothing {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::f64::consts::TAU;
 
     #[test]
     fn wrap_keeps_angles_in_one_turn() {

@@ -54,8 +54,8 @@ use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeading
 use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
-use crate::math::atan2;
 use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading, fit_two_axis};
+use crate::math::{atan2, wrap_f64};
 
 /// The method's name, as `mimu calibrate --method` takes it.
 pub(crate) const NAME: &str = "functional";
@@ -95,19 +95,6 @@ struct Fitted {
 /// A horizontal unit vector's heading, radians, in the basis `(e1, e2)`.
 fn heading_of(v: Vec3, e1: Vec3, e2: Vec3) -> f32 {
     atan2(v.dot(e2), v.dot(e1))
-}
-
-/// An angle wrapped into `-pi..pi`.
-fn wrap(a: f32) -> f32 {
-    use core::f32::consts::{PI, TAU};
-    let mut a = a;
-    while a > PI {
-        a -= TAU;
-    }
-    while a < -PI {
-        a += TAU;
-    }
-    a
 }
 
 /// (J.5): the choice among (J.3)'s or (J.6)'s optima: the least `residual^2 +
@@ -448,7 +435,11 @@ impl Calibrator {
         // difference of what they say of the body's right
         let offsets: Vec<f32> = sources
             .iter()
-            .map(|&i| right[i].map_or(0.0, |z| wrap(heading_of(z, e1, e2) - first)))
+            .map(|&i| {
+                right[i].map_or(0.0, |z| {
+                    wrap_f64(f64::from(heading_of(z, e1, e2) - first)) as f32
+                })
+            })
             .collect();
         #[allow(clippy::cast_precision_loss)]
         let weight = 1.0 / sources.len().max(1) as f32;
