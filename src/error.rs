@@ -107,6 +107,18 @@ impl From<HeadingError> for Error {
     }
 }
 
+impl From<crate::pipeline::PipelineError> for Error {
+    /// Into the variant of the part that refused.
+    fn from(e: crate::pipeline::PipelineError) -> Self {
+        use crate::pipeline::PipelineError;
+        match e {
+            PipelineError::Apply(e) => Self::Apply(e),
+            PipelineError::Skeleton(e) => Self::Skeleton(e),
+            PipelineError::Heading(e) => Self::Heading(e),
+        }
+    }
+}
+
 impl From<WorldError> for Error {
     fn from(e: WorldError) -> Self {
         Self::World(e)

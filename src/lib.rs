@@ -66,6 +66,7 @@
 //! | `calib/` | the paper's [`formulas`], [`paper_calibration`], the [`Calibrator`], one file per [`Method`] (`calib/method/`), the [`CalibrationReport`], saved calibrations |
 //! | `apply/` | the hot loop ([`Calibration::apply`], [`Calibration::apply_batch`]) and its [`simd`] kernels |
 //! | `body/` | [`skeleton`]s, joint angles ([`joints`]), worlds ([`world`]) |
+//! | `pipeline/` | one frame in, the body out ([`pipeline::Pipeline`]): heading, [`Calibration::apply`], [`Rig::solve`](skeleton::Rig::solve), the angles; what every program runs |
 //! | `formats/` | files in and out ([`formats`]) |
 //! | `live/` | boards on the network, clocks, the receiver, the guided session ([`live`]) |
 //! | `src/bin/mimu` | the `mimu` program (feature `cli`), a shell over the library |
@@ -76,7 +77,9 @@
 //! [`SkeletonError`](skeleton::SkeletonError) and
 //! [`WorldError`](world::WorldError) (`body/`),
 //! [`FileError`](formats::FileError) (`formats/`, the `io::Error` kept) and
-//! [`LiveError`](live::LiveError) (`live/`). [`Error`] is their umbrella:
+//! [`LiveError`](live::LiveError) (`live/`); the pipeline's
+//! [`PipelineError`](pipeline::PipelineError) says which of its parts
+//! refused. [`Error`] is their umbrella:
 //! `?` turns any of them into it, with the same text and source; the
 //! functions that cross folders (angles over a recording, the guided
 //! session) return it.
@@ -238,6 +241,7 @@ mod error;
 pub mod formats;
 pub mod live;
 mod math;
+pub mod pipeline;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;

@@ -24,18 +24,14 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::Write;
 
-use crate::Side;
-use crate::body::error::SkeletonError;
+use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
 use crate::error::Error;
 use crate::formats::FileError;
-use crate::joints::{
-    AnkleAngles, CardanAngles, LowerBodyAngles, PronationZero, ShoulderAngles, ShoulderSequence,
-    TenLinkAngles, anatomical_pronation_deg, ankle_angles, elbow_angles, hip_angles, knee_angles,
-    lumbar_angles, shoulder_angles,
-};
-use crate::rotation::canonical;
-use crate::skeleton::{Rig, Skeleton, SkeletonPose};
+use crate::pipeline::Pipeline;
+/// Which angles a table's rows hold: the frame pipeline's, here where the
+/// tables use them.
+pub use crate::pipeline::{AngleOptions, AngleRow, AngleSet};
 
 /// A table of joint angles: named columns in degrees, a row per time.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -47,119 +43,9 @@ pub struct AngleTable {
     pub rows: Vec<(f64, Vec<f32>)>,
 }
 
-fn cardan(out: &mut Vec<String>, joint: &str) {
-    for what in ["flexion", "abduction", "internal_rotation"] {
-        out.push(alloc::format!("{joint}_{what}_deg"));
-    }
-}
-
-fn cardan_values(out: &mut Vec<f32>, a: &CardanAngles) {
-    out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
-}
-
-fn shoulder(out: &mut Vec<String>, joint: &str) {
-    for what in ["plane_of_elevation", "elevation", "internal_rotation"] {
-        out.push(alloc::format!("{joint}_{what}_deg"));
-    }
-}
-
-fn shoulder_values(out: &mut Vec<f32>, a: &ShoulderAngles) {
-    out.extend([
-        a.plane_of_elevation_deg,
-        a.elevation_deg,
-        a.internal_rotation_deg,
-    ]);
-}
-
-fn ankle(out: &mut Vec<String>, joint: &str) {
-    for what in ["dorsiflexion", "inversion", "internal_rotation"] {
-        out.push(alloc::format!("{joint}_{what}_deg"));
-    }
-}
-
-fn ankle_values(out: &mut Vec<f32>, a: &AnkleAngles) {
-    out.extend([a.dorsiflexion_deg, a.inversion_deg, a.internal_rotation_deg]);
-}
-
-/// A set of joint angles that is one row of an [`AngleTable`].
-pub trait AngleRow: Sized {
-    /// The columns, in order.
-    fn columns() -> Vec<String>;
-    /// The values, in the columns' order.
-    fn values(&self) -> Vec<f32>;
-    /// The angles of one solved skeleton pose.
-    ///
-    /// # Errors
-    ///
-    /// As the type's own `from_pose`.
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError>;
-}
-
-impl AngleRow for TenLinkAngles {
-    fn columns() -> Vec<String> {
-        let mut c = Vec::with_capacity(27);
-        cardan(&mut c, "lumbar");
-        for side in ["r", "l"] {
-            cardan(&mut c, &alloc::format!("{side}_hip"));
-            cardan(&mut c, &alloc::format!("{side}_knee"));
-            shoulder(&mut c, &alloc::format!("{side}_shoulder"));
-            cardan(&mut c, &alloc::format!("{side}_elbow"));
-        }
-        c
-    }
-
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError> {
-        Self::from_pose(skeleton, pose)
-    }
-
-    fn values(&self) -> Vec<f32> {
-        let mut v = Vec::with_capacity(27);
-        cardan_values(&mut v, &self.lumbar);
-        for (hip, knee, sh, elbow) in [
-            (&self.r_hip, &self.r_knee, &self.r_shoulder, &self.r_elbow),
-            (&self.l_hip, &self.l_knee, &self.l_shoulder, &self.l_elbow),
-        ] {
-            cardan_values(&mut v, hip);
-            cardan_values(&mut v, knee);
-            shoulder_values(&mut v, sh);
-            cardan_values(&mut v, elbow);
-        }
-        v
-    }
-}
-
-impl AngleRow for LowerBodyAngles {
-    fn columns() -> Vec<String> {
-        let mut c = Vec::with_capacity(18);
-        for side in ["r", "l"] {
-            cardan(&mut c, &alloc::format!("{side}_hip"));
-            cardan(&mut c, &alloc::format!("{side}_knee"));
-            ankle(&mut c, &alloc::format!("{side}_ankle"));
-        }
-        c
-    }
-
-    fn from_pose(skeleton: &Skeleton, pose: &SkeletonPose) -> Result<Self, SkeletonError> {
-        Self::from_pose(skeleton, pose)
-    }
-
-    fn values(&self) -> Vec<f32> {
-        let mut v = Vec::with_capacity(18);
-        for (hip, knee, ank) in [
-            (&self.r_hip, &self.r_knee, &self.r_ankle),
-            (&self.l_hip, &self.l_knee, &self.l_ankle),
-        ] {
-            cardan_values(&mut v, hip);
-            cardan_values(&mut v, knee);
-            ankle_values(&mut v, ank);
-        }
-        v
-    }
-}
-
 impl AngleTable {
     /// An empty table with the columns of `R` (for example
-    /// [`LowerBodyAngles`]).
+    /// [`LowerBodyAngles`](crate::joints::LowerBodyAngles)).
     ///
     /// # Example
     ///
@@ -211,13 +97,10 @@ impl AngleTable {
         frames: &[(f64, Vec<glam::Quat>)],
     ) -> Result<Self, Error> {
         let mut table = Self::of::<R>();
-        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-        for (k, (t, frame)) in frames.iter().enumerate() {
-            calibration
-                .apply(frame, &mut pose)
-                .map_err(|e| calibration.named(e).in_frame(k))?;
-            rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
-            table.push(*t, &R::from_pose(rig.skeleton(), &body)?)?;
+        let mut pipeline = Pipeline::new(calibration.clone(), rig.clone()).with_angle_set(None);
+        for (t, frame) in frames {
+            pipeline.push(*t, frame)?;
+            table.push(*t, &R::from_pose(pipeline.skeleton(), pipeline.body())?)?;
         }
         Ok(table)
     }
@@ -305,6 +188,43 @@ impl AngleTable {
     /// [`FileError::WrongLength`]).
     pub fn push<R: AngleRow>(&mut self, t_s: f64, angles: &R) -> Result<(), FileError> {
         self.push_row(t_s, angles.values())
+    }
+
+    /// Adds the angles of one frame (`glob_from_sensor` of every sensor,
+    /// at `t_s`) through `pipeline`, whose angle set must have the table's
+    /// columns: a table filled frame by frame, as a live program or a
+    /// reader that streams gives them.
+    ///
+    /// # Errors
+    ///
+    /// As [`Pipeline::push`]; as [`AngleTable::push_row`] (a pipeline
+    /// with other columns is [`FileError::WrongLength`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    /// use mimu_calib::{formats::angles::AngleTable, pipeline::Pipeline};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut pipeline = Pipeline::for_calibration(calibration)?;
+    /// let mut table = AngleTable { columns: pipeline.columns().to_vec(), rows: vec![] };
+    /// for k in 0..50 {
+    ///     table.push_frame(&mut pipeline, k as f64 / 100.0, session.frame(k))?;
+    /// }
+    /// assert_eq!(table.rows.len(), 50);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn push_frame(
+        &mut self,
+        pipeline: &mut Pipeline,
+        t_s: f64,
+        glob_from_sensor: &[glam::Quat],
+    ) -> Result<(), Error> {
+        pipeline.push(t_s, glob_from_sensor)?;
+        self.push_row(t_s, pipeline.angles_deg().to_vec())?;
+        Ok(())
     }
 
     /// Writes the table as CSV: `t_s` and the columns, a header line, then
@@ -488,271 +408,6 @@ impl AngleTable {
     }
 }
 
-/// The options of an [`AngleSet`]: the shoulders' sequence and where the
-/// forearms' pronation is zero.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct AngleOptions {
-    /// The shoulders' Euler sequence (default ISB's Y-X-Y).
-    pub shoulder: ShoulderSequence,
-    /// The elbows' pronation zero (default the N-pose's).
-    pub pronation_zero: PronationZero,
-}
-
-impl AngleOptions {
-    /// What the coordinates of OpenSim's Rajagopal 2015 model need
-    /// ([`Names::OpenSim`]): Z-X-Y shoulders (`arm_flex`, `arm_add`,
-    /// `arm_rot`) and pronation from the anatomical position (`pro_sup`).
-    pub const OPENSIM: Self = Self {
-        shoulder: ShoulderSequence::Zxy,
-        pronation_zero: PronationZero::Anatomical,
-    };
-}
-
-/// A joint of an [`AngleSet`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum JointKind {
-    Lumbar,
-    Hip,
-    Knee,
-    Ankle,
-    Shoulder,
-    Elbow,
-}
-
-impl JointKind {
-    /// The joint's name in the columns, and its parent and child segments
-    /// (`{s}` the side's prefix).
-    fn names(self) -> (&'static str, &'static str, &'static str) {
-        match self {
-            Self::Lumbar => ("lumbar", "pelvis", "thorax"),
-            Self::Hip => ("hip", "pelvis", "thigh"),
-            Self::Knee => ("knee", "thigh", "shank"),
-            Self::Ankle => ("ankle", "shank", "foot"),
-            Self::Shoulder => ("shoulder", "thorax", "upper_arm"),
-            Self::Elbow => ("elbow", "upper_arm", "forearm"),
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq)]
-struct SetJoint {
-    kind: JointKind,
-    side: Side,
-    parent: usize,
-    child: usize,
-}
-
-/// The joint angles of every joint a skeleton has, by [`AngleOptions`]:
-/// the lumbar joint, then per side (right, then left) hip, knee, ankle,
-/// shoulder and elbow, each where the skeleton has both its segments. The
-/// columns are those of [`TenLinkAngles`] and [`LowerBodyAngles`] (in the
-/// same order, where the joints are the same), with two differences:
-///
-/// - each shoulder adds a column `{side}_shoulder_near_lock`, 1 where its
-///   sequence is within [`GIMBAL_LOCK_DEG`](crate::joints::GIMBAL_LOCK_DEG)
-///   of its gimbal lock (its first and last angles then mixed), else 0;
-/// - a shoulder in another sequence than ISB's, and a pronation from the
-///   anatomical position, are named so: `r_shoulder_xzy_flexion_deg`,
-///   `r_shoulder_xzy_abduction_deg`, `r_shoulder_xzy_internal_rotation_deg`
-///   (`zxy` likewise), and `r_elbow_pronation_anatomical_deg`.
-///
-/// Each shoulder is the upper arm relative to the thorax (humerothoracic),
-/// whether or not the skeleton has a clavicle.
-///
-/// # Example
-///
-/// ```
-/// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
-/// use mimu_calib::joints::ShoulderSequence;
-/// use mimu_calib::skeleton::Skeleton;
-///
-/// let options = AngleOptions { shoulder: ShoulderSequence::Xzy, ..AngleOptions::default() };
-/// let set = AngleSet::new(&Skeleton::paper_ten_link(), options);
-/// assert_eq!(set.columns()[9..13], ["r_shoulder_xzy_flexion_deg", "r_shoulder_xzy_abduction_deg",
-///                                   "r_shoulder_xzy_internal_rotation_deg", "r_shoulder_near_lock"]);
-/// // a lower body has no lumbar joint, shoulders or elbows
-/// let lower = AngleSet::new(&Skeleton::lower_body_for_height(1.75)?, options);
-/// assert_eq!(lower.columns().len(), 18);
-/// # Ok::<(), mimu_calib::Error>(())
-/// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct AngleSet {
-    joints: Vec<SetJoint>,
-    columns: Vec<String>,
-    options: AngleOptions,
-    segments: usize,
-}
-
-impl AngleSet {
-    /// The angles of every joint of `skeleton` (see [`AngleSet`]).
-    ///
-    /// # Example
-    ///
-    /// See [`AngleSet`].
-    #[must_use]
-    pub fn new(skeleton: &Skeleton, options: AngleOptions) -> Self {
-        use JointKind::{Ankle, Elbow, Hip, Knee, Lumbar, Shoulder};
-        let mut joints = Vec::new();
-        let mut columns = Vec::new();
-        let mut add = |kind: JointKind, side: Side, prefix: &str| {
-            let (joint, parent, child) = kind.names();
-            let segment = |name: &str| {
-                if kind == Lumbar || name == "pelvis" || name == "thorax" {
-                    skeleton.segment_index(name)
-                } else {
-                    skeleton.segment_index(&alloc::format!("{prefix}_{name}"))
-                }
-            };
-            let (Some(parent), Some(child)) = (segment(parent), segment(child)) else {
-                return;
-            };
-            joints.push(SetJoint {
-                kind,
-                side,
-                parent,
-                child,
-            });
-            let joint = if kind == Lumbar {
-                String::from(joint)
-            } else {
-                alloc::format!("{prefix}_{joint}")
-            };
-            match (kind, options.shoulder, options.pronation_zero) {
-                (Ankle, _, _) => ankle(&mut columns, &joint),
-                (Shoulder, ShoulderSequence::Isb, _) => shoulder(&mut columns, &joint),
-                (Shoulder, sequence, _) => {
-                    let s = if sequence == ShoulderSequence::Xzy {
-                        "xzy"
-                    } else {
-                        "zxy"
-                    };
-                    for what in ["flexion", "abduction", "internal_rotation"] {
-                        columns.push(alloc::format!("{joint}_{s}_{what}_deg"));
-                    }
-                }
-                (Elbow, _, PronationZero::Anatomical) => {
-                    for what in ["flexion", "abduction", "pronation_anatomical"] {
-                        columns.push(alloc::format!("{joint}_{what}_deg"));
-                    }
-                }
-                _ => cardan(&mut columns, &joint),
-            }
-            if kind == Shoulder {
-                columns.push(alloc::format!("{joint}_near_lock"));
-            }
-        };
-        add(Lumbar, Side::Right, "");
-        for (side, prefix) in [(Side::Right, "r"), (Side::Left, "l")] {
-            for kind in [Hip, Knee, Ankle, Shoulder, Elbow] {
-                add(kind, side, prefix);
-            }
-        }
-        Self {
-            joints,
-            columns,
-            options,
-            segments: skeleton.segments().len(),
-        }
-    }
-
-    /// The columns, in order.
-    ///
-    /// # Example
-    ///
-    /// See [`AngleSet`].
-    #[must_use]
-    pub fn columns(&self) -> &[String] {
-        &self.columns
-    }
-
-    /// The options the set was made with.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
-    /// use mimu_calib::skeleton::Skeleton;
-    ///
-    /// let set = AngleSet::new(&Skeleton::paper_ten_link(), AngleOptions::OPENSIM);
-    /// assert_eq!(set.options(), AngleOptions::OPENSIM);
-    /// ```
-    #[must_use]
-    pub fn options(&self) -> AngleOptions {
-        self.options
-    }
-
-    /// The angles of one solved skeleton pose, in the columns' order, into
-    /// `out` (cleared first; no allocation once it has the room).
-    ///
-    /// # Errors
-    ///
-    /// [`SkeletonError::WrongLength`] if `pose` is of a skeleton with
-    /// another number of segments than the set's.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
-    /// use mimu_calib::formats::angles::{AngleOptions, AngleSet};
-    /// use mimu_calib::skeleton::Skeleton;
-    ///
-    /// let session = Session::generate(&SessionConfig::default());
-    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
-    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
-    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
-    /// let set = AngleSet::new(rig.skeleton(), AngleOptions::default());
-    /// let (mut pose, mut body, mut row) = (calibration.new_pose(), rig.new_skeleton_pose(), Vec::new());
-    /// calibration.apply(session.frame(0), &mut pose)?; // N-pose: the ISB shoulders are locked
-    /// rig.solve(&pose, Vec3::ZERO, &mut body)?;
-    /// set.values(&body, &mut row)?;
-    /// let lock = set.columns().iter().position(|c| c == "r_shoulder_near_lock").expect("a column");
-    /// assert_eq!(row[lock], 1.0);
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn values(&self, pose: &SkeletonPose, out: &mut Vec<f32>) -> Result<(), SkeletonError> {
-        if pose.scene_from_seg.len() != self.segments {
-            return Err(SkeletonError::WrongLength {
-                expected: self.segments,
-                got: pose.scene_from_seg.len(),
-            });
-        }
-        out.clear();
-        for j in &self.joints {
-            let q =
-                canonical(pose.scene_from_seg[j.parent].conjugate() * pose.scene_from_seg[j.child]);
-            match j.kind {
-                JointKind::Lumbar => cardan_values(out, &lumbar_angles(q)),
-                JointKind::Hip => cardan_values(out, &hip_angles(q, j.side)),
-                JointKind::Knee => cardan_values(out, &knee_angles(q, j.side)),
-                JointKind::Ankle => ankle_values(out, &ankle_angles(q, j.side)),
-                JointKind::Shoulder => {
-                    let locked = match self.options.shoulder.cardan(q, j.side) {
-                        Some(a) => {
-                            out.extend([a.flexion_deg, a.abduction_deg, a.internal_rotation_deg]);
-                            a.gimbal_lock
-                        }
-                        None => {
-                            let a = shoulder_angles(q, j.side);
-                            shoulder_values(out, &a);
-                            a.gimbal_lock
-                        }
-                    };
-                    out.push(if locked { 1.0 } else { 0.0 });
-                }
-                JointKind::Elbow => {
-                    let mut a = elbow_angles(q, j.side);
-                    if self.options.pronation_zero == PronationZero::Anatomical {
-                        a.internal_rotation_deg = anatomical_pronation_deg(a.internal_rotation_deg);
-                    }
-                    cardan_values(out, &a);
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
 impl AngleTable {
     /// The angles of `set` for every frame (time in seconds, every
     /// sensor's `glob_from_sensor` in the calibration's order) through
@@ -761,7 +416,7 @@ impl AngleTable {
     ///
     /// # Errors
     ///
-    /// As [`AngleTable::of_frames`]; [`SkeletonError::WrongLength`] if
+    /// As [`AngleTable::of_frames`]; [`SkeletonError::WrongLength`](crate::skeleton::SkeletonError::WrongLength) if
     /// `set` was made for another skeleton.
     ///
     /// # Example
@@ -788,19 +443,14 @@ impl AngleTable {
         rig: &Rig,
         frames: &[(f64, Vec<glam::Quat>)],
     ) -> Result<Self, Error> {
+        let mut pipeline =
+            Pipeline::new(calibration.clone(), rig.clone()).with_angle_set(set.clone());
         let mut table = AngleTable {
-            columns: set.columns.clone(),
+            columns: set.columns().to_vec(),
             rows: Vec::with_capacity(frames.len()),
         };
-        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-        for (k, (t, frame)) in frames.iter().enumerate() {
-            calibration
-                .apply(frame, &mut pose)
-                .map_err(|e| calibration.named(e).in_frame(k))?;
-            rig.solve(&pose, glam::Vec3::ZERO, &mut body)?;
-            let mut row = Vec::with_capacity(set.columns.len());
-            set.values(&body, &mut row)?;
-            table.push_row(*t, row)?;
+        for (t, frame) in frames {
+            table.push_frame(&mut pipeline, *t, frame)?;
         }
         Ok(table)
     }

@@ -477,13 +477,12 @@ impl BvhWriter {
         self.write_hierarchy(out).map_err(io)?;
         self.write_motion_header(out, frames.len(), frame_time_s)
             .map_err(io)?;
-        let (mut pose, mut body) = (calibration.new_pose(), rig.new_skeleton_pose());
-        for (k, (_, frame)) in frames.iter().enumerate() {
-            calibration
-                .apply(frame, &mut pose)
-                .map_err(|e| calibration.named(e).in_frame(k))?;
-            rig.solve(&pose, root_m, &mut body)?;
-            self.write_frame(out, &body).map_err(io)?;
+        let mut pipeline = crate::pipeline::Pipeline::new(calibration.clone(), rig.clone())
+            .with_angle_set(None)
+            .with_root_m(root_m);
+        for (t_s, frame) in frames {
+            pipeline.push(*t_s, frame)?;
+            self.write_frame(out, pipeline.body()).map_err(io)?;
         }
         Ok(())
     }

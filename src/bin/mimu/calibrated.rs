@@ -6,6 +6,7 @@ use std::path::Path;
 use mimu_calib::formats::angles::{AngleSet, AngleTable};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
+use mimu_calib::pipeline::Pipeline;
 use mimu_calib::skeleton::Rig;
 use mimu_calib::{Calibration, SensorHeadings};
 
@@ -41,7 +42,7 @@ pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// The angles of `set` for every frame, in chunks, with a progress bar.
+/// The angles of `set` for every frame, with a progress bar.
 pub fn table_of(
     set: &AngleSet,
     calibration: &Calibration,
@@ -50,14 +51,16 @@ pub fn table_of(
 ) -> Result<AngleTable, Failure> {
     let matched = recording.matched_to(calibration)?;
     let bar = progress(matched.frames.len(), "angles");
+    let mut pipeline = Pipeline::new(calibration.clone(), rig.clone()).with_angle_set(set.clone());
     let mut table = AngleTable {
         columns: set.columns().to_vec(),
         rows: Vec::with_capacity(matched.frames.len()),
     };
-    for chunk in matched.frames.chunks(500) {
-        let part = AngleTable::of_frames_in(set, calibration, rig, chunk)?;
-        table.rows.extend(part.rows);
-        bar.inc(chunk.len() as u64);
+    for (k, (t_s, frame)) in matched.frames.iter().enumerate() {
+        table.push_frame(&mut pipeline, *t_s, frame)?;
+        if k % 500 == 499 {
+            bar.inc(500);
+        }
     }
     bar.finish_and_clear();
     Ok(table)

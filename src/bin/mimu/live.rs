@@ -11,15 +11,15 @@ use std::time::{Duration, Instant};
 
 use mimu_calib::SensorHeadings;
 use mimu_calib::formats::recording::{PhaseMark, Recorder};
-use mimu_calib::heading::{CalibratedAt, HeadingCorrector, HeadingOptions, Rating};
-use mimu_calib::joints::{ShoulderCardanAngles, TenLinkAngles};
+use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
 use mimu_calib::live::host::{Host, Protocol, read_key_file};
 use mimu_calib::live::receiver::{BoardState, ReceiverOptions};
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
+use mimu_calib::pipeline::Pipeline;
 use mimu_calib::sim::{Session, SessionConfig};
-use mimu_calib::skeleton::{Rig, Skeleton, SkeletonPose};
-use mimu_calib::{Calibration, Phase, Pose, Quat, Role, Vec3};
+use mimu_calib::skeleton::Skeleton;
+use mimu_calib::{Phase, Role, Vec3};
 
 use crate::Failure;
 use crate::calibrated::{Heading, Shoulder};
@@ -400,7 +400,9 @@ struct Live {
     person: Option<Arc<SimPerson>>,
     record_path: Option<PathBuf>,
     session: GuidedSession,
-    calibrated: Option<(Calibration, Rig, Pose, SkeletonPose)>,
+    /// The calibration's frame pipeline (with the heading through the
+    /// joints if asked), once calibrated.
+    calibrated: Option<Pipeline>,
     recording: Option<Recording>,
     last_recording: Option<(PathBuf, f64)>,
     states: Vec<BoardState>,
@@ -410,25 +412,17 @@ struct Live {
     messages: VecDeque<String>,
     report: Option<String>,
     redo: Vec<String>,
-    angles: Option<TenLinkAngles>,
-    /// The shoulders in another sequence than ISB's (right, left), and
-    /// which.
-    shoulders: Option<[ShoulderCardanAngles; 2]>,
+    /// The shoulders' sequence shown.
     shoulder: Shoulder,
     /// The pose the session waits for (manual mode).
     ready_for: Option<Phase>,
     /// What the boards speak.
     protocol: WireProtocol,
-    /// The newest complete frame, and whether it is newer than the body
-    /// shown.
-    latest: Vec<Quat>,
-    fresh: bool,
     version: u64,
     /// What becomes of the headings, and the corrector once calibrated
     /// (through the joints): as asked, else decided at the calibration.
     heading_asked: Option<Heading>,
     heading: Heading,
-    corrector: Option<HeadingCorrector>,
     /// The newest frame's specific forces, for the corrector.
     acc: Vec<Vec3>,
     /// Per sensor: whether its last value in a frame came without an
@@ -486,17 +480,12 @@ impl Live {
             messages: VecDeque::new(),
             report: None,
             redo: Vec::new(),
-            angles: None,
-            shoulders: None,
             shoulder: args.shoulder,
             ready_for: None,
             protocol: args.protocol,
-            latest: Vec::new(),
-            fresh: false,
             version: 0,
             heading_asked: args.heading,
             heading: args.heading.unwrap_or_default(),
-            corrector: None,
             acc: Vec::new(),
             no_acc: Vec::new(),
         })
@@ -531,9 +520,7 @@ impl Live {
                     self.session
                         .frame(t_s, &frame.glob_from_sensor, frame.is_complete());
                 } else if frame.is_complete() {
-                    // the body is solved only when it is shown (below)
                     self.take_frame(t_s, &frame)?;
-                    self.fresh = true;
                 }
             }
             self.states = (0..self.names.len())
@@ -546,10 +533,7 @@ impl Live {
             self.actions(host)?;
             let due_show = self.web.is_none() && shown.elapsed() > Duration::from_millis(100);
             let due_publish = published.elapsed() > Duration::from_millis(50);
-            if due_show || due_publish {
-                self.solve_latest()?;
-            }
-            if due_show && self.angles.is_some() {
+            if due_show && self.calibrated.as_ref().is_some_and(|p| p.frames() > 0) {
                 shown = Instant::now();
                 self.show_angles();
             }
@@ -562,20 +546,18 @@ impl Live {
         Ok(())
     }
 
-    /// The newest complete frame, its headings corrected through the
-    /// joints if asked: learnt from where every IMU sent its acceleration,
-    /// else corrected by the estimates so far.
+    /// The newest complete frame through the pipeline, its headings
+    /// corrected through the joints if asked: learnt from where every IMU
+    /// sent its acceleration, else corrected by the estimates so far.
     fn take_frame(
         &mut self,
         t_s: f64,
         frame: &mimu_calib::live::receiver::Frame,
     ) -> Result<(), Failure> {
-        let Some(c) = self.corrector.as_mut() else {
-            self.latest.clone_from(&frame.glob_from_sensor);
+        let Some(pipeline) = self.calibrated.as_mut() else {
             return Ok(());
         };
         let n = frame.glob_from_sensor.len();
-        self.latest.resize(n, Quat::IDENTITY);
         self.acc.resize(n, Vec3::ZERO);
         self.no_acc.resize(n, false);
         for (i, a) in frame.acc_sensor.iter().enumerate().take(n) {
@@ -583,9 +565,9 @@ impl Live {
             self.acc[i] = a.unwrap_or(Vec3::ZERO);
         }
         if frame.acc_sensor.len() == n && !self.no_acc.iter().any(|x| *x) {
-            c.correct(t_s, &frame.glob_from_sensor, &self.acc, &mut self.latest)
+            pipeline.push_with_acc(t_s, &frame.glob_from_sensor, &self.acc)
         } else {
-            c.correct_held(t_s, &frame.glob_from_sensor, &mut self.latest)
+            pipeline.push(t_s, &frame.glob_from_sensor)
         }
         .map_err(Failure::from)
     }
@@ -593,8 +575,7 @@ impl Live {
     /// The headings through the joints in a line: how many sensors are
     /// tracked, the largest correction, and those without accelerations.
     fn heading_status(&self) -> Option<String> {
-        let c = self.corrector.as_ref()?;
-        let h = c.headings();
+        let h = self.calibrated.as_ref()?.headings()?;
         let corrected = h
             .iter()
             .filter(|x| !matches!(x.rating, Rating::Reference | Rating::NoJoint))
@@ -613,22 +594,6 @@ impl Live {
             line.push_str(&format!(", no accelerations from {}", missing.join(", ")));
         }
         Some(line)
-    }
-
-    /// The body and its angles from the newest complete frame, once.
-    fn solve_latest(&mut self) -> Result<(), Failure> {
-        if !self.fresh {
-            return Ok(());
-        }
-        self.fresh = false;
-        if let Some((cal, rig, pose, body)) = self.calibrated.as_mut() {
-            cal.apply(&self.latest, pose).map_err(|e| cal.named(e))?;
-            rig.solve(pose, Vec3::ZERO, body)?;
-            self.angles = Some(TenLinkAngles::from_pose(rig.skeleton(), body)?);
-            self.shoulders =
-                crate::live_angles::other_shoulders(self.shoulder, rig.skeleton(), body);
-        }
-        Ok(())
     }
 
     fn events<R: Protocol>(&mut self, host: &Host<R>) -> Result<(), Failure> {
@@ -740,20 +705,15 @@ impl Live {
                         .collect();
                     let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
                     // the calibration's readings were just before the
-                    // first frame the corrector takes
-                    self.corrector = match self.heading {
-                        Heading::AsIs => None,
-                        Heading::Joints => Some(HeadingCorrector::new(
-                            &cal,
-                            &rig,
-                            HeadingOptions {
-                                calibrated_at: CalibratedAt::Start,
-                                ..HeadingOptions::default()
-                            },
-                        )?),
-                    };
-                    let (pose, body) = (cal.new_pose(), rig.new_skeleton_pose());
-                    self.calibrated = Some((*cal, rig, pose, body));
+                    // first frame the pipeline takes
+                    let pipeline = Pipeline::new(*cal, rig);
+                    self.calibrated = Some(match self.heading {
+                        Heading::AsIs => pipeline,
+                        Heading::Joints => pipeline.with_heading(HeadingOptions {
+                            calibrated_at: CalibratedAt::Start,
+                            ..HeadingOptions::default()
+                        })?,
+                    });
                     self.say("calibrated: move freely".to_string());
                     if let Some(p) = &self.person {
                         p.move_freely(host.now_us() as f64);
@@ -797,8 +757,6 @@ impl Live {
                     self.session = new_session(self.up_glob, true, &self.names)
                         .map_err(|e| format!("{e:?}"))?;
                     self.calibrated = None;
-                    self.corrector = None;
-                    self.angles = None;
                     self.report = None;
                     self.session.boards(secs(host), &self.states);
                     while self.session.poll_event().is_some() {}
@@ -879,10 +837,12 @@ impl Live {
 
     fn show_angles(&self) {
         use std::io::Write;
-        let Some(a) = &self.angles else { return };
+        let Some(pipeline) = &self.calibrated else {
+            return;
+        };
         print!(
             "\r  {}   ",
-            crate::live_angles::terminal_line(a, self.shoulders.as_ref(), self.shoulder)
+            crate::live_angles::terminal_line(pipeline, self.shoulder)
         );
         if let Some(line) = self.heading_status() {
             print!("| {line}   ");
@@ -893,7 +853,7 @@ impl Live {
     /// The page's state, as JSON.
     fn publish<R: Protocol>(&mut self, host: &Host<R>) {
         let Some(web) = &self.web else { return };
-        let heading = self.corrector.as_ref().map(HeadingCorrector::headings);
+        let heading = self.calibrated.as_ref().and_then(Pipeline::headings);
         let boards: Vec<serde_json::Value> = (0..self.names.len())
             .map(|i| {
                 let s = host.status(i);
@@ -919,8 +879,8 @@ impl Live {
         } else {
             self.session.phase().map_or("waiting", phase_key)
         };
-        let skeleton = self.calibrated.as_ref().map(|(_, rig, _, body)| {
-            let segments = rig.skeleton().segments();
+        let skeleton = self.calibrated.as_ref().map(|pipeline| {
+            let (segments, body) = (pipeline.skeleton().segments(), pipeline.body());
             serde_json::json!({
                 "names": segments.iter().map(|s| s.name.clone()).collect::<Vec<_>>(),
                 "parents": segments.iter().map(|s| s.parent.map_or(-1, |p| p as i64)).collect::<Vec<_>>(),
@@ -929,9 +889,10 @@ impl Live {
             })
         });
         let angles = self
-            .angles
+            .calibrated
             .as_ref()
-            .map(|a| crate::live_angles::page_json(a, self.shoulders.as_ref(), self.shoulder));
+            .filter(|p| p.frames() > 0)
+            .map(|p| crate::live_angles::page_json(p, self.shoulder));
         let recording = match (&self.recording, &self.last_recording) {
             (Some(r), _) => serde_json::json!({
                 "active": true,

@@ -106,7 +106,8 @@ input_failure!(
     mimu_calib::world::WorldError,
     mimu_calib::formats::FileError,
     mimu_calib::live::LiveError,
-    mimu_calib::heading::HeadingError
+    mimu_calib::heading::HeadingError,
+    mimu_calib::pipeline::PipelineError
 );
 
 impl From<std::io::Error> for Failure {
