@@ -58,7 +58,17 @@ def main():
     inverse = seg_from_sensor * np.array([1, -1, -1, -1])
 
     t_rust, ours = best(lambda: cal.apply(q))
+    t_one, _ = best(lambda: cal.apply(q, threads=1))
     t_numpy, theirs = best(lambda: hamilton(q, inverse[None, :, :]))
+    # q * r as a 4x4 matrix of r's per sensor, times q: numpy's einsum
+    w, x, y, z = np.moveaxis(inverse, -1, 0)
+    right = np.stack([
+        np.stack([w, -x, -y, -z], -1),
+        np.stack([x, w, z, -y], -1),
+        np.stack([y, -z, w, x], -1),
+        np.stack([z, y, -x, w], -1),
+    ], -2)  # (S, 4, 4): right[s] @ q = q * inverse[s]
+    t_einsum, by_einsum = best(lambda: np.einsum("sij,nsj->nsi", right, q, optimize=True))
     sensor_from_seg = Rotation.from_quat(np.tile(seg_from_sensor, (FRAMES, 1)), scalar_first=True).inv()
     flat = q.reshape(-1, 4)
     t_scipy, _ = best(lambda: (Rotation.from_quat(flat, scalar_first=True) * sensor_from_seg).as_quat(scalar_first=True))
@@ -66,7 +76,10 @@ def main():
     worst = np.abs(ours - sign * theirs).max()
     print(f"{FRAMES} frames x {SENSORS} sensors (the same results to {worst:.1e})")
     print(f"  mimu_calib cal.apply : {t_rust:7.3f} s  ({FRAMES / t_rust / 1e6:.2f} M frames/s)")
+    print(f"  ... threads=1        : {t_one:7.3f} s")
     print(f"  numpy Hamilton       : {t_numpy:7.3f} s  ({t_numpy / t_rust:.1f}x mimu_calib's time)")
+    worst_einsum = np.abs(np.abs(by_einsum) - np.abs(theirs)).max()
+    print(f"  numpy einsum 4x4     : {t_einsum:7.3f} s  ({t_einsum / t_rust:.1f}x mimu_calib's time; same to {worst_einsum:.1e})")
     print(f"  scipy Rotation       : {t_scipy:7.3f} s  ({t_scipy / t_rust:.1f}x mimu_calib's time, the Rotation of the offsets made beforehand)")
 
 

@@ -14,7 +14,9 @@ use std::path::Path;
 
 use mimu_calib::formats::angles::{AngleOptions, AngleSet, AngleTable, Names, OPENSIM_RANGES_DEG};
 use mimu_calib::formats::open::{OpenOptions, open};
-use mimu_calib::formats::recording::{CalibrateSpec, NPoseWindow, Recording as Rec, WorldUp};
+use mimu_calib::formats::recording::{
+    CalibrateSpec, NPoseWindow, Recording as Rec, RecordingFault, WorldUp,
+};
 use mimu_calib::heading::{CalibratedAt, HeadingOptions};
 use mimu_calib::joints::{PronationZero, ShoulderSequence};
 use mimu_calib::{ApplyError, CalibError, Method, Quat, Vec3};
@@ -25,7 +27,8 @@ use numpy::{
 use pyo3::create_exception;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
 
 create_exception!(
     _mimu_calib,
@@ -203,26 +206,97 @@ struct Recording {
     source: Option<String>,
     /// The `sensor,segment` map it was read with, as text.
     map: Option<String>,
+    /// `t`, `quat` and `acc` as numpy arrays, made on the first access and
+    /// read-only: the same array every time.
+    arrays: Arrays,
 }
 
-#[pymethods]
+/// A recording's arrays, each made once.
+struct Arrays {
+    t: PyOnceLock<Py<PyArray1<f64>>>,
+    quat: PyOnceLock<Py<PyArray3<f64>>>,
+    acc: PyOnceLock<Option<Py<PyArray3<f64>>>>,
+}
+
+impl Default for Arrays {
+    fn default() -> Self {
+        Self {
+            t: PyOnceLock::new(),
+            quat: PyOnceLock::new(),
+            acc: PyOnceLock::new(),
+        }
+    }
+}
+
+/// `array`, made read-only (a write raises numpy's `ValueError`).
+fn read_only<'py, T>(array: Bound<'py, T>) -> PyResult<Bound<'py, T>> {
+    array
+        .as_any()
+        .getattr("flags")?
+        .setattr("writeable", false)?;
+    Ok(array)
+}
+
+/// What `Recording.from_arrays` refuses, named by the array and index
+/// the caller gave (not by the line of a file they never wrote).
+fn array_fault(rec: &Rec, fault: RecordingFault) -> PyErr {
+    let name = |i: usize| rec.sensors.get(i).map_or("", String::as_str).to_owned();
+    match fault {
+        RecordingFault::EmptyName { sensor } => BadOption::new_err(format!(
+            "names[{sensor}] is empty: every sensor needs a name"
+        )),
+        RecordingFault::RepeatedName { sensor, first } => BadOption::new_err(format!(
+            "names[{sensor}] ({:?}) repeats names[{first}]: sensor names must be distinct",
+            name(sensor)
+        )),
+        RecordingFault::Time {
+            frame,
+            t_s,
+            previous_s: Some(p),
+        } if t_s.is_finite() => BadSample::new_err(format!(
+            "t[{frame}] = {t_s} is not after t[{}] = {p}: times must increase",
+            frame - 1
+        )),
+        RecordingFault::Time { frame, t_s, .. } => {
+            BadSample::new_err(format!("t[{frame}] = {t_s} is not finite"))
+        }
+        RecordingFault::Sample {
+            frame,
+            sensor,
+            fault,
+        } => BadSample::new_err(format!(
+            "quat[{frame}, {sensor}] (sensor {:?}): {fault}",
+            name(sensor)
+        )),
+        RecordingFault::Acc { frame, sensor } => BadSample::new_err(format!(
+            "acc[{frame}, {sensor}] (sensor {:?}) is not finite",
+            name(sensor)
+        )),
+        RecordingFault::FrameSize { frame, got } => ShapeError::new_err(format!(
+            "quat[{frame}] has {got} sensors for {} names",
+            rec.sensors.len()
+        )),
+        RecordingFault::AccFrames { got } => ShapeError::new_err(format!(
+            "acc has {got} frames for {} times",
+            rec.frames.len()
+        )),
+        other => Error::new_err(format!("{other:?}")),
+    }
+}
+
 impl Recording {
-    /// Frame times, seconds: (N,) float64.
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from_iter(self.inner.frames.iter().map(|(t, _)| *t)).into_pyarray(py)
+    /// A recording of `inner`, its arrays not made yet.
+    fn new(inner: Rec, source: Option<String>, map: Option<String>) -> Self {
+        Self {
+            inner,
+            source,
+            map,
+            arrays: Arrays::default(),
+        }
     }
 
-    /// The sensors' names, in the arrays' order.
-    #[getter]
-    fn names(&self) -> Vec<String> {
-        self.inner.sensors.clone()
-    }
-
-    /// Every sensor's orientation, `glob_from_sensor`: (N, S, 4) float64,
-    /// scalar first (w, x, y, z).
-    #[getter]
-    fn quat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+    /// The orientations as a new array.
+    fn quat_array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
         let (n, s) = (self.inner.frames.len(), self.inner.sensors.len());
         let mut out = Array3::<f64>::zeros((n, s, 4));
         for (k, (_, frame)) in self.inner.frames.iter().enumerate() {
@@ -235,10 +309,8 @@ impl Recording {
         out.into_pyarray(py)
     }
 
-    /// Every sensor's accelerometer (specific force in its own frame, as
-    /// recorded): (N, S, 3) float64, or None when the recording has none.
-    #[getter]
-    fn acc<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<f64>>> {
+    /// The accelerometers as a new array, if any.
+    fn acc_array<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<f64>>> {
         if self.inner.acc.is_empty() {
             return None;
         }
@@ -252,6 +324,51 @@ impl Recording {
             }
         }
         Some(out.into_pyarray(py))
+    }
+}
+
+#[pymethods]
+impl Recording {
+    /// Frame times, seconds: (N,) float64, read-only (the same array at
+    /// every access; `.copy()` it to change it).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = self.arrays.t.get_or_try_init(py, || {
+            let a = Array1::from_iter(self.inner.frames.iter().map(|(t, _)| *t)).into_pyarray(py);
+            read_only(a).map(Bound::unbind)
+        })?;
+        Ok(t.bind(py).clone())
+    }
+
+    /// The sensors' names, in the arrays' order.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.inner.sensors.clone()
+    }
+
+    /// Every sensor's orientation, `glob_from_sensor`: (N, S, 4) float64,
+    /// scalar first (w, x, y, z); read-only, the same array at every
+    /// access.
+    #[getter]
+    fn quat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let q = self
+            .arrays
+            .quat
+            .get_or_try_init(py, || read_only(self.quat_array(py)).map(Bound::unbind))?;
+        Ok(q.bind(py).clone())
+    }
+
+    /// Every sensor's accelerometer (specific force in its own frame, as
+    /// recorded): (N, S, 3) float64, or None when the recording has none;
+    /// read-only, the same array at every access.
+    #[getter]
+    fn acc<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f64>>>> {
+        let a = self.arrays.acc.get_or_try_init(py, || {
+            self.acc_array(py)
+                .map(|a| read_only(a).map(Bound::unbind))
+                .transpose()
+        })?;
+        Ok(a.as_ref().map(|a| a.bind(py).clone()))
     }
 
     /// The file the recording was read from, if it was.
@@ -370,12 +487,10 @@ impl Recording {
                 })?;
             }
         }
-        inner.check().map_err(py_err)?;
-        Ok(Self {
-            inner,
-            source: None,
-            map: None,
-        })
+        if let Some(fault) = inner.first_fault() {
+            return Err(array_fault(&inner, fault));
+        }
+        Ok(Self::new(inner, None, None))
     }
 
     /// Writes the recording: `.csv` (the crate's layout, with its phases
@@ -416,35 +531,55 @@ impl Recording {
 }
 
 /// Reads any recording the crate reads: the crate's CSV, an OpenSim
-/// `.sto`, an Xsens MVN `.mvnx`, a folder of Xsens MT Manager exports (named
-/// by OpenSense's `myIMUMappings.xml`: `map`, else the one beside them), or
-/// an x-IMU3 log folder.
+/// `.sto`, an Xsens MVN `.mvnx`, a folder of Xsens MT Manager exports (its
+/// sensors named by OpenSense's `myIMUMappings.xml`: `mappings`, else the
+/// one beside them), or an x-IMU3 log folder.
 ///
-/// `map`: for an Xsens folder, its `myIMUMappings.xml`; otherwise a
-/// `sensor,segment` CSV file that `calibrate` then uses (as `mimu
-/// --map`).
+/// - `mappings`: for an Xsens folder, the `myIMUMappings.xml` that names
+///   its sensors.
+/// - `segments`: which sensor is on which segment, a `sensor,segment` CSV
+///   file that `calibrate` then uses (as `mimu --map`), unless it is given
+///   its own.
+/// - `map`: the old spelling of both: an `.xml` file is `mappings`,
+///   anything else `segments`.
 #[pyfunction]
-#[pyo3(signature = (path, map=None))]
-fn read(path: &str, map: Option<&str>) -> PyResult<Recording> {
+#[pyo3(signature = (path, map=None, *, mappings=None, segments=None))]
+fn read(
+    path: &str,
+    map: Option<&str>,
+    mappings: Option<&str>,
+    segments: Option<&str>,
+) -> PyResult<Recording> {
+    let old_xml = map.filter(|m| m.to_ascii_lowercase().ends_with(".xml"));
+    let (mappings, segments) = match (map, old_xml) {
+        (None, _) => (mappings, segments),
+        (Some(_), Some(_)) if mappings.is_some() => {
+            return Err(BadOption::new_err(
+                "give the Xsens mappings once: map (the old spelling) or mappings",
+            ));
+        }
+        (Some(_), Some(x)) => (Some(x), segments),
+        (Some(_), None) if segments.is_some() => {
+            return Err(BadOption::new_err(
+                "give the sensor,segment map once: map (the old spelling) or segments",
+            ));
+        }
+        (Some(m), None) => (mappings, Some(m)),
+    };
     let p = Path::new(path);
-    let xml = map.filter(|m| m.to_ascii_lowercase().ends_with(".xml"));
-    let options = match xml {
+    let options = match mappings {
         Some(x) => OpenOptions::with_mappings(x),
         None => OpenOptions::default(),
     };
     std::fs::metadata(p).map_err(|e| FileError::new_err(format!("{path}: {e}")))?;
     let inner = open(p, &options).map_err(py_err)?;
-    let map = match map.filter(|_| xml.is_none()) {
+    let map = match segments {
         Some(m) => {
             Some(std::fs::read_to_string(m).map_err(|e| FileError::new_err(format!("{m}: {e}")))?)
         }
         None => None,
     };
-    Ok(Recording {
-        inner,
-        source: Some(p.display().to_string()),
-        map,
-    })
+    Ok(Recording::new(inner, Some(p.display().to_string()), map))
 }
 
 /// A calibration: every sensor's fixed rotation to its segment, the
@@ -453,6 +588,16 @@ fn read(path: &str, map: Option<&str>) -> PyResult<Recording> {
 struct Calibration {
     inner: mimu_calib::Calibration,
     notes: Vec<String>,
+}
+
+impl Calibration {
+    /// A number in the calibration's metadata.
+    fn number(&self, key: &str) -> Option<f64> {
+        match self.inner.metadata().get(key) {
+            Some(mimu_calib::MetaValue::Number(v)) => Some(*v),
+            _ => None,
+        }
+    }
 }
 
 #[pymethods]
@@ -512,13 +657,42 @@ impl Calibration {
         self.inner.to_json().map_err(py_err)
     }
 
-    /// A calibration from its JSON, every value checked.
+    /// A calibration from its JSON (`str`, or `bytes` of UTF-8, as a file
+    /// opened in binary mode gives), every value checked.
     #[staticmethod]
-    fn from_json(text: &str) -> PyResult<Self> {
+    fn from_json(text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let owned: String;
+        let text: &str = if let Ok(b) = text.cast::<PyBytes>() {
+            owned = String::from_utf8(b.as_bytes().to_vec()).map_err(|e| {
+                BadCalibrationFile::new_err(format!("the calibration's bytes are not UTF-8: {e}"))
+            })?;
+            &owned
+        } else {
+            owned = text
+                .extract()
+                .map_err(|_| PyTypeError::new_err("from_json takes the JSON as str or bytes"))?;
+            &owned
+        };
         Ok(Self {
             inner: mimu_calib::Calibration::from_json(text).map_err(py_err)?,
             notes: Vec::new(),
         })
+    }
+
+    /// The subject's height, metres, as the calibration was made for
+    /// (`calibrate(height=)`, kept in the saved file), or None if it does
+    /// not say.
+    #[getter]
+    fn height_m(&self) -> Option<f64> {
+        self.number("height_m")
+    }
+
+    /// The N-pose window the calibration used, (start, end) seconds in
+    /// its recording (given, found by itself, or the first second: `notes`
+    /// says which), or None if it does not say.
+    #[getter]
+    fn npose(&self) -> Option<(f64, f64)> {
+        Some((self.number("npose_start_s")?, self.number("npose_end_s")?))
     }
 
     /// Writes the calibration's JSON to `path`.
@@ -530,16 +704,21 @@ impl Calibration {
     /// Every sensor's segment orientation, `glob_from_seg`, for readings
     /// `quat` of `glob_from_sensor`: (N, S, 4) frames or one (S, 4) frame,
     /// the sensors in `names`' order, in `order` ("wxyz" or scipy's
-    /// "xyzw"); the result has the same shape and order. Formula (3.13)
+    /// "xyzw"); the result has the same shape and order, every quaternion
+    /// normalised and canonical (w >= 0: of `q` and `-q`, the same
+    /// rotation, the one with a non-negative scalar part). Formula (3.13)
     /// through (3.11) and (3.12): the crate's hot loop, run with the GIL
-    /// released. A quaternion that is not finite or not unit is an error
-    /// naming its frame and sensor.
-    #[pyo3(signature = (quat, order="wxyz"))]
+    /// released, split over `threads` threads (default: one per core for
+    /// batches of 20 000 frames or more, else one). A quaternion that is
+    /// not finite or not unit is an error naming its frame and sensor (the
+    /// first such frame, whatever the threads).
+    #[pyo3(signature = (quat, order="wxyz", *, threads=None))]
     fn apply<'py>(
         &self,
         py: Python<'py>,
         quat: &Bound<'py, PyAny>,
         order: &str,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let wxyz = scalar_first(order)?;
         let arr = float_array_bound(quat, "quat")?;
@@ -554,6 +733,14 @@ impl Calibration {
                 )));
             }
         };
+        let threads = match threads {
+            Some(0) => return Err(BadOption::new_err("threads takes 1 or more, not 0")),
+            Some(t) => t,
+            None if frames >= 20_000 => {
+                std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+            }
+            None => 1,
+        };
         let input = arr.readonly();
         let src = input
             .as_slice()
@@ -566,24 +753,28 @@ impl Calibration {
         let cal = &self.inner;
         // the hot loop, with the GIL released: no Python object is touched
         let done: Result<(), mimu_calib::Error> = py.detach(move || {
-            let mut pose = cal.new_pose();
-            let mut frame = vec![Quat::IDENTITY; s];
-            for (k, (from, to)) in src
-                .chunks_exact(4 * s)
-                .zip(dst.chunks_exact_mut(4 * s))
-                .enumerate()
-                .take(frames)
-            {
-                for (q, v) in frame.iter_mut().zip(from.chunks_exact(4)) {
-                    *q = quat_of(v, wxyz);
-                }
-                cal.apply(&frame, &mut pose)
-                    .map_err(|e| mimu_calib::Error::from(cal.named(e).in_frame(k)))?;
-                for (q, v) in pose.glob_from_seg_all().iter().zip(to.chunks_exact_mut(4)) {
-                    v.copy_from_slice(&quat_out(*q, wxyz));
-                }
+            let per = frames.div_ceil(threads.min(frames).max(1)).max(1) * 4 * s;
+            if threads <= 1 || frames < 2 {
+                return apply_frames(cal, src, dst, 0, wxyz);
             }
-            Ok(())
+            // each thread its own frames; the first error by frame wins
+            std::thread::scope(|scope| {
+                let parts: Vec<_> = src
+                    .chunks(per)
+                    .zip(dst.chunks_mut(per))
+                    .enumerate()
+                    .map(|(k, (from, to))| {
+                        scope.spawn(move || apply_frames(cal, from, to, k * per / (4 * s), wxyz))
+                    })
+                    .collect();
+                parts
+                    .into_iter()
+                    .map(|p| p.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .find(Result::is_err)
+                    .unwrap_or(Ok(()))
+            })
         });
         done.map_err(py_err)?;
         drop(output);
@@ -602,6 +793,36 @@ impl Calibration {
             }
         )
     }
+}
+
+/// `glob_from_seg` of whole frames `src` (4 numbers per sensor, in
+/// `order`) into `dst`, the first frame being frame `first` of the batch
+/// (for the errors' names).
+fn apply_frames(
+    cal: &mimu_calib::Calibration,
+    src: &[f64],
+    dst: &mut [f64],
+    first: usize,
+    wxyz: bool,
+) -> Result<(), mimu_calib::Error> {
+    let s = cal.sensors().len();
+    let mut pose = cal.new_pose();
+    let mut frame = vec![Quat::IDENTITY; s];
+    for (k, (from, to)) in src
+        .chunks_exact(4 * s)
+        .zip(dst.chunks_exact_mut(4 * s))
+        .enumerate()
+    {
+        for (q, v) in frame.iter_mut().zip(from.chunks_exact(4)) {
+            *q = quat_of(v, wxyz);
+        }
+        cal.apply(&frame, &mut pose)
+            .map_err(|e| mimu_calib::Error::from(cal.named(e).in_frame(first + k)))?;
+        for (q, v) in pose.glob_from_seg_all().iter().zip(to.chunks_exact_mut(4)) {
+            v.copy_from_slice(&quat_out(*q, wxyz));
+        }
+    }
+    Ok(())
 }
 
 /// Reads a calibration saved as JSON (`mimu calibrate -o`, `Calibration.save`).
@@ -712,7 +933,7 @@ fn map_of(
                 t
             } else {
                 let path: String = o.extract().map_err(|_| {
-                    PyTypeError::new_err("map is a sensor,segment CSV file's path, or a dict")
+                    PyTypeError::new_err("segments is a sensor,segment CSV file's path, or a dict")
                 })?;
                 std::fs::read_to_string(&path)
                     .map_err(|e| FileError::new_err(format!("{path}: {e}")))?
@@ -739,8 +960,10 @@ fn map_of(
 /// - `npose`, `raise_`, `tpose`, `motion`: windows, "START:END" or
 ///   (start, end) seconds; `npose="auto"` finds it (the default for
 ///   "functional"); else the recording's phases, else its first second.
-/// - `map`: which sensor is on which segment (a CSV file or a dict), else
-///   the known names (pelvis_imu, "Right Upper Leg", RightUpperArm, ...).
+/// - `segments`: which sensor is on which segment (a `sensor,segment` CSV
+///   file or a dict), else the one `read` was given, else the known names
+///   (pelvis_imu, "Right Upper Leg", RightUpperArm, ...); `map` is its old
+///   spelling.
 /// - `height`: metres, kept with the calibration.
 /// - `still`: the sensors held to the stillness limit (default all);
 ///   `still_limit`: that limit, degrees RMS (default 2).
@@ -748,7 +971,7 @@ fn map_of(
 /// Returns a `Calibration`; raises `NotStill`, `CalibrationError`,
 /// `BadOption`, `BadSample`, ... with the crate's message.
 #[pyfunction]
-#[pyo3(signature = (rec, method="static", *, forward=None, world="zup", npose=None, raise_=None, tpose=None, motion=None, map=None, height=1.75, still=None, still_limit=None))]
+#[pyo3(signature = (rec, method="static", *, forward=None, world="zup", npose=None, raise_=None, tpose=None, motion=None, segments=None, map=None, height=1.75, still=None, still_limit=None))]
 #[allow(clippy::too_many_arguments)]
 fn calibrate(
     rec: &Recording,
@@ -759,6 +982,7 @@ fn calibrate(
     raise_: Option<&Bound<'_, PyAny>>,
     tpose: Option<&Bound<'_, PyAny>>,
     motion: Option<&Bound<'_, PyAny>>,
+    segments: Option<&Bound<'_, PyAny>>,
     map: Option<&Bound<'_, PyAny>>,
     height: f32,
     still: Option<Vec<String>>,
@@ -798,7 +1022,18 @@ fn calibrate(
     }
     spec.height_m = height;
     spec.still = still.unwrap_or_default();
-    spec.segments = map_of(map, rec)?;
+    let segments = match (
+        segments.filter(|o| !o.is_none()),
+        map.filter(|o| !o.is_none()),
+    ) {
+        (Some(_), Some(_)) => {
+            return Err(BadOption::new_err(
+                "give the sensor,segment map once: segments, or map (its old spelling)",
+            ));
+        }
+        (s, m) => s.or(m),
+    };
+    spec.segments = map_of(segments, rec)?;
     spec.source = rec.source.clone();
     let done = rec.inner.calibrate(&spec).map_err(py_err)?;
     Ok(Calibration {
@@ -920,15 +1155,27 @@ fn angles<'py>(
         rec.inner.matched_to(calibration).map_err(py_err)?
     };
     let set = AngleSet::new(rig.skeleton(), options);
-    let table: Result<AngleTable, mimu_calib::Error> = py.detach(|| {
+    let table: Result<_, mimu_calib::Error> = py.detach(|| {
         let mut t = AngleTable::of_frames_in(&set, calibration, &rig, &recording.frames)?;
+        let mut clamped = Vec::new();
         if opensim {
             t = t.named(Names::OpenSim);
-            t.clamp_to(OPENSIM_RANGES_DEG);
+            clamped = t.clamp_to(OPENSIM_RANGES_DEG);
         }
-        Ok(t)
+        Ok((t, clamped))
     });
-    let table = table.map_err(py_err)?;
+    let (table, clamped) = table.map_err(py_err)?;
+    // said, as `mimu angles` says it: a value the model cannot take
+    for c in &clamped {
+        let text = std::ffi::CString::new(format!("{c}; names=\"isb\" keeps them"))
+            .map_err(|e| Error::new_err(e.to_string()))?;
+        PyErr::warn(
+            py,
+            py.get_type::<pyo3::exceptions::PyUserWarning>().as_any(),
+            &text,
+            1,
+        )?;
+    }
     let out = PyDict::new(py);
     out.set_item(
         "t",

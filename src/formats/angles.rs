@@ -499,6 +499,27 @@ pub struct Clamped {
     pub above: usize,
     /// The farthest a value was outside it, degrees.
     pub worst_deg: f32,
+    /// How many rows the table has.
+    pub rows: usize,
+}
+
+impl core::fmt::Display for Clamped {
+    /// What a program tells its user: the column, how many of the rows
+    /// were outside its range, and by how much.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let (lo, hi) = self.range_deg;
+        write!(
+            f,
+            "{}: {} of {} frames outside the model's range ({lo:.0} to {hi:.0} deg; {} below, {} above), \
+             by up to {:.1} deg: clamped to it, as OpenSim clamps the coordinate",
+            self.column,
+            self.below + self.above,
+            self.rows,
+            self.below,
+            self.above,
+            self.worst_deg
+        )
+    }
 }
 
 impl AngleTable {
@@ -520,6 +541,7 @@ impl AngleTable {
     /// let clamped = t.clamp_to(OPENSIM_RANGES_DEG);
     /// assert_eq!(t.rows[0].1, [0.0, -8.0]);
     /// assert_eq!((clamped[0].below, clamped[0].worst_deg), (1, 8.0));
+    /// assert!(clamped[0].to_string().starts_with("knee_angle_r: 1 of 2 frames outside the model's range (0 to 120 deg"));
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn clamp_to(&mut self, ranges: &[(&str, f32, f32)]) -> Vec<Clamped> {
@@ -534,6 +556,7 @@ impl AngleTable {
                 below: 0,
                 above: 0,
                 worst_deg: 0.0,
+                rows: self.rows.len(),
             };
             for (_, values) in &mut self.rows {
                 let v = values[i];

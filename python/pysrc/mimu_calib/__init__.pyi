@@ -42,16 +42,16 @@ class Recording:
 
     @property
     def t(self) -> npt.NDArray[np.float64]:
-        """(N,) frame times, seconds."""
+        """(N,) frame times, seconds; read-only, the same array each time."""
     @property
     def names(self) -> List[str]:
         """The S sensors' names, in the arrays' order."""
     @property
     def quat(self) -> npt.NDArray[np.float64]:
-        """(N, S, 4) glob_from_sensor, scalar first (w, x, y, z)."""
+        """(N, S, 4) glob_from_sensor, scalar first (w, x, y, z); read-only, the same array each time."""
     @property
     def acc(self) -> Optional[npt.NDArray[np.float64]]:
-        """(N, S, 3) specific force in each sensor's frame, or None."""
+        """(N, S, 3) specific force in each sensor's frame, or None; read-only, the same array each time."""
     @property
     def source(self) -> Optional[str]:
         """The file it was read from."""
@@ -97,15 +97,30 @@ class Calibration:
         """What the calibration chose without being asked."""
     def to_json(self) -> str:
         """The crate's saved format."""
+    @property
+    def height_m(self) -> Optional[float]:
+        """The subject's height the calibration was made for, metres."""
+    @property
+    def npose(self) -> Optional[Tuple[float, float]]:
+        """The N-pose window it used, (start, end) seconds."""
     @staticmethod
-    def from_json(text: str) -> "Calibration":
-        """A calibration from its JSON, every value checked."""
+    def from_json(text: Union[str, bytes]) -> "Calibration":
+        """A calibration from its JSON (str or UTF-8 bytes), every value checked."""
     def save(self, path: str) -> None:
         """Writes the JSON to `path`."""
-    def apply(self, quat: ArrayLike, order: str = "wxyz") -> npt.NDArray[np.float64]:
-        """glob_from_seg for glob_from_sensor `quat`: (N, S, 4) or (S, 4) in, the same out."""
+    def apply(
+        self, quat: ArrayLike, order: str = "wxyz", *, threads: Optional[int] = None
+    ) -> npt.NDArray[np.float64]:
+        """glob_from_seg for glob_from_sensor `quat`: (N, S, 4) or (S, 4) in, the same
+        out, canonical (w >= 0); large batches split over the cores (`threads`)."""
 
-def read(path: str, map: Optional[str] = None) -> Recording:
+def read(
+    path: str,
+    map: Optional[str] = None,
+    *,
+    mappings: Optional[str] = None,
+    segments: Optional[str] = None,
+) -> Recording:
     """Any recording the crate reads (.csv, .sto, .mvnx, Xsens or x-IMU3 folders)."""
 
 def load(path: str) -> Calibration:
@@ -121,6 +136,7 @@ def calibrate(
     raise_: Optional[Window] = None,
     tpose: Optional[Window] = None,
     motion: Optional[Window] = None,
+    segments: Optional[Union[str, Mapping[str, str]]] = None,
     map: Optional[Union[str, Mapping[str, str]]] = None,
     height: float = 1.75,
     still: Optional[Sequence[str]] = None,
@@ -135,6 +151,6 @@ def angles(
     *,
     shoulder: Optional[str] = None,
     pronation: Optional[str] = None,
-    heading: str = "as-is",
+    heading: Optional[str] = None,
 ) -> Dict[str, npt.NDArray[np.float64]]:
     """Joint angles (degrees), one (N,) array per column, and "t"."""

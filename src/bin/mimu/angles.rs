@@ -108,17 +108,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         // the model's coordinates are clamped to their ranges (it cannot
         // assemble a knee beyond straight): so are these, said
         for c in table.clamp_to(OPENSIM_RANGES_DEG) {
-            let (lo, hi) = c.range_deg;
-            eprintln!(
-                "note: {}: {} of {} frames outside the model's range ({lo:.0} to {hi:.0} deg; {} below, {} above), \
-                 by up to {:.1} deg: clamped to it, as OpenSim clamps the coordinate; --names isb keeps them",
-                c.column,
-                c.below + c.above,
-                table.rows.len(),
-                c.below,
-                c.above,
-                c.worst_deg
-            );
+            eprintln!("note: {c}; --names isb keeps them");
         }
     }
     let mut text = String::new();

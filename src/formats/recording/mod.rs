@@ -153,22 +153,32 @@ pub(crate) fn frame_fault(
     sensors: &[String],
     t: f64,
     previous: Option<f64>,
-    mut samples: impl Iterator<Item = (usize, Quat)>,
+    samples: impl Iterator<Item = (usize, Quat)>,
 ) -> Option<(usize, String)> {
-    if !t.is_finite() || previous.is_some_and(|p| !(t > p)) {
+    if bad_time(t, previous) {
         return Some((
             0,
             std::format!("time {t} is not finite or not after the one before"),
         ));
     }
-    samples.find_map(|(i, q)| {
-        check_recorded_quat(q).err().map(|fault| {
-            (
-                i,
-                std::format!("the sample of {:?} at {t}: {fault}", sensors[i]),
-            )
-        })
+    bad_sample(samples).map(|(i, fault)| {
+        (
+            i,
+            std::format!("the sample of {:?} at {t}: {fault}", sensors[i]),
+        )
     })
+}
+
+/// Whether a frame's time `t` is unusable: not finite, or not after the
+/// frame before's.
+fn bad_time(t: f64, previous: Option<f64>) -> bool {
+    !t.is_finite() || previous.is_some_and(|p| !(t > p))
+}
+
+/// The first sample (`(i, q)`, sensor `i`) that the crate's rule for
+/// recorded samples refuses, and why.
+fn bad_sample(mut samples: impl Iterator<Item = (usize, Quat)>) -> Option<(usize, crate::Fault)> {
+    samples.find_map(|(i, q)| check_recorded_quat(q).err().map(|f| (i, f)))
 }
 
 /// The linear interpolation at `t` of `samples` (sorted by time, not
@@ -184,6 +194,64 @@ pub(crate) fn lerp_at(samples: &[(f64, Vec3)], t: f64) -> Vec3 {
         (Some((_, a)), _) | (None, Some(&(_, a))) => a,
         (None, None) => Vec3::ZERO,
     }
+}
+
+/// What [`Recording::first_fault`] finds, by index: the rule behind
+/// [`Recording::check`], for a program that names the fault in its own
+/// terms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum RecordingFault {
+    /// Sensor `sensor`'s name is empty.
+    EmptyName {
+        /// The sensor, by index.
+        sensor: usize,
+    },
+    /// Sensor `sensor` has the name of sensor `first`.
+    RepeatedName {
+        /// The sensor, by index.
+        sensor: usize,
+        /// The first sensor of that name.
+        first: usize,
+    },
+    /// Frame `frame` has `got` samples, not one per sensor.
+    FrameSize {
+        /// The frame, by index.
+        frame: usize,
+        /// How many samples it has.
+        got: usize,
+    },
+    /// Frame `frame`'s time is not finite or not after the one before.
+    Time {
+        /// The frame, by index.
+        frame: usize,
+        /// Its time, seconds.
+        t_s: f64,
+        /// The frame before's time, if there is one.
+        previous_s: Option<f64>,
+    },
+    /// A sample the crate's rule refuses ([`check_recorded_quat`](crate::rotation::check_recorded_quat)).
+    Sample {
+        /// The frame, by index.
+        frame: usize,
+        /// The sensor, by index.
+        sensor: usize,
+        /// What is wrong with it.
+        fault: crate::Fault,
+    },
+    /// Frame `frame`'s accelerations are not one finite vector per sensor
+    /// (`sensor` the first that is not, or 0 for a frame of another size).
+    Acc {
+        /// The frame, by index.
+        frame: usize,
+        /// The sensor, by index.
+        sensor: usize,
+    },
+    /// `got` frames of accelerations for another number of frames.
+    AccFrames {
+        /// How many frames of accelerations there are.
+        got: usize,
+    },
 }
 
 impl Recording {
@@ -206,64 +274,119 @@ impl Recording {
     /// assert!(matches!(r.check(), Err(FileError::BadCsvLine { line: 2, .. })));
     /// ```
     pub fn check(&self) -> Result<(), FileError> {
-        if let Some(k) = self
-            .sensors
-            .iter()
-            .position(String::is_empty)
-            .or_else(|| repeated_name(self.sensors.iter().map(String::as_str)).map(|(_, k)| k))
-        {
-            return Err(bad(
-                1,
-                format_args!("sensor name {:?} is empty or repeated", self.sensors[k]),
-            ));
-        }
         let n = self.sensors.len().max(1);
-        let mut previous: Option<f64> = None;
-        for (k, (t, frame)) in self.frames.iter().enumerate() {
-            let line = 2 + k * n;
-            if frame.len() != self.sensors.len() {
-                return Err(bad(
-                    line,
+        let line = |frame: usize, sensor: usize| 2 + frame * n + sensor;
+        let Some(fault) = self.first_fault() else {
+            return Ok(());
+        };
+        Err(match fault {
+            RecordingFault::EmptyName { sensor } | RecordingFault::RepeatedName { sensor, .. } => {
+                bad(
+                    1,
                     format_args!(
-                        "the frame at {t} has {} samples for {} sensors",
-                        frame.len(),
-                        self.sensors.len()
+                        "sensor name {:?} is empty or repeated",
+                        self.sensors[sensor]
                     ),
-                ));
+                )
             }
-            if let Some((i, reason)) = frame_fault(
-                &self.sensors,
-                *t,
-                previous,
-                frame.iter().copied().enumerate(),
-            ) {
-                return Err(bad(line + i, reason));
+            RecordingFault::FrameSize { frame, got } => bad(
+                line(frame, 0),
+                format_args!(
+                    "the frame at {} has {got} samples for {} sensors",
+                    self.frames[frame].0,
+                    self.sensors.len()
+                ),
+            ),
+            RecordingFault::Time { frame, t_s, .. } => bad(
+                line(frame, 0),
+                format_args!("time {t_s} is not finite or not after the one before"),
+            ),
+            RecordingFault::Sample {
+                frame,
+                sensor,
+                fault,
+            } => bad(
+                line(frame, sensor),
+                format_args!(
+                    "the sample of {:?} at {}: {fault}",
+                    self.sensors[sensor], self.frames[frame].0
+                ),
+            ),
+            RecordingFault::Acc { frame, sensor } => bad(
+                line(frame, sensor),
+                format_args!(
+                    "the accelerometer readings of the frame at {} are not one finite vector per sensor",
+                    self.frames[frame].0
+                ),
+            ),
+            RecordingFault::AccFrames { got } => bad(
+                line(self.frames.len().min(got), 0),
+                format_args!(
+                    "{got} frames of accelerometer readings for {} frames",
+                    self.frames.len()
+                ),
+            ),
+        })
+    }
+
+    /// The first thing [`Recording::check`] refuses, by index (sensor,
+    /// frame) rather than by the line of a file: what a program that made
+    /// the recording from arrays names, in its own terms (the Python
+    /// package names `t[5]`, `quat[5, 2]`, `names[3]`).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Quat, formats::recording::{Recording, RecordingFault}};
+    ///
+    /// let frames = vec![(0.0, vec![Quat::IDENTITY]), (0.0, vec![Quat::IDENTITY])];
+    /// let r = Recording { sensors: vec!["a".into()], frames, ..Recording::default() };
+    /// assert_eq!(r.first_fault(), Some(RecordingFault::Time { frame: 1, t_s: 0.0, previous_s: Some(0.0) }));
+    /// ```
+    #[must_use]
+    pub fn first_fault(&self) -> Option<RecordingFault> {
+        if let Some(sensor) = self.sensors.iter().position(String::is_empty) {
+            return Some(RecordingFault::EmptyName { sensor });
+        }
+        if let Some((first, sensor)) = repeated_name(self.sensors.iter().map(String::as_str)) {
+            return Some(RecordingFault::RepeatedName { sensor, first });
+        }
+        let mut previous_s: Option<f64> = None;
+        for (frame, (t_s, samples)) in self.frames.iter().enumerate() {
+            if samples.len() != self.sensors.len() {
+                return Some(RecordingFault::FrameSize {
+                    frame,
+                    got: samples.len(),
+                });
             }
-            if let Some(acc) = self.acc.get(k)
-                && let Some(i) = (acc.len() != frame.len())
+            if bad_time(*t_s, previous_s) {
+                return Some(RecordingFault::Time {
+                    frame,
+                    t_s: *t_s,
+                    previous_s,
+                });
+            }
+            if let Some((sensor, fault)) = bad_sample(samples.iter().copied().enumerate()) {
+                return Some(RecordingFault::Sample {
+                    frame,
+                    sensor,
+                    fault,
+                });
+            }
+            if let Some(acc) = self.acc.get(frame)
+                && let Some(sensor) = (acc.len() != samples.len())
                     .then_some(0)
                     .or_else(|| acc.iter().position(|a| !a.is_finite()))
             {
-                return Err(bad(
-                    line + i,
-                    format_args!(
-                        "the accelerometer readings of the frame at {t} are not one finite vector per sensor"
-                    ),
-                ));
+                return Some(RecordingFault::Acc { frame, sensor });
             }
-            previous = Some(*t);
+            previous_s = Some(*t_s);
         }
-        if !self.acc.is_empty() && self.acc.len() != self.frames.len() {
-            return Err(bad(
-                2 + self.frames.len().min(self.acc.len()) * n,
-                format_args!(
-                    "{} frames of accelerometer readings for {} frames",
-                    self.acc.len(),
-                    self.frames.len()
-                ),
-            ));
-        }
-        Ok(())
+        (!self.acc.is_empty() && self.acc.len() != self.frames.len()).then_some(
+            RecordingFault::AccFrames {
+                got: self.acc.len(),
+            },
+        )
     }
 
     /// Frames at `rate_hz` from every sensor's resampler (their clock in
