@@ -15,7 +15,7 @@ use mimu_calib::formats::angles::AngleTable;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
 use mimu_calib::formats::{recording::PhaseMark, ximu3::read_ximu3_dir};
 use mimu_calib::joints::LowerBodyAngles;
-use mimu_calib::live::assembly::ResampleOptions;
+use mimu_calib::resample::ResampleOptions;
 use mimu_calib::skeleton::Skeleton;
 use mimu_calib::world::World;
 use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Vec3};

@@ -262,7 +262,7 @@ pub use error::Error;
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
 pub use math::rotation::Fault;
-pub use math::{average, axis_fit, rotation};
+pub use math::{average, axis_fit, resample, rotation};
 pub use simd::SimdPath;
 
 // The README's code blocks are doc tests too.

@@ -120,7 +120,7 @@ fn bad(line: usize, file: &Path, reason: impl ToString) -> FileError {
 ///
 /// ```
 /// use mimu_calib::formats::ximu3::read_ximu3_dir;
-/// use mimu_calib::live::assembly::ResampleOptions;
+/// use mimu_calib::resample::ResampleOptions;
 ///
 /// let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3/logged_lower_body");
 /// let r = read_ximu3_dir(&dir, 50.0, ResampleOptions::default())?;

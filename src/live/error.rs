@@ -161,6 +161,9 @@ pub enum LiveError {
         /// The text given.
         text: alloc::string::String,
     },
+    /// A recording was asked of a live application given no way to open
+    /// one ([`LiveOptions::open`](crate::live::app::LiveOptions::open)).
+    NoRecording,
     /// A sensor (board) index is out of range.
     NoSuchSensor {
         /// The index that was given.
@@ -196,6 +199,7 @@ impl core::fmt::Display for LiveError {
                 f,
                 "{text:?} is not a MAC address (six hexadecimal bytes, aa:bb:cc:00:00:01)"
             ),
+            Self::NoRecording => f.write_str("this live application records nowhere"),
             Self::NoSuchSensor { sensor, n_sensors } => write!(
                 f,
                 "sensor index {sensor} is out of range for {n_sensors} sensors"

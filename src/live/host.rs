@@ -447,4 +447,36 @@ impl<R: Protocol> Host<R> {
     pub fn heading_shared(&self, index: usize) -> Option<bool> {
         self.receiver.heading_shared(index, self.now_us())
     }
+
+    /// One turn of a live application's loop: waits for packets until
+    /// `deadline` ([`Host::poll_until`]), then gives `app` every frame
+    /// assembled meanwhile (through `frame`, a buffer of
+    /// [`Host::new_frame`]) and every board's status and heading.
+    ///
+    /// # Errors
+    ///
+    /// The socket's ([`Host::poll_until`]); the application's
+    /// ([`LiveApp::frame`](crate::live::app::LiveApp::frame): a recording
+    /// that cannot be written, a frame the pipeline refuses).
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn feed(
+        &mut self,
+        app: &mut crate::live::app::LiveApp,
+        frame: &mut Frame,
+        deadline: Instant,
+    ) -> Result<(), Error> {
+        self.poll_until(deadline)?;
+        while self.next_frame(frame) {
+            app.frame(frame.t_s(), frame)?;
+        }
+        let boards: alloc::vec::Vec<_> = (0..app.names().len())
+            .map(|i| (self.status(i).ok(), self.heading_shared(i)))
+            .collect();
+        #[allow(clippy::cast_precision_loss)]
+        app.statuses(self.now_us() as f64 / 1e6, &boards);
+        Ok(())
+    }
 }

@@ -8,12 +8,13 @@
 //! |---|---|---|
 //! | [`wire`] | the packet format, version 2: CRC-32C, boot ids, optional HMAC tag | `no_std`, no allocation |
 //! | [`clock`] | clock synchronisation with an honest error bound, and step detection | `no_std`, no allocation |
-//! | [`assembly`] | one board's samples resampled at any time | `alloc` |
+//! | [`resample`](crate::resample) | one board's samples resampled at any time (with the math: the offline readers use it too) | `alloc` |
 //! | [`receiver`] | the host's whole protocol logic, sans-IO: bytes, addresses and time in; frames, status and packets to send out | `alloc` |
 //! | [`session`] | the guided N-pose / raise / T-pose session, as events any UI shows | `alloc` |
+//! | `app` | the paper's whole live application, sans-IO: frames and buttons in; the session, the pipeline, the recording's control; what a person is shown out | `std` |
 //! | [`slimevr`] | SlimeVR's tracker protocol, received sans-IO like the receiver: existing SlimeVR trackers as sensors | `alloc` |
 //! | `host` | the thin UDP wrapper over either receiver (the `Protocol` trait) | `std` |
-//! | `recording` | recordings streamed to CSV files, and read back in constant memory: moved to [`formats`](crate::formats)`::recording`, and still reachable here | `csv` |
+//! | recordings | streamed to CSV files as they arrive, and read back: [`formats`](crate::formats)`::recording` | `csv` |
 //! | `sim` | simulated boards and SlimeVR trackers: sans-IO, and on loopback | `sim` |
 //!
 //! # What the host trusts
@@ -47,18 +48,15 @@
 //! host, the guided session); `?` turns a `LiveError` into
 //! [`Error::Live`](crate::Error::Live).
 
-pub mod assembly;
+#[cfg(feature = "std")]
+#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
+pub mod app;
 pub mod clock;
+mod error;
 #[cfg(feature = "std")]
 #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
 pub mod host;
 pub mod receiver;
-/// The crate's CSV recordings, now at `formats::recording`; this path
-/// stays so that code written against it still builds.
-#[cfg(feature = "csv")]
-#[cfg_attr(docsrs, doc(cfg(feature = "csv")))]
-pub use crate::formats::recording;
-mod error;
 pub mod session;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]

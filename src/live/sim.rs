@@ -166,6 +166,31 @@ pub struct BoardSim {
     pub key: Option<Key>,
 }
 
+impl BoardSim {
+    /// Board `i` of a typical set, as `mimu live --simulate` runs them:
+    /// its own clock (offset by 100 s per board, drifting by 20 - 5 i
+    /// ppm), 1 ms of jitter, and every 97th sample lost.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::sim::BoardSim;
+    ///
+    /// let third = BoardSim::typical(2, None);
+    /// assert_eq!((third.offset_s, third.drift_ppm, third.lose_every), (300.0, 10.0, 97));
+    /// ```
+    #[must_use]
+    pub fn typical(i: u16, key: Option<Key>) -> Self {
+        Self {
+            offset_s: 100.0 * (f64::from(i) + 1.0),
+            drift_ppm: 20.0 - 5.0 * f64::from(i),
+            jitter_ms: 1.0,
+            lose_every: 97,
+            key,
+        }
+    }
+}
+
 /// What a simulated person does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Activity {
@@ -347,6 +372,37 @@ impl SimPerson {
             Activity::Free { since_us } => cycle(&p.movement, k(since_us)),
         }
     }
+}
+
+/// One [typical](BoardSim::typical) simulated board for every board
+/// `host` listens for, each on its own thread and socket, worn by
+/// `person`, until `stop`: what `mimu live --simulate 10` runs.
+///
+/// # Errors
+///
+/// As [`spawn_simulated_board`].
+///
+/// # Example
+///
+/// See `examples/live_app.rs`.
+#[cfg(feature = "std")]
+pub fn spawn_simulated_boards(
+    host: &crate::live::host::Host,
+    person: &Arc<SimPerson>,
+    key: Option<&Key>,
+    stop: &Arc<AtomicBool>,
+) -> Result<alloc::vec::Vec<std::thread::JoinHandle<u64>>, Error> {
+    let addr = host.local_addr()?;
+    host.receiver()
+        .board_ids()
+        .into_iter()
+        .enumerate()
+        .map(|(i, id)| {
+            let sim = BoardSim::typical(u16::try_from(i).unwrap_or(u16::MAX), key.cloned());
+            let (person, stop) = (Arc::clone(person), Arc::clone(stop));
+            spawn_simulated_board(id, person, sim, addr, host.epoch(), Duration::ZERO, stop)
+        })
+        .collect()
 }
 
 /// Starts a simulated board on the loopback interface: it samples sensor

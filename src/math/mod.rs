@@ -3,7 +3,7 @@
 //! `libm`; with both features on, `std` is used), the one input rule for
 //! rotations ([`rotation`]), the symmetric eigen solver, the mean of a
 //! still window ([`average`]), the axis fit ([`axis_fit`]) and resampling
-//! by slerp (`resample`, public as [`live::assembly`](crate::live::assembly)).
+//! by slerp ([`resample`]).
 
 /// Standard gravity, m/s² (ISO 80000-3): what a still accelerometer reads,
 /// where a source gives accelerations without it or in g.
@@ -19,7 +19,7 @@ pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;
 pub(crate) mod hinge_fit;
-pub(crate) mod resample;
+pub mod resample;
 pub mod rotation;
 
 #[cfg(feature = "std")]

@@ -1,6 +1,7 @@
 //! One sensor's timestamped samples, and its orientation at any time: the
-//! resampling by slerp that [`Receiver`](super::receiver::Receiver) uses to
-//! put every board onto the frame times of the host clock.
+//! resampling by slerp that [`Receiver`](crate::live::receiver::Receiver) uses to
+//! put every board onto the frame times of the host clock, and that the
+//! readers of recordings whose sensors have their own clocks use too.
 //!
 //! Frames follow the crate's [conventions](crate#conventions). Times are
 //! microseconds of whichever clock the caller keeps the samples on (the
@@ -85,7 +86,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{Pushed, ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{Pushed, ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// r.push(0.0, Quat::IDENTITY);
@@ -117,7 +118,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{Pushed, ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{Pushed, ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// assert_eq!(r.push(0.0, Quat::IDENTITY), Pushed::Accepted);
@@ -188,7 +189,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// r.push(0.0, Quat::IDENTITY);
@@ -224,7 +225,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// for k in 0..10 {
@@ -246,7 +247,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// r.push(10.0, Quat::IDENTITY);
@@ -287,7 +288,7 @@ impl Resampler {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Quat, live::assembly::{ResampleOptions, Resampler}};
+    /// use mimu_calib::{Quat, resample::{ResampleOptions, Resampler}};
     ///
     /// let mut r = Resampler::new(ResampleOptions::default());
     /// assert_eq!(r.newest_us(), None);

@@ -15,7 +15,7 @@ use mimu_calib::formats::recording::{Incomplete, Recording};
 use mimu_calib::formats::sto::read_sto;
 use mimu_calib::formats::ximu3::read_ximu3_dir;
 use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
-use mimu_calib::live::assembly::ResampleOptions;
+use mimu_calib::resample::ResampleOptions;
 use mimu_calib::{Calibration, MetaValue, Quat};
 
 fn data(path: &str) -> PathBuf {

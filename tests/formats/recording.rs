@@ -313,7 +313,7 @@ fn a_streamed_recording_reads_back_with_its_phases() {
 #[test]
 fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
     use mimu_calib::formats::recording::SampleReader;
-    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::resample::ResampleOptions;
     let text = std::fs::read("tests/data/ximu3/orientations_0_3s.csv").expect("test data");
     // the strict reader refuses it, naming the line
     assert!(matches!(
@@ -399,7 +399,7 @@ fn a_recording_replays_by_sensor_name_whatever_its_order() {
 #[test]
 fn the_ximu3_folder_layout_reads_as_its_converted_csv() {
     use mimu_calib::formats::ximu3::read_ximu3_dir;
-    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::resample::ResampleOptions;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3");
     let folders = read_ximu3_dir(
         &dir.join("logged_lower_body"),
@@ -492,7 +492,7 @@ fn accelerometer_columns_read_back_and_check_the_worlds_up() {
 #[test]
 fn resampled_accelerations_of_a_linear_signal_are_that_signal() {
     use mimu_calib::Vec3;
-    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::resample::ResampleOptions;
     let signal = |i: usize, t: f64| Vec3::new(t as f32, 1.0 + i as f32, 2.0 - 3.0 * t as f32);
     let mut file = String::from("t_s,sensor,w,x,y,z,ax,ay,az\n");
     for k in 0..100 {
@@ -578,7 +578,7 @@ fn a_calibration_applies_to_a_recording_by_sensor_name() {
 #[test]
 fn the_ximu3_folders_bring_their_accelerometers_and_confirm_z_up() {
     use mimu_calib::formats::ximu3::read_ximu3_dir;
-    use mimu_calib::live::assembly::ResampleOptions;
+    use mimu_calib::resample::ResampleOptions;
     use mimu_calib::{Role, Vec3};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3");
     let r = read_ximu3_dir(

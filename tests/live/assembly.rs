@@ -2,7 +2,7 @@
 //! hold policy, late samples put in their place, drops counted.
 
 use crate::common::{angle_deg, garbage_quat};
-use mimu_calib::live::assembly::{Pushed, ResampleOptions, Resampler};
+use mimu_calib::resample::{Pushed, ResampleOptions, Resampler};
 use mimu_calib::{Quat, Vec3};
 use proptest::prelude::*;
 

@@ -471,7 +471,7 @@ fn a_5_khz_board_works_beside_100_hz_boards() {
 #[test]
 fn a_board_faster_than_its_buffer_is_shown_too_fast_and_stalls_no_one() {
     let options = ReceiverOptions {
-        resample: mimu_calib::live::assembly::ResampleOptions {
+        resample: mimu_calib::resample::ResampleOptions {
             capacity: 64,
             ..Default::default()
         },

@@ -79,6 +79,16 @@ pub enum Heading {
     Joints,
 }
 
+impl Heading {
+    /// The live application's.
+    pub fn for_app(self) -> mimu_calib::live::app::Heading {
+        match self {
+            Self::AsIs => mimu_calib::live::app::Heading::AsIs,
+            Self::Joints => mimu_calib::live::app::Heading::Joints,
+        }
+    }
+}
+
 /// The corrector's options for `input`: the defaults, with the time of
 /// the calibration's N-pose if it was taken from `input`.
 fn heading_options(calibration: &Calibration, input: &Path) -> HeadingOptions {

@@ -22,9 +22,7 @@ mod calibrated;
 mod convert;
 mod input;
 mod live;
-mod live_angles;
 mod report;
-mod slimevr;
 mod web;
 
 use std::process::ExitCode;

@@ -14,14 +14,8 @@ use crate::Failure;
 /// The page, with its script and WebGL drawing inline.
 const PAGE: &str = include_str!("web/index.html");
 
-/// A button pressed on the page.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Action {
-    NPose,
-    TPose,
-    RecordStart,
-    RecordStop,
-}
+/// A button pressed on the page: the live application's.
+pub use mimu_calib::live::app::Action;
 
 /// An action and where its answer goes: `Ok(message)` or `Err(why not)`.
 pub type Request = (Action, mpsc::Sender<Result<String, String>>);

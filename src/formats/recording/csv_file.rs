@@ -293,7 +293,7 @@ impl Recording {
     /// (as x-IMU3 exports and many loggers write them) onto one clock:
     /// frames at `rate_hz` from the time every sensor has begun to the time
     /// the first one ends, each sensor resampled with the live path's rules
-    /// ([`Resampler`](crate::live::assembly::Resampler): slerp between
+    /// ([`Resampler`](crate::resample::Resampler): slerp between
     /// neighbours at most `options.max_gap_s` apart, no value across a
     /// longer gap). A frame in which a sensor has no value is dropped and
     /// counted in [`Recording::dropped_frames`]. Sensors are in the order

@@ -149,6 +149,7 @@ pub(crate) fn repeated_name<'a>(names: impl Iterator<Item = &'a str>) -> Option<
 /// sensor `i`) that the crate's rule refuses (not finite, or not unit: then
 /// `i`), with the reason. The one rule
 /// behind [`Recording::check`] and [`Recorder::frame`].
+#[cfg(feature = "csv")]
 pub(crate) fn frame_fault(
     sensors: &[String],
     t: f64,
@@ -230,7 +231,7 @@ pub enum RecordingFault {
         /// The frame before's time, if there is one.
         previous_s: Option<f64>,
     },
-    /// A sample the crate's rule refuses ([`check_recorded_quat`](crate::rotation::check_recorded_quat)).
+    /// A sample the crate's rule refuses ([`check_recorded_quat`]).
     Sample {
         /// The frame, by index.
         frame: usize,

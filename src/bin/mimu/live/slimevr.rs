@@ -11,9 +11,10 @@ use mimu_calib::live::host::Host;
 use mimu_calib::live::sim::{TrackerSim, spawn_simulated_tracker};
 use mimu_calib::live::slimevr::{ImuId, Mac, SlimeOptions, imu_type_name, read_trackers};
 
+use super::args::{LiveArgs, WireProtocol};
+use super::run::{run_live, serve_web, simulated_person};
 use crate::Failure;
 use crate::calibrated::Heading;
-use crate::live::{LiveArgs, WireProtocol, run_live, serve_web, simulated_person};
 
 /// The flags that belong to one protocol only, refused with the other.
 pub fn check_usage(args: &LiveArgs, slimevr: bool) -> Result<(), Failure> {

@@ -1,0 +1,845 @@
+//! The paper's live application, sans-IO: boards' or trackers' frames and
+//! states in, the guided calibration, the frame pipeline and the
+//! recording's control inside, and what a person is shown out (states,
+//! prompts, messages, the report, angles, headings). `mimu live` is this
+//! with sockets, a terminal and a web page around it; a game engine's
+//! plugin or a clinic's server can be the same with its own.
+//!
+//! The shell feeds it, in its loop:
+//!
+//! - [`LiveApp::boards`] with every board's status (and, where the
+//!   protocol says, whether it shares the world's heading);
+//! - [`LiveApp::frame`] with every frame the receiver assembles;
+//! - [`LiveApp::act`] with the person's buttons (N-pose, T-pose, record);
+//!
+//! and drains [`LiveApp::poll_event`] (lines to print, prompts a simulated
+//! person hears) and reads the view ([`LiveApp::stage`], [`LiveApp::angles`],
+//! [`LiveApp::boards_view`], ...). Recordings go through a [`RecordSink`]
+//! that the shell opens (a file, for `mimu live`); frames reach it as they
+//! arrive.
+//!
+//! # Example
+//!
+//! The whole live system on simulated boards, without a socket: see
+//! `examples/live_app.rs` (40 lines); in short:
+//!
+//! ```
+//! use mimu_calib::live::app::{Action, LiveApp, LiveOptions};
+//! use mimu_calib::live::receiver::{BoardState, Frame};
+//! use mimu_calib::Vec3;
+//!
+//! let names: Vec<String> = ["pelvis", "thorax"].iter().map(|s| s.to_string()).collect();
+//! let mut app = LiveApp::new(Vec3::Y, names, LiveOptions { manual: true, ..LiveOptions::default() })?;
+//! app.boards(0.0, &[(BoardState::Live, None), (BoardState::Live, None)]);
+//! app.act(Action::NPose, 0.0).expect("the boards are live");
+//! while let Some(event) = app.poll_event() {
+//!     println!("{event:?}");
+//! }
+//! assert_eq!(app.stage(), "npose");
+//! # Ok::<(), mimu_calib::Error>(())
+//! ```
+
+mod view;
+
+pub use view::{Heading, LiveAngles};
+
+use alloc::boxed::Box;
+use alloc::collections::VecDeque;
+use alloc::format;
+use alloc::string::{String, ToString};
+use alloc::vec;
+use alloc::vec::Vec;
+
+use glam::{Quat, Vec3};
+
+use crate::body::heading::{CalibratedAt, HeadingOptions, SensorHeading};
+use crate::body::joints::ShoulderSequence;
+use crate::body::skeleton::{Skeleton, SkeletonPose};
+use crate::calib::phase::Phase;
+use crate::calib::{Role, SensorHeadings};
+
+use crate::error::Error;
+use crate::formats::recording::PhaseMark;
+use crate::live::receiver::{BoardState, BoardStatus, Frame};
+use crate::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
+use crate::pipeline::Pipeline;
+
+/// Where a recording's frames and phases go: a file for `mimu live`
+/// ([`Recorder`](crate::formats::recording::Recorder), feature `csv`),
+/// anything else for another shell or a test.
+pub trait RecordSink {
+    /// One frame at `t_s`: the samples whose `present` is set.
+    ///
+    /// # Errors
+    ///
+    /// Whatever the sink refuses (a time out of order, a failed write).
+    fn frame(&mut self, t_s: f64, glob_from_sensor: &[Quat], present: &[bool])
+    -> Result<(), Error>;
+    /// A phase (or, `phase` `None`, the whole recording) over
+    /// `[start_s, end_s)`.
+    ///
+    /// # Errors
+    ///
+    /// Whatever the sink refuses.
+    fn mark(&mut self, mark: PhaseMark) -> Result<(), Error>;
+    /// The end: everything written.
+    ///
+    /// # Errors
+    ///
+    /// Whatever the sink refuses.
+    fn finish(self: Box<Self>) -> Result<(), Error>;
+}
+
+#[cfg(feature = "csv")]
+impl RecordSink for crate::formats::recording::Recorder {
+    fn frame(
+        &mut self,
+        t_s: f64,
+        glob_from_sensor: &[Quat],
+        present: &[bool],
+    ) -> Result<(), Error> {
+        Ok(Self::frame(self, t_s, glob_from_sensor, present)?)
+    }
+
+    fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
+        Ok(Self::mark(self, mark)?)
+    }
+
+    fn finish(self: Box<Self>) -> Result<(), Error> {
+        Ok(Self::finish(*self)?)
+    }
+}
+
+/// Opens a recording: given the path asked for (`None`: the shell's
+/// default), the path it is at and its sink.
+pub type OpenRecording =
+    Box<dyn FnMut(Option<&str>, &[String]) -> Result<(String, Box<dyn RecordSink>), Error>>;
+
+/// How the live application runs.
+pub struct LiveOptions {
+    /// The person presses the buttons (the page's N-pose and T-pose);
+    /// else the session prompts by itself and the recording (if a path is
+    /// given) starts with the application.
+    pub manual: bool,
+    /// The headings, as asked; `None`: decided at the calibration (through
+    /// the joints where the sensors do not share a heading and send
+    /// accelerations).
+    pub heading: Option<Heading>,
+    /// Whether the sensors send accelerations (SlimeVR's trackers do, the
+    /// crate's own boards do not), which the heading through the joints
+    /// needs; and whether they say if they share the world's heading.
+    pub accelerations: bool,
+    /// The shoulders' sequence of [`LiveApp::angles`].
+    pub shoulder: ShoulderSequence,
+    /// The path to record to, if asked ([`LiveOptions::open`] opens it).
+    pub record: Option<String>,
+    /// How recordings are opened; `None`: recording is refused.
+    pub open: Option<OpenRecording>,
+}
+
+impl Default for LiveOptions {
+    fn default() -> Self {
+        Self {
+            manual: false,
+            heading: None,
+            accelerations: false,
+            shoulder: ShoulderSequence::Isb,
+            record: None,
+            open: None,
+        }
+    }
+}
+
+impl core::fmt::Debug for LiveOptions {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("LiveOptions")
+            .field("manual", &self.manual)
+            .field("heading", &self.heading)
+            .field("accelerations", &self.accelerations)
+            .field("shoulder", &self.shoulder)
+            .field("record", &self.record)
+            .field("open", &self.open.as_ref().map(|_| "..."))
+            .finish()
+    }
+}
+
+/// A person's button.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Start the N-pose (again, after a calibration or a failure: a new
+    /// calibration from the start).
+    NPose,
+    /// Raise the arms into the T-pose.
+    TPose,
+    /// Start recording.
+    RecordStart,
+    /// Stop recording.
+    RecordStop,
+}
+
+/// What the application says to its shell.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LiveEvent {
+    /// A line for the person, also kept in [`LiveApp::messages`].
+    Said(String),
+    /// A line for the terminal only (a countdown, the report, a note).
+    Printed(String),
+    /// The session prompts `phase` (a simulated person hears it).
+    Prompted(Phase),
+    /// Calibrated: the person may move freely.
+    Calibrated,
+}
+
+/// A recording being made.
+struct Recording {
+    sink: Box<dyn RecordSink>,
+    path: String,
+    start_s: f64,
+}
+
+/// The live application's state ([module docs](self)).
+pub struct LiveApp {
+    up_glob: Vec3,
+    names: Vec<String>,
+    options: LiveOptions,
+    session: GuidedSession,
+    pipeline: Option<Pipeline>,
+    recording: Option<Recording>,
+    last_recording: Option<(String, f64)>,
+    states: Vec<BoardState>,
+    shared: Vec<Option<bool>>,
+    statuses: Vec<Option<BoardStatus>>,
+    now_s: f64,
+    prompt: Option<String>,
+    countdown: Option<u32>,
+    still: Option<bool>,
+    messages: VecDeque<String>,
+    report: Option<String>,
+    redo: Vec<String>,
+    ready_for: Option<Phase>,
+    heading: Heading,
+    acc: Vec<Vec3>,
+    no_acc: Vec<bool>,
+    events: VecDeque<LiveEvent>,
+}
+
+impl core::fmt::Debug for LiveApp {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("LiveApp")
+            .field("names", &self.names)
+            .field("stage", &self.stage())
+            .field("recording", &self.recording.as_ref().map(|r| &r.path))
+            .finish_non_exhaustive()
+    }
+}
+
+/// How many of the last messages the view keeps.
+const MESSAGES: usize = 8;
+
+fn phase_key(p: Phase) -> &'static str {
+    match p {
+        Phase::NPose => "npose",
+        Phase::Raise => "raise",
+        Phase::TPose => "tpose",
+    }
+}
+
+fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, Error> {
+    let sensors: Vec<(&str, Role)> = names
+        .iter()
+        .map(|n| (n.as_str(), Role::for_segment(n, true)))
+        .collect();
+    let options = SessionOptions {
+        manual,
+        ..SessionOptions::default()
+    };
+    GuidedSession::new(up_glob, &sensors, options)
+}
+
+impl LiveApp {
+    /// The application for sensors on the ten-link model's segments
+    /// `names` (in the receiver's order), in a world whose up is
+    /// `up_glob`.
+    ///
+    /// # Errors
+    ///
+    /// As [`GuidedSession::new`]: a name twice, a bad up.
+    ///
+    /// # Example
+    ///
+    /// See the [module docs](self).
+    pub fn new(up_glob: Vec3, names: Vec<String>, options: LiveOptions) -> Result<Self, Error> {
+        let n = names.len();
+        Ok(Self {
+            up_glob,
+            session: new_session(up_glob, options.manual, &names)?,
+            pipeline: None,
+            recording: None,
+            last_recording: None,
+            states: vec![BoardState::Silent; n],
+            shared: vec![None; n],
+            statuses: vec![None; n],
+            now_s: 0.0,
+            prompt: None,
+            countdown: None,
+            still: None,
+            messages: VecDeque::new(),
+            report: None,
+            redo: Vec::new(),
+            ready_for: None,
+            heading: options.heading.unwrap_or_default(),
+            acc: Vec::new(),
+            no_acc: Vec::new(),
+            events: VecDeque::new(),
+            names,
+            options,
+        })
+    }
+
+    /// Starts it at `now_s`: the recording asked for begins here unless
+    /// the person presses Record ([`LiveOptions::manual`]).
+    ///
+    /// # Errors
+    ///
+    /// The recording's, if it cannot be opened.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn start(&mut self, now_s: f64) -> Result<(), Error> {
+        self.now_s = now_s;
+        if !self.options.manual && self.options.record.is_some() {
+            self.start_recording(now_s)?;
+        }
+        Ok(())
+    }
+
+    fn say(&mut self, text: String) {
+        self.messages.push_back(text.clone());
+        while self.messages.len() > MESSAGES {
+            self.messages.pop_front();
+        }
+        self.events.push_back(LiveEvent::Said(text));
+    }
+
+    /// Every board's state at `now_s`, in the receiver's order: its
+    /// status (`None` if silent) and whether it shares the world's heading
+    /// where its protocol says.
+    ///
+    /// # Example
+    ///
+    /// See the [module docs](self).
+    pub fn boards(&mut self, now_s: f64, boards: &[(BoardState, Option<bool>)]) {
+        self.now_s = now_s;
+        for (i, (state, shared)) in boards.iter().enumerate().take(self.names.len()) {
+            self.states[i] = *state;
+            self.shared[i] = *shared;
+        }
+        if self.pipeline.is_none() {
+            self.session.boards(now_s, &self.states);
+        }
+        self.drain_session();
+    }
+
+    /// Every board's full status, for the view ([`LiveApp::boards_view`]);
+    /// the states are taken as [`LiveApp::boards`] takes them.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn statuses(&mut self, now_s: f64, statuses: &[(Option<BoardStatus>, Option<bool>)]) {
+        let boards: Vec<(BoardState, Option<bool>)> = statuses
+            .iter()
+            .map(|(s, h)| (s.as_ref().map_or(BoardState::Silent, |s| s.state), *h))
+            .collect();
+        for (i, (s, _)) in statuses.iter().enumerate().take(self.names.len()) {
+            self.statuses[i].clone_from(s);
+        }
+        self.boards(now_s, &boards);
+    }
+
+    /// One frame from the receiver, at `t_s`: recorded if a recording is
+    /// on; into the calibration until it is made, then through the
+    /// pipeline (complete frames only), with the accelerations where every
+    /// sensor sent one.
+    ///
+    /// # Errors
+    ///
+    /// The recording's or the pipeline's.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn frame(&mut self, t_s: f64, frame: &Frame) -> Result<(), Error> {
+        if let Some(r) = self.recording.as_mut() {
+            r.sink.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
+        }
+        let complete = frame.is_complete();
+        let Some(pipeline) = self.pipeline.as_mut() else {
+            self.session.frame(t_s, &frame.glob_from_sensor, complete);
+            self.drain_session();
+            return Ok(());
+        };
+        if !complete {
+            return Ok(());
+        }
+        let n = frame.glob_from_sensor.len();
+        self.acc.resize(n, Vec3::ZERO);
+        self.no_acc.resize(n, false);
+        for (i, a) in frame.acc_sensor.iter().enumerate().take(n) {
+            self.no_acc[i] = a.is_none();
+            self.acc[i] = a.unwrap_or(Vec3::ZERO);
+        }
+        if frame.acc_sensor.len() == n && !self.no_acc.iter().any(|x| *x) {
+            pipeline.push_with_acc(t_s, &frame.glob_from_sensor, &self.acc)?;
+        } else {
+            pipeline.push(t_s, &frame.glob_from_sensor)?;
+        }
+        Ok(())
+    }
+
+    /// The person's button, at `now_s`: what it did, or why it was
+    /// refused (also said).
+    ///
+    /// # Errors
+    ///
+    /// The refusal, in words for the person.
+    ///
+    /// # Example
+    ///
+    /// See the [module docs](self).
+    pub fn act(&mut self, action: Action, now_s: f64) -> Result<String, String> {
+        self.now_s = now_s;
+        let result = self.act_inner(action, now_s);
+        if let Err(e) = &result {
+            self.say(format!("refused: {e}"));
+        }
+        self.drain_session();
+        result
+    }
+
+    fn act_inner(&mut self, action: Action, now_s: f64) -> Result<String, String> {
+        match action {
+            Action::NPose => {
+                if self.session.is_finished() {
+                    // a new calibration from the start
+                    self.session =
+                        new_session(self.up_glob, true, &self.names).map_err(|e| e.to_string())?;
+                    self.pipeline = None;
+                    self.report = None;
+                    self.session.boards(now_s, &self.states);
+                    while self.session.poll_event().is_some() {}
+                }
+                self.session.start_npose().map_err(|e| e.to_string())?;
+                Ok("N-pose started".into())
+            }
+            Action::TPose => {
+                if self.pipeline.is_some() {
+                    return Err("already calibrated: press N-pose to calibrate again".into());
+                }
+                self.session.start_tpose().map_err(|e| e.to_string())?;
+                Ok("raise the arms into the T-pose".into())
+            }
+            Action::RecordStart => {
+                if self.recording.is_some() {
+                    return Err("already recording: press Stop first".into());
+                }
+                self.start_recording(now_s).map_err(|e| e.to_string())?;
+                let path = self.recording.as_ref().map_or("", |r| r.path.as_str());
+                Ok(format!("recording to {path}"))
+            }
+            Action::RecordStop => {
+                if self.recording.is_none() {
+                    return Err("not recording: press Record first".into());
+                }
+                self.close_recording(now_s).map_err(|e| e.to_string())?;
+                match &self.last_recording {
+                    Some((path, d)) => Ok(format!("recorded {d:.1} s to {path}")),
+                    None => Err("not recording: press Record first".into()),
+                }
+            }
+        }
+    }
+
+    fn start_recording(&mut self, now_s: f64) -> Result<(), Error> {
+        let Some(open) = self.options.open.as_mut() else {
+            return Err(crate::live::LiveError::NoRecording.into());
+        };
+        let (path, sink) = open(self.options.record.as_deref(), &self.names)?;
+        self.say(format!("recording to {path}"));
+        self.recording = Some(Recording {
+            sink,
+            path,
+            start_s: now_s,
+        });
+        Ok(())
+    }
+
+    /// Closes the recording, if one is on, at `now_s`: its whole span
+    /// marked, everything written. A shell calls it when it stops, however
+    /// it stops.
+    ///
+    /// # Errors
+    ///
+    /// The sink's.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn close_recording(&mut self, now_s: f64) -> Result<(), Error> {
+        let Some(mut r) = self.recording.take() else {
+            return Ok(());
+        };
+        let marked = r.sink.mark(PhaseMark {
+            phase: None,
+            start_s: r.start_s,
+            end_s: now_s,
+        });
+        let finished = r.sink.finish();
+        marked.and(finished)?;
+        let duration = now_s - r.start_s;
+        self.say(format!(
+            "recording complete: {} ({duration:.1} s) and its .phases.csv",
+            r.path
+        ));
+        self.last_recording = Some((r.path, duration));
+        Ok(())
+    }
+
+    /// The next thing to say or do, oldest first.
+    ///
+    /// # Example
+    ///
+    /// See the [module docs](self).
+    pub fn poll_event(&mut self) -> Option<LiveEvent> {
+        self.events.pop_front()
+    }
+
+    fn drain_session(&mut self) {
+        while let Some(event) = self.session.poll_event() {
+            if let Err(e) = self.on_session(event) {
+                self.say(format!("recording: {e}"));
+            }
+        }
+    }
+
+    fn on_session(&mut self, event: SessionEvent) -> Result<(), Error> {
+        match event {
+            SessionEvent::WaitingForBoards { not_live } => {
+                let names: Vec<String> = not_live
+                    .iter()
+                    .map(|(i, s)| format!("{} {s}", self.names[*i]))
+                    .collect();
+                let n = self.names.len();
+                self.say(format!(
+                    "waiting for the boards: {}/{n} live; {}",
+                    n - not_live.len(),
+                    names.join(", ")
+                ));
+            }
+            SessionEvent::BoardsReady => {
+                let n = self.names.len();
+                self.say(format!("all {n} boards live and synchronised"));
+            }
+            SessionEvent::Ready { next } => {
+                self.ready_for = Some(next);
+                self.prompt = None;
+                self.countdown = None;
+                self.say(format!("ready: press {next}"));
+            }
+            SessionEvent::Prompt {
+                phase,
+                text,
+                seconds,
+            } => {
+                self.prompt = Some(text.to_string());
+                self.ready_for = None;
+                self.still = None;
+                self.say(format!(">> {text} ({seconds:.1} s)"));
+                self.events.push_back(LiveEvent::Prompted(phase));
+            }
+            SessionEvent::Countdown { phase, left_s } => {
+                self.countdown = Some(left_s);
+                if !self.options.manual {
+                    self.events
+                        .push_back(LiveEvent::Printed(format!("   {phase}: {left_s} s left")));
+                }
+            }
+            SessionEvent::Still { .. } => self.still = Some(true),
+            SessionEvent::Restarted { phase, reason } => {
+                self.still = Some(false);
+                let text = match reason {
+                    Restart::Moved { sensor, rms_deg } => format!(
+                        "{sensor} moved ({rms_deg:.1} degrees RMS): the {phase} starts again, keep still"
+                    ),
+                    Restart::BoardNotLive { board, state } => format!(
+                        "board {} is {state}: waiting for it, then the N-pose again",
+                        self.names[board]
+                    ),
+                };
+                self.say(text);
+            }
+            SessionEvent::PhaseDone {
+                phase,
+                start_s,
+                end_s,
+            } => {
+                if let Some(r) = self.recording.as_mut() {
+                    r.sink.mark(PhaseMark {
+                        phase: Some(phase),
+                        start_s,
+                        end_s,
+                    })?;
+                }
+                self.say(format!("{phase} recorded"));
+            }
+            SessionEvent::Calibrated(cal) => self.calibrated(*cal)?,
+            SessionEvent::Failed { error, redo } => {
+                self.redo = redo.iter().map(ToString::to_string).collect();
+                self.report = Some(format!("calibration failed: {error}"));
+                self.prompt = None;
+                self.countdown = None;
+                self.say(format!(
+                    "calibration failed: {error}; redo: {}",
+                    self.redo.join(", ")
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn calibrated(&mut self, cal: crate::Calibration) -> Result<(), Error> {
+        // not asked: through the joints where the sensors do not share a
+        // heading, by the trackers' word or the calibration's, and where
+        // they send the accelerations it needs
+        let six_axis = self.shared.contains(&Some(false));
+        let own = six_axis || cal.sensor_headings() == SensorHeadings::Own;
+        self.heading = match self.options.heading {
+            Some(h) => h,
+            None if own && self.options.accelerations => {
+                self.events.push_back(LiveEvent::Printed(
+                    "note: the sensors each have their own heading (6-axis): taking them \
+                     through the joints (--heading joints); --heading as-is keeps them"
+                        .into(),
+                ));
+                Heading::Joints
+            }
+            None => Heading::AsIs,
+        };
+        let mut report = cal.report().to_string();
+        if let Some(note) = view::heading_note(
+            &self.names,
+            &self.shared,
+            self.options.accelerations,
+            self.heading,
+        ) {
+            report.push_str(&note);
+        }
+        self.events
+            .push_back(LiveEvent::Printed(format!("\n{report}")));
+        self.report = Some(report);
+        self.redo.clear();
+        self.prompt = None;
+        self.countdown = None;
+        let pairs: Vec<(&str, &str)> = self
+            .names
+            .iter()
+            .map(|n| (n.as_str(), n.as_str()))
+            .collect();
+        let rig = Skeleton::paper_ten_link().bind(&cal, &pairs)?;
+        // the calibration's readings were just before the first frame the
+        // pipeline takes
+        let pipeline = Pipeline::new(cal, rig);
+        self.pipeline = Some(match self.heading {
+            Heading::AsIs => pipeline,
+            Heading::Joints => pipeline.with_heading(HeadingOptions {
+                calibrated_at: CalibratedAt::Start,
+                ..HeadingOptions::default()
+            })?,
+        });
+        self.say("calibrated: move freely".to_string());
+        self.events.push_back(LiveEvent::Calibrated);
+        Ok(())
+    }
+
+    /// Where the session is: `waiting`, `npose`, `raise`, `tpose`,
+    /// `calibrated` or `failed`.
+    ///
+    /// # Example
+    ///
+    /// See the [module docs](self).
+    #[must_use]
+    pub fn stage(&self) -> &'static str {
+        if self.pipeline.is_some() {
+            "calibrated"
+        } else if self.session.is_finished() {
+            "failed"
+        } else {
+            self.session.phase().map_or("waiting", phase_key)
+        }
+    }
+
+    /// The button the person should press next (`npose`, `tpose`), if
+    /// the session waits for one.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn next(&self) -> Option<&'static str> {
+        if self.pipeline.is_some() || self.session.is_finished() {
+            Some("npose")
+        } else {
+            self.ready_for.map(phase_key)
+        }
+    }
+
+    /// The prompt shown, the countdown's seconds left, and whether the
+    /// person holds still (when a still pose is checked).
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn prompt(&self) -> (Option<&str>, Option<u32>, Option<bool>) {
+        (self.prompt.as_deref(), self.countdown, self.still)
+    }
+
+    /// The last eight lines said, oldest first.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn messages(&self) -> impl Iterator<Item = &str> {
+        self.messages.iter().map(String::as_str)
+    }
+
+    /// The calibration's report (with the headings' note), or why it
+    /// failed, and the poses to redo.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn report(&self) -> (Option<&str>, &[String]) {
+        (self.report.as_deref(), &self.redo)
+    }
+
+    /// The boards' names, in the receiver's order.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Every board: its state, its last full status (if the shell gave it,
+    /// [`LiveApp::statuses`]) and its heading through the joints (once
+    /// calibrated with it).
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn boards_view(
+        &self,
+    ) -> impl Iterator<
+        Item = (
+            &str,
+            BoardState,
+            Option<&BoardStatus>,
+            Option<&SensorHeading>,
+        ),
+    > {
+        let headings = self.pipeline.as_ref().and_then(Pipeline::headings);
+        self.names.iter().enumerate().map(move |(i, n)| {
+            (
+                n.as_str(),
+                self.states[i],
+                self.statuses[i].as_ref(),
+                headings.and_then(|h| h.get(i)),
+            )
+        })
+    }
+
+    /// Whether every board is live.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn all_live(&self) -> bool {
+        self.states.iter().all(|s| *s == BoardState::Live)
+    }
+
+    /// The pipeline, once calibrated: the body and its angles.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn pipeline(&self) -> Option<&Pipeline> {
+        self.pipeline.as_ref()
+    }
+
+    /// The skeleton and its last body, once calibrated.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn body(&self) -> Option<(&Skeleton, &SkeletonPose)> {
+        self.pipeline.as_ref().map(|p| (p.skeleton(), p.body()))
+    }
+
+    /// The angles shown, once a frame went through the pipeline.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn angles(&self) -> Option<LiveAngles> {
+        let p = self.pipeline.as_ref().filter(|p| p.frames() > 0)?;
+        Some(LiveAngles::of(p, self.options.shoulder))
+    }
+
+    /// The heading: as asked, or as decided at the calibration.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn heading(&self) -> Heading {
+        self.heading
+    }
+
+    /// The heading through the joints in a line (tracked sensors, the
+    /// largest correction, those without accelerations), once calibrated
+    /// with it.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn heading_status(&self) -> Option<String> {
+        let h = self.pipeline.as_ref()?.headings()?;
+        Some(view::heading_status(h, &self.names, &self.no_acc))
+    }
+
+    /// The recording: the path of the one on (and since when, seconds),
+    /// else of the last one (and how long it was).
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn recording(&self) -> (bool, Option<&str>, f64) {
+        match (&self.recording, &self.last_recording) {
+            (Some(r), _) => (true, Some(r.path.as_str()), self.now_s - r.start_s),
+            (None, Some((path, d))) => (false, Some(path.as_str()), *d),
+            (None, None) => (false, None, 0.0),
+        }
+    }
+}
