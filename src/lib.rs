@@ -261,6 +261,7 @@ pub use calib::{
 pub use error::Error;
 pub use glam;
 pub use glam::{Mat3, Quat, Vec3};
+pub use math::names::UnknownName;
 pub use math::rotation::Fault;
 pub use math::{average, axis_fit, resample, rotation};
 pub use simd::SimdPath;

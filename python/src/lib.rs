@@ -12,14 +12,15 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use mimu_calib::formats::angles::{AngleOptions, AngleSet, AngleTable, Names, OPENSIM_RANGES_DEG};
+use mimu_calib::formats::angles::{AngleSet, AngleTable, Names, OPENSIM_RANGES_DEG};
 use mimu_calib::formats::open::{OpenOptions, open};
 use mimu_calib::formats::recording::{
-    CalibrateSpec, NPoseWindow, Recording as Rec, RecordingFault, WorldUp,
+    CalibrateSpec, NPoseWindow, Recording as Rec, RecordingFault, SpecRequest,
 };
 use mimu_calib::heading::{CalibratedAt, HeadingOptions};
 use mimu_calib::joints::{PronationZero, ShoulderSequence};
-use mimu_calib::{ApplyError, CalibError, Method, Quat, Vec3};
+use mimu_calib::pipeline::Heading;
+use mimu_calib::{ApplyError, CalibError, Quat, Vec3};
 use numpy::ndarray::{Array1, Array2, Array3, ArrayD};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods,
@@ -988,40 +989,22 @@ fn calibrate(
     still: Option<Vec<String>>,
     still_limit: Option<f32>,
 ) -> PyResult<Calibration> {
-    let forward = forward_of(forward)?;
-    let method = Method::from_name(method, forward).map_err(|e| match e {
-        CalibError::NoForwardAxis => BadOption::new_err(
-            "method \"static\" needs forward: the reference sensor's axis that points forward (\"+x\", \"-z\", ...)",
-        ),
-        other => py_err(other),
-    })?;
-    let mut spec = CalibrateSpec::new(method);
-    spec.world = world.parse::<WorldUp>().map_err(py_err)?;
-    if let Some(w) = window_of(npose, "npose")? {
-        spec.npose = w;
-    }
-    spec.raise = pair_of(raise_, "raise_")?;
-    spec.tpose = pair_of(tpose, "tpose")?;
-    spec.motion = pair_of(motion, "motion")?;
-    if spec.motion.is_some() && method != Method::Functional {
-        return Err(BadOption::new_err("motion is for method \"functional\""));
-    }
-    if let Some(limit) = still_limit {
-        if !(limit.is_finite() && limit > 0.0) {
-            return Err(BadOption::new_err(format!(
-                "still_limit takes degrees above 0, not {limit}"
-            )));
-        }
-        spec.options.max_still_rms_deg = limit;
-        spec.options.warn_still_rms_deg = spec.options.warn_still_rms_deg.min(limit);
-    }
-    if !(height.is_finite() && height > 0.0) {
-        return Err(BadOption::new_err(format!(
-            "height takes metres above 0, not {height}"
-        )));
-    }
-    spec.height_m = height;
-    spec.still = still.unwrap_or_default();
+    // the library's one check of a calibration asked for, as `mimu
+    // calibrate` makes it, its options named as this function's
+    let request = SpecRequest {
+        method: method.to_string(),
+        forward: forward_of(forward)?,
+        world: world.to_string(),
+        npose: window_of(npose, "npose")?,
+        raise: pair_of(raise_, "raise_")?,
+        tpose: pair_of(tpose, "tpose")?,
+        motion: pair_of(motion, "motion")?,
+        still_limit_deg: still_limit,
+        still: still.unwrap_or_default(),
+        height_m: height,
+    };
+    let mut spec = CalibrateSpec::from_request(&request)
+        .map_err(|e| BadOption::new_err(e.text(|o| o.to_string())))?;
     let segments = match (
         segments.filter(|o| !o.is_none()),
         map.filter(|o| !o.is_none()),
@@ -1069,59 +1052,31 @@ fn angles<'py>(
     pronation: Option<&str>,
     heading: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opensim = match names.trim().to_ascii_lowercase().as_str() {
-        "isb" => false,
-        "opensim" => true,
-        other => {
-            return Err(BadOption::new_err(format!(
-                "names takes \"isb\" or \"opensim\", not {other:?}"
-            )));
-        }
-    };
-    let shoulder = match shoulder.map(|s| s.trim().to_ascii_lowercase()) {
-        None => None,
-        Some(s) => Some(match s.as_str() {
-            "isb" => ShoulderSequence::Isb,
-            "xzy" => ShoulderSequence::Xzy,
-            "zxy" => ShoulderSequence::Zxy,
-            other => {
-                return Err(BadOption::new_err(format!(
-                    "shoulder takes \"isb\", \"xzy\" or \"zxy\", not {other:?}"
-                )));
-            }
-        }),
-    };
-    let pronation = match pronation.map(|s| s.trim().to_ascii_lowercase()) {
-        None => None,
-        Some(p) => Some(match p.as_str() {
-            "npose" => PronationZero::NPose,
-            "anatomical" => PronationZero::Anatomical,
-            other => {
-                return Err(BadOption::new_err(format!(
-                    "pronation takes \"npose\" or \"anatomical\", not {other:?}"
-                )));
-            }
-        }),
-    };
-    let options = if opensim {
-        let o = AngleOptions::OPENSIM;
-        if shoulder.is_some_and(|s| s != o.shoulder)
-            || pronation.is_some_and(|p| p != o.pronation_zero)
-        {
-            return Err(BadOption::new_err(
-                "names=\"opensim\" writes the model's own coordinates (Z-X-Y shoulders, pronation from palms forward): leave out shoulder and pronation",
-            ));
-        }
-        o
-    } else {
-        AngleOptions {
-            shoulder: shoulder.unwrap_or_default(),
-            pronation_zero: pronation.unwrap_or_default(),
-        }
-    };
+    // the library's names and rules, as `mimu angles` reads them
+    let bad = |e: mimu_calib::UnknownName| BadOption::new_err(e.to_string());
+    let names: Names = names.parse().map_err(bad)?;
+    let opensim = names == Names::OpenSim;
+    let shoulder = shoulder
+        .map(str::parse::<ShoulderSequence>)
+        .transpose()
+        .map_err(bad)?;
+    let pronation = pronation
+        .map(str::parse::<PronationZero>)
+        .transpose()
+        .map_err(bad)?;
+    let options = names.angle_options(shoulder, pronation).map_err(|e| {
+        BadOption::new_err(format!(
+            "names=\"opensim\": {e}: leave out shoulder and pronation, or use names=\"isb\""
+        ))
+    })?;
     let calibration = &cal.inner;
-    let joints = match heading.map(|h| h.trim().to_ascii_lowercase()) {
-        None if calibration.sensor_headings() == mimu_calib::SensorHeadings::Own => {
+    let asked = heading
+        .map(str::parse::<Heading>)
+        .transpose()
+        .map_err(bad)?;
+    let joints = match asked {
+        Some(h) => h == Heading::Joints,
+        None if Heading::for_calibration(calibration) == Heading::Joints => {
             PyErr::warn(
                 py,
                 py.get_type::<pyo3::exceptions::PyUserWarning>().as_any(),
@@ -1131,15 +1086,6 @@ fn angles<'py>(
             true
         }
         None => false,
-        Some(h) => match h.as_str() {
-            "as-is" | "asis" => false,
-            "joints" => true,
-            other => {
-                return Err(BadOption::new_err(format!(
-                    "heading takes \"as-is\" or \"joints\", not {other:?}"
-                )));
-            }
-        },
     };
     let (rig, _) = mimu_calib::skeleton::rig_for(calibration).map_err(py_err)?;
     let recording = if joints {

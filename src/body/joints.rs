@@ -343,6 +343,28 @@ pub enum ShoulderSequence {
 }
 
 impl ShoulderSequence {
+    /// Every name it takes, in order: `isb`, `xzy`, `zxy`.
+    pub const NAMES: [&'static str; 3] = ["isb", "xzy", "zxy"];
+
+    /// Its name ([`ShoulderSequence::NAMES`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::joints::ShoulderSequence;
+    ///
+    /// assert_eq!(ShoulderSequence::Zxy.name(), "zxy");
+    /// assert_eq!(" ZXY ".parse(), Ok(ShoulderSequence::Zxy));
+    /// ```
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Isb => "isb",
+            Self::Xzy => "xzy",
+            Self::Zxy => "zxy",
+        }
+    }
+
     /// The shoulder in this sequence when it is X-Z-Y or Z-X-Y
     /// ([`shoulder_angles_xzy`], [`shoulder_angles_zxy`]); `None` for ISB's
     /// Y-X-Y, whose angles are [`shoulder_angles`]'.
@@ -379,6 +401,47 @@ pub enum PronationZero {
     /// forward: [`anatomical_pronation_deg`], 90 degrees more than from
     /// the N-pose. OpenSim's `pro_sup` has this zero.
     Anatomical,
+}
+
+impl PronationZero {
+    /// Every name it takes, in order: `npose`, `anatomical`.
+    pub const NAMES: [&'static str; 2] = ["npose", "anatomical"];
+
+    /// Its name ([`PronationZero::NAMES`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::joints::PronationZero;
+    ///
+    /// assert_eq!(PronationZero::Anatomical.name(), "anatomical");
+    /// assert_eq!("npose".parse(), Ok(PronationZero::NPose));
+    /// ```
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::NPose => "npose",
+            Self::Anatomical => "anatomical",
+        }
+    }
+}
+
+impl core::str::FromStr for ShoulderSequence {
+    type Err = crate::math::names::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let table = [("isb", Self::Isb), ("xzy", Self::Xzy), ("zxy", Self::Zxy)];
+        crate::math::names::parse(s, "shoulder", &Self::NAMES, &table)
+    }
+}
+
+impl core::str::FromStr for PronationZero {
+    type Err = crate::math::names::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let table = [("npose", Self::NPose), ("anatomical", Self::Anatomical)];
+        crate::math::names::parse(s, "pronation", &Self::NAMES, &table)
+    }
 }
 
 /// The forearm's pronation from ISB's anatomical position (palms

@@ -24,6 +24,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::Write;
 
+use crate::body::joints::{PronationZero, ShoulderSequence};
 use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
 use crate::error::Error;
@@ -320,6 +321,99 @@ pub enum Names {
     /// left out ([`OPENSIM_COORDINATES`]).
     OpenSim,
 }
+
+impl Names {
+    /// Every name it takes, in order: `isb`, `opensim`.
+    pub const NAMES: [&'static str; 2] = ["isb", "opensim"];
+
+    /// Its name ([`Names::NAMES`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::Names;
+    ///
+    /// assert_eq!(Names::OpenSim.name(), "opensim");
+    /// assert_eq!("OpenSim".parse(), Ok(Names::OpenSim));
+    /// ```
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Isb => "isb",
+            Self::OpenSim => "opensim",
+        }
+    }
+
+    /// The angle options these names need, with the shoulders' sequence
+    /// and the pronation's zero a caller asked for (`None`: not asked):
+    /// as asked (the defaults where not) for [`Names::Isb`];
+    /// [`AngleOptions::OPENSIM`] for [`Names::OpenSim`], whose
+    /// coordinates are the model's own. The one rule behind `mimu angles
+    /// --names` and the Python package's `names=`.
+    ///
+    /// # Errors
+    ///
+    /// [`ModelsOwnCoordinates`] for OpenSim's names with a shoulder
+    /// sequence or a pronation zero other than the model's.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::angles::{AngleOptions, Names};
+    /// use mimu_calib::joints::ShoulderSequence;
+    ///
+    /// assert_eq!(Names::OpenSim.angle_options(None, None), Ok(AngleOptions::OPENSIM));
+    /// assert!(Names::OpenSim.angle_options(Some(ShoulderSequence::Xzy), None).is_err());
+    /// let isb = Names::Isb.angle_options(Some(ShoulderSequence::Xzy), None).expect("any");
+    /// assert_eq!(isb.shoulder, ShoulderSequence::Xzy);
+    /// ```
+    pub fn angle_options(
+        self,
+        shoulder: Option<ShoulderSequence>,
+        pronation: Option<PronationZero>,
+    ) -> Result<AngleOptions, ModelsOwnCoordinates> {
+        match self {
+            Self::Isb => Ok(AngleOptions {
+                shoulder: shoulder.unwrap_or_default(),
+                pronation_zero: pronation.unwrap_or_default(),
+            }),
+            Self::OpenSim => {
+                let o = AngleOptions::OPENSIM;
+                if shoulder.is_some_and(|s| s != o.shoulder)
+                    || pronation.is_some_and(|p| p != o.pronation_zero)
+                {
+                    return Err(ModelsOwnCoordinates);
+                }
+                Ok(o)
+            }
+        }
+    }
+}
+
+impl core::str::FromStr for Names {
+    type Err = crate::math::names::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let table = [("isb", Self::Isb), ("opensim", Self::OpenSim)];
+        crate::math::names::parse(s, "names", &Self::NAMES, &table)
+    }
+}
+
+/// OpenSim's names asked for with a shoulder sequence or a pronation zero
+/// that is not the model's ([`Names::angle_options`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelsOwnCoordinates;
+
+impl core::fmt::Display for ModelsOwnCoordinates {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(
+            "opensim names write the model's own coordinates: its shoulders in Z-X-Y (arm_flex, \
+             arm_add, arm_rot) and pronation from palms forward (pro_sup)",
+        )
+    }
+}
+
+impl core::error::Error for ModelsOwnCoordinates {}
 
 /// The crate's angle columns that are coordinates of OpenSim's Rajagopal
 /// 2015 model: `(column, coordinate, sign)`, the coordinate's value being

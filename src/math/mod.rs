@@ -19,6 +19,7 @@ pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;
 pub(crate) mod hinge_fit;
+pub(crate) mod names;
 pub mod resample;
 pub mod rotation;
 

@@ -51,6 +51,80 @@ use crate::body::rig_for::rig_for;
 use crate::body::skeleton::{Rig, Skeleton, SkeletonPose};
 use crate::calib::Calibration;
 
+/// Whether the heading through the joints is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Heading {
+    /// The sensors' headings as they report them.
+    #[default]
+    AsIs,
+    /// Every sensor's heading error estimated through the joints and
+    /// taken out ([`HeadingCorrector`](crate::heading::HeadingCorrector)).
+    Joints,
+}
+
+impl Heading {
+    /// Every name it takes, in order: `as-is`, `joints` (`asis` too).
+    pub const NAMES: [&'static str; 2] = ["as-is", "joints"];
+
+    /// Its name on the command line and the page: `as-is` or `joints`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::pipeline::Heading;
+    ///
+    /// assert_eq!(Heading::Joints.name(), "joints");
+    /// assert_eq!("as-is".parse(), Ok(Heading::AsIs));
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::AsIs => "as-is",
+            Self::Joints => "joints",
+        }
+    }
+
+    /// The heading for `calibration` when none is asked: through the
+    /// joints where it says its sensors each have their own heading
+    /// ([`SensorHeadings::Own`](crate::SensorHeadings::Own): 6-axis), else
+    /// as-is. The one rule behind `mimu angles` and `bvh` without
+    /// `--heading` and the Python package's `heading=None`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Calibration, Quat, Role, Vec3};
+    /// use mimu_calib::pipeline::Heading;
+    ///
+    /// let cal = Calibration::from_offsets(Vec3::Y, Quat::IDENTITY, "pelvis", &[
+    ///     ("pelvis", Role::Reference, Quat::IDENTITY, Quat::IDENTITY),
+    /// ])?;
+    /// assert_eq!(Heading::for_calibration(&cal), Heading::AsIs);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn for_calibration(calibration: &Calibration) -> Self {
+        if calibration.sensor_headings() == crate::calib::SensorHeadings::Own {
+            Self::Joints
+        } else {
+            Self::AsIs
+        }
+    }
+}
+
+impl core::str::FromStr for Heading {
+    type Err = crate::math::names::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let table = [
+            ("as-is", Self::AsIs),
+            ("joints", Self::Joints),
+            ("asis", Self::AsIs),
+        ];
+        crate::math::names::parse(s, "heading", &Self::NAMES, &table)
+    }
+}
+
 /// A calibration bound to its skeleton, with the joint angles asked for
 /// and, optionally, the heading through the joints: every frame in, the
 /// segments, the body and the angles out ([module docs](self)).

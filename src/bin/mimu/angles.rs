@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 use mimu_calib::formats::angles::{AngleOptions, AngleSet, Names, OPENSIM_RANGES_DEG};
+use mimu_calib::joints::{PronationZero, ShoulderSequence};
+use mimu_calib::pipeline::Heading;
 
-use crate::calibrated::{
-    Heading, Pronation, Shoulder, load_calibration, rig, table_of, with_heading,
-};
+use crate::calibrated::{load_calibration, named, rig, table_of, with_heading};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -22,65 +22,44 @@ pub struct Args {
     /// sensors, disturbed magnetometers; needs the accelerometers).
     /// [default: joints where the calibration says its sensors each have
     /// their own heading, else as-is]
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
     pub heading: Option<Heading>,
     /// The columns' names: isb (the crate's, `r_hip_flexion_deg`, ...) or
     /// opensim (the coordinates of OpenSim's Rajagopal 2015 model, with
     /// its signs, so that the .mot drives the model; angles it has no
     /// coordinate for are left out).
-    #[arg(long, value_enum, default_value = "isb")]
-    pub names: NameSet,
+    #[arg(long, default_value = "isb", value_parser = named::<Names>(&Names::NAMES))]
+    pub names: Names,
     /// The shoulders' sequence: isb (Y-X-Y: plane of elevation, elevation,
     /// rotation; locked with the arm hanging), xzy (flexion, abduction,
     /// rotation; locked with the arm straight forward) or zxy (OpenSim's).
     /// Each shoulder also gets a column `..._near_lock`, 1 where its
     /// sequence is within 5 deg of its lock. [default: isb; zxy with
     /// --names opensim]
-    #[arg(long, value_enum)]
-    pub shoulder: Option<Shoulder>,
+    #[arg(long, value_parser = named::<ShoulderSequence>(&ShoulderSequence::NAMES))]
+    pub shoulder: Option<ShoulderSequence>,
     /// Where the forearms' pronation is zero: npose (palms on the thighs)
     /// or anatomical (ISB's, palms forward: 90 deg more). [default: npose;
     /// anatomical with --names opensim]
-    #[arg(long, value_enum)]
-    pub pronation: Option<Pronation>,
+    #[arg(long, value_parser = named::<PronationZero>(&PronationZero::NAMES))]
+    pub pronation: Option<PronationZero>,
     /// Where to write the angles: .csv or .mot.
     #[arg(short, long)]
     pub output: PathBuf,
 }
 
-/// The angles' options: the flags', or what OpenSim's names need.
+/// The angles' options: the flags', or what OpenSim's names need (the
+/// library's rule).
 fn options(args: &Args) -> Result<AngleOptions, Failure> {
-    let shoulder = args.shoulder.map(Shoulder::sequence);
-    let pronation = args.pronation.map(Pronation::zero);
-    if args.names == NameSet::Opensim {
-        let o = AngleOptions::OPENSIM;
-        if shoulder.is_some_and(|s| s != o.shoulder)
-            || pronation.is_some_and(|p| p != o.pronation_zero)
-        {
-            return Err(Failure::Usage(
-                "--names opensim writes the model's own coordinates: its shoulders in Z-X-Y (arm_flex, arm_add, arm_rot) \
-                 and pronation from palms forward (pro_sup); leave out --shoulder and --pronation, or use --names isb"
-                    .into(),
-            ));
-        }
-        return Ok(o);
-    }
-    Ok(AngleOptions {
-        shoulder: shoulder.unwrap_or_default(),
-        pronation_zero: pronation.unwrap_or_default(),
-    })
+    args.names
+        .angle_options(args.shoulder, args.pronation)
+        .map_err(|e| {
+            Failure::Usage(format!(
+                "--names {e}; leave out --shoulder and --pronation, or use --names isb"
+            ))
+        })
 }
 
-/// The columns' names (`--names`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum NameSet {
-    /// The crate's (ISB).
-    Isb,
-    /// OpenSim's Rajagopal 2015 model's coordinates.
-    Opensim,
-}
-
-/// Writes the recording's joint angles.
 pub fn exec(args: &Args) -> Result<(), Failure> {
     let output = args.output.as_path();
     let ext = crate::input::extension(output);
@@ -103,7 +82,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     )?;
     let set = AngleSet::new(rig.skeleton(), options);
     let mut table = table_of(&set, &calibration, &rig, &recording)?;
-    if args.names == NameSet::Opensim {
+    if args.names == Names::OpenSim {
         table = table.named(Names::OpenSim);
         // the model's coordinates are clamped to their ranges (it cannot
         // assemble a knee beyond straight): so are these, said

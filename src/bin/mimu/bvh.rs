@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use mimu_calib::Vec3;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
 
-use crate::calibrated::{Heading, Shoulder, load_calibration, rig, with_heading};
+use mimu_calib::joints::ShoulderSequence;
+use mimu_calib::pipeline::Heading;
+
+use crate::calibrated::{load_calibration, named, rig, with_heading};
 use crate::input::RecordingArgs;
 use crate::{Failure, io_at};
 
@@ -20,14 +23,14 @@ pub struct Args {
     /// sensors, disturbed magnetometers; needs the accelerometers).
     /// [default: joints where the calibration says its sensors each have
     /// their own heading, else as-is]
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
     pub heading: Option<Heading>,
     /// The upper arms' channel order: isb (the default order, flexion
     /// first: a BVH cannot hold ISB's Y-X-Y, which turns about one axis
     /// twice), xzy (abduction, flexion, rotation: locked only with an arm
     /// straight forward) or zxy (OpenSim's).
-    #[arg(long, value_enum, default_value_t = Shoulder::Isb)]
-    pub shoulder: Shoulder,
+    #[arg(long, default_value = "isb", value_parser = named::<ShoulderSequence>(&ShoulderSequence::NAMES))]
+    pub shoulder: ShoulderSequence,
     /// Where to write the animation.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -51,7 +54,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     let mut text = String::new();
     // facing +z: Blender's default import shows the subject from the front
     BvhWriter::new(rig.skeleton(), Front::PlusZ)
-        .with_shoulder(args.shoulder.sequence())
+        .with_shoulder(args.shoulder)
         .write_recording(
             &mut text,
             &calibration,

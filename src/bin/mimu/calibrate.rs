@@ -3,8 +3,10 @@
 
 use std::path::PathBuf;
 
-use mimu_calib::formats::recording::{CalibrateSpec, NPoseWindow, PhaseMark, Recording, WorldUp};
-use mimu_calib::{CalibError, CalibrationOptions, Method, Phase, Vec3};
+use mimu_calib::formats::recording::{
+    CalibrateSpec, NPoseWindow, PhaseMark, Recording, SpecRequest,
+};
+use mimu_calib::{CalibError, CalibrationOptions, Phase, Vec3};
 
 use crate::input::{RecordingArgs, segment_map, window};
 use crate::{Failure, io_at};
@@ -108,42 +110,42 @@ fn flag_windows(args: &Args) -> Result<Vec<FlagWindow>, Failure> {
 
 /// Calibrates the recording and writes the calibration.
 pub fn exec(args: &Args) -> Result<(), Failure> {
-    // Every usage error is found before the recording is read.
+    // Every usage error is found before the recording is read, by the
+    // library's one check of a calibration asked for.
     let forward = args.forward.as_deref().map(axis).transpose()?;
-    let method = Method::from_name(&args.method, forward).map_err(|e| match e {
-        CalibError::NoForwardAxis => Failure::Usage(
-            "--method static needs --forward: the reference sensor's axis that points forward (+x, -z, ...)"
-                .into(),
-        ),
-        other => Failure::Usage(other.to_string()),
-    })?;
-    let mut options = CalibrationOptions::default();
-    if let Some(limit) = args.still_limit {
-        if !(limit.is_finite() && limit > 0.0) {
-            return Err(Failure::Usage(format!(
-                "--still-limit takes degrees above 0, not {limit}"
-            )));
-        }
-        options.max_still_rms_deg = limit;
-        options.warn_still_rms_deg = options.warn_still_rms_deg.min(limit);
-    }
-    let world: WorldUp = args
-        .world
-        .parse()
-        .map_err(|e: mimu_calib::Error| Failure::Usage(format!("--world: {e}")))?;
     let flags = flag_windows(args)?;
-    let functional = method == Method::Functional;
-    let motion = args
-        .motion
-        .as_deref()
-        .map(|t| window(t, "motion"))
-        .transpose()?;
-    if motion.is_some() && !functional {
-        return Err(Failure::Usage("--motion is for --method functional".into()));
-    }
+    let given = |phase: Phase| {
+        flags
+            .iter()
+            .find(|(p, _)| *p == phase)
+            .and_then(|(_, w)| *w)
+    };
+    let auto = npose_auto(args);
+    let request = SpecRequest {
+        method: args.method.clone(),
+        forward,
+        world: args.world.clone(),
+        npose: Some(match (auto, given(Phase::NPose)) {
+            (true, _) => NPoseWindow::Auto,
+            (false, Some((a, b))) => NPoseWindow::Given(a, b),
+            (false, None) => NPoseWindow::Recorded,
+        }),
+        raise: given(Phase::Raise),
+        tpose: given(Phase::TPose),
+        motion: args
+            .motion
+            .as_deref()
+            .map(|t| window(t, "motion"))
+            .transpose()?,
+        still_limit_deg: args.still_limit,
+        still: args.still.clone().unwrap_or_default(),
+        height_m: args.height,
+    };
+    let mut spec = CalibrateSpec::from_request(&request)
+        .map_err(|e| Failure::Usage(e.text(|o| format!("--{}", o.replace('_', "-")))))?;
+    let (method, options) = (spec.method, spec.options);
     let phases_file = crate::input::extension(&args.recording.input) == "csv"
         && mimu_calib::formats::recording::Recorder::phases_path(&args.recording.input).is_file();
-    let auto = npose_auto(args);
     let missing = flags
         .iter()
         .any(|(phase, w)| w.is_none() && !(auto && *phase == Phase::NPose));
@@ -154,26 +156,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     }
     let recording = args.recording.read()?;
     let segments = segment_map(&recording.sensors, args.recording.segment_map())?;
-    let given = |phase: Phase| {
-        flags
-            .iter()
-            .find(|(p, _)| *p == phase)
-            .and_then(|(_, w)| *w)
-    };
-    let mut spec = CalibrateSpec::new(method);
-    spec.world = world;
-    spec.npose = match (auto, given(Phase::NPose)) {
-        (true, _) => NPoseWindow::Auto,
-        (false, Some((a, b))) => NPoseWindow::Given(a, b),
-        (false, None) => NPoseWindow::Recorded,
-    };
-    spec.raise = given(Phase::Raise);
-    spec.tpose = given(Phase::TPose);
-    spec.motion = motion;
-    spec.options = options;
-    spec.still = args.still.clone().unwrap_or_default();
     spec.segments = Some(segments);
-    spec.height_m = args.height;
     spec.source = Some(args.recording.input.display().to_string());
     let done = recording.calibrate(&spec).map_err(|e| match e {
         mimu_calib::Error::Calib(CalibError::EmptyPhase { phase }) if phase != Phase::NPose => {

@@ -6,7 +6,7 @@ use std::path::Path;
 use mimu_calib::formats::angles::{AngleSet, AngleTable};
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::heading::{CalibratedAt, HeadingOptions, Rating};
-use mimu_calib::pipeline::Pipeline;
+use mimu_calib::pipeline::{Heading, Pipeline};
 use mimu_calib::skeleton::Rig;
 use mimu_calib::{Calibration, SensorHeadings};
 
@@ -66,27 +66,14 @@ pub fn table_of(
     Ok(table)
 }
 
-/// What becomes of the sensors' headings before angles are taken.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Heading {
-    /// As the sensors report them (9-axis sensors in a clean field).
-    #[default]
-    AsIs,
-    /// Through the joints: every sensor's heading error (6-axis drift, a
-    /// disturbed magnetometer, trackers each with a heading of its own)
-    /// estimated from the joint centres' accelerations and taken out; needs
-    /// the accelerometers in the recording.
-    Joints,
-}
-
-impl Heading {
-    /// The live application's.
-    pub fn for_app(self) -> mimu_calib::live::app::Heading {
-        match self {
-            Self::AsIs => mimu_calib::live::app::Heading::AsIs,
-            Self::Joints => mimu_calib::live::app::Heading::Joints,
-        }
-    }
+/// A clap parser for one of the library's options: its names listed in
+/// the help, each parsed by the option's own `FromStr`.
+pub fn named<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = mimu_calib::UnknownName> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
 /// The corrector's options for `input`: the defaults, with the time of
@@ -137,17 +124,16 @@ pub fn heading_note(calibration: &Calibration, recording: &Recording, input: &Pa
 /// calibration says its sensors each have their own heading (said on
 /// standard error), else as-is.
 fn heading_for(asked: Option<Heading>, calibration: &Calibration) -> Heading {
-    match asked {
-        Some(h) => h,
-        None if calibration.sensor_headings() == SensorHeadings::Own => {
+    asked.unwrap_or_else(|| {
+        let h = Heading::for_calibration(calibration);
+        if h == Heading::Joints {
             eprintln!(
                 "note: the calibration says its sensors each have their own heading (6-axis): \
                  taking them through the joints (--heading joints); --heading as-is keeps them"
             );
-            Heading::Joints
         }
-        None => Heading::AsIs,
-    }
+        h
+    })
 }
 
 /// The recording with its headings through the joints taken out, if
@@ -196,50 +182,4 @@ pub fn with_heading(
         }
     }
     Ok(corrected)
-}
-
-/// The shoulders' Euler sequence (`--shoulder`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Shoulder {
-    /// ISB's Y-X-Y: plane of elevation, elevation, internal rotation
-    /// (locked with the arm hanging, as in the N-pose).
-    #[default]
-    Isb,
-    /// X-Z-Y: flexion, abduction, internal rotation (defined with the arm
-    /// hanging; locked with it straight forward).
-    Xzy,
-    /// Z-X-Y, OpenSim's arm_flex, arm_add, arm_rot: flexion, abduction,
-    /// internal rotation (locked with the arm straight out sideways).
-    Zxy,
-}
-
-impl Shoulder {
-    pub fn sequence(self) -> mimu_calib::joints::ShoulderSequence {
-        use mimu_calib::joints::ShoulderSequence;
-        match self {
-            Self::Isb => ShoulderSequence::Isb,
-            Self::Xzy => ShoulderSequence::Xzy,
-            Self::Zxy => ShoulderSequence::Zxy,
-        }
-    }
-}
-
-/// Where the forearms' pronation is zero (`--pronation`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Pronation {
-    /// At the N-pose, the palms on the thighs.
-    #[default]
-    Npose,
-    /// At ISB's anatomical position, the palms forward (90 deg more).
-    Anatomical,
-}
-
-impl Pronation {
-    pub fn zero(self) -> mimu_calib::joints::PronationZero {
-        use mimu_calib::joints::PronationZero;
-        match self {
-            Self::Npose => PronationZero::NPose,
-            Self::Anatomical => PronationZero::Anatomical,
-        }
-    }
 }

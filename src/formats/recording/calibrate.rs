@@ -183,6 +183,204 @@ impl CalibrateSpec {
     }
 }
 
+/// A calibration asked for as a shell takes it, before it is checked
+/// ([`CalibrateSpec::from_request`]): the method by name, the windows,
+/// the stillness limit and the height as given. `mimu calibrate` and the
+/// Python package's `calibrate` fill one each and check it the same way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpecRequest {
+    /// The method's name ([`Method::NAMES`]).
+    pub method: String,
+    /// The reference sensor's forward axis (the static method needs it).
+    pub forward: Option<Vec3>,
+    /// The world's up, by name (`zup`, `yup`, a world's name).
+    pub world: String,
+    /// The N-pose window, if given.
+    pub npose: Option<NPoseWindow>,
+    /// The raise window, if given.
+    pub raise: Option<(f64, f64)>,
+    /// The T-pose window, if given.
+    pub tpose: Option<(f64, f64)>,
+    /// The motion window, if given (the functional method's).
+    pub motion: Option<(f64, f64)>,
+    /// The stillness limit, degrees RMS, if given.
+    pub still_limit_deg: Option<f32>,
+    /// The sensors held to it (empty: every one).
+    pub still: Vec<String>,
+    /// The subject's height, metres.
+    pub height_m: f32,
+}
+
+impl Default for SpecRequest {
+    fn default() -> Self {
+        Self {
+            method: String::from("static"),
+            forward: None,
+            world: String::from("zup"),
+            npose: None,
+            raise: None,
+            tpose: None,
+            motion: None,
+            still_limit_deg: None,
+            still: Vec::new(),
+            height_m: 1.75,
+        }
+    }
+}
+
+/// What [`CalibrateSpec::from_request`] refuses, by the option at fault
+/// ([`SpecError::option`]); [`SpecError::text`] says it in a shell's
+/// spelling of its options.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SpecError {
+    /// No method of that name.
+    UnknownMethod {
+        /// The name given.
+        name: String,
+    },
+    /// The static method without a forward axis.
+    NeedsForward,
+    /// A motion window for a method other than the functional one.
+    MotionNotFunctional,
+    /// A stillness limit that is not degrees above 0.
+    StillLimit {
+        /// The value given.
+        got: f32,
+    },
+    /// A height that is not metres above 0.
+    Height {
+        /// The value given.
+        got: f32,
+    },
+    /// No world of that name.
+    World {
+        /// Why (the world's own message).
+        reason: String,
+    },
+}
+
+impl SpecError {
+    /// The option at fault: `method`, `forward`, `motion`, `still_limit`,
+    /// `height` or `world`.
+    ///
+    /// # Example
+    ///
+    /// See [`CalibrateSpec::from_request`].
+    #[must_use]
+    pub fn option(&self) -> &'static str {
+        match self {
+            Self::UnknownMethod { .. } => "method",
+            Self::NeedsForward => "forward",
+            Self::MotionNotFunctional => "motion",
+            Self::StillLimit { .. } => "still_limit",
+            Self::Height { .. } => "height",
+            Self::World { .. } => "world",
+        }
+    }
+
+    /// The refusal in words, each option named by `spell` (`--still-limit`
+    /// on a command line, `still_limit` in Python).
+    ///
+    /// # Example
+    ///
+    /// See [`CalibrateSpec::from_request`].
+    #[must_use]
+    pub fn text(&self, spell: impl Fn(&str) -> String) -> String {
+        match self {
+            Self::UnknownMethod { name } => format!(
+                "{} takes {}, not {name:?}",
+                spell("method"),
+                Method::NAMES.join(", ")
+            ),
+            Self::NeedsForward => format!(
+                "{} static needs {}: the reference sensor's axis that points forward (+x, -z, ...)",
+                spell("method"),
+                spell("forward")
+            ),
+            Self::MotionNotFunctional => {
+                format!("{} is for {} functional", spell("motion"), spell("method"))
+            }
+            Self::StillLimit { got } => {
+                format!("{} takes degrees above 0, not {got}", spell("still_limit"))
+            }
+            Self::Height { got } => format!("{} takes metres above 0, not {got}", spell("height")),
+            Self::World { reason } => format!("{}: {reason}", spell("world")),
+        }
+    }
+}
+
+impl core::fmt::Display for SpecError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.text(|o| String::from(o)))
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+impl CalibrateSpec {
+    /// The spec `request` asks for, every option checked: the method by
+    /// name (the static one with its forward axis), a motion window only
+    /// for the functional method, a stillness limit and a height above 0,
+    /// a known world. The stillness limit also lowers the warning's to it.
+    ///
+    /// # Errors
+    ///
+    /// [`SpecError`], naming the option at fault.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::formats::recording::{CalibrateSpec, SpecError, SpecRequest};
+    ///
+    /// let asked = SpecRequest { method: "robust".into(), motion: Some((2.0, 9.0)), ..SpecRequest::default() };
+    /// let e = CalibrateSpec::from_request(&asked).unwrap_err();
+    /// assert_eq!((e.option(), e.clone()), ("motion", SpecError::MotionNotFunctional));
+    /// assert_eq!(e.text(|o| format!("--{}", o.replace('_', "-"))), "--motion is for --method functional");
+    /// let spec = CalibrateSpec::from_request(&SpecRequest { method: "functional".into(), ..asked })?;
+    /// assert_eq!(spec.motion, Some((2.0, 9.0)));
+    /// # Ok::<(), SpecError>(())
+    /// ```
+    pub fn from_request(request: &SpecRequest) -> Result<Self, SpecError> {
+        let method = Method::from_name(&request.method, request.forward).map_err(|e| match e {
+            CalibError::NoForwardAxis => SpecError::NeedsForward,
+            _ => SpecError::UnknownMethod {
+                name: request.method.trim().to_ascii_lowercase(),
+            },
+        })?;
+        let mut spec = Self::new(method);
+        spec.world = request
+            .world
+            .parse::<WorldUp>()
+            .map_err(|e| SpecError::World {
+                reason: e.to_string(),
+            })?;
+        if request.motion.is_some() && method != Method::Functional {
+            return Err(SpecError::MotionNotFunctional);
+        }
+        if let Some(limit) = request.still_limit_deg {
+            if !(limit.is_finite() && limit > 0.0) {
+                return Err(SpecError::StillLimit { got: limit });
+            }
+            spec.options.max_still_rms_deg = limit;
+            spec.options.warn_still_rms_deg = spec.options.warn_still_rms_deg.min(limit);
+        }
+        let height = request.height_m;
+        if !(height.is_finite() && height > 0.0) {
+            return Err(SpecError::Height { got: height });
+        }
+        if let Some(w) = request.npose {
+            spec.npose = w;
+        }
+        spec.raise = request.raise;
+        spec.tpose = request.tpose;
+        spec.motion = request.motion;
+        spec.still.clone_from(&request.still);
+        spec.height_m = height;
+        Ok(spec)
+    }
+}
+
 /// A calibrated recording: the calibration, which sensor is on which
 /// segment, the windows used, and what a person should be told.
 #[derive(Debug, Clone)]

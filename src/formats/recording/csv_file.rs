@@ -308,7 +308,7 @@ impl Recording {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::live::{assembly::ResampleOptions, recording::Recording};
+    /// use mimu_calib::{formats::recording::Recording, resample::ResampleOptions};
     ///
     /// // two sensors on their own clocks, 100 Hz each, 3 ms apart
     /// let mut file = String::from("t_s,sensor,w,x,y,z\n");

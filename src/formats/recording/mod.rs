@@ -40,7 +40,9 @@ mod calibrate;
 #[cfg(feature = "csv")]
 mod csv_file;
 mod heading;
-pub use calibrate::{CalibrateSpec, Calibrated, NPoseWindow, WorldUp, parse_window};
+pub use calibrate::{
+    CalibrateSpec, Calibrated, NPoseWindow, SpecError, SpecRequest, WorldUp, parse_window,
+};
 pub use heading::HeadingSummary;
 #[cfg(feature = "csv")]
 mod recorder;

@@ -41,7 +41,8 @@
 
 mod view;
 
-pub use view::{Heading, LiveAngles};
+pub use crate::pipeline::Heading;
+pub use view::LiveAngles;
 
 use alloc::boxed::Box;
 use alloc::collections::VecDeque;

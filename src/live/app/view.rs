@@ -9,37 +9,7 @@ use alloc::vec::Vec;
 use crate::body::heading::{Rating, SensorHeading};
 use crate::body::joints::{ShoulderCardanAngles, ShoulderSequence};
 use crate::calib::phase::Side;
-use crate::pipeline::Pipeline;
-
-/// Whether the heading through the joints is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Heading {
-    /// The sensors' headings as they report them.
-    #[default]
-    AsIs,
-    /// Every sensor's heading error estimated through the joints and
-    /// taken out ([`HeadingCorrector`](crate::heading::HeadingCorrector)).
-    Joints,
-}
-
-impl Heading {
-    /// Its name on the command line and the page: `as-is` or `joints`.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::live::app::Heading;
-    ///
-    /// assert_eq!(Heading::Joints.name(), "joints");
-    /// ```
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::AsIs => "as-is",
-            Self::Joints => "joints",
-        }
-    }
-}
+use crate::pipeline::{Heading, Pipeline};
 
 /// The angles the live application shows, degrees, from its last frame
 /// (NaN where the skeleton lacks the joint).

@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
-use crate::calibrated::{Heading, Shoulder};
+use mimu_calib::joints::ShoulderSequence;
+use mimu_calib::pipeline::Heading;
+
+use crate::calibrated::named;
 
 /// What `mimu live` takes.
 #[derive(clap::Args)]
@@ -66,13 +69,13 @@ pub struct LiveArgs {
     /// where trackers report 6-axis orientations or the calibration says
     /// its sensors each have their own heading (said when calibrated),
     /// else as-is]
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
     pub heading: Option<Heading>,
     /// The shoulders' sequence for the angles shown: isb (elevation; its
     /// plane and rotation lock with the arm hanging), xzy (flexion and
     /// abduction, defined with the arm hanging) or zxy (OpenSim's).
-    #[arg(long, value_enum, default_value_t = Shoulder::Isb)]
-    pub shoulder: Shoulder,
+    #[arg(long, default_value = "isb", value_parser = named::<ShoulderSequence>(&ShoulderSequence::NAMES))]
+    pub shoulder: ShoulderSequence,
 }
 
 /// What the boards speak.

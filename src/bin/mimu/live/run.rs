@@ -84,10 +84,10 @@ pub fn run_live<R: Protocol>(
 ) -> Result<(), Failure> {
     let options = LiveOptions {
         manual: web.is_some(),
-        heading: args.heading.map(crate::calibrated::Heading::for_app),
+        heading: args.heading,
         // the accelerations come from SlimeVR's trackers only
         accelerations: args.protocol == WireProtocol::Slimevr,
-        shoulder: args.shoulder.sequence(),
+        shoulder: args.shoulder,
         record: args.record.as_ref().map(|p| p.display().to_string()),
         open: Some(Box::new(open_recording)),
     };

@@ -14,7 +14,7 @@ use mimu_calib::live::slimevr::{ImuId, Mac, SlimeOptions, imu_type_name, read_tr
 use super::args::{LiveArgs, WireProtocol};
 use super::run::{run_live, serve_web, simulated_person};
 use crate::Failure;
-use crate::calibrated::Heading;
+use mimu_calib::pipeline::Heading;
 
 /// The flags that belong to one protocol only, refused with the other.
 pub fn check_usage(args: &LiveArgs, slimevr: bool) -> Result<(), Failure> {
