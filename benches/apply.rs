@@ -206,5 +206,44 @@ fn recording(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, batch, single, recording);
+/// The whole frame pipeline (`pipeline::Pipeline`: apply, the skeleton,
+/// every joint angle of the ten links) against `apply_batch` and a copy
+/// of the same frames, in the same run: what a frame costs beyond the hot
+/// loop (issue 30 asks for at most 3x `apply_batch`).
+fn pipeline(c: &mut Criterion) {
+    use mimu_calib::pipeline::Pipeline;
+    use mimu_calib::skeleton::Skeleton;
+    let n_frames = 1 << 16;
+    let (cal, frames) = setup(n_frames);
+    let pairs: Vec<(&str, &str)> = cal
+        .sensors()
+        .iter()
+        .map(|s| (s.name.as_str(), s.name.as_str()))
+        .collect();
+    let rig = Skeleton::paper_ten_link()
+        .bind(&cal, &pairs)
+        .expect("binds");
+    let mut pipeline = Pipeline::new(cal.clone(), rig);
+    let mut out = vec![Quat::IDENTITY; frames.len()];
+    let mut group = c.benchmark_group("pipeline_65536_frames");
+    group.throughput(Throughput::Elements(frames.len() as u64));
+    group.sample_size(20);
+    group.bench_function("push_every_angle", |b| {
+        b.iter(|| {
+            for (k, f) in black_box(&frames).chunks_exact(N_SENSORS).enumerate() {
+                pipeline.push(k as f64 * 0.01, f).expect("valid");
+            }
+            black_box(pipeline.angles_deg()[0])
+        });
+    });
+    group.bench_function("apply_batch", |b| {
+        b.iter(|| cal.apply_batch(black_box(&frames), black_box(&mut out)));
+    });
+    group.bench_function("copy", |b| {
+        b.iter(|| black_box(&mut out).copy_from_slice(black_box(&frames)));
+    });
+    group.finish();
+}
+
+criterion_group!(benches, batch, single, recording, pipeline);
 criterion_main!(benches);

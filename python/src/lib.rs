@@ -499,10 +499,11 @@ impl Recording {
     /// convert` does.
     fn write(&self, path: &str) -> PyResult<()> {
         mimu_calib::formats::open::save(&self.inner, Path::new(path)).map_err(|e| match e {
+            // the library's table of formats says which it writes
             mimu_calib::formats::FileError::InFile { error, .. }
                 if matches!(*error, mimu_calib::formats::FileError::UnknownName { .. }) =>
             {
-                BadOption::new_err(format!("{path}: recordings are written as .csv or .sto"))
+                BadOption::new_err(format!("{path}: {error}"))
             }
             other => py_err(other),
         })

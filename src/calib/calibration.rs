@@ -9,7 +9,7 @@ use glam::{Quat, Vec3};
 
 use crate::apply::error::ApplyError;
 use crate::calib::error::CalibError;
-use crate::calib::options::Method;
+use crate::calib::method::Method;
 use crate::calib::options::{HeadingSource, Metadata, MountingHeading, Role, SensorId};
 use crate::calib::report::{CalibrationReport, SensorReport, Warning};
 use crate::math::average::WindowStats;

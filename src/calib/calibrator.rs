@@ -9,7 +9,8 @@ use glam::{Quat, Vec3};
 use crate::average::{WindowStats, robust_mean};
 use crate::calib::calibration::{CalibratedSensor, Calibration};
 use crate::calib::error::CalibError;
-use crate::calib::options::{CalibrationOptions, Hinge, Method, MountingHeading, Role, SensorId};
+use crate::calib::method::Method;
+use crate::calib::options::{CalibrationOptions, Hinge, MountingHeading, Role, SensorId};
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
 use crate::formulas::{segment_offset, sensor_offset};
 use crate::rotation::{check_quat, try_unit_vec3};
@@ -794,15 +795,7 @@ impl Calibrator {
             }
         }
         let (up_checked_deg, up_warnings) = self.up_against_gravity(up_glob)?;
-        let mut calibration = match method {
-            Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
-            Method::Robust => self.finish_robust(up_glob, reference, &arms),
-            Method::Static {
-                forward_in_reference,
-            } => self.finish_static(up_glob, reference, forward_in_reference),
-            Method::Functional => self.finish_functional(up_glob, reference),
-            Method::Imported => Err(CalibError::ImportedMethod),
-        }?;
+        let mut calibration = method.finish(self, up_glob, reference, &arms)?;
         calibration.report.up_checked_deg = up_checked_deg;
         calibration.report.warnings.extend(up_warnings);
         Ok(calibration)

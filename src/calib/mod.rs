@@ -35,8 +35,9 @@ pub(crate) mod still;
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
 pub use error::CalibError;
+pub use method::Method;
 pub use options::{
-    CalibrationOptions, HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, Role,
+    CalibrationOptions, HeadingSource, Hinge, MetaValue, Metadata, MountingHeading, Role,
     SensorHeadings, SensorId,
 };
 pub use still::{StillWindow, find_still_window};

@@ -1,10 +1,8 @@
-//! What a calibration takes: each sensor's [`Role`], the [`Method`], the
+//! What a calibration takes: each sensor's [`Role`], the [`Method`](crate::Method), the
 //! [`CalibrationOptions`] with their units, and free-form [`MetaValue`]s.
 
 use alloc::string::String;
 use alloc::vec::Vec;
-
-use glam::Vec3;
 
 use crate::Side;
 use crate::average::OutlierRule;
@@ -74,52 +72,6 @@ impl SensorId {
     }
 }
 
-/// How to turn a calibration session into a [`Calibration`](crate::Calibration).
-///
-/// Each method is one file under `src/calib/method/`, which owns its
-/// `finish`, its [name](Method::name) and its
-/// [description](Method::description); the report, the saved format, the
-/// `mimu` program's `--method` values ([`Method::NAMES`]) and the guided
-/// session's choice (its options' `method`) follow from them. More may
-/// come: match with a wildcard arm.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[non_exhaustive]
-pub enum Method {
-    /// Exactly the paper: the first N-pose frame, the first T-pose frame,
-    /// the first [`Role::Arm`] sensor added, through
-    /// [`paper_calibration`](crate::paper_calibration). For comparison.
-    Paper,
-    /// The recommended method (the default): every still window averaged
-    /// with outliers dropped and its stillness checked; the reference
-    /// sensor's turn removed from the arms' rotation; each arm's axis fitted
-    /// to the whole raise and T-pose; both arms combined.
-    #[default]
-    Robust,
-    /// No T-pose: the body's forward direction is a known axis of the
-    /// reference sensor (unit, in the sensor's frame), taken from its mean
-    /// N-pose orientation and projected onto the horizontal. What OpenSim's
-    /// IMU Placer (`base_heading_axis`) and x-io's IMU-Mocap do.
-    Static {
-        /// The reference sensor's axis that points forward, e.g. `Vec3::Z`
-        /// for a pelvis sensor whose +z points forward.
-        forward_in_reference: Vec3,
-    },
-    /// No T-pose and no forward axis: the N-pose gives every sensor's up,
-    /// the motion after it (walking, or any flexing of the knees and
-    /// elbows: [`Calibrator::push_motion`](crate::Calibrator::push_motion))
-    /// each hinge's axis ([`Calibrator::add_hinge`](crate::Calibrator::add_hinge)),
-    /// which is its two segments' mediolateral axis; the body's heading is
-    /// the knees' mean axis (the elbows' without knees), and sensors with no
-    /// hinge take it, as [`Method::Static`] gives its own.
-    Functional,
-    /// Not a way to finish a session: the method of a calibration whose
-    /// offsets were given ([`Calibration::from_offsets`](crate::Calibration::from_offsets), or a saved file
-    /// without a report), so that its report says nothing was measured.
-    /// [`Calibrator::finish`](crate::Calibrator::finish) refuses it.
-    Imported,
-}
-
 /// Free-form data kept with a saved calibration (subject, date, height,
 /// ...): any JSON object. Not read by the crate.
 pub type Metadata = alloc::collections::BTreeMap<String, MetaValue>;
@@ -163,7 +115,7 @@ pub struct CalibrationOptions {
     /// The N-pose found by itself: the shortest still window, seconds
     /// (default 1).
     pub npose_min_s: f32,
-    /// Error ([`Method::Functional`]): the least flexion of a hinge over
+    /// Error ([`Method::Functional`](crate::Method::Functional)): the least flexion of a hinge over
     /// the motion, degrees (default 20): below it, its axis is noise.
     pub min_hinge_flexion_deg: f32,
     /// Warning: a spread above this, in degrees (default 1).
@@ -209,7 +161,7 @@ pub struct CalibrationOptions {
     /// ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)), in degrees (default 10). A wrong up
     /// is otherwise silent: the calibration is clean and every angle wrong.
     pub max_up_mismatch_deg: f32,
-    /// Error ([`Method::Functional`]): the largest residual of a hinge's fit,
+    /// Error ([`Method::Functional`](crate::Method::Functional)): the largest residual of a hinge's fit,
     /// degrees (default 15): above it the joint did not move as a hinge
     /// ([`CalibError::NotAHinge`](crate::CalibError::NotAHinge)). Real
     /// knees walking fit to 9 to 10 deg (OpenSense's Xsens trial: soft
@@ -217,7 +169,7 @@ pub struct CalibrationOptions {
     /// pronation, fitted as a hinge, far more.
     #[cfg_attr(feature = "serde", serde(default = "default_max_hinge_residual_deg"))]
     pub max_hinge_residual_deg: f32,
-    /// Error ([`Method::Functional`]): the least angle of a hinge's axis
+    /// Error ([`Method::Functional`](crate::Method::Functional)): the least angle of a hinge's axis
     /// from the vertical in the N-pose, degrees (default 55): a knee's and
     /// an elbow's axes are mediolateral, horizontal within a few degrees
     /// standing straight; one near vertical is a forearm's pronation fitted
@@ -229,7 +181,7 @@ pub struct CalibrationOptions {
         serde(default = "default_min_hinge_axis_from_vertical_deg")
     )]
     pub min_hinge_axis_from_vertical_deg: f32,
-    /// Error ([`Method::Functional`] without a shared heading): the least
+    /// Error ([`Method::Functional`](crate::Method::Functional) without a shared heading): the least
     /// margin by which the motion tells a hinge's two axes' relative sign
     /// and its flexion's direction, 0 to 1 (default 0.2).
     #[cfg_attr(feature = "serde", serde(default = "default_min_hinge_sign_margin"))]
@@ -276,7 +228,7 @@ impl Default for CalibrationOptions {
     }
 }
 
-/// A hinge joint between two sensed segments, for [`Method::Functional`]
+/// A hinge joint between two sensed segments, for [`Method::Functional`](crate::Method::Functional)
 /// ([`Calibrator::add_hinge`](crate::Calibrator::add_hinge)): its flexion
 /// turns the child's distal end backwards (a knee) or forwards (an elbow),
 /// which signs its axis.

@@ -20,6 +20,7 @@ use std::vec::Vec;
 
 use crate::formats::FileError;
 use crate::formats::recording::{Incomplete, Recorder, Recording, SampleReader};
+pub use crate::formats::{FORMATS, FileFormat, format_of};
 use crate::math::resample::ResampleOptions;
 
 /// How [`open`] reads a recording.
@@ -125,34 +126,17 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> 
     let recording = if path.is_dir() {
         open_dir(path, options)?
     } else {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        match ext.as_str() {
-            "sto" => {
-                let file = std::fs::File::open(path).map_err(io(path))?;
-                crate::formats::sto::read_sto(file)
-                    .map_err(|e| named(path, e))?
-                    .1
-            }
-            "csv" => open_csv(path, options)?,
-            #[cfg(feature = "xml")]
-            "mvnx" => {
-                let text = std::fs::read_to_string(path).map_err(io(path))?;
-                crate::formats::mvnx::read_mvnx(&text)
-                    .map_err(|e| named(path, e))?
-                    .into_sensors()
-            }
-            other => {
+        match format_of(path).and_then(|f| f.read) {
+            Some(read) => read(path, options)?,
+            None => {
                 return Err(named(
                     path,
                     FileError::UnknownName {
-                        name: other.into(),
-                        known:
-                            "kinds of recording are .csv, .sto, .mvnx (feature xml), or a folder"
-                                .into(),
+                        name: extension(path),
+                        known: format!(
+                            "kinds of recording are {}, or a folder",
+                            known(FileFormat::reads)
+                        ),
                     },
                 ));
             }
@@ -195,40 +179,75 @@ pub fn open(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> 
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
 pub fn save(recording: &Recording, path: &Path) -> Result<(), FileError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "csv" => {
-            let file = std::fs::File::create(path).map_err(io(path))?;
-            recording
-                .write_samples(std::io::BufWriter::new(file))
-                .map_err(|e| named(path, e))?;
-            if !recording.phases.is_empty() {
-                let phases = Recorder::phases_path(path);
-                let file = std::fs::File::create(&phases).map_err(io(&phases))?;
-                recording
-                    .write_phases(file)
-                    .map_err(|e| named(&phases, e))?;
-            }
-            Ok(())
-        }
-        "sto" => {
-            let mut text = String::new();
-            crate::formats::sto::write_sto(&mut text, recording, recording.mean_rate_hz())
-                .map_err(|e| named(path, e))?;
-            std::fs::write(path, text).map_err(io(path))
-        }
-        other => Err(named(
+    match format_of(path).and_then(|f| f.write) {
+        Some(write) => write(recording, path),
+        None => Err(named(
             path,
             FileError::UnknownName {
-                name: other.into(),
-                known: "recordings are written as .csv or .sto".into(),
+                name: extension(path),
+                known: format!("recordings are written as {}", known(FileFormat::writes)),
             },
         )),
     }
+}
+
+/// `path`'s extension, lower case (empty without one).
+pub(crate) fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// The extensions of the formats that `can`, as a phrase: `.csv or .sto`.
+fn known(can: fn(&FileFormat) -> bool) -> String {
+    let list: Vec<String> = FORMATS
+        .iter()
+        .filter(|f| can(f))
+        .map(|f| format!(".{}", f.extension))
+        .collect();
+    match list.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+pub(crate) fn open_sto(path: &Path, _: &OpenOptions) -> Result<Recording, FileError> {
+    let file = std::fs::File::open(path).map_err(io(path))?;
+    Ok(crate::formats::sto::read_sto(file)
+        .map_err(|e| named(path, e))?
+        .1)
+}
+
+#[cfg(feature = "xml")]
+pub(crate) fn open_mvnx(path: &Path, _: &OpenOptions) -> Result<Recording, FileError> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    Ok(crate::formats::mvnx::read_mvnx(&text)
+        .map_err(|e| named(path, e))?
+        .into_sensors())
+}
+
+pub(crate) fn save_csv(recording: &Recording, path: &Path) -> Result<(), FileError> {
+    let file = std::fs::File::create(path).map_err(io(path))?;
+    recording
+        .write_samples(std::io::BufWriter::new(file))
+        .map_err(|e| named(path, e))?;
+    if !recording.phases.is_empty() {
+        let phases = Recorder::phases_path(path);
+        let file = std::fs::File::create(&phases).map_err(io(&phases))?;
+        recording
+            .write_phases(file)
+            .map_err(|e| named(&phases, e))?;
+    }
+    Ok(())
+}
+
+pub(crate) fn save_sto(recording: &Recording, path: &Path) -> Result<(), FileError> {
+    let mut text = String::new();
+    crate::formats::sto::write_sto(&mut text, recording, recording.mean_rate_hz())
+        .map_err(|e| named(path, e))?;
+    std::fs::write(path, text).map_err(io(path))
 }
 
 /// A folder: Xsens exports, else an x-IMU3 log.
@@ -265,7 +284,7 @@ fn open_dir(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> 
 /// The crate's CSV: shared timestamps, or (when most frames would be
 /// incomplete) each sensor on its own clock, resampled at its rate; its
 /// phases file where there is one.
-fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
+pub(crate) fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, FileError> {
     let file = || std::fs::File::open(path).map_err(io(path));
     let shared =
         Recording::read_samples_with(file()?, Incomplete::Drop).map_err(|e| named(path, e))?;

@@ -58,7 +58,7 @@ pub enum Heading {
     #[default]
     AsIs,
     /// Every sensor's heading error estimated through the joints and
-    /// taken out ([`HeadingCorrector`](crate::heading::HeadingCorrector)).
+    /// taken out ([`HeadingCorrector`]).
     Joints,
 }
 

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use mimu_calib::formats::open::{FORMATS, FileFormat, format_of};
+
 use crate::Failure;
 use crate::input::RecordingArgs;
 
@@ -18,11 +20,18 @@ pub struct Args {
 /// Converts the recording.
 pub fn exec(args: &Args) -> Result<(), Failure> {
     let output = args.output.as_path();
-    let ext = crate::input::extension(output);
-    if ext != "csv" && ext != "sto" {
+    // the library's table of formats says which it writes
+    if !format_of(output).is_some_and(FileFormat::writes) {
+        let written: Vec<String> = FORMATS
+            .iter()
+            .filter(|f| f.writes())
+            .map(|f| format!(".{}", f.extension))
+            .collect();
         return Err(Failure::Usage(format!(
-            "{}: recordings are written as .csv or .sto, not {ext:?}",
-            output.display()
+            "{}: recordings are written as {}, not {:?}",
+            output.display(),
+            written.join(" or "),
+            crate::input::extension(output)
         )));
     }
     let recording = args.recording.read()?;

@@ -50,6 +50,7 @@ use glam::{Quat, Vec3};
 
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
+use crate::calib::method::MethodInfo;
 use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeadings, SensorId};
 use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
@@ -57,14 +58,12 @@ use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_o
 use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading, fit_two_axis};
 use crate::math::{atan2, wrap_f64};
 
-/// The method's name, as `mimu calibrate --method` takes it.
-pub(crate) const NAME: &str = "functional";
-
-/// What the report calls it.
-pub(crate) const DESCRIPTION: &str = "functional (N-pose up, hinge axes from the motion)";
-
-/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
-pub(crate) const USES_ARMS: bool = false;
+/// The method's name, its report's description, what it needs.
+pub(crate) const INFO: MethodInfo = MethodInfo {
+    name: "functional",
+    description: "functional (N-pose up, hinge axes from the motion)",
+    uses_arms: false,
+};
 
 /// The largest share of the motion a hinge may flex more than 10 deg the
 /// wrong way (hyperextension, noise at the straight knee).

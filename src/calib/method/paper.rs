@@ -7,20 +7,19 @@ use glam::{Quat, Vec3};
 
 use crate::average::WindowStats;
 use crate::calib::error::CalibError;
+use crate::calib::method::MethodInfo;
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::arm_rotation;
 use crate::rotation::twist_angle_rad;
 use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
 
-/// The method's name, as `mimu calibrate --method` takes it.
-pub(crate) const NAME: &str = "paper";
-
-/// What the report calls it.
-pub(crate) const DESCRIPTION: &str = "paper (single samples, one arm)";
-
-/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
-pub(crate) const USES_ARMS: bool = true;
+/// The method's name, its report's description, what it needs.
+pub(crate) const INFO: MethodInfo = MethodInfo {
+    name: "paper",
+    description: "paper (single samples, one arm)",
+    uses_arms: true,
+};
 
 impl Calibrator {
     pub(crate) fn finish_paper(

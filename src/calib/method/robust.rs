@@ -9,6 +9,7 @@ use glam::Vec3;
 use crate::axis_fit::fit_axis;
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
+use crate::calib::method::MethodInfo;
 use crate::calib::report::{ArmReport, CalibrationReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::{
@@ -19,14 +20,12 @@ use crate::math;
 use crate::rotation::{elevation_rad, twist_angle_rad};
 use crate::{Phase, Side};
 
-/// The method's name, as `mimu calibrate --method` takes it.
-pub(crate) const NAME: &str = "robust";
-
-/// What the report calls it.
-pub(crate) const DESCRIPTION: &str = "robust (averaged, both arms, trunk-compensated, axis fit)";
-
-/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
-pub(crate) const USES_ARMS: bool = true;
+/// The method's name, its report's description, what it needs.
+pub(crate) const INFO: MethodInfo = MethodInfo {
+    name: "robust",
+    description: "robust (averaged, both arms, trunk-compensated, axis fit)",
+    uses_arms: true,
+};
 
 impl Calibrator {
     pub(crate) fn finish_robust(

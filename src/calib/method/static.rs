@@ -8,19 +8,18 @@ use glam::Vec3;
 
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
+use crate::calib::method::MethodInfo;
 use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::formulas::body_frame_with_min;
 use crate::rotation::{elevation_rad, try_unit_vec3};
 
-/// The method's name, as `mimu calibrate --method` takes it.
-pub(crate) const NAME: &str = "static";
-
-/// What the report calls it.
-pub(crate) const DESCRIPTION: &str = "static (heading from the reference sensor's axis)";
-
-/// Whether it needs the arms' N-to-T motion (arm sensors and a T-pose).
-pub(crate) const USES_ARMS: bool = false;
+/// The method's name, its report's description, what it needs.
+pub(crate) const INFO: MethodInfo = MethodInfo {
+    name: "static",
+    description: "static (heading from the reference sensor's axis)",
+    uses_arms: false,
+};
 
 impl Calibrator {
     pub(crate) fn finish_static(
