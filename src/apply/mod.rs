@@ -20,10 +20,9 @@ use alloc::vec::Vec;
 
 use glam::Quat;
 
+use crate::apply::simd::{BatchArgs, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel};
 use crate::calib::{Calibration, SensorId};
-use crate::math::rotation::Fault;
-use crate::rotation::check_quat;
-use crate::simd::{BatchArgs, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel};
+use crate::math::rotation::{Fault, check_quat};
 
 /// The error for the bad sample `s` of a frame-major run of `n` sensors.
 #[cold]
@@ -286,7 +285,7 @@ impl Calibration {
         core::mem::swap(&mut pose.body_from_seg, &mut pose.staged_body);
         core::mem::swap(&mut pose.glob_from_seg, &mut pose.staged_glob);
         // (3.11), normalised; the reference sample passed the check.
-        let glob_from_body = crate::formulas::body_in_global(q_ref, body_from_ref);
+        let glob_from_body = crate::calib::formulas::body_in_global(q_ref, body_from_ref);
         pose.glob_from_body = glob_from_body * (1.0 / q_ref.length());
         Ok(())
     }

@@ -21,7 +21,7 @@
 
 use glam::Quat;
 
-use crate::rotation::NORM_TOLERANCE;
+use crate::math::rotation::NORM_TOLERANCE;
 
 /// Accepted range of a sample's squared norm: `|q|` within
 /// [`NORM_TOLERANCE`] of 1, the crate's input rule.

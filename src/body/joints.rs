@@ -47,9 +47,9 @@
 
 use glam::{EulerRot, Quat};
 
-use crate::Side;
 use crate::body::error::SkeletonError;
-use crate::rotation::canonical;
+use crate::calib::phase::Side;
+use crate::math::rotation::canonical;
 
 /// How close, in degrees, a decomposition may come to its gimbal lock
 /// before the result is flagged (default decompositions stay exact; the
@@ -566,8 +566,8 @@ fn wrap_deg(d: f32) -> f32 {
 /// Each named segment's `parent_from_child` in `pose`, once `pose` is
 /// checked to be of `skeleton`.
 fn joint_rotations<'a>(
-    skeleton: &'a crate::skeleton::Skeleton,
-    pose: &'a crate::skeleton::SkeletonPose,
+    skeleton: &'a crate::body::skeleton::Skeleton,
+    pose: &'a crate::body::skeleton::SkeletonPose,
 ) -> Result<impl Fn(&str) -> Result<Quat, SkeletonError> + 'a, SkeletonError> {
     let n = skeleton.segments().len();
     if pose.parent_from_child.len() != n {
@@ -643,8 +643,8 @@ impl TenLinkAngles {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn from_pose(
-        skeleton: &crate::skeleton::Skeleton,
-        pose: &crate::skeleton::SkeletonPose,
+        skeleton: &crate::body::skeleton::Skeleton,
+        pose: &crate::body::skeleton::SkeletonPose,
     ) -> Result<Self, SkeletonError> {
         let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {
@@ -711,8 +711,8 @@ impl LowerBodyAngles {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn from_pose(
-        skeleton: &crate::skeleton::Skeleton,
-        pose: &crate::skeleton::SkeletonPose,
+        skeleton: &crate::body::skeleton::Skeleton,
+        pose: &crate::body::skeleton::SkeletonPose,
     ) -> Result<Self, SkeletonError> {
         let rel = joint_rotations(skeleton, pose)?;
         Ok(Self {

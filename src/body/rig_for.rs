@@ -6,8 +6,8 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::body::error::SkeletonError;
+use crate::body::skeleton::{Rig, Skeleton, segment_map};
 use crate::calib::{Calibration, MetaValue};
-use crate::skeleton::{Rig, Skeleton, segment_map};
 
 /// Which segment each of `calibration`'s sensors is on: its metadata's
 /// `segments` (as `Recording::calibrate` and `mimu calibrate` keep them),

@@ -17,9 +17,9 @@ use glam::{Quat, Vec3};
 
 use crate::apply::Pose;
 pub use crate::body::error::SkeletonError;
+use crate::calib::formulas::to_scene;
 use crate::calib::{Calibration, SensorId};
-use crate::formulas::to_scene;
-use crate::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};
+use crate::math::rotation::{angle_between_rad, canonical, check_quat, check_unit_vec3};
 
 /// One segment of a [`Skeleton`].
 #[derive(Debug, Clone, PartialEq)]

@@ -30,7 +30,7 @@
 use glam::{Mat3, Quat, Vec3};
 
 use crate::math::rotation::Fault;
-use crate::rotation::{canonical, check_quat};
+use crate::math::rotation::{canonical, check_quat};
 
 /// A world (global) frame convention.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -587,7 +587,7 @@ impl core::str::FromStr for Axis {
 
 // A calibration in a named world: here, beside the worlds, so that the
 // calibration (above the body in the pipeline) does not import them.
-impl crate::Calibrator {
+impl crate::calib::Calibrator {
     /// A new session in a named world (its up is [`World::up`]):
     /// say where the sensors' orientations are given, not which axis is up.
     ///
@@ -608,7 +608,10 @@ impl crate::Calibrator {
     /// assert!(Calibrator::in_world(World::Unity, CalibrationOptions::default()).is_err());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn in_world(world: World, options: crate::CalibrationOptions) -> Result<Self, WorldError> {
+    pub fn in_world(
+        world: World,
+        options: crate::calib::CalibrationOptions,
+    ) -> Result<Self, WorldError> {
         if !world.is_right_handed() {
             return Err(WorldError::LeftHandedWorld { world });
         }

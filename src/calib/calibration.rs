@@ -13,7 +13,7 @@ use crate::calib::method::Method;
 use crate::calib::options::{HeadingSource, Metadata, MountingHeading, Role, SensorId};
 use crate::calib::report::{CalibrationReport, SensorReport, Warning};
 use crate::math::average::WindowStats;
-use crate::rotation::{canonical, check_quat, check_unit_vec3};
+use crate::math::rotation::{canonical, check_quat, check_unit_vec3};
 
 /// One sensor of a [`Calibration`]: its name, role and offsets.
 #[derive(Debug, Clone, PartialEq)]
@@ -518,7 +518,7 @@ impl Calibration {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     #[must_use]
-    pub fn sensor_headings(&self) -> crate::SensorHeadings {
+    pub fn sensor_headings(&self) -> crate::calib::SensorHeadings {
         self.report.headings
     }
 
@@ -563,7 +563,7 @@ impl CalibrationReport {
             warnings: alloc::vec![Warning::Imported],
             up_checked_deg: None,
             hinges: Vec::new(),
-            headings: crate::SensorHeadings::Unknown,
+            headings: crate::calib::SensorHeadings::Unknown,
             heading_spread_deg: None,
         }
     }

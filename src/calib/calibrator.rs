@@ -6,15 +6,15 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::average::{WindowStats, robust_mean};
 use crate::calib::calibration::{CalibratedSensor, Calibration};
 use crate::calib::error::CalibError;
+use crate::calib::formulas::{segment_offset, sensor_offset};
 use crate::calib::method::Method;
 use crate::calib::options::{CalibrationOptions, Hinge, MountingHeading, Role, SensorId};
+use crate::calib::phase::{Phase, Side};
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport, Warning};
-use crate::formulas::{segment_offset, sensor_offset};
-use crate::rotation::{check_quat, try_unit_vec3};
-use crate::{Phase, Side};
+use crate::math::average::{WindowStats, robust_mean};
+use crate::math::rotation::{check_quat, try_unit_vec3};
 
 /// (3.8)/(3.9) for every sensor: `body_from_sensor` from its mean N-pose
 /// reading.
@@ -452,9 +452,9 @@ impl Calibrator {
                 phase,
                 frame: self.frames_in(phase),
                 fault: if acc_sensor[sensor].is_finite() {
-                    crate::Fault::NotUnit { norm: 0.0 }
+                    crate::math::rotation::Fault::NotUnit { norm: 0.0 }
                 } else {
-                    crate::Fault::NonFinite
+                    crate::math::rotation::Fault::NonFinite
                 },
             });
         }
@@ -795,7 +795,16 @@ impl Calibrator {
             }
         }
         let (up_checked_deg, up_warnings) = self.up_against_gravity(up_glob)?;
-        let mut calibration = method.finish(self, up_glob, reference, &arms)?;
+        // each method's own file (`calib/method/`)
+        let mut calibration = match method {
+            Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
+            Method::Robust => self.finish_robust(up_glob, reference, &arms),
+            Method::Static {
+                forward_in_reference,
+            } => self.finish_static(up_glob, reference, forward_in_reference),
+            Method::Functional => self.finish_functional(up_glob, reference),
+            Method::Imported => Err(CalibError::ImportedMethod),
+        }?;
         calibration.report.up_checked_deg = up_checked_deg;
         calibration.report.warnings.extend(up_warnings);
         Ok(calibration)

@@ -17,9 +17,10 @@
 use glam::{Mat3, Quat, Vec3};
 
 use crate::calib::error::CalibError;
+use crate::calib::phase::Side;
+use crate::math;
 use crate::math::rotation::Fault;
-use crate::rotation::{canonical, check_quat, check_unit_vec3, elevation_rad};
-use crate::{Side, math};
+use crate::math::rotation::{canonical, check_quat, check_unit_vec3, elevation_rad};
 
 /// The smallest rotation, in degrees, from which [`rotation_axis`] takes an
 /// axis.

@@ -4,8 +4,8 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
-use crate::Side;
-use crate::average::OutlierRule;
+use crate::calib::phase::Side;
+use crate::math::average::OutlierRule;
 
 /// What a sensor is for in the calibration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -212,7 +212,7 @@ impl Default for CalibrationOptions {
             warn_dropped_fraction: 0.1,
             min_arm_rotation_deg: 60.0,
             warn_arm_rotation_deg: 75.0,
-            min_forward_from_vertical_deg: crate::formulas::MIN_FROM_VERTICAL_DEG,
+            min_forward_from_vertical_deg: crate::calib::formulas::MIN_FROM_VERTICAL_DEG,
             warn_forward_elevation_deg: 20.0,
             warn_fit_residual_deg: 5.0,
             max_arm_disagreement_deg: 30.0,

@@ -6,12 +6,12 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::calib::error::CalibError;
-use crate::formulas::{
+use crate::calib::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, rotation_axis_with_min, segment_offset,
     sensor_offset,
 };
-use crate::rotation::{check_quat, check_unit_vec3, elevation_rad};
-use crate::{Phase, Side};
+use crate::calib::phase::{Phase, Side};
+use crate::math::rotation::{check_quat, check_unit_vec3, elevation_rad};
 
 /// Thresholds of [`paper_calibration`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,7 +38,7 @@ impl Default for PaperOptions {
     fn default() -> Self {
         Self {
             min_arm_rotation_deg: 60.0,
-            min_axis_from_vertical_deg: crate::formulas::MIN_FROM_VERTICAL_DEG,
+            min_axis_from_vertical_deg: crate::calib::formulas::MIN_FROM_VERTICAL_DEG,
         }
     }
 }

@@ -5,8 +5,9 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 
-use crate::average::WindowStats;
-use crate::{Method, Phase, Role, Side};
+use crate::calib::phase::{Phase, Side};
+use crate::calib::{Hinge, Method, Role, SensorHeadings};
+use crate::math::average::WindowStats;
 
 /// What a calibration measured, stored inside the
 /// [`Calibration`](crate::Calibration). Its `Display` is a terminal report
@@ -51,7 +52,7 @@ pub struct CalibrationReport {
     /// With [`SensorHeadings::Own`](crate::SensorHeadings::Own) the joint
     /// angles need the heading through the joints.
     #[cfg_attr(feature = "serde", serde(default))]
-    pub headings: crate::SensorHeadings,
+    pub headings: SensorHeadings,
     /// The largest angle between the hinge sensors' N-pose headings of the
     /// body's right, each in its own world, degrees (the functional
     /// method): what [`headings`](CalibrationReport::headings) was measured by.
@@ -123,7 +124,7 @@ pub struct HingeReport {
     /// The child segment's sensor (shank, forearm).
     pub child: String,
     /// Which hinge.
-    pub hinge: crate::Hinge,
+    pub hinge: Hinge,
     /// How far the motion's turns stray from the fitted axis, degrees: the
     /// larger of the two sensors' fits (0 for a perfect hinge; a knee's
     /// ab/adduction and rotation add to it).
@@ -412,8 +413,8 @@ impl fmt::Display for CalibrationReport {
                 h.parent,
                 h.child,
                 match h.hinge {
-                    crate::Hinge::Knee => "knee",
-                    crate::Hinge::Elbow => "elbow",
+                    Hinge::Knee => "knee",
+                    Hinge::Elbow => "elbow",
                 },
                 h.residual_deg,
                 h.samples,
@@ -427,7 +428,7 @@ impl fmt::Display for CalibrationReport {
                 .map(|s| s.name.as_str())
                 .filter(|n| !self.hinges.iter().any(|h| h.parent == *n || h.child == *n))
                 .collect();
-            let from = if self.hinges.iter().any(|h| h.hinge == crate::Hinge::Knee) {
+            let from = if self.hinges.iter().any(|h| h.hinge == Hinge::Knee) {
                 "the knees' mean axis"
             } else {
                 "the elbows' mean axis"
@@ -443,7 +444,7 @@ impl fmt::Display for CalibrationReport {
             )?;
         }
         match (self.headings, self.heading_spread_deg) {
-            (crate::SensorHeadings::Own, spread) => {
+            (SensorHeadings::Own, spread) => {
                 write!(f, "  sensor headings: own (6-axis)")?;
                 if let Some(d) = spread {
                     write!(
@@ -456,12 +457,12 @@ impl fmt::Display for CalibrationReport {
                     "; joint angles need the heading through the joints (accelerations)"
                 )?;
             }
-            (crate::SensorHeadings::Shared, Some(d)) => writeln!(
+            (SensorHeadings::Shared, Some(d)) => writeln!(
                 f,
                 "  sensor headings: shared (the hinge sensors agree on the body's right within {d:.1} deg)"
             )?,
-            (crate::SensorHeadings::Shared, None) => writeln!(f, "  sensor headings: shared")?,
-            (crate::SensorHeadings::Unknown, _) => {}
+            (SensorHeadings::Shared, None) => writeln!(f, "  sensor headings: shared")?,
+            (SensorHeadings::Unknown, _) => {}
         }
         if let Some(d) = self.arm_disagreement_deg {
             writeln!(

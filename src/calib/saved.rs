@@ -19,7 +19,7 @@ use crate::calib::error::CalibError;
 use crate::calib::options::{HeadingSource, MountingHeading, SensorId};
 use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, FORMAT_VERSION, Metadata, Role};
-use crate::rotation::{check_quat, check_unit_vec3};
+use crate::math::rotation::{check_quat, check_unit_vec3};
 
 /// How a value was written in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -103,7 +103,7 @@ pub fn find_still_window(
                 sensor: s,
                 n_sensors,
             })?;
-            crate::rotation::check_quat(q).map_err(CalibError::Fault)?;
+            crate::math::rotation::check_quat(q).map_err(CalibError::Fault)?;
         }
     }
     let band = f64::from(options.npose_band_deg).to_radians();

@@ -45,8 +45,8 @@ use core::fmt::{self, Write};
 
 use glam::{EulerRot, Quat};
 
-use crate::joints::ShoulderSequence;
-use crate::skeleton::{Skeleton, SkeletonPose};
+use crate::body::joints::ShoulderSequence;
+use crate::body::skeleton::{Skeleton, SkeletonPose};
 
 /// Segments in depth-first order (the order of the channels), from the
 /// root.
@@ -133,7 +133,7 @@ fn euler(order: [Axis; 3]) -> EulerRot {
 
 /// A segment's channels by the module's rule: the root about up first,
 /// every other joint with its own long axis in the middle.
-fn default_channels(seg: &crate::skeleton::Segment, front: Front) -> [Axis; 3] {
+fn default_channels(seg: &crate::body::skeleton::Segment, front: Front) -> [Axis; 3] {
     let r = front.file_from_scene();
     let right = Axis::of(r * glam::Vec3::Z);
     let forward = Axis::of(r * glam::Vec3::X);
@@ -460,11 +460,11 @@ impl BvhWriter {
     pub fn write_animation(
         &mut self,
         out: &mut impl Write,
-        calibration: &crate::Calibration,
-        rig: &crate::skeleton::Rig,
+        calibration: &crate::calib::Calibration,
+        rig: &crate::body::skeleton::Rig,
         frames: &[(f64, Vec<Quat>)],
         root_m: glam::Vec3,
-    ) -> Result<(), crate::Error> {
+    ) -> Result<(), crate::error::Error> {
         let io = crate::formats::FileError::from;
         // the frame time from the frames' own spacing
         #[allow(clippy::cast_possible_truncation)]
@@ -522,11 +522,11 @@ impl BvhWriter {
     pub fn write_recording(
         &mut self,
         out: &mut impl Write,
-        calibration: &crate::Calibration,
-        rig: &crate::skeleton::Rig,
+        calibration: &crate::calib::Calibration,
+        rig: &crate::body::skeleton::Rig,
         recording: &crate::formats::recording::Recording,
         root_m: glam::Vec3,
-    ) -> Result<(), crate::Error> {
+    ) -> Result<(), crate::error::Error> {
         let matched = recording.matched_to(calibration)?;
         self.write_animation(out, calibration, rig, &matched.frames, root_m)
     }
@@ -550,7 +550,7 @@ impl BvhWriter {
         }
         for (k, &i) in self.order.iter().enumerate() {
             // the rotation seen in the file's frame
-            let q = crate::rotation::canonical(
+            let q = crate::math::rotation::canonical(
                 r * rest_from_child(&self.skeleton, pose, i) * r.conjugate(),
             );
             let (a, b, c) = q.to_euler(euler(self.channels[k]));
@@ -640,8 +640,8 @@ pub fn rest_from_child(skeleton: &Skeleton, pose: &SkeletonPose, i: usize) -> Qu
     let segments = skeleton.segments();
     let a = |k: usize| pose.scene_from_seg[k] * segments[k].seg_from_body_n;
     match segments[i].parent {
-        None => crate::rotation::canonical(a(i)),
-        Some(p) => crate::rotation::canonical(a(p).conjugate() * a(i)),
+        None => crate::math::rotation::canonical(a(i)),
+        Some(p) => crate::math::rotation::canonical(a(p).conjugate() * a(i)),
     }
 }
 

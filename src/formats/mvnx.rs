@@ -51,7 +51,7 @@ use glam::{Quat, Vec3};
 use crate::formats::FileError;
 use crate::formats::error::bad_line as bad;
 use crate::formats::recording::Recording;
-use crate::rotation::check_recorded_quat;
+use crate::math::rotation::check_recorded_quat;
 
 /// Standard gravity, m/s², which MVN takes out of its free acceleration.
 pub const GRAVITY_M_S2: f32 = 9.81;

@@ -26,7 +26,7 @@ use glam::Quat;
 
 use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
-use crate::rotation::check_recorded_quat;
+use crate::math::rotation::check_recorded_quat;
 
 fn bad(line: usize, reason: impl ToString) -> FileError {
     FileError::BadCsvLine {

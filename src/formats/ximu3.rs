@@ -30,7 +30,7 @@ use glam::{Quat, Vec3};
 use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
 use crate::math::resample::{Pushed, ResampleOptions, Resampler};
-use crate::rotation::check_recorded_quat;
+use crate::math::rotation::check_recorded_quat;
 
 /// The device's name from its folder's: `Left Foot 64F0EBCE (UDP)` is
 /// `Left Foot`.

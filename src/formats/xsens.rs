@@ -25,7 +25,7 @@ use glam::{Mat3, Quat, Vec3};
 
 use crate::formats::FileError;
 use crate::formats::recording::{Recording, repeated_name};
-use crate::rotation::{canonical, check_recorded_quat};
+use crate::math::rotation::{canonical, check_recorded_quat};
 
 fn bad(line: usize, reason: impl ToString) -> FileError {
     FileError::BadCsvLine {

@@ -35,9 +35,10 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::calib::error::CalibError;
+use crate::calib::phase::Phase;
+use crate::calib::{Calibration, CalibrationOptions, Calibrator, Method, Role};
 use crate::error::Error;
 use crate::live::receiver::BoardState;
-use crate::{Calibration, CalibrationOptions, Calibrator, Method, Phase, Role};
 
 /// What the person is asked to do in each phase.
 #[must_use]

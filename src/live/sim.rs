@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use glam::Quat;
 
-use crate::Phase;
+use crate::calib::phase::Phase;
 use crate::error::Error;
 use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
 
@@ -856,7 +856,7 @@ pub fn spawn_simulated_tracker(
                 .map(|&(id, worn)| {
                     (
                         id,
-                        crate::rotation::canonical(turn * person.orientation(worn, t)),
+                        crate::math::rotation::canonical(turn * person.orientation(worn, t)),
                     )
                 })
                 .collect();

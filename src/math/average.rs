@@ -9,7 +9,7 @@ use alloc::vec::Vec;
 use glam::Quat;
 
 use crate::math::eigen::principal_eigenvector;
-use crate::rotation::{angle_between_rad, canonical};
+use crate::math::rotation::{angle_between_rad, canonical};
 
 /// The mean rotation of `samples`: the eigenvector of the largest
 /// eigenvalue of `M = sum(q_k q_k^T)`, accumulated in `f64`.

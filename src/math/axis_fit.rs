@@ -7,7 +7,7 @@ use glam::{Quat, Vec3};
 
 use crate::math;
 use crate::math::eigen::principal_eigenvector;
-use crate::rotation::canonical;
+use crate::math::rotation::canonical;
 
 /// The axis fitted to a set of rotations, by [`fit_axis`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -12,7 +12,7 @@ use alloc::collections::VecDeque;
 
 use glam::Quat;
 
-use crate::rotation::{canonical, check_quat};
+use crate::math::rotation::{canonical, check_quat};
 
 /// How a [`Resampler`] treats time.
 #[derive(Debug, Clone, Copy, PartialEq)]

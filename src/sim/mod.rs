@@ -59,8 +59,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::rotation::canonical;
-use crate::{CalibrationOptions, Calibrator, Error, Phase, Role, Side};
+use crate::calib::phase::{Phase, Side};
+use crate::calib::{CalibrationOptions, Calibrator, Role};
+use crate::error::Error;
+use crate::math::rotation::canonical;
 
 mod drift;
 mod motion;
@@ -95,7 +97,7 @@ pub const L_THIGH: usize = 8;
 pub const L_SHANK: usize = 9;
 
 /// The names of the ten segments, by index.
-pub const SEGMENT_NAMES: [&str; N_SEGMENTS] = crate::skeleton::TEN_LINK;
+pub const SEGMENT_NAMES: [&str; N_SEGMENTS] = crate::body::skeleton::TEN_LINK;
 
 /// How the sensors are mounted on their segments.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::N_SEGMENTS;
-use crate::skeleton::Skeleton;
+use crate::body::skeleton::Skeleton;
 
 /// The body's geometry, drawn from its own random stream so that the
 /// readings of a seed do not depend on it.

@@ -421,3 +421,87 @@ fn the_program_holds_no_table_of_sensor_names() {
         );
     }
 }
+
+#[test]
+fn no_src_file_imports_through_the_crate_roots_re_exports() {
+    // the root's re-exports (`crate::rotation`, `crate::Calibration`, ...)
+    // are for users; inside, a file names the folder an item lives in, so
+    // that the layering shows (issue 30)
+    let tree = Tree::read();
+    let front_door: BTreeSet<&String> = tree.reexports[Path::new("lib.rs")].keys().collect();
+    assert!(
+        front_door.contains(&"Calibration".to_string()),
+        "{front_door:?}"
+    );
+    for (file, code) in &tree.code {
+        if file == Path::new("lib.rs") {
+            continue;
+        }
+        let mut paths: Vec<Vec<String>> = uses(code)
+            .into_iter()
+            .filter(|(public, _, _)| !public)
+            .flat_map(|(_, _, t)| use_leaves(&t).into_iter().map(|(p, _)| p))
+            .collect();
+        paths.extend(inline_paths(code));
+        for p in paths {
+            if p.first().is_some_and(|s| s == "crate")
+                && let Some(name) = p.get(1)
+            {
+                assert!(
+                    !front_door.contains(name),
+                    "{} imports crate::{name} through the root: name its folder's path",
+                    file.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_programs_files_make_no_import_circle_and_stay_under_300_lines() {
+    let bin = src().join("bin").join("mimu");
+    let files = rust_files(&bin);
+    assert!(files.len() > 10, "{files:?}");
+    // a file's module, as the program's other files name it
+    let module = |path: &Path| {
+        let rel = path.strip_prefix(&bin).expect("under bin");
+        let stem = rel.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        match (rel.parent().and_then(|p| p.to_str()), stem) {
+            (Some(""), "main") => "crate".to_string(),
+            (Some(""), s) => s.to_string(),
+            (Some(dir), "mod") => dir.to_string(),
+            (Some(dir), s) => format!("{dir}::{s}"),
+            (None, s) => s.to_string(),
+        }
+    };
+    let modules: Vec<String> = files.iter().map(|f| module(f)).collect();
+    let mut edges: BTreeMap<PathBuf, BTreeSet<PathBuf>> = BTreeMap::new();
+    for (path, me) in files.iter().zip(&modules) {
+        let text = std::fs::read_to_string(path).expect("readable");
+        let lines = text.lines().count();
+        assert!(lines <= 300, "{} has {lines} lines", path.display());
+        let code = code_of(&text);
+        let parent = me.rsplit_once("::").map_or("", |(p, _)| p);
+        for (other_path, other) in files.iter().zip(&modules) {
+            if other == me || other == "crate" {
+                continue;
+            }
+            let leaf = other.rsplit("::").next().unwrap_or(other);
+            let named = code.contains(&format!("crate::{other}::"))
+                || code.contains(&format!("crate::{other};"))
+                || (other.rsplit_once("::").map_or("", |(p, _)| p) == parent
+                    && code.contains(&format!("super::{leaf}::")))
+                || (other.starts_with(&format!("{me}::")) && code.contains(&format!("{leaf}::")));
+            if named {
+                edges
+                    .entry(path.clone())
+                    .or_default()
+                    .insert(other_path.clone());
+            }
+        }
+    }
+    if let Some(circle) = find_circle(&edges) {
+        let names: Vec<String> = circle.iter().map(|p| p.display().to_string()).collect();
+        unreachable!("an import circle in the program: {}", names.join(" -> "));
+    }
+}

@@ -12,9 +12,9 @@ use super::{
     CalibratedAt, HeadingError, HeadingInput, HeadingOptions, Plan, Rating, SETTLE_WINDOWS,
     SensorHeading, Windows, informative, raw_estimate, refit_centres, window_estimate,
 };
+use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
 use crate::math::sqrt_f64;
-use crate::skeleton::Rig;
 
 /// The live corrector: sans-IO, one frame at a time, no allocation per
 /// frame.

@@ -97,10 +97,10 @@ use alloc::vec::Vec;
 
 use glam::{DVec3, Quat, Vec3};
 
+use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
 use crate::math::floor_f64;
 use crate::math::rotation::check_quat;
-use crate::skeleton::Rig;
 
 mod error;
 pub(crate) mod joint;
@@ -156,7 +156,7 @@ impl CalibratedAt {
     /// ```
     #[must_use]
     pub fn for_source(calibration: &Calibration, source: Option<&str>) -> Self {
-        use crate::MetaValue;
+        use crate::calib::MetaValue;
         let meta = calibration.metadata();
         let same =
             matches!((meta.get("source"), source), (Some(MetaValue::Text(s)), Some(t)) if s == t);
@@ -458,7 +458,7 @@ impl Plan {
             own_mounting: calibration
                 .sensors()
                 .iter()
-                .map(|s| s.heading == crate::MountingHeading::Own)
+                .map(|s| s.heading == crate::calib::MountingHeading::Own)
                 .collect(),
             body_from: calibration
                 .body_heading_from()

@@ -11,9 +11,9 @@ use super::{
     CalibratedAt, HeadingError, HeadingInput, HeadingOptions, Plan, Rating, SensorHeading, Windows,
     raw_estimate, refit_centres, window_estimate,
 };
+use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
 use crate::math::sqrt_f64;
-use crate::skeleton::Rig;
 
 /// A whole recording's frames with the heading through the joints taken
 /// out ([`correct_frames`]), and what was estimated.

@@ -50,11 +50,11 @@ use glam::{Quat, Vec3};
 
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
+use crate::calib::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::calib::method::MethodInfo;
 use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeadings, SensorId};
 use crate::calib::report::{CalibrationReport, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading, fit_two_axis};
 use crate::math::{atan2, wrap_f64};
 
@@ -139,7 +139,7 @@ fn check_hinge(
     hf: &HingeAxes,
     residual_deg: f32,
     sign_matters: bool,
-    o: &crate::CalibrationOptions,
+    o: &crate::calib::CalibrationOptions,
 ) -> Result<(), CalibError> {
     let (parent, child) = (parent.into(), child.into());
     if !(residual_deg <= o.max_hinge_residual_deg) {

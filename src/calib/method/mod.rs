@@ -1,16 +1,16 @@
 //! One file per calibration method, each owning its `finish` and its
 //! `INFO` (name, description, whether it needs the arms). To add a method:
-//! a file here, a [`Method`] variant, its line in `Method::info`, in
-//! `from_name` and in the calibrator's `finish` (the compiler names each);
-//! the report, the saved format, the `mimu` program's `--method` values
-//! and the guided session follow.
+//! a file here; here, its [`Method`] variant and its lines in `NAMES`,
+//! `Method::info` and `from_name`; and its line in the calibrator's
+//! `finish` (the compiler names each). The report, the saved format, the
+//! `mimu` program's `--method` values and the guided session follow. The
+//! dispatch stays in the calibrator because the report (which the
+//! calibration holds) holds a `Method`: this file sits below both, and
+//! the method files above.
 
 use glam::Vec3;
 
-use crate::calib::Calibration;
-use crate::calib::calibrator::Calibrator;
 use crate::calib::error::CalibError;
-use crate::calib::phase::Side;
 
 mod functional;
 mod paper;
@@ -179,29 +179,6 @@ impl Method {
                 name,
                 known: alloc::format!("methods are {}", Self::NAMES.join(", ")),
             }),
-        }
-    }
-}
-
-impl Method {
-    /// Finishes `calibrator`'s session with this method (the calibrator
-    /// has checked its sensors and phases): the one `match` that sends
-    /// each method to its file's `finish`.
-    pub(crate) fn finish(
-        self,
-        calibrator: &Calibrator,
-        up_glob: Vec3,
-        reference: usize,
-        arms: &[(usize, Side)],
-    ) -> Result<Calibration, CalibError> {
-        match self {
-            Self::Paper => calibrator.finish_paper(up_glob, reference, arms[0]),
-            Self::Robust => calibrator.finish_robust(up_glob, reference, arms),
-            Self::Static {
-                forward_in_reference,
-            } => calibrator.finish_static(up_glob, reference, forward_in_reference),
-            Self::Functional => calibrator.finish_functional(up_glob, reference),
-            Self::Imported => Err(CalibError::ImportedMethod),
         }
     }
 }

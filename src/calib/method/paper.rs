@@ -5,14 +5,15 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::average::WindowStats;
 use crate::calib::error::CalibError;
+use crate::calib::formulas::arm_rotation;
 use crate::calib::method::MethodInfo;
+use crate::calib::paper::{PaperArm, PaperOptions, paper_calibration};
+use crate::calib::phase::{Phase, Side};
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::formulas::arm_rotation;
-use crate::rotation::twist_angle_rad;
-use crate::{PaperArm, PaperOptions, Phase, Side, paper_calibration};
+use crate::math::average::WindowStats;
+use crate::math::rotation::twist_angle_rad;
 
 /// The method's name, its report's description, what it needs.
 pub(crate) const INFO: MethodInfo = MethodInfo {

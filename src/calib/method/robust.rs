@@ -6,19 +6,19 @@ use alloc::vec::Vec;
 
 use glam::Vec3;
 
-use crate::axis_fit::fit_axis;
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
-use crate::calib::method::MethodInfo;
-use crate::calib::report::{ArmReport, CalibrationReport, Warning};
-use crate::calib::{Calibration, Calibrator, Method};
-use crate::formulas::{
+use crate::calib::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
     rotation_axis_with_min, trunk_compensated,
 };
+use crate::calib::method::MethodInfo;
+use crate::calib::phase::{Phase, Side};
+use crate::calib::report::{ArmReport, CalibrationReport, Warning};
+use crate::calib::{Calibration, Calibrator, Method};
 use crate::math;
-use crate::rotation::{elevation_rad, twist_angle_rad};
-use crate::{Phase, Side};
+use crate::math::axis_fit::fit_axis;
+use crate::math::rotation::{elevation_rad, twist_angle_rad};
 
 /// The method's name, its report's description, what it needs.
 pub(crate) const INFO: MethodInfo = MethodInfo {
@@ -149,8 +149,8 @@ impl Calibrator {
         let weight = 1.0 / arms.len().max(1) as f32;
         cal.body_heading_from = arms
             .iter()
-            .map(|&(arm, _)| crate::HeadingSource {
-                sensor: crate::SensorId(arm),
+            .map(|&(arm, _)| crate::calib::HeadingSource {
+                sensor: crate::calib::SensorId(arm),
                 weight,
                 offset_deg: 0.0,
             })

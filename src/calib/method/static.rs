@@ -8,11 +8,11 @@ use glam::Vec3;
 
 use crate::calib::calibrator::body_offsets;
 use crate::calib::error::CalibError;
+use crate::calib::formulas::body_frame_with_min;
 use crate::calib::method::MethodInfo;
 use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, Calibrator, Method};
-use crate::formulas::body_frame_with_min;
-use crate::rotation::{elevation_rad, try_unit_vec3};
+use crate::math::rotation::{elevation_rad, try_unit_vec3};
 
 /// The method's name, its report's description, what it needs.
 pub(crate) const INFO: MethodInfo = MethodInfo {

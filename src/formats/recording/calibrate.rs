@@ -13,12 +13,13 @@ use std::vec::Vec;
 
 use glam::Vec3;
 
+use crate::body::world::World;
+use crate::calib::phase::Phase;
+use crate::calib::{
+    CalibError, Calibration, CalibrationOptions, Calibrator, Hinge, MetaValue, Method, Role,
+};
 use crate::error::Error;
 use crate::formats::recording::{PhaseMark, Recording};
-use crate::world::World;
-use crate::{
-    CalibError, Calibration, CalibrationOptions, Calibrator, Hinge, MetaValue, Method, Phase, Role,
-};
 
 /// The world a recording's orientations are in, as far as a calibration
 /// needs it: its up axis, or a named [`World`].
@@ -45,8 +46,8 @@ impl core::str::FromStr for WorldUp {
             "yup" => Ok(Self::Up(Vec3::Y)),
             _ => match text.parse::<World>() {
                 Ok(w) => Ok(Self::Named(w)),
-                Err(crate::world::WorldError::UnknownName { name, .. }) => {
-                    Err(Error::World(crate::world::WorldError::UnknownName {
+                Err(crate::body::world::WorldError::UnknownName { name, .. }) => {
+                    Err(Error::World(crate::body::world::WorldError::UnknownName {
                         name,
                         known: format!(
                             "worlds are {}, zup or yup",
@@ -463,7 +464,7 @@ impl Recording {
     pub fn calibrate(&self, spec: &CalibrateSpec) -> Result<Calibrated, Error> {
         let segments = match &spec.segments {
             Some(m) => m.clone(),
-            None => crate::skeleton::segment_map(&self.sensors, None)?,
+            None => crate::body::skeleton::segment_map(&self.sensors, None)?,
         };
         let mut calibrator = match spec.world {
             WorldUp::Up(up) => Calibrator::new(up, spec.options),
@@ -581,8 +582,12 @@ impl Recording {
         let npose = match spec.npose {
             NPoseWindow::Given(a, b) => PhaseMark::of(Phase::NPose, a, b),
             NPoseWindow::Auto => {
-                let found =
-                    crate::find_still_window(&self.frames, &self.sensors, &[], &spec.options)?;
+                let found = crate::calib::find_still_window(
+                    &self.frames,
+                    &self.sensors,
+                    &[],
+                    &spec.options,
+                )?;
                 notes.push(format!(
                     "N-pose auto: {:.2}:{:.2} s (every sensor within {} deg of its mean)",
                     found.start_s, found.end_s, spec.options.npose_band_deg

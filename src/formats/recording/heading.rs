@@ -8,9 +8,9 @@ use std::vec::Vec;
 use glam::Vec3;
 
 use super::Recording;
-use crate::Calibration;
+use crate::body::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
+use crate::calib::Calibration;
 use crate::error::Error;
-use crate::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
 use crate::math::STANDARD_GRAVITY_M_S2;
 
 /// What [`Recording::heading_corrected`] found, per sensor in the
@@ -24,7 +24,7 @@ pub struct HeadingSummary {
     /// alone would have got wrong.
     pub max_drift_deg: Vec<f32>,
 }
-use crate::skeleton::Rig;
+use crate::body::skeleton::Rig;
 
 impl Recording {
     /// The recording with every sensor's heading error taken out by the

@@ -30,11 +30,12 @@ use std::vec::Vec;
 
 use glam::{Quat, Vec3};
 
+use crate::calib::Calibrator;
+use crate::calib::phase::Phase;
 use crate::error::Error;
 use crate::formats::FileError;
 use crate::formats::error::bad_line as bad;
-use crate::rotation::check_recorded_quat;
-use crate::{Calibrator, Phase};
+use crate::math::rotation::check_recorded_quat;
 
 mod calibrate;
 #[cfg(feature = "csv")]
@@ -180,7 +181,9 @@ fn bad_time(t: f64, previous: Option<f64>) -> bool {
 
 /// The first sample (`(i, q)`, sensor `i`) that the crate's rule for
 /// recorded samples refuses, and why.
-fn bad_sample(mut samples: impl Iterator<Item = (usize, Quat)>) -> Option<(usize, crate::Fault)> {
+fn bad_sample(
+    mut samples: impl Iterator<Item = (usize, Quat)>,
+) -> Option<(usize, crate::math::rotation::Fault)> {
     samples.find_map(|(i, q)| check_recorded_quat(q).err().map(|f| (i, f)))
 }
 
@@ -240,7 +243,7 @@ pub enum RecordingFault {
         /// The sensor, by index.
         sensor: usize,
         /// What is wrong with it.
-        fault: crate::Fault,
+        fault: crate::math::rotation::Fault,
     },
     /// Frame `frame`'s accelerations are not one finite vector per sensor
     /// (`sensor` the first that is not, or 0 for a frame of another size).
@@ -583,7 +586,10 @@ impl Recording {
     /// assert!(matches!(other.matched_to(&cal), Err(FileError::SensorsMismatch { .. })));
     /// # Ok::<(), Error>(())
     /// ```
-    pub fn matched_to(&self, calibration: &crate::Calibration) -> Result<Recording, FileError> {
+    pub fn matched_to(
+        &self,
+        calibration: &crate::calib::Calibration,
+    ) -> Result<Recording, FileError> {
         let names: Vec<&str> = calibration
             .sensors()
             .iter()

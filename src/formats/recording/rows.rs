@@ -9,7 +9,7 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::formats::FileError;
-use crate::rotation::check_recorded_quat;
+use crate::math::rotation::check_recorded_quat;
 
 /// The samples file's header, without and with accelerations.
 pub(crate) const SAMPLES_HEADER: [&str; 6] = ["t_s", "sensor", "w", "x", "y", "z"];

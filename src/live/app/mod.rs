@@ -610,7 +610,7 @@ impl LiveApp {
         Ok(())
     }
 
-    fn calibrated(&mut self, cal: crate::Calibration) -> Result<(), Error> {
+    fn calibrated(&mut self, cal: crate::calib::Calibration) -> Result<(), Error> {
         // not asked: through the joints where the sensors do not share a
         // heading, by the trackers' word or the calibration's, and where
         // they send the accelerations it needs

@@ -72,7 +72,7 @@ use crate::live::LiveError;
 use crate::live::clock::{Exchange, MAX_TIME_US, Update};
 use crate::live::wire::{Body, Decoded, MAX_PACKET, Packet, PacketFault};
 use crate::math::resample::Pushed;
-use crate::rotation::check_quat;
+use crate::math::rotation::check_quat;
 
 mod board;
 mod types;

@@ -128,7 +128,7 @@ use core::net::SocketAddr;
 
 use crate::live::LiveError;
 use crate::live::receiver::{BoardState, Frame, Transmit, s_to_us, skip_to_data, us};
-use crate::rotation::check_quat;
+use crate::math::rotation::check_quat;
 
 pub mod packet;
 mod types;
