@@ -192,7 +192,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             break Ok(());
         }
         let deadline = Instant::now() + Duration::from_millis(10);
-        if let Err(e) = host.feed(&mut app, &mut frame, deadline) {
+        if let Err(e) = app.feed(&mut host, &mut frame, deadline) {
             break Err(e);
         }
         while let Some(event) = app.poll_event() {

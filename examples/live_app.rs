@@ -22,7 +22,7 @@ fn main() -> Result<(), mimu_calib::Error> {
     let (mut frame, mut calibrated) = (host.new_frame(), None);
     while calibrated.is_none_or(|t: Instant| t.elapsed() < Duration::from_secs(10)) {
         let deadline = Instant::now() + Duration::from_millis(10);
-        host.feed(&mut app, &mut frame, deadline)?;
+        app.feed(&mut host, &mut frame, deadline)?;
         while let Some(event) = app.poll_event() {
             let now_us = host.now_us() as f64;
             match event {

@@ -6,6 +6,9 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 
+#[cfg(feature = "std")]
+use crate::math::io::IoSource;
+
 /// What can go wrong reading or writing a recording, a table of angles or
 /// a BVH file: the readers of [`formats`](crate::formats) and
 /// [`open`](crate::formats::open::open) return it.
@@ -36,7 +39,7 @@ pub enum FileError {
     #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
     Io {
         /// The kind of the underlying error.
-        #[cfg_attr(feature = "serde", serde(with = "io_kind"))]
+        #[cfg_attr(feature = "serde", serde(with = "crate::math::io::io_kind"))]
         kind: std::io::ErrorKind,
         /// The underlying error, as text, after what was being read or
         /// written where the reader knows it (`path: ...`).
@@ -117,43 +120,6 @@ pub enum FileError {
     UnknownLayout,
 }
 
-/// The [`std::io::Error`] behind a [`FileError::Io`], shared so that the
-/// error stays `Clone`; empty where there is none (a record the csv crate
-/// could not parse, an error read back through serde).
-///
-/// Two compare equal whatever they hold: [`FileError`]s compare by kind
-/// and text.
-///
-/// # Example
-///
-/// ```
-/// use mimu_calib::formats::FileError;
-///
-/// let e = FileError::from(std::io::Error::other("disk on fire"));
-/// let FileError::Io { source, .. } = &e else { unreachable!() };
-/// assert_eq!(source.get().map(ToString::to_string).as_deref(), Some("disk on fire"));
-/// ```
-#[cfg(feature = "std")]
-#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
-#[derive(Debug, Clone, Default)]
-pub struct IoSource(Option<alloc::sync::Arc<std::io::Error>>);
-
-#[cfg(feature = "std")]
-impl IoSource {
-    /// The error, where there is one.
-    #[must_use]
-    pub fn get(&self) -> Option<&std::io::Error> {
-        self.0.as_deref()
-    }
-}
-
-#[cfg(feature = "std")]
-impl PartialEq for IoSource {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
 #[cfg(feature = "std")]
 impl FileError {
     /// A failed read or write, with `reason` as its text (which names what
@@ -162,7 +128,7 @@ impl FileError {
         Self::Io {
             kind: e.kind(),
             reason,
-            source: IoSource(Some(alloc::sync::Arc::new(e))),
+            source: IoSource::of(e),
         }
     }
 }
@@ -265,53 +231,5 @@ impl core::error::Error for FileError {
             Self::InFile { error, .. } => Some(error.as_ref()),
             _ => None,
         }
-    }
-}
-
-/// [`std::io::ErrorKind`] through serde, by its name (`NotFound`); a name
-/// this build does not know reads back as `Other`.
-#[cfg(all(feature = "std", feature = "serde"))]
-mod io_kind {
-    use std::io::ErrorKind;
-
-    const KINDS: &[ErrorKind] = &[
-        ErrorKind::NotFound,
-        ErrorKind::PermissionDenied,
-        ErrorKind::ConnectionRefused,
-        ErrorKind::ConnectionReset,
-        ErrorKind::ConnectionAborted,
-        ErrorKind::NotConnected,
-        ErrorKind::AddrInUse,
-        ErrorKind::AddrNotAvailable,
-        ErrorKind::BrokenPipe,
-        ErrorKind::AlreadyExists,
-        ErrorKind::WouldBlock,
-        ErrorKind::InvalidInput,
-        ErrorKind::InvalidData,
-        ErrorKind::TimedOut,
-        ErrorKind::WriteZero,
-        ErrorKind::Interrupted,
-        ErrorKind::Unsupported,
-        ErrorKind::UnexpectedEof,
-        ErrorKind::OutOfMemory,
-        ErrorKind::Other,
-    ];
-
-    pub(super) fn serialize<S: serde::Serializer>(
-        kind: &ErrorKind,
-        s: S,
-    ) -> Result<S::Ok, S::Error> {
-        s.collect_str(&format_args!("{kind:?}"))
-    }
-
-    pub(super) fn deserialize<'de, D: serde::Deserializer<'de>>(
-        d: D,
-    ) -> Result<ErrorKind, D::Error> {
-        let name: std::string::String = serde::Deserialize::deserialize(d)?;
-        Ok(KINDS
-            .iter()
-            .copied()
-            .find(|k| std::format!("{k:?}") == name)
-            .unwrap_or(ErrorKind::Other))
     }
 }

@@ -149,4 +149,4 @@ pub fn format_of(path: &std::path::Path) -> Option<&'static FileFormat> {
 
 #[cfg(feature = "std")]
 #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
-pub use error::IoSource;
+pub use crate::math::io::IoSource;

@@ -161,6 +161,20 @@ pub enum LiveError {
         /// The text given.
         text: alloc::string::String,
     },
+    /// A socket (or the key file) failed: binding, receiving, sending.
+    #[cfg(feature = "std")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "std")))]
+    Io {
+        /// The kind of the underlying error.
+        #[cfg_attr(feature = "serde", serde(with = "crate::math::io::io_kind"))]
+        kind: std::io::ErrorKind,
+        /// The underlying error, as text, after what was being done where
+        /// it is known (`bind 127.0.0.1:5555: ...`).
+        reason: alloc::string::String,
+        /// The underlying error itself (not serialized).
+        #[cfg_attr(feature = "serde", serde(skip))]
+        source: crate::math::io::IoSource,
+    },
     /// A recording was asked of a live application given no way to open
     /// one ([`LiveOptions::open`](crate::live::app::LiveOptions::open)).
     NoRecording,
@@ -200,6 +214,8 @@ impl core::fmt::Display for LiveError {
                 "{text:?} is not a MAC address (six hexadecimal bytes, aa:bb:cc:00:00:01)"
             ),
             Self::NoRecording => f.write_str("this live application records nowhere"),
+            #[cfg(feature = "std")]
+            Self::Io { reason, .. } => write!(f, "network input/output failed: {reason}"),
             Self::NoSuchSensor { sensor, n_sensors } => write!(
                 f,
                 "sensor index {sensor} is out of range for {n_sensors} sensors"
@@ -208,7 +224,30 @@ impl core::fmt::Display for LiveError {
     }
 }
 
-impl core::error::Error for LiveError {}
+impl core::error::Error for LiveError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            #[cfg(feature = "std")]
+            Self::Io { source, .. } => source
+                .get()
+                .map(|e| e as &(dyn core::error::Error + 'static)),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl LiveError {
+    /// A failed socket (or key file) operation, `what` saying which,
+    /// keeping `e`.
+    pub(crate) fn io(what: &str, e: std::io::Error) -> Self {
+        Self::Io {
+            kind: e.kind(),
+            reason: alloc::format!("{what}: {e}"),
+            source: crate::math::io::IoSource::of(e),
+        }
+    }
+}
 
 impl From<PacketFault> for LiveError {
     fn from(fault: PacketFault) -> Self {

@@ -14,7 +14,6 @@ use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
-use crate::error::Error;
 use crate::live::LiveError;
 use crate::live::receiver::{BoardStatus, Frame, Receiver, ReceiverOptions, Transmit};
 use crate::live::slimevr::{ImuId, SlimeOptions, SlimeReceiver};
@@ -39,8 +38,7 @@ fn transient(e: &std::io::Error) -> bool {
 ///
 /// # Errors
 ///
-/// [`LiveError::BadKey`] (inside [`Error::Live`]) for a file that cannot be
-/// read or is too short.
+/// [`LiveError::BadKey`] for a file that cannot be read or is too short.
 ///
 /// # Example
 ///
@@ -56,9 +54,9 @@ fn transient(e: &std::io::Error) -> bool {
 /// ```
 #[cfg(feature = "auth")]
 #[cfg_attr(docsrs, doc(cfg(feature = "auth")))]
-pub fn read_key_file(path: impl AsRef<std::path::Path>) -> Result<Key, Error> {
+pub fn read_key_file(path: impl AsRef<std::path::Path>) -> Result<Key, LiveError> {
     let path = path.as_ref();
-    let bad = |reason: std::string::String| Error::Live(LiveError::BadKey { reason });
+    let bad = |reason: std::string::String| LiveError::BadKey { reason };
     let bytes = std::fs::read(path).map_err(|e| bad(std::format!("{}: {e}", path.display())))?;
     Key::new(&bytes).map_err(|_| {
         bad(std::format!(
@@ -210,7 +208,7 @@ impl Host {
     ///
     /// # Errors
     ///
-    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket cannot be bound; whatever
+    /// [`LiveError::Io`] if the socket cannot be bound; whatever
     /// [`Receiver::new`] refuses.
     ///
     /// # Example
@@ -223,9 +221,14 @@ impl Host {
     /// assert!(host.local_addr()?.ip().is_loopback());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn bind(addr: &str, board_ids: &[u16], options: ReceiverOptions) -> Result<Self, Error> {
+    pub fn bind(
+        addr: &str,
+        board_ids: &[u16],
+        options: ReceiverOptions,
+    ) -> Result<Self, LiveError> {
         let receiver = Receiver::new(board_ids, options)?;
-        let socket = UdpSocket::bind(addr).map_err(Error::from)?;
+        let socket =
+            UdpSocket::bind(addr).map_err(|e| LiveError::io(&std::format!("bind {addr}"), e))?;
         Ok(Self {
             socket,
             epoch: Instant::now(),
@@ -243,7 +246,7 @@ impl Host<SlimeReceiver> {
     ///
     /// # Errors
     ///
-    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket
+    /// [`LiveError::Io`] if the socket
     /// cannot be bound; whatever
     /// [`SlimeReceiver::new`](crate::live::slimevr::SlimeReceiver::new)
     /// refuses.
@@ -259,7 +262,11 @@ impl Host<SlimeReceiver> {
     /// assert!(host.local_addr()?.ip().is_loopback());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn bind_slimevr(addr: &str, imus: &[ImuId], options: SlimeOptions) -> Result<Self, Error> {
+    pub fn bind_slimevr(
+        addr: &str,
+        imus: &[ImuId],
+        options: SlimeOptions,
+    ) -> Result<Self, LiveError> {
         Self::with_receiver(addr, SlimeReceiver::new(imus, options)?)
     }
 
@@ -269,7 +276,7 @@ impl Host<SlimeReceiver> {
     /// # Errors
     ///
     /// As [`Host::bind_slimevr`].
-    pub fn discover_slimevr(addr: &str, options: SlimeOptions) -> Result<Self, Error> {
+    pub fn discover_slimevr(addr: &str, options: SlimeOptions) -> Result<Self, LiveError> {
         Self::with_receiver(addr, SlimeReceiver::discover(options)?)
     }
 }
@@ -279,10 +286,11 @@ impl<R: Protocol> Host<R> {
     ///
     /// # Errors
     ///
-    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket
+    /// [`LiveError::Io`] if the socket
     /// cannot be bound.
-    pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, Error> {
-        let socket = UdpSocket::bind(addr).map_err(Error::from)?;
+    pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, LiveError> {
+        let socket =
+            UdpSocket::bind(addr).map_err(|e| LiveError::io(&std::format!("bind {addr}"), e))?;
         Ok(Self {
             socket,
             epoch: Instant::now(),
@@ -296,13 +304,15 @@ impl<R: Protocol> Host<R> {
     ///
     /// # Errors
     ///
-    /// [`FileError::Io`](crate::formats::FileError::Io).
+    /// [`LiveError::Io`].
     ///
     /// # Example
     ///
     /// See [`Host::bind`].
-    pub fn local_addr(&self) -> Result<SocketAddr, Error> {
-        self.socket.local_addr().map_err(Error::from)
+    pub fn local_addr(&self) -> Result<SocketAddr, LiveError> {
+        self.socket
+            .local_addr()
+            .map_err(|e| LiveError::io("local address", e))
     }
 
     /// The host clock, microseconds since the host was made.
@@ -354,7 +364,7 @@ impl<R: Protocol> Host<R> {
     ///
     /// # Errors
     ///
-    /// [`FileError::Io`](crate::formats::FileError::Io) if the socket fails for good (a bad packet is counted
+    /// [`LiveError::Io`] if the socket fails for good (a bad packet is counted
     /// by the receiver, an interrupted call is retried, a transient error
     /// is passed over).
     ///
@@ -367,7 +377,7 @@ impl<R: Protocol> Host<R> {
     /// host.poll_until(Instant::now() + Duration::from_millis(5))?; // nobody sends: returns on time
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn poll_until(&mut self, deadline: Instant) -> Result<(), Error> {
+    pub fn poll_until(&mut self, deadline: Instant) -> Result<(), LiveError> {
         // one byte more than any protocol takes, so that an oversized
         // datagram shows as one
         let mut buf = [0u8; 2048];
@@ -393,7 +403,7 @@ impl<R: Protocol> Host<R> {
             {
                 self.socket
                     .set_read_timeout(Some(wait))
-                    .map_err(Error::from)?;
+                    .map_err(|e| LiveError::io("set the receive timeout", e))?;
                 self.timeout = Some(wait);
             }
             // A burst of datagrams is taken at once (up to 64, or until the
@@ -413,7 +423,7 @@ impl<R: Protocol> Host<R> {
                         }
                     }
                     Err(e) if transient(&e) => break,
-                    Err(e) => return Err(Error::from(e)),
+                    Err(e) => return Err(LiveError::io("receive", e)),
                 }
             }
         }
@@ -436,9 +446,9 @@ impl<R: Protocol> Host<R> {
     ///
     /// # Errors
     ///
-    /// [`LiveError::NoSuchSensor`] (inside [`Error::Live`]).
-    pub fn status(&self, index: usize) -> Result<BoardStatus, Error> {
-        Ok(self.receiver.board_status(index, self.now_us())?)
+    /// [`LiveError::NoSuchSensor`].
+    pub fn status(&self, index: usize) -> Result<BoardStatus, LiveError> {
+        self.receiver.board_status(index, self.now_us())
     }
 
     /// Whether sensor `index` shares its heading with the others, where
@@ -446,37 +456,5 @@ impl<R: Protocol> Host<R> {
     #[must_use]
     pub fn heading_shared(&self, index: usize) -> Option<bool> {
         self.receiver.heading_shared(index, self.now_us())
-    }
-
-    /// One turn of a live application's loop: waits for packets until
-    /// `deadline` ([`Host::poll_until`]), then gives `app` every frame
-    /// assembled meanwhile (through `frame`, a buffer of
-    /// [`Host::new_frame`]) and every board's status and heading.
-    ///
-    /// # Errors
-    ///
-    /// The socket's ([`Host::poll_until`]); the application's
-    /// ([`LiveApp::frame`](crate::live::app::LiveApp::frame): a recording
-    /// that cannot be written, a frame the pipeline refuses).
-    ///
-    /// # Example
-    ///
-    /// See `examples/live_app.rs`.
-    pub fn feed(
-        &mut self,
-        app: &mut crate::live::app::LiveApp,
-        frame: &mut Frame,
-        deadline: Instant,
-    ) -> Result<(), Error> {
-        self.poll_until(deadline)?;
-        while self.next_frame(frame) {
-            app.frame(frame.t_s(), frame)?;
-        }
-        let boards: alloc::vec::Vec<_> = (0..app.names().len())
-            .map(|i| (self.status(i).ok(), self.heading_shared(i)))
-            .collect();
-        #[allow(clippy::cast_precision_loss)]
-        app.statuses(self.now_us() as f64 / 1e6, &boards);
-        Ok(())
     }
 }

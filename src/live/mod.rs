@@ -42,10 +42,12 @@
 //!
 //! # Errors
 //!
-//! The live parts return [`LiveError`] where only the live system can go
-//! wrong (the receiver, the clock, the wire format), and the crate's
-//! [`Error`](crate::Error) where a calibration or a socket can too (the
-//! host, the guided session); `?` turns a `LiveError` into
+//! The live parts return [`LiveError`]: the receiver, the clock, the wire
+//! format, and the host's and the simulated boards' sockets
+//! ([`LiveError::Io`], the `io::Error` kept as its source). The crate's
+//! [`Error`](crate::Error) is left to what crosses into the calibration,
+//! the pipeline or the recordings (the guided session, the live
+//! application); `?` turns a `LiveError` into
 //! [`Error::Live`](crate::Error::Live).
 
 #[cfg(feature = "std")]

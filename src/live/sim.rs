@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use glam::Quat;
 
 use crate::calib::phase::Phase;
-use crate::error::Error;
+use crate::live::LiveError;
 use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
 
 /// One simulated board, sans-IO: its clock reads
@@ -391,7 +391,7 @@ pub fn spawn_simulated_boards(
     person: &Arc<SimPerson>,
     key: Option<&Key>,
     stop: &Arc<AtomicBool>,
-) -> Result<alloc::vec::Vec<std::thread::JoinHandle<u64>>, Error> {
+) -> Result<alloc::vec::Vec<std::thread::JoinHandle<u64>>, LiveError> {
     let addr = host.local_addr()?;
     host.receiver()
         .board_ids()
@@ -414,7 +414,7 @@ pub fn spawn_simulated_boards(
 ///
 /// # Errors
 ///
-/// [`FileError::Io`](crate::formats::FileError::Io) if its socket cannot be bound.
+/// [`LiveError::Io`] if its socket cannot be bound.
 pub fn spawn_simulated_board(
     sensor: u16,
     person: Arc<SimPerson>,
@@ -423,8 +423,9 @@ pub fn spawn_simulated_board(
     epoch: Instant,
     start_after: Duration,
     stop: Arc<AtomicBool>,
-) -> Result<std::thread::JoinHandle<u64>, Error> {
-    let socket = UdpSocket::bind("127.0.0.1:0").map_err(Error::from)?;
+) -> Result<std::thread::JoinHandle<u64>, LiveError> {
+    let socket =
+        UdpSocket::bind("127.0.0.1:0").map_err(|e| LiveError::io("bind 127.0.0.1:0", e))?;
     Ok(std::thread::spawn(move || {
         let boot = 0x5eed_0000 | u32::from(sensor) | 1;
         let mut board = SimBoard::new(sensor, boot, sim.offset_s * 1e6, sim.drift_ppm);
@@ -789,7 +790,7 @@ pub type SentRotations = std::vec::Vec<(u8, Quat)>;
 ///
 /// # Errors
 ///
-/// [`FileError::Io`](crate::formats::FileError::Io) if its socket cannot
+/// [`LiveError::Io`] if its socket cannot
 /// be bound.
 pub fn spawn_simulated_tracker(
     sim: TrackerSim,
@@ -798,8 +799,9 @@ pub fn spawn_simulated_tracker(
     epoch: Instant,
     start_after: Duration,
     stop: Arc<AtomicBool>,
-) -> Result<std::thread::JoinHandle<SentRotations>, Error> {
-    let socket = UdpSocket::bind("127.0.0.1:0").map_err(Error::from)?;
+) -> Result<std::thread::JoinHandle<SentRotations>, LiveError> {
+    let socket =
+        UdpSocket::bind("127.0.0.1:0").map_err(|e| LiveError::io("bind 127.0.0.1:0", e))?;
     Ok(std::thread::spawn(move || {
         let ids: std::vec::Vec<u8> = sim.imus.iter().map(|(s, _)| *s).collect();
         let mut tracker = SimTracker::new(sim.mac, &ids, 5, sim.magnetometer);

@@ -19,6 +19,8 @@ pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;
 pub(crate) mod hinge_fit;
+#[cfg(feature = "std")]
+pub(crate) mod io;
 pub(crate) mod names;
 pub mod resample;
 pub mod rotation;

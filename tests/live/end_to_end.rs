@@ -135,3 +135,28 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
     assert_eq!(offline.sensors(), live.sensors());
     assert_eq!(offline.glob_from_body_n(), live.glob_from_body_n());
 }
+
+/// A socket that cannot be bound is the live system's own error, naming
+/// what was done, with the `io::Error` kept as its source.
+#[test]
+fn a_port_in_use_is_a_live_io_error_with_its_source() {
+    use mimu_calib::live::LiveError;
+    use mimu_calib::live::host::Host;
+    use mimu_calib::live::receiver::ReceiverOptions;
+    let taken = std::net::UdpSocket::bind("127.0.0.1:0").expect("a free port");
+    let addr = taken.local_addr().expect("bound").to_string();
+    let e = Host::bind(&addr, &[0], ReceiverOptions::default())
+        .err()
+        .expect("the port is taken");
+    let LiveError::Io { kind, reason, .. } = &e else {
+        unreachable!("{e:?}")
+    };
+    assert_eq!(*kind, std::io::ErrorKind::AddrInUse);
+    assert!(reason.starts_with(&format!("bind {addr}: ")), "{reason}");
+    let source = core::error::Error::source(&e).expect("the io::Error");
+    assert!(source.downcast_ref::<std::io::Error>().is_some());
+    // and through the umbrella, the same text and source
+    let umbrella = mimu_calib::Error::from(e.clone());
+    assert_eq!(umbrella.to_string(), e.to_string());
+    assert!(core::error::Error::source(&umbrella).is_some());
+}

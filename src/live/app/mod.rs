@@ -400,6 +400,38 @@ impl LiveApp {
         Ok(())
     }
 
+    /// One turn of a live loop over `host`: waits for packets until
+    /// `deadline` ([`Host::poll_until`](crate::live::host::Host::poll_until)),
+    /// then takes every frame assembled meanwhile (through `frame`, a
+    /// buffer of [`Host::new_frame`](crate::live::host::Host::new_frame))
+    /// and every board's status and heading.
+    ///
+    /// # Errors
+    ///
+    /// The socket's ([`LiveError::Io`](crate::live::LiveError::Io)); as
+    /// [`LiveApp::frame`].
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    pub fn feed<R: crate::live::host::Protocol>(
+        &mut self,
+        host: &mut crate::live::host::Host<R>,
+        frame: &mut Frame,
+        deadline: std::time::Instant,
+    ) -> Result<(), Error> {
+        host.poll_until(deadline)?;
+        while host.next_frame(frame) {
+            self.frame(frame.t_s(), frame)?;
+        }
+        let boards: Vec<_> = (0..self.names.len())
+            .map(|i| (host.status(i).ok(), host.heading_shared(i)))
+            .collect();
+        #[allow(clippy::cast_precision_loss)]
+        self.statuses(host.now_us() as f64 / 1e6, &boards);
+        Ok(())
+    }
+
     /// The person's button, at `now_s`: what it did, or why it was
     /// refused (also said).
     ///

@@ -112,7 +112,7 @@ fn run<R: Protocol>(
     let mut frame = host.new_frame();
     let mut version = 0;
     while !stop.load(Ordering::SeqCst) {
-        host.feed(app, &mut frame, Instant::now() + Duration::from_millis(10))?;
+        app.feed(host, &mut frame, Instant::now() + Duration::from_millis(10))?;
         if let Some(web) = web {
             for (action, answer) in web.actions.try_iter() {
                 let _ = answer.send(app.act(action, secs(host)));
