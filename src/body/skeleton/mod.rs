@@ -17,6 +17,7 @@ mod rig;
 
 pub use crate::body::rig_for::{rig_for, segments_of};
 pub use names::{KNOWN_SENSOR_NAMES, known_segment, segment_map};
+#[cfg(feature = "sim")]
 pub(crate) use presets::TEN_LINK;
 pub use presets::winter;
 pub use rig::{Rig, SkeletonPose};
