@@ -4,26 +4,16 @@ use std::path::PathBuf;
 
 use mimu_calib::formats::angles::{AngleOptions, AngleSet, Names, OPENSIM_RANGES_DEG};
 use mimu_calib::joints::{PronationZero, ShoulderSequence};
-use mimu_calib::pipeline::Heading;
 
-use crate::calibrated::{load_calibration, named, rig, table_of, with_heading};
-use crate::input::RecordingArgs;
+use crate::calibrated::{CalibratedArgs, named, table_of};
 use crate::{Failure, io_at};
 
 /// Joint angles over a recording, as CSV (.csv) or OpenSim motion (.mot),
 /// in degrees.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The calibration (JSON, from `mimu calibrate`).
-    pub calibration: PathBuf,
     #[command(flatten)]
-    pub recording: RecordingArgs,
-    /// The sensors' headings: as-is, or through the joints (6-axis
-    /// sensors, disturbed magnetometers; needs the accelerometers).
-    /// [default: joints where the calibration says its sensors each have
-    /// their own heading, else as-is]
-    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
-    pub heading: Option<Heading>,
+    pub input: CalibratedArgs,
     /// The columns' names: isb (the crate's, `r_hip_flexion_deg`, ...) or
     /// opensim (the coordinates of OpenSim's Rajagopal 2015 model, with
     /// its signs, so that the .mot drives the model; angles it has no
@@ -70,16 +60,7 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
         )));
     }
     let options = options(args)?;
-    let calibration = load_calibration(&args.calibration)?;
-    let recording = args.recording.read()?;
-    let (rig, _) = rig(&calibration)?;
-    let recording = with_heading(
-        args.heading,
-        &calibration,
-        &rig,
-        recording,
-        &args.recording.input,
-    )?;
+    let (calibration, rig, _, recording) = args.input.load()?;
     let set = AngleSet::new(rig.skeleton(), options);
     let mut table = table_of(&set, &calibration, &rig, &recording)?;
     if args.names == Names::OpenSim {

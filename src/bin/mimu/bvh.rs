@@ -6,25 +6,15 @@ use mimu_calib::Vec3;
 use mimu_calib::formats::bvh::{BvhWriter, Front};
 
 use mimu_calib::joints::ShoulderSequence;
-use mimu_calib::pipeline::Heading;
 
-use crate::calibrated::{load_calibration, named, rig, with_heading};
-use crate::input::RecordingArgs;
+use crate::calibrated::{CalibratedArgs, named};
 use crate::{Failure, io_at};
 
 /// A BVH animation of a recording (Blender, MotionBuilder).
 #[derive(clap::Args)]
 pub struct Args {
-    /// The calibration (JSON, from `mimu calibrate`).
-    pub calibration: PathBuf,
     #[command(flatten)]
-    pub recording: RecordingArgs,
-    /// The sensors' headings: as-is, or through the joints (6-axis
-    /// sensors, disturbed magnetometers; needs the accelerometers).
-    /// [default: joints where the calibration says its sensors each have
-    /// their own heading, else as-is]
-    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
-    pub heading: Option<Heading>,
+    pub input: CalibratedArgs,
     /// The upper arms' channel order: isb (the default order, flexion
     /// first: a BVH cannot hold ISB's Y-X-Y, which turns about one axis
     /// twice), xzy (abduction, flexion, rotation: locked only with an arm
@@ -39,16 +29,7 @@ pub struct Args {
 /// Writes the recording's animation.
 pub fn exec(args: &Args) -> Result<(), Failure> {
     let output = args.output.as_path();
-    let calibration = load_calibration(&args.calibration)?;
-    let recording = args.recording.read()?;
-    let (rig, height) = rig(&calibration)?;
-    let recording = with_heading(
-        args.heading,
-        &calibration,
-        &rig,
-        recording,
-        &args.recording.input,
-    )?;
+    let (calibration, rig, height, recording) = args.input.load()?;
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("bvh");
     let mut text = String::new();

@@ -66,6 +66,40 @@ pub fn table_of(
     Ok(table)
 }
 
+/// What `angles` and `bvh` both take: a calibration, a recording, and
+/// what becomes of its headings.
+#[derive(clap::Args)]
+pub struct CalibratedArgs {
+    /// The calibration (JSON, from `mimu calibrate`).
+    pub calibration: std::path::PathBuf,
+    #[command(flatten)]
+    pub recording: crate::input::RecordingArgs,
+    /// The sensors' headings: as-is, or through the joints (6-axis
+    /// sensors, disturbed magnetometers; needs the accelerometers).
+    /// [default: joints where the calibration says its sensors each have
+    /// their own heading, else as-is]
+    #[arg(long, value_parser = named::<Heading>(&Heading::NAMES))]
+    pub heading: Option<Heading>,
+}
+
+impl CalibratedArgs {
+    /// The calibration, the skeleton it needs (and its height), and the
+    /// recording with its headings as asked ([`with_heading`]).
+    pub fn load(&self) -> Result<(Calibration, Rig, f32, Recording), Failure> {
+        let calibration = load_calibration(&self.calibration)?;
+        let recording = self.recording.read()?;
+        let (rig, height) = rig(&calibration)?;
+        let recording = with_heading(
+            self.heading,
+            &calibration,
+            &rig,
+            recording,
+            &self.recording.input,
+        )?;
+        Ok((calibration, rig, height, recording))
+    }
+}
+
 /// A clap parser for one of the library's options: its names listed in
 /// the help, each parsed by the option's own `FromStr`.
 pub fn named<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
