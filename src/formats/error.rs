@@ -225,9 +225,7 @@ impl core::error::Error for FileError {
     fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
         match self {
             #[cfg(feature = "std")]
-            Self::Io { source, .. } => source
-                .get()
-                .map(|e| e as &(dyn core::error::Error + 'static)),
+            Self::Io { source, .. } => source.as_source(),
             Self::InFile { error, .. } => Some(error.as_ref()),
             _ => None,
         }

@@ -226,16 +226,7 @@ impl Host {
         board_ids: &[u16],
         options: ReceiverOptions,
     ) -> Result<Self, LiveError> {
-        let receiver = Receiver::new(board_ids, options)?;
-        let socket =
-            UdpSocket::bind(addr).map_err(|e| LiveError::io(&std::format!("bind {addr}"), e))?;
-        Ok(Self {
-            socket,
-            epoch: Instant::now(),
-            receiver,
-            timeout: None,
-            send_errors: 0,
-        })
+        Self::with_receiver(addr, Receiver::new(board_ids, options)?)
     }
 }
 
@@ -286,8 +277,7 @@ impl<R: Protocol> Host<R> {
     ///
     /// # Errors
     ///
-    /// [`LiveError::Io`] if the socket
-    /// cannot be bound.
+    /// [`LiveError::Io`] if the socket cannot be bound.
     pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, LiveError> {
         let socket =
             UdpSocket::bind(addr).map_err(|e| LiveError::io(&std::format!("bind {addr}"), e))?;

@@ -32,6 +32,12 @@ impl IoSource {
         self.0.as_deref()
     }
 
+    /// The error as a [`source`](core::error::Error::source), where there
+    /// is one.
+    pub(crate) fn as_source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        self.get().map(|e| e as &(dyn core::error::Error + 'static))
+    }
+
     /// `e`, kept.
     pub(crate) fn of(e: std::io::Error) -> Self {
         Self(Some(alloc::sync::Arc::new(e)))
