@@ -68,6 +68,7 @@
 //! | `body/` | [`skeleton`]s, joint angles ([`joints`]), worlds ([`world`]) |
 //! | `pipeline/` | one frame in, the body out ([`pipeline::Pipeline`]): heading, [`Calibration::apply`], [`Rig::solve`](skeleton::Rig::solve), the angles; what every program runs |
 //! | `formats/` | files in and out ([`formats`]) |
+//! | `across/` | where the parts meet: the functions that cross them (angles and BVH over frames, calibrating and correcting a recording), the only ones returning the umbrella [`Error`] |
 //! | `live/` | boards on the network, clocks, the receiver, the guided session ([`live`]) |
 //! | `src/bin/mimu` | the `mimu` program (feature `cli`), a shell over the library |
 //!
@@ -81,8 +82,9 @@
 //! [`PipelineError`](pipeline::PipelineError) says which of its parts
 //! refused. [`Error`] is their umbrella:
 //! `?` turns any of them into it, with the same text and source; the
-//! functions that cross folders (angles over a recording, the guided
-//! session) return it.
+//! functions that cross folders (angles and BVH over frames, calibrating
+//! and correcting a recording: `src/across/`) return it, as the guided
+//! session, the live application and the simulator still do.
 //!
 //! # Conventions
 //!
@@ -234,6 +236,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+mod across;
 mod apply;
 mod body;
 mod calib;

@@ -29,7 +29,7 @@ pub(crate) fn window_of(
                 "{what}: only the N-pose is found by itself (\"auto\")"
             )));
         }
-        let w: NPoseWindow = text.parse().map_err(|e: mimu_calib::Error| {
+        let w: NPoseWindow = text.parse().map_err(|e: mimu_calib::CalibError| {
             BadOption::new_err(
                 e.to_string()
                     .replace("option npose", &format!("option {what}")),

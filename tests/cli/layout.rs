@@ -505,3 +505,34 @@ fn the_programs_files_make_no_import_circle_and_stay_under_300_lines() {
         unreachable!("an import circle in the program: {}", names.join(" -> "));
     }
 }
+
+#[test]
+fn only_where_the_parts_meet_is_the_umbrella_error_used() {
+    // the umbrella `Error` is for what crosses parts (`src/across/`, issue
+    // 30); each part returns its own. Not yet moved: the guided session,
+    // the live application and the simulator, which cross the calibration
+    // and the live system (named here, so that none is added)
+    const NOT_YET: [&str; 3] = ["live/session.rs", "live/app/mod.rs", "sim/mod.rs"];
+    let tree = Tree::read();
+    for (file, code) in &tree.code {
+        let f = file.to_string_lossy().replace('\\', "/");
+        if f == "lib.rs" || f == "error.rs" || f.starts_with("across/") {
+            continue;
+        }
+        let mut paths: Vec<Vec<String>> = uses(code)
+            .into_iter()
+            .filter(|(public, _, _)| !public)
+            .flat_map(|(_, _, t)| use_leaves(&t).into_iter().map(|(p, _)| p))
+            .collect();
+        paths.extend(inline_paths(code));
+        let umbrella = paths.iter().any(|p| {
+            p.len() >= 2
+                && p[0] == "crate"
+                && ((p[1] == "error" && p.get(2).is_some_and(|s| s == "Error")) || p[1] == "Error")
+        });
+        assert!(
+            !umbrella || NOT_YET.contains(&f.as_str()),
+            "{f} uses the umbrella Error: return the part's own, or move the function to src/across/"
+        );
+    }
+}

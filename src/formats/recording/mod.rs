@@ -8,7 +8,7 @@
 //! hold each sample's specific force in the sensor's frame (any unit; only
 //! its direction is used): `t_s,sensor,w,x,y,z,ax,ay,az`. Then every row
 //! has them, and the calibration checks the world's up against gravity
-//! ([`Calibrator::push_with_acc`]).
+//! ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)).
 //!
 //! Two layouts are read:
 //! - **shared timestamps**: every sensor has a row at each frame's `t_s`
@@ -30,21 +30,17 @@ use std::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::calib::Calibrator;
 use crate::calib::phase::Phase;
-use crate::error::Error;
 use crate::formats::FileError;
 use crate::formats::error::bad_line as bad;
 use crate::math::rotation::check_recorded_quat;
 
-mod calibrate;
 #[cfg(feature = "csv")]
 mod csv_file;
-mod heading;
-pub use calibrate::{
+pub use crate::across::calibrate::{
     CalibrateSpec, Calibrated, NPoseWindow, SpecError, SpecRequest, WorldUp, parse_window,
 };
-pub use heading::HeadingSummary;
+pub use crate::across::heading::HeadingSummary;
 #[cfg(feature = "csv")]
 mod recorder;
 #[cfg(feature = "csv")]
@@ -469,40 +465,6 @@ impl Recording {
         Ok(())
     }
 
-    /// Feeds the recorded phases' frames into `calibrator`: calibrate
-    /// again offline. Sensors are matched by name, in whatever order each
-    /// side has them. Where the recording has accelerometer readings, they
-    /// go in too ([`Calibrator::push_with_acc`]), so that the world's up is
-    /// checked against gravity.
-    ///
-    /// # Errors
-    ///
-    /// [`FileError::SensorsMismatch`] (both lists) unless the recording has
-    /// exactly the calibrator's sensors; whatever [`Calibrator::push`]
-    /// refuses.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
-    /// use mimu_calib::formats::recording::{PhaseMark, Recording};
-    ///
-    /// let r = Recording {
-    ///     sensors: vec!["pelvis".into()],
-    ///     frames: (0..10).map(|k| (f64::from(k) * 0.01, vec![Quat::IDENTITY])).collect(),
-    ///     phases: vec![PhaseMark { phase: Some(Phase::NPose), start_s: 0.0, end_s: 1.0 }],
-    ///     ..Recording::default()
-    /// };
-    /// let mut cal = Calibrator::new(Vec3::Z, CalibrationOptions::default());
-    /// cal.add_sensor("pelvis", Role::Reference)?;
-    /// r.replay_into(&mut cal)?;
-    /// assert_eq!(cal.frames_in(Phase::NPose), 10);
-    /// # Ok::<(), mimu_calib::Error>(())
-    /// ```
-    pub fn replay_into(&self, calibrator: &mut Calibrator) -> Result<(), Error> {
-        self.replay_windows_into(&self.phases, calibrator)
-    }
-
     /// The recording's rate, Hz: its frames' count less one over its span,
     /// to a thousandth of a hertz (100 for fewer than two frames, or no
     /// span); what an OpenSim table's `DataRate` is written as.
@@ -529,36 +491,6 @@ impl Recording {
             }
             _ => 100.0,
         }
-    }
-
-    /// [`Recording::replay_into`] with the windows `phases` instead of the
-    /// recording's own.
-    fn replay_windows_into(
-        &self,
-        phases: &[PhaseMark],
-        calibrator: &mut Calibrator,
-    ) -> Result<(), Error> {
-        let expected: Vec<&str> = calibrator.sensor_names().collect();
-        let order = self.order_of(&expected)?;
-        let (mut frame, mut acc_frame) = (Vec::with_capacity(order.len()), Vec::new());
-        for mark in phases {
-            let Some(phase) = mark.phase else { continue };
-            calibrator.begin(phase);
-            for (k, (t, recorded)) in self.frames.iter().enumerate() {
-                if *t >= mark.start_s && *t < mark.end_s {
-                    frame.clear();
-                    frame.extend(order.iter().map(|&i| recorded[i]));
-                    if let Some(acc) = self.acc.get(k) {
-                        acc_frame.clear();
-                        acc_frame.extend(order.iter().map(|&i| acc[i]));
-                        calibrator.push_with_acc(&frame, &acc_frame)?;
-                    } else {
-                        calibrator.push(&frame)?;
-                    }
-                }
-            }
-        }
-        Ok(())
     }
 
     /// This recording with its sensors in `calibration`'s order, matched

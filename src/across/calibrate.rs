@@ -13,7 +13,7 @@ use std::vec::Vec;
 
 use glam::Vec3;
 
-use crate::body::world::World;
+use crate::body::world::{World, WorldError};
 use crate::calib::phase::Phase;
 use crate::calib::{
     CalibError, Calibration, CalibrationOptions, Calibrator, Hinge, MetaValue, Method, Role,
@@ -32,7 +32,7 @@ pub enum WorldUp {
 }
 
 impl core::str::FromStr for WorldUp {
-    type Err = Error;
+    type Err = WorldError;
 
     /// `zup`, `yup`, or a [`World`]'s name (`enu`, `nwu`, ...), any case.
     ///
@@ -40,22 +40,20 @@ impl core::str::FromStr for WorldUp {
     ///
     /// [`WorldError::UnknownName`](crate::world::WorldError::UnknownName)
     /// naming them all.
-    fn from_str(text: &str) -> Result<Self, Error> {
+    fn from_str(text: &str) -> Result<Self, WorldError> {
         match text.trim().to_ascii_lowercase().as_str() {
             "zup" => Ok(Self::Up(Vec3::Z)),
             "yup" => Ok(Self::Up(Vec3::Y)),
             _ => match text.parse::<World>() {
                 Ok(w) => Ok(Self::Named(w)),
-                Err(crate::body::world::WorldError::UnknownName { name, .. }) => {
-                    Err(Error::World(crate::body::world::WorldError::UnknownName {
-                        name,
-                        known: format!(
-                            "worlds are {}, zup or yup",
-                            World::ALL.map(World::name).join(", ")
-                        ),
-                    }))
-                }
-                Err(e) => Err(e.into()),
+                Err(WorldError::UnknownName { name, .. }) => Err(WorldError::UnknownName {
+                    name,
+                    known: format!(
+                        "worlds are {}, zup or yup",
+                        World::ALL.map(World::name).join(", ")
+                    ),
+                }),
+                Err(e) => Err(e),
             },
         }
     }
@@ -74,14 +72,14 @@ pub enum NPoseWindow {
 }
 
 impl core::str::FromStr for NPoseWindow {
-    type Err = Error;
+    type Err = CalibError;
 
     /// `auto`, or `START:END` in seconds.
     ///
     /// # Errors
     ///
     /// [`CalibError::BadOption`] for anything else.
-    fn from_str(text: &str) -> Result<Self, Error> {
+    fn from_str(text: &str) -> Result<Self, CalibError> {
         if text.trim().eq_ignore_ascii_case("auto") {
             return Ok(Self::Auto);
         }
@@ -105,12 +103,10 @@ impl core::str::FromStr for NPoseWindow {
 /// assert!(parse_window("2:1", "npose").is_err());
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
-pub fn parse_window(text: &str, what: &str) -> Result<(f64, f64), Error> {
-    let bad = || {
-        Error::Calib(CalibError::BadOption {
-            name: what.to_string(),
-            must: format!("START:END in seconds, END after START, not {text:?}"),
-        })
+pub fn parse_window(text: &str, what: &str) -> Result<(f64, f64), CalibError> {
+    let bad = || CalibError::BadOption {
+        name: what.to_string(),
+        must: format!("START:END in seconds, END after START, not {text:?}"),
     };
     let (a, b) = text.split_once(':').ok_or_else(bad)?;
     let (a, b): (f64, f64) = (

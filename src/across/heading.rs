@@ -7,10 +7,10 @@ use std::vec::Vec;
 
 use glam::Vec3;
 
-use super::Recording;
 use crate::body::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
 use crate::calib::Calibration;
 use crate::error::Error;
+use crate::formats::recording::Recording;
 use crate::math::STANDARD_GRAVITY_M_S2;
 
 /// What [`Recording::heading_corrected`] found, per sensor in the
