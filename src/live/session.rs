@@ -37,7 +37,7 @@ use glam::{Quat, Vec3};
 use crate::calib::error::CalibError;
 use crate::calib::phase::Phase;
 use crate::calib::{Calibration, CalibrationOptions, Calibrator, Method, Role};
-use crate::error::Error;
+use crate::live::LiveError;
 use crate::live::receiver::BoardState;
 
 /// What the person is asked to do in each phase.
@@ -185,7 +185,7 @@ pub enum SessionEvent {
     /// The session failed: the error and what to redo.
     Failed {
         /// What went wrong.
-        error: Error,
+        error: CalibError,
         /// The phases to record again.
         redo: Vec<Phase>,
     },
@@ -236,17 +236,15 @@ pub struct GuidedSession {
 }
 
 /// The phases to record again after `error`.
-fn redo_for(error: &Error) -> Vec<Phase> {
+fn redo_for(error: &CalibError) -> Vec<Phase> {
     match error {
-        Error::Calib(CalibError::NotStill { phase, .. } | CalibError::EmptyPhase { phase }) => {
+        CalibError::NotStill { phase, .. } | CalibError::EmptyPhase { phase } => {
             alloc::vec![*phase]
         }
-        Error::Calib(
-            CalibError::ArmNotRaised { .. }
-            | CalibError::ArmAxisNearlyVertical { .. }
-            | CalibError::ArmsDisagree { .. }
-            | CalibError::HeadingsDiffer { .. },
-        ) => alloc::vec![Phase::Raise, Phase::TPose],
+        CalibError::ArmNotRaised { .. }
+        | CalibError::ArmAxisNearlyVertical { .. }
+        | CalibError::ArmsDisagree { .. }
+        | CalibError::HeadingsDiffer { .. } => alloc::vec![Phase::Raise, Phase::TPose],
         _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
     }
 }
@@ -288,7 +286,7 @@ impl GuidedSession {
         up_glob: Vec3,
         sensors: &[(&str, Role)],
         options: SessionOptions,
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, CalibError> {
         let mut calibrator = Calibrator::new(up_glob, options.calibration);
         for (name, role) in sensors {
             calibrator.add_sensor(name, *role)?;
@@ -406,7 +404,7 @@ impl GuidedSession {
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Error, Phase, Role, Side, Vec3, live::LiveError};
+    /// use mimu_calib::{Phase, Role, Side, Vec3, live::LiveError};
     /// use mimu_calib::live::receiver::BoardState;
     /// use mimu_calib::live::session::{GuidedSession, SessionEvent, SessionOptions};
     ///
@@ -414,14 +412,14 @@ impl GuidedSession {
     /// let options = SessionOptions { manual: true, ..SessionOptions::default() };
     /// let mut s = GuidedSession::new(Vec3::Z, &sensors, options)?;
     /// s.boards(0.0, &[BoardState::Live, BoardState::Unsynced]);
-    /// assert!(matches!(s.start_npose(), Err(Error::Live(LiveError::BoardsNotLive { .. }))));
+    /// assert!(matches!(s.start_npose(), Err(LiveError::BoardsNotLive { .. })));
     /// s.boards(0.5, &[BoardState::Live, BoardState::Live]);
-    /// assert_eq!(s.start_tpose(), Err(Error::Live(LiveError::NPoseFirst)));
+    /// assert_eq!(s.start_tpose(), Err(LiveError::NPoseFirst));
     /// s.start_npose()?;
     /// assert!(s.poll_event().is_some());
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn start_npose(&mut self) -> Result<(), Error> {
+    pub fn start_npose(&mut self) -> Result<(), LiveError> {
         match self.stage {
             Stage::Ready | Stage::AwaitTPose => {
                 self.prompt(Phase::NPose, self.now_s);
@@ -442,20 +440,19 @@ impl GuidedSession {
     /// # Example
     ///
     /// See [`GuidedSession::start_npose`].
-    pub fn start_tpose(&mut self) -> Result<(), Error> {
+    pub fn start_tpose(&mut self) -> Result<(), LiveError> {
         match self.stage {
             Stage::AwaitTPose => {
                 self.prompt(Phase::Raise, self.now_s);
                 Ok(())
             }
-            Stage::Ready => Err(crate::live::LiveError::NPoseFirst.into()),
+            Stage::Ready => Err(LiveError::NPoseFirst),
             _ => Err(self.refusal()),
         }
     }
 
     /// Why a pose cannot start now.
-    fn refusal(&self) -> Error {
-        use crate::live::LiveError;
+    fn refusal(&self) -> LiveError {
         match self.stage {
             Stage::Finished => LiveError::SessionEnded,
             Stage::Waiting => LiveError::BoardsNotLive {
@@ -470,7 +467,6 @@ impl GuidedSession {
                 phase: self.phase().unwrap_or(Phase::NPose),
             },
         }
-        .into()
     }
 
     /// Asks for a still pose (N or T) from host time `now_s`.
@@ -518,7 +514,7 @@ impl GuidedSession {
 
     /// Starts `phase` again after `reason`, or fails past the restarts
     /// allowed.
-    fn restart(&mut self, phase: Phase, reason: Restart, t_s: f64, error: Error) {
+    fn restart(&mut self, phase: Phase, reason: Restart, t_s: f64, error: CalibError) {
         let k = index(phase);
         self.restarts[k] += 1;
         if self.restarts[k] > self.options.max_restarts {
@@ -530,7 +526,7 @@ impl GuidedSession {
         self.prompt(phase, t_s);
     }
 
-    fn fail(&mut self, error: Error) {
+    fn fail(&mut self, error: CalibError) {
         let redo = redo_for(&error);
         self.events.push_back(SessionEvent::Failed { error, redo });
         self.stage = Stage::Finished;
@@ -624,7 +620,7 @@ impl GuidedSession {
         }
         self.countdown(phase, end_s - t_s);
         if complete && let Err(e) = self.calibrator.push(glob_from_sensor) {
-            self.fail(e.into());
+            self.fail(e);
             return;
         }
         if t_s >= next_check_s {
@@ -653,11 +649,11 @@ impl GuidedSession {
                 rms_deg: *rms_deg,
             },
             _ => {
-                self.fail(e.into());
+                self.fail(e);
                 return;
             }
         };
-        self.restart(phase, reason, t_s, e.into());
+        self.restart(phase, reason, t_s, e);
     }
 
     fn finish(&mut self) {
@@ -668,7 +664,7 @@ impl GuidedSession {
                     .push_back(SessionEvent::Calibrated(Box::new(cal)));
                 self.stage = Stage::Finished;
             }
-            Err(e) => self.fail(e.into()),
+            Err(e) => self.fail(e),
         }
     }
 }

@@ -12,7 +12,7 @@ use mimu_calib::CalibError;
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{Error, Phase, Quat};
+use mimu_calib::{Phase, Quat};
 
 /// A simulated person who follows the prompts.
 struct Person {
@@ -283,10 +283,10 @@ fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
     match events.last() {
         Some(SessionEvent::Failed {
             error:
-                Error::Calib(CalibError::NotStill {
+                CalibError::NotStill {
                     phase: Phase::NPose,
                     ..
-                }),
+                },
             redo,
         }) => {
             assert_eq!(redo, &[Phase::NPose]);
@@ -371,7 +371,7 @@ fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
     states[3] = BoardState::Unsynced;
     s.boards(0.0, &states);
     match s.start_npose() {
-        Err(Error::Live(LiveError::BoardsNotLive { not_live })) => {
+        Err(LiveError::BoardsNotLive { not_live }) => {
             assert_eq!(not_live, [format!("{} (unsynced)", SEGMENT_NAMES[3])]);
         }
         other => panic!("{other:?}"),
@@ -395,14 +395,14 @@ fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
     step(&mut s, &mut person, &mut events, 300);
     assert!(prompts(&events).is_empty());
     assert!(events.contains(&SessionEvent::Ready { next: Phase::NPose }));
-    assert_eq!(s.start_tpose(), Err(Error::Live(LiveError::NPoseFirst)));
+    assert_eq!(s.start_tpose(), Err(LiveError::NPoseFirst));
     s.start_npose().expect("boards live");
     step(&mut s, &mut person, &mut events, 50);
     assert_eq!(
         s.start_npose(),
-        Err(Error::Live(LiveError::PoseInProgress {
+        Err(LiveError::PoseInProgress {
             phase: Phase::NPose
-        }))
+        })
     );
     // the N-pose is held, then the session waits again
     step(&mut s, &mut person, &mut events, 600);
@@ -416,7 +416,7 @@ fn manual_mode_waits_for_each_pose_and_refuses_wrong_presses() {
     assert!(s.is_finished(), "{:?}", events.last());
     assert_eq!(prompts(&events), [Phase::NPose, Phase::Raise, Phase::TPose]);
     check_truth(&s, &person);
-    assert_eq!(s.start_npose(), Err(Error::Live(LiveError::SessionEnded)));
+    assert_eq!(s.start_npose(), Err(LiveError::SessionEnded));
 }
 
 /// A board that is briefly not live (0.3 s, under the 0.5 s grace) during

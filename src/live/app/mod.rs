@@ -255,7 +255,7 @@ fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSe
         manual,
         ..SessionOptions::default()
     };
-    GuidedSession::new(up_glob, &sensors, options)
+    Ok(GuidedSession::new(up_glob, &sensors, options)?)
 }
 
 impl LiveApp {
