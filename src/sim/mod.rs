@@ -59,9 +59,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
+use crate::calib::CalibError;
 use crate::calib::phase::{Phase, Side};
 use crate::calib::{CalibrationOptions, Calibrator, Role};
-use crate::error::Error;
 use crate::math::rotation::canonical;
 
 mod drift;
@@ -710,7 +710,7 @@ impl Session {
     /// # let _ = calibration;
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
-    pub fn calibrator(&self, options: CalibrationOptions) -> Result<Calibrator, Error> {
+    pub fn calibrator(&self, options: CalibrationOptions) -> Result<Calibrator, CalibError> {
         let mut cal = Calibrator::new(self.config.up_glob, options);
         for (i, name) in SEGMENT_NAMES.iter().enumerate() {
             cal.add_sensor_with_npose(name, Self::role(i), self.truth.seg_from_body_n[i])?;

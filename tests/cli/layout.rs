@@ -509,10 +509,10 @@ fn the_programs_files_make_no_import_circle_and_stay_under_300_lines() {
 #[test]
 fn only_where_the_parts_meet_is_the_umbrella_error_used() {
     // the umbrella `Error` is for what crosses parts (`src/across/`, issue
-    // 30); each part returns its own. Not yet moved: the live application
-    // and the simulator, which cross the calibration, the pipeline, the
-    // recordings and the live system (named here, so that none is added)
-    const NOT_YET: [&str; 2] = ["live/app/mod.rs", "sim/mod.rs"];
+    // 30); each part returns its own. Not yet moved: the live application,
+    // which crosses the calibration, the pipeline, the recordings and the
+    // live system (named here, so that no other is added)
+    const NOT_YET: [&str; 1] = ["live/app/mod.rs"];
     let tree = Tree::read();
     for (file, code) in &tree.code {
         let f = file.to_string_lossy().replace('\\', "/");
