@@ -119,6 +119,20 @@ impl From<crate::pipeline::PipelineError> for Error {
     }
 }
 
+#[cfg(feature = "std")]
+impl From<crate::live::app::AppError> for Error {
+    /// Into the variant of the part that refused.
+    fn from(e: crate::live::app::AppError) -> Self {
+        use crate::live::app::AppError;
+        match e {
+            AppError::Setup(e) => Self::Calib(e),
+            AppError::Recording(e) => Self::File(e),
+            AppError::Pipeline(e) => e.into(),
+            AppError::Live(e) => Self::Live(e),
+        }
+    }
+}
+
 impl From<WorldError> for Error {
     fn from(e: WorldError) -> Self {
         Self::World(e)

@@ -396,10 +396,10 @@ impl GuidedSession {
     ///
     /// # Errors
     ///
-    /// [`LiveError::BoardsNotLive`](crate::live::LiveError::BoardsNotLive)
+    /// [`LiveError::BoardsNotLive`]
     /// (naming them) while a board is not live;
-    /// [`LiveError::PoseInProgress`](crate::live::LiveError::PoseInProgress) while a pose is
-    /// recorded; [`LiveError::SessionEnded`](crate::live::LiveError::SessionEnded) after the end.
+    /// [`LiveError::PoseInProgress`] while a pose is
+    /// recorded; [`LiveError::SessionEnded`] after the end.
     ///
     /// # Example
     ///
@@ -434,7 +434,7 @@ impl GuidedSession {
     ///
     /// # Errors
     ///
-    /// [`LiveError::NPoseFirst`](crate::live::LiveError::NPoseFirst) before the N-pose is
+    /// [`LiveError::NPoseFirst`] before the N-pose is
     /// recorded; then as [`GuidedSession::start_npose`].
     ///
     /// # Example

@@ -509,10 +509,9 @@ fn the_programs_files_make_no_import_circle_and_stay_under_300_lines() {
 #[test]
 fn only_where_the_parts_meet_is_the_umbrella_error_used() {
     // the umbrella `Error` is for what crosses parts (`src/across/`, issue
-    // 30); each part returns its own. Not yet moved: the live application,
-    // which crosses the calibration, the pipeline, the recordings and the
-    // live system (named here, so that no other is added)
-    const NOT_YET: [&str; 1] = ["live/app/mod.rs"];
+    // 30); each part returns its own (a file still on it would be named in
+    // NOT_YET, so that no other is added)
+    const NOT_YET: [&str; 0] = [];
     let tree = Tree::read();
     for (file, code) in &tree.code {
         let f = file.to_string_lossy().replace('\\', "/");

@@ -7,12 +7,13 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use mimu_calib::Vec3;
+use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::PhaseMark;
 use mimu_calib::live::app::{Action, LiveApp, LiveEvent, LiveOptions, RecordSink};
 use mimu_calib::live::receiver::{BoardState, Frame};
 use mimu_calib::live::sim::SimPerson;
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{Error, Phase, Quat};
+use mimu_calib::{Phase, Quat};
 
 /// What a recording received: frames (time, samples present) and marks.
 #[derive(Default)]
@@ -25,16 +26,16 @@ struct Tape {
 struct Sink(Rc<RefCell<Tape>>);
 
 impl RecordSink for Sink {
-    fn frame(&mut self, t_s: f64, _: &[Quat], present: &[bool]) -> Result<(), Error> {
+    fn frame(&mut self, t_s: f64, _: &[Quat], present: &[bool]) -> Result<(), FileError> {
         let n = present.iter().filter(|p| **p).count();
         self.0.borrow_mut().frames.push((t_s, n));
         Ok(())
     }
-    fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
+    fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError> {
         self.0.borrow_mut().marks.push(mark);
         Ok(())
     }
-    fn finish(self: Box<Self>) -> Result<(), Error> {
+    fn finish(self: Box<Self>) -> Result<(), FileError> {
         self.0.borrow_mut().finished = true;
         Ok(())
     }

@@ -105,7 +105,8 @@ input_failure!(
     mimu_calib::formats::FileError,
     mimu_calib::live::LiveError,
     mimu_calib::heading::HeadingError,
-    mimu_calib::pipeline::PipelineError
+    mimu_calib::pipeline::PipelineError,
+    mimu_calib::live::app::AppError
 );
 
 impl From<std::io::Error> for Failure {

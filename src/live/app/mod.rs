@@ -39,9 +39,11 @@
 //! # Ok::<(), mimu_calib::Error>(())
 //! ```
 
+mod error;
 mod view;
 
 pub use crate::pipeline::Heading;
+pub use error::AppError;
 pub use view::LiveAngles;
 
 use alloc::boxed::Box;
@@ -59,7 +61,7 @@ use crate::body::skeleton::{Skeleton, SkeletonPose};
 use crate::calib::phase::Phase;
 use crate::calib::{Role, SensorHeadings};
 
-use crate::error::Error;
+use crate::formats::FileError;
 use crate::formats::recording::PhaseMark;
 use crate::live::receiver::{BoardState, BoardStatus, Frame};
 use crate::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
@@ -74,21 +76,25 @@ pub trait RecordSink {
     /// # Errors
     ///
     /// Whatever the sink refuses (a time out of order, a failed write).
-    fn frame(&mut self, t_s: f64, glob_from_sensor: &[Quat], present: &[bool])
-    -> Result<(), Error>;
+    fn frame(
+        &mut self,
+        t_s: f64,
+        glob_from_sensor: &[Quat],
+        present: &[bool],
+    ) -> Result<(), FileError>;
     /// A phase (or, `phase` `None`, the whole recording) over
     /// `[start_s, end_s)`.
     ///
     /// # Errors
     ///
     /// Whatever the sink refuses.
-    fn mark(&mut self, mark: PhaseMark) -> Result<(), Error>;
+    fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError>;
     /// The end: everything written.
     ///
     /// # Errors
     ///
     /// Whatever the sink refuses.
-    fn finish(self: Box<Self>) -> Result<(), Error>;
+    fn finish(self: Box<Self>) -> Result<(), FileError>;
 }
 
 #[cfg(feature = "csv")]
@@ -98,23 +104,23 @@ impl RecordSink for crate::formats::recording::Recorder {
         t_s: f64,
         glob_from_sensor: &[Quat],
         present: &[bool],
-    ) -> Result<(), Error> {
-        Ok(Self::frame(self, t_s, glob_from_sensor, present)?)
+    ) -> Result<(), FileError> {
+        Self::frame(self, t_s, glob_from_sensor, present)
     }
 
-    fn mark(&mut self, mark: PhaseMark) -> Result<(), Error> {
-        Ok(Self::mark(self, mark)?)
+    fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError> {
+        Self::mark(self, mark)
     }
 
-    fn finish(self: Box<Self>) -> Result<(), Error> {
-        Ok(Self::finish(*self)?)
+    fn finish(self: Box<Self>) -> Result<(), FileError> {
+        Self::finish(*self)
     }
 }
 
 /// Opens a recording: given the path asked for (`None`: the shell's
 /// default), the path it is at and its sink.
 pub type OpenRecording =
-    Box<dyn FnMut(Option<&str>, &[String]) -> Result<(String, Box<dyn RecordSink>), Error>>;
+    Box<dyn FnMut(Option<&str>, &[String]) -> Result<(String, Box<dyn RecordSink>), FileError>>;
 
 /// How the live application runs.
 pub struct LiveOptions {
@@ -246,7 +252,7 @@ fn phase_key(p: Phase) -> &'static str {
     }
 }
 
-fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, Error> {
+fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, AppError> {
     let sensors: Vec<(&str, Role)> = names
         .iter()
         .map(|n| (n.as_str(), Role::for_segment(n, true)))
@@ -270,7 +276,7 @@ impl LiveApp {
     /// # Example
     ///
     /// See the [module docs](self).
-    pub fn new(up_glob: Vec3, names: Vec<String>, options: LiveOptions) -> Result<Self, Error> {
+    pub fn new(up_glob: Vec3, names: Vec<String>, options: LiveOptions) -> Result<Self, AppError> {
         let n = names.len();
         Ok(Self {
             up_glob,
@@ -308,7 +314,7 @@ impl LiveApp {
     /// # Example
     ///
     /// See `examples/live_app.rs`.
-    pub fn start(&mut self, now_s: f64) -> Result<(), Error> {
+    pub fn start(&mut self, now_s: f64) -> Result<(), AppError> {
         self.now_s = now_s;
         if !self.options.manual && self.options.record.is_some() {
             self.start_recording(now_s)?;
@@ -372,7 +378,7 @@ impl LiveApp {
     /// # Example
     ///
     /// See `examples/live_app.rs`.
-    pub fn frame(&mut self, t_s: f64, frame: &Frame) -> Result<(), Error> {
+    pub fn frame(&mut self, t_s: f64, frame: &Frame) -> Result<(), AppError> {
         if let Some(r) = self.recording.as_mut() {
             r.sink.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
         }
@@ -419,7 +425,7 @@ impl LiveApp {
         host: &mut crate::live::host::Host<R>,
         frame: &mut Frame,
         deadline: std::time::Instant,
-    ) -> Result<(), Error> {
+    ) -> Result<(), AppError> {
         host.poll_until(deadline)?;
         while host.next_frame(frame) {
             self.frame(frame.t_s(), frame)?;
@@ -495,7 +501,7 @@ impl LiveApp {
         }
     }
 
-    fn start_recording(&mut self, now_s: f64) -> Result<(), Error> {
+    fn start_recording(&mut self, now_s: f64) -> Result<(), AppError> {
         let Some(open) = self.options.open.as_mut() else {
             return Err(crate::live::LiveError::NoRecording.into());
         };
@@ -520,7 +526,7 @@ impl LiveApp {
     /// # Example
     ///
     /// See `examples/live_app.rs`.
-    pub fn close_recording(&mut self, now_s: f64) -> Result<(), Error> {
+    pub fn close_recording(&mut self, now_s: f64) -> Result<(), AppError> {
         let Some(mut r) = self.recording.take() else {
             return Ok(());
         };
@@ -557,7 +563,7 @@ impl LiveApp {
         }
     }
 
-    fn on_session(&mut self, event: SessionEvent) -> Result<(), Error> {
+    fn on_session(&mut self, event: SessionEvent) -> Result<(), AppError> {
         match event {
             SessionEvent::WaitingForBoards { not_live } => {
                 let names: Vec<String> = not_live
@@ -642,7 +648,7 @@ impl LiveApp {
         Ok(())
     }
 
-    fn calibrated(&mut self, cal: crate::calib::Calibration) -> Result<(), Error> {
+    fn calibrated(&mut self, cal: crate::calib::Calibration) -> Result<(), AppError> {
         // not asked: through the joints where the sensors do not share a
         // heading, by the trackers' word or the calibration's, and where
         // they send the accelerations it needs

@@ -51,7 +51,7 @@ fn secs<R: Protocol>(host: &Host<R>) -> f64 {
 fn open_recording(
     asked: Option<&str>,
     names: &[String],
-) -> Result<(String, Box<dyn RecordSink>), mimu_calib::Error> {
+) -> Result<(String, Box<dyn RecordSink>), mimu_calib::formats::FileError> {
     let path = asked.map_or_else(
         || {
             let stamp = std::time::SystemTime::now()
