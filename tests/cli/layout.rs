@@ -422,6 +422,18 @@ fn the_program_holds_no_table_of_sensor_names() {
     }
 }
 
+/// Every path a file's code names: its private `use`s' leaves and the
+/// paths written inline.
+fn private_paths(code: &str) -> Vec<Vec<String>> {
+    let mut paths: Vec<Vec<String>> = uses(code)
+        .into_iter()
+        .filter(|(public, _, _)| !public)
+        .flat_map(|(_, _, t)| use_leaves(&t).into_iter().map(|(p, _)| p))
+        .collect();
+    paths.extend(inline_paths(code));
+    paths
+}
+
 #[test]
 fn no_src_file_imports_through_the_crate_roots_re_exports() {
     // the root's re-exports (`crate::rotation`, `crate::Calibration`, ...)
@@ -437,12 +449,7 @@ fn no_src_file_imports_through_the_crate_roots_re_exports() {
         if file == Path::new("lib.rs") {
             continue;
         }
-        let mut paths: Vec<Vec<String>> = uses(code)
-            .into_iter()
-            .filter(|(public, _, _)| !public)
-            .flat_map(|(_, _, t)| use_leaves(&t).into_iter().map(|(p, _)| p))
-            .collect();
-        paths.extend(inline_paths(code));
+        let paths = private_paths(code);
         for p in paths {
             if p.first().is_some_and(|s| s == "crate")
                 && let Some(name) = p.get(1)
@@ -518,12 +525,7 @@ fn only_where_the_parts_meet_is_the_umbrella_error_used() {
         if f == "lib.rs" || f == "error.rs" || f.starts_with("across/") {
             continue;
         }
-        let mut paths: Vec<Vec<String>> = uses(code)
-            .into_iter()
-            .filter(|(public, _, _)| !public)
-            .flat_map(|(_, _, t)| use_leaves(&t).into_iter().map(|(p, _)| p))
-            .collect();
-        paths.extend(inline_paths(code));
+        let paths = private_paths(code);
         let umbrella = paths.iter().any(|p| {
             p.len() >= 2
                 && p[0] == "crate"
