@@ -182,7 +182,7 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {
     fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
         match self {
-            Self::Fault(_) => None,
+            Self::Fault(fault) => Some(fault),
             Self::Calib(e) => e.source(),
             Self::Apply(e) => e.source(),
             Self::Skeleton(e) => e.source(),

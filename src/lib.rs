@@ -258,8 +258,8 @@ pub use calib::phase::{Phase, Side};
 pub use calib::report::{ArmReport, CalibrationReport, HingeReport, SensorReport, Warning};
 pub use calib::{
     CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
-    HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, Role, SensorHeadings,
-    SensorId, StillWindow, find_still_window,
+    HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, QualityError, Redo, Role,
+    SavedError, SensorHeadings, SensorId, SetupError, StillWindow, find_still_window,
 };
 pub use error::Error;
 pub use glam;

@@ -14,12 +14,6 @@ create_exception!(
 );
 create_exception!(
     _mimu_calib,
-    NotStill,
-    Error,
-    "A sensor moved during a pose that should be still (the N-pose, the T-pose)."
-);
-create_exception!(
-    _mimu_calib,
     BadSample,
     Error,
     "A quaternion or a reading that is no rotation: not finite, not unit, zero."
@@ -52,8 +46,29 @@ create_exception!(
     _mimu_calib,
     CalibrationError,
     Error,
-    "A calibration that failed for what the person did or the sensors say: an arm barely raised, \
-     an axis straight up, a wrong world's up, a hinge that never bent."
+    "A calibration that failed: how it was set up (SetupError), what the person did \
+     (QualityError), or a formula's refusal (an axis straight up)."
+);
+create_exception!(
+    _mimu_calib,
+    SetupError,
+    CalibrationError,
+    "A calibration set up wrong: the sensors and their roles, the method, the world's up, \
+     offsets given by hand. Nothing the person being calibrated does fixes it."
+);
+create_exception!(
+    _mimu_calib,
+    QualityError,
+    CalibrationError,
+    "What the person did does not calibrate: an arm barely raised, a knee that never bent. \
+     `redo` is the tuple of poses to record again ('N-pose', 'raise', 'T-pose'), `motion` \
+     whether the motion is to be recorded again."
+);
+create_exception!(
+    _mimu_calib,
+    NotStill,
+    QualityError,
+    "A sensor moved during a pose that should be still (the N-pose, the T-pose)."
 );
 create_exception!(
     _mimu_calib,
@@ -61,6 +76,24 @@ create_exception!(
     Error,
     "A skeleton, a joint angle or the heading corrector refused its input."
 );
+
+/// A quality error as `QualityError` (or `NotStill`), with what to redo
+/// as its `redo` and `motion` attributes.
+fn quality(q: &mimu_calib::QualityError, text: String) -> PyErr {
+    let err = match q {
+        mimu_calib::QualityError::NotStill { .. } => NotStill::new_err(text),
+        _ => QualityError::new_err(text),
+    };
+    let redo = q.redo();
+    Python::attach(|py| {
+        let value = err.value(py);
+        let phases: Vec<String> = redo.phases.iter().map(ToString::to_string).collect();
+        // Setting an attribute on a fresh exception instance does not fail.
+        let _ = value.setattr("redo", pyo3::types::PyTuple::new(py, phases).ok());
+        let _ = value.setattr("motion", redo.motion);
+    });
+    err
+}
 
 /// The crate's error as the Python exception of its kind.
 pub(crate) fn py_err(e: impl Into<mimu_calib::Error>) -> PyErr {
@@ -70,21 +103,20 @@ pub(crate) fn py_err(e: impl Into<mimu_calib::Error>) -> PyErr {
     match e {
         E::Fault(_) => BadSample::new_err(text),
         E::Calib(c) => match c {
-            CalibError::NotStill { .. } => NotStill::new_err(text),
+            CalibError::Quality(q) => quality(&q, text),
             CalibError::Fault(_)
             | CalibError::BadReading { .. }
             | CalibError::BadMotionReading { .. } => BadSample::new_err(text),
-            CalibError::BadOption { .. }
-            | CalibError::UnknownName { .. }
-            | CalibError::NoForwardAxis
+            CalibError::Setup(mimu_calib::SetupError::BadOption { .. })
+            | CalibError::Setup(mimu_calib::SetupError::UnknownName { .. })
+            | CalibError::Setup(mimu_calib::SetupError::NoForwardAxis)
             | CalibError::NoSuchSensor { .. }
-            | CalibError::SensorNotInCalibration { .. } => BadOption::new_err(text),
+            | CalibError::Setup(mimu_calib::SetupError::SensorNotInCalibration { .. }) => {
+                BadOption::new_err(text)
+            }
             CalibError::WrongLength { .. } => ShapeError::new_err(text),
-            CalibError::UnsupportedFormatVersion { .. }
-            | CalibError::BadSavedCalibration { .. }
-            | CalibError::BadSavedFile { .. }
-            | CalibError::BadSavedValue { .. }
-            | CalibError::BadOffset { .. } => BadCalibrationFile::new_err(text),
+            CalibError::Saved(_) => BadCalibrationFile::new_err(text),
+            CalibError::Setup(_) => SetupError::new_err(text),
             _ => CalibrationError::new_err(text),
         },
         E::Apply(a) => match a {

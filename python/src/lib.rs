@@ -49,6 +49,8 @@ fn _mimu_calib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FileError", py.get_type::<FileError>())?;
     m.add("BadCalibrationFile", py.get_type::<BadCalibrationFile>())?;
     m.add("CalibrationError", py.get_type::<CalibrationError>())?;
+    m.add("SetupError", py.get_type::<SetupError>())?;
+    m.add("QualityError", py.get_type::<QualityError>())?;
     m.add("BodyError", py.get_type::<BodyError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -186,12 +186,19 @@ def test_every_error_kind_is_raised_as_its_class(walk, walk_cal, tmp_path):
         mimu_calib.FileError,
         mimu_calib.BadCalibrationFile,
         mimu_calib.CalibrationError,
+        mimu_calib.SetupError,
+        mimu_calib.QualityError,
         mimu_calib.BodyError,
     ):
         assert issubclass(cls, mimu_calib.Error) and issubclass(cls, ValueError)
-    # NotStill: the walk's N-pose taken from its walking
-    with pytest.raises(mimu_calib.NotStill, match="moved during the N-pose"):
+    # the calibration's kinds, under CalibrationError
+    assert issubclass(mimu_calib.NotStill, mimu_calib.QualityError)
+    for cls in (mimu_calib.SetupError, mimu_calib.QualityError):
+        assert issubclass(cls, mimu_calib.CalibrationError)
+    # NotStill: the walk's N-pose taken from its walking; the N-pose to redo
+    with pytest.raises(mimu_calib.NotStill, match="moved during the N-pose") as e:
         mimu_calib.calibrate(walk, "static", forward="+z", npose="5:7")
+    assert e.value.redo == ("N-pose",) and e.value.motion is False
     # BadSample: a quaternion that is no rotation
     q = walk.quat.copy()
     q[10, 3] = [np.nan, 0, 0, 0]
@@ -228,8 +235,8 @@ def test_every_error_kind_is_raised_as_its_class(walk, walk_cal, tmp_path):
     (tmp_path / "cal.json").write_text("not json")
     with pytest.raises(mimu_calib.BadCalibrationFile, match="cal.json"):
         mimu_calib.load(str(tmp_path / "cal.json"))
-    # CalibrationError: the world's up is not this recording's
-    with pytest.raises(mimu_calib.CalibrationError, match="not this world's up"):
+    # SetupError (a CalibrationError): the world's up is not this recording's
+    with pytest.raises(mimu_calib.SetupError, match="not this world's up"):
         mimu_calib.calibrate(walk, "static", forward="+z", npose="auto", world="yup")
     # BodyError: heading through the joints without accelerometers
     no_acc = mimu_calib.Recording.from_arrays(walk.t, walk.names, walk.quat)

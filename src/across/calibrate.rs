@@ -14,6 +14,7 @@ use std::vec::Vec;
 use glam::Vec3;
 
 use crate::body::world::{World, WorldError};
+use crate::calib::error::{QualityError, SetupError};
 use crate::calib::phase::Phase;
 use crate::calib::{
     CalibError, Calibration, CalibrationOptions, Calibrator, Hinge, MetaValue, Method, Role,
@@ -78,7 +79,7 @@ impl core::str::FromStr for NPoseWindow {
     ///
     /// # Errors
     ///
-    /// [`CalibError::BadOption`] for anything else.
+    /// [`SetupError::BadOption`] for anything else.
     fn from_str(text: &str) -> Result<Self, CalibError> {
         if text.trim().eq_ignore_ascii_case("auto") {
             return Ok(Self::Auto);
@@ -92,7 +93,7 @@ impl core::str::FromStr for NPoseWindow {
 ///
 /// # Errors
 ///
-/// [`CalibError::BadOption`] naming `what`.
+/// [`SetupError::BadOption`] naming `what`.
 ///
 /// # Example
 ///
@@ -104,9 +105,11 @@ impl core::str::FromStr for NPoseWindow {
 /// # Ok::<(), mimu_calib::Error>(())
 /// ```
 pub fn parse_window(text: &str, what: &str) -> Result<(f64, f64), CalibError> {
-    let bad = || CalibError::BadOption {
-        name: what.to_string(),
-        must: format!("START:END in seconds, END after START, not {text:?}"),
+    let bad = || {
+        CalibError::Setup(SetupError::BadOption {
+            name: what.to_string(),
+            must: format!("START:END in seconds, END after START, not {text:?}"),
+        })
     };
     let (a, b) = text.split_once(':').ok_or_else(bad)?;
     let (a, b): (f64, f64) = (
@@ -252,8 +255,8 @@ pub enum SpecError {
     },
     /// No world of that name.
     World {
-        /// Why (the world's own message).
-        reason: String,
+        /// Why: the world's own error (also the [`source`](core::error::Error::source)).
+        error: WorldError,
     },
 }
 
@@ -302,7 +305,7 @@ impl SpecError {
                 format!("{} takes degrees above 0, not {got}", spell("still_limit"))
             }
             Self::Height { got } => format!("{} takes metres above 0, not {got}", spell("height")),
-            Self::World { reason } => format!("{}: {reason}", spell("world")),
+            Self::World { error } => format!("{}: {error}", spell("world")),
         }
     }
 }
@@ -313,7 +316,14 @@ impl core::fmt::Display for SpecError {
     }
 }
 
-impl std::error::Error for SpecError {}
+impl std::error::Error for SpecError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::World { error } => Some(error),
+            _ => None,
+        }
+    }
+}
 
 impl CalibrateSpec {
     /// The spec `request` asks for, every option checked: the method by
@@ -340,7 +350,7 @@ impl CalibrateSpec {
     /// ```
     pub fn from_request(request: &SpecRequest) -> Result<Self, SpecError> {
         let method = Method::from_name(&request.method, request.forward).map_err(|e| match e {
-            CalibError::NoForwardAxis => SpecError::NeedsForward,
+            CalibError::Setup(SetupError::NoForwardAxis) => SpecError::NeedsForward,
             _ => SpecError::UnknownMethod {
                 name: request.method.trim().to_ascii_lowercase(),
             },
@@ -349,9 +359,7 @@ impl CalibrateSpec {
         spec.world = request
             .world
             .parse::<WorldUp>()
-            .map_err(|e| SpecError::World {
-                reason: e.to_string(),
-            })?;
+            .map_err(|error| SpecError::World { error })?;
         if request.motion.is_some() && method != Method::Functional {
             return Err(SpecError::MotionNotFunctional);
         }
@@ -429,7 +437,7 @@ impl Recording {
     ///
     /// [`SkeletonError::NoPelvisSensor`](crate::skeleton::SkeletonError::NoPelvisSensor)
     /// when no sensor is known to be on the pelvis;
-    /// [`CalibError::EmptyPhase`] for a window the method needs that was
+    /// [`QualityError::EmptyPhase`] for a window the method needs that was
     /// neither given nor marked, or that holds no frames (the functional
     /// method's motion included, as the N-pose's phase); whatever
     /// [`find_still_window`](crate::find_still_window),
@@ -504,10 +512,10 @@ impl Recording {
                 }
             }
             if pushed == 0 {
-                return Err(CalibError::BadOption {
+                return Err(CalibError::Setup(SetupError::BadOption {
                     name: "motion".into(),
                     must: format!("a window with frames in it; {a:.2} to {b:.2} s has none"),
-                }
+                })
                 .into());
             }
         }
@@ -547,7 +555,7 @@ impl Recording {
     ///
     /// # Errors
     ///
-    /// [`CalibError::EmptyPhase`] for a raise or T-pose window the method
+    /// [`QualityError::EmptyPhase`] for a raise or T-pose window the method
     /// needs and neither `spec` nor the recording has; whatever
     /// [`find_still_window`](crate::find_still_window) refuses.
     ///
@@ -608,7 +616,7 @@ impl Recording {
                 (Some((a, b)), _) => out.push(PhaseMark::of(phase, a, b)),
                 (None, Some(mark)) => out.push(*mark),
                 (None, None) if spec.method.uses_arms() => {
-                    return Err(CalibError::EmptyPhase { phase }.into());
+                    return Err(CalibError::Quality(QualityError::EmptyPhase { phase }).into());
                 }
                 (None, None) => {}
             }

@@ -143,4 +143,11 @@ impl fmt::Display for ApplyError {
     }
 }
 
-impl core::error::Error for ApplyError {}
+impl core::error::Error for ApplyError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::BadSample { fault, .. } => Some(fault),
+            _ => None,
+        }
+    }
+}

@@ -692,4 +692,11 @@ impl core::fmt::Display for WorldError {
     }
 }
 
-impl core::error::Error for WorldError {}
+impl core::error::Error for WorldError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Fault(fault) => Some(fault),
+            _ => None,
+        }
+    }
+}

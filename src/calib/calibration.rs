@@ -2,6 +2,7 @@
 //! N-pose, the report and metadata; and the checks every way of making
 //! one shares.
 
+use crate::calib::error::SetupError;
 use alloc::string::String;
 use alloc::vec::Vec;
 
@@ -151,11 +152,11 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`CalibError::BadOffset`] for a rotation or vector that is not unit and
-    /// finite (naming it); [`CalibError::BadSavedCalibration`] for a body frame
+    /// [`SetupError::BadOffset`] for a rotation or vector that is not unit and
+    /// finite (naming it); [`SetupError::Inconsistent`] for a body frame
     /// whose up is not `up_glob`, or a `reference` that is not the
-    /// reference sensor; [`CalibError::DuplicateSensor`],
-    /// [`CalibError::DuplicateReference`], [`CalibError::NoReference`].
+    /// reference sensor; [`SetupError::DuplicateSensor`],
+    /// [`SetupError::DuplicateReference`], [`SetupError::NoReference`].
     ///
     /// # Example
     ///
@@ -178,14 +179,18 @@ impl Calibration {
         sensors: &[(&str, Role, Quat, Quat)],
     ) -> Result<Self, CalibError> {
         let checked = |what: &dyn Fn() -> String, q: Quat| {
-            check_quat(q).map_err(|fault| CalibError::BadOffset {
-                what: what(),
-                fault,
+            check_quat(q).map_err(|fault| {
+                CalibError::Setup(SetupError::BadOffset {
+                    what: what(),
+                    fault,
+                })
             })
         };
-        let up_glob = check_unit_vec3(up_glob).map_err(|fault| CalibError::BadOffset {
-            what: String::from("up_glob"),
-            fault,
+        let up_glob = check_unit_vec3(up_glob).map_err(|fault| {
+            CalibError::Setup(SetupError::BadOffset {
+                what: String::from("up_glob"),
+                fault,
+            })
         })?;
         let glob_from_body_n = checked(&|| String::from("glob_from_body_n"), glob_from_body_n)?;
         check_up(up_glob, glob_from_body_n)?;
@@ -234,8 +239,8 @@ impl Calibration {
     }
 }
 
-pub(crate) fn bad_saved(reason: String) -> CalibError {
-    CalibError::BadSavedCalibration { reason }
+fn inconsistent(reason: String) -> SetupError {
+    SetupError::Inconsistent { reason }
 }
 
 /// The sensors of a calibration, checked: distinct names (in n log n), one
@@ -244,18 +249,18 @@ pub(crate) fn bad_saved(reason: String) -> CalibError {
 pub(crate) fn checked_sensors(
     reference: &str,
     sensors: Vec<(String, Role, Quat, Quat)>,
-) -> Result<(usize, Vec<CalibratedSensor>), CalibError> {
+) -> Result<(usize, Vec<CalibratedSensor>), SetupError> {
     let mut seen: alloc::collections::BTreeSet<&str> = alloc::collections::BTreeSet::new();
     for (name, ..) in &sensors {
         if !seen.insert(name.as_str()) {
-            return Err(CalibError::DuplicateSensor { name: name.clone() });
+            return Err(SetupError::DuplicateSensor { name: name.clone() });
         }
     }
     let mut reference_at = None;
     for (i, (name, role, ..)) in sensors.iter().enumerate() {
         if *role == Role::Reference {
             if reference_at.is_some() {
-                return Err(CalibError::DuplicateReference { name: name.clone() });
+                return Err(SetupError::DuplicateReference { name: name.clone() });
             }
             reference_at = Some(i);
         }
@@ -268,17 +273,17 @@ pub(crate) fn checked_sensors(
             .join(", ")
     };
     let reference_at = match reference_at {
-        None => return Err(CalibError::NoReference),
+        None => return Err(SetupError::NoReference),
         Some(r) if sensors[r].0 == reference => r,
         Some(r) if seen.contains(reference) => {
-            return Err(bad_saved(alloc::format!(
+            return Err(inconsistent(alloc::format!(
                 "\"reference\" names {reference:?}, whose role is not the reference; \
                  {:?} has that role",
                 sensors[r].0
             )));
         }
         Some(_) => {
-            return Err(bad_saved(alloc::format!(
+            return Err(inconsistent(alloc::format!(
                 "\"reference\" names {reference:?}, which is not a sensor (sensors: {})",
                 names()
             )));
@@ -302,12 +307,12 @@ pub(crate) fn checked_sensors(
 }
 
 /// The body frame's up must be the world's: (3.4)-(3.7) make them one.
-pub(crate) fn check_up(up_glob: Vec3, glob_from_body_n: Quat) -> Result<(), CalibError> {
+pub(crate) fn check_up(up_glob: Vec3, glob_from_body_n: Quat) -> Result<(), SetupError> {
     let off_deg = (glob_from_body_n * Vec3::Y)
         .angle_between(up_glob)
         .to_degrees();
     if !(off_deg <= 0.5) {
-        return Err(bad_saved(alloc::format!(
+        return Err(inconsistent(alloc::format!(
             "the body frame's up (glob_from_body_n * y) is {off_deg:.2} degrees from up_glob: \
              they must agree (within 0.5 degree)"
         )));

@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::calib::calibration::{CalibratedSensor, Calibration};
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, QualityError, SetupError};
 use crate::calib::formulas::{segment_offset, sensor_offset};
 use crate::calib::method::Method;
 use crate::calib::options::{CalibrationOptions, Hinge, MountingHeading, Role, SensorId};
@@ -131,9 +131,11 @@ impl Calibrator {
         self.sensors
             .iter()
             .position(|s| s.name == name)
-            .ok_or_else(|| CalibError::SensorNotInCalibration {
-                name: name.into(),
-                sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
+            .ok_or_else(|| {
+                CalibError::Setup(SetupError::SensorNotInCalibration {
+                    name: name.into(),
+                    sensors: self.sensors.iter().map(|s| s.name.clone()).collect(),
+                })
             })
     }
 
@@ -146,13 +148,13 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::SensorNotInCalibration`] for a name not added.
+    /// [`SetupError::SensorNotInCalibration`] for a name not added.
     ///
     /// # Example
     ///
     /// ```
     /// use mimu_calib::sim::{Session, SessionConfig};
-    /// use mimu_calib::{CalibError, CalibrationOptions, Method, Quat, Vec3};
+    /// use mimu_calib::{CalibError, CalibrationOptions, Method, QualityError, Quat, Vec3};
     ///
     /// let session = Session::generate(&SessionConfig::default());
     /// // the right forearm fidgets through the N-pose
@@ -163,7 +165,7 @@ impl Calibrator {
     /// }
     /// let mut cal = moving.calibrator(CalibrationOptions::default())?;
     /// let forward = Method::Static { forward_in_reference: session.truth.seg_from_sensor[0].conjugate() * Vec3::X };
-    /// assert!(matches!(cal.finish(forward), Err(CalibError::NotStill { sensor: 3, .. })));
+    /// assert!(matches!(cal.finish(forward), Err(CalibError::Quality(QualityError::NotStill { sensor: 3, .. }))));
     /// cal.set_still_checked(&["pelvis", "thorax", "r_thigh", "r_shank", "l_thigh", "l_shank"])?;
     /// let c = cal.finish(forward)?;
     /// assert!(!c.report().is_clean(), "the fidget is still reported");
@@ -188,8 +190,8 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::SensorNotInCalibration`] for a name not added;
-    /// [`CalibError::DuplicateSensor`] for a sensor already in a hinge as
+    /// [`SetupError::SensorNotInCalibration`] for a name not added;
+    /// [`SetupError::DuplicateSensor`] for a sensor already in a hinge as
     /// the same side, or a hinge from a sensor to itself.
     ///
     /// # Example
@@ -198,9 +200,9 @@ impl Calibrator {
     pub fn add_hinge(&mut self, parent: &str, child: &str, hinge: Hinge) -> Result<(), CalibError> {
         let (p, c) = (self.sensor_index(parent)?, self.sensor_index(child)?);
         if p == c || self.hinges.iter().any(|h| h.0 == p || h.1 == c) {
-            return Err(CalibError::DuplicateSensor {
+            return Err(CalibError::Setup(SetupError::DuplicateSensor {
                 name: if p == c { parent } else { child }.into(),
-            });
+            }));
         }
         self.hinges.push((p, c, hinge));
         Ok(())
@@ -284,7 +286,7 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::SensorNotInCalibration`] (with the names) if `reference` is
+    /// [`SetupError::SensorNotInCalibration`] (with the names) if `reference` is
     /// not among `names`; then as [`Calibrator::add_sensor`].
     ///
     /// # Example
@@ -305,10 +307,10 @@ impl Calibrator {
     ) -> Result<(), CalibError> {
         let names: Vec<S> = names.into_iter().collect();
         if !names.iter().any(|n| n.as_ref() == reference) {
-            return Err(CalibError::SensorNotInCalibration {
+            return Err(CalibError::Setup(SetupError::SensorNotInCalibration {
                 name: reference.to_string(),
                 sensors: names.iter().map(|n| n.as_ref().to_string()).collect(),
-            });
+            }));
         }
         let before = self.sensors.len();
         let reference_before = self.reference;
@@ -333,9 +335,9 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::DuplicateSensor`] for a name already used;
-    /// [`CalibError::DuplicateReference`] for a second [`Role::Reference`];
-    /// [`CalibError::SensorAfterFrames`] once frames have been pushed;
+    /// [`SetupError::DuplicateSensor`] for a name already used;
+    /// [`SetupError::DuplicateReference`] for a second [`Role::Reference`];
+    /// [`SetupError::SensorAfterFrames`] once frames have been pushed;
     /// [`CalibError::Fault`] for a bad
     /// `seg_from_body_n`.
     ///
@@ -343,13 +345,13 @@ impl Calibrator {
     ///
     /// ```
     /// use mimu_calib::{CalibrationOptions, Calibrator, Quat, Role, Vec3};
-    /// use mimu_calib::CalibError;
+    /// use mimu_calib::{CalibError, QualityError, SetupError};
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// // A forearm whose segment frame is turned 90 degrees about its long axis.
     /// let forearm = cal.add_sensor_with_npose("r_forearm", Role::Segment, Quat::from_rotation_y(core::f32::consts::FRAC_PI_2))?;
     /// assert_eq!(forearm.index(), 0);
-    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(CalibError::DuplicateSensor { .. })));
+    /// assert!(matches!(cal.add_sensor("r_forearm", Role::Segment), Err(CalibError::Setup(SetupError::DuplicateSensor { .. }))));
     /// # Ok::<(), CalibError>(())
     /// ```
     pub fn add_sensor_with_npose(
@@ -359,19 +361,19 @@ impl Calibrator {
         seg_from_body_n: Quat,
     ) -> Result<SensorId, CalibError> {
         if self.sensors.iter().any(|s| s.name == name) {
-            return Err(CalibError::DuplicateSensor {
+            return Err(CalibError::Setup(SetupError::DuplicateSensor {
                 name: name.to_string(),
-            });
+            }));
         }
         if role == Role::Reference && self.reference.is_some() {
-            return Err(CalibError::DuplicateReference {
+            return Err(CalibError::Setup(SetupError::DuplicateReference {
                 name: name.to_string(),
-            });
+            }));
         }
         if self.windows.iter().any(|w| !w.is_empty()) {
-            return Err(CalibError::SensorAfterFrames {
+            return Err(CalibError::Setup(SetupError::SensorAfterFrames {
                 name: name.to_string(),
-            });
+            }));
         }
         let seg_from_body_n = check_quat(seg_from_body_n)?;
         let id = self.sensors.len();
@@ -421,7 +423,7 @@ impl Calibrator {
     ///
     /// ```
     /// use mimu_calib::{CalibrationOptions, Calibrator, Method, Phase, Quat, Role, Vec3};
-    /// use mimu_calib::CalibError;
+    /// use mimu_calib::{CalibError, QualityError, SetupError};
     ///
     /// // a sensor lying flat in a z-up world: it feels +z
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default()); // but y is given as up
@@ -431,11 +433,11 @@ impl Calibrator {
     ///     cal.push_with_acc(&[Quat::IDENTITY], &[Vec3::new(0.0, 0.0, 9.81)])?;
     /// }
     /// let wrong_up = cal.finish(Method::Static { forward_in_reference: Vec3::X });
-    /// assert!(matches!(wrong_up, Err(CalibError::UpMismatch { sensor: 0, .. })));
+    /// assert!(matches!(wrong_up, Err(CalibError::Setup(SetupError::UpMismatch { sensor: 0, .. }))));
     /// # Ok::<(), CalibError>(())
     /// ```
     pub fn push_with_acc(&mut self, frame: &[Quat], acc_sensor: &[Vec3]) -> Result<(), CalibError> {
-        let phase = self.phase.ok_or(CalibError::NoPhase)?;
+        let phase = self.phase.ok_or(CalibError::Setup(SetupError::NoPhase))?;
         if acc_sensor.len() != self.sensors.len() {
             return Err(CalibError::WrongLength {
                 expected: self.sensors.len(),
@@ -509,12 +511,12 @@ impl Calibrator {
         // the upper median: of two sensors, the worse
         let (median_sensor, median) = sorted[sorted.len() / 2];
         if !(median <= max) {
-            return Err(CalibError::UpMismatch {
+            return Err(CalibError::Setup(SetupError::UpMismatch {
                 sensor: median_sensor,
                 name: self.sensors[median_sensor].name.clone(),
                 angle_deg: median,
                 max_deg: max,
-            });
+            }));
         }
         let warnings = angles
             .iter()
@@ -534,7 +536,7 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::NoPhase`] before any [`begin`](Calibrator::begin);
+    /// [`SetupError::NoPhase`] before any [`begin`](Calibrator::begin);
     /// [`CalibError::WrongLength`] for a frame without one quaternion per
     /// sensor; [`CalibError::BadReading`] (naming the sensor, the phase and the
     /// frame's index within it) for a non-finite or non-unit quaternion. A
@@ -556,7 +558,7 @@ impl Calibrator {
     /// # Ok::<(), CalibError>(())
     /// ```
     pub fn push(&mut self, frame: &[Quat]) -> Result<(), CalibError> {
-        let phase = self.phase.ok_or(CalibError::NoPhase)?;
+        let phase = self.phase.ok_or(CalibError::Setup(SetupError::NoPhase))?;
         let n = self.sensors.len();
         if frame.len() != n {
             return Err(CalibError::WrongLength {
@@ -641,14 +643,14 @@ impl Calibrator {
     ///
     /// # Errors
     ///
-    /// [`CalibError::NotStill`] for the first sensor that moved;
-    /// [`CalibError::EmptyPhase`] for a still phase without frames.
+    /// [`QualityError::NotStill`] for the first sensor that moved;
+    /// [`QualityError::EmptyPhase`] for a still phase without frames.
     ///
     /// # Example
     ///
     /// ```
     /// use mimu_calib::{CalibrationOptions, Calibrator, Phase, Quat, Role, Vec3};
-    /// use mimu_calib::CalibError;
+    /// use mimu_calib::{CalibError, QualityError, SetupError};
     ///
     /// let mut cal = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     /// cal.add_sensor("pelvis", Role::Reference)?;
@@ -660,7 +662,7 @@ impl Calibrator {
     /// for k in 0..50 {
     ///     cal.push(&[Quat::from_rotation_y(0.05 * k as f32)])?; // turning
     /// }
-    /// assert!(matches!(cal.check_still(Phase::NPose), Err(CalibError::NotStill { sensor: 0, .. })));
+    /// assert!(matches!(cal.check_still(Phase::NPose), Err(CalibError::Quality(QualityError::NotStill { sensor: 0, .. }))));
     /// # Ok::<(), CalibError>(())
     /// ```
     pub fn check_still(&self, phase: Phase) -> Result<(), CalibError> {
@@ -705,19 +707,19 @@ impl Calibrator {
     ) -> Result<(Quat, WindowStats), CalibError> {
         let o = &self.options;
         let samples = self.column(phase, i);
-        let (mean, stats) =
-            robust_mean(&samples, &o.outliers).ok_or(CalibError::EmptyPhase { phase })?;
+        let (mean, stats) = robust_mean(&samples, &o.outliers)
+            .ok_or(CalibError::Quality(QualityError::EmptyPhase { phase }))?;
         let name = &self.sensors[i].name;
         let held = self.still_checked.as_ref().is_none_or(|c| c.contains(&i));
         // Written so that a NaN threshold refuses.
         if held && !(stats.rms_deg <= o.max_still_rms_deg) {
-            return Err(CalibError::NotStill {
+            return Err(CalibError::Quality(QualityError::NotStill {
                 sensor: i,
                 name: name.clone(),
                 phase,
                 rms_deg: stats.rms_deg,
                 max_rms_deg: o.max_still_rms_deg,
-            });
+            }));
         }
         if stats.rms_deg > o.warn_still_rms_deg {
             warnings.push(Warning::Unsteady {
@@ -746,16 +748,16 @@ impl Calibrator {
     ///
     /// - [`CalibError::Fault`] for a bad `up_glob` (or
     ///   a bad `forward_in_reference` of [`Method::Static`]);
-    /// - [`CalibError::NoReference`]; [`CalibError::NoArm`] for [`Method::Paper`] and
+    /// - [`SetupError::NoReference`]; [`SetupError::NoArm`] for [`Method::Paper`] and
     ///   [`Method::Robust`] without an arm sensor;
-    /// - [`CalibError::EmptyPhase`] for an N-pose (any method) or a T-pose
+    /// - [`QualityError::EmptyPhase`] for an N-pose (any method) or a T-pose
     ///   ([`Method::Paper`], [`Method::Robust`]) without frames;
-    /// - [`CalibError::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
+    /// - [`QualityError::NotStill`] ([`Method::Robust`], [`Method::Static`]) for a
     ///   sensor whose N-pose, or (reference and arms) T-pose, spread exceeds
     ///   `options.max_still_rms_deg`;
-    /// - [`CalibError::ArmNotRaised`], [`CalibError::ArmAxisNearlyVertical`] for an
+    /// - [`QualityError::ArmNotRaised`], [`QualityError::ArmAxisNearlyVertical`] for an
     ///   arm raised too little or about a nearly vertical axis;
-    /// - [`CalibError::ArmsDisagree`] ([`Method::Robust`]) for arms more than
+    /// - [`QualityError::ArmsDisagree`] ([`Method::Robust`]) for arms more than
     ///   `options.max_arm_disagreement_deg` apart;
     /// - [`CalibError::AxisNearlyVertical`] ([`Method::Static`]) for a reference
     ///   axis within `options.min_forward_from_vertical_deg` of vertical.
@@ -765,14 +767,16 @@ impl Calibrator {
     /// See [`Calibrator`].
     pub fn finish(&self, method: Method) -> Result<Calibration, CalibError> {
         if method == Method::Imported {
-            return Err(CalibError::ImportedMethod);
+            return Err(CalibError::Setup(SetupError::ImportedMethod));
         }
         let up_glob = try_unit_vec3(self.up_glob)?;
-        let reference = self.reference.ok_or(CalibError::NoReference)?;
+        let reference = self
+            .reference
+            .ok_or(CalibError::Setup(SetupError::NoReference))?;
         if self.frames_in(Phase::NPose) == 0 {
-            return Err(CalibError::EmptyPhase {
+            return Err(CalibError::Quality(QualityError::EmptyPhase {
                 phase: Phase::NPose,
-            });
+            }));
         }
         let arms: Vec<(usize, Side)> = self
             .sensors
@@ -786,12 +790,12 @@ impl Calibrator {
         let needs_arm = method.uses_arms();
         if needs_arm {
             if arms.is_empty() {
-                return Err(CalibError::NoArm);
+                return Err(CalibError::Setup(SetupError::NoArm));
             }
             if self.frames_in(Phase::TPose) == 0 {
-                return Err(CalibError::EmptyPhase {
+                return Err(CalibError::Quality(QualityError::EmptyPhase {
                     phase: Phase::TPose,
-                });
+                }));
             }
         }
         let (up_checked_deg, up_warnings) = self.up_against_gravity(up_glob)?;
@@ -803,7 +807,7 @@ impl Calibrator {
                 forward_in_reference,
             } => self.finish_static(up_glob, reference, forward_in_reference),
             Method::Functional => self.finish_functional(up_glob, reference),
-            Method::Imported => Err(CalibError::ImportedMethod),
+            Method::Imported => Err(CalibError::Setup(SetupError::ImportedMethod)),
         }?;
         calibration.report.up_checked_deg = up_checked_deg;
         calibration.report.warnings.extend(up_warnings);
@@ -816,19 +820,19 @@ impl Calibrator {
             CalibError::InsufficientRotation {
                 degrees,
                 min_degrees,
-            } => CalibError::ArmNotRaised {
+            } => CalibError::Quality(QualityError::ArmNotRaised {
                 name,
                 degrees,
                 min_degrees,
-            },
+            }),
             CalibError::AxisNearlyVertical {
                 degrees_from_vertical,
                 min_degrees,
-            } => CalibError::ArmAxisNearlyVertical {
+            } => CalibError::Quality(QualityError::ArmAxisNearlyVertical {
                 name,
                 degrees_from_vertical,
                 min_degrees,
-            },
+            }),
             other => other,
         }
     }

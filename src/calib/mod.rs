@@ -2,7 +2,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `error` | [`CalibError`], what goes wrong in a calibration |
+//! | `error` | [`CalibError`], what goes wrong in a calibration, and its kinds: [`SetupError`], [`QualityError`], [`SavedError`] |
 //! | `phase` | [`Side`](crate::Side) and [`Phase`](crate::Phase), the session's words |
 //! | `options` | [`Role`], [`Method`], [`CalibrationOptions`], [`MetaValue`] |
 //! | `calibrator` | the [`Calibrator`]: frames in, checked; `finish` |
@@ -34,7 +34,7 @@ pub(crate) mod still;
 
 pub use calibration::{CalibratedSensor, Calibration, FORMAT_VERSION};
 pub use calibrator::Calibrator;
-pub use error::CalibError;
+pub use error::{CalibError, QualityError, Redo, SavedError, SetupError};
 pub use method::Method;
 pub use options::{
     CalibrationOptions, HeadingSource, Hinge, MetaValue, Metadata, MountingHeading, Role,

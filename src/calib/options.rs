@@ -163,7 +163,7 @@ pub struct CalibrationOptions {
     pub max_up_mismatch_deg: f32,
     /// Error ([`Method::Functional`](crate::Method::Functional)): the largest residual of a hinge's fit,
     /// degrees (default 15): above it the joint did not move as a hinge
-    /// ([`CalibError::NotAHinge`](crate::CalibError::NotAHinge)). Real
+    /// ([`QualityError::NotAHinge`](crate::QualityError::NotAHinge)). Real
     /// knees walking fit to 9 to 10 deg (OpenSense's Xsens trial: soft
     /// tissue, the knee's own rotation); a forearm sensor that turns with
     /// pronation, fitted as a hinge, far more.
@@ -175,7 +175,7 @@ pub struct CalibrationOptions {
     /// standing straight; one near vertical is a forearm's pronation fitted
     /// as the hinge (a forearm sensor turns with it), or a sensor on
     /// another segment
-    /// ([`CalibError::HingeAxisNearlyVertical`](crate::CalibError::HingeAxisNearlyVertical)).
+    /// ([`QualityError::HingeAxisNearlyVertical`](crate::QualityError::HingeAxisNearlyVertical)).
     #[cfg_attr(
         feature = "serde",
         serde(default = "default_min_hinge_axis_from_vertical_deg")

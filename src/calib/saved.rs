@@ -15,7 +15,7 @@ use serde::ser::SerializeStruct;
 
 use crate::calib::calibration::CalibratedSensor;
 use crate::calib::calibration::{check_up, checked_sensors};
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, SavedError};
 use crate::calib::options::{HeadingSource, MountingHeading, SensorId};
 use crate::calib::report::CalibrationReport;
 use crate::calib::{Calibration, FORMAT_VERSION, Metadata, Role};
@@ -264,16 +264,18 @@ impl From<Calibration> for SavedCalibration {
 }
 
 fn bad(reason: impl Into<String>) -> CalibError {
-    CalibError::BadSavedCalibration {
+    CalibError::Saved(SavedError::Inconsistent {
         reason: reason.into(),
-    }
+    })
 }
 
 fn saved_quat(what: impl Fn() -> String, q: SavedQuat, version: u32) -> Result<Quat, CalibError> {
     check_form(&what, q.form, version)?;
-    check_quat(q.q).map_err(|fault| CalibError::BadSavedValue {
-        what: what(),
-        fault,
+    check_quat(q.q).map_err(|fault| {
+        CalibError::Saved(SavedError::BadValue {
+            what: what(),
+            fault,
+        })
     })
 }
 
@@ -300,19 +302,21 @@ impl TryFrom<SavedCalibration> for Calibration {
     fn try_from(s: SavedCalibration) -> Result<Self, CalibError> {
         let version = s.format_version;
         if !(1..=FORMAT_VERSION).contains(&version) {
-            return Err(CalibError::UnsupportedFormatVersion {
+            return Err(CalibError::Saved(SavedError::UnsupportedFormatVersion {
                 found: version,
                 supported: FORMAT_VERSION,
-            });
+            }));
         }
         check_form(&|| String::from("up_glob"), s.up_glob.form, version)?;
-        let up_glob = check_unit_vec3(s.up_glob.v).map_err(|fault| CalibError::BadSavedValue {
-            what: "up_glob".into(),
-            fault,
+        let up_glob = check_unit_vec3(s.up_glob.v).map_err(|fault| {
+            CalibError::Saved(SavedError::BadValue {
+                what: "up_glob".into(),
+                fault,
+            })
         })?;
         let glob_from_body_n =
             saved_quat(|| "glob_from_body_n".into(), s.glob_from_body_n, version)?;
-        check_up(up_glob, glob_from_body_n)?;
+        check_up(up_glob, glob_from_body_n).map_err(SavedError::Parts)?;
         let mut sensors = Vec::with_capacity(s.sensors.len());
         let mut headings = Vec::with_capacity(s.sensors.len());
         for saved in s.sensors {
@@ -330,7 +334,8 @@ impl TryFrom<SavedCalibration> for Calibration {
             headings.push(saved.mounting_heading);
             sensors.push((name, saved.role, seg_from_body_n, seg_from_sensor));
         }
-        let (reference, mut sensors) = checked_sensors(&s.reference, sensors)?;
+        let (reference, mut sensors) =
+            checked_sensors(&s.reference, sensors).map_err(SavedError::Parts)?;
         for (sensor, heading) in sensors.iter_mut().zip(headings) {
             sensor.heading = heading;
         }
@@ -408,18 +413,19 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`CalibError::BadSavedFile`] (with the line and column) for text that is
+    /// [`SavedError::Syntax`] (with the line and column) for text that is
     /// not JSON of the right shape: a missing or unknown field, a wrong
     /// type; then the crate's own variants for what does not fit:
-    /// [`CalibError::UnsupportedFormatVersion`], [`CalibError::BadSavedValue`],
-    /// [`CalibError::BadSavedCalibration`], [`CalibError::DuplicateSensor`],
-    /// [`CalibError::DuplicateReference`], [`CalibError::NoReference`].
+    /// [`SavedError::UnsupportedFormatVersion`], [`SavedError::BadValue`],
+    /// [`SavedError::Inconsistent`], and [`SavedError::Parts`] for what
+    /// [`Calibration::from_offsets`] would refuse ([`SetupError::DuplicateSensor`],
+    /// [`SetupError::DuplicateReference`], [`SetupError::NoReference`],
+    /// [`SetupError::Inconsistent`]). Each is a [`CalibError::Saved`].
     ///
     /// # Example
     ///
     /// ```
-    /// use mimu_calib::{Calibration};
-    /// use mimu_calib::CalibError;
+    /// use mimu_calib::{CalibError, Calibration, SavedError};
     ///
     /// let text = r#"{"format_version": 2, "up_glob": {"x": 0, "y": 1, "z": 0},
     ///   "glob_from_body_n": {"w": 1, "x": 0, "y": 0, "z": 0}, "reference": "pelvis",
@@ -430,7 +436,7 @@ impl Calibration {
     /// let cal = Calibration::from_json(text)?; // written by hand: no report
     /// assert_eq!(cal.sensors()[0].seg_from_sensor.x, 0.8);
     /// let typo = text.replace("\"sensors\"", "\"sensers\"");
-    /// assert!(matches!(Calibration::from_json(&typo), Err(CalibError::BadSavedFile { line: 3, .. })));
+    /// assert!(matches!(Calibration::from_json(&typo), Err(CalibError::Saved(SavedError::Syntax { line: 3, .. }))));
     /// # Ok::<(), CalibError>(())
     /// ```
     pub fn from_json(text: &str) -> Result<Self, CalibError> {
@@ -440,11 +446,11 @@ impl Calibration {
                 .rfind(" at line ")
                 .map_or(full.as_str(), |at| &full[..at])
                 .into();
-            CalibError::BadSavedFile {
+            CalibError::Saved(SavedError::Syntax {
                 line: e.line(),
                 column: e.column(),
                 reason,
-            }
+            })
         })?;
         Self::try_from(saved)
     }
@@ -454,7 +460,7 @@ impl Calibration {
     ///
     /// # Errors
     ///
-    /// [`CalibError::BadSavedCalibration`] if the serialiser fails (it does not
+    /// [`SavedError::Inconsistent`] if the serialiser fails (it does not
     /// for a calibration of this crate).
     ///
     /// # Example

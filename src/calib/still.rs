@@ -9,7 +9,7 @@ use alloc::vec::Vec;
 
 use glam::{DQuat, DVec4, Quat};
 
-use super::error::CalibError;
+use super::error::{CalibError, QualityError, SetupError};
 use super::options::CalibrationOptions;
 use crate::math::{atan2_f64, sqrt_f64};
 
@@ -41,13 +41,13 @@ pub struct StillWindow {
 ///
 /// # Errors
 ///
-/// [`CalibError::NoStillWindow`] if no window is still: it names the
+/// [`QualityError::NoStillWindow`] if no window is still: it names the
 /// window closest to still, the sensor that moved most in it, and by how
-/// much; [`CalibError::TooShortForStill`] for a recording shorter than
+/// much; [`QualityError::TooShortForStill`] for a recording shorter than
 /// the window. [`CalibError::Fault`] for a checked sample that is not a
 /// unit quaternion; [`CalibError::WrongLength`] for a frame not one per
 /// name; [`CalibError::NoSuchSensor`] for a checked index past them;
-/// [`CalibError::BadOption`] for a band or length that is not positive.
+/// [`SetupError::BadOption`] for a band or length that is not positive.
 ///
 /// # Example
 ///
@@ -74,9 +74,11 @@ pub fn find_still_window(
     checked: &[usize],
     options: &CalibrationOptions,
 ) -> Result<StillWindow, CalibError> {
-    let bad = |name: &str, must: &str| CalibError::BadOption {
-        name: name.into(),
-        must: must.into(),
+    let bad = |name: &str, must: &str| {
+        CalibError::Setup(SetupError::BadOption {
+            name: name.into(),
+            must: must.into(),
+        })
     };
     if !(options.npose_band_deg.is_finite() && options.npose_band_deg > 0.0) {
         return Err(bad("npose_band_deg", "positive and finite"));
@@ -149,18 +151,18 @@ pub fn find_still_window(
     }
     #[allow(clippy::cast_possible_truncation)]
     Err(match best {
-        Some((worst, first, end, sensor)) => CalibError::NoStillWindow {
+        Some((worst, first, end, sensor)) => CalibError::Quality(QualityError::NoStillWindow {
             name: names[sensor].as_ref().into(),
             moved_deg: worst.to_degrees() as f32,
             start_s: frames[first].0,
             end_s: frames[end - 1].0,
             band_deg: options.npose_band_deg,
             min_s: options.npose_min_s,
-        },
-        None => CalibError::TooShortForStill {
+        }),
+        None => CalibError::Quality(QualityError::TooShortForStill {
             duration_s: frames.last().map_or(0.0, |f| f.0) - frames.first().map_or(0.0, |f| f.0),
             min_s: options.npose_min_s,
-        },
+        }),
     })
 }
 

@@ -23,6 +23,10 @@ pub enum ExchangeFault {
     RoundTripTooLong,
 }
 
+impl core::error::Error for ExchangeFault {}
+
+impl core::error::Error for PacketFault {}
+
 impl core::fmt::Display for ExchangeFault {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
@@ -229,6 +233,8 @@ impl core::error::Error for LiveError {
         match self {
             #[cfg(feature = "std")]
             Self::Io { source, .. } => source.as_source(),
+            Self::BadExchange { fault } => Some(fault),
+            Self::BadPacket { fault } => Some(fault),
             _ => None,
         }
     }

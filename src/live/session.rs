@@ -34,7 +34,7 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, QualityError};
 use crate::calib::phase::Phase;
 use crate::calib::{Calibration, CalibrationOptions, Calibrator, Method, Role};
 use crate::live::LiveError;
@@ -236,15 +236,11 @@ pub struct GuidedSession {
 }
 
 /// The phases to record again after `error`.
+/// The phases to record again after `error`: what a [`QualityError`] says
+/// ([`QualityError::redo`]), and every phase for anything else.
 fn redo_for(error: &CalibError) -> Vec<Phase> {
     match error {
-        CalibError::NotStill { phase, .. } | CalibError::EmptyPhase { phase } => {
-            alloc::vec![*phase]
-        }
-        CalibError::ArmNotRaised { .. }
-        | CalibError::ArmAxisNearlyVertical { .. }
-        | CalibError::ArmsDisagree { .. }
-        | CalibError::HeadingsDiffer { .. } => alloc::vec![Phase::Raise, Phase::TPose],
+        CalibError::Quality(q) if !q.redo().phases.is_empty() => q.redo().phases.to_vec(),
         _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
     }
 }
@@ -634,7 +630,7 @@ impl GuidedSession {
                         next_check_s: next_check_s + self.options.check_every_s,
                     };
                 }
-                Err(CalibError::EmptyPhase { .. }) => {}
+                Err(CalibError::Quality(QualityError::EmptyPhase { .. })) => {}
                 Err(e) => self.moved(phase, t_s, e),
             }
         }
@@ -642,9 +638,9 @@ impl GuidedSession {
 
     fn moved(&mut self, phase: Phase, t_s: f64, e: CalibError) {
         let reason = match &e {
-            CalibError::NotStill {
+            CalibError::Quality(QualityError::NotStill {
                 sensor, rms_deg, ..
-            } => Restart::Moved {
+            }) => Restart::Moved {
                 sensor: self.names.get(*sensor).cloned().unwrap_or_default(),
                 rms_deg: *rms_deg,
             },

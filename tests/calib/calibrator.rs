@@ -3,12 +3,12 @@
 #![allow(clippy::needless_range_loop)] // sensor i of several parallel slices
 
 use crate::common::{angle_deg, garbage_quat, world_up};
-use mimu_calib::CalibError;
 use mimu_calib::Fault;
 use mimu_calib::sim::{
     L_UPPER_ARM, N_SEGMENTS, PELVIS, R_THIGH, R_UPPER_ARM, SEGMENT_NAMES, Session, SessionConfig,
 };
 use mimu_calib::world::WorldError;
+use mimu_calib::{CalibError, QualityError, SetupError};
 use mimu_calib::{
     CalibrationOptions, Calibrator, Method, PaperArm, PaperOptions, Phase, Quat, Role, Side, Vec3,
     Warning, paper_calibration,
@@ -319,13 +319,13 @@ fn a_sensor_that_moved_during_the_n_pose_is_refused_by_name() {
     drift(&mut s, R_THIGH, range, 10.0);
     let err = finish(&s, Method::Robust).expect_err("moved");
     match &err {
-        CalibError::NotStill {
+        CalibError::Quality(QualityError::NotStill {
             sensor,
             name,
             phase,
             rms_deg,
             max_rms_deg,
-        } => {
+        }) => {
             assert_eq!(
                 (*sensor, name.as_str(), *phase),
                 (R_THIGH, "r_thigh", Phase::NPose)
@@ -339,6 +339,12 @@ fn a_sensor_that_moved_during_the_n_pose_is_refused_by_name() {
         other => panic!("{other:?}"),
     }
     assert!(err.to_string().contains("record the N-pose again"));
+    // what to redo: the N-pose alone
+    let CalibError::Quality(quality) = &err else {
+        unreachable!()
+    };
+    assert_eq!(quality.redo().phases, [Phase::NPose]);
+    assert!(!quality.redo().motion);
     // Paper does not look: it takes one sample and succeeds.
     assert!(finish(&s, Method::Paper).is_ok());
 }
@@ -350,11 +356,11 @@ fn an_arm_that_moved_during_the_t_pose_is_refused() {
     drift(&mut s, L_UPPER_ARM, range, 12.0);
     assert!(matches!(
         finish(&s, Method::Robust),
-        Err(CalibError::NotStill {
+        Err(CalibError::Quality(QualityError::NotStill {
             sensor: L_UPPER_ARM,
             phase: Phase::TPose,
             ..
-        })
+        }))
     ));
 }
 
@@ -410,10 +416,10 @@ fn arms_raised_in_front_of_the_body_disagree_beyond_the_threshold() {
         ..short(14)
     });
     match finish(&s, Method::Robust) {
-        Err(CalibError::ArmsDisagree {
+        Err(CalibError::Quality(QualityError::ArmsDisagree {
             degrees,
             max_degrees,
-        }) => assert!((degrees - 38.0).abs() < 0.1 && (max_degrees - 30.0).abs() < 1e-6),
+        })) => assert!((degrees - 38.0).abs() < 0.1 && (max_degrees - 30.0).abs() < 1e-6),
         other => panic!("{other:?}"),
     }
 }
@@ -426,7 +432,12 @@ fn arms_barely_raised_are_refused_by_name() {
     });
     for method in [Method::Robust, Method::Paper] {
         match finish(&s, method) {
-            Err(CalibError::ArmNotRaised { name, degrees, .. }) => {
+            Err(CalibError::Quality(q @ QualityError::ArmNotRaised { .. })) => {
+                let QualityError::ArmNotRaised { name, degrees, .. } = &q else {
+                    unreachable!()
+                };
+                // the raise and the T-pose to redo, not the N-pose
+                assert_eq!(q.redo().phases, [Phase::Raise, Phase::TPose]);
                 assert_eq!(name, "r_upper_arm");
                 assert!((degrees - 40.0).abs() < 0.1);
             }
@@ -468,7 +479,7 @@ fn an_arm_turned_about_the_vertical_is_refused() {
     let c = swung_about_vertical();
     for method in [Method::Robust, Method::Paper] {
         assert!(
-            matches!(c.finish(method), Err(CalibError::ArmAxisNearlyVertical { ref name, .. }) if name == "arm"),
+            matches!(c.finish(method), Err(CalibError::Quality(QualityError::ArmAxisNearlyVertical { ref name, .. })) if name == "arm"),
         );
     }
 }
@@ -478,32 +489,35 @@ fn session_structure_errors_are_typed() {
     let mut c = Calibrator::new(Vec3::Y, CalibrationOptions::default());
     assert_eq!(
         c.finish(Method::Robust).expect_err("empty"),
-        CalibError::NoReference
+        CalibError::Setup(SetupError::NoReference)
     );
     c.add_sensor("pelvis", Role::Reference).expect("new");
     assert_eq!(
         c.add_sensor("pelvis", Role::Segment),
-        Err(CalibError::DuplicateSensor {
+        Err(CalibError::Setup(SetupError::DuplicateSensor {
             name: "pelvis".into()
-        })
+        }))
     );
     assert_eq!(
         c.add_sensor("waist", Role::Reference),
-        Err(CalibError::DuplicateReference {
+        Err(CalibError::Setup(SetupError::DuplicateReference {
             name: "waist".into()
-        })
+        }))
     );
     assert!(matches!(
         c.add_sensor_with_npose("x", Role::Segment, Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)),
         Err(CalibError::Fault(Fault::NotUnit { .. }))
     ));
-    assert_eq!(c.push(&[Quat::IDENTITY]), Err(CalibError::NoPhase));
+    assert_eq!(
+        c.push(&[Quat::IDENTITY]),
+        Err(CalibError::Setup(SetupError::NoPhase))
+    );
     c.begin(Phase::NPose);
     assert_eq!(
         c.finish(Method::Robust).expect_err("no frames"),
-        CalibError::EmptyPhase {
+        CalibError::Quality(QualityError::EmptyPhase {
             phase: Phase::NPose
-        }
+        })
     );
     assert_eq!(
         c.push(&[Quat::IDENTITY; 2]),
@@ -515,17 +529,17 @@ fn session_structure_errors_are_typed() {
     c.push(&[Quat::IDENTITY]).expect("valid");
     assert_eq!(
         c.add_sensor("late", Role::Segment),
-        Err(CalibError::SensorAfterFrames {
+        Err(CalibError::Setup(SetupError::SensorAfterFrames {
             name: "late".into()
-        })
+        }))
     );
     assert_eq!(
         c.finish(Method::Robust).expect_err("no arm"),
-        CalibError::NoArm
+        CalibError::Setup(SetupError::NoArm)
     );
     assert_eq!(
         c.finish(Method::Paper).expect_err("no arm"),
-        CalibError::NoArm
+        CalibError::Setup(SetupError::NoArm)
     );
     assert!(
         c.finish(Method::Static {
@@ -560,9 +574,9 @@ fn a_missing_t_pose_is_an_empty_phase_for_the_arm_methods() {
     for m in [Method::Robust, Method::Paper] {
         assert_eq!(
             c.finish(m).expect_err("no T-pose"),
-            CalibError::EmptyPhase {
+            CalibError::Quality(QualityError::EmptyPhase {
                 phase: Phase::TPose
-            }
+            })
         );
     }
 }
@@ -769,10 +783,10 @@ fn the_npose_is_found_by_itself_and_a_sensor_that_never_stops_is_named() {
         })
         .collect();
     match find_still_window(&turning, &SEGMENT_NAMES, &[], &options) {
-        Err(e @ CalibError::NoStillWindow { .. }) => {
-            let CalibError::NoStillWindow {
+        Err(e @ CalibError::Quality(QualityError::NoStillWindow { .. })) => {
+            let CalibError::Quality(QualityError::NoStillWindow {
                 name, moved_deg, ..
-            } = &e
+            }) = &e
             else {
                 unreachable!()
             };
@@ -799,12 +813,12 @@ fn the_npose_is_found_by_itself_and_a_sensor_that_never_stops_is_named() {
     ] {
         assert!(matches!(
             find_still_window(&frames, &SEGMENT_NAMES, &[], &bad),
-            Err(CalibError::BadOption { .. })
+            Err(CalibError::Setup(SetupError::BadOption { .. }))
         ));
     }
     assert!(matches!(
         find_still_window(&frames[..50], &SEGMENT_NAMES, &[], &options),
-        Err(CalibError::TooShortForStill { .. })
+        Err(CalibError::Quality(QualityError::TooShortForStill { .. }))
     ));
     assert!(matches!(
         find_still_window(&frames, &SEGMENT_NAMES, &[12], &options),
@@ -927,6 +941,6 @@ fn one_moving_sensors_accelerometer_is_a_warning_and_a_wrong_up_an_error() {
     let wrong = Quat::from_rotation_x(0.5) * up;
     assert!(matches!(
         calibrate(wrong, 7, None),
-        Err(CalibError::UpMismatch { angle_deg, .. }) if angle_deg > 20.0
+        Err(CalibError::Setup(SetupError::UpMismatch { angle_deg, .. })) if angle_deg > 20.0
     ));
 }

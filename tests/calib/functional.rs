@@ -4,7 +4,7 @@
 
 use mimu_calib::rotation::angle_between_rad;
 use mimu_calib::sim::{PELVIS, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{CalibrationOptions, Hinge, Method, Vec3};
+use mimu_calib::{CalibrationOptions, Hinge, Method, QualityError, SetupError, Vec3};
 
 const LEGS: [&str; 5] = ["pelvis", "r_thigh", "r_shank", "l_thigh", "l_shank"];
 
@@ -169,25 +169,30 @@ fn the_functional_method_refuses_what_it_cannot_use() {
         .expect("a session");
     assert_eq!(
         cal.finish(Method::Functional).err(),
-        Some(CalibError::NoHinge)
+        Some(CalibError::Setup(SetupError::NoHinge))
     );
     cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)
         .expect("named");
     assert!(matches!(
         cal.add_hinge("r_thigh", "l_shank", Hinge::Knee),
-        Err(CalibError::DuplicateSensor { .. })
+        Err(CalibError::Setup(SetupError::DuplicateSensor { .. }))
     ));
     assert!(matches!(
         cal.add_hinge("r_thigh", "r_foot", Hinge::Knee),
-        Err(CalibError::SensorNotInCalibration { .. })
+        Err(CalibError::Setup(SetupError::SensorNotInCalibration { .. }))
     ));
     // standing still is no motion
     for f in s.frames(s.phases.npose.clone()) {
         cal.push_motion(f).expect("valid");
     }
     match cal.finish(Method::Functional) {
-        Err(e @ CalibError::HingeNotMoved { .. }) => {
+        Err(e @ CalibError::Quality(QualityError::HingeNotMoved { .. })) => {
             assert!(e.to_string().contains("\"r_thigh\" -> \"r_shank\""), "{e}");
+            // the motion to redo, not a pose
+            let CalibError::Quality(q) = &e else {
+                unreachable!()
+            };
+            assert!(q.redo().motion && q.redo().phases.is_empty());
         }
         other => panic!("{other:?}"),
     }

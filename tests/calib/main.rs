@@ -7,6 +7,7 @@ mod common;
 
 mod bad_input;
 mod calibrator;
+mod error_sources;
 mod functional;
 mod known_answer;
 mod own_heading;

@@ -13,8 +13,8 @@ use mimu_calib::sim::{
 };
 use mimu_calib::skeleton::{Rig, Skeleton};
 use mimu_calib::{
-    CalibError, Calibration, CalibrationOptions, Hinge, Method, MountingHeading, Quat,
-    SensorHeadings, Vec3, Warning,
+    CalibError, Calibration, CalibrationOptions, Hinge, Method, MountingHeading, QualityError,
+    Quat, SensorHeadings, Vec3, Warning,
 };
 
 use crate::common;
@@ -353,7 +353,8 @@ fn every_method_with_the_heading_through_the_joints_gives_the_true_angles_under_
             }
             // refused, saying why: the arms' worlds differ
             Err(mimu_calib::Error::Calib(
-                CalibError::HeadingsDiffer { .. } | CalibError::ArmsDisagree { .. },
+                CalibError::Quality(QualityError::HeadingsDiffer { .. })
+                | CalibError::Quality(QualityError::ArmsDisagree { .. }),
             )) => {}
             Err(e) => panic!("seed {seed}: robust: {e}"),
         }

@@ -4,8 +4,8 @@
 //! part, never accepted and never a panic.
 #![cfg(feature = "json")]
 
-use mimu_calib::CalibError;
 use mimu_calib::sim::{Session, SessionConfig};
+use mimu_calib::{CalibError, SavedError, SetupError};
 use mimu_calib::{
     Calibration, CalibrationOptions, FORMAT_VERSION, MetaValue, Method, Quat, Role, Vec3,
 };
@@ -92,7 +92,7 @@ fn a_missing_field_is_refused_by_name_and_line() {
         let mut v = saved();
         v.as_object_mut().expect("object").remove(field);
         match load(&v) {
-            Err(CalibError::BadSavedFile { reason, line, .. }) => {
+            Err(CalibError::Saved(SavedError::Syntax { reason, line, .. })) => {
                 assert!(
                     reason.contains("missing field") && reason.contains(field),
                     "{field}: {reason}"
@@ -123,7 +123,7 @@ fn a_hand_written_array_is_refused_in_version_2() {
     let mut v = saved();
     v["sensors"][0]["seg_from_body_n"] = json!([1.0, 0.0, 0.0, 0.0]);
     match load(&v) {
-        Err(CalibError::BadSavedCalibration { reason }) => {
+        Err(CalibError::Saved(SavedError::Inconsistent { reason })) => {
             assert!(
                 reason.contains("pelvis") && reason.contains("\"w\""),
                 "{reason}"
@@ -159,7 +159,7 @@ fn version_1_files_still_load_and_keep_their_rules() {
     named["glob_from_body_n"] = json!({"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0});
     assert!(matches!(
         load(&named),
-        Err(CalibError::BadSavedCalibration { .. })
+        Err(CalibError::Saved(SavedError::Inconsistent { .. }))
     ));
 }
 
@@ -169,10 +169,10 @@ fn another_format_version_is_refused() {
     v["format_version"] = json!(3);
     assert_eq!(
         load(&v),
-        Err(CalibError::UnsupportedFormatVersion {
+        Err(CalibError::Saved(SavedError::UnsupportedFormatVersion {
             found: 3,
             supported: 2
-        })
+        }))
     );
     assert!(reason(load(&v).expect_err("3")).contains("versions 1 to 2"));
 }
@@ -189,7 +189,7 @@ fn a_non_unit_or_non_finite_rotation_is_refused_naming_it() {
     let mut v = saved();
     v["glob_from_body_n"] = json!({"w": 0.0, "x": 0.0, "y": 0.0, "z": 0.0});
     assert!(
-        matches!(load(&v), Err(CalibError::BadSavedValue { what, .. }) if what == "glob_from_body_n")
+        matches!(load(&v), Err(CalibError::Saved(SavedError::BadValue { what, .. })) if what == "glob_from_body_n")
     );
     let mut v = saved();
     v["up_glob"] = json!({"x": 0.0, "y": 3.0, "z": 0.0});
@@ -198,7 +198,10 @@ fn a_non_unit_or_non_finite_rotation_is_refused_naming_it() {
     // number beyond f32 is infinite
     let mut v = saved();
     v["glob_from_body_n"]["w"] = Value::Null;
-    assert!(matches!(load(&v), Err(CalibError::BadSavedFile { .. })));
+    assert!(matches!(
+        load(&v),
+        Err(CalibError::Saved(SavedError::Syntax { .. }))
+    ));
     let mut v = saved();
     v["glob_from_body_n"]["w"] = json!(1e39);
     assert!(load(&v).is_err());
@@ -210,9 +213,11 @@ fn duplicate_names_and_a_wrong_reference_are_refused_saying_which() {
     v["sensors"][3]["name"] = json!("pelvis");
     assert_eq!(
         load(&v),
-        Err(CalibError::DuplicateSensor {
-            name: "pelvis".into()
-        })
+        Err(CalibError::Saved(SavedError::Parts(
+            SetupError::DuplicateSensor {
+                name: "pelvis".into()
+            }
+        )))
     );
     // the probe: renaming the reference gave "no sensor has the reference role"
     let mut v = saved();
@@ -232,15 +237,22 @@ fn duplicate_names_and_a_wrong_reference_are_refused_saying_which() {
     let mut v = saved();
     v["sensors"][0]["role"] = json!("Segment");
     v.as_object_mut().expect("object").remove("report");
-    assert_eq!(load(&v), Err(CalibError::NoReference));
+    assert_eq!(
+        load(&v),
+        Err(CalibError::Saved(SavedError::Parts(
+            SetupError::NoReference
+        )))
+    );
     let mut v = saved();
     v["sensors"][1]["role"] = json!("Reference");
     v.as_object_mut().expect("object").remove("report");
     assert_eq!(
         load(&v),
-        Err(CalibError::DuplicateReference {
-            name: "thorax".into()
-        })
+        Err(CalibError::Saved(SavedError::Parts(
+            SetupError::DuplicateReference {
+                name: "thorax".into()
+            }
+        )))
     );
 }
 
@@ -313,8 +325,11 @@ fn an_inconsistent_report_or_up_is_refused() {
         // 1e39 does not fit an f32: with exact float parsing (serde_json's
         // float_roundtrip) the parser itself refuses it, naming the column
         let refused = match load(&v) {
-            Err(CalibError::BadSavedCalibration { .. }) => true,
-            Err(CalibError::BadSavedFile { reason, .. }) => {
+            Err(CalibError::Saved(
+                SavedError::Inconsistent { .. }
+                | SavedError::Parts(SetupError::Inconsistent { .. }),
+            )) => true,
+            Err(CalibError::Saved(SavedError::Syntax { reason, .. })) => {
                 what == "infinite spread" && reason == "number out of range"
             }
             _ => false,
@@ -370,22 +385,22 @@ fn offsets_from_another_tool_are_checked_and_work_like_any_calibration() {
     bad[2].3 = Quat::from_xyzw(0.0, 0.0, 0.0, 2.0);
     assert!(matches!(
         Calibration::from_offsets(Vec3::Y, measured.glob_from_body_n(), "pelvis", &bad),
-        Err(CalibError::BadOffset { what, .. }) if what.contains("r_upper_arm")
+        Err(CalibError::Setup(SetupError::BadOffset { what, .. })) if what.contains("r_upper_arm")
     ));
     assert!(matches!(
         Calibration::from_offsets(Vec3::Z, measured.glob_from_body_n(), "pelvis", &offsets),
-        Err(CalibError::BadSavedCalibration { .. })
+        Err(CalibError::Setup(SetupError::Inconsistent { .. }))
     ));
     assert!(matches!(
         Calibration::from_offsets(Vec3::Y, measured.glob_from_body_n(), "nobody", &offsets),
-        Err(CalibError::BadSavedCalibration { .. })
+        Err(CalibError::Setup(SetupError::Inconsistent { .. }))
     ));
     assert!(matches!(
         session
             .calibrator(CalibrationOptions::default())
             .expect("valid")
             .finish(Method::Imported),
-        Err(CalibError::ImportedMethod)
+        Err(CalibError::Setup(SetupError::ImportedMethod))
     ));
 }
 

@@ -4,10 +4,10 @@
 use crate::common;
 
 use mimu_calib::ApplyError;
-use mimu_calib::CalibError;
 use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::{PhaseMark, Recording};
 use mimu_calib::sim::{SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{CalibError, SetupError};
 use mimu_calib::{CalibrationOptions, Calibrator, Error, Method, Phase, Quat};
 use proptest::prelude::*;
 
@@ -467,7 +467,9 @@ fn accelerometer_columns_read_back_and_check_the_worlds_up() {
     assert!(worst < 1.0, "{worst} degrees");
     assert!(matches!(
         calibrate(Vec3::X),
-        Err(Error::Calib(CalibError::UpMismatch { .. }))
+        Err(Error::Calib(CalibError::Setup(
+            SetupError::UpMismatch { .. }
+        )))
     ));
     // a file with the columns needs them on every row
     let ragged = "t_s,sensor,w,x,y,z,ax,ay,az\n0,a,1,0,0,0,0,0,9.8\n0.01,a,1,0,0,0\n";
@@ -618,6 +620,8 @@ fn the_ximu3_folders_bring_their_accelerometers_and_confirm_z_up() {
     assert!(worst < 5.0, "{worst}");
     assert!(matches!(
         calibrate(Vec3::Y),
-        Err(Error::Calib(CalibError::UpMismatch { .. }))
+        Err(Error::Calib(CalibError::Setup(
+            SetupError::UpMismatch { .. }
+        )))
     ));
 }

@@ -7,10 +7,10 @@
 
 use crate::common;
 
-use mimu_calib::CalibError;
 use mimu_calib::formats::FileError;
 use mimu_calib::formats::recording::Recording;
 use mimu_calib::formats::xsens::{combine, read_imu_mappings, read_xsens_txt};
+use mimu_calib::{CalibError, SetupError};
 
 #[test]
 fn the_opensense_text_exports_combine_to_the_converted_csv() {
@@ -164,9 +164,9 @@ fn the_world_up_is_checked_against_the_accelerometers() {
             .contains("up checked against gravity")
     );
     match calibrate(Vec3::Y) {
-        Err(CalibError::UpMismatch {
+        Err(CalibError::Setup(SetupError::UpMismatch {
             angle_deg, name, ..
-        }) => {
+        })) => {
             assert!(angle_deg > 80.0, "{name}: {angle_deg}");
         }
         other => panic!("{other:?}"),

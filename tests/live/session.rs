@@ -8,10 +8,10 @@
 
 use crate::common;
 
-use mimu_calib::CalibError;
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
+use mimu_calib::{CalibError, QualityError};
 use mimu_calib::{Phase, Quat};
 
 /// A simulated person who follows the prompts.
@@ -283,10 +283,10 @@ fn a_person_who_never_keeps_still_fails_with_the_pose_to_redo() {
     match events.last() {
         Some(SessionEvent::Failed {
             error:
-                CalibError::NotStill {
+                CalibError::Quality(QualityError::NotStill {
                     phase: Phase::NPose,
                     ..
-                },
+                }),
             redo,
         }) => {
             assert_eq!(redo, &[Phase::NPose]);

@@ -15,10 +15,13 @@ angles in degrees.
     >>> a["r_knee_flexion_deg"]                                      # doctest: +SKIP
 
 Errors are ``mimu_calib.Error`` (a ``ValueError``) carrying the crate's
-message, or one of its subclasses: ``NotStill``, ``BadSample``,
-``BadOption``, ``ShapeError``, ``FileError``, ``BadCalibrationFile``,
-``CalibrationError``, ``BodyError``. Arrays of a dtype that is not real
-numbers are a ``TypeError``.
+message, or one of its subclasses: ``BadSample``, ``BadOption``,
+``ShapeError``, ``FileError``, ``BadCalibrationFile``, ``BodyError``, and
+``CalibrationError`` with the calibration's kinds below it: ``SetupError``
+(sensors, roles, method, world's up) and ``QualityError`` ("redo this
+pose": its ``redo`` attribute names the poses, ``motion`` says whether the
+motion too), of which ``NotStill`` is one. Arrays of a dtype that is not
+real numbers are a ``TypeError``.
 """
 
 from ._mimu_calib import (
@@ -31,7 +34,9 @@ from ._mimu_calib import (
     Error,
     FileError,
     NotStill,
+    QualityError,
     Recording,
+    SetupError,
     ShapeError,
     __version__,
     angles,
@@ -50,7 +55,9 @@ __all__ = [
     "Error",
     "FileError",
     "NotStill",
+    "QualityError",
     "Recording",
+    "SetupError",
     "ShapeError",
     "__version__",
     "angles",

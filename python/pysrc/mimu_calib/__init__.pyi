@@ -13,9 +13,6 @@ ArrayLike = npt.ArrayLike
 class Error(ValueError):
     """What mimu_calib refuses, with the crate's message."""
 
-class NotStill(Error):
-    """A sensor moved during a pose that should be still."""
-
 class BadSample(Error):
     """A quaternion or reading that is no rotation: not finite, not unit, zero."""
 
@@ -32,7 +29,21 @@ class BadCalibrationFile(Error):
     """A saved calibration that is malformed or of an unknown format version."""
 
 class CalibrationError(Error):
-    """A calibration that failed for what the person did or the sensors say."""
+    """A calibration that failed: its setup, what the person did, or a formula's refusal."""
+
+class SetupError(CalibrationError):
+    """A calibration set up wrong: sensors, roles, method, the world's up, offsets."""
+
+class QualityError(CalibrationError):
+    """What the person did does not calibrate: redo the poses named."""
+
+    redo: Tuple[str, ...]
+    """The poses to record again, in order ('N-pose', 'raise', 'T-pose')."""
+    motion: bool
+    """Whether the motion is to be recorded again."""
+
+class NotStill(QualityError):
+    """A sensor moved during a pose that should be still."""
 
 class BodyError(Error):
     """A skeleton, a joint angle or the heading corrector refused its input."""

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use mimu_calib::formats::recording::{
     CalibrateSpec, NPoseWindow, PhaseMark, Recording, SpecRequest,
 };
-use mimu_calib::{CalibError, CalibrationOptions, Phase, Vec3};
+use mimu_calib::{CalibError, CalibrationOptions, Phase, QualityError, Vec3};
 
 use crate::input::{RecordingArgs, segment_map, window};
 use crate::{Failure, io_at};
@@ -159,13 +159,13 @@ pub fn exec(args: &Args) -> Result<(), Failure> {
     spec.segments = Some(segments);
     spec.source = Some(args.recording.input.display().to_string());
     let done = recording.calibrate(&spec).map_err(|e| match e {
-        mimu_calib::Error::Calib(CalibError::EmptyPhase { phase }) if phase != Phase::NPose => {
+        mimu_calib::Error::Calib(CalibError::Quality(QualityError::EmptyPhase { phase })) if phase != Phase::NPose => {
             Failure::Input(format!(
                 "{}: its phases file lacks the N-pose, raise or T-pose window: give --npose, --raise and --tpose",
                 args.recording.input.display()
             ))
         }
-        mimu_calib::Error::Calib(e @ CalibError::NotStill { .. }) => {
+        mimu_calib::Error::Calib(e @ CalibError::Quality(QualityError::NotStill { .. })) => {
             let windows = recording
                 .calibration_windows(&spec, &mut Vec::new())
                 .unwrap_or_default();
@@ -195,13 +195,13 @@ fn not_still_advice(
     windows: &[PhaseMark],
     options: &CalibrationOptions,
 ) -> Failure {
-    let CalibError::NotStill {
+    let CalibError::Quality(QualityError::NotStill {
         name,
         phase,
         rms_deg,
         max_rms_deg,
         ..
-    } = &e
+    }) = &e
     else {
         return e.into();
     };

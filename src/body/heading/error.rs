@@ -113,4 +113,11 @@ impl fmt::Display for HeadingError {
     }
 }
 
-impl core::error::Error for HeadingError {}
+impl core::error::Error for HeadingError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::BadSample { fault, .. } => Some(fault),
+            _ => None,
+        }
+    }
+}

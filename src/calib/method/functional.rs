@@ -49,7 +49,7 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::calib::calibrator::body_offsets;
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, QualityError, SetupError};
 use crate::calib::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::calib::method::MethodInfo;
 use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeadings, SensorId};
@@ -143,29 +143,29 @@ fn check_hinge(
 ) -> Result<(), CalibError> {
     let (parent, child) = (parent.into(), child.into());
     if !(residual_deg <= o.max_hinge_residual_deg) {
-        return Err(CalibError::NotAHinge {
+        return Err(CalibError::Quality(QualityError::NotAHinge {
             parent,
             child,
             residual_deg,
             max_deg: o.max_hinge_residual_deg,
-        });
+        }));
     }
     if sign_matters && !(hf.relative_sign_margin >= o.min_hinge_sign_margin) {
-        return Err(CalibError::HingeSignUnclear {
+        return Err(CalibError::Quality(QualityError::HingeSignUnclear {
             parent,
             child,
             margin: hf.relative_sign_margin,
             min_margin: o.min_hinge_sign_margin,
-        });
+        }));
     }
     if !(hf.flexion_sign_margin >= o.min_hinge_sign_margin) || hf.backwards_fraction > MAX_BACKWARDS
     {
-        return Err(CalibError::FlexionWrongWay {
+        return Err(CalibError::Quality(QualityError::FlexionWrongWay {
             parent,
             child,
             backwards_percent: 100.0 * hf.backwards_fraction,
             margin: hf.flexion_sign_margin,
-        });
+        }));
     }
     Ok(())
 }
@@ -179,7 +179,7 @@ impl Calibrator {
         let mut warnings = Vec::new();
         let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;
         if self.hinges.is_empty() {
-            return Err(CalibError::NoHinge);
+            return Err(CalibError::Setup(SetupError::NoHinge));
         }
         let o = &self.options;
         let n = self.sensors.len();
@@ -202,12 +202,12 @@ impl Calibrator {
             let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
             let not_moved = |flexion_deg: f32| {
                 let (parent, child) = names(p, c);
-                CalibError::HingeNotMoved {
+                CalibError::Quality(QualityError::HingeNotMoved {
                     parent,
                     child,
                     flexion_deg,
                     min_deg: o.min_hinge_flexion_deg,
-                }
+                })
             };
             let relative: Vec<Quat> = qp.iter().zip(&qc).map(|(a, b)| a.inverse() * *b).collect();
             let shared = motion.fit_shared(&relative);
@@ -263,11 +263,11 @@ impl Calibrator {
                 for (i, axis) in [(p, hf.in_parent), (c, hf.in_child)] {
                     let from_vertical = from_vertical(i, axis);
                     if !(from_vertical >= o.min_hinge_axis_from_vertical_deg) {
-                        return Err(CalibError::HingeAxisNearlyVertical {
+                        return Err(CalibError::Quality(QualityError::HingeAxisNearlyVertical {
                             name: self.sensors[i].name.clone(),
                             degrees_from_vertical: from_vertical,
                             min_degrees: o.min_hinge_axis_from_vertical_deg,
-                        });
+                        }));
                     }
                 }
                 Ok(hf)
@@ -289,7 +289,14 @@ impl Calibrator {
                 (Err(e), Hinge::Knee) => match own {
                     // a knee whose sign was unclear without a shared heading
                     // may still be shared; the checks below decide
-                    Some(hf) if matches!(e, CalibError::HingeSignUnclear { .. }) => hf,
+                    Some(hf)
+                        if matches!(
+                            e,
+                            CalibError::Quality(QualityError::HingeSignUnclear { .. })
+                        ) =>
+                    {
+                        hf
+                    }
                     _ => return Err(e),
                 },
             };
@@ -303,7 +310,7 @@ impl Calibrator {
         }
         // nothing left: the first hinge's refusal
         if fitted.is_empty() {
-            return Err(first_left_out.unwrap_or(CalibError::NoHinge));
+            return Err(first_left_out.unwrap_or(CalibError::Setup(SetupError::NoHinge)));
         }
         // (F.2) for a fit: each sensor's segment's right, horizontal, in its
         // own world
@@ -322,11 +329,11 @@ impl Calibrator {
                     CalibError::AxisNearlyVertical {
                         degrees_from_vertical,
                         min_degrees,
-                    } => CalibError::HingeAxisNearlyVertical {
+                    } => CalibError::Quality(QualityError::HingeAxisNearlyVertical {
                         name: self.sensors[i].name.clone(),
                         degrees_from_vertical,
                         min_degrees,
-                    },
+                    }),
                     other => other,
                 })
             };

@@ -10,7 +10,7 @@
 
 use glam::Vec3;
 
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, SetupError};
 
 mod functional;
 mod paper;
@@ -160,8 +160,8 @@ impl Method {
     ///
     /// # Errors
     ///
-    /// [`CalibError::UnknownName`] for a name that is not a method's;
-    /// [`CalibError::NoForwardAxis`] for `static` without a forward axis.
+    /// [`SetupError::UnknownName`] for a name that is not a method's;
+    /// [`SetupError::NoForwardAxis`] for `static` without a forward axis.
     ///
     /// # Example
     ///
@@ -173,12 +173,13 @@ impl Method {
             n if n == functional::INFO.name => Ok(Self::Functional),
             n if n == robust::INFO.name => Ok(Self::Robust),
             n if n == r#static::INFO.name => Ok(Self::Static {
-                forward_in_reference: forward_in_reference.ok_or(CalibError::NoForwardAxis)?,
+                forward_in_reference: forward_in_reference
+                    .ok_or(CalibError::Setup(SetupError::NoForwardAxis))?,
             }),
-            _ => Err(CalibError::UnknownName {
+            _ => Err(CalibError::Setup(SetupError::UnknownName {
                 name,
                 known: alloc::format!("methods are {}", Self::NAMES.join(", ")),
-            }),
+            })),
         }
     }
 }

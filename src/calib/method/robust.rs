@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use glam::Vec3;
 
 use crate::calib::calibrator::body_offsets;
-use crate::calib::error::CalibError;
+use crate::calib::error::{CalibError, QualityError};
 use crate::calib::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
     rotation_axis_with_min, trunk_compensated,
@@ -102,16 +102,16 @@ impl Calibrator {
         if let Some(d) = disagreement {
             let max_pose_deg = 2.0 * o.max_arm_disagreement_deg;
             if d > max_pose_deg {
-                return Err(CalibError::HeadingsDiffer {
+                return Err(CalibError::Quality(QualityError::HeadingsDiffer {
                     degrees: d,
                     max_pose_deg,
-                });
+                }));
             }
             if !(d <= o.max_arm_disagreement_deg) {
-                return Err(CalibError::ArmsDisagree {
+                return Err(CalibError::Quality(QualityError::ArmsDisagree {
                     degrees: d,
                     max_degrees: o.max_arm_disagreement_deg,
-                });
+                }));
             }
             if d > o.warn_arm_disagreement_deg {
                 warnings.push(Warning::ArmsDisagree { degrees: d });
