@@ -236,6 +236,17 @@ fn pipeline(c: &mut Criterion) {
             black_box(pipeline.angles_deg()[0])
         });
     });
+    let n = frames.len() / N_SENSORS;
+    let t_s: Vec<f64> = (0..n).map(|k| k as f64 * 0.01).collect();
+    let mut angles = vec![0.0f32; n * pipeline.columns().len()];
+    group.bench_function("push_batch_every_angle", |b| {
+        b.iter(|| {
+            pipeline
+                .push_batch(&t_s, black_box(&frames), black_box(&mut angles))
+                .expect("valid");
+            black_box(angles[0])
+        });
+    });
     group.bench_function("apply_batch", |b| {
         b.iter(|| cal.apply_batch(black_box(&frames), black_box(&mut out)));
     });

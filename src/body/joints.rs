@@ -45,11 +45,11 @@
 //! of 65; the shoulder's Y-X-Y puts it into its last (internal rotation),
 //! with the plane of elevation 0.
 
-use glam::{EulerRot, Quat};
+use glam::Quat;
 
 use crate::body::error::SkeletonError;
 use crate::calib::phase::Side;
-use crate::math::rotation::canonical;
+use crate::math::euler;
 
 /// How close, in degrees, a decomposition may come to its gimbal lock
 /// before the result is flagged (default decompositions stay exact; the
@@ -58,24 +58,26 @@ pub const GIMBAL_LOCK_DEG: f32 = 5.0;
 
 /// Mirrors a right-side rotation onto the left or back (through the
 /// sagittal plane, `z -> -z`).
-#[inline]
-fn mirrored(q: Quat) -> Quat {
-    Quat::from_xyzw(-q.x, -q.y, q.z, q.w)
+#[inline(always)]
+fn mirrored(q: [f32; 4]) -> [f32; 4] {
+    let [x, y, z, w] = q;
+    [-x, -y, z, w]
 }
 
 /// The rotation in right-side form.
-#[inline]
-fn right_side(q: Quat, side: Side) -> Quat {
+#[inline(always)]
+fn right_side(q: [f32; 4], side: Side) -> [f32; 4] {
     match side {
-        Side::Right => canonical(q),
-        Side::Left => canonical(mirrored(q)),
+        Side::Right => q,
+        Side::Left => mirrored(q),
     }
 }
 
 /// Three Cardan angles (degrees) of `q = Rz(a) Rx(b) Ry(c)`, and whether `b`
 /// is within [`GIMBAL_LOCK_DEG`] of +-90 degrees.
-fn zxy_deg(q: Quat) -> ([f32; 3], bool) {
-    let (a, b, c) = q.to_euler(EulerRot::ZXY);
+#[inline(always)]
+fn zxy_deg(q: [f32; 4]) -> ([f32; 3], bool) {
+    let (a, b, c) = euler::zxy(q);
     let locked = 90.0 - b.to_degrees().abs() < GIMBAL_LOCK_DEG;
     ([a.to_degrees(), b.to_degrees(), c.to_degrees()], locked)
 }
@@ -114,8 +116,16 @@ pub struct CardanAngles {
 /// assert!((a.flexion_deg - 20.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn lumbar_angles(pelvis_from_thorax: Quat) -> CardanAngles {
-    let ([a, b, c], gimbal_lock) = zxy_deg(canonical(pelvis_from_thorax));
+    lumbar_angles_of(pelvis_from_thorax.to_array())
+}
+
+/// [`lumbar_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn lumbar_angles_of(pelvis_from_thorax: [f32; 4]) -> CardanAngles {
+    let ([a, b, c], gimbal_lock) = zxy_deg(pelvis_from_thorax);
     CardanAngles {
         flexion_deg: -a,
         abduction_deg: b,
@@ -140,7 +150,15 @@ pub fn lumbar_angles(pelvis_from_thorax: Quat) -> CardanAngles {
 /// assert!((hip_angles(q, Side::Left).flexion_deg - 30.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn hip_angles(pelvis_from_thigh: Quat, side: Side) -> CardanAngles {
+    hip_angles_of(pelvis_from_thigh.to_array(), side)
+}
+
+/// [`hip_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn hip_angles_of(pelvis_from_thigh: [f32; 4], side: Side) -> CardanAngles {
     let ([a, b, c], gimbal_lock) = zxy_deg(right_side(pelvis_from_thigh, side));
     CardanAngles {
         flexion_deg: a,
@@ -165,7 +183,15 @@ pub fn hip_angles(pelvis_from_thigh: Quat, side: Side) -> CardanAngles {
 /// assert!((knee_angles(bent, Side::Left).flexion_deg - 60.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn knee_angles(thigh_from_shank: Quat, side: Side) -> CardanAngles {
+    knee_angles_of(thigh_from_shank.to_array(), side)
+}
+
+/// [`knee_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn knee_angles_of(thigh_from_shank: [f32; 4], side: Side) -> CardanAngles {
     let ([a, b, c], gimbal_lock) = zxy_deg(right_side(thigh_from_shank, side));
     CardanAngles {
         flexion_deg: -a,
@@ -190,7 +216,15 @@ pub fn knee_angles(thigh_from_shank: Quat, side: Side) -> CardanAngles {
 /// assert!((elbow_angles(bent, Side::Right).flexion_deg - 90.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn elbow_angles(upper_arm_from_forearm: Quat, side: Side) -> CardanAngles {
+    elbow_angles_of(upper_arm_from_forearm.to_array(), side)
+}
+
+/// [`elbow_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn elbow_angles_of(upper_arm_from_forearm: [f32; 4], side: Side) -> CardanAngles {
     let ([a, b, c], gimbal_lock) = zxy_deg(right_side(upper_arm_from_forearm, side));
     CardanAngles {
         flexion_deg: a,
@@ -257,7 +291,15 @@ pub struct AnkleAngles {
 /// assert!((b.inversion_deg - 10.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn ankle_angles(shank_from_foot: Quat, side: Side) -> AnkleAngles {
+    ankle_angles_of(shank_from_foot.to_array(), side)
+}
+
+/// [`ankle_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn ankle_angles_of(shank_from_foot: [f32; 4], side: Side) -> AnkleAngles {
     let ([a, b, c], gimbal_lock) = zxy_deg(right_side(shank_from_foot, side));
     AnkleAngles {
         dorsiflexion_deg: a,
@@ -285,14 +327,22 @@ pub fn ankle_angles(shank_from_foot: Quat, side: Side) -> AnkleAngles {
 /// assert!(shoulder_angles(Quat::IDENTITY, Side::Right).gimbal_lock);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn shoulder_angles(thorax_from_upper_arm: Quat, side: Side) -> ShoulderAngles {
+    shoulder_angles_of(thorax_from_upper_arm.to_array(), side)
+}
+
+/// [`shoulder_angles`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn shoulder_angles_of(thorax_from_upper_arm: [f32; 4], side: Side) -> ShoulderAngles {
     // Written on the left-hand form, where raising the arm is a positive
     // turn about x, so that the elevation lands in the sequence's [0, 180].
     let q = match side {
-        Side::Left => canonical(thorax_from_upper_arm),
-        Side::Right => canonical(mirrored(thorax_from_upper_arm)),
+        Side::Left => thorax_from_upper_arm,
+        Side::Right => mirrored(thorax_from_upper_arm),
     };
-    let (a, b, c) = q.to_euler(EulerRot::YXY);
+    let (a, b, c) = euler::yxy(q);
     let elevation_deg = b.to_degrees();
     let gimbal_lock = elevation_deg < GIMBAL_LOCK_DEG || 180.0 - elevation_deg < GIMBAL_LOCK_DEG;
     if gimbal_lock {
@@ -464,6 +514,7 @@ impl core::str::FromStr for PronationZero {
 /// assert_eq!(anatomical_pronation_deg(120.0), -150.0); // wrapped
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn anatomical_pronation_deg(from_npose_deg: f32) -> f32 {
     wrap_deg(from_npose_deg + 90.0)
 }
@@ -511,8 +562,19 @@ pub struct ShoulderCardanAngles {
 /// assert!((l.abduction_deg - 30.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn shoulder_angles_xzy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderCardanAngles {
-    let (a, b, c) = right_side(thorax_from_upper_arm, side).to_euler(EulerRot::XZY);
+    shoulder_angles_xzy_of(thorax_from_upper_arm.to_array(), side)
+}
+
+/// [`shoulder_angles_xzy`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn shoulder_angles_xzy_of(
+    thorax_from_upper_arm: [f32; 4],
+    side: Side,
+) -> ShoulderCardanAngles {
+    let (a, b, c) = euler::xzy(right_side(thorax_from_upper_arm, side));
     let (a, b, c) = (a.to_degrees(), b.to_degrees(), c.to_degrees());
     ShoulderCardanAngles {
         sequence: ShoulderSequence::Xzy,
@@ -540,7 +602,18 @@ pub fn shoulder_angles_xzy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderC
 /// assert!((shoulder_angles_zxy(q, Side::Left).flexion_deg - 30.0).abs() < 1e-3);
 /// ```
 #[must_use]
+#[inline(always)]
 pub fn shoulder_angles_zxy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderCardanAngles {
+    shoulder_angles_zxy_of(thorax_from_upper_arm.to_array(), side)
+}
+
+/// [`shoulder_angles_zxy`] of a rotation given as `[x, y, z, w]` (either sign), in
+/// scalars only, so that a loop over frames vectorises.
+#[inline(always)]
+pub(crate) fn shoulder_angles_zxy_of(
+    thorax_from_upper_arm: [f32; 4],
+    side: Side,
+) -> ShoulderCardanAngles {
     let ([a, b, c], gimbal_lock) = zxy_deg(right_side(thorax_from_upper_arm, side));
     ShoulderCardanAngles {
         sequence: ShoulderSequence::Zxy,
@@ -552,15 +625,13 @@ pub fn shoulder_angles_zxy(thorax_from_upper_arm: Quat, side: Side) -> ShoulderC
 }
 
 /// An angle in degrees wrapped to `(-180, 180]`.
+#[inline(always)]
 fn wrap_deg(d: f32) -> f32 {
-    let w = d % 360.0;
-    if w > 180.0 {
-        w - 360.0
-    } else if w <= -180.0 {
-        w + 360.0
-    } else {
-        w
-    }
+    // Every caller's angle is within (-540, 540): a sum of two of
+    // (-180, 180] and 90, or of two turns. Without `%`, which is a library
+    // call, so that a loop over frames vectorises.
+    let w = if d > 180.0 { d - 360.0 } else { d };
+    if w <= -180.0 { w + 360.0 } else { w }
 }
 
 /// Each named segment's `parent_from_child` in `pose`, once `pose` is

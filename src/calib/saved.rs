@@ -418,9 +418,9 @@ impl Calibration {
     /// type; then the crate's own variants for what does not fit:
     /// [`SavedError::UnsupportedFormatVersion`], [`SavedError::BadValue`],
     /// [`SavedError::Inconsistent`], and [`SavedError::Parts`] for what
-    /// [`Calibration::from_offsets`] would refuse ([`SetupError::DuplicateSensor`],
-    /// [`SetupError::DuplicateReference`], [`SetupError::NoReference`],
-    /// [`SetupError::Inconsistent`]). Each is a [`CalibError::Saved`].
+    /// [`Calibration::from_offsets`] would refuse ([`SetupError::DuplicateSensor`](crate::SetupError::DuplicateSensor),
+    /// [`SetupError::DuplicateReference`](crate::SetupError::DuplicateReference), [`SetupError::NoReference`](crate::SetupError::NoReference),
+    /// [`SetupError::Inconsistent`](crate::SetupError::Inconsistent)). Each is a [`CalibError::Saved`].
     ///
     /// # Example
     ///

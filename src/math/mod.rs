@@ -18,6 +18,7 @@ pub(crate) fn wrap_f64(x: f64) -> f64 {
 pub mod average;
 pub mod axis_fit;
 pub(crate) mod eigen;
+pub(crate) mod euler;
 pub(crate) mod hinge_fit;
 #[cfg(feature = "std")]
 pub(crate) mod io;
@@ -41,6 +42,10 @@ mod imp {
     }
     #[inline]
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        x.sqrt()
+    }
+    #[inline(always)]
+    pub(crate) fn sqrt(x: f32) -> f32 {
         x.sqrt()
     }
     #[inline]
@@ -83,6 +88,10 @@ mod imp {
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
         libm::sqrt(x)
     }
+    #[inline(always)]
+    pub(crate) fn sqrt(x: f32) -> f32 {
+        libm::sqrtf(x)
+    }
     #[inline]
     pub(crate) fn atan2(y: f32, x: f32) -> f32 {
         libm::atan2f(y, x)
@@ -119,6 +128,9 @@ mod imp {
         x
     }
     pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        x
+    }
+    pub(crate) fn sqrt(x: f32) -> f32 {
         x
     }
     pub(crate) fn atan2(y: f32, _x: f32) -> f32 {

@@ -11,7 +11,9 @@ use crate::body::error::SkeletonError;
 use crate::body::joints::{
     AnkleAngles, CardanAngles, LowerBodyAngles, PronationZero, ShoulderAngles,
     ShoulderCardanAngles, ShoulderSequence, TenLinkAngles, anatomical_pronation_deg, ankle_angles,
-    elbow_angles, hip_angles, knee_angles, lumbar_angles, shoulder_angles,
+    ankle_angles_of, elbow_angles, elbow_angles_of, hip_angles, hip_angles_of, knee_angles,
+    knee_angles_of, lumbar_angles, lumbar_angles_of, shoulder_angles, shoulder_angles_of,
+    shoulder_angles_xzy_of, shoulder_angles_zxy_of,
 };
 use crate::body::skeleton::{Skeleton, SkeletonPose};
 use crate::calib::phase::Side;
@@ -85,6 +87,51 @@ fn lock_flag(locked: bool, out: &mut impl FnMut(Column)) {
     });
 }
 
+/// Many frames' `parent_from_child`, one slice per component.
+pub(super) struct Soa<'a> {
+    pub(super) x: &'a [f32],
+    pub(super) y: &'a [f32],
+    pub(super) z: &'a [f32],
+    pub(super) w: &'a [f32],
+}
+
+/// The loop of [`Joint::columns_batch`]: `angles` of every frame, its
+/// three `fields` into `out[0..3]` and, with `lock`, the near-lock flag
+/// into `out[3]` (as [`lock_flag`] gives it).
+#[inline(always)]
+fn fill<A>(
+    rel: &Soa<'_>,
+    angles: impl Fn([f32; 4]) -> A,
+    fields: &[Field<A>; 3],
+    lock: Option<fn(&A) -> bool>,
+    out: &mut [&mut [f32]],
+) {
+    let n = rel.x.len();
+    let (x, y, z, w) = (&rel.x[..n], &rel.y[..n], &rel.z[..n], &rel.w[..n]);
+    let rel = |i: usize| [x[i], y[i], z[i], w[i]];
+    let [c0, c1, c2, rest @ ..] = out else {
+        return;
+    };
+    let (c0, c1, c2) = (&mut c0[..n], &mut c1[..n], &mut c2[..n]);
+    let [get0, get1, get2] = [fields[0].1, fields[1].1, fields[2].1];
+    match (lock, rest) {
+        (Some(locked), [c3, ..]) => {
+            let c3 = &mut c3[..n];
+            for i in 0..n {
+                let a = angles(rel(i));
+                (c0[i], c1[i], c2[i]) = (get0(&a), get1(&a), get2(&a));
+                c3[i] = if locked(&a) { 1.0 } else { 0.0 };
+            }
+        }
+        _ => {
+            for i in 0..n {
+                let a = angles(rel(i));
+                (c0[i], c1[i], c2[i]) = (get0(&a), get1(&a), get2(&a));
+            }
+        }
+    }
+}
+
 /// A set's joint: what it computes from `parent_from_child`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Joint {
@@ -125,6 +172,81 @@ impl Joint {
                 each(fields, &elbow_angles(q, side), out);
             }
         }
+    }
+
+    /// The joint's columns for many frames' `parent_from_child` at once:
+    /// column `k`'s value of frame `f` into `out[k][f]`. The same numbers as
+    /// [`columns`](Self::columns) gives frame by frame (the same functions
+    /// and field tables), in a loop over frames that the compiler
+    /// vectorises: every function it calls is branch-free and inlined.
+    #[inline(always)]
+    fn columns_batch(self, rel: &Soa<'_>, out: &mut [&mut [f32]]) {
+        use Side::{Left, Right};
+        const LOCK: Option<fn(&ShoulderAngles) -> bool> = Some(|a| a.gimbal_lock);
+        const CARDAN_LOCK: Option<fn(&ShoulderCardanAngles) -> bool> = Some(|a| a.gimbal_lock);
+        // Each side is its own loop, so that no loop tests it per frame.
+        match self {
+            Self::Lumbar => fill(rel, lumbar_angles_of, &CARDAN, None, out),
+            Self::Hip(Right) => fill(rel, |q| hip_angles_of(q, Right), &CARDAN, None, out),
+            Self::Hip(Left) => fill(rel, |q| hip_angles_of(q, Left), &CARDAN, None, out),
+            Self::Knee(Right) => fill(rel, |q| knee_angles_of(q, Right), &CARDAN, None, out),
+            Self::Knee(Left) => fill(rel, |q| knee_angles_of(q, Left), &CARDAN, None, out),
+            Self::Ankle(Right) => fill(rel, |q| ankle_angles_of(q, Right), &ANKLE, None, out),
+            Self::Ankle(Left) => fill(rel, |q| ankle_angles_of(q, Left), &ANKLE, None, out),
+            Self::Shoulder(side, ShoulderSequence::Isb) => match side {
+                Right => fill(rel, |q| shoulder_angles_of(q, Right), &SHOULDER, LOCK, out),
+                Left => fill(rel, |q| shoulder_angles_of(q, Left), &SHOULDER, LOCK, out),
+            },
+            Self::Shoulder(side, ShoulderSequence::Xzy) => match side {
+                Right => fill(
+                    rel,
+                    |q| shoulder_angles_xzy_of(q, Right),
+                    &SHOULDER_CARDAN,
+                    CARDAN_LOCK,
+                    out,
+                ),
+                Left => fill(
+                    rel,
+                    |q| shoulder_angles_xzy_of(q, Left),
+                    &SHOULDER_CARDAN,
+                    CARDAN_LOCK,
+                    out,
+                ),
+            },
+            Self::Shoulder(side, ShoulderSequence::Zxy) => match side {
+                Right => fill(
+                    rel,
+                    |q| shoulder_angles_zxy_of(q, Right),
+                    &SHOULDER_CARDAN,
+                    CARDAN_LOCK,
+                    out,
+                ),
+                Left => fill(
+                    rel,
+                    |q| shoulder_angles_zxy_of(q, Left),
+                    &SHOULDER_CARDAN,
+                    CARDAN_LOCK,
+                    out,
+                ),
+            },
+            Self::Elbow(side, zero) => {
+                let fields = match zero {
+                    PronationZero::NPose => &CARDAN,
+                    PronationZero::Anatomical => &ELBOW_ANATOMICAL,
+                };
+                match side {
+                    Right => fill(rel, |q| elbow_angles_of(q, Right), fields, None, out),
+                    Left => fill(rel, |q| elbow_angles_of(q, Left), fields, None, out),
+                }
+            }
+        }
+    }
+
+    /// The number of columns the joint gives.
+    fn n_columns(self) -> usize {
+        let mut n = 0;
+        self.columns(glam::Quat::IDENTITY, &mut |_| n += 1);
+        n
     }
 
     /// The sequence's part of a shoulder's column names (`xzy_`), if any.
@@ -286,10 +408,33 @@ impl AngleOptions {
 
 /// A joint of an [`AngleSet`], bound to its segments.
 #[derive(Debug, Clone, PartialEq)]
-struct SetJoint {
+pub(super) struct SetJoint {
     joint: Joint,
-    parent: usize,
-    child: usize,
+    pub(super) parent: usize,
+    pub(super) child: usize,
+    /// Its first column in the set.
+    pub(super) first: usize,
+}
+
+impl SetJoint {
+    /// Its columns of many frames: see [`Joint::columns_batch`]. `columns`
+    /// holds every column of the set, one after another, each `n_frames`
+    /// long; frame `start + f` gets `rel[f]`'s values.
+    #[inline(always)]
+    pub(super) fn columns_batch(
+        &self,
+        rel: &Soa<'_>,
+        columns: &mut [f32],
+        n_frames: usize,
+        start: usize,
+    ) {
+        let (first, n) = (self.first, self.joint.n_columns());
+        let mut mine = columns[first * n_frames..(first + n) * n_frames]
+            .chunks_exact_mut(n_frames)
+            .map(|c| &mut c[start..start + rel.x.len()]);
+        let mut out: [&mut [f32]; 4] = core::array::from_fn(|_| mine.next().unwrap_or_default());
+        self.joint.columns_batch(rel, &mut out);
+    }
 }
 
 /// The joint angles of every joint a skeleton has, by [`AngleOptions`]:
@@ -327,7 +472,7 @@ struct SetJoint {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct AngleSet {
-    joints: Vec<SetJoint>,
+    pub(super) joints: Vec<SetJoint>,
     columns: Vec<String>,
     options: AngleOptions,
     segments: usize,
@@ -355,6 +500,7 @@ impl AngleSet {
                 return;
             };
             let infix = joint.infix();
+            let first = set.columns.len();
             joint.columns(glam::Quat::IDENTITY, &mut |c| {
                 set.columns.push(column_name(&name, infix, &c));
             });
@@ -362,6 +508,7 @@ impl AngleSet {
                 joint,
                 parent,
                 child,
+                first,
             });
         };
         add(Joint::Lumbar, "lumbar".into(), "pelvis", "thorax");

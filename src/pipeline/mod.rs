@@ -36,6 +36,7 @@
 //! ```
 
 mod angles;
+mod batch;
 mod error;
 
 pub use angles::{AngleOptions, AngleRow, AngleSet};
@@ -152,6 +153,8 @@ pub struct Pipeline {
     angles_deg: Vec<f32>,
     frames: usize,
     t_s: Option<f64>,
+    /// The buffers of [`push_batch`](Self::push_batch), made at its first call.
+    batch: Option<batch::Batch>,
 }
 
 impl Pipeline {
@@ -188,6 +191,7 @@ impl Pipeline {
             root_m: Vec3::ZERO,
             frames: 0,
             t_s: None,
+            batch: None,
             calibration,
             rig,
         }
@@ -359,6 +363,125 @@ impl Pipeline {
         acc_sensor: &[Vec3],
     ) -> Result<(), PipelineError> {
         self.take(t_s, glob_from_sensor, Some(acc_sensor))
+    }
+
+    /// Many frames at once: `t_s[f]` and the `n` quaternions of frame `f`
+    /// at `glob_from_sensor[f * n..(f + 1) * n]`; every frame's angles into
+    /// `angles_deg`, **column by column**: column `c` of frame `f` at
+    /// `angles_deg[c * t_s.len() + f]` (the layout of a table of columns, and
+    /// of numpy's `(columns, frames)`).
+    ///
+    /// The numbers are those of [`push`](Self::push) frame by frame, to
+    /// float rounding (the joints' rotations are taken in the body frame,
+    /// not the scene's: within 1e-3 degree). Afterwards the pipeline is as
+    /// if each frame had been pushed: [`pose`](Self::pose), [`body`](Self::body)
+    /// and [`angles_deg`](Self::angles_deg) are the last frame's. Blocks of
+    /// frames go through [`Calibration::apply_batch`] and the angles in
+    /// loops over frames that compile to SIMD; the skeleton's positions are
+    /// solved for the last frame only. With the heading through the joints
+    /// on ([`with_heading`](Self::with_heading)), whose corrector runs frame
+    /// after frame, or no angle set, it pushes the frames one by one.
+    /// Allocates only at its first call.
+    ///
+    /// # Errors
+    ///
+    /// [`ApplyError::WrongLength`](crate::ApplyError::WrongLength) (in
+    /// [`PipelineError::Apply`]) if `glob_from_sensor` is not `t_s.len()`
+    /// frames or `angles_deg` not `t_s.len()` rows of
+    /// [`columns`](Self::columns); a bad sample as [`push`](Self::push)
+    /// names it, after every frame before it was pushed.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    /// use mimu_calib::pipeline::Pipeline;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut batch = Pipeline::for_calibration(calibration.clone())?;
+    /// let n = session.n_frames();
+    /// let t_s: Vec<f64> = (0..n).map(|k| k as f64 / 100.0).collect();
+    /// let mut angles = vec![0.0; n * batch.columns().len()];
+    /// batch.push_batch(&t_s, session.frames(0..n), &mut angles)?;
+    /// // as frame by frame
+    /// let mut one = Pipeline::for_calibration(calibration)?;
+    /// let knee = one.angle_set().and_then(|s| s.column("r_knee_flexion_deg")).expect("a knee");
+    /// for k in 0..n {
+    ///     one.push(t_s[k], session.frame(k))?;
+    ///     assert!((angles[knee * n + k] - one.angles_deg()[knee]).abs() < 1e-3);
+    /// }
+    /// assert_eq!(batch.frames(), n);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn push_batch(
+        &mut self,
+        t_s: &[f64],
+        glob_from_sensor: &[Quat],
+        angles_deg: &mut [f32],
+    ) -> Result<(), PipelineError> {
+        use crate::apply::error::ApplyError;
+        let n = self.calibration.sensors().len();
+        let n_frames = t_s.len();
+        let n_columns = self.columns().len();
+        for (expected, got) in [
+            (n_frames * n, glob_from_sensor.len()),
+            (n_frames * n_columns, angles_deg.len()),
+        ] {
+            if expected != got {
+                return Err(ApplyError::WrongLength { expected, got }.into());
+            }
+        }
+        let Some(last) = n_frames.checked_sub(1) else {
+            return Ok(());
+        };
+        let frame = |f: usize| &glob_from_sensor[f * n..(f + 1) * n];
+        if self.corrector.is_some() || self.angles.is_none() {
+            for (f, &t) in t_s.iter().enumerate() {
+                self.take(t, frame(f), None)?;
+                self.copy_angles(angles_deg, n_frames, f);
+            }
+            return Ok(());
+        }
+        let mut batch = match self.batch.take() {
+            Some(b) => b,
+            None => batch::Batch::new(&self.rig, n),
+        };
+        let mut start = 0;
+        while start < n_frames {
+            let len = batch::BLOCK.min(n_frames - start);
+            let block = &glob_from_sensor[start * n..(start + len) * n];
+            if let Err(e) = self.calibration.apply_batch(block, batch.block(len, n)) {
+                // the frames before the bad one, pushed one by one, then it
+                // (whose push names it)
+                self.batch = Some(batch);
+                self.frames += start;
+                let bad = match e {
+                    ApplyError::BadSample { frame, .. } => frame,
+                    _ => 0,
+                };
+                for (f, &t) in t_s.iter().enumerate().skip(start).take(bad + 1) {
+                    self.take(t, frame(f), None)?;
+                    self.copy_angles(angles_deg, n_frames, f);
+                }
+                return Err(self.calibration.named(e).into());
+            }
+            if let Some(set) = &self.angles {
+                batch.angles(set, len, n, angles_deg, n_frames, start);
+            }
+            start += len;
+        }
+        self.batch = Some(batch);
+        // the last frame through the whole path: the pose, the skeleton
+        self.frames += last;
+        self.take(t_s[last], frame(last), None)
+    }
+
+    /// This frame's angles into column-major `angles_deg` at frame `f`.
+    fn copy_angles(&self, angles_deg: &mut [f32], n_frames: usize, f: usize) {
+        for (c, v) in self.angles_deg.iter().enumerate() {
+            angles_deg[c * n_frames + f] = *v;
+        }
     }
 
     fn take(
