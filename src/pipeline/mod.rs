@@ -402,8 +402,9 @@ impl Pipeline {
     /// let mut batch = Pipeline::for_calibration(calibration.clone())?;
     /// let n = session.n_frames();
     /// let t_s: Vec<f64> = (0..n).map(|k| k as f64 / 100.0).collect();
+    /// let frames: Vec<_> = session.frames(0..n).flatten().copied().collect();
     /// let mut angles = vec![0.0; n * batch.columns().len()];
-    /// batch.push_batch(&t_s, session.frames(0..n), &mut angles)?;
+    /// batch.push_batch(&t_s, &frames, &mut angles)?;
     /// // as frame by frame
     /// let mut one = Pipeline::for_calibration(calibration)?;
     /// let knee = one.angle_set().and_then(|s| s.column("r_knee_flexion_deg")).expect("a knee");
