@@ -344,23 +344,16 @@ pub(crate) fn shoulder_angles_of(thorax_from_upper_arm: [f32; 4], side: Side) ->
     };
     let (a, b, c) = euler::yxy(q);
     let elevation_deg = b.to_degrees();
-    let gimbal_lock = elevation_deg < GIMBAL_LOCK_DEG || 180.0 - elevation_deg < GIMBAL_LOCK_DEG;
-    if gimbal_lock {
-        // Only the sum (at 0) or the difference (at 180) of the two turns
-        // about y is defined: all of it into the rotation.
-        let turn = if elevation_deg < 90.0 { a + c } else { c - a };
-        let turn = wrap_deg(-turn.to_degrees());
-        return ShoulderAngles {
-            plane_of_elevation_deg: 0.0,
-            elevation_deg,
-            internal_rotation_deg: turn,
-            gimbal_lock,
-        };
-    }
+    // `|` and selects, not `||` and a return: no branch, for the batch
+    let gimbal_lock = (elevation_deg < GIMBAL_LOCK_DEG) | (180.0 - elevation_deg < GIMBAL_LOCK_DEG);
+    // Near the lock only the sum (at 0) or the difference (at 180) of the
+    // two turns about y is defined: all of it into the rotation.
+    let turn = if elevation_deg < 90.0 { a + c } else { c - a };
+    let turn = wrap_deg(-turn.to_degrees());
     ShoulderAngles {
-        plane_of_elevation_deg: -a.to_degrees(),
+        plane_of_elevation_deg: if gimbal_lock { 0.0 } else { -a.to_degrees() },
         elevation_deg,
-        internal_rotation_deg: -c.to_degrees(),
+        internal_rotation_deg: if gimbal_lock { turn } else { -c.to_degrees() },
         gimbal_lock,
     }
 }

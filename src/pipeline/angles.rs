@@ -25,40 +25,98 @@ type Field<A> = (&'static str, fn(&A) -> f32);
 
 /// A hip's, a knee's, an elbow's and the lumbar joint's angles.
 const CARDAN: [Field<CardanAngles>; 3] = [
-    ("flexion", |a| a.flexion_deg),
-    ("abduction", |a| a.abduction_deg),
-    ("internal_rotation", |a| a.internal_rotation_deg),
+    (
+        "flexion",
+        #[inline(always)]
+        |a| a.flexion_deg,
+    ),
+    (
+        "abduction",
+        #[inline(always)]
+        |a| a.abduction_deg,
+    ),
+    (
+        "internal_rotation",
+        #[inline(always)]
+        |a| a.internal_rotation_deg,
+    ),
 ];
 
 /// An elbow with its pronation from the anatomical position
 /// ([`PronationZero::Anatomical`]).
 const ELBOW_ANATOMICAL: [Field<CardanAngles>; 3] = [
-    ("flexion", |a| a.flexion_deg),
-    ("abduction", |a| a.abduction_deg),
-    ("pronation_anatomical", |a| {
-        anatomical_pronation_deg(a.internal_rotation_deg)
-    }),
+    (
+        "flexion",
+        #[inline(always)]
+        |a| a.flexion_deg,
+    ),
+    (
+        "abduction",
+        #[inline(always)]
+        |a| a.abduction_deg,
+    ),
+    (
+        "pronation_anatomical",
+        #[inline(always)]
+        |a| anatomical_pronation_deg(a.internal_rotation_deg),
+    ),
 ];
 
 /// A shoulder in ISB's Y-X-Y.
 const SHOULDER: [Field<ShoulderAngles>; 3] = [
-    ("plane_of_elevation", |a| a.plane_of_elevation_deg),
-    ("elevation", |a| a.elevation_deg),
-    ("internal_rotation", |a| a.internal_rotation_deg),
+    (
+        "plane_of_elevation",
+        #[inline(always)]
+        |a| a.plane_of_elevation_deg,
+    ),
+    (
+        "elevation",
+        #[inline(always)]
+        |a| a.elevation_deg,
+    ),
+    (
+        "internal_rotation",
+        #[inline(always)]
+        |a| a.internal_rotation_deg,
+    ),
 ];
 
 /// A shoulder in X-Z-Y or Z-X-Y.
 const SHOULDER_CARDAN: [Field<ShoulderCardanAngles>; 3] = [
-    ("flexion", |a| a.flexion_deg),
-    ("abduction", |a| a.abduction_deg),
-    ("internal_rotation", |a| a.internal_rotation_deg),
+    (
+        "flexion",
+        #[inline(always)]
+        |a| a.flexion_deg,
+    ),
+    (
+        "abduction",
+        #[inline(always)]
+        |a| a.abduction_deg,
+    ),
+    (
+        "internal_rotation",
+        #[inline(always)]
+        |a| a.internal_rotation_deg,
+    ),
 ];
 
 /// An ankle.
 const ANKLE: [Field<AnkleAngles>; 3] = [
-    ("dorsiflexion", |a| a.dorsiflexion_deg),
-    ("inversion", |a| a.inversion_deg),
-    ("internal_rotation", |a| a.internal_rotation_deg),
+    (
+        "dorsiflexion",
+        #[inline(always)]
+        |a| a.dorsiflexion_deg,
+    ),
+    (
+        "inversion",
+        #[inline(always)]
+        |a| a.inversion_deg,
+    ),
+    (
+        "internal_rotation",
+        #[inline(always)]
+        |a| a.internal_rotation_deg,
+    ),
 ];
 
 /// One column of a joint: its last part, its value, and whether it is in
@@ -87,15 +145,30 @@ fn lock_flag(locked: bool, out: &mut impl FnMut(Column)) {
     });
 }
 
-/// Many frames' `parent_from_child`, one slice per component.
+/// Many frames' parent and child segment orientations (in any one frame,
+/// the body's), one slice per component: x, y, z, w.
 pub(super) struct Soa<'a> {
-    pub(super) x: &'a [f32],
-    pub(super) y: &'a [f32],
-    pub(super) z: &'a [f32],
-    pub(super) w: &'a [f32],
+    pub(super) parent: [&'a [f32]; 4],
+    pub(super) child: [&'a [f32]; 4],
 }
 
-/// The loop of [`Joint::columns_batch`]: `angles` of every frame, its
+/// `conj(p) * c` of quaternions given as `[x, y, z, w]`, in scalars:
+/// `parent_from_child` from two segments' orientations.
+#[inline(always)]
+fn parent_from_child(p: [f32; 4], c: [f32; 4]) -> [f32; 4] {
+    let [px, py, pz, pw] = [-p[0], -p[1], -p[2], p[3]];
+    let [cx, cy, cz, cw] = c;
+    [
+        pw * cx + px * cw + py * cz - pz * cy,
+        pw * cy - px * cz + py * cw + pz * cx,
+        pw * cz + px * cy - py * cx + pz * cw,
+        pw * cw - px * cx - py * cy - pz * cz,
+    ]
+}
+
+/// The loop of [`Joint::columns_batch`]: `parent_from_child` and `angles`
+/// of every frame (the product written out in each loop: a closure for it
+/// was not inlined under AVX2, and the loop went scalar), its
 /// three `fields` into `out[0..3]` and, with `lock`, the near-lock flag
 /// into `out[3]` (as [`lock_flag`] gives it).
 #[inline(always)]
@@ -106,9 +179,9 @@ fn fill<A>(
     lock: Option<fn(&A) -> bool>,
     out: &mut [&mut [f32]],
 ) {
-    let n = rel.x.len();
-    let (x, y, z, w) = (&rel.x[..n], &rel.y[..n], &rel.z[..n], &rel.w[..n]);
-    let rel = |i: usize| [x[i], y[i], z[i], w[i]];
+    let n = rel.parent[0].len();
+    let [px, py, pz, pw] = rel.parent.map(|c| &c[..n]);
+    let [cx, cy, cz, cw] = rel.child.map(|c| &c[..n]);
     let [c0, c1, c2, rest @ ..] = out else {
         return;
     };
@@ -118,14 +191,18 @@ fn fill<A>(
         (Some(locked), [c3, ..]) => {
             let c3 = &mut c3[..n];
             for i in 0..n {
-                let a = angles(rel(i));
+                let q =
+                    parent_from_child([px[i], py[i], pz[i], pw[i]], [cx[i], cy[i], cz[i], cw[i]]);
+                let a = angles(q);
                 (c0[i], c1[i], c2[i]) = (get0(&a), get1(&a), get2(&a));
                 c3[i] = if locked(&a) { 1.0 } else { 0.0 };
             }
         }
         _ => {
             for i in 0..n {
-                let a = angles(rel(i));
+                let q =
+                    parent_from_child([px[i], py[i], pz[i], pw[i]], [cx[i], cy[i], cz[i], cw[i]]);
+                let a = angles(q);
                 (c0[i], c1[i], c2[i]) = (get0(&a), get1(&a), get2(&a));
             }
         }
@@ -182,24 +259,97 @@ impl Joint {
     #[inline(always)]
     fn columns_batch(self, rel: &Soa<'_>, out: &mut [&mut [f32]]) {
         use Side::{Left, Right};
-        const LOCK: Option<fn(&ShoulderAngles) -> bool> = Some(|a| a.gimbal_lock);
-        const CARDAN_LOCK: Option<fn(&ShoulderCardanAngles) -> bool> = Some(|a| a.gimbal_lock);
+        const LOCK: Option<fn(&ShoulderAngles) -> bool> = Some(
+            #[inline(always)]
+            |a| a.gimbal_lock,
+        );
+        const CARDAN_LOCK: Option<fn(&ShoulderCardanAngles) -> bool> = Some(
+            #[inline(always)]
+            |a| a.gimbal_lock,
+        );
         // Each side is its own loop, so that no loop tests it per frame.
         match self {
-            Self::Lumbar => fill(rel, lumbar_angles_of, &CARDAN, None, out),
-            Self::Hip(Right) => fill(rel, |q| hip_angles_of(q, Right), &CARDAN, None, out),
-            Self::Hip(Left) => fill(rel, |q| hip_angles_of(q, Left), &CARDAN, None, out),
-            Self::Knee(Right) => fill(rel, |q| knee_angles_of(q, Right), &CARDAN, None, out),
-            Self::Knee(Left) => fill(rel, |q| knee_angles_of(q, Left), &CARDAN, None, out),
-            Self::Ankle(Right) => fill(rel, |q| ankle_angles_of(q, Right), &ANKLE, None, out),
-            Self::Ankle(Left) => fill(rel, |q| ankle_angles_of(q, Left), &ANKLE, None, out),
+            // a closure, not the fn item: the item's `Fn::call` shim is not
+            // inlined under AVX2, and its loop went scalar
+            #[allow(clippy::redundant_closure)]
+            Self::Lumbar => fill(
+                rel,
+                #[inline(always)]
+                |q| lumbar_angles_of(q),
+                &CARDAN,
+                None,
+                out,
+            ),
+            Self::Hip(Right) => fill(
+                rel,
+                #[inline(always)]
+                |q| hip_angles_of(q, Right),
+                &CARDAN,
+                None,
+                out,
+            ),
+            Self::Hip(Left) => fill(
+                rel,
+                #[inline(always)]
+                |q| hip_angles_of(q, Left),
+                &CARDAN,
+                None,
+                out,
+            ),
+            Self::Knee(Right) => fill(
+                rel,
+                #[inline(always)]
+                |q| knee_angles_of(q, Right),
+                &CARDAN,
+                None,
+                out,
+            ),
+            Self::Knee(Left) => fill(
+                rel,
+                #[inline(always)]
+                |q| knee_angles_of(q, Left),
+                &CARDAN,
+                None,
+                out,
+            ),
+            Self::Ankle(Right) => fill(
+                rel,
+                #[inline(always)]
+                |q| ankle_angles_of(q, Right),
+                &ANKLE,
+                None,
+                out,
+            ),
+            Self::Ankle(Left) => fill(
+                rel,
+                #[inline(always)]
+                |q| ankle_angles_of(q, Left),
+                &ANKLE,
+                None,
+                out,
+            ),
             Self::Shoulder(side, ShoulderSequence::Isb) => match side {
-                Right => fill(rel, |q| shoulder_angles_of(q, Right), &SHOULDER, LOCK, out),
-                Left => fill(rel, |q| shoulder_angles_of(q, Left), &SHOULDER, LOCK, out),
+                Right => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| shoulder_angles_of(q, Right),
+                    &SHOULDER,
+                    LOCK,
+                    out,
+                ),
+                Left => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| shoulder_angles_of(q, Left),
+                    &SHOULDER,
+                    LOCK,
+                    out,
+                ),
             },
             Self::Shoulder(side, ShoulderSequence::Xzy) => match side {
                 Right => fill(
                     rel,
+                    #[inline(always)]
                     |q| shoulder_angles_xzy_of(q, Right),
                     &SHOULDER_CARDAN,
                     CARDAN_LOCK,
@@ -207,6 +357,7 @@ impl Joint {
                 ),
                 Left => fill(
                     rel,
+                    #[inline(always)]
                     |q| shoulder_angles_xzy_of(q, Left),
                     &SHOULDER_CARDAN,
                     CARDAN_LOCK,
@@ -216,6 +367,7 @@ impl Joint {
             Self::Shoulder(side, ShoulderSequence::Zxy) => match side {
                 Right => fill(
                     rel,
+                    #[inline(always)]
                     |q| shoulder_angles_zxy_of(q, Right),
                     &SHOULDER_CARDAN,
                     CARDAN_LOCK,
@@ -223,30 +375,51 @@ impl Joint {
                 ),
                 Left => fill(
                     rel,
+                    #[inline(always)]
                     |q| shoulder_angles_zxy_of(q, Left),
                     &SHOULDER_CARDAN,
                     CARDAN_LOCK,
                     out,
                 ),
             },
-            Self::Elbow(side, zero) => {
-                let fields = match zero {
-                    PronationZero::NPose => &CARDAN,
-                    PronationZero::Anatomical => &ELBOW_ANATOMICAL,
-                };
-                match side {
-                    Right => fill(rel, |q| elbow_angles_of(q, Right), fields, None, out),
-                    Left => fill(rel, |q| elbow_angles_of(q, Left), fields, None, out),
-                }
-            }
+            // the fields known to the compiler in each loop, as the sides
+            Self::Elbow(side, PronationZero::NPose) => match side {
+                Right => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| elbow_angles_of(q, Right),
+                    &CARDAN,
+                    None,
+                    out,
+                ),
+                Left => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| elbow_angles_of(q, Left),
+                    &CARDAN,
+                    None,
+                    out,
+                ),
+            },
+            Self::Elbow(side, PronationZero::Anatomical) => match side {
+                Right => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| elbow_angles_of(q, Right),
+                    &ELBOW_ANATOMICAL,
+                    None,
+                    out,
+                ),
+                Left => fill(
+                    rel,
+                    #[inline(always)]
+                    |q| elbow_angles_of(q, Left),
+                    &ELBOW_ANATOMICAL,
+                    None,
+                    out,
+                ),
+            },
         }
-    }
-
-    /// The number of columns the joint gives.
-    fn n_columns(self) -> usize {
-        let mut n = 0;
-        self.columns(glam::Quat::IDENTITY, &mut |_| n += 1);
-        n
     }
 
     /// The sequence's part of a shoulder's column names (`xzy_`), if any.
@@ -335,25 +508,85 @@ fn values_of_row<R>(parts: &[Part<R>], row: &R) -> Vec<f32> {
 /// [`TenLinkAngles`]' columns: the lumbar joint, then per side hip, knee,
 /// shoulder (ISB) and elbow.
 const TEN_LINK: [Part<TenLinkAngles>; 9] = [
-    Part::Cardan("lumbar", |a| &a.lumbar),
-    Part::Cardan("r_hip", |a| &a.r_hip),
-    Part::Cardan("r_knee", |a| &a.r_knee),
-    Part::Shoulder("r_shoulder", |a| &a.r_shoulder),
-    Part::Cardan("r_elbow", |a| &a.r_elbow),
-    Part::Cardan("l_hip", |a| &a.l_hip),
-    Part::Cardan("l_knee", |a| &a.l_knee),
-    Part::Shoulder("l_shoulder", |a| &a.l_shoulder),
-    Part::Cardan("l_elbow", |a| &a.l_elbow),
+    Part::Cardan(
+        "lumbar",
+        #[inline(always)]
+        |a| &a.lumbar,
+    ),
+    Part::Cardan(
+        "r_hip",
+        #[inline(always)]
+        |a| &a.r_hip,
+    ),
+    Part::Cardan(
+        "r_knee",
+        #[inline(always)]
+        |a| &a.r_knee,
+    ),
+    Part::Shoulder(
+        "r_shoulder",
+        #[inline(always)]
+        |a| &a.r_shoulder,
+    ),
+    Part::Cardan(
+        "r_elbow",
+        #[inline(always)]
+        |a| &a.r_elbow,
+    ),
+    Part::Cardan(
+        "l_hip",
+        #[inline(always)]
+        |a| &a.l_hip,
+    ),
+    Part::Cardan(
+        "l_knee",
+        #[inline(always)]
+        |a| &a.l_knee,
+    ),
+    Part::Shoulder(
+        "l_shoulder",
+        #[inline(always)]
+        |a| &a.l_shoulder,
+    ),
+    Part::Cardan(
+        "l_elbow",
+        #[inline(always)]
+        |a| &a.l_elbow,
+    ),
 ];
 
 /// [`LowerBodyAngles`]' columns: per side hip, knee and ankle.
 const LOWER_BODY: [Part<LowerBodyAngles>; 6] = [
-    Part::Cardan("r_hip", |a| &a.r_hip),
-    Part::Cardan("r_knee", |a| &a.r_knee),
-    Part::Ankle("r_ankle", |a| &a.r_ankle),
-    Part::Cardan("l_hip", |a| &a.l_hip),
-    Part::Cardan("l_knee", |a| &a.l_knee),
-    Part::Ankle("l_ankle", |a| &a.l_ankle),
+    Part::Cardan(
+        "r_hip",
+        #[inline(always)]
+        |a| &a.r_hip,
+    ),
+    Part::Cardan(
+        "r_knee",
+        #[inline(always)]
+        |a| &a.r_knee,
+    ),
+    Part::Ankle(
+        "r_ankle",
+        #[inline(always)]
+        |a| &a.r_ankle,
+    ),
+    Part::Cardan(
+        "l_hip",
+        #[inline(always)]
+        |a| &a.l_hip,
+    ),
+    Part::Cardan(
+        "l_knee",
+        #[inline(always)]
+        |a| &a.l_knee,
+    ),
+    Part::Ankle(
+        "l_ankle",
+        #[inline(always)]
+        |a| &a.l_ankle,
+    ),
 ];
 
 impl AngleRow for TenLinkAngles {
@@ -414,6 +647,8 @@ pub(super) struct SetJoint {
     pub(super) child: usize,
     /// Its first column in the set.
     pub(super) first: usize,
+    /// How many columns it has.
+    n: usize,
 }
 
 impl SetJoint {
@@ -428,10 +663,10 @@ impl SetJoint {
         n_frames: usize,
         start: usize,
     ) {
-        let (first, n) = (self.first, self.joint.n_columns());
+        let (first, n) = (self.first, self.n);
         let mut mine = columns[first * n_frames..(first + n) * n_frames]
             .chunks_exact_mut(n_frames)
-            .map(|c| &mut c[start..start + rel.x.len()]);
+            .map(|c| &mut c[start..start + rel.parent[0].len()]);
         let mut out: [&mut [f32]; 4] = core::array::from_fn(|_| mine.next().unwrap_or_default());
         self.joint.columns_batch(rel, &mut out);
     }
@@ -509,6 +744,7 @@ impl AngleSet {
                 parent,
                 child,
                 first,
+                n: set.columns.len() - first,
             });
         };
         add(Joint::Lumbar, "lumbar".into(), "pelvis", "thorax");

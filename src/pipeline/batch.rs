@@ -43,8 +43,9 @@ impl Source {
 pub(super) struct Batch {
     sources: Vec<Source>,
     body_from_seg: Vec<Quat>,
-    /// One joint's `parent_from_child` over the block: x, y, z, w.
-    rel: [Vec<f32>; 4],
+    /// Every segment's `body_from_seg` over the block, one component after
+    /// another: `seg[((i * 4) + k) * BLOCK + f]`, k = x, y, z, w.
+    seg: Vec<f32>,
 }
 
 impl Batch {
@@ -71,9 +72,9 @@ impl Batch {
             sources.push(source);
         }
         Self {
-            sources,
             body_from_seg: alloc::vec![Quat::IDENTITY; BLOCK * n_sensors],
-            rel: core::array::from_fn(|_| alloc::vec![0.0; BLOCK]),
+            seg: alloc::vec![0.0; segments.len() * 4 * BLOCK],
+            sources,
         }
     }
 
@@ -94,6 +95,20 @@ impl Batch {
         n_frames: usize,
         start: usize,
     ) {
+        // Eight lanes where the CPU has AVX2 (found at run time, through
+        // pulp, as the hot loop's own path): the same code, compiled for it.
+        #[cfg(target_arch = "x86_64")]
+        if let Some(token) = pulp::x86::V3::try_new() {
+            return token.vectorize(Wide {
+                batch: self,
+                set,
+                len,
+                n_sensors,
+                columns,
+                n_frames,
+                start,
+            });
+        }
         self.angles_here(set, len, n_sensors, columns, n_frames, start);
     }
 
@@ -110,21 +125,67 @@ impl Batch {
         start: usize,
     ) {
         let frames = &self.body_from_seg[..len * n_sensors];
-        for joint in &set.joints {
-            let (parent, child) = (self.sources[joint.parent], self.sources[joint.child]);
-            let [x, y, z, w] = &mut self.rel;
+        // each segment's orientations, components apart (the frames' AoS
+        // turned SoA once per block), so that each joint's loop reads them
+        // in lanes
+        for (i, source) in self.sources.iter().enumerate() {
+            let mine = &mut self.seg[i * 4 * BLOCK..(i + 1) * 4 * BLOCK];
+            let (x, rest) = mine.split_at_mut(BLOCK);
+            let (y, rest) = rest.split_at_mut(BLOCK);
+            let (z, w) = rest.split_at_mut(BLOCK);
             for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
-                // either sign: the angles are of the rotation's matrix
-                let q = parent.body_from_seg(frame).conjugate() * child.body_from_seg(frame);
+                let q = source.body_from_seg(frame);
                 (x[f], y[f], z[f], w[f]) = (q.x, q.y, q.z, q.w);
             }
+        }
+        let component = |i: usize, k: usize| &self.seg[(i * 4 + k) * BLOCK..][..len];
+        for joint in &set.joints {
+            let (p, c) = (joint.parent, joint.child);
             let rel = Soa {
-                x: &x[..len],
-                y: &y[..len],
-                z: &z[..len],
-                w: &w[..len],
+                parent: [
+                    component(p, 0),
+                    component(p, 1),
+                    component(p, 2),
+                    component(p, 3),
+                ],
+                child: [
+                    component(c, 0),
+                    component(c, 1),
+                    component(c, 2),
+                    component(c, 3),
+                ],
             };
             joint.columns_batch(&rel, columns, n_frames, start);
         }
+    }
+}
+
+/// [`Batch::angles`] under AVX2's target features.
+#[cfg(target_arch = "x86_64")]
+struct Wide<'a> {
+    batch: &'a mut Batch,
+    set: &'a AngleSet,
+    len: usize,
+    n_sensors: usize,
+    columns: &'a mut [f32],
+    n_frames: usize,
+    start: usize,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for Wide<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let Self {
+            batch,
+            set,
+            len,
+            n_sensors,
+            columns,
+            n_frames,
+            start,
+        } = self;
+        batch.angles_here(set, len, n_sensors, columns, n_frames, start);
     }
 }
