@@ -127,6 +127,76 @@ impl AngleTable {
         Ok(())
     }
 
+    /// Many frames at once through `pipeline`'s
+    /// [`push_batch`](Pipeline::push_batch): the table and its errors are
+    /// those of [`push_frame`](AngleTable::push_frame) for each frame in
+    /// turn (to the batch's float rounding), several times faster.
+    ///
+    /// # Errors
+    ///
+    /// As [`push_frame`](AngleTable::push_frame), for the first frame that
+    /// has one.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, sim::{Session, SessionConfig}};
+    /// use mimu_calib::{formats::angles::AngleTable, pipeline::Pipeline};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut pipeline = Pipeline::for_calibration(calibration)?;
+    /// let mut table = AngleTable { columns: pipeline.columns().to_vec(), rows: vec![] };
+    /// let frames: Vec<(f64, Vec<_>)> = (0..500).map(|k| (k as f64 / 100.0, session.frame(k).to_vec())).collect();
+    /// table.push_frames(&mut pipeline, &frames)?;
+    /// assert_eq!(table.rows.len(), 500);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn push_frames(
+        &mut self,
+        pipeline: &mut Pipeline,
+        frames: &[(f64, Vec<glam::Quat>)],
+    ) -> Result<(), Error> {
+        let n = pipeline.calibration().sensors().len();
+        let width = pipeline.columns().len();
+        if width != self.columns.len() {
+            // push_row's refusal, as push_frame gives it
+            if let Some((t_s, frame)) = frames.first() {
+                return self.push_frame(pipeline, *t_s, frame);
+            }
+            return Ok(());
+        }
+        // Up to the first frame whose time or size push_frame refuses in
+        // any case, in one batch; that frame then by itself, for its error.
+        let mut last = self.rows.last().map(|(t, _)| *t);
+        let good = frames
+            .iter()
+            .position(|(t_s, frame)| {
+                let refused =
+                    frame.len() != n || !t_s.is_finite() || last.is_some_and(|l| !(*t_s > l));
+                last = Some(*t_s);
+                refused
+            })
+            .unwrap_or(frames.len());
+        let t_s: Vec<f64> = frames[..good].iter().map(|(t, _)| *t).collect();
+        let flat: Vec<glam::Quat> = frames[..good]
+            .iter()
+            .flat_map(|(_, frame)| frame.iter().copied())
+            .collect();
+        let mut columns = alloc::vec![0.0f32; good * width];
+        pipeline.push_batch(&t_s, &flat, &mut columns)?;
+        self.rows.reserve(good);
+        for (f, t) in t_s.iter().enumerate() {
+            let row = (0..width).map(|c| columns[c * good + f]).collect();
+            self.push_row(*t, row)?;
+        }
+        if let Some((t_s, frame)) = frames.get(good) {
+            self.push_frame(pipeline, *t_s, frame)?;
+            return self.push_frames(pipeline, &frames[good + 1..]);
+        }
+        Ok(())
+    }
+
     /// The angles of `set` for every frame (time in seconds, every
     /// sensor's `glob_from_sensor` in the calibration's order) through
     /// `calibration` and `rig`: as [`AngleTable::of_frames`], with the
@@ -167,9 +237,7 @@ impl AngleTable {
             columns: set.columns().to_vec(),
             rows: Vec::with_capacity(frames.len()),
         };
-        for (t, frame) in frames {
-            table.push_frame(&mut pipeline, *t, frame)?;
-        }
+        table.push_frames(&mut pipeline, frames)?;
         Ok(table)
     }
 }

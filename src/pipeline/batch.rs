@@ -26,17 +26,6 @@ enum Source {
     Fixed(Quat),
 }
 
-impl Source {
-    #[inline(always)]
-    fn body_from_seg(self, body_from_seg: &[Quat]) -> Quat {
-        match self {
-            Self::Sensor(s) => body_from_seg[s],
-            Self::Rigid(s, offset) => body_from_seg[s] * offset,
-            Self::Fixed(offset) => offset,
-        }
-    }
-}
-
 /// What a batch keeps between calls: the segments' sources and the
 /// block's buffers (allocated once).
 #[derive(Debug, Clone, Default)]
@@ -133,9 +122,20 @@ impl Batch {
             let (x, rest) = mine.split_at_mut(BLOCK);
             let (y, rest) = rest.split_at_mut(BLOCK);
             let (z, w) = rest.split_at_mut(BLOCK);
-            for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
-                let q = source.body_from_seg(frame);
-                (x[f], y[f], z[f], w[f]) = (q.x, q.y, q.z, q.w);
+            let mut put = |f: usize, q: Quat| (x[f], y[f], z[f], w[f]) = (q.x, q.y, q.z, q.w);
+            // one loop per kind of source, none testing it per frame
+            match *source {
+                Source::Sensor(s) => {
+                    for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
+                        put(f, frame[s]);
+                    }
+                }
+                Source::Rigid(s, offset) => {
+                    for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
+                        put(f, frame[s] * offset);
+                    }
+                }
+                Source::Fixed(offset) => (0..len).for_each(|f| put(f, offset)),
             }
         }
         let component = |i: usize, k: usize| &self.seg[(i * 4 + k) * BLOCK..][..len];

@@ -200,3 +200,50 @@ fn a_bad_sample_in_a_batch_is_named_after_the_frames_before_it_are_pushed() {
     pipeline.push_batch(&[], &[], &mut []).expect("no frames");
     assert_eq!(pipeline.frames(), 1 + bad);
 }
+
+/// A table filled by `push_frames` is the table `push_frame` fills frame
+/// by frame, and refuses what it refuses, first fault first: a time that
+/// goes back, after a good stretch.
+#[test]
+fn a_table_filled_in_batches_is_the_table_filled_frame_by_frame() {
+    use mimu_calib::formats::angles::AngleTable;
+    let session = session(6);
+    let calibration = robust(&session);
+    let frames: Vec<(f64, Vec<Quat>)> = (0..session.n_frames())
+        .map(|k| (k as f64 / 100.0, session.frame(k).to_vec()))
+        .collect();
+    let make = || Pipeline::for_calibration(calibration.clone()).expect("ten links");
+    let empty = |p: &Pipeline| AngleTable {
+        columns: p.columns().to_vec(),
+        rows: vec![],
+    };
+    let (mut batch, mut one) = (make(), make());
+    let (mut fast, mut slow) = (empty(&batch), empty(&one));
+    fast.push_frames(&mut batch, &frames).expect("good");
+    for (t_s, frame) in &frames {
+        slow.push_frame(&mut one, *t_s, frame).expect("good");
+    }
+    assert_eq!(fast.rows.len(), slow.rows.len());
+    for ((ta, a), (tb, b)) in fast.rows.iter().zip(&slow.rows) {
+        assert_eq!(ta, tb);
+        for (x, y) in a.iter().zip(b) {
+            assert!(apart_deg(*x, *y) < 0.05, "{ta}: {x} vs {y}");
+        }
+    }
+    // time going back at frame 300, a bad sample at 400: the time is named
+    let mut broken = frames.clone();
+    broken[300].0 = 1.0;
+    broken[400].1[2] = Quat::from_xyzw(0.0, 0.0, 0.0, 0.0);
+    let (mut batch, mut one) = (make(), make());
+    let (mut fast, mut slow) = (empty(&batch), empty(&one));
+    let e_fast = fast
+        .push_frames(&mut batch, &broken)
+        .expect_err("time back");
+    let e_slow = broken
+        .iter()
+        .try_for_each(|(t_s, frame)| slow.push_frame(&mut one, *t_s, frame))
+        .expect_err("time back");
+    assert_eq!(e_fast, e_slow);
+    assert_eq!(fast.rows.len(), 300);
+    assert_eq!(batch.frames(), one.frames());
+}

@@ -56,11 +56,9 @@ pub fn table_of(
         columns: set.columns().to_vec(),
         rows: Vec::with_capacity(matched.frames.len()),
     };
-    for (k, (t_s, frame)) in matched.frames.iter().enumerate() {
-        table.push_frame(&mut pipeline, *t_s, frame)?;
-        if k % 500 == 499 {
-            bar.inc(500);
-        }
+    for chunk in matched.frames.chunks(4096) {
+        table.push_frames(&mut pipeline, chunk)?;
+        bar.inc(chunk.len() as u64);
     }
     bar.finish_and_clear();
     Ok(table)
