@@ -258,7 +258,32 @@ impl Joint {
     /// vectorises: every function it calls is branch-free and inlined.
     #[inline(always)]
     fn columns_batch(self, rel: &Soa<'_>, out: &mut [&mut [f32]]) {
-        use Side::{Left, Right};
+        /// One loop per side, each with its side a constant, so that no
+        /// loop tests it per frame; the closure marked to inline (a fn
+        /// item's `Fn::call` shim is not inlined under AVX2, and a loop
+        /// that calls it goes scalar).
+        macro_rules! per_side {
+            ($side:expr, $angles:ident, $fields:expr, $lock:expr) => {
+                match $side {
+                    Side::Right => fill(
+                        rel,
+                        #[inline(always)]
+                        |q| $angles(q, Side::Right),
+                        $fields,
+                        $lock,
+                        out,
+                    ),
+                    Side::Left => fill(
+                        rel,
+                        #[inline(always)]
+                        |q| $angles(q, Side::Left),
+                        $fields,
+                        $lock,
+                        out,
+                    ),
+                }
+            };
+        }
         const LOCK: Option<fn(&ShoulderAngles) -> bool> = Some(
             #[inline(always)]
             |a| a.gimbal_lock,
@@ -267,11 +292,8 @@ impl Joint {
             #[inline(always)]
             |a| a.gimbal_lock,
         );
-        // Each side is its own loop, so that no loop tests it per frame.
         match self {
-            // a closure, not the fn item: the item's `Fn::call` shim is not
-            // inlined under AVX2, and its loop went scalar
-            #[allow(clippy::redundant_closure)]
+            #[allow(clippy::redundant_closure)] // see per_side
             Self::Lumbar => fill(
                 rel,
                 #[inline(always)]
@@ -280,145 +302,25 @@ impl Joint {
                 None,
                 out,
             ),
-            Self::Hip(Right) => fill(
-                rel,
-                #[inline(always)]
-                |q| hip_angles_of(q, Right),
-                &CARDAN,
-                None,
-                out,
-            ),
-            Self::Hip(Left) => fill(
-                rel,
-                #[inline(always)]
-                |q| hip_angles_of(q, Left),
-                &CARDAN,
-                None,
-                out,
-            ),
-            Self::Knee(Right) => fill(
-                rel,
-                #[inline(always)]
-                |q| knee_angles_of(q, Right),
-                &CARDAN,
-                None,
-                out,
-            ),
-            Self::Knee(Left) => fill(
-                rel,
-                #[inline(always)]
-                |q| knee_angles_of(q, Left),
-                &CARDAN,
-                None,
-                out,
-            ),
-            Self::Ankle(Right) => fill(
-                rel,
-                #[inline(always)]
-                |q| ankle_angles_of(q, Right),
-                &ANKLE,
-                None,
-                out,
-            ),
-            Self::Ankle(Left) => fill(
-                rel,
-                #[inline(always)]
-                |q| ankle_angles_of(q, Left),
-                &ANKLE,
-                None,
-                out,
-            ),
-            Self::Shoulder(side, ShoulderSequence::Isb) => match side {
-                Right => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_of(q, Right),
-                    &SHOULDER,
-                    LOCK,
-                    out,
-                ),
-                Left => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_of(q, Left),
-                    &SHOULDER,
-                    LOCK,
-                    out,
-                ),
-            },
-            Self::Shoulder(side, ShoulderSequence::Xzy) => match side {
-                Right => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_xzy_of(q, Right),
-                    &SHOULDER_CARDAN,
-                    CARDAN_LOCK,
-                    out,
-                ),
-                Left => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_xzy_of(q, Left),
-                    &SHOULDER_CARDAN,
-                    CARDAN_LOCK,
-                    out,
-                ),
-            },
-            Self::Shoulder(side, ShoulderSequence::Zxy) => match side {
-                Right => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_zxy_of(q, Right),
-                    &SHOULDER_CARDAN,
-                    CARDAN_LOCK,
-                    out,
-                ),
-                Left => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| shoulder_angles_zxy_of(q, Left),
-                    &SHOULDER_CARDAN,
-                    CARDAN_LOCK,
-                    out,
-                ),
-            },
+            Self::Hip(side) => per_side!(side, hip_angles_of, &CARDAN, None),
+            Self::Knee(side) => per_side!(side, knee_angles_of, &CARDAN, None),
+            Self::Ankle(side) => per_side!(side, ankle_angles_of, &ANKLE, None),
+            Self::Shoulder(side, ShoulderSequence::Isb) => {
+                per_side!(side, shoulder_angles_of, &SHOULDER, LOCK)
+            }
+            Self::Shoulder(side, ShoulderSequence::Xzy) => {
+                per_side!(side, shoulder_angles_xzy_of, &SHOULDER_CARDAN, CARDAN_LOCK)
+            }
+            Self::Shoulder(side, ShoulderSequence::Zxy) => {
+                per_side!(side, shoulder_angles_zxy_of, &SHOULDER_CARDAN, CARDAN_LOCK)
+            }
             // the fields known to the compiler in each loop, as the sides
-            Self::Elbow(side, PronationZero::NPose) => match side {
-                Right => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| elbow_angles_of(q, Right),
-                    &CARDAN,
-                    None,
-                    out,
-                ),
-                Left => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| elbow_angles_of(q, Left),
-                    &CARDAN,
-                    None,
-                    out,
-                ),
-            },
-            Self::Elbow(side, PronationZero::Anatomical) => match side {
-                Right => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| elbow_angles_of(q, Right),
-                    &ELBOW_ANATOMICAL,
-                    None,
-                    out,
-                ),
-                Left => fill(
-                    rel,
-                    #[inline(always)]
-                    |q| elbow_angles_of(q, Left),
-                    &ELBOW_ANATOMICAL,
-                    None,
-                    out,
-                ),
-            },
+            Self::Elbow(side, PronationZero::NPose) => {
+                per_side!(side, elbow_angles_of, &CARDAN, None)
+            }
+            Self::Elbow(side, PronationZero::Anatomical) => {
+                per_side!(side, elbow_angles_of, &ELBOW_ANATOMICAL, None)
+            }
         }
     }
 

@@ -26,6 +26,18 @@ enum Source {
     Fixed(Quat),
 }
 
+/// One block's angles to compute: the set, the block's `len` frames of
+/// `n_sensors` (in [`Batch::block`]), and where they go: `columns`, every
+/// column one after another, `n_frames` long, from frame `start`.
+pub(super) struct Block<'a> {
+    pub(super) set: &'a AngleSet,
+    pub(super) len: usize,
+    pub(super) n_sensors: usize,
+    pub(super) columns: &'a mut [f32],
+    pub(super) n_frames: usize,
+    pub(super) start: usize,
+}
+
 /// What a batch keeps between calls: the segments' sources and the
 /// block's buffers (allocated once).
 #[derive(Debug, Clone, Default)]
@@ -72,47 +84,30 @@ impl Batch {
         &mut self.body_from_seg[..len * n_sensors]
     }
 
-    /// Every joint's angles of the block (`len` frames, filled by
-    /// [`block`](Self::block)) into `columns` (every column one after
-    /// another, `n_frames` long) from frame `start`.
-    pub(super) fn angles(
-        &mut self,
-        set: &AngleSet,
-        len: usize,
-        n_sensors: usize,
-        columns: &mut [f32],
-        n_frames: usize,
-        start: usize,
-    ) {
+    /// Every joint's angles of `block` (its frames filled through
+    /// [`block`](Self::block)).
+    pub(super) fn angles(&mut self, block: Block<'_>) {
         // Eight lanes where the CPU has AVX2 (found at run time, through
         // pulp, as the hot loop's own path): the same code, compiled for it.
         #[cfg(target_arch = "x86_64")]
         if let Some(token) = pulp::x86::V3::try_new() {
-            return token.vectorize(Wide {
-                batch: self,
-                set,
-                len,
-                n_sensors,
-                columns,
-                n_frames,
-                start,
-            });
+            return token.vectorize(Wide { batch: self, block });
         }
-        self.angles_here(set, len, n_sensors, columns, n_frames, start);
+        self.angles_here(block);
     }
 
     /// [`angles`](Self::angles) for whatever instructions the caller was
     /// compiled with.
     #[inline(always)]
-    fn angles_here(
-        &mut self,
-        set: &AngleSet,
-        len: usize,
-        n_sensors: usize,
-        columns: &mut [f32],
-        n_frames: usize,
-        start: usize,
-    ) {
+    fn angles_here(&mut self, block: Block<'_>) {
+        let Block {
+            set,
+            len,
+            n_sensors,
+            columns,
+            n_frames,
+            start,
+        } = block;
         let frames = &self.body_from_seg[..len * n_sensors];
         // each segment's orientations, components apart (the frames' AoS
         // turned SoA once per block), so that each joint's loop reads them
@@ -164,12 +159,7 @@ impl Batch {
 #[cfg(target_arch = "x86_64")]
 struct Wide<'a> {
     batch: &'a mut Batch,
-    set: &'a AngleSet,
-    len: usize,
-    n_sensors: usize,
-    columns: &'a mut [f32],
-    n_frames: usize,
-    start: usize,
+    block: Block<'a>,
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -177,15 +167,6 @@ impl pulp::NullaryFnOnce for Wide<'_> {
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        let Self {
-            batch,
-            set,
-            len,
-            n_sensors,
-            columns,
-            n_frames,
-            start,
-        } = self;
-        batch.angles_here(set, len, n_sensors, columns, n_frames, start);
+        self.batch.angles_here(self.block);
     }
 }

@@ -468,7 +468,14 @@ impl Pipeline {
                 return Err(self.calibration.named(e).into());
             }
             if let Some(set) = &self.angles {
-                batch.angles(set, len, n, angles_deg, n_frames, start);
+                batch.angles(batch::Block {
+                    set,
+                    len,
+                    n_sensors: n,
+                    columns: angles_deg,
+                    n_frames,
+                    start,
+                });
             }
             start += len;
         }

@@ -716,20 +716,13 @@ impl Receiver {
         let stale_us = self.options.stale_after_s * 1e6;
         let now = us(now_us);
         loop {
-            let t = match self.next_frame_us {
-                Some(t) => t,
-                None => {
-                    // Start at the earliest time any usable board has data for.
-                    let Some(start) = self.earliest_after(f64::NEG_INFINITY, ready_until) else {
-                        return false;
-                    };
-                    self.next_frame_us = Some(start);
-                    start
-                }
-            };
-            if t > ready_until {
-                return false;
+            // Start at the earliest time any usable board has data for.
+            if self.next_frame_us.is_none() {
+                self.next_frame_us = self.earliest_after(f64::NEG_INFINITY, ready_until);
             }
+            let Some(t) = self.next_frame_us.filter(|t| *t <= ready_until) else {
+                return false;
+            };
             // Wait for a live board with nothing at or after t yet, while its
             // hold lasts (a late or lost sample).
             let waiting = self.boards.iter().any(|b| {

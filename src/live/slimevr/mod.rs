@@ -773,19 +773,12 @@ impl SlimeReceiver {
         let ready_until = us(now_us) - self.options.latency_s * 1e6;
         let stale_us = s_to_us(self.options.stale_after_s);
         loop {
-            let t = match self.next_frame_us {
-                Some(t) => t,
-                None => {
-                    let Some(start) = self.earliest_after(f64::NEG_INFINITY, ready_until) else {
-                        return false;
-                    };
-                    self.next_frame_us = Some(start);
-                    start
-                }
-            };
-            if t > ready_until {
-                return false;
+            if self.next_frame_us.is_none() {
+                self.next_frame_us = self.earliest_after(f64::NEG_INFINITY, ready_until);
             }
+            let Some(t) = self.next_frame_us.filter(|t| *t <= ready_until) else {
+                return false;
+            };
             self.next_frame_us = Some(t + period);
             let mut any = false;
             for i in 0..n {
