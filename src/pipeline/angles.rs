@@ -306,20 +306,20 @@ impl Joint {
             Self::Knee(side) => per_side!(side, knee_angles_of, &CARDAN, None),
             Self::Ankle(side) => per_side!(side, ankle_angles_of, &ANKLE, None),
             Self::Shoulder(side, ShoulderSequence::Isb) => {
-                per_side!(side, shoulder_angles_of, &SHOULDER, LOCK)
+                per_side!(side, shoulder_angles_of, &SHOULDER, LOCK);
             }
             Self::Shoulder(side, ShoulderSequence::Xzy) => {
-                per_side!(side, shoulder_angles_xzy_of, &SHOULDER_CARDAN, CARDAN_LOCK)
+                per_side!(side, shoulder_angles_xzy_of, &SHOULDER_CARDAN, CARDAN_LOCK);
             }
             Self::Shoulder(side, ShoulderSequence::Zxy) => {
-                per_side!(side, shoulder_angles_zxy_of, &SHOULDER_CARDAN, CARDAN_LOCK)
+                per_side!(side, shoulder_angles_zxy_of, &SHOULDER_CARDAN, CARDAN_LOCK);
             }
             // the fields known to the compiler in each loop, as the sides
             Self::Elbow(side, PronationZero::NPose) => {
-                per_side!(side, elbow_angles_of, &CARDAN, None)
+                per_side!(side, elbow_angles_of, &CARDAN, None);
             }
             Self::Elbow(side, PronationZero::Anatomical) => {
-                per_side!(side, elbow_angles_of, &ELBOW_ANATOMICAL, None)
+                per_side!(side, elbow_angles_of, &ELBOW_ANATOMICAL, None);
             }
         }
     }
