@@ -799,16 +799,14 @@ impl Calibrator {
             }
         }
         let (up_checked_deg, up_warnings) = self.up_against_gravity(up_glob)?;
-        // each method's own file (`calib/method/`)
-        let mut calibration = match method {
-            Method::Paper => self.finish_paper(up_glob, reference, arms[0]),
-            Method::Robust => self.finish_robust(up_glob, reference, &arms),
-            Method::Static {
-                forward_in_reference,
-            } => self.finish_static(up_glob, reference, forward_in_reference),
-            Method::Functional => self.finish_functional(up_glob, reference),
-            Method::Imported => Err(CalibError::Setup(SetupError::ImportedMethod)),
-        }?;
+        // each method's own file (`calib/method/`), by the list there
+        let start = Start {
+            up_glob,
+            reference,
+            arms,
+            method,
+        };
+        let mut calibration = crate::calib::method::finish_by_method!(self, method, &start)?;
         calibration.report.up_checked_deg = up_checked_deg;
         calibration.report.warnings.extend(up_warnings);
         Ok(calibration)
@@ -920,4 +918,16 @@ impl Calibrator {
             .collect();
         Calibration::new(up_glob, glob_from_body_n, reference, sensors, report)
     }
+}
+
+/// What every method's `finish` starts from, checked by
+/// [`Calibrator::finish`]: the world's up, the reference sensor, the arm
+/// sensors (not empty for a method that uses them) and the method asked
+/// for (with its options, such as the static method's forward axis).
+#[derive(Debug, Clone)]
+pub(crate) struct Start {
+    pub(crate) up_glob: Vec3,
+    pub(crate) reference: usize,
+    pub(crate) arms: Vec<(usize, Side)>,
+    pub(crate) method: Method,
 }

@@ -48,7 +48,7 @@ use alloc::vec::Vec;
 
 use glam::{Quat, Vec3};
 
-use crate::calib::calibrator::body_offsets;
+use crate::calib::calibrator::{Start, body_offsets};
 use crate::calib::error::{CalibError, QualityError, SetupError};
 use crate::calib::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::calib::method::MethodInfo;
@@ -171,11 +171,8 @@ fn check_hinge(
 }
 
 impl Calibrator {
-    pub(crate) fn finish_functional(
-        &self,
-        up_glob: Vec3,
-        reference: usize,
-    ) -> Result<Calibration, CalibError> {
+    pub(crate) fn finish_functional(&self, start: &Start) -> Result<Calibration, CalibError> {
+        let (up_glob, reference) = (start.up_glob, start.reference);
         let mut warnings = Vec::new();
         let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;
         if self.hinges.is_empty() {

@@ -1,12 +1,12 @@
 //! One file per calibration method, each owning its `finish` and its
-//! `INFO` (name, description, whether it needs the arms). To add a method:
-//! a file here; here, its [`Method`] variant and its lines in `NAMES`,
-//! `Method::info` and `from_name`; and its line in the calibrator's
-//! `finish` (the compiler names each). The report, the saved format, the
-//! `mimu` program's `--method` values and the guided session follow. The
-//! dispatch stays in the calibrator because the report (which the
-//! calibration holds) holds a `Method`: this file sits below both, and
-//! the method files above.
+//! `INFO` (name, description, whether it needs the arms). To add a method,
+//! two files: a file here; and here, its [`Method`] variant and its lines
+//! in `NAMES`, `Method::info`, `from_name` and `finish_by_method!` (the
+//! compiler names each). The report, the saved format, the `mimu`
+//! program's `--method` values and the guided session follow. The
+//! calibrator's `finish` expands `finish_by_method!`, so that this file,
+//! which the report (held by the calibration) imports for `Method`,
+//! imports neither the calibrator nor the calibration.
 
 use glam::Vec3;
 
@@ -183,3 +183,20 @@ impl Method {
         }
     }
 }
+
+/// Each method's `finish` (in its own file) by [`Method`]:
+/// `finish_by_method!(calibrator, method, &start)`, expanded in
+/// [`Calibrator::finish`](crate::Calibrator::finish), where the types it
+/// names are in scope. A new method adds its line here.
+macro_rules! finish_by_method {
+    ($calibrator:expr, $method:expr, $start:expr) => {
+        match $method {
+            Method::Paper => $calibrator.finish_paper($start),
+            Method::Robust => $calibrator.finish_robust($start),
+            Method::Static { .. } => $calibrator.finish_static($start),
+            Method::Functional => $calibrator.finish_functional($start),
+            Method::Imported => Err(CalibError::Setup(SetupError::ImportedMethod)),
+        }
+    };
+}
+pub(crate) use finish_by_method;

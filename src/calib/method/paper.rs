@@ -3,13 +3,14 @@
 
 use alloc::vec::Vec;
 
-use glam::{Quat, Vec3};
+use glam::Quat;
 
+use crate::calib::calibrator::Start;
 use crate::calib::error::CalibError;
 use crate::calib::formulas::arm_rotation;
 use crate::calib::method::MethodInfo;
 use crate::calib::paper::{PaperArm, PaperOptions, paper_calibration};
-use crate::calib::phase::{Phase, Side};
+use crate::calib::phase::Phase;
 use crate::calib::report::{ArmReport, CalibrationReport, SensorReport};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::math::average::WindowStats;
@@ -23,12 +24,8 @@ pub(crate) const INFO: MethodInfo = MethodInfo {
 };
 
 impl Calibrator {
-    pub(crate) fn finish_paper(
-        &self,
-        up_glob: Vec3,
-        reference: usize,
-        (arm, side): (usize, Side),
-    ) -> Result<Calibration, CalibError> {
+    pub(crate) fn finish_paper(&self, start: &Start) -> Result<Calibration, CalibError> {
+        let (up_glob, reference, (arm, side)) = (start.up_glob, start.reference, start.arms[0]);
         let o = &self.options;
         let n_frame = self.frame(Phase::NPose, 0);
         let t_frame = self.frame(Phase::TPose, 0);

@@ -6,14 +6,14 @@ use alloc::vec::Vec;
 
 use glam::Vec3;
 
-use crate::calib::calibrator::body_offsets;
+use crate::calib::calibrator::{Start, body_offsets};
 use crate::calib::error::{CalibError, QualityError};
 use crate::calib::formulas::{
     arm_rotation, body_frame_with_min, forward_from_axis, project_horizontal_with_min,
     rotation_axis_with_min, trunk_compensated,
 };
 use crate::calib::method::MethodInfo;
-use crate::calib::phase::{Phase, Side};
+use crate::calib::phase::Phase;
 use crate::calib::report::{ArmReport, CalibrationReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::math;
@@ -28,12 +28,8 @@ pub(crate) const INFO: MethodInfo = MethodInfo {
 };
 
 impl Calibrator {
-    pub(crate) fn finish_robust(
-        &self,
-        up_glob: Vec3,
-        reference: usize,
-        arms: &[(usize, Side)],
-    ) -> Result<Calibration, CalibError> {
+    pub(crate) fn finish_robust(&self, start: &Start) -> Result<Calibration, CalibError> {
+        let (up_glob, reference, arms) = (start.up_glob, start.reference, &start.arms[..]);
         let o = &self.options;
         let mut warnings = Vec::new();
         let (n_means, mut sensor_reports) = self.npose_means(&mut warnings)?;

@@ -4,10 +4,8 @@
 
 use alloc::vec::Vec;
 
-use glam::Vec3;
-
-use crate::calib::calibrator::body_offsets;
-use crate::calib::error::CalibError;
+use crate::calib::calibrator::{Start, body_offsets};
+use crate::calib::error::{CalibError, SetupError};
 use crate::calib::formulas::body_frame_with_min;
 use crate::calib::method::MethodInfo;
 use crate::calib::report::CalibrationReport;
@@ -22,12 +20,14 @@ pub(crate) const INFO: MethodInfo = MethodInfo {
 };
 
 impl Calibrator {
-    pub(crate) fn finish_static(
-        &self,
-        up_glob: Vec3,
-        reference: usize,
-        forward_in_reference: Vec3,
-    ) -> Result<Calibration, CalibError> {
+    pub(crate) fn finish_static(&self, start: &Start) -> Result<Calibration, CalibError> {
+        let (up_glob, reference) = (start.up_glob, start.reference);
+        let Method::Static {
+            forward_in_reference,
+        } = start.method
+        else {
+            return Err(SetupError::NoForwardAxis.into());
+        };
         let forward_in_reference = try_unit_vec3(forward_in_reference)?;
         let mut warnings = Vec::new();
         let (n_means, sensor_reports) = self.npose_means(&mut warnings)?;
