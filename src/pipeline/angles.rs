@@ -45,16 +45,8 @@ const CARDAN: [Field<CardanAngles>; 3] = [
 /// An elbow with its pronation from the anatomical position
 /// ([`PronationZero::Anatomical`]).
 const ELBOW_ANATOMICAL: [Field<CardanAngles>; 3] = [
-    (
-        "flexion",
-        #[inline(always)]
-        |a| a.flexion_deg,
-    ),
-    (
-        "abduction",
-        #[inline(always)]
-        |a| a.abduction_deg,
-    ),
+    CARDAN[0],
+    CARDAN[1],
     (
         "pronation_anatomical",
         #[inline(always)]
@@ -410,85 +402,25 @@ fn values_of_row<R>(parts: &[Part<R>], row: &R) -> Vec<f32> {
 /// [`TenLinkAngles`]' columns: the lumbar joint, then per side hip, knee,
 /// shoulder (ISB) and elbow.
 const TEN_LINK: [Part<TenLinkAngles>; 9] = [
-    Part::Cardan(
-        "lumbar",
-        #[inline(always)]
-        |a| &a.lumbar,
-    ),
-    Part::Cardan(
-        "r_hip",
-        #[inline(always)]
-        |a| &a.r_hip,
-    ),
-    Part::Cardan(
-        "r_knee",
-        #[inline(always)]
-        |a| &a.r_knee,
-    ),
-    Part::Shoulder(
-        "r_shoulder",
-        #[inline(always)]
-        |a| &a.r_shoulder,
-    ),
-    Part::Cardan(
-        "r_elbow",
-        #[inline(always)]
-        |a| &a.r_elbow,
-    ),
-    Part::Cardan(
-        "l_hip",
-        #[inline(always)]
-        |a| &a.l_hip,
-    ),
-    Part::Cardan(
-        "l_knee",
-        #[inline(always)]
-        |a| &a.l_knee,
-    ),
-    Part::Shoulder(
-        "l_shoulder",
-        #[inline(always)]
-        |a| &a.l_shoulder,
-    ),
-    Part::Cardan(
-        "l_elbow",
-        #[inline(always)]
-        |a| &a.l_elbow,
-    ),
+    Part::Cardan("lumbar", |a| &a.lumbar),
+    Part::Cardan("r_hip", |a| &a.r_hip),
+    Part::Cardan("r_knee", |a| &a.r_knee),
+    Part::Shoulder("r_shoulder", |a| &a.r_shoulder),
+    Part::Cardan("r_elbow", |a| &a.r_elbow),
+    Part::Cardan("l_hip", |a| &a.l_hip),
+    Part::Cardan("l_knee", |a| &a.l_knee),
+    Part::Shoulder("l_shoulder", |a| &a.l_shoulder),
+    Part::Cardan("l_elbow", |a| &a.l_elbow),
 ];
 
 /// [`LowerBodyAngles`]' columns: per side hip, knee and ankle.
 const LOWER_BODY: [Part<LowerBodyAngles>; 6] = [
-    Part::Cardan(
-        "r_hip",
-        #[inline(always)]
-        |a| &a.r_hip,
-    ),
-    Part::Cardan(
-        "r_knee",
-        #[inline(always)]
-        |a| &a.r_knee,
-    ),
-    Part::Ankle(
-        "r_ankle",
-        #[inline(always)]
-        |a| &a.r_ankle,
-    ),
-    Part::Cardan(
-        "l_hip",
-        #[inline(always)]
-        |a| &a.l_hip,
-    ),
-    Part::Cardan(
-        "l_knee",
-        #[inline(always)]
-        |a| &a.l_knee,
-    ),
-    Part::Ankle(
-        "l_ankle",
-        #[inline(always)]
-        |a| &a.l_ankle,
-    ),
+    Part::Cardan("r_hip", |a| &a.r_hip),
+    Part::Cardan("r_knee", |a| &a.r_knee),
+    Part::Ankle("r_ankle", |a| &a.r_ankle),
+    Part::Cardan("l_hip", |a| &a.l_hip),
+    Part::Cardan("l_knee", |a| &a.l_knee),
+    Part::Ankle("l_ankle", |a| &a.l_ankle),
 ];
 
 impl AngleRow for TenLinkAngles {
