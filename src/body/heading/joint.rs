@@ -143,6 +143,12 @@ impl WindowStats {
         self.fit(x_p, x_c).3
     }
 
+    /// The sum of the free diagonal of this window's form (what
+    /// [`solve_centres`]'s ridge is scaled by): no heading changes it.
+    pub(super) fn free_diagonal(&self) -> f64 {
+        (1..4).map(|i| self.g_p[i][i] + self.g_c[i][i]).sum()
+    }
+
     /// (H.2) and (H.3) at the centres: `x_c^T N_P x_p`, `x_c^T N_J x_p`,
     /// their length `rho`, and the residual at the best heading.
     fn fit(&self, x_p: &[f64; 4], x_c: &[f64; 4]) -> (f64, f64, f64, f64) {
@@ -228,7 +234,7 @@ fn solve_form(
     let z0 = [
         prior.0.x, prior.0.y, prior.0.z, prior.1.x, prior.1.y, prior.1.z,
     ];
-    let scale = FREE.iter().map(|&i| h[i][i]).sum::<f64>() / 6.0;
+    let scale = ridge_scale(FREE.iter().map(|&i| h[i][i]).sum::<f64>());
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }
@@ -250,6 +256,12 @@ fn solve_form(
     }
     let z = solve6(a, b)?;
     Some((DVec3::new(z[0], z[1], z[2]), DVec3::new(z[3], z[4], z[5])))
+}
+
+/// What a ridge of 1 weighs, from the sum of the form's free diagonal:
+/// its mean.
+pub(super) fn ridge_scale(free_diagonal: f64) -> f64 {
+    free_diagonal / 6.0
 }
 
 /// `a z = b` by Gaussian elimination with partial pivoting; `None` if `a`

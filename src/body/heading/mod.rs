@@ -110,7 +110,9 @@ mod offline;
 mod track;
 
 pub use error::{HeadingError, HeadingInput};
-use joint::{U, WindowEstimate, WindowStats, homogeneous, solve_centres, solve_centres_vertical};
+use joint::{
+    U, WindowEstimate, WindowStats, homogeneous, ridge_scale, solve_centres, solve_centres_vertical,
+};
 use kernel::{Kernel, Smoother};
 pub use live::HeadingCorrector;
 pub use offline::{CorrectedFrames, correct_frames};
@@ -734,7 +736,14 @@ fn window_estimate(
 /// at the centres, then the centres at those headings), from `centres` and
 /// from the vertical fit, keeping the fit of the smaller residual: the
 /// turns alone can settle in a valley where a wrong heading and wrong
-/// centres fit together.
+/// centres fit together. At most `rounds` turns from each start, fewer
+/// where the centres stop moving.
+///
+/// In such a valley a turn's step is short and points along it (a 30 s
+/// walk's hip took 100 plain turns to come within 0.1 deg), so each turn's
+/// step is stretched (2, 4, ... [`MAX_STRETCH`] times) while that lowers
+/// the sum the turns lower: (H.3) at each window's best heading, and the
+/// ridge towards `prior`.
 fn refit_centres<'a>(
     windows: impl Iterator<Item = &'a WindowStats> + Clone,
     centres: (DVec3, DVec3),
@@ -749,14 +758,35 @@ fn refit_centres<'a>(
         let (x_p, x_c) = (homogeneous(c.0), homogeneous(c.1));
         windows.clone().map(|w| w.residual(&x_p, &x_c)).sum()
     };
+    let lambda = GUESSED * ridge_scale(windows.clone().map(WindowStats::free_diagonal).sum());
+    let objective = |c: (DVec3, DVec3)| -> f64 {
+        residual(c)
+            + lambda * ((c.0 - prior.0).length_squared() + (c.1 - prior.1).length_squared())
+    };
     let turns = |mut c: (DVec3, DVec3)| {
         for _ in 0..rounds {
             let used = windows.clone().filter_map(|w| {
                 window_estimate(w, c, correlated, options).map(|e| (w, e.delta_rad))
             });
-            match solve_centres(used, prior, (GUESSED, GUESSED)) {
-                Some(next) => c = next,
-                None => break,
+            let Some(next) = solve_centres(used, prior, (GUESSED, GUESSED)) else {
+                break;
+            };
+            let step = (next.0 - c.0, next.1 - c.1);
+            let (mut best, mut least) = (next, objective(next));
+            let mut k = 2.0;
+            while k <= MAX_STRETCH {
+                let stretched = (c.0 + k * step.0, c.1 + k * step.1);
+                let e = objective(stretched);
+                if e >= least || !e.is_finite() {
+                    break;
+                }
+                (best, least) = (stretched, e);
+                k *= 2.0;
+            }
+            let moved = (best.0 - c.0).length().max((best.1 - c.1).length());
+            c = best;
+            if moved < SETTLED_M {
+                break;
             }
         }
         c
@@ -772,6 +802,13 @@ fn refit_centres<'a>(
         from_given
     }
 }
+
+/// The most a turn's step is stretched along a valley ([`refit_centres`]).
+const MAX_STRETCH: f64 = 64.0;
+
+/// A turn that moves the centres less than this (metres) ends the fit
+/// ([`refit_centres`]): a tenth of a millimetre.
+const SETTLED_M: f64 = 1e-4;
 
 /// How many informative windows settle a joint's share of the mounting
 /// (live): enough for its centres, few enough that the windows since the

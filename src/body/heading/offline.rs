@@ -111,7 +111,7 @@ pub fn correct_frames(
         let mut tracks: Vec<Vec<Track>> = Vec::with_capacity(n_joints);
         let mut last_excitation = vec![0.0; n_joints];
         for (j, prior) in priors.iter().enumerate() {
-            let centres = refit_centres(all[j].iter(), *prior, *prior, correlated, options, 8);
+            let centres = refit_centres(all[j].iter(), *prior, *prior, correlated, options, 30);
             let estimates: Vec<WindowEstimate> = all[j]
                 .iter()
                 .filter_map(|w| window_estimate(w, centres, correlated, options))
