@@ -255,7 +255,9 @@ pub use body::{heading, joints, skeleton, world};
 pub use calib::formulas;
 pub use calib::paper::{PaperArm, PaperCalibration, PaperOptions, paper_calibration};
 pub use calib::phase::{Phase, Side};
-pub use calib::report::{ArmReport, CalibrationReport, HingeReport, SensorReport, Warning};
+pub use calib::report::{
+    ArmReport, CalibrationReport, HingeProgress, HingeReport, SensorReport, Warning,
+};
 pub use calib::{
     CalibError, CalibratedSensor, Calibration, CalibrationOptions, Calibrator, FORMAT_VERSION,
     HeadingSource, Hinge, MetaValue, Metadata, Method, MountingHeading, QualityError, Redo, Role,

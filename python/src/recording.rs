@@ -206,13 +206,14 @@ impl Recording {
     }
 
     /// The recorded phases: (phase, start_s, end_s) tuples, phase one of
-    /// "npose", "raise", "tpose" or None for a plain recording mark.
+    /// "npose", "raise", "tpose", "motion" or None for a plain recording
+    /// mark.
     #[getter]
     fn phases(&self) -> Vec<(Option<String>, f64, f64)> {
         self.inner
             .phases
             .iter()
-            .map(|m| (m.phase.map(|p| p.to_string()), m.start_s, m.end_s))
+            .map(|m| (m.phase.map(|p| p.key().to_string()), m.start_s, m.end_s))
             .collect()
     }
 

@@ -81,14 +81,12 @@ pub struct Calibrator {
     pub(crate) reference: Option<usize>,
     pub(crate) phase: Option<Phase>,
     /// Frame-major windows, indexed by [`phase_index`].
-    pub(crate) windows: [Vec<Quat>; 3],
+    pub(crate) windows: [Vec<Quat>; 4],
     /// The accelerometers' readings beside the windows' frames, where
     /// given (frame-major, in each sensor's frame).
-    pub(crate) acc: [Vec<Vec3>; 3],
+    pub(crate) acc: [Vec<Vec3>; 4],
     /// The hinges for [`Method::Functional`]: (parent, child, which).
     pub(crate) hinges: Vec<(usize, usize, Hinge)>,
-    /// The motion after the N-pose, frame-major ([`Calibrator::push_motion`]).
-    pub(crate) motion: Vec<Quat>,
     /// The sensors held to the stillness limit, if not all
     /// ([`Calibrator::set_still_checked`]).
     pub(crate) still_checked: Option<Vec<usize>>,
@@ -99,6 +97,7 @@ pub(crate) const fn phase_index(phase: Phase) -> usize {
         Phase::NPose => 0,
         Phase::Raise => 1,
         Phase::TPose => 2,
+        Phase::Motion => 3,
     }
 }
 
@@ -118,10 +117,9 @@ impl Calibrator {
             sensors: Vec::new(),
             reference: None,
             phase: None,
-            windows: [Vec::new(), Vec::new(), Vec::new()],
-            acc: [Vec::new(), Vec::new(), Vec::new()],
+            windows: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+            acc: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
             hinges: Vec::new(),
-            motion: Vec::new(),
             still_checked: None,
         }
     }
@@ -244,13 +242,14 @@ impl Calibrator {
                 got: frame.len(),
             });
         }
-        let index = self.motion.len() / n.max(1);
-        let start = self.motion.len();
+        let motion = &mut self.windows[phase_index(Phase::Motion)];
+        let index = motion.len() / n.max(1);
+        let start = motion.len();
         for (sensor, &q) in frame.iter().enumerate() {
             match check_quat(q) {
-                Ok(q) => self.motion.push(q),
+                Ok(q) => motion.push(q),
                 Err(fault) => {
-                    self.motion.truncate(start);
+                    motion.truncate(start);
                     return Err(CalibError::BadMotionReading {
                         sensor,
                         name: self.sensors[sensor].name.clone(),
@@ -671,7 +670,7 @@ impl Calibrator {
             let checked = match phase {
                 Phase::NPose => true,
                 Phase::TPose => matches!(s.role, Role::Reference | Role::Arm(_)),
-                Phase::Raise => false,
+                Phase::Raise | Phase::Motion => false,
             };
             if checked {
                 self.still_mean(phase, i, &mut warnings)?;

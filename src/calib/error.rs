@@ -440,11 +440,15 @@ impl QualityError {
         }
         const ARMS: &[Phase] = &[Phase::Raise, Phase::TPose];
         match self {
-            Self::NotStill { phase, .. } | Self::EmptyPhase { phase } => poses(match phase {
-                Phase::NPose => &[Phase::NPose],
-                Phase::Raise => &[Phase::Raise],
-                Phase::TPose => &[Phase::TPose],
-            }),
+            Self::NotStill { phase, .. } | Self::EmptyPhase { phase } => match phase {
+                Phase::NPose => poses(&[Phase::NPose]),
+                Phase::Raise => poses(&[Phase::Raise]),
+                Phase::TPose => poses(&[Phase::TPose]),
+                Phase::Motion => Redo {
+                    phases: &[],
+                    motion: true,
+                },
+            },
             Self::NoStillWindow { .. } | Self::TooShortForStill { .. } => poses(&[Phase::NPose]),
             Self::ArmNotRaised { .. }
             | Self::ArmAxisNearlyVertical { .. }

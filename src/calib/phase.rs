@@ -33,6 +33,37 @@ pub enum Phase {
     Raise,
     /// Standing still, arms straight out sideways, thumbs forward.
     TPose,
+    /// The motion after the N-pose for [`Method::Functional`](crate::Method::Functional):
+    /// walking, or any flexing of the knees and elbows
+    /// ([`Calibrator::push_motion`](crate::Calibrator::push_motion)).
+    Motion,
+}
+
+impl Phase {
+    /// Every phase, in a session's order (the N/T methods' three, then the
+    /// functional method's motion).
+    pub const ALL: [Self; 4] = [Self::NPose, Self::Raise, Self::TPose, Self::Motion];
+
+    /// The phase's key, as a phases file and the live page name it:
+    /// `npose`, `raise`, `tpose`, `motion`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Phase;
+    ///
+    /// assert_eq!(Phase::NPose.key(), "npose");
+    /// assert_eq!(Phase::Motion.key(), "motion");
+    /// ```
+    #[must_use]
+    pub const fn key(self) -> &'static str {
+        match self {
+            Self::NPose => "npose",
+            Self::Raise => "raise",
+            Self::TPose => "tpose",
+            Self::Motion => "motion",
+        }
+    }
 }
 
 impl core::fmt::Display for Phase {
@@ -41,6 +72,7 @@ impl core::fmt::Display for Phase {
             Self::NPose => "N-pose",
             Self::Raise => "raise",
             Self::TPose => "T-pose",
+            Self::Motion => "motion",
         })
     }
 }

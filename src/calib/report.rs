@@ -5,6 +5,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 
+use crate::calib::error::CalibError;
 use crate::calib::phase::{Phase, Side};
 use crate::calib::{Hinge, Method, Role, SensorHeadings};
 use crate::math::average::WindowStats;
@@ -141,6 +142,76 @@ pub struct HingeReport {
     /// The axis in the child's sensor frame, unit, flexion positive.
     #[cfg_attr(feature = "serde", serde(default))]
     pub axis_in_child: glam::Vec3,
+}
+
+/// How much of the motion one hinge's fit needs it has seen
+/// ([`Calibrator::hinge_progress`](crate::Calibrator::hinge_progress)):
+/// what a guided session shows as a bar while the person walks.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HingeProgress {
+    /// The parent segment's sensor (thigh, upper arm).
+    pub parent: String,
+    /// The child segment's sensor (shank, forearm).
+    pub child: String,
+    /// Which hinge.
+    pub hinge: Hinge,
+    /// 0 to 100: the least of the fit's own measures against what
+    /// [`finish`](crate::Calibrator::finish) accepts (the largest flexion
+    /// against `min_hinge_flexion_deg`, the margins by which the axis's
+    /// choice (J.5) and the flexion's sign (J.4) were made against
+    /// `min_hinge_sign_margin`, the limit against the fit's residual), 100
+    /// only when the fit passes every check, so at most 99 before.
+    pub percent: f32,
+    /// The largest flexion from the N-pose so far, degrees (0 before a
+    /// fit).
+    pub flexion_deg: f32,
+    /// Why the fit is not accepted yet (`None` at 100 %): the refusal
+    /// [`finish`](crate::Calibrator::finish) would give, naming the hinge.
+    pub lacking: Option<CalibError>,
+}
+
+impl HingeProgress {
+    /// The joint's name: `knee` or `elbow`, with the parent's side prefix
+    /// (`r_`, `l_`) where its name has one: `r_knee` for `r_thigh`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Hinge, HingeProgress};
+    ///
+    /// let p = HingeProgress {
+    ///     parent: "l_upper_arm".into(),
+    ///     child: "l_forearm".into(),
+    ///     hinge: Hinge::Elbow,
+    ///     percent: 40.0,
+    ///     flexion_deg: 12.0,
+    ///     lacking: None,
+    /// };
+    /// assert_eq!(p.joint(), "l_elbow");
+    /// ```
+    #[must_use]
+    pub fn joint(&self) -> String {
+        let kind = match self.hinge {
+            Hinge::Knee => "knee",
+            Hinge::Elbow => "elbow",
+        };
+        let side = ["r_", "l_"]
+            .into_iter()
+            .find(|p| self.parent.starts_with(p))
+            .unwrap_or("");
+        alloc::format!("{side}{kind}")
+    }
+
+    /// Whether the fit is accepted (100 %).
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator::hinge_progress`](crate::Calibrator::hinge_progress).
+    #[must_use]
+    pub fn is_ready(&self) -> bool {
+        self.lacking.is_none()
+    }
 }
 
 /// Something a person should check or do again. The calibration was made;

@@ -1,13 +1,26 @@
-//! The guided calibration session: N-pose, raise, T-pose, as a state
+//! The guided calibration session: N-pose, raise, T-pose (the N/T
+//! methods), or N-pose and motion (the functional method), as a state
 //! machine that any UI drives (the terminal example, a browser page). It
 //! is sans-IO like the receiver: it takes the boards' states and the
 //! frames, with their times, and hands out [`SessionEvent`]s to show.
 //!
 //! ```text
 //!  waiting for boards ──all live──> N-pose: prompt, settle, hold ──> raise ──> T-pose: prompt, settle, hold ──> finish
-//!        ^                                 │ moved: restart the pose                 │ moved: restart the pose
-//!        └──────── a board not live ───────┴─────────────────────────────────────────┘ (from the N-pose)
+//!        ^                                 │ moved: restart the pose │               │ moved: restart the pose   │ arms' headings differ
+//!        │                                 │                         │ (functional)  │                           │ (functional_fallback)
+//!        │                                 │                         └──> motion: fit each hinge every second <──┘
+//!        │                                 │                              until all accepted, or the limit ──> finish
+//!        └──────── a board not live ───────┴──────────────────────────────────────────────┘ (from the N-pose)
 //! ```
+//!
+//! - **The motion** ([`Method::Functional`]): after the N-pose, "walk on
+//!   the spot, bend your knees and elbows"; every
+//!   [`SessionOptions::progress_every_s`] each hinge not yet accepted is
+//!   fitted on the motion so far ([`Calibrator::hinge_progress`]) and the
+//!   bars are sent ([`SessionEvent::Motion`]). It ends by itself when
+//!   every hinge's fit is accepted; at [`SessionOptions::motion_max_s`] it
+//!   calibrates if every knee's is (an elbow left out is named in the
+//!   report), else fails naming the knee that lacked motion.
 //!
 //! - **Boards first.** No prompt is given until every board is
 //!   [live](BoardState::Live) (receiving, clock synchronised); a board
@@ -36,7 +49,8 @@ use glam::{Quat, Vec3};
 
 use crate::calib::error::{CalibError, QualityError};
 use crate::calib::phase::Phase;
-use crate::calib::{Calibration, CalibrationOptions, Calibrator, Method, Role};
+use crate::calib::report::HingeProgress;
+use crate::calib::{Calibration, CalibrationOptions, Calibrator, Hinge, Method, Role};
 use crate::live::LiveError;
 use crate::live::receiver::BoardState;
 
@@ -47,6 +61,7 @@ pub fn prompt_text(phase: Phase) -> &'static str {
         Phase::NPose => "N-pose: stand still, arms along the body, palms on the thighs",
         Phase::Raise => "raise both arms sideways to a T-pose, in one smooth motion",
         Phase::TPose => "T-pose: hold still, arms straight out, thumbs forward",
+        Phase::Motion => "walk on the spot, bend your knees and elbows",
     }
 }
 
@@ -73,8 +88,25 @@ pub struct SessionOptions {
     /// such as a clock bound widened by a loaded host, does not throw the
     /// pose away; its incomplete frames are simply not used.
     pub board_grace_s: f64,
-    /// The calibration method (default [`Method::Robust`]).
+    /// The calibration method (default [`Method::Robust`]). With
+    /// [`Method::Functional`] the N-pose is followed by the motion
+    /// ([`Phase::Motion`]), not by the raise and the T-pose.
     pub method: Method,
+    /// The longest the motion may take, seconds (default 30): it ends by
+    /// itself as soon as every hinge's fit is accepted, else here, with
+    /// the calibration if every knee's is (an elbow that is not is left
+    /// out, named in the report), or failing with the refusal of the
+    /// first knee that lacked motion.
+    pub motion_max_s: f64,
+    /// How often the hinges' fits are made while the person moves,
+    /// seconds (default 1): each a [`Calibrator::hinge_progress`].
+    pub progress_every_s: f64,
+    /// With an N/T method: where the arms disagree on forward because the
+    /// sensors do not share a heading ([`QualityError::HeadingsDiffer`],
+    /// [`QualityError::ArmsDisagree`]), go on with the functional method's
+    /// motion (the N-pose kept, [`SessionEvent::MethodChanged`]) rather
+    /// than fail (default `false`).
+    pub functional_fallback: bool,
     /// The calibration's thresholds (the stillness rule among them).
     pub calibration: CalibrationOptions,
     /// Whether the person (or a UI's buttons, as the paper's N-pose and
@@ -95,6 +127,9 @@ impl Default for SessionOptions {
             max_restarts: 3,
             board_grace_s: 0.5,
             method: Method::Robust,
+            motion_max_s: 30.0,
+            progress_every_s: 1.0,
+            functional_fallback: false,
             calibration: CalibrationOptions::default(),
             manual: false,
         }
@@ -180,6 +215,20 @@ pub enum SessionEvent {
         /// T-pose (with the raise before it) once the N-pose is recorded.
         next: Phase,
     },
+    /// The motion's hinges, how much of what each fit needs it has seen
+    /// (every [`SessionOptions::progress_every_s`] during the motion).
+    Motion {
+        /// Every hinge, in the order added.
+        hinges: Vec<HingeProgress>,
+    },
+    /// The method changed ([`SessionOptions::functional_fallback`]): the
+    /// motion follows.
+    MethodChanged {
+        /// The method now.
+        method: Method,
+        /// Why the one before could not calibrate.
+        reason: CalibError,
+    },
     /// The calibration, with its quality report.
     Calibrated(Box<Calibration>),
     /// The session failed: the error and what to redo.
@@ -212,6 +261,11 @@ enum Stage {
         start_s: f64,
         end_s: f64,
     },
+    Motion {
+        start_s: f64,
+        end_s: f64,
+        next_check_s: f64,
+    },
     Finished,
 }
 
@@ -223,7 +277,12 @@ pub struct GuidedSession {
     options: SessionOptions,
     stage: Stage,
     events: VecDeque<SessionEvent>,
-    restarts: [u32; 3],
+    restarts: [u32; 4],
+    /// The method in use ([`SessionOptions::method`], or the functional
+    /// one after a fallback).
+    method: Method,
+    /// The hinges' last progress, in the order added.
+    hinges: Vec<HingeProgress>,
     /// The raise is being recorded (from its prompt to the T-pose hold).
     raise_open: Option<f64>,
     last_countdown: Option<u32>,
@@ -235,12 +294,20 @@ pub struct GuidedSession {
     not_live_since: Option<f64>,
 }
 
-/// The phases to record again after `error`.
 /// The phases to record again after `error`: what a [`QualityError`] says
-/// ([`QualityError::redo`]), and every phase for anything else.
-fn redo_for(error: &CalibError) -> Vec<Phase> {
+/// ([`QualityError::redo`]: its poses, then the motion if it says so), and
+/// every phase of `method`'s flow for anything else.
+fn redo_for(error: &CalibError, method: Method) -> Vec<Phase> {
     match error {
-        CalibError::Quality(q) if !q.redo().phases.is_empty() => q.redo().phases.to_vec(),
+        CalibError::Quality(q) if !q.redo().phases.is_empty() || q.redo().motion => {
+            let redo = q.redo();
+            let mut phases = redo.phases.to_vec();
+            if redo.motion {
+                phases.push(Phase::Motion);
+            }
+            phases
+        }
+        _ if method == Method::Functional => alloc::vec![Phase::NPose, Phase::Motion],
         _ => alloc::vec![Phase::NPose, Phase::Raise, Phase::TPose],
     }
 }
@@ -250,12 +317,26 @@ const fn index(phase: Phase) -> usize {
         Phase::NPose => 0,
         Phase::Raise => 1,
         Phase::TPose => 2,
+        Phase::Motion => 3,
     }
 }
 
+/// The ten-link model's hinges, by its segments' names: the knees, then
+/// the elbows.
+const TEN_LINK_HINGES: [(&str, &str, Hinge); 4] = [
+    ("r_thigh", "r_shank", Hinge::Knee),
+    ("l_thigh", "l_shank", Hinge::Knee),
+    ("r_upper_arm", "r_forearm", Hinge::Elbow),
+    ("l_upper_arm", "l_forearm", Hinge::Elbow),
+];
+
 impl GuidedSession {
     /// A session for `sensors` (name and role, in frame order) in a world
-    /// whose up is `up_glob`.
+    /// whose up is `up_glob`. The ten-link model's hinges whose two
+    /// segments are among `sensors` (`r_thigh` and `r_shank` for the right
+    /// knee, `r_upper_arm` and `r_forearm` for the right elbow, and the
+    /// left's) are the functional method's; [`GuidedSession::add_hinge`]
+    /// adds others.
     ///
     /// # Errors
     ///
@@ -287,13 +368,21 @@ impl GuidedSession {
         for (name, role) in sensors {
             calibrator.add_sensor(name, *role)?;
         }
+        let has = |n: &str| sensors.iter().any(|(s, _)| *s == n);
+        for (parent, child, hinge) in TEN_LINK_HINGES {
+            if has(parent) && has(child) {
+                calibrator.add_hinge(parent, child, hinge)?;
+            }
+        }
         Ok(Self {
+            method: options.method,
+            hinges: Vec::new(),
             calibrator,
             names: sensors.iter().map(|(n, _)| String::from(*n)).collect(),
             options,
             stage: Stage::Waiting,
             events: VecDeque::new(),
-            restarts: [0; 3],
+            restarts: [0; 4],
             raise_open: None,
             last_countdown: None,
             last_waiting: None,
@@ -320,12 +409,97 @@ impl GuidedSession {
         self.calibration.as_ref()
     }
 
+    /// Adds a hinge for the functional method (the ten-link model's are
+    /// added by [`GuidedSession::new`]), as [`Calibrator::add_hinge`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Calibrator::add_hinge`].
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Hinge, Role, Vec3};
+    /// use mimu_calib::live::session::{GuidedSession, SessionOptions};
+    ///
+    /// let sensors = [("pelvis", Role::Reference), ("thigh", Role::Segment), ("shank", Role::Segment)];
+    /// let mut s = GuidedSession::new(Vec3::Z, &sensors, SessionOptions::default())?;
+    /// assert_eq!(s.calibrator().hinges().count(), 0); // not the ten-link model's names
+    /// s.add_hinge("thigh", "shank", Hinge::Knee)?;
+    /// assert_eq!(s.calibrator().hinges().count(), 1);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn add_hinge(&mut self, parent: &str, child: &str, hinge: Hinge) -> Result<(), CalibError> {
+        self.calibrator.add_hinge(parent, child, hinge)
+    }
+
+    /// The calibrator, with what it holds so far.
+    ///
+    /// # Example
+    ///
+    /// See [`GuidedSession::add_hinge`].
+    #[must_use]
+    pub fn calibrator(&self) -> &Calibrator {
+        &self.calibrator
+    }
+
+    /// The method in use: [`SessionOptions::method`], or the functional
+    /// one after a fallback ([`SessionEvent::MethodChanged`]).
+    ///
+    /// # Example
+    ///
+    /// See [`GuidedSession::set_method`].
+    #[must_use]
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Sets the method while the N-pose is not yet recorded (an
+    /// application that learns only from the boards whether they share a
+    /// heading); `false`, and nothing changed, after.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{Method, Role, Vec3};
+    /// use mimu_calib::live::session::{GuidedSession, SessionOptions};
+    ///
+    /// let sensors = [("pelvis", Role::Reference)];
+    /// let mut s = GuidedSession::new(Vec3::Z, &sensors, SessionOptions::default())?;
+    /// assert!(s.set_method(Method::Functional));
+    /// assert_eq!(s.method(), Method::Functional);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn set_method(&mut self, method: Method) -> bool {
+        let before_npose = match self.stage {
+            Stage::Waiting | Stage::Ready => true,
+            Stage::Settle { phase, .. } | Stage::Hold { phase, .. } => phase == Phase::NPose,
+            _ => false,
+        };
+        if before_npose {
+            self.method = method;
+        }
+        before_npose
+    }
+
+    /// The hinges' progress at the last check of the motion, in the order
+    /// added (empty before the motion).
+    ///
+    /// # Example
+    ///
+    /// See `tests/live/session.rs`.
+    #[must_use]
+    pub fn hinges(&self) -> &[HingeProgress] {
+        &self.hinges
+    }
+
     /// The phase being recorded, if any.
     #[must_use]
     pub fn phase(&self) -> Option<Phase> {
         match self.stage {
             Stage::Settle { phase, .. } | Stage::Hold { phase, .. } => Some(phase),
             Stage::Raise { .. } => Some(Phase::Raise),
+            Stage::Motion { .. } => Some(Phase::Motion),
             Stage::Waiting | Stage::Ready | Stage::AwaitTPose | Stage::Finished => None,
         }
     }
@@ -471,6 +645,7 @@ impl GuidedSession {
             Phase::NPose => self.options.npose_s,
             Phase::Raise => self.options.raise_s,
             Phase::TPose => self.options.tpose_s,
+            Phase::Motion => self.options.motion_max_s,
         };
         self.events.push_back(SessionEvent::Prompt {
             phase,
@@ -479,6 +654,15 @@ impl GuidedSession {
         });
         self.last_countdown = None;
         self.stage = match phase {
+            Phase::Motion => {
+                self.calibrator.begin(Phase::Motion);
+                self.hinges.clear();
+                Stage::Motion {
+                    start_s: now_s,
+                    end_s: now_s + seconds,
+                    next_check_s: now_s + self.options.progress_every_s,
+                }
+            }
             Phase::Raise => {
                 self.calibrator.begin(Phase::Raise);
                 self.raise_open = Some(now_s);
@@ -523,7 +707,7 @@ impl GuidedSession {
     }
 
     fn fail(&mut self, error: CalibError) {
-        let redo = redo_for(&error);
+        let redo = redo_for(&error, self.method);
         self.events.push_back(SessionEvent::Failed { error, redo });
         self.stage = Stage::Finished;
     }
@@ -565,6 +749,7 @@ impl GuidedSession {
                 }
             }
             Stage::Hold { .. } => self.frame_in_hold(t_s, glob_from_sensor, complete),
+            Stage::Motion { .. } => self.frame_in_motion(t_s, glob_from_sensor, complete),
             Stage::Raise { end_s, .. } => {
                 self.countdown(Phase::Raise, end_s - t_s);
                 if t_s >= end_s {
@@ -600,14 +785,17 @@ impl GuidedSession {
                         start_s,
                         end_s,
                     });
-                    if phase == Phase::NPose && self.options.manual {
+                    if phase == Phase::NPose && self.method == Method::Functional {
+                        // the motion follows the N-pose by itself
+                        self.prompt(Phase::Motion, t_s);
+                    } else if phase == Phase::NPose && self.options.manual {
                         self.stage = Stage::AwaitTPose;
                         self.events
                             .push_back(SessionEvent::Ready { next: Phase::TPose });
                     } else if phase == Phase::NPose {
                         self.prompt(Phase::Raise, t_s);
                     } else {
-                        self.finish();
+                        self.finish(t_s);
                     }
                 }
                 Err(e) => self.moved(phase, t_s, e),
@@ -636,6 +824,76 @@ impl GuidedSession {
         }
     }
 
+    fn frame_in_motion(&mut self, t_s: f64, glob_from_sensor: &[Quat], complete: bool) {
+        let Stage::Motion {
+            start_s,
+            end_s,
+            next_check_s,
+        } = self.stage
+        else {
+            return;
+        };
+        if complete && let Err(e) = self.calibrator.push_motion(glob_from_sensor) {
+            self.fail(e);
+            return;
+        }
+        let over = t_s >= end_s;
+        if t_s < next_check_s && !over {
+            return;
+        }
+        self.stage = Stage::Motion {
+            start_s,
+            end_s,
+            next_check_s: t_s + self.options.progress_every_s,
+        };
+        // refit the hinges not yet accepted (an accepted fit stays so)
+        let n = self.calibrator.hinges().count();
+        self.hinges.truncate(n);
+        for k in 0..n {
+            if self.hinges.get(k).is_some_and(HingeProgress::is_ready) {
+                continue;
+            }
+            let progress = match self.calibrator.hinge_progress(k) {
+                Ok(p) => p,
+                Err(e) => {
+                    self.fail(e);
+                    return;
+                }
+            };
+            match self.hinges.get_mut(k) {
+                Some(h) => *h = progress,
+                None => self.hinges.push(progress),
+            }
+        }
+        self.events.push_back(SessionEvent::Motion {
+            hinges: self.hinges.clone(),
+        });
+        let ready = |h: &HingeProgress| h.is_ready();
+        let knees_ready = self
+            .hinges
+            .iter()
+            .filter(|h| h.hinge == Hinge::Knee)
+            .all(ready);
+        if self.hinges.iter().all(ready) || (over && knees_ready) {
+            self.events.push_back(SessionEvent::PhaseDone {
+                phase: Phase::Motion,
+                start_s,
+                end_s: t_s,
+            });
+            self.finish(t_s);
+        } else if over {
+            // the first knee that lacked motion (else the first hinge)
+            let lacking = self
+                .hinges
+                .iter()
+                .filter(|h| !h.is_ready())
+                .min_by_key(|h| h.hinge != Hinge::Knee)
+                .and_then(|h| h.lacking.clone())
+                .unwrap_or(CalibError::Setup(crate::calib::error::SetupError::NoHinge));
+            self.fail(lacking);
+        }
+    }
+
     fn moved(&mut self, phase: Phase, t_s: f64, e: CalibError) {
         let reason = match &e {
             CalibError::Quality(QualityError::NotStill {
@@ -652,8 +910,23 @@ impl GuidedSession {
         self.restart(phase, reason, t_s, e);
     }
 
-    fn finish(&mut self) {
-        match self.calibrator.finish(self.options.method) {
+    fn finish(&mut self, t_s: f64) {
+        let fallback = self.options.functional_fallback
+            && self.method.uses_arms()
+            && self.calibrator.hinges().next().is_some();
+        match self.calibrator.finish(self.method) {
+            Err(
+                e @ CalibError::Quality(
+                    QualityError::HeadingsDiffer { .. } | QualityError::ArmsDisagree { .. },
+                ),
+            ) if fallback => {
+                self.method = Method::Functional;
+                self.events.push_back(SessionEvent::MethodChanged {
+                    method: Method::Functional,
+                    reason: e,
+                });
+                self.prompt(Phase::Motion, t_s);
+            }
             Ok(cal) => {
                 self.calibration = Some(cal.clone());
                 self.events

@@ -367,6 +367,7 @@ impl SimPerson {
                     Phase::Raise if j < p.raise.len() => p.raise.start + j,
                     Phase::Raise => cycle(&p.tpose, j - p.raise.len()),
                     Phase::TPose => cycle(&p.tpose, j),
+                    Phase::Motion => cycle(&p.movement, j),
                 }
             }
             Activity::Free { since_us } => cycle(&p.movement, k(since_us)),

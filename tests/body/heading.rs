@@ -10,7 +10,7 @@ use mimu_calib::heading::{
 use mimu_calib::joints::TenLinkAngles;
 use mimu_calib::sim::{HeadingDrift, N_SEGMENTS, PELVIS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::skeleton::{Rig, Skeleton};
-use mimu_calib::{Calibration, CalibrationOptions, Fault, Method, Quat, Vec3};
+use mimu_calib::{Calibration, CalibrationOptions, Fault, Hinge, Method, Quat, Vec3};
 use proptest::prelude::*;
 
 use crate::common;
@@ -1089,4 +1089,91 @@ fn a_frame_without_accelerations_is_corrected_by_the_estimates_so_far() {
         ),
         "a short frame is refused"
     );
+}
+
+/// Issue 31, item 1: after a functional calibration on 3 s of motion (as
+/// the live session makes it) of 6-axis sensors, each in a heading of its
+/// own to 180 deg and drifting, the live corrector says `settling` until
+/// every joint on a sensor's way has settled its share, then `tracking`;
+/// and its uncertainty does not understate: no sensor's error, every 2 s
+/// over 70 s, exceeds 2.5 times the uncertainty it claims (a 99 % bound;
+/// the Kalman variance alone claimed 0.7 deg against 4.5 deg errors, and
+/// 2 deg against 33 in the first seconds).
+#[test]
+fn after_a_functional_calibration_the_live_estimates_settle_and_never_claim_more_than_they_know() {
+    for seed in [0u64, 4] {
+        let s = Session::generate(&SessionConfig {
+            seed,
+            noise_deg: 0.3,
+            movement_s: 75.0,
+            walk_turn_deg: 30.0,
+            hip_adduction_deg: 4.0,
+            hip_rotation_deg: 5.0,
+            knee_laxity_deg: 2.0,
+            ..SessionConfig::default()
+        });
+        let drift = s.drifted(&HeadingDrift {
+            seed: seed ^ 0x51,
+            max_rate_deg_s: 0.4,
+            random_walk_deg_sqrt_s: 0.05,
+            max_offset_deg: 180.0,
+        });
+        let mut d = s.clone();
+        d.readings.clone_from(&drift.readings);
+        let mut cal = d
+            .calibrator(CalibrationOptions::default())
+            .expect("ten sensors");
+        for (p, c, h) in [
+            ("r_thigh", "r_shank", Hinge::Knee),
+            ("l_thigh", "l_shank", Hinge::Knee),
+            ("r_upper_arm", "r_forearm", Hinge::Elbow),
+            ("l_upper_arm", "l_forearm", Hinge::Elbow),
+        ] {
+            cal.add_hinge(p, c, h).expect("ten-link names");
+        }
+        let (m0, m1) = (s.phases.movement.start, s.phases.movement.start + 300);
+        for f in d.frames(m0..m1) {
+            cal.push_motion(f).expect("valid");
+        }
+        let calibration = cal.finish(Method::Functional).expect("calibrates");
+        let rig = rig(&calibration);
+        let options = HeadingOptions {
+            calibrated_at: CalibratedAt::Start,
+            ..HeadingOptions::default()
+        };
+        let mut c = HeadingCorrector::new(&calibration, &rig, options).expect("valid");
+        let mut out = vec![Quat::IDENTITY; N_SEGMENTS];
+        let (mut settling, mut worst) = (0usize, 0.0f32);
+        for k in m1..s.n_frames() {
+            c.correct(k as f64 / 100.0, d.frame(k), &s.specific_force(k), &mut out)
+                .expect("valid");
+            if (k - m1) % 200 != 199 {
+                continue;
+            }
+            let after_s = (k - m1) as f64 / 100.0;
+            for (i, h) in c.headings().iter().enumerate().skip(1) {
+                let truth = drift.delta_deg[k * N_SEGMENTS + i] - drift.delta_deg[k * N_SEGMENTS];
+                let e = h.delta_deg - truth;
+                let e = (e - 360.0 * (e / 360.0).round()).abs();
+                if h.rating == Rating::Settling {
+                    settling += 1;
+                    assert!(after_s < 45.0, "seed {seed}: still settling at {after_s} s");
+                } else if after_s > 45.0 {
+                    assert_eq!(h.rating, Rating::Tracking, "seed {seed}, sensor {i}");
+                }
+                if h.uncertainty_deg.is_finite() {
+                    let ratio = e / h.uncertainty_deg;
+                    worst = worst.max(ratio);
+                    assert!(
+                        ratio <= 2.5,
+                        "seed {seed}, sensor {i} at {after_s} s: {e:.1} deg off, claiming {:.1} ({:?})",
+                        h.uncertainty_deg,
+                        h.rating
+                    );
+                }
+            }
+        }
+        assert!(settling > 0, "seed {seed}: never said settling");
+        eprintln!("seed {seed}: worst error {worst:.2} times the uncertainty");
+    }
 }

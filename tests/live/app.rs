@@ -98,6 +98,24 @@ impl Run {
         }
     }
 
+    /// As [`Run::run`], every frame complete, the boards saying they are
+    /// 6-axis.
+    fn run_six_axis(&mut self, seconds: f64) {
+        let end = self.t_s + seconds;
+        while self.t_s < end {
+            self.t_s += 0.01;
+            self.frame.t_us = self.t_s * 1e6;
+            for i in 0..10 {
+                self.frame.glob_from_sensor[i] = self.person.orientation(i, self.t_s * 1e6);
+                self.frame.present[i] = true;
+            }
+            self.app.frame(self.t_s, &self.frame).expect("good frames");
+            self.app
+                .boards(self.t_s, &[(BoardState::Live, Some(false)); 10]);
+            self.drain();
+        }
+    }
+
     fn drain(&mut self) {
         while let Some(event) = self.app.poll_event() {
             match event {
@@ -209,4 +227,67 @@ fn buttons_are_refused_with_a_reason_until_they_make_sense() {
     run.app.act(Action::NPose, run.t_s).expect("again");
     assert_eq!(run.app.stage(), "npose");
     assert!(run.app.pipeline().is_none());
+}
+
+/// Issue 31, item 1, in the application: boards that say they are 6-axis
+/// (each heading its own, to 180 deg) choose the functional method, said;
+/// the N-pose button starts the N-pose, the motion follows by itself
+/// (`stage` "motion", the hinges' bars from 0 to 100, `next` never
+/// "tpose"), and the calibration ends it; the recording's phases are the
+/// N-pose and the motion.
+#[test]
+fn six_axis_boards_take_the_functional_flow_n_pose_then_motion() {
+    let tape = Rc::new(RefCell::new(Tape::default()));
+    let mut run = Run::new(true, &tape);
+    let offsets: Vec<(f32, f32)> = (0..10)
+        .map(|i| {
+            (
+                0.002 * (i as f32 - 5.0),
+                (37.0 * i as f32).to_radians() - 3.0,
+            )
+        })
+        .collect();
+    run.person = SimPerson::reactive(run.person.session().clone()).drifting(&offsets);
+    run.app.start(0.0).expect("starts");
+    run.app.boards(0.0, &[(BoardState::Live, Some(false)); 10]);
+    run.drain();
+    assert_eq!(run.app.method(), "functional");
+    assert!(run.app.act(Action::RecordStart, 0.0).is_ok());
+    run.app
+        .act(Action::NPose, 0.0)
+        .expect("the boards are live");
+    run.drain();
+    assert!(
+        run.said
+            .iter()
+            .any(|s| s.starts_with("method: functional (the trackers report 6-axis")),
+        "{:#?}",
+        run.said
+    );
+    let (mut stages, mut bars) = (Vec::new(), Vec::new());
+    while run.app.stage() != "calibrated" && run.t_s < 40.0 {
+        run.run_six_axis(0.5);
+        let stage = run.app.stage();
+        if stages.last() != Some(&stage) {
+            stages.push(stage);
+        }
+        assert_ne!(run.app.next(), Some("tpose"));
+        if stage == "motion" {
+            bars.push(
+                run.app
+                    .hinges()
+                    .iter()
+                    .map(|h| (h.joint(), h.percent))
+                    .collect::<Vec<_>>(),
+            );
+        }
+    }
+    assert_eq!(stages, ["npose", "motion", "calibrated"], "{:#?}", run.said);
+    assert!(run.t_s < 20.0, "calibrated at {}", run.t_s);
+    assert!(bars.iter().flatten().any(|(_, p)| *p < 100.0), "{bars:?}");
+    let report = run.app.report().0.expect("a report");
+    assert!(report.contains("functional"), "{report}");
+    run.app.close_recording(run.t_s).expect("closes");
+    let phases: Vec<Option<Phase>> = tape.borrow().marks.iter().map(|m| m.phase).collect();
+    assert_eq!(phases, [Some(Phase::NPose), Some(Phase::Motion), None]);
 }

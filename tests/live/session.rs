@@ -10,8 +10,11 @@ use crate::common;
 
 use mimu_calib::live::receiver::BoardState;
 use mimu_calib::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
-use mimu_calib::sim::{N_SEGMENTS, R_THIGH, SEGMENT_NAMES, Session, SessionConfig};
-use mimu_calib::{CalibError, QualityError};
+use mimu_calib::sim::{
+    HeadingDrift, L_SHANK, L_THIGH, N_SEGMENTS, R_SHANK, R_THIGH, SEGMENT_NAMES, Session,
+    SessionConfig,
+};
+use mimu_calib::{CalibError, HingeProgress, Method, QualityError, SensorHeadings};
 use mimu_calib::{Phase, Quat};
 
 /// A simulated person who follows the prompts.
@@ -52,6 +55,7 @@ impl Person {
         let p = &self.session.phases;
         let index = match self.doing {
             Phase::NPose => p.npose.start + self.k % p.npose.len(),
+            Phase::Motion => p.movement.start + self.k % p.movement.len(),
             Phase::Raise if self.k < p.raise.len() => p.raise.start + self.k,
             Phase::Raise | Phase::TPose => {
                 let j = self.k.saturating_sub(if self.doing == Phase::Raise {
@@ -80,15 +84,27 @@ fn sensors() -> Vec<(&'static str, mimu_calib::Role)> {
 fn run(
     seconds: f64,
     states: impl Fn(f64) -> Vec<BoardState>,
+    disturb: impl FnMut(f64, Phase, &mut Vec<Quat>),
+) -> (Vec<SessionEvent>, GuidedSession, Person) {
+    run_with(
+        Person::new(),
+        SessionOptions::default(),
+        seconds,
+        states,
+        disturb,
+    )
+}
+
+/// As [`run`], with `person` and `options`.
+fn run_with(
+    mut person: Person,
+    options: SessionOptions,
+    seconds: f64,
+    states: impl Fn(f64) -> Vec<BoardState>,
     mut disturb: impl FnMut(f64, Phase, &mut Vec<Quat>),
 ) -> (Vec<SessionEvent>, GuidedSession, Person) {
-    let mut person = Person::new();
-    let mut s = GuidedSession::new(
-        person.session.config.up_glob,
-        &sensors(),
-        SessionOptions::default(),
-    )
-    .expect("ten sensors");
+    let mut s = GuidedSession::new(person.session.config.up_glob, &sensors(), options)
+        .expect("ten sensors");
     let mut events = Vec::new();
     let mut k = 0u32;
     while !s.is_finished() && f64::from(k) / 100.0 < seconds {
@@ -346,9 +362,7 @@ fn the_phase_windows_replayed_offline_calibrate_to_the_same() {
         offline.add_sensor(name, role).expect("distinct");
     }
     rec.replay_into(&mut offline).expect("valid frames");
-    let offline = offline
-        .finish(mimu_calib::Method::Robust)
-        .expect("calibrates");
+    let offline = offline.finish(Method::Robust).expect("calibrates");
     assert_eq!(offline.sensors(), live.sensors());
     assert_eq!(offline.glob_from_body_n(), live.glob_from_body_n());
 }
@@ -495,4 +509,208 @@ fn no_countdown_exceeds_the_seconds_its_prompt_announced() {
         }
         assert!(s.calibration().is_some(), "offset {offset_ms}: calibrated");
     }
+}
+
+/// A person who walks when asked, wearing 6-axis sensors: every one in a
+/// heading of its own (to 180 deg) that drifts (0.4 deg/s and a random
+/// walk). The readings the session gets are the drifted ones; the truth
+/// is the undrifted session's.
+fn six_axis_walker(seed: u64) -> Person {
+    let session = Session::generate(&SessionConfig {
+        seed,
+        noise_deg: 0.3,
+        movement_s: 40.0,
+        walk_turn_deg: 30.0,
+        hip_adduction_deg: 4.0,
+        hip_rotation_deg: 5.0,
+        knee_laxity_deg: 2.0,
+        ..SessionConfig::default()
+    });
+    let mut drifted = session.clone();
+    drifted.readings = session
+        .drifted(&HeadingDrift {
+            seed: seed ^ 0x51,
+            max_rate_deg_s: 0.4,
+            random_walk_deg_sqrt_s: 0.05,
+            max_offset_deg: 180.0,
+        })
+        .readings;
+    Person {
+        session: drifted,
+        doing: Phase::NPose,
+        k: 0,
+    }
+}
+
+fn functional_options() -> SessionOptions {
+    SessionOptions {
+        method: Method::Functional,
+        ..SessionOptions::default()
+    }
+}
+
+/// The hinges' progress events, in order.
+fn progress(events: &[SessionEvent]) -> Vec<Vec<HingeProgress>> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            SessionEvent::Motion { hinges } => Some(hinges.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Issue 31, item 1: the functional flow. 6-axis sensors, each in its own
+/// heading: the N-pose, then the motion (no raise, no T-pose) while every
+/// hinge's bar rises from 0 to 100 % (the fit's own measures, so a bar
+/// below 100 is a fit not yet accepted); it ends by itself once every
+/// knee's and elbow's fit is accepted, well within the limit, and the
+/// hinge sensors' mountings are the truth's (their own headings).
+#[test]
+fn six_axis_sensors_calibrate_from_the_n_pose_and_a_walk_while_the_hinges_bars_fill() {
+    for seed in [3, 8] {
+        let person = six_axis_walker(seed);
+        let (events, s, person) =
+            run_with(person, functional_options(), 60.0, all_live, |_, _, _| {});
+        assert!(
+            matches!(events.last(), Some(SessionEvent::Calibrated(_))),
+            "seed {seed}: {:?}",
+            events.last()
+        );
+        assert_eq!(
+            prompts(&events),
+            [Phase::NPose, Phase::Motion],
+            "seed {seed}"
+        );
+        let done: Vec<(Phase, f64, f64)> = events
+            .iter()
+            .filter_map(|e| match e {
+                SessionEvent::PhaseDone {
+                    phase,
+                    start_s,
+                    end_s,
+                } => Some((*phase, *start_s, *end_s)),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(done.len(), 2, "seed {seed}: {done:?}");
+        let (phase, start, end) = done[1];
+        assert_eq!(phase, Phase::Motion);
+        let walked = end - start;
+        assert!(walked < 25.0, "seed {seed}: the motion took {walked:.1} s");
+        let bars = progress(&events);
+        let names: Vec<String> = bars[0].iter().map(HingeProgress::joint).collect();
+        assert_eq!(names, ["r_knee", "l_knee", "r_elbow", "l_elbow"]);
+        // every bar ends at 100; 100 only when accepted
+        eprintln!(
+            "seed {seed}: first bars {:?}",
+            bars[0].iter().map(|h| h.percent).collect::<Vec<_>>()
+        );
+        for k in 0..4 {
+            assert!(bars.last().expect("bars")[k].is_ready(), "seed {seed}");
+            for b in &bars {
+                assert_eq!(b[k].percent >= 100.0, b[k].is_ready(), "{:?}", b[k]);
+                assert!((0.0..=100.0).contains(&b[k].percent));
+            }
+        }
+        // some bar shows a share between none and all
+        assert!(
+            bars.iter()
+                .flatten()
+                .any(|h| h.percent > 0.0 && h.percent < 100.0),
+            "seed {seed}: no bar between 0 and 100"
+        );
+        let cal = s.calibration().expect("calibrated");
+        assert_eq!(cal.sensor_headings(), SensorHeadings::Own, "seed {seed}");
+        for i in [R_THIGH, R_SHANK, L_THIGH, L_SHANK] {
+            let e = common::angle_deg(
+                cal.sensors()[i].seg_from_sensor,
+                person.session.truth.seg_from_sensor[i],
+            );
+            assert!(e < 3.0, "seed {seed}: {} {e:.2} deg", SEGMENT_NAMES[i]);
+        }
+        eprintln!(
+            "seed {seed}: calibrated after {walked:.1} s of motion, {} checks",
+            bars.len()
+        );
+    }
+}
+
+/// A person who keeps standing when asked to walk: the motion runs to its
+/// limit and fails with the refusal of the first knee, named, and the
+/// motion to redo.
+#[test]
+fn a_person_who_does_not_walk_fails_at_the_limit_naming_the_knee() {
+    let mut person = six_axis_walker(5);
+    // the "walk" is the N-pose again
+    let p = person.session.phases.clone();
+    let n = person.session.n_sensors;
+    for k in p.movement.clone() {
+        let j = p.npose.start + (k - p.movement.start) % p.npose.len();
+        for i in 0..n {
+            person.session.readings[k * n + i] = person.session.readings[j * n + i];
+        }
+    }
+    let options = SessionOptions {
+        motion_max_s: 8.0,
+        ..functional_options()
+    };
+    let (events, _, _) = run_with(person, options, 30.0, all_live, |_, _, _| {});
+    match events.last() {
+        Some(SessionEvent::Failed { error, redo }) => {
+            let text = error.to_string();
+            assert!(
+                text.contains("r_thigh") && text.contains("r_shank"),
+                "{text}"
+            );
+            assert_eq!(redo, &[Phase::Motion]);
+            match error {
+                CalibError::Quality(q) => assert!(q.redo().motion, "{q:?}"),
+                other => panic!("{other:?}"),
+            }
+        }
+        other => panic!("{other:?}"),
+    }
+    let bars = progress(&events);
+    assert!(bars.iter().flatten().all(|h| h.percent < 100.0));
+}
+
+/// The N/T method with the functional fallback on 6-axis sensors: the
+/// T-pose shows the arms' headings differ, and the session goes on with
+/// the motion (the N-pose kept) and calibrates, rather than blaming the
+/// pose.
+#[test]
+fn the_robust_method_falls_back_to_the_motion_when_the_arms_headings_differ() {
+    // seed 3's arms differ by more than a pose explains
+    let person = six_axis_walker(3);
+    let options = SessionOptions {
+        functional_fallback: true,
+        ..SessionOptions::default()
+    };
+    let (events, s, _) = run_with(person, options, 80.0, all_live, |_, _, _| {});
+    let changed = events.iter().find_map(|e| match e {
+        SessionEvent::MethodChanged { method, reason } => Some((*method, reason.clone())),
+        _ => None,
+    });
+    let (method, reason) = changed.expect("the method changed");
+    assert_eq!(method, Method::Functional);
+    assert!(
+        matches!(
+            reason,
+            CalibError::Quality(
+                QualityError::HeadingsDiffer { .. } | QualityError::ArmsDisagree { .. }
+            )
+        ),
+        "{reason:?}"
+    );
+    assert_eq!(
+        prompts(&events),
+        [Phase::NPose, Phase::Raise, Phase::TPose, Phase::Motion]
+    );
+    assert!(
+        matches!(events.last(), Some(SessionEvent::Calibrated(_))),
+        "{:?}",
+        events.last()
+    );
+    assert_eq!(s.method(), Method::Functional);
 }

@@ -71,7 +71,7 @@ pub struct Args {
 }
 
 /// An axis by name: `+x`, `-z`, ... ([`mimu_calib::world::Axis`]).
-fn axis(text: &str) -> Result<Vec3, Failure> {
+pub fn axis(text: &str) -> Result<Vec3, Failure> {
     text.parse::<mimu_calib::world::Axis>()
         .map(mimu_calib::world::Axis::unit)
         .map_err(|_| {

@@ -10,7 +10,8 @@ use super::offline::interpolate;
 use super::track::{Noise, Smoothing, Track};
 use super::{
     CalibratedAt, HeadingError, HeadingInput, HeadingOptions, Plan, Rating, SETTLE_WINDOWS,
-    SensorHeading, Windows, informative, raw_estimate, refit_centres, window_estimate,
+    SensorHeading, Windows, informative, raw_estimate, refit_centres, settling_floor_deg,
+    window_estimate,
 };
 use crate::body::skeleton::Rig;
 use crate::calib::Calibration;
@@ -118,7 +119,7 @@ impl HeadingCorrector {
             history: vec![WindowStats::default(); n_joints * options.centre_windows],
             history_len: 0,
             history_head: 0,
-            centres: plan.joints.iter().map(|j| j.prior).collect(),
+            centres: plan.trusted_priors(),
             tracks: vec![Track::UNKNOWN; n_joints],
             excitation: vec![0.0; n_joints],
             informed_s: vec![None; n_joints],
@@ -269,6 +270,7 @@ impl HeadingCorrector {
                 }
             };
             out[s] = self.plan.corrected(s, frame[s], delta - body_n, mounting);
+            let (informed, settled) = self.settled(s);
             let h = &mut self.headings[s];
             #[allow(clippy::cast_possible_truncation)]
             {
@@ -287,6 +289,18 @@ impl HeadingCorrector {
                     Some(_) => Rating::Holding,
                     None => Rating::Unknown,
                 };
+                // after a calibration: the model's own error, which no
+                // variance shows, added (in quadrature) as the windows so
+                // far allow; settling until every joint on the way has
+                // settled its share
+                if calibrated_s.is_some() && h.rating != Rating::Unknown {
+                    let model = settling_floor_deg(informed.min(SETTLE_WINDOWS));
+                    h.uncertainty_deg =
+                        crate::math::sqrt(h.uncertainty_deg * h.uncertainty_deg + model * model);
+                    if !settled {
+                        h.rating = Rating::Settling;
+                    }
+                }
             }
         }
     }
@@ -308,6 +322,19 @@ impl HeadingCorrector {
             CalibratedAt::Time(t) => Some(t),
             CalibratedAt::Elsewhere => None,
         }
+    }
+
+    /// The joints between sensor `s` and the reference: the fewest
+    /// informative windows among them, and whether one has not yet
+    /// settled its share.
+    fn settled(&self, mut s: usize) -> (u32, bool) {
+        let (mut fewest, mut settled) = (u32::MAX, true);
+        while let Some((j, _, from)) = self.plan.via[s] {
+            fewest = fewest.min(self.informed[j]);
+            settled &= self.mount[j].is_some();
+            s = from;
+        }
+        (fewest, settled)
     }
 
     /// Sensor `s`'s heading at the calibration, once every joint between

@@ -290,11 +290,16 @@ pub enum Rating {
     Holding,
     /// Shown in the last five seconds.
     Tracking,
+    /// Shown, but not yet by enough windows to settle the calibration's
+    /// share ([`HeadingCorrector`] after a calibration, the first half
+    /// minute of motion): the estimate may still move by several degrees,
+    /// and its uncertainty says so ([`SETTLING_DEG`]).
+    Settling,
 }
 
 impl Rating {
     /// A short name: `reference`, `no joint`, `unknown`, `holding`,
-    /// `tracking`.
+    /// `tracking`, `settling`.
     ///
     /// # Example
     ///
@@ -309,6 +314,7 @@ impl Rating {
             Self::Unknown => "unknown",
             Self::Holding => "holding",
             Self::Tracking => "tracking",
+            Self::Settling => "settling",
         }
     }
 }
@@ -375,6 +381,10 @@ struct Plan {
     /// Per sensor: whether its mounting is its own (holds no world's
     /// heading, [`MountingHeading::Own`](crate::MountingHeading::Own)).
     own_mounting: Vec<bool>,
+    /// Whether the calibration found its sensors each in a heading of its
+    /// own ([`SensorHeadings::Own`](crate::SensorHeadings::Own)): then a
+    /// mounting not its own holds an unknown share.
+    own_headings: bool,
     /// The sensors whose worlds the body's heading came from, their
     /// weights and their worlds' offsets from the first's, radians
     /// ([`Calibration::body_heading_from`]).
@@ -457,6 +467,7 @@ impl Plan {
             via,
             order,
             up_in_sensor,
+            own_headings: calibration.sensor_headings() == crate::calib::SensorHeadings::Own,
             own_mounting: calibration
                 .sensors()
                 .iter()
@@ -492,6 +503,26 @@ impl Plan {
         self.joints
             .iter()
             .map(|j| (vertical(j.parent, j.prior.0), vertical(j.child, j.prior.1)))
+            .collect()
+    }
+
+    /// The guesses a live corrector starts from: each side's whole guess
+    /// where its mounting holds no unknown share of a heading (its own,
+    /// or the sensors share one), else its vertical part alone (which no
+    /// share changes): a guess turned by an unknown share pulls the first
+    /// windows' headings by tens of degrees.
+    fn trusted_priors(&self) -> Vec<(DVec3, DVec3)> {
+        let trusted = |s: usize, v: DVec3| {
+            if self.own_mounting[s] || !self.own_headings {
+                v
+            } else {
+                let u = self.up_in_sensor[s].as_dvec3();
+                u * u.dot(v)
+            }
+        };
+        self.joints
+            .iter()
+            .map(|j| (trusted(j.parent, j.prior.0), trusted(j.child, j.prior.1)))
             .collect()
     }
 
@@ -760,8 +791,7 @@ fn refit_centres<'a>(
     };
     let lambda = GUESSED * ridge_scale(windows.clone().map(WindowStats::free_diagonal).sum());
     let objective = |c: (DVec3, DVec3)| -> f64 {
-        residual(c)
-            + lambda * ((c.0 - prior.0).length_squared() + (c.1 - prior.1).length_squared())
+        residual(c) + lambda * ((c.0 - prior.0).length_squared() + (c.1 - prior.1).length_squared())
     };
     let turns = |mut c: (DVec3, DVec3)| {
         for _ in 0..rounds {
@@ -809,6 +839,26 @@ const MAX_STRETCH: f64 = 64.0;
 /// A turn that moves the centres less than this (metres) ends the fit
 /// ([`refit_centres`]): a tenth of a millimetre.
 const SETTLED_M: f64 = 1e-4;
+
+/// The model error a live estimate adds to its uncertainty after a
+/// calibration (in quadrature), degrees,
+/// after one informative window: it falls with the square root of their
+/// number, to this over the root of 30 (2.9 deg) once settled; the
+/// Kalman variance alone shows the noise, not the model's own error (the
+/// joint centres, a trunk that is no ball joint). Measured on simulated
+/// 6-axis walks calibrated on 3 s of motion (6 sessions): the worst
+/// errors were 6-9 deg after 2-4 windows and 6 deg after 10-30 (one
+/// session's trunk biased by 4-6 deg, offline too), 0.1-2 deg in the
+/// others.
+pub const SETTLING_DEG: f32 = 16.0;
+
+/// A settling estimate's least uncertainty after `informed` informative
+/// windows, degrees ([`SETTLING_DEG`]).
+fn settling_floor_deg(informed: u32) -> f32 {
+    #[allow(clippy::cast_precision_loss)]
+    let n = informed.max(1) as f32;
+    SETTLING_DEG / crate::math::sqrt(n)
+}
 
 /// How many informative windows settle a joint's share of the mounting
 /// (live): enough for its centres, few enough that the windows since the

@@ -53,7 +53,8 @@ use crate::calib::error::{CalibError, QualityError, SetupError};
 use crate::calib::formulas::{body_frame_with_min, project_horizontal_with_min, sensor_offset};
 use crate::calib::method::MethodInfo;
 use crate::calib::options::{HeadingSource, Hinge, MountingHeading, SensorHeadings, SensorId};
-use crate::calib::report::{CalibrationReport, HingeReport, Warning};
+use crate::calib::phase::Phase;
+use crate::calib::report::{CalibrationReport, HingeProgress, HingeReport, Warning};
 use crate::calib::{Calibration, Calibrator, Method};
 use crate::math::hinge_fit::{HingeAxes, PairMotion, fit_own_heading, fit_two_axis};
 use crate::math::{atan2, wrap_f64};
@@ -170,7 +171,203 @@ fn check_hinge(
     Ok(())
 }
 
+/// One hinge's fits (F.1): the heading-free one, (J.3) chosen by (J.5) or
+/// (J.6)'s for an elbow that pronates; (J.2)'s, which needs a shared
+/// heading; and the heading-free one if it passes every check, else the
+/// refusal naming the hinge.
+pub(crate) struct HingeFit {
+    pub(crate) own: Option<HingeAxes>,
+    pub(crate) shared: Option<HingeAxes>,
+    pub(crate) usable: Result<HingeAxes, CalibError>,
+}
+
 impl Calibrator {
+    /// (F.1) for the hinge from sensor `p` to `c` on the motion so far,
+    /// with the N-pose's means `n_means`.
+    pub(crate) fn fit_hinge(
+        &self,
+        p: usize,
+        c: usize,
+        kind: Hinge,
+        n_means: &[Quat],
+        up_glob: Vec3,
+    ) -> HingeFit {
+        let o = &self.options;
+        let column = |i: usize| self.column(Phase::Motion, i);
+        let names =
+            |p: usize, c: usize| (self.sensors[p].name.clone(), self.sensors[c].name.clone());
+        // a sensor's axis's angle from the vertical at the N-pose, degrees
+        let from_vertical = |i: usize, axis: Vec3| -> f32 {
+            let a = (n_means[i] * axis).normalize_or_zero();
+            let up = up_glob.normalize();
+            atan2(a.cross(up).length(), a.dot(up).abs()).to_degrees()
+        };
+        let (qp, qc) = (column(p), column(c));
+        let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
+        let not_moved = |flexion_deg: f32| {
+            let (parent, child) = names(p, c);
+            CalibError::Quality(QualityError::HingeNotMoved {
+                parent,
+                child,
+                flexion_deg,
+                min_deg: o.min_hinge_flexion_deg,
+            })
+        };
+        let relative: Vec<Quat> = qp.iter().zip(&qc).map(|(a, b)| a.inverse() * *b).collect();
+        let shared = motion.fit_shared(&relative);
+        // (J.3): the two worlds' relative heading an unknown of its own,
+        // then (J.2) on the relative orientations it gives
+        let axes_of = |track: &Vec<f64>| {
+            let relative: Vec<Quat> = qp
+                .iter()
+                .zip(&qc)
+                .zip(track)
+                .map(|((a, b), d)| {
+                    #[allow(clippy::cast_possible_truncation)]
+                    let turn = Quat::from_axis_angle(up_glob.normalize(), *d as f32);
+                    a.inverse() * turn * *b
+                })
+                .collect();
+            motion.fit_shared(&relative)
+        };
+        let hinge = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
+            .and_then(|fits| choose_own(fits.iter().filter_map(axes_of).collect()));
+        // an elbow that does not fit as a hinge: two axes, flexion in
+        // the upper arm and pronation along the forearm (J.6)
+        let two_axis =
+            kind == Hinge::Elbow && !hinge.is_some_and(|h| h.residual_deg <= ELBOW_HINGE_MAX_DEG);
+        let own = if two_axis {
+            fit_two_axis(&qp, &qc, up_glob, HEADING_WINDOW, (n_means[p], n_means[c]))
+                .and_then(|fits| {
+                    choose_own(
+                        fits.into_iter()
+                            .filter(|a| {
+                                a.flexion_max_deg <= MAX_ELBOW_FLEXION_DEG
+                                    && from_vertical(p, a.in_parent)
+                                        >= o.min_hinge_axis_from_vertical_deg
+                                    && from_vertical(c, a.in_child)
+                                        >= o.min_hinge_axis_from_vertical_deg
+                            })
+                            .collect(),
+                    )
+                })
+                .or(hinge)
+        } else {
+            hinge
+        };
+        // the shared-heading hinge fit means nothing for two axes
+        let shared = if two_axis { None } else { shared };
+        let usable = own.ok_or_else(|| not_moved(0.0)).and_then(|hf| {
+            if !(hf.flexion_max_deg >= o.min_hinge_flexion_deg) {
+                return Err(not_moved(hf.flexion_max_deg));
+            }
+            let (parent, child) = names(p, c);
+            check_hinge(&parent, &child, &hf, hf.residual_deg, true, o)?;
+            // horizontal in the N-pose, in both sensors
+            for (i, axis) in [(p, hf.in_parent), (c, hf.in_child)] {
+                let from_vertical = from_vertical(i, axis);
+                if !(from_vertical >= o.min_hinge_axis_from_vertical_deg) {
+                    return Err(CalibError::Quality(QualityError::HingeAxisNearlyVertical {
+                        name: self.sensors[i].name.clone(),
+                        degrees_from_vertical: from_vertical,
+                        min_degrees: o.min_hinge_axis_from_vertical_deg,
+                    }));
+                }
+            }
+            Ok(hf)
+        });
+        HingeFit {
+            own,
+            shared,
+            usable,
+        }
+    }
+
+    /// The hinges added ([`Calibrator::add_hinge`]), in order: the
+    /// parent's and the child's sensor names, and the kind.
+    ///
+    /// # Example
+    ///
+    /// See [`Calibrator::hinge_progress`].
+    pub fn hinges(&self) -> impl Iterator<Item = (&str, &str, Hinge)> {
+        self.hinges.iter().map(|&(p, c, kind)| {
+            (
+                self.sensors[p].name.as_str(),
+                self.sensors[c].name.as_str(),
+                kind,
+            )
+        })
+    }
+
+    /// How much of the motion so far ([`Calibrator::push_motion`]) hinge
+    /// `k` (in the order added) has of what its fit needs: the fit (F.1)
+    /// that [`finish`](Calibrator::finish) makes, on the frames so far,
+    /// and its own measures against the options' limits
+    /// ([`HingeProgress::percent`]). A guided session calls it every
+    /// second or so while the person walks; it costs a fit (tens of
+    /// milliseconds for 20 s of motion).
+    ///
+    /// # Errors
+    ///
+    /// [`SetupError::NoHinge`] for `k` past the hinges added; the
+    /// N-pose's, as [`finish`](Calibrator::finish) gives them (no N-pose,
+    /// a sensor that moved).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    /// use mimu_calib::{CalibrationOptions, Hinge};
+    ///
+    /// let session = Session::generate(&SessionConfig { movement_s: 20.0, ..SessionConfig::default() });
+    /// let mut cal = session.calibrator(CalibrationOptions::default())?;
+    /// cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
+    /// let before = cal.hinge_progress(0)?;
+    /// assert_eq!(before.percent, 0.0); // no motion yet
+    /// for frame in session.frames(session.phases.movement.clone()) {
+    ///     cal.push_motion(frame)?;
+    /// }
+    /// let after = cal.hinge_progress(0)?;
+    /// assert!(after.is_ready() && after.percent == 100.0, "{after:?}");
+    /// assert_eq!((after.joint(), cal.hinges().count()), ("r_knee".to_string(), 1));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn hinge_progress(&self, k: usize) -> Result<HingeProgress, CalibError> {
+        let &(p, c, kind) = self
+            .hinges
+            .get(k)
+            .ok_or(CalibError::Setup(SetupError::NoHinge))?;
+        let up_glob = crate::math::rotation::try_unit_vec3(self.up_glob)?;
+        let (n_means, _) = self.npose_means(&mut Vec::new())?;
+        let HingeFit { own, usable, .. } = self.fit_hinge(p, c, kind, &n_means, up_glob);
+        let o = &self.options;
+        let share = |have: f32, need: f32| {
+            if need > 0.0 {
+                (have / need).clamp(0.0, 1.0)
+            } else {
+                1.0
+            }
+        };
+        let measured = own.map_or(0.0, |a| {
+            share(a.flexion_max_deg, o.min_hinge_flexion_deg)
+                .min(share(a.relative_sign_margin, o.min_hinge_sign_margin))
+                .min(share(a.flexion_sign_margin, o.min_hinge_sign_margin))
+                .min(share(o.max_hinge_residual_deg, a.residual_deg))
+        });
+        let (percent, lacking) = match usable {
+            Ok(_) => (100.0, None),
+            Err(e) => ((100.0 * measured).min(99.0), Some(e)),
+        };
+        Ok(HingeProgress {
+            parent: self.sensors[p].name.clone(),
+            child: self.sensors[c].name.clone(),
+            hinge: kind,
+            percent,
+            flexion_deg: own.map_or(0.0, |a| a.flexion_max_deg),
+            lacking,
+        })
+    }
+
     pub(crate) fn finish_functional(&self, start: &Start) -> Result<Calibration, CalibError> {
         let (up_glob, reference) = (start.up_glob, start.reference);
         let mut warnings = Vec::new();
@@ -180,95 +377,17 @@ impl Calibrator {
         }
         let o = &self.options;
         let n = self.sensors.len();
-        let frames = self.motion.len() / n.max(1);
-        let column =
-            |i: usize| -> Vec<Quat> { (0..frames).map(|k| self.motion[k * n + i]).collect() };
         let names =
             |p: usize, c: usize| (self.sensors[p].name.clone(), self.sensors[c].name.clone());
         // (F.1): both fits of every hinge
         let mut fitted = Vec::with_capacity(self.hinges.len());
         let mut first_left_out: Option<CalibError> = None;
-        // a sensor's axis's angle from the vertical at the N-pose, degrees
-        let from_vertical = |i: usize, axis: Vec3| -> f32 {
-            let a = (n_means[i] * axis).normalize_or_zero();
-            let up = up_glob.normalize();
-            atan2(a.cross(up).length(), a.dot(up).abs()).to_degrees()
-        };
         for &(p, c, kind) in &self.hinges {
-            let (qp, qc) = (column(p), column(c));
-            let motion = PairMotion::new(&qp, &qc, up_glob, n_means[p], n_means[c]);
-            let not_moved = |flexion_deg: f32| {
-                let (parent, child) = names(p, c);
-                CalibError::Quality(QualityError::HingeNotMoved {
-                    parent,
-                    child,
-                    flexion_deg,
-                    min_deg: o.min_hinge_flexion_deg,
-                })
-            };
-            let relative: Vec<Quat> = qp.iter().zip(&qc).map(|(a, b)| a.inverse() * *b).collect();
-            let shared = motion.fit_shared(&relative);
-            // (J.3): the two worlds' relative heading an unknown of its own,
-            // then (J.2) on the relative orientations it gives
-            let axes_of = |track: &Vec<f64>| {
-                let relative: Vec<Quat> = qp
-                    .iter()
-                    .zip(&qc)
-                    .zip(track)
-                    .map(|((a, b), d)| {
-                        #[allow(clippy::cast_possible_truncation)]
-                        let turn = Quat::from_axis_angle(up_glob.normalize(), *d as f32);
-                        a.inverse() * turn * *b
-                    })
-                    .collect();
-                motion.fit_shared(&relative)
-            };
-            let hinge = fit_own_heading(&qp, &qc, up_glob, HEADING_WINDOW)
-                .and_then(|fits| choose_own(fits.iter().filter_map(axes_of).collect()));
-            // an elbow that does not fit as a hinge: two axes, flexion in
-            // the upper arm and pronation along the forearm (J.6)
-            let two_axis = kind == Hinge::Elbow
-                && !hinge.is_some_and(|h| h.residual_deg <= ELBOW_HINGE_MAX_DEG);
-            let own = if two_axis {
-                fit_two_axis(&qp, &qc, up_glob, HEADING_WINDOW, (n_means[p], n_means[c]))
-                    .and_then(|fits| {
-                        choose_own(
-                            fits.into_iter()
-                                .filter(|a| {
-                                    a.flexion_max_deg <= MAX_ELBOW_FLEXION_DEG
-                                        && from_vertical(p, a.in_parent)
-                                            >= o.min_hinge_axis_from_vertical_deg
-                                        && from_vertical(c, a.in_child)
-                                            >= o.min_hinge_axis_from_vertical_deg
-                                })
-                                .collect(),
-                        )
-                    })
-                    .or(hinge)
-            } else {
-                hinge
-            };
-            // the shared-heading hinge fit means nothing for two axes
-            let shared = if two_axis { None } else { shared };
-            let usable = own.ok_or_else(|| not_moved(0.0)).and_then(|hf| {
-                if !(hf.flexion_max_deg >= o.min_hinge_flexion_deg) {
-                    return Err(not_moved(hf.flexion_max_deg));
-                }
-                let (parent, child) = names(p, c);
-                check_hinge(&parent, &child, &hf, hf.residual_deg, true, o)?;
-                // horizontal in the N-pose, in both sensors
-                for (i, axis) in [(p, hf.in_parent), (c, hf.in_child)] {
-                    let from_vertical = from_vertical(i, axis);
-                    if !(from_vertical >= o.min_hinge_axis_from_vertical_deg) {
-                        return Err(CalibError::Quality(QualityError::HingeAxisNearlyVertical {
-                            name: self.sensors[i].name.clone(),
-                            degrees_from_vertical: from_vertical,
-                            min_degrees: o.min_hinge_axis_from_vertical_deg,
-                        }));
-                    }
-                }
-                Ok(hf)
-            });
+            let HingeFit {
+                own,
+                shared,
+                usable,
+            } = self.fit_hinge(p, c, kind, &n_means, up_glob);
             // a knee must fit (it gives the body's heading); an elbow that
             // does not is left out, said
             let heading_free = match (usable, kind) {

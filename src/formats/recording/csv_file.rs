@@ -74,12 +74,7 @@ pub(crate) fn write_phase<W: Write>(
 }
 
 pub(crate) fn phase_name(p: Option<Phase>) -> &'static str {
-    match p {
-        Some(Phase::NPose) => "npose",
-        Some(Phase::Raise) => "raise",
-        Some(Phase::TPose) => "tpose",
-        None => "recording",
-    }
+    p.map_or("recording", Phase::key)
 }
 
 impl Recording {
@@ -448,11 +443,13 @@ impl Recording {
                 return Err(bad(line, "the phase ends before it starts"));
             }
             let phase = match record[2].trim() {
-                "npose" => Some(Phase::NPose),
-                "raise" => Some(Phase::Raise),
-                "tpose" => Some(Phase::TPose),
                 "recording" => None,
-                other => return Err(bad(line, format_args!("unknown phase {other:?}"))),
+                key => Some(
+                    Phase::ALL
+                        .into_iter()
+                        .find(|p| p.key() == key)
+                        .ok_or_else(|| bad(line, format_args!("unknown phase {key:?}")))?,
+                ),
             };
             phases.push(PhaseMark {
                 phase,

@@ -59,7 +59,8 @@ use crate::body::heading::{CalibratedAt, HeadingOptions, SensorHeading};
 use crate::body::joints::ShoulderSequence;
 use crate::body::skeleton::{Skeleton, SkeletonPose};
 use crate::calib::phase::Phase;
-use crate::calib::{Role, SensorHeadings};
+use crate::calib::report::HingeProgress;
+use crate::calib::{Method, Role, SensorHeadings};
 
 use crate::formats::FileError;
 use crate::formats::recording::PhaseMark;
@@ -138,6 +139,13 @@ pub struct LiveOptions {
     pub accelerations: bool,
     /// The shoulders' sequence of [`LiveApp::angles`].
     pub shoulder: ShoulderSequence,
+    /// The calibration method; `None`: decided from the sensors, said on
+    /// the page and in the terminal: [`Method::Functional`] (N-pose, then
+    /// the motion) when a board says it is 6-axis (SlimeVR's sensor info),
+    /// else [`Method::Robust`] (N-pose, then T-pose), going on with the
+    /// functional method's motion if the arms' headings then disagree
+    /// ([`SessionOptions::functional_fallback`]).
+    pub method: Option<Method>,
     /// The path to record to, if asked ([`LiveOptions::open`] opens it).
     pub record: Option<String>,
     /// How recordings are opened; `None`: recording is refused.
@@ -151,6 +159,7 @@ impl Default for LiveOptions {
             heading: None,
             accelerations: false,
             shoulder: ShoulderSequence::Isb,
+            method: None,
             record: None,
             open: None,
         }
@@ -164,6 +173,7 @@ impl core::fmt::Debug for LiveOptions {
             .field("heading", &self.heading)
             .field("accelerations", &self.accelerations)
             .field("shoulder", &self.shoulder)
+            .field("method", &self.method)
             .field("record", &self.record)
             .field("open", &self.open.as_ref().map(|_| "..."))
             .finish()
@@ -226,6 +236,9 @@ pub struct LiveApp {
     redo: Vec<String>,
     ready_for: Option<Phase>,
     heading: Heading,
+    /// The method said last, and the hinges' last progress.
+    said_method: Option<Method>,
+    hinges: Vec<HingeProgress>,
     acc: Vec<Vec3>,
     no_acc: Vec<bool>,
     events: VecDeque<LiveEvent>,
@@ -244,21 +257,20 @@ impl core::fmt::Debug for LiveApp {
 /// How many of the last messages the view keeps.
 const MESSAGES: usize = 8;
 
-fn phase_key(p: Phase) -> &'static str {
-    match p {
-        Phase::NPose => "npose",
-        Phase::Raise => "raise",
-        Phase::TPose => "tpose",
-    }
-}
-
-fn new_session(up_glob: Vec3, manual: bool, names: &[String]) -> Result<GuidedSession, AppError> {
+fn new_session(
+    up_glob: Vec3,
+    manual: bool,
+    names: &[String],
+    method: Option<Method>,
+) -> Result<GuidedSession, AppError> {
     let sensors: Vec<(&str, Role)> = names
         .iter()
         .map(|n| (n.as_str(), Role::for_segment(n, true)))
         .collect();
     let options = SessionOptions {
         manual,
+        method: method.unwrap_or(Method::Robust),
+        functional_fallback: method.is_none(),
         ..SessionOptions::default()
     };
     Ok(GuidedSession::new(up_glob, &sensors, options)?)
@@ -280,7 +292,7 @@ impl LiveApp {
         let n = names.len();
         Ok(Self {
             up_glob,
-            session: new_session(up_glob, options.manual, &names)?,
+            session: new_session(up_glob, options.manual, &names, options.method)?,
             pipeline: None,
             recording: None,
             last_recording: None,
@@ -296,6 +308,8 @@ impl LiveApp {
             redo: Vec::new(),
             ready_for: None,
             heading: options.heading.unwrap_or_default(),
+            said_method: None,
+            hinges: Vec::new(),
             acc: Vec::new(),
             no_acc: Vec::new(),
             events: VecDeque::new(),
@@ -344,9 +358,45 @@ impl LiveApp {
             self.shared[i] = *shared;
         }
         if self.pipeline.is_none() {
+            self.choose_method();
             self.session.boards(now_s, &self.states);
         }
         self.drain_session();
+    }
+
+    /// Not asked: the functional method when a board says it is 6-axis,
+    /// else the robust one (with the functional fallback), while the
+    /// N-pose is not yet recorded.
+    fn choose_method(&mut self) {
+        if self.options.method.is_some() {
+            return;
+        }
+        let method = if self.shared.contains(&Some(false)) {
+            Method::Functional
+        } else {
+            Method::Robust
+        };
+        if method != self.session.method() {
+            self.session.set_method(method);
+        }
+    }
+
+    /// Says the method in use, once per choice.
+    fn say_method(&mut self) {
+        let method = self.session.method();
+        if self.said_method == Some(method) {
+            return;
+        }
+        self.said_method = Some(method);
+        let why = match (method, self.options.method.is_some()) {
+            (_, true) => "as asked",
+            (Method::Functional, false) => {
+                "the trackers report 6-axis orientations, each in a heading of its own: \
+                 N-pose, then walk on the spot; no T-pose"
+            }
+            _ => "N-pose, then T-pose; the functional method if the arms' headings disagree",
+        };
+        self.say(format!("method: {} ({why})", method.name()));
     }
 
     /// Every board's full status, for the view ([`LiveApp::boards_view`]);
@@ -464,9 +514,12 @@ impl LiveApp {
                 if self.session.is_finished() {
                     // a new calibration from the start
                     self.session =
-                        new_session(self.up_glob, true, &self.names).map_err(|e| e.to_string())?;
+                        new_session(self.up_glob, true, &self.names, self.options.method)
+                            .map_err(|e| e.to_string())?;
                     self.pipeline = None;
                     self.report = None;
+                    self.hinges.clear();
+                    self.choose_method();
                     self.session.boards(now_s, &self.states);
                     while self.session.poll_event().is_some() {}
                 }
@@ -592,6 +645,9 @@ impl LiveApp {
                 text,
                 seconds,
             } => {
+                if phase == Phase::NPose {
+                    self.say_method();
+                }
                 self.prompt = Some(text.to_string());
                 self.ready_for = None;
                 self.still = None;
@@ -632,6 +688,25 @@ impl LiveApp {
                     })?;
                 }
                 self.say(format!("{phase} recorded"));
+            }
+            SessionEvent::Motion { hinges } => {
+                let line: Vec<String> = hinges
+                    .iter()
+                    .map(|h| format!("{} {:.0} %", h.joint(), h.percent))
+                    .collect();
+                self.events.push_back(LiveEvent::Printed(format!(
+                    "   motion: {}",
+                    line.join(", ")
+                )));
+                self.hinges = hinges;
+            }
+            SessionEvent::MethodChanged { method, reason } => {
+                self.said_method = Some(method);
+                self.say(format!(
+                    "method: {} ({reason}: the sensors do not share a heading; the N-pose is \
+                     kept, walk on the spot instead of the T-pose)",
+                    method.name()
+                ));
             }
             SessionEvent::Calibrated(cal) => self.calibrated(*cal)?,
             SessionEvent::Failed { error, redo } => {
@@ -703,7 +778,7 @@ impl LiveApp {
     }
 
     /// Where the session is: `waiting`, `npose`, `raise`, `tpose`,
-    /// `calibrated` or `failed`.
+    /// `motion`, `calibrated` or `failed`.
     ///
     /// # Example
     ///
@@ -715,8 +790,32 @@ impl LiveApp {
         } else if self.session.is_finished() {
             "failed"
         } else {
-            self.session.phase().map_or("waiting", phase_key)
+            self.session.phase().map_or("waiting", Phase::key)
         }
+    }
+
+    /// The calibration method in use (as asked, or as chosen: see
+    /// [`LiveOptions::method`]): `paper`, `robust`, `static` or
+    /// `functional`.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn method(&self) -> &'static str {
+        self.session.method().name()
+    }
+
+    /// The motion's hinges and how much of what each fit needs it has
+    /// seen (the page's bars), from the last check; empty before the
+    /// motion.
+    ///
+    /// # Example
+    ///
+    /// See `examples/live_app.rs`.
+    #[must_use]
+    pub fn hinges(&self) -> &[HingeProgress] {
+        &self.hinges
     }
 
     /// The button the person should press next (`npose`, `tpose`), if
@@ -730,7 +829,7 @@ impl LiveApp {
         if self.pipeline.is_some() || self.session.is_finished() {
             Some("npose")
         } else {
-            self.ready_for.map(phase_key)
+            self.ready_for.map(Phase::key)
         }
     }
 

@@ -76,6 +76,20 @@ pub struct LiveArgs {
     /// abduction, defined with the arm hanging) or zxy (OpenSim's).
     #[arg(long, default_value = "isb", value_parser = named::<ShoulderSequence>(&ShoulderSequence::NAMES))]
     pub shoulder: ShoulderSequence,
+    /// The calibration method: functional (the N-pose, then walk on the
+    /// spot while the page's bars fill: each knee's and elbow's hinge axis
+    /// gives its segments' heading; no T-pose, no shared heading needed),
+    /// robust (the N-pose and the T-pose, averaged and checked), paper
+    /// (the paper's, from single samples) or static (the N-pose only;
+    /// --forward). [default: functional where trackers report 6-axis
+    /// orientations, else robust, going on with the functional method's
+    /// motion if the arms' headings then disagree; said when chosen]
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(mimu_calib::Method::NAMES))]
+    pub method: Option<String>,
+    /// For --method static: which axis of the pelvis's sensor points
+    /// forward: +x, -x, +y, -y, +z or -z.
+    #[arg(long, allow_hyphen_values = true)]
+    pub forward: Option<String>,
 }
 
 /// What the boards speak.

@@ -43,6 +43,12 @@ pub fn publish(app: &LiveApp, web: &Web, version: u64, t_s: f64) {
         "boards": boards,
         "all_live": app.all_live(),
         "stage": app.stage(),
+        "method": app.method(),
+        "hinges": app
+            .hinges()
+            .iter()
+            .map(|h| (h.joint(), serde_json::json!(h.percent.round())))
+            .collect::<serde_json::Map<String, serde_json::Value>>(),
         "next": app.next(),
         "prompt": prompt,
         "countdown": countdown,

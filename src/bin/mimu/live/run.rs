@@ -82,7 +82,19 @@ pub fn run_live<R: Protocol>(
     names: Vec<String>,
     stop: &Arc<AtomicBool>,
 ) -> Result<(), Failure> {
+    let forward = args
+        .forward
+        .as_deref()
+        .map(crate::calibrate::axis)
+        .transpose()?;
+    let method = args
+        .method
+        .as_deref()
+        .map(|m| mimu_calib::Method::from_name(m, forward))
+        .transpose()
+        .map_err(|e| Failure::Usage(format!("--method: {e}")))?;
     let options = LiveOptions {
+        method,
         manual: web.is_some(),
         heading: args.heading,
         // the accelerations come from SlimeVR's trackers only
