@@ -138,7 +138,9 @@ pub struct CalibrateSpec {
     pub raise: Option<(f64, f64)>,
     /// The T-pose window (robust, paper), else the recording's mark.
     pub tpose: Option<(f64, f64)>,
-    /// The motion window (functional; default all after the N-pose).
+    /// The motion window (functional; default the recording's `motion`
+    /// phase, else all after the N-pose): the frames with `start < t <=
+    /// end`, as a guided session's motion has them.
     pub motion: Option<(f64, f64)>,
     /// The calibrator's options (the stillness limit among them).
     pub options: CalibrationOptions,
@@ -499,7 +501,14 @@ impl Recording {
                 .iter()
                 .find(|m| m.phase == Some(Phase::NPose))
                 .map_or(f64::NEG_INFINITY, |m| m.end_s);
-            let (a, b) = spec.motion.unwrap_or((after, f64::INFINITY));
+            // given, else the recording's (a guided session's `motion`),
+            // else all after the N-pose
+            let marked = self
+                .phases
+                .iter()
+                .find(|m| m.phase == Some(Phase::Motion))
+                .map(|m| (m.start_s, m.end_s));
+            let (a, b) = spec.motion.or(marked).unwrap_or((after, f64::INFINITY));
             let order = self.order_of(&calibrator.sensor_names().collect::<Vec<_>>())?;
             let mut frame = Vec::with_capacity(order.len());
             let mut pushed = 0usize;

@@ -160,8 +160,11 @@ pub struct HingeProgress {
     /// [`finish`](crate::Calibrator::finish) accepts (the largest flexion
     /// against `min_hinge_flexion_deg`, the margins by which the axis's
     /// choice (J.5) and the flexion's sign (J.4) were made against
-    /// `min_hinge_sign_margin`, the limit against the fit's residual), 100
-    /// only when the fit passes every check, so at most 99 before.
+    /// `min_hinge_sign_margin`, the limit against the fit's residual) and
+    /// of the samples fitted against one window of (J.3)'s (4 s at 100
+    /// Hz, over which it holds the two worlds' relative heading); 100 only
+    /// when the fit passes every check over at least that window, so at
+    /// most 99 before.
     pub percent: f32,
     /// The largest flexion from the N-pose so far, degrees (0 before a
     /// fit).

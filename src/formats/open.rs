@@ -68,9 +68,12 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
 }
 
 /// The rate of samples at `times_s` (seconds, in order): one over their
-/// median interval, rounded to a whole Hz (at least 1); `None` for fewer
-/// than two distinct times. The one rate estimate of the readers that
-/// resample.
+/// mean interval, pauses left out (intervals over four times the
+/// median), rounded to a whole Hz (at least 1); `None` for fewer than two
+/// distinct times. The one rate estimate of the readers that resample.
+/// The mean, not the median: samples stamped at their arrival come in
+/// bunches (two read at once, then a longer wait), whose median interval
+/// is off (a 100 Hz SlimeVR recording's was 11.6 ms: 86 Hz).
 ///
 /// # Example
 ///
@@ -79,11 +82,14 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
 ///
 /// let times: Vec<f64> = (0..50).map(|k| f64::from(k) * 0.0101).collect();
 /// assert_eq!(rate_hz(&times), Some(99.0));
+/// // bunched arrivals of 100 Hz: 1 us, then 19.999 ms, ...
+/// let bunched: Vec<f64> = (0..100).map(|k| f64::from(k / 2) * 0.02 + f64::from(k % 2) * 1e-6).collect();
+/// assert_eq!(rate_hz(&bunched), Some(100.0));
 /// assert_eq!(rate_hz(&[1.0]), None);
 /// ```
 #[must_use]
 pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
-    let mut steps: Vec<f64> = times_s
+    let steps: Vec<f64> = times_s
         .windows(2)
         .map(|w| w[1] - w[0])
         .filter(|d| d.is_finite() && *d > 0.0)
@@ -91,8 +97,12 @@ pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
     if steps.is_empty() {
         return None;
     }
-    steps.sort_by(f64::total_cmp);
-    let step = steps[steps.len() / 2];
+    let mut sorted = steps.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let kept: Vec<f64> = steps.into_iter().filter(|d| *d <= 4.0 * median).collect();
+    #[allow(clippy::cast_precision_loss)]
+    let step = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
     Some((1.0 / step).round().max(1.0))
 }
 
@@ -319,6 +329,17 @@ pub(crate) fn open_csv(path: &Path, options: &OpenOptions) -> Result<Recording, 
     if phases.is_file() {
         let file = std::fs::File::open(&phases).map_err(io(&phases))?;
         recording.read_phases(file).map_err(|e| named(&phases, e))?;
+    }
+    // the recorder's notes (each sensor's 6- or 9-axis mode), a line each
+    let notes = Recorder::notes_path(path);
+    if notes.is_file() {
+        let text = std::fs::read_to_string(&notes).map_err(io(&notes))?;
+        recording.notes.extend(
+            text.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .map(str::to_string),
+        );
     }
     Ok(recording)
 }

@@ -9,9 +9,21 @@
 //! system call (EINTR, as a Ctrl-C handler causes) is retried, never an
 //! error; so are the transient errors a UDP socket reports for other
 //! peers (a refused or reset connection, no buffer space).
+//!
+//! **Arrival times.** A thread of the host's own receives every datagram
+//! and stamps it the moment it comes, into a queue the host's
+//! [`poll_until`](Host::poll_until) drains: SlimeVR's values are stamped
+//! by their arrival (its packets carry no time), and a loop busy with the
+//! page or a fit must not move them. Read in the loop itself, a 100 Hz
+//! tracker's samples came in pairs 1 us apart, then 20 ms of nothing. The
+//! buffers are reused: no allocation per datagram.
 
+use std::boxed::Box;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver as Queue, RecvTimeoutError, SyncSender, TryRecvError};
 use std::time::{Duration, Instant};
 
 use crate::live::LiveError;
@@ -191,12 +203,98 @@ impl Protocol for SlimeReceiver {
     }
 }
 
+/// The largest datagram the stamping thread takes (more than any
+/// protocol's, so that an oversized one shows as one).
+const BUF: usize = 2048;
+
+/// Buffers in flight between the stamping thread and the host (2 MB): a
+/// second of ten trackers at 100 Hz, a tenth of a second of a hundred.
+const BUFFERS: usize = 1024;
+
+/// One datagram as the stamping thread received it: its bytes (in a
+/// reused buffer), length, source and arrival (host microseconds); or the
+/// socket's lasting error.
+type Stamped = Result<(Box<[u8; BUF]>, usize, SocketAddr, u64), std::io::Error>;
+
+/// The stamping thread's end: datagrams in, emptied buffers back, and the
+/// flag that stops it.
+struct Arrivals {
+    queue: Queue<Stamped>,
+    empty: SyncSender<Box<[u8; BUF]>>,
+    stop: Arc<AtomicBool>,
+    /// Datagrams dropped for want of a buffer (the host far behind).
+    dropped: Arc<AtomicU64>,
+}
+
+impl Drop for Arrivals {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+    }
+}
+
+/// Starts the stamping thread on a clone of `socket`, its clock `epoch`.
+fn stamp_arrivals(socket: &UdpSocket, epoch: Instant) -> Result<Arrivals, LiveError> {
+    let reader = socket
+        .try_clone()
+        .map_err(|e| LiveError::io("clone the socket", e))?;
+    reader
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .map_err(|e| LiveError::io("set the receive timeout", e))?;
+    let (full_tx, queue) = std::sync::mpsc::sync_channel::<Stamped>(BUFFERS);
+    let (empty, empty_rx) = std::sync::mpsc::sync_channel::<Box<[u8; BUF]>>(BUFFERS);
+    for _ in 0..BUFFERS {
+        let _ = empty.try_send(Box::new([0u8; BUF]));
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let dropped = Arc::new(AtomicU64::new(0));
+    let (stop_t, dropped_t) = (Arc::clone(&stop), Arc::clone(&dropped));
+    std::thread::Builder::new()
+        .name("mimu-host-receive".into())
+        .spawn(move || {
+            let mut spare: Option<Box<[u8; BUF]>> = None;
+            while !stop_t.load(Ordering::SeqCst) {
+                let mut buf = match spare.take().map_or_else(|| empty_rx.try_recv(), Ok) {
+                    Ok(b) => b,
+                    Err(TryRecvError::Empty) => {
+                        // the host is far behind: this datagram is dropped
+                        let mut scratch = [0u8; BUF];
+                        if reader.recv_from(&mut scratch).is_ok() {
+                            dropped_t.fetch_add(1, Ordering::Relaxed);
+                        }
+                        continue;
+                    }
+                    Err(TryRecvError::Disconnected) => return,
+                };
+                match reader.recv_from(&mut buf[..]) {
+                    Ok((n, from)) => {
+                        let at = u64::try_from(epoch.elapsed().as_micros()).unwrap_or(u64::MAX);
+                        if full_tx.send(Ok((buf, n, from, at))).is_err() {
+                            return;
+                        }
+                    }
+                    Err(e) if transient(&e) => spare = Some(buf),
+                    Err(e) => {
+                        let _ = full_tx.send(Err(e));
+                        return;
+                    }
+                }
+            }
+        })
+        .map_err(|e| LiveError::io("start the receiving thread", e))?;
+    Ok(Arrivals {
+        queue,
+        empty,
+        stop,
+        dropped,
+    })
+}
+
 /// The host side: a UDP socket and a receiver ([`Receiver`] unless said).
 pub struct Host<R: Protocol = Receiver> {
     socket: UdpSocket,
     epoch: Instant,
     receiver: R,
-    timeout: Option<Duration>,
+    arrivals: Arrivals,
     /// Datagrams that could not be sent (a transient socket error).
     pub send_errors: u64,
 }
@@ -281,11 +379,13 @@ impl<R: Protocol> Host<R> {
     pub fn with_receiver(addr: &str, receiver: R) -> Result<Self, LiveError> {
         let socket =
             UdpSocket::bind(addr).map_err(|e| LiveError::io(&std::format!("bind {addr}"), e))?;
+        let epoch = Instant::now();
+        let arrivals = stamp_arrivals(&socket, epoch)?;
         Ok(Self {
             socket,
-            epoch: Instant::now(),
+            epoch,
             receiver,
-            timeout: None,
+            arrivals,
             send_errors: 0,
         })
     }
@@ -370,9 +470,7 @@ impl<R: Protocol> Host<R> {
     pub fn poll_until(&mut self, deadline: Instant) -> Result<(), LiveError> {
         // one byte more than any protocol takes, so that an oversized
         // datagram shows as one
-        let mut buf = [0u8; 2048];
-        let max = R::MAX_DATAGRAM.min(buf.len() - 1);
-        let buf = &mut buf[..=max];
+        let max = (R::MAX_DATAGRAM + 1).min(BUF);
         loop {
             self.transmit();
             let now = Instant::now();
@@ -385,38 +483,54 @@ impl<R: Protocol> Host<R> {
                 wait = wait.min(due);
             }
             let wait = wait.max(Duration::from_micros(100));
-            // one system call fewer per datagram: the timeout is set only
-            // when it changes by more than half a millisecond
-            if self
-                .timeout
-                .is_none_or(|t| t.abs_diff(wait) > Duration::from_micros(500))
-            {
-                self.socket
-                    .set_read_timeout(Some(wait))
-                    .map_err(|e| LiveError::io("set the receive timeout", e))?;
-                self.timeout = Some(wait);
-            }
-            // A burst of datagrams is taken at once (up to 64, or until the
-            // deadline or a due request), before the timers are looked at
-            // again.
+            // A burst of datagrams is taken at once (up to 64, or until a
+            // request is due), before the timers are looked at again; each
+            // at its arrival's stamp.
+            let mut next = self.arrivals.queue.recv_timeout(wait);
             for _ in 0..64 {
-                match self.socket.recv_from(buf) {
-                    Ok((n, from)) => {
-                        let now_us = self.now_us();
-                        self.receiver.handle_datagram(&buf[..n], from, now_us);
+                match next {
+                    Ok(Ok((buf, n, from, at))) => {
+                        self.receiver.handle_datagram(&buf[..n.min(max)], from, at);
+                        let _ = self.arrivals.empty.try_send(buf);
                         if self
                             .receiver
                             .transmit_due_us()
-                            .is_some_and(|due| due <= now_us)
+                            .is_some_and(|due| due <= self.now_us())
                         {
                             break;
                         }
                     }
-                    Err(e) if transient(&e) => break,
-                    Err(e) => return Err(LiveError::io("receive", e)),
+                    Ok(Err(e)) => return Err(LiveError::io("receive", e)),
+                    Err(RecvTimeoutError::Timeout) => break,
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(LiveError::io(
+                            "receive",
+                            std::io::Error::other("the receiving thread stopped"),
+                        ));
+                    }
                 }
+                next = self.arrivals.queue.try_recv().map_err(|e| match e {
+                    TryRecvError::Empty => RecvTimeoutError::Timeout,
+                    TryRecvError::Disconnected => RecvTimeoutError::Disconnected,
+                });
             }
         }
+    }
+
+    /// Datagrams dropped because the host fell behind the stamping thread
+    /// by every buffer in flight (1024 datagrams).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # use mimu_calib::live::{host::Host, receiver::ReceiverOptions};
+    /// # let host = Host::bind("127.0.0.1:0", &[0], ReceiverOptions::default())?;
+    /// assert_eq!(host.dropped_datagrams(), 0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn dropped_datagrams(&self) -> u64 {
+        self.arrivals.dropped.load(Ordering::Relaxed)
     }
 
     /// The next assembled frame, if one is due now; see

@@ -8,7 +8,7 @@
 //!  waiting for boards ──all live──> N-pose: prompt, settle, hold ──> raise ──> T-pose: prompt, settle, hold ──> finish
 //!        ^                                 │ moved: restart the pose │               │ moved: restart the pose   │ arms' headings differ
 //!        │                                 │                         │ (functional)  │                           │ (functional_fallback)
-//!        │                                 │                         └──> motion: fit each hinge every second <──┘
+//!        │                                 │                         └──> motion: a hinge fitted every 0.5 s <────┘
 //!        │                                 │                              until all accepted, or the limit ──> finish
 //!        └──────── a board not live ───────┴──────────────────────────────────────────────┘ (from the N-pose)
 //! ```
@@ -92,14 +92,16 @@ pub struct SessionOptions {
     /// [`Method::Functional`] the N-pose is followed by the motion
     /// ([`Phase::Motion`]), not by the raise and the T-pose.
     pub method: Method,
-    /// The longest the motion may take, seconds (default 30): it ends by
+    /// The longest the motion may take, seconds (default 20): it ends by
     /// itself as soon as every hinge's fit is accepted, else here, with
     /// the calibration if every knee's is (an elbow that is not is left
     /// out, named in the report), or failing with the refusal of the
     /// first knee that lacked motion.
     pub motion_max_s: f64,
-    /// How often the hinges' fits are made while the person moves,
-    /// seconds (default 1): each a [`Calibrator::hinge_progress`].
+    /// How often a hinge's fit is made while the person moves, seconds
+    /// (default 0.5): the first check fits every hinge, each later one the
+    /// next not yet accepted (a [`Calibrator::hinge_progress`] costs tens
+    /// of milliseconds of the live loop's time).
     pub progress_every_s: f64,
     /// With an N/T method: where the arms disagree on forward because the
     /// sensors do not share a heading ([`QualityError::HeadingsDiffer`],
@@ -127,8 +129,8 @@ impl Default for SessionOptions {
             max_restarts: 3,
             board_grace_s: 0.5,
             method: Method::Robust,
-            motion_max_s: 30.0,
-            progress_every_s: 1.0,
+            motion_max_s: 20.0,
+            progress_every_s: 0.5,
             functional_fallback: false,
             calibration: CalibrationOptions::default(),
             manual: false,
@@ -281,8 +283,10 @@ pub struct GuidedSession {
     /// The method in use ([`SessionOptions::method`], or the functional
     /// one after a fallback).
     method: Method,
-    /// The hinges' last progress, in the order added.
+    /// The hinges' last progress, in the order added, and the last one
+    /// fitted.
     hinges: Vec<HingeProgress>,
+    next_hinge: usize,
     /// The raise is being recorded (from its prompt to the T-pose hold).
     raise_open: Option<f64>,
     last_countdown: Option<u32>,
@@ -377,6 +381,7 @@ impl GuidedSession {
         Ok(Self {
             method: options.method,
             hinges: Vec::new(),
+            next_hinge: 0,
             calibrator,
             names: sensors.iter().map(|(n, _)| String::from(*n)).collect(),
             options,
@@ -846,13 +851,28 @@ impl GuidedSession {
             end_s,
             next_check_s: t_s + self.options.progress_every_s,
         };
-        // refit the hinges not yet accepted (an accepted fit stays so)
+        // one fit per check (each costs tens of milliseconds, the live
+        // loop's time): the first check fits every hinge, then the next
+        // one not yet accepted in turn (an accepted fit stays so); at the
+        // limit every knee not yet accepted once more
         let n = self.calibrator.hinges().count();
         self.hinges.truncate(n);
-        for k in 0..n {
-            if self.hinges.get(k).is_some_and(HingeProgress::is_ready) {
-                continue;
-            }
+        let unready =
+            |h: &[HingeProgress], k: usize| !h.get(k).is_some_and(HingeProgress::is_ready);
+        let fit: Vec<usize> = if self.hinges.len() < n {
+            (0..n).collect()
+        } else if over {
+            (0..n)
+                .filter(|&k| unready(&self.hinges, k) && self.hinges[k].hinge == Hinge::Knee)
+                .collect()
+        } else {
+            (1..=n)
+                .map(|i| (self.next_hinge + i) % n)
+                .find(|&k| unready(&self.hinges, k))
+                .into_iter()
+                .collect()
+        };
+        for k in fit {
             let progress = match self.calibrator.hinge_progress(k) {
                 Ok(p) => p,
                 Err(e) => {
@@ -864,6 +884,7 @@ impl GuidedSession {
                 Some(h) => *h = progress,
                 None => self.hinges.push(progress),
             }
+            self.next_hinge = k;
         }
         self.events.push_back(SessionEvent::Motion {
             hinges: self.hinges.clone(),

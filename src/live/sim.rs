@@ -307,15 +307,12 @@ impl SimPerson {
         self.set(Activity::Free { since_us: host_us });
     }
 
-    /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`.
+    /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`: the
+    /// session's frames around it, slerped, in its drifting heading
+    /// ([`SimPerson::drifting`]).
     #[must_use]
     pub fn orientation(&self, sensor: usize, host_us: f64) -> Quat {
-        let q = self
-            .session
-            .frame(self.index(host_us))
-            .get(sensor)
-            .copied()
-            .unwrap_or(Quat::IDENTITY);
+        let q = self.true_orientation(sensor, host_us);
         match self.drift.get(sensor) {
             #[allow(clippy::cast_possible_truncation)]
             Some(&(rate, offset)) => {
@@ -326,6 +323,37 @@ impl SimPerson {
         }
     }
 
+    /// Sensor `sensor`'s true `glob_from_sensor` at host time `host_us`, in
+    /// the session's own world (no drift): the session's frames around
+    /// it, slerped. With the session's truth
+    /// ([`Session::truth`](crate::sim::Session::truth)), the true angles
+    /// of what the boards send.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::sim::SimPerson;
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    ///
+    /// let person = SimPerson::reactive(Session::generate(&SessionConfig::default())).drifting(&[(1.0, 30.0)]);
+    /// let (truth, reported) = (person.true_orientation(0, 0.0), person.orientation(0, 0.0));
+    /// assert!((truth.angle_between(reported).to_degrees() - 30.0).abs() < 1e-3);
+    /// ```
+    #[must_use]
+    pub fn true_orientation(&self, sensor: usize, host_us: f64) -> Quat {
+        let (k0, k1, f) = self.between(host_us);
+        let at = |k: usize| {
+            self.session
+                .frame(k)
+                .get(sensor)
+                .copied()
+                .unwrap_or(Quat::IDENTITY)
+        };
+        let (q0, q1) = (at(k0), at(k1));
+        let q1 = if q0.dot(q1) < 0.0 { -q1 } else { q1 };
+        q0.slerp(q1, f).normalize()
+    }
+
     /// Sensor `sensor`'s linear acceleration at host time `host_us`, m/s²
     /// in its own frame, gravity removed (the session's specific force
     /// less gravity along the up of the orientation it reports), as
@@ -333,45 +361,81 @@ impl SimPerson {
     #[must_use]
     pub fn linear_acceleration(&self, sensor: usize, host_us: f64) -> glam::Vec3 {
         let s = &self.session;
-        let k = self.index(host_us);
+        let (k0, k1, f) = self.between(host_us);
         // the firmware takes gravity out along its own fusion's up: the
         // orientation it reports
-        let (Some(f), Some(q)) = (
-            s.specific_force(k).get(sensor).copied(),
-            s.frame(k).get(sensor).copied(),
-        ) else {
-            return glam::Vec3::ZERO;
+        let linear = |k: usize| {
+            let (Some(force), Some(q)) = (
+                s.specific_force(k).get(sensor).copied(),
+                s.frame(k).get(sensor).copied(),
+            ) else {
+                return glam::Vec3::ZERO;
+            };
+            force - q.inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
         };
-        f - q.inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
+        linear(k0).lerp(linear(k1), f)
     }
 
-    /// The session's frame the person is at, at host time `host_us`.
-    fn index(&self, host_us: f64) -> usize {
+    /// The session's frame the person is at, at host time `host_us` (the
+    /// one at or before it: [`SimPerson::orientation`] is between it and
+    /// the next), for a test or a page that shows the truth.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Phase;
+    /// use mimu_calib::live::sim::SimPerson;
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    ///
+    /// let person = SimPerson::reactive(Session::generate(&SessionConfig::default()));
+    /// let npose = person.session().phases.npose.clone();
+    /// assert!(npose.contains(&person.frame_index(0.0)));
+    /// person.hear(Phase::Motion, 1e6);
+    /// assert_eq!(person.frame_index(1.5e6), person.session().phases.movement.start + 50);
+    /// ```
+    #[must_use]
+    pub fn frame_index(&self, host_us: f64) -> usize {
+        self.between(host_us).0
+    }
+
+    /// Where the person is between the session's frames at host time
+    /// `host_us`: the frame at or before it, the next, and how far
+    /// between them (0 to 1). A person moves between a session's samples
+    /// too: trackers that sample out of step with its grid see it in
+    /// between, as real ones do.
+    fn between(&self, host_us: f64) -> (usize, usize, f32) {
         let s = &self.session;
         let p = &s.phases;
         let rate = f64::from(s.config.rate_hz);
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         // a hair over, so that a time on the session's grid is its sample
-        let k = |since: f64| ((host_us - since).max(0.0) * 1e-6 * rate + 1e-6) as usize;
+        let x = |since: f64| (host_us - since).max(0.0) * 1e-6 * rate + 1e-6;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let whole = |x: f64| x as usize;
         let cycle = |r: &core::ops::Range<usize>, j: usize| r.start + j % r.len().max(1);
         let activity = self
             .activity
             .lock()
             .map_or(Activity::Free { since_us: 0.0 }, |g| *g);
-        match activity {
-            Activity::Script { start_us } => k(start_us).min(s.n_frames().saturating_sub(1)),
-            Activity::Asked { phase, since_us } => {
-                let j = k(since_us);
-                match phase {
-                    Phase::NPose => cycle(&p.npose, j),
-                    Phase::Raise if j < p.raise.len() => p.raise.start + j,
-                    Phase::Raise => cycle(&p.tpose, j - p.raise.len()),
-                    Phase::TPose => cycle(&p.tpose, j),
-                    Phase::Motion => cycle(&p.movement, j),
-                }
-            }
-            Activity::Free { since_us } => cycle(&p.movement, k(since_us)),
-        }
+        let at = |j: usize| match activity {
+            Activity::Script { .. } => j.min(s.n_frames().saturating_sub(1)),
+            Activity::Asked { phase, .. } => match phase {
+                Phase::NPose => cycle(&p.npose, j),
+                Phase::Raise if j < p.raise.len() => p.raise.start + j,
+                Phase::Raise => cycle(&p.tpose, j - p.raise.len()),
+                Phase::TPose => cycle(&p.tpose, j),
+                Phase::Motion => cycle(&p.movement, j),
+            },
+            Activity::Free { .. } => cycle(&p.movement, j),
+        };
+        let since = match activity {
+            Activity::Script { start_us } => start_us,
+            Activity::Asked { since_us, .. } | Activity::Free { since_us } => since_us,
+        };
+        let x = x(since);
+        let j = whole(x);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+        let f = (x - j as f64) as f32;
+        (at(j), at(j + 1), f)
     }
 }
 

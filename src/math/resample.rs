@@ -31,10 +31,14 @@ pub struct ResampleOptions {
     pub capacity: usize,
 }
 
+/// [`ResampleOptions::max_gap_s`]'s default, seconds: the longest gap
+/// interpolated across (the SlimeVR frames' too).
+pub const DEFAULT_MAX_GAP_S: f64 = 0.1;
+
 impl Default for ResampleOptions {
     fn default() -> Self {
         Self {
-            max_gap_s: 0.1,
+            max_gap_s: DEFAULT_MAX_GAP_S,
             max_hold_s: 0.05,
             capacity: 8192,
         }

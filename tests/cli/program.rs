@@ -1162,32 +1162,49 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
     assert_eq!(child.wait().expect("ends").code(), Some(0));
     stop.store(true, Ordering::SeqCst);
 
-    // every recorded value is one its tracker sent, and each sensor has 100 a second
-    // the first frames, until every tracker's first value is in, are not whole
-    let recording = mimu_calib::formats::recording::Recording::read_samples_with(
-        std::fs::File::open(&rec).expect("the recording"),
-        mimu_calib::formats::recording::Incomplete::Drop,
-    )
-    .expect("reads back");
+    // every recorded sample is one its tracker sent (bit for bit), each
+    // once, at its arrival (issue 31: a held value is not written again),
+    // each sensor's in time order, 100 a second
     let session = person.session();
     let bits = |q: mimu_calib::Quat| [q.x.to_bits(), q.y.to_bits(), q.z.to_bits(), q.w.to_bits()];
-    let t0 = recording.frames[0].0;
-    for (t, frame) in &recording.frames {
-        for (k, q) in frame.iter().enumerate() {
-            let i = SEGMENT_NAMES
+    let mut per_sensor: Vec<Vec<(f64, [u32; 4])>> = vec![Vec::new(); N_SEGMENTS];
+    let rows = mimu_calib::formats::recording::SampleReader::new(
+        std::fs::File::open(&rec).expect("the recording"),
+    )
+    .expect("its header");
+    for row in rows {
+        let s = row.expect("a good row");
+        let i = SEGMENT_NAMES
+            .iter()
+            .position(|n| *n == s.sensor)
+            .expect("named");
+        assert!(
+            sent[i]
                 .iter()
-                .position(|n| *n == recording.sensors[k])
-                .expect("named");
-            assert!(
-                sent[i].iter().any(|(_, s)| bits(*s) == bits(*q)),
-                "{} at {t} holds a value never sent",
-                recording.sensors[k]
-            );
-        }
+                .any(|(_, q)| bits(*q) == bits(s.glob_from_sensor)),
+            "{} at {} holds a value never sent",
+            s.sensor,
+            s.t_s
+        );
+        per_sensor[i].push((s.t_s, bits(s.glob_from_sensor)));
     }
-    let span = recording.frames.last().expect("frames").0 - t0;
-    let rate = (recording.frames.len() - 1) as f64 / span;
-    assert!((rate - 100.0).abs() < 2.0, "{rate} frames/s over {span} s");
+    for (i, samples) in per_sensor.iter().enumerate() {
+        let repeats = samples.windows(2).filter(|w| w[0].1 == w[1].1).count();
+        assert_eq!(repeats, 0, "{}: a value written twice", SEGMENT_NAMES[i]);
+        assert!(samples.windows(2).all(|w| w[1].0 > w[0].0));
+        let span = samples.last().expect("samples").0 - samples[0].0;
+        let rate = (samples.len() - 1) as f64 / span;
+        assert!(
+            (rate - 100.0).abs() < 2.0,
+            "{}: {rate} samples/s over {span} s",
+            SEGMENT_NAMES[i]
+        );
+    }
+    // the recording's clock starts at the first rotation: the session's time 0
+    let t0 = per_sensor
+        .iter()
+        .filter_map(|s| s.first().map(|x| x.0))
+        .fold(f64::INFINITY, f64::min);
     // the session's windows, on the recording's clock (its first frame is
     // the first rotation: the session's time 0)
     let p = &session.phases;
@@ -1234,38 +1251,50 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
         worst = worst.max(e);
         assert!(e < 3.0, "{}: mounting off by {e} degrees", s.name);
     }
-    eprintln!("recorded {rate:.1} frames/s for {span:.1} s; worst mounting {worst:.2} degrees");
+    eprintln!("recorded each sample once at its arrival; worst mounting {worst:.2} degrees");
 }
 
-/// Issue 19's live path: `mimu live --simulate 10 --protocol slimevr
-/// --heading joints`, ten simulated 6-axis trackers whose headings drift
-/// from +0.4 to -0.4 deg/s, calibrated from the page's buttons; a minute
-/// later every board's `heading_deg` on the page follows its true drift
-/// relative to the pelvis, rated `tracking`, and the terminal status says
-/// how many are. `--heading joints` with the crate's own boards is a usage
-/// error: they send no accelerations.
-#[test]
-fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page_with_xzy_shoulders() {
-    let _alone = one_at_a_time();
-    use std::io::BufRead;
-    let o = mimu_within(&["live", "--simulate", "10", "--heading", "joints"], 20);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("send none"), "{}", text(&o));
+/// What [`live_walkthrough`] saw: the page's states after the
+/// calibration (the last one is the end's), the angles it showed beside
+/// the truth, and the files.
+struct Walkthrough {
+    last: serde_json::Value,
+    calibrated_at_s: f64,
+    first_press_s: f64,
+    /// (frame time, the page's angles, the truth's), from `wait_s` after
+    /// the calibration on, ten a second.
+    shown: Vec<(f64, serde_json::Value, serde_json::Value)>,
+    said: String,
+    recording: PathBuf,
+    dir: PathBuf,
+}
 
+/// `mimu live --simulate 10 --protocol slimevr --simulate-axes AXES --web
+/// --record` driven through the page's own HTTP endpoints as a person
+/// would: Record, then N-pose when `next` says so (T-pose when it says
+/// so), never a second N-pose; the stages seen, the motion's bars; then
+/// `wait_s` after the calibration the page's angles and the truth's for
+/// `sample_s`; Ctrl-C.
+fn live_walkthrough(axes: &str, extra: &[&str], wait_s: f64, sample_s: f64) -> Walkthrough {
+    use std::io::BufRead;
+    let dir = scratch(&format!("walk{axes}"));
+    let recording = dir.join("walk.csv");
+    let mut args = vec![
+        "live",
+        "--simulate",
+        "10",
+        "--protocol",
+        "slimevr",
+        "--simulate-axes",
+        axes,
+        "--web",
+        "127.0.0.1:0",
+        "--record",
+        recording.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(extra);
     let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
-        .args([
-            "live",
-            "--simulate",
-            "10",
-            "--protocol",
-            "slimevr",
-            "--heading",
-            "joints",
-            "--shoulder",
-            "xzy",
-            "--web",
-            "127.0.0.1:0",
-        ])
+        .args(&args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -1293,55 +1322,202 @@ fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page_with_x
         let body = reply.split("\r\n\r\n").nth(1).unwrap_or("{}");
         serde_json::from_str(body).unwrap_or(serde_json::Value::Null)
     };
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    let mut pressed = (false, false);
-    let calibrated_at = loop {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(90);
+    let (mut npose_presses, mut tpose_pressed, mut recording_on) = (0, false, false);
+    let mut first_press_s = f64::NAN;
+    let mut stages: Vec<String> = Vec::new();
+    let mut bars: Vec<serde_json::Value> = Vec::new();
+    let calibrated_at_s = loop {
+        let s = state();
         assert!(
             std::time::Instant::now() < deadline,
-            "not calibrated: {}",
-            state()
+            "not calibrated: {s}\n{}",
+            said.lock().map(|s| s.clone()).unwrap_or_default()
         );
-        let s = state();
-        match (s["stage"].as_str(), s["next"].as_str()) {
-            (Some("calibrated"), _) => break s["t_s"].as_f64().expect("a time"),
-            (_, Some("npose")) if !pressed.0 => {
-                pressed.0 = http(&addr, "POST", "/action/npose").0 == 200;
+        let stage = s["stage"].as_str().unwrap_or("").to_string();
+        if !stage.is_empty() && stages.last() != Some(&stage) {
+            stages.push(stage.clone());
+        }
+        assert_ne!(stage, "failed", "{s}");
+        if s["method"] == "functional" {
+            assert_ne!(s["next"], "tpose", "the functional flow has no T-pose: {s}");
+        }
+        if stage == "motion" {
+            bars.push(s["hinges"].clone());
+        }
+        if !recording_on && s["all_live"] == true {
+            recording_on = http(&addr, "POST", "/action/record").0 == 200;
+        }
+        match (stage.as_str(), s["next"].as_str()) {
+            ("calibrated", _) => break s["t_s"].as_f64().expect("a time"),
+            (_, Some("npose"))
+                if recording_on
+                    && npose_presses == 0
+                    && http(&addr, "POST", "/action/npose").0 == 200 =>
+            {
+                npose_presses += 1;
+                first_press_s = s["t_s"].as_f64().expect("a time");
             }
-            (_, Some("tpose")) if !pressed.1 => {
-                pressed.1 = http(&addr, "POST", "/action/tpose").0 == 200;
+            (_, Some("tpose")) if !tpose_pressed => {
+                tpose_pressed = http(&addr, "POST", "/action/tpose").0 == 200;
             }
             _ => {}
         }
         std::thread::sleep(std::time::Duration::from_millis(100));
     };
-    std::thread::sleep(std::time::Duration::from_secs(60));
-    let s = state();
+    let expected: &[&str] = if axes == "6" {
+        &["npose", "motion", "calibrated"]
+    } else {
+        &["npose", "raise", "tpose", "calibrated"]
+    };
+    let seen: Vec<&str> = stages
+        .iter()
+        .map(String::as_str)
+        .filter(|s| *s != "waiting")
+        .collect();
+    assert_eq!(seen, expected, "on the first try");
+    if axes == "6" {
+        // the bars: every hinge, some part-way, filled by the end
+        let names: Vec<String> = bars
+            .last()
+            .and_then(|b| b.as_object())
+            .map(|b| b.keys().cloned().collect())
+            .unwrap_or_default();
+        assert_eq!(
+            names,
+            ["l_elbow", "l_knee", "r_elbow", "r_knee"],
+            "{bars:?}"
+        );
+    }
+    let start = std::time::Instant::now();
+    let mut shown = Vec::new();
+    let mut last = serde_json::Value::Null;
+    while start.elapsed().as_secs_f64() < wait_s + sample_s {
+        let s = state();
+        if start.elapsed().as_secs_f64() >= wait_s
+            && let (Some(t), false, false) = (
+                s["frame_t_s"].as_f64(),
+                s["angles"].is_null(),
+                s["truth"].is_null(),
+            )
+        {
+            shown.push((t, s["angles"].clone(), s["truth"].clone()));
+        }
+        last = s;
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
     let _ = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status();
     assert_eq!(child.wait().expect("ends").code(), Some(0));
-    let t = s["t_s"].as_f64().expect("a time");
-    assert!(t > calibrated_at + 50.0, "{t} after {calibrated_at}");
+    let said = said.lock().expect("the output").clone();
+    Walkthrough {
+        last,
+        calibrated_at_s,
+        first_press_s,
+        shown,
+        said,
+        recording,
+        dir,
+    }
+}
+
+/// The RMS over `shown` of the page's `key` against the truth's, degrees.
+fn rms_against_truth(shown: &[(f64, serde_json::Value, serde_json::Value)], key: &str) -> f64 {
+    let e: Vec<f64> = shown
+        .iter()
+        .filter_map(|(_, a, t)| Some(a[key].as_f64()? - t[key].as_f64()?))
+        .collect();
+    assert!(e.len() >= 20, "{key}: {} values", e.len());
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+/// The page's angles that issue 31 holds to the truth: flexion within 3
+/// deg RMS, hips and shoulders within 5.
+const FLEXION_KEYS: [&str; 4] = [
+    "r_knee_flexion",
+    "l_knee_flexion",
+    "r_elbow_flexion",
+    "l_elbow_flexion",
+];
+const BALL_KEYS: [&str; 4] = [
+    "r_hip_flexion",
+    "l_hip_flexion",
+    "r_shoulder_elevation",
+    "l_shoulder_elevation",
+];
+
+/// Issue 31's walkthrough (and issue 19's live path): `mimu live
+/// --simulate 10 --protocol slimevr --simulate-axes 6`, ten simulated
+/// 6-axis trackers each booted in a heading of its own (to 180 deg) that
+/// drifts from +0.4 to -0.4 deg/s, worn by a person who does what the
+/// page says, driven through the page's own endpoints: Record, N-pose,
+/// and the motion follows by itself (the bars, no T-pose); calibrated on
+/// the first try, within 30 s of the press. 30 s later the page's knee
+/// and elbow flexion are within 3 deg RMS of the truth, its hip and
+/// shoulder angles within 5; every board's `heading_deg` follows its true
+/// heading relative to the pelvis, `tracking`; the recording holds each
+/// sample once, with its accelerations, the phases (`npose`, `motion`)
+/// and the trackers' 6-axis mode; offline, `mimu calibrate` and `mimu
+/// angles --heading joints` give the page's angles within 0.5 deg RMS.
+/// `--heading joints` with the crate's own boards is a usage error: they
+/// send no accelerations.
+#[test]
+fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_and_follows_the_truth()
+ {
+    let _alone = one_at_a_time();
+    let o = mimu_within(&["live", "--simulate", "10", "--heading", "joints"], 20);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("send none"), "{}", text(&o));
+
+    let w = live_walkthrough("6", &["--shoulder", "xzy"], 30.0, 8.0);
+    let took = w.calibrated_at_s - w.first_press_s;
+    assert!(took < 30.0, "calibrated {took:.1} s after the press");
+    let s = &w.last;
+    assert_eq!(s["method"], "functional");
     assert_eq!(s["heading"], "joints");
+    let mut figures = Vec::new();
+    for key in FLEXION_KEYS {
+        let e = rms_against_truth(&w.shown, key);
+        figures.push(format!("{key} {e:.2}"));
+        assert!(e <= 3.0, "{key}: {e:.2} deg RMS from the truth");
+    }
+    for key in BALL_KEYS.iter().copied().chain([
+        "r_shoulder_flexion",
+        "l_shoulder_flexion",
+        "r_shoulder_abduction",
+        "l_shoulder_abduction",
+    ]) {
+        let e = rms_against_truth(&w.shown, key);
+        figures.push(format!("{key} {e:.2}"));
+        assert!(e <= 5.0, "{key}: {e:.2} deg RMS from the truth");
+    }
+    // every board's heading follows the truth relative to the pelvis
+    let t = s["t_s"].as_f64().expect("a time");
     let boards = s["boards"].as_array().expect("boards");
     let rate = |i: usize| 0.4 - 0.8 * i as f64 / (boards.len() - 1) as f64;
+    // each simulated 6-axis tracker's boot heading (the program's)
+    let boot = |i: usize| {
+        if i == 0 {
+            0.0
+        } else {
+            180.0 * (2.3 * i as f64).sin()
+        }
+    };
+    let wrapped = |d: f64| d - 360.0 * (d / 360.0).round();
     let mut worst: f64 = 0.0;
     for (i, b) in boards.iter().enumerate() {
         let delta = b["heading_deg"].as_f64().expect("an estimate");
-        let truth = (rate(i) - rate(0)) * t;
+        let truth = boot(i) - boot(0) + (rate(i) - rate(0)) * t;
         let rating = b["heading_rating"].as_str().expect("a rating");
         assert_eq!(rating, if i == 0 { "reference" } else { "tracking" }, "{b}");
-        worst = worst.max((delta - truth).abs());
+        worst = worst.max(wrapped(delta - truth).abs());
         assert!(
-            (delta - truth).abs() <= 3.0,
-            "{}: {delta:.1} deg against a drift of {truth:.1}",
+            wrapped(delta - truth).abs() <= 3.0,
+            "{}: {delta:.1} deg against {truth:.1}",
             b["name"]
         );
     }
-    eprintln!(
-        "mimu live --heading joints, {:.0} s after the calibration: worst {worst:.2} deg",
-        t - calibrated_at
-    );
     let status = s["heading_status"].as_str().expect("a status");
     assert!(status.starts_with("heading 9/9 tracking"), "{status}");
     // --shoulder xzy (issue 21, item 4): the page has the shoulders in
@@ -1359,8 +1535,129 @@ fn mimu_live_heading_joints_follows_drifting_slimevr_trackers_on_the_page_with_x
         }
         assert!(a[format!("{side}_shoulder_near_lock")].is_boolean(), "{a}");
     }
-    let said = said.lock().expect("the output").clone();
-    assert!(said.contains("--heading joints is on"), "{said}");
+    assert!(w.said.contains("--heading joints is on"), "{}", w.said);
+    assert!(w.said.contains("method: functional"), "{}", w.said);
+
+    // the recording: each sample once (per sensor, times increase and no
+    // value follows itself), with accelerations; its phases and notes
+    let rows = mimu_calib::formats::recording::SampleReader::new(
+        std::fs::File::open(&w.recording).expect("the recording"),
+    )
+    .expect("its header");
+    assert!(rows.has_acc());
+    let mut last: std::collections::HashMap<String, (f64, [u32; 4])> = Default::default();
+    let (mut n, mut with_acc) = (0usize, 0usize);
+    for row in rows {
+        let r = row.expect("a good row");
+        let q = r.glob_from_sensor;
+        let bits = [q.x.to_bits(), q.y.to_bits(), q.z.to_bits(), q.w.to_bits()];
+        if let Some((t, b)) = last.get(&r.sensor) {
+            assert!(r.t_s > *t, "{} goes back at {}", r.sensor, r.t_s);
+            assert_ne!(*b, bits, "{} written twice at {}", r.sensor, r.t_s);
+        }
+        last.insert(r.sensor.clone(), (r.t_s, bits));
+        n += 1;
+        with_acc += usize::from(r.acc_sensor.is_some());
+    }
+    assert!(
+        with_acc * 100 >= n * 99,
+        "{with_acc} of {n} with accelerations"
+    );
+    let phases = std::fs::read_to_string(mimu_calib::formats::recording::Recorder::phases_path(
+        &w.recording,
+    ))
+    .expect("the phases");
+    assert!(
+        phases.contains(",npose") && phases.contains(",motion"),
+        "{phases}"
+    );
+    let notes = std::fs::read_to_string(mimu_calib::formats::recording::Recorder::notes_path(
+        &w.recording,
+    ))
+    .expect("the notes");
+    assert_eq!(notes.matches("6-axis").count(), 10, "{notes}");
+
+    // offline: the same method and the heading through the joints give
+    // the page's angles
+    let cal = w.dir.join("walk.json");
+    let angles = w.dir.join("walk_angles.csv");
+    let rec = w.recording.to_str().expect("utf-8");
+    let o = mimu_within(
+        &[
+            "calibrate",
+            rec,
+            "--method",
+            "functional",
+            "-o",
+            cal.to_str().expect("utf-8"),
+        ],
+        120,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let o = mimu_within(
+        &[
+            "angles",
+            cal.to_str().expect("utf-8"),
+            rec,
+            "--heading",
+            "joints",
+            "-o",
+            angles.to_str().expect("utf-8"),
+        ],
+        240,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let table = std::fs::read_to_string(&angles).expect("the angles");
+    let mut lines = table.lines();
+    let columns: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    // linear between the offline frames around `t`
+    let offline = |key: &str, t: f64| -> Option<f64> {
+        let c = columns.iter().position(|c| *c == format!("{key}_deg"))?;
+        let k = rows.partition_point(|r| r[0] < t);
+        let (a, b) = (rows.get(k.checked_sub(1)?)?, rows.get(k)?);
+        let f = (t - a[0]) / (b[0] - a[0]);
+        Some(a[c] * (1.0 - f) + b[c] * f)
+    };
+    for key in FLEXION_KEYS.iter().chain(&BALL_KEYS) {
+        let e: Vec<f64> = w
+            .shown
+            .iter()
+            .filter_map(|(t, a, _)| Some(a[*key].as_f64()? - offline(key, *t)?))
+            .collect();
+        assert!(e.len() >= 20, "{key}: {} values", e.len());
+        let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+        figures.push(format!("offline {key} {rms:.2}"));
+        assert!(rms <= 0.5, "{key}: offline {rms:.2} deg RMS from the page");
+    }
+    eprintln!(
+        "6-axis walkthrough: calibrated {took:.1} s after the press; heading worst {worst:.2} deg; {}",
+        figures.join(", ")
+    );
+}
+
+/// The same walkthrough with 9-axis trackers (one shared heading): the
+/// robust method (N-pose, then T-pose, as before issue 31), calibrated on
+/// the first try, the angles as close to the truth.
+#[test]
+fn mimu_live_walkthrough_with_9_axis_slimevr_trackers_takes_the_n_and_t_poses() {
+    let _alone = one_at_a_time();
+    let w = live_walkthrough("9", &[], 20.0, 6.0);
+    assert_eq!(w.last["method"], "robust");
+    let mut figures = Vec::new();
+    for key in FLEXION_KEYS {
+        let e = rms_against_truth(&w.shown, key);
+        figures.push(format!("{key} {e:.2}"));
+        assert!(e <= 3.0, "{key}: {e:.2} deg RMS from the truth");
+    }
+    for key in BALL_KEYS {
+        let e = rms_against_truth(&w.shown, key);
+        figures.push(format!("{key} {e:.2}"));
+        assert!(e <= 5.0, "{key}: {e:.2} deg RMS from the truth");
+    }
+    eprintln!("9-axis walkthrough: {}", figures.join(", "));
 }
 
 /// `mimu calibrate ... --npose auto` (issue 20): the N-pose found by

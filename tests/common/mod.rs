@@ -246,3 +246,32 @@ pub fn mvnx_of_session(session: &Session) -> mimu_calib::formats::mvnx::Mvnx {
         segment_orientations,
     }
 }
+
+/// The angle between two rotations in radians, in f64.
+fn angle_rad(a: Quat, b: Quat) -> f64 {
+    angle_deg(a, b).to_radians()
+}
+
+/// Whether `q` lies on the shorter arc between two rotations one after
+/// the other in `values` (a slerp between them: the two angles to it add
+/// up to the angle between them, within `tol_rad`), or is one of them.
+/// The search starts a little before `*cursor` (frames and values both in
+/// time order), then covers all; `*cursor` moves to the pair found.
+pub fn on_arc_between(values: &[Quat], q: Quat, cursor: &mut usize, tol_rad: f64) -> bool {
+    let on = |k: usize| {
+        let (a, b) = (values[k], values[k + 1]);
+        angle_rad(a, q) + angle_rad(q, b) <= angle_rad(a, b) + tol_rad
+    };
+    if values.len() == 1 {
+        return angle_rad(values[0], q) <= tol_rad;
+    }
+    let pairs = values.len().saturating_sub(1);
+    let start = cursor.saturating_sub(8).min(pairs);
+    let found = (start..pairs.min(start + 64))
+        .find(|&k| on(k))
+        .or_else(|| (0..pairs).find(|&k| on(k)));
+    if let Some(k) = found {
+        *cursor = k;
+    }
+    found.is_some()
+}

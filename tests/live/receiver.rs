@@ -716,3 +716,43 @@ fn a_step_too_small_to_flag_still_never_gives_a_value_beyond_its_bound() {
         }
     }
 }
+
+/// Issue 31, item 4 (a held-out fault replay): a board's clock stepping
+/// back by 5 or 47 ms right after an exchange is counted as a clock step,
+/// as a forward one is (not only as a timing step or bad times); a board
+/// of 100 Hz that bursts at 200 kHz for 60 ms is shown `too fast`, its
+/// overflow counted, and not taken for a run of clock steps; the others'
+/// frames go on.
+#[test]
+fn a_clock_step_back_is_a_clock_step_and_a_burst_is_too_fast() {
+    for jump in [-5_000.0, -47_000.0, 53_000.0] {
+        let mut net = Net::new(2, ReceiverOptions::default());
+        net.extra_delay = 700;
+        net.run(2_000_000);
+        net.step_after_answer = Some((0, jump, 2_000_000));
+        net.run(4_000_000);
+        assert!(net.step_after_answer.is_none(), "the step was made");
+        let c = net.rx.status(0, net.now).expect("board").counters;
+        assert!(c.clock_steps >= 1, "{jump}: {c:?}");
+        assert!(c.clock_steps >= c.timing_steps, "{jump}: {c:?}");
+        net.check_frames();
+        net.check_healthy(&[0, 1]);
+    }
+    let mut net = Net::new(3, ReceiverOptions::default());
+    net.run(2_000_000);
+    let before = net.rx.status(2, net.now).expect("board").counters;
+    net.sims[2].period_us = 5.0;
+    net.run(2_060_000); // 12 000 samples: past the buffer's 8192
+    net.sims[2].period_us = 10_000.0;
+    net.run(2_100_000);
+    let st = net.rx.status(2, net.now).expect("board");
+    assert_eq!(st.state, BoardState::TooFast, "{st:?}");
+    assert!(st.counters.overflowed > before.overflowed, "{st:?}");
+    assert!(
+        st.counters.clock_steps <= before.clock_steps + 1,
+        "a burst is not a run of steps: {st:?}"
+    );
+    net.run(4_000_000);
+    net.check_frames();
+    net.check_healthy(&[0, 1]);
+}

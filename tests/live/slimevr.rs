@@ -491,14 +491,22 @@ fn a_listed_tracker_is_answered_kept_alive_and_its_rotations_fill_the_frames_as_
     }
     // one frame per 10 ms from the first value's arrival to 1.04 s
     assert_eq!(frames.len(), 104, "{} frames", frames.len());
+    let (sent_a, sent_b): (Vec<Quat>, Vec<Quat>) = sent_values.iter().copied().unzip();
+    let (mut ca, mut cb) = (0, 0);
     for f in &frames {
         assert!(f.present[0] && f.present[1]);
-        // each value is one that was sent, bit for bit (canonical: w >= 0 already)
+        // each value is one that was sent, or slerped between two sent one
+        // after the other (the value at the frame's time, issue 31)
         assert!(
-            sent_values.iter().any(|(a, _)| *a == f.glob_from_sensor[0]),
+            crate::common::on_arc_between(&sent_a, f.glob_from_sensor[0], &mut ca, 1e-5),
             "{f:?}"
         );
-        assert!(sent_values.iter().any(|(_, b)| *b == f.glob_from_sensor[1]));
+        assert!(crate::common::on_arc_between(
+            &sent_b,
+            f.glob_from_sensor[1],
+            &mut cb,
+            1e-5
+        ));
         // the bound: the round trip (2 ms) and the bundle's 10 ms
         assert!(
             (f.time_bound_us[0] - 12_000.0).abs() < 1e-6,

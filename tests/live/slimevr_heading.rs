@@ -196,11 +196,13 @@ struct Errors {
 }
 
 /// 9-axis trackers that share a heading, their samples in step: the
-/// estimates stay near zero (worst 0.6 deg). Out of step (each tracker's
-/// samples up to a frame late, and 1 ms of jitter), the estimates move by
-/// up to a few degrees where an acceleration turns fast (seed 4's right
-/// forearm: 3.1 deg RMS, 3.6 at worst): a lag times the rate of the turn
-/// looks like heading. The corrector does not fit the lags (yet).
+/// estimates stay near zero (worst 0.6 deg). Out of step (each tracker
+/// sampling the person's continuous motion up to a frame off the frames'
+/// grid, and 1 ms of jitter on the way): each tracker's value at the
+/// frame's time is slerped between its arrivals (issue 31, item 3), and
+/// the estimates stay within 1 deg (0.26 at worst; holding the newest
+/// value, a lag times the rate of a turn looked like heading: 1.3 at
+/// worst here, 3.6 when the simulated person moved in steps of a frame).
 #[test]
 fn drift_free_slimevr_trackers_keep_their_heading_live() {
     for seed in [3, 4] {
@@ -210,7 +212,7 @@ fn drift_free_slimevr_trackers_keep_their_heading_live() {
                 "seed {seed}, drift-free, in step {in_step}: worst {:.2?}, RMS {:.2?} deg",
                 e.worst_deg, e.rms_deg
             );
-            let limit = if in_step { 0.75 } else { 4.0 };
+            let limit = if in_step { 0.75 } else { 1.0 };
             assert!(
                 e.worst_deg.iter().all(|w| *w <= limit),
                 "seed {seed}, in step {in_step}: {:.2?}",
@@ -230,7 +232,8 @@ fn drift_free_slimevr_trackers_keep_their_heading_live() {
 /// start, drifting from -0.4 to 0.4 deg/s (the pelvis and the left shank
 /// 0.8 deg/s apart, 140 deg by the end), calibrated by the Static method:
 /// every estimate follows the truth within 0.6 deg from minute 1 on with
-/// the samples in step, within 2.5 out of step.
+/// the samples in step, within 1 out of step (0.57 at worst; 2.0 holding
+/// each tracker's newest value).
 #[test]
 fn drifting_6_axis_slimevr_trackers_are_followed_live() {
     let drift: Vec<(f32, f32)> = (0..N_SEGMENTS)
@@ -245,7 +248,7 @@ fn drifting_6_axis_slimevr_trackers_are_followed_live() {
             "drifting 6-axis trackers, in step {in_step}: worst {:.2?}, RMS {:.2?} deg",
             e.worst_deg, e.rms_deg
         );
-        let limit = if in_step { 0.75 } else { 2.5 };
+        let limit = if in_step { 0.75 } else { 1.0 };
         assert!(
             e.worst_deg.iter().all(|w| *w <= limit),
             "in step {in_step}: {:.2?}",

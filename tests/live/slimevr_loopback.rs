@@ -160,7 +160,8 @@ fn ten_slimevr_trackers_over_loopback_are_recorded_as_sent_and_calibrate_to_the_
         "the unlisted tracker was answered"
     );
 
-    // 100 Hz frames, every value one that its tracker sent, bit for bit
+    // 100 Hz frames, every value one that its tracker sent (bit for bit),
+    // or between two it sent one after the other
     let sent_bits: Vec<HashSet<[u32; 4]>> = sent
         .iter()
         .map(|s| s.iter().map(|(_, q)| bits(*q)).collect())
@@ -168,10 +169,23 @@ fn ten_slimevr_trackers_over_loopback_are_recorded_as_sent_and_calibrate_to_the_
     let recorded_s = presence.last().expect("frames").0 - presence[0].0;
     let rate = presence.len() as f64 / recorded_s;
     assert!((rate - 100.0).abs() < 2.0, "{rate} frames/s");
+    let sent_values: Vec<Vec<Quat>> = sent
+        .iter()
+        .map(|s| s.iter().map(|(_, q)| *q).collect())
+        .collect();
+    let mut cursors = [0usize; N_SEGMENTS];
     for (s, values) in &frames {
         for i in 0..N_SEGMENTS {
+            // a value sent, or slerped between two sent one after the
+            // other (the value at the frame's time, issue 31)
             assert!(
-                sent_bits[i].contains(&bits(values[i])),
+                sent_bits[i].contains(&bits(values[i]))
+                    || crate::common::on_arc_between(
+                        &sent_values[i],
+                        values[i],
+                        &mut cursors[i],
+                        1e-5
+                    ),
                 "sensor {i} at {s:.3} s holds a value its tracker never sent"
             );
             assert!(

@@ -9,7 +9,8 @@
 //
 //   node tests/web/page.test.mjs target/release/mimu [screenshot.png]
 //   MIMU_PROTOCOL=slimevr node tests/web/page.test.mjs ...   (ten simulated SlimeVR trackers)
-//   MIMU_PROTOCOL=slimevr MIMU_HEADING=joints node ...          (6-axis, drifting, corrected through the joints)
+//   MIMU_PROTOCOL=slimevr MIMU_HEADING=joints node ...          (6-axis, drifting, corrected through the joints:
+//                                                                the functional flow, N-pose then the motion's bars)
 
 import { spawn, execFileSync } from "node:child_process";
 import { mkdtempSync, existsSync, statSync } from "node:fs";
@@ -101,13 +102,23 @@ try {
   };
   const errorText = () => page.textContent("#error");
 
-  await until("every board live", (s) => s.all_live && s.next === "npose", 30);
+  const ready = await until("every board live", (s) => s.all_live && s.next === "npose", 30);
   check(true, "the page shows every board live");
+  const functional = ready.method === "functional";
+  check(/method: /.test(await page.textContent("#method")), `the page says the method (${ready.method})`);
 
-  // a wrong press gets a message, not a silent no-op
-  await page.click("#tpose");
-  await page.waitForFunction(() => document.getElementById("error").textContent.length > 0, null, { timeout: 5000 });
-  check(/N-pose first/.test(await errorText()), `T-pose before the N-pose is refused: "${await errorText()}"`);
+  if (functional) {
+    // 6-axis trackers: no T-pose in this flow, and no button for it
+    const shown = await page.evaluate(() => getComputedStyle(document.getElementById("tpose")).display);
+    check(shown === "none", "the functional flow shows no T-pose button");
+    const steps = await page.evaluate(() => [...document.querySelectorAll("#steps li")].map((l) => l.dataset.step));
+    check(steps.join(",") === "npose,motion", `the steps in order: ${steps.join(", ")}`);
+  } else {
+    // a wrong press gets a message, not a silent no-op
+    await page.click("#tpose");
+    await page.waitForFunction(() => document.getElementById("error").textContent.length > 0, null, { timeout: 5000 });
+    check(/N-pose first/.test(await errorText()), `T-pose before the N-pose is refused: "${await errorText()}"`);
+  }
 
   // N-pose, then T-pose. A board that drops for longer than the session's
   // grace (a clock bound widened on a loaded machine) sends the session
@@ -119,15 +130,38 @@ try {
     await page.click("#npose");
     await page.waitForTimeout(300);
     if ((await errorText()) !== "") { console.log(`note: attempt ${attempt}: N-pose refused: ${await errorText()}`); continue; }
-    await until("the N-pose recorded", (s) => s.next === "tpose" || s.next === "npose", 20);
-    if ((await state()).next !== "tpose") { console.log(`note: attempt ${attempt}: the N-pose started again (a board dropped)`); continue; }
-    await page.click("#tpose");
+    await until("the N-pose recorded", (s) => s.next === "tpose" || s.next === "npose" || s.stage === "motion", 20);
+    if (functional) {
+      // the motion follows by itself: the bars fill, one per hinge
+      const moving = await until("the motion", (s) => s.stage === "motion" && Object.keys(s.hinges).length === 4, 10);
+      check(true, `the motion step follows the N-pose by itself (${Object.keys(moving.hinges).join(", ")})`);
+      await page.waitForFunction(() => document.querySelectorAll("#hinges .hinge").length === 4, null, { timeout: 5000 });
+      const bars = await page.evaluate(() => [...document.querySelectorAll("#hinges .hinge")].map((h) => [h.dataset.hinge, h.querySelector(".fill").style.width]));
+      check(bars.every(([, w]) => /^\d+(\.\d+)?%$/.test(w)), `the page shows a bar per hinge (${bars.map((b) => b.join(" ")).join(", ")})`);
+      const now = await page.evaluate(() => document.querySelector("#steps li.now")?.dataset.step);
+      check(now === "motion", "the steps show the motion as the one now");
+      // a moment into the walk, the bars part-way (for the screenshot)
+      await until("the bars moving", (s) => s.stage !== "motion" || Object.values(s.hinges).some((p) => p >= 30), 5);
+      check(await page.textContent("#countdown") === "", "no countdown left over from the N-pose");
+      await page.screenshot({ path: shot.replace(/\.png$/, "-motion.png") });
+      check(existsSync(shot.replace(/\.png$/, "-motion.png")), "a screenshot of the motion step saved");
+    } else {
+      if ((await state()).next !== "tpose") { console.log(`note: attempt ${attempt}: the N-pose started again (a board dropped)`); continue; }
+      await page.click("#tpose");
+    }
     const end = await until("the quality report, or the session back to waiting",
       (s) => (s.stage === "calibrated" && s.report) || (s.stage === "waiting" && s.next === "npose"), 30);
     if (end.stage === "calibrated") done = end;
     else console.log(`note: attempt ${attempt} went back to waiting: ` + end.messages.slice(-3).join(" | "));
   }
-  check(done !== null, "N-pose, then T-pose, calibrate (within three attempts)");
+  check(done !== null, functional ? "N-pose, then the motion, calibrate (within three attempts)" : "N-pose, then T-pose, calibrate (within three attempts)");
+  if (functional) {
+    // the heading through the joints settles, and the page says so
+    const said = await page.textContent("#headingstate");
+    check(/heading through the joints: (settling|on)/.test(said), `the page says the heading's state ("${said}")`);
+    check(done.boards.slice(1).some((b) => b.heading_rating === "settling") || /settling/.test(said),
+      "right after the calibration the estimates are settling");
+  }
   check(/calibration report/.test(done.report), "the report appears");
   check(/calibration report/.test(await page.textContent("#report")), "the report is on the page");
   const prompt = await page.textContent("#prompt");
@@ -154,12 +188,15 @@ try {
       "the report says the 6-axis trackers' headings are their own and that --heading joints is on");
     // the boards' heading column: the reference, then estimates once the joints move
     const cells = () => page.evaluate(() => [...document.getElementById("boards").rows].map((r) => r.cells[4].textContent));
-    const end = Date.now() + 20000;
+    const end = Date.now() + 60000; // settling, then tracking (about 30 s)
     let shown = await cells();
+    let settling = shown.some((t) => /settling/.test(t));
     while (Date.now() < end && shown.filter((t) => /tracking/.test(t)).length < 9) {
       await page.waitForTimeout(200);
       shown = await cells();
+      settling ||= shown.some((t) => /settling/.test(t));
     }
+    check(settling, "the boards' heading column says settling before tracking");
     check(shown[0] === "reference" && shown.slice(1).every((t) => /^-?\d+\.\d\u00b0 \u00b1\d+\.\d tracking$/.test(t)),
       `each board's heading through the joints is on the page (${shown[0]}; ${shown[9]})`);
   }

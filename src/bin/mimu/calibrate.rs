@@ -50,7 +50,8 @@ pub struct Args {
     #[arg(long)]
     pub tpose: Option<String>,
     /// The motion window, seconds: START:END (functional; default the
-    /// whole recording after the N-pose).
+    /// phases file's `motion`, as `mimu live` records it, else the whole
+    /// recording after the N-pose).
     #[arg(long)]
     pub motion: Option<String>,
     /// The largest spread of a still window, degrees RMS to its mean
@@ -86,12 +87,27 @@ pub fn axis(text: &str) -> Result<Vec3, Failure> {
 type FlagWindow = (Phase, Option<(f64, f64)>);
 
 /// Whether `--npose auto` asks for the N-pose found by itself (the
-/// default for the functional method).
+/// default for the functional method, unless a phases file beside the
+/// recording marks it, as `mimu live` records it).
 fn npose_auto(args: &Args) -> bool {
     match args.npose.as_deref() {
         Some(t) => t.trim().eq_ignore_ascii_case("auto"),
-        None => args.method.trim().eq_ignore_ascii_case("functional"),
+        None => args.method.trim().eq_ignore_ascii_case("functional") && !phases_mark_npose(args),
     }
+}
+
+/// Whether a phases file beside the recording marks an N-pose.
+fn phases_mark_npose(args: &Args) -> bool {
+    let input = &args.recording.input;
+    if crate::input::extension(input) != "csv" {
+        return false;
+    }
+    let path = mimu_calib::formats::recording::Recorder::phases_path(input);
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut phases = Recording::default();
+    phases.read_phases(file).is_ok() && phases.phases.iter().any(|m| m.phase == Some(Phase::NPose))
 }
 
 /// The phase windows given by flags, parsed before anything is read

@@ -348,14 +348,29 @@ impl Calibrator {
                 1.0
             }
         };
+        #[allow(clippy::cast_precision_loss)]
         let measured = own.map_or(0.0, |a| {
             share(a.flexion_max_deg, o.min_hinge_flexion_deg)
                 .min(share(a.relative_sign_margin, o.min_hinge_sign_margin))
                 .min(share(a.flexion_sign_margin, o.min_hinge_sign_margin))
                 .min(share(o.max_hinge_residual_deg, a.residual_deg))
+                .min(share(a.samples as f32, HEADING_WINDOW as f32))
         });
+        // accepted once the fit passes every check over one whole window
+        // of (J.3)'s (its relative heading is held over that many samples:
+        // less, and the drift it allows is not yet seen)
+        let whole_window = own.is_some_and(|a| a.samples >= HEADING_WINDOW);
         let (percent, lacking) = match usable {
-            Ok(_) => (100.0, None),
+            Ok(_) if whole_window => (100.0, None),
+            Ok(a) => (
+                (100.0 * measured).min(99.0),
+                Some(CalibError::Quality(QualityError::HingeNotMoved {
+                    parent: self.sensors[p].name.clone(),
+                    child: self.sensors[c].name.clone(),
+                    flexion_deg: a.flexion_max_deg,
+                    min_deg: o.min_hinge_flexion_deg,
+                })),
+            ),
             Err(e) => ((100.0 * measured).min(99.0), Some(e)),
         };
         Ok(HingeProgress {

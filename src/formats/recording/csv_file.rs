@@ -281,6 +281,15 @@ impl Recording {
         if rec.frames.is_empty() && rec.torn_line.is_some() && !drop {
             rec.sensors.clear();
         }
+        // the accelerations are one per frame or none
+        if !rec.acc.is_empty() && rec.acc.len() != rec.frames.len() {
+            let lacking = rec.frames.len() - rec.acc.len();
+            rec.acc.clear();
+            rec.notes.push(std::format!(
+                "{lacking} frames lack a sensor's accelerometer reading: the accelerations are \
+                 not used"
+            ));
+        }
         Ok(rec)
     }
 
@@ -405,7 +414,9 @@ impl Recording {
                 }
             }
         }
-        if !acc.is_empty() {
+        // a frame lacking a sensor's reading has none (the readings are
+        // one per sensor in every frame, or none: see `read_samples_with`)
+        if acc.len() == self.sensors.len() {
             self.acc.push(acc);
         }
         self.frames.push((t, frame));

@@ -61,6 +61,9 @@ pub(crate) struct Rows<R: Read> {
     /// Which of the headers offered the file has.
     pub(crate) header: usize,
     pub(crate) width: usize,
+    /// A narrower row also taken (a sample without its accelerometer
+    /// reading in a file with the columns).
+    pub(crate) narrow: Option<usize>,
     pub(crate) ahead: Option<(usize, csv::StringRecord)>,
     pub(crate) torn_line: Option<usize>,
     pub(crate) done: bool,
@@ -114,6 +117,7 @@ impl<R: Read> Rows<R> {
             reader,
             header,
             width: headers[header].len(),
+            narrow: None,
             ahead: None,
             torn_line: None,
             done: false,
@@ -161,7 +165,7 @@ impl<R: Read> Rows<R> {
             self.torn_line = Some(line);
             return Ok(None);
         }
-        if record.len() != self.width {
+        if record.len() != self.width && Some(record.len()) != self.narrow {
             return Err(bad(
                 line,
                 format_args!("{} fields, expected {}", record.len(), self.width),
@@ -211,8 +215,9 @@ pub struct Sample {
 /// The rows of a samples file (`t_s,sensor,w,x,y,z`, or with
 /// `ax,ay,az` after them), one at a time, in constant memory: for files
 /// too large to hold, or to read while they are written. Each row's fields
-/// are checked (six or nine, numbers, finite, the quaternion unit by the
-/// crate's rule and normalised); frames are not assembled
+/// are checked (six, or nine, numbers, finite, the quaternion unit by the
+/// crate's rule and normalised; under the `ax,ay,az` header a row of six
+/// is a sample without its reading); frames are not assembled
 /// ([`Recording::read_samples`](crate::formats::recording::Recording::read_samples) does that).
 pub struct SampleReader<R: Read> {
     rows: Rows<R>,
@@ -238,9 +243,13 @@ impl<R: Read> SampleReader<R> {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn new(input: R) -> Result<Self, FileError> {
-        Ok(Self {
-            rows: Rows::new(input, &[&SAMPLES_HEADER, &SAMPLES_ACC_HEADER])?,
-        })
+        let mut rows = Rows::new(input, &[&SAMPLES_HEADER, &SAMPLES_ACC_HEADER])?;
+        // with the accelerometer columns, a sample may lack its reading
+        // (a tracker's first rotations, before its first acceleration)
+        if rows.header == 1 {
+            rows.narrow = Some(SAMPLES_HEADER.len());
+        }
+        Ok(Self { rows })
     }
 
     /// The line dropped because the file ends inside it, once the end is

@@ -40,13 +40,15 @@
 //! ```
 
 mod error;
+mod record;
 mod view;
 
 pub use crate::pipeline::Heading;
 pub use error::AppError;
+use record::Recording;
+pub use record::{OpenRecording, RecordSink};
 pub use view::LiveAngles;
 
-use alloc::boxed::Box;
 use alloc::collections::VecDeque;
 use alloc::format;
 use alloc::string::{String, ToString};
@@ -62,66 +64,10 @@ use crate::calib::phase::Phase;
 use crate::calib::report::HingeProgress;
 use crate::calib::{Method, Role, SensorHeadings};
 
-use crate::formats::FileError;
 use crate::formats::recording::PhaseMark;
 use crate::live::receiver::{BoardState, BoardStatus, Frame};
 use crate::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use crate::pipeline::Pipeline;
-
-/// Where a recording's frames and phases go: a file for `mimu live`
-/// ([`Recorder`](crate::formats::recording::Recorder), feature `csv`),
-/// anything else for another shell or a test.
-pub trait RecordSink {
-    /// One frame at `t_s`: the samples whose `present` is set.
-    ///
-    /// # Errors
-    ///
-    /// Whatever the sink refuses (a time out of order, a failed write).
-    fn frame(
-        &mut self,
-        t_s: f64,
-        glob_from_sensor: &[Quat],
-        present: &[bool],
-    ) -> Result<(), FileError>;
-    /// A phase (or, `phase` `None`, the whole recording) over
-    /// `[start_s, end_s)`.
-    ///
-    /// # Errors
-    ///
-    /// Whatever the sink refuses.
-    fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError>;
-    /// The end: everything written.
-    ///
-    /// # Errors
-    ///
-    /// Whatever the sink refuses.
-    fn finish(self: Box<Self>) -> Result<(), FileError>;
-}
-
-#[cfg(feature = "csv")]
-impl RecordSink for crate::formats::recording::Recorder {
-    fn frame(
-        &mut self,
-        t_s: f64,
-        glob_from_sensor: &[Quat],
-        present: &[bool],
-    ) -> Result<(), FileError> {
-        Self::frame(self, t_s, glob_from_sensor, present)
-    }
-
-    fn mark(&mut self, mark: PhaseMark) -> Result<(), FileError> {
-        Self::mark(self, mark)
-    }
-
-    fn finish(self: Box<Self>) -> Result<(), FileError> {
-        Self::finish(*self)
-    }
-}
-
-/// Opens a recording: given the path asked for (`None`: the shell's
-/// default), the path it is at and its sink.
-pub type OpenRecording =
-    Box<dyn FnMut(Option<&str>, &[String]) -> Result<(String, Box<dyn RecordSink>), FileError>>;
 
 /// How the live application runs.
 pub struct LiveOptions {
@@ -208,13 +154,6 @@ pub enum LiveEvent {
     Calibrated,
 }
 
-/// A recording being made.
-struct Recording {
-    sink: Box<dyn RecordSink>,
-    path: String,
-    start_s: f64,
-}
-
 /// The live application's state ([module docs](self)).
 pub struct LiveApp {
     up_glob: Vec3,
@@ -236,6 +175,11 @@ pub struct LiveApp {
     redo: Vec<String>,
     ready_for: Option<Phase>,
     heading: Heading,
+    /// The frames since the N-pose's prompt (complete ones, with their
+    /// accelerations where every sensor sent one): the heading through
+    /// the joints takes them first, so that it knows each joint's
+    /// heading from the first frame after the calibration.
+    since_npose: Vec<(f64, Vec<Quat>, Option<Vec<Vec3>>)>,
     /// The method said last, and the hinges' last progress.
     said_method: Option<Method>,
     hinges: Vec<HingeProgress>,
@@ -256,6 +200,10 @@ impl core::fmt::Debug for LiveApp {
 
 /// How many of the last messages the view keeps.
 const MESSAGES: usize = 8;
+
+/// The most frames kept from the N-pose on for the heading through the
+/// joints (two minutes at 100 Hz).
+const MAX_KEPT: usize = 12_000;
 
 fn new_session(
     up_glob: Vec3,
@@ -309,6 +257,7 @@ impl LiveApp {
             ready_for: None,
             heading: options.heading.unwrap_or_default(),
             said_method: None,
+            since_npose: Vec::new(),
             hinges: Vec::new(),
             acc: Vec::new(),
             no_acc: Vec::new(),
@@ -430,10 +379,26 @@ impl LiveApp {
     /// See `examples/live_app.rs`.
     pub fn frame(&mut self, t_s: f64, frame: &Frame) -> Result<(), AppError> {
         if let Some(r) = self.recording.as_mut() {
-            r.sink.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
+            if !frame.by_arrival {
+                r.sink.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
+            } else {
+                // each sample once, at its arrival (SlimeVR's frames hold
+                // values interpolated at their times)
+                let n = frame.glob_from_sensor.len();
+                for a in &frame.arrivals {
+                    r.sink
+                        .sample(a.t_us * 1e-6, a.sensor, n, a.glob_from_sensor, a.acc_sensor)?;
+                }
+            }
         }
+        self.note_modes();
         let complete = frame.is_complete();
         let Some(pipeline) = self.pipeline.as_mut() else {
+            if complete && self.session.phase().is_some() && self.since_npose.len() < MAX_KEPT {
+                let acc: Option<Vec<Vec3>> = frame.acc_sensor.iter().copied().collect();
+                self.since_npose
+                    .push((t_s, frame.glob_from_sensor.clone(), acc));
+            }
             self.session.frame(t_s, &frame.glob_from_sensor, complete);
             self.drain_session();
             return Ok(());
@@ -558,14 +523,22 @@ impl LiveApp {
         let Some(open) = self.options.open.as_mut() else {
             return Err(crate::live::LiveError::NoRecording.into());
         };
-        let (path, sink) = open(self.options.record.as_deref(), &self.names)?;
-        self.say(format!("recording to {path}"));
-        self.recording = Some(Recording {
-            sink,
-            path,
-            start_s: now_s,
-        });
+        let r = Recording::open(open, self.options.record.as_deref(), &self.names, now_s)?;
+        self.say(format!("recording to {}", r.path));
+        self.recording = Some(r);
+        self.note_modes();
         Ok(())
+    }
+
+    /// Notes in the recording each sensor's 6- or 9-axis mode, once its
+    /// tracker has said it (and again if it changes).
+    fn note_modes(&mut self) {
+        if let Some(r) = self.recording.as_mut()
+            && let Err(e) = r.note_modes(&self.names, &self.shared)
+        {
+            self.events
+                .push_back(LiveEvent::Printed(format!("recording: {e}")));
+        }
     }
 
     /// Closes the recording, if one is on, at `now_s`: its whole span
@@ -580,22 +553,14 @@ impl LiveApp {
     ///
     /// See `examples/live_app.rs`.
     pub fn close_recording(&mut self, now_s: f64) -> Result<(), AppError> {
-        let Some(mut r) = self.recording.take() else {
+        let Some(r) = self.recording.take() else {
             return Ok(());
         };
-        let marked = r.sink.mark(PhaseMark {
-            phase: None,
-            start_s: r.start_s,
-            end_s: now_s,
-        });
-        let finished = r.sink.finish();
-        marked.and(finished)?;
-        let duration = now_s - r.start_s;
+        let (path, duration) = r.close(now_s)?;
         self.say(format!(
-            "recording complete: {} ({duration:.1} s) and its .phases.csv",
-            r.path
+            "recording complete: {path} ({duration:.1} s) and its .phases.csv"
         ));
-        self.last_recording = Some((r.path, duration));
+        self.last_recording = Some((path, duration));
         Ok(())
     }
 
@@ -647,10 +612,14 @@ impl LiveApp {
             } => {
                 if phase == Phase::NPose {
                     self.say_method();
+                    // a new N-pose: the frames before it are not its
+                    self.since_npose.clear();
                 }
                 self.prompt = Some(text.to_string());
                 self.ready_for = None;
                 self.still = None;
+                // the pose before's countdown is not this one's
+                self.countdown = None;
                 self.say(format!(">> {text} ({seconds:.1} s)"));
                 self.events.push_back(LiveEvent::Prompted(phase));
             }
@@ -765,13 +734,26 @@ impl LiveApp {
         // the calibration's readings were just before the first frame the
         // pipeline takes
         let pipeline = Pipeline::new(cal, rig);
-        self.pipeline = Some(match self.heading {
+        let mut pipeline = match self.heading {
             Heading::AsIs => pipeline,
             Heading::Joints => pipeline.with_heading(HeadingOptions {
                 calibrated_at: CalibratedAt::Start,
                 ..HeadingOptions::default()
             })?,
-        });
+        };
+        // the heading through the joints from the N-pose on: the frames
+        // of the calibration first (its motion moved the joints), so that
+        // the first live frame has every joint's heading it showed
+        let kept = core::mem::take(&mut self.since_npose);
+        if self.heading == Heading::Joints {
+            for (t, q, acc) in &kept {
+                match acc {
+                    Some(acc) => pipeline.push_with_acc(*t, q, acc)?,
+                    None => pipeline.push(*t, q)?,
+                }
+            }
+        }
+        self.pipeline = Some(pipeline);
         self.say("calibrated: move freely".to_string());
         self.events.push_back(LiveEvent::Calibrated);
         Ok(())

@@ -33,8 +33,26 @@ pub struct LiveAngles {
 
 impl LiveAngles {
     /// The angles of `pipeline`'s last frame, the shoulders also in
-    /// `shoulder`'s sequence.
-    pub(crate) fn of(pipeline: &Pipeline, shoulder: ShoulderSequence) -> Self {
+    /// `shoulder`'s sequence: what [`LiveApp::angles`](super::LiveApp::angles)
+    /// shows, for any pipeline (a simulation's truth beside it).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, joints::ShoulderSequence, live::app::LiveAngles};
+    /// use mimu_calib::pipeline::Pipeline;
+    /// use mimu_calib::sim::{Session, SessionConfig};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut pipeline = Pipeline::for_calibration(calibration)?;
+    /// pipeline.push(0.0, session.frame(session.phases.npose.start))?;
+    /// let a = LiveAngles::of(&pipeline, ShoulderSequence::Isb);
+    /// assert!(a.knee_flexion_deg.iter().all(|k| k.abs() < 2.0)); // standing
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn of(pipeline: &Pipeline, shoulder: ShoulderSequence) -> Self {
         let a = |name: &str| pipeline.angle_deg(name).unwrap_or(f32::NAN);
         let both = |what: &str| [a(&format!("r_{what}")), a(&format!("l_{what}"))];
         let lock = both("shoulder_near_lock");

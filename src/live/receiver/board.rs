@@ -160,7 +160,16 @@ pub(crate) struct Timing {
     pub(crate) gauge: Option<(f64, f64)>,
     /// Intervals kept since the gauge was computed.
     pub(crate) kept_since_gauge: u8,
+    /// Intervals in a row far shorter than the period ([`BURST`]): two or
+    /// more are a burst (the samples go on to the buffer, which shows it
+    /// overflowing: too fast), one followed by a normal one a step back
+    /// by less than a period.
+    pub(crate) short: u32,
 }
+
+/// An interval per sample shorter than this share of the period is far
+/// too soon: a burst, or a step back ([`Timing::sample`]).
+const BURST: f64 = 0.25;
 
 impl Timing {
     /// What a value's time bound gains from the board's sample times, µs.
@@ -205,7 +214,11 @@ impl Timing {
     /// A sample newer in sequence than every one before: returns whether
     /// its time shows a step (back in time against a newer number, or an
     /// interval further than the tolerance from the period; see
-    /// [`Timing::gauge`]).
+    /// [`Timing::gauge`]). An interval far shorter than the period
+    /// ([`BURST`]) is not one yet: in a run of two or more it is a burst
+    /// (200 kHz from a board of 100 Hz: the buffer overflows, and says
+    /// so); alone, followed by a normal one, it was a step back by less
+    /// than a period, flagged then.
     pub(crate) fn sample(&mut self, seq: u32, device_us: f64) -> bool {
         let mut step = false;
         if let Some((last_seq, last_us)) = self.last {
@@ -216,10 +229,14 @@ impl Timing {
             } else if k <= 8 {
                 let per = interval / f64::from(k);
                 match self.gauge() {
+                    Some((p, _)) if per < BURST * p => self.short += 1,
                     Some((p, tolerance)) if (per - p).abs() * f64::from(k) > tolerance => {
                         step = true;
+                        self.short = 0;
                     }
                     _ => {
+                        step = self.short == 1;
+                        self.short = 0;
                         self.periods[self.next_period] = per;
                         self.next_period = (self.next_period + 1) % PERIODS;
                         self.n_periods = (self.n_periods + 1).min(PERIODS);

@@ -79,8 +79,8 @@ mod types;
 
 use board::*;
 pub use types::{
-    BoardCounters, BoardState, BoardStatus, Frame, Handled, REORDER_WINDOW, ReceiverCounters,
-    ReceiverOptions, Refusal, Transmit,
+    Arrival, BoardCounters, BoardState, BoardStatus, Frame, Handled, REORDER_WINDOW,
+    ReceiverCounters, ReceiverOptions, Refusal, Transmit,
 };
 pub(crate) use types::{s_to_us, skip_to_data, us};
 
@@ -427,6 +427,7 @@ impl Receiver {
             // samples are of another timeline. The board is out of frames
             // until its clock is established again; ask at once.
             b.counters.timing_steps += 1;
+            b.counters.clock_steps += 1;
             b.clock.reset();
             b.samples.clear();
             b.timing.restart(seq, device);

@@ -146,13 +146,16 @@ pub struct BoardCounters {
     /// Sync responses refused: unknown request, wrong boot, impossible
     /// timestamps.
     pub bad_responses: u64,
-    /// Steps of the board's clock detected (the filter restarted).
+    /// Steps of the board's clock detected, forwards or backwards, by an
+    /// exchange or by its own sample times (`timing_steps`): the filter
+    /// restarted.
     pub clock_steps: u64,
     /// Sync requests sent to this board.
     pub requests_sent: u64,
-    /// Steps seen in the board's own sample times between exchanges (a
-    /// time going back against a newer sequence number, or an interval far
-    /// from its period): the board left frames until its next exchange.
+    /// Of `clock_steps`, those seen in the board's own sample times
+    /// between exchanges (a time going back against a newer sequence
+    /// number, or an interval far from its period): the board left frames
+    /// until its next exchange.
     pub timing_steps: u64,
     /// Sync exchanges whose round trip was an outlier: kept, but they did
     /// not set the bound.
@@ -278,6 +281,32 @@ pub struct Frame {
     /// The heading through the joints needs them
     /// ([`heading`](crate::heading)).
     pub acc_sensor: Vec<Option<Vec3>>,
+    /// Where the protocol stamps each value by its arrival (SlimeVR's,
+    /// whose frames hold values interpolated at the frame's time): every
+    /// sample that arrived since the frame before, up to this one's time,
+    /// oldest first, once each, as it came. A recording writes these, so
+    /// that it holds each sample once at its arrival time. Empty for the
+    /// crate's own boards, whose frames are their timestamped samples
+    /// resampled at the frame's time.
+    pub arrivals: Vec<Arrival>,
+    /// Whether the receiver stamps values by their arrival (SlimeVR's):
+    /// then [`Frame::arrivals`] are the samples (none, in a frame with no
+    /// new one), and a recording writes them rather than the frame.
+    pub by_arrival: bool,
+}
+
+/// One sample as it arrived ([`Frame::arrivals`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrival {
+    /// Its sensor, in the receiver's order.
+    pub sensor: usize,
+    /// Its arrival, host microseconds.
+    pub t_us: f64,
+    /// Its orientation, as sent.
+    pub glob_from_sensor: Quat,
+    /// Its specific force in the sensor's frame, m/s², where the tracker
+    /// sent an acceleration with it (within 20 ms before it).
+    pub acc_sensor: Option<Vec3>,
 }
 
 impl Frame {
@@ -290,6 +319,9 @@ impl Frame {
             present: alloc::vec![false; n],
             time_bound_us: alloc::vec![f64::INFINITY; n],
             acc_sensor: alloc::vec![None; n],
+            // a few per sensor between two frames, allocated once
+            arrivals: Vec::with_capacity(4 * n),
+            by_arrival: false,
         }
     }
 

@@ -33,6 +33,8 @@ pub(super) struct Imu {
     pub(super) rate_hz: f64,
     pub(super) first_us: Option<u64>,
     pub(super) last_us: Option<u64>,
+    /// The newest arrival handed to a frame's arrivals.
+    pub(super) handed_us: Option<u64>,
 }
 
 impl Imu {
@@ -53,6 +55,7 @@ impl Imu {
             rate_hz: 0.0,
             first_us: None,
             last_us: None,
+            handed_us: None,
         }
     }
 
@@ -89,22 +92,69 @@ impl Imu {
         (k < self.len).then(|| self.history[(self.head + HISTORY - 1 - k) % HISTORY])
     }
 
-    /// The newest value that arrived at or before `t_us`, if it arrived at
-    /// or after `since_us`; with the newest linear acceleration that
-    /// arrived at or before `t_us`, if it is not older than that value by
-    /// more than 20 ms (an IMU that stopped sending accelerations has
-    /// none, one that stopped sending rotations keeps its last).
+    /// The value at `t_us`: between the last arrival at or before it and
+    /// the first after, slerped at `t_us`'s place between their arrivals
+    /// (trackers sample out of step with each other and with the frames:
+    /// each one's value at the frame's time, not its newest, up to a frame
+    /// old); held where none came after it within [`MAX_SLERP_US`] (a
+    /// tracker sends a rotation only when it changed: silence is
+    /// "unchanged"). `None` unless the last arrival is at or after
+    /// `since_us`. With it the linear acceleration at `t_us`, likewise
+    /// interpolated (linearly), if the last at or before it is not older
+    /// than that rotation by more than 20 ms (an IMU that stopped sending
+    /// accelerations has none, one that stopped sending rotations keeps
+    /// its last).
     pub(super) fn at(&self, t_us: f64, since_us: f64) -> Option<(Quat, Option<Vec3>)> {
-        let (arrival, q) = (0..self.len)
-            .filter_map(|k| self.nth_newest(k))
-            .find(|(arrival, _)| us(*arrival) <= t_us)
-            .filter(|(arrival, _)| us(*arrival) >= since_us)?;
-        let linear = (0..self.linear_len)
-            .map(|k| self.linear_history[(self.linear_head + HISTORY - 1 - k) % HISTORY])
-            .find(|(at, _)| us(*at) <= t_us)
-            .filter(|(at, _)| at + LINEAR_WITH_ROTATION_US >= arrival && us(*at) >= since_us)
-            .map(|(_, a)| a);
+        let rotations = (0..self.len).filter_map(|k| self.nth_newest(k));
+        let ((arrival, q0), after) = around(rotations, t_us)?;
+        if us(arrival) < since_us {
+            return None;
+        }
+        let q = match after {
+            Some((b, q1)) => {
+                // the shorter way: q and -q are one rotation
+                let q1 = if q0.dot(q1) < 0.0 { -q1 } else { q1 };
+                q0.slerp(q1, fraction(arrival, b, t_us)).normalize()
+            }
+            None => q0,
+        };
+        let linears = (0..self.linear_len)
+            .map(|k| self.linear_history[(self.linear_head + HISTORY - 1 - k) % HISTORY]);
+        let linear = around(linears, t_us)
+            .filter(|((at, _), _)| at + LINEAR_WITH_ROTATION_US >= arrival && us(*at) >= since_us)
+            .map(|((at, a0), after)| match after {
+                Some((b, a1)) => a0.lerp(a1, fraction(at, b, t_us)),
+                None => a0,
+            });
         Some((q, linear))
+    }
+
+    /// The rotations that arrived after the last ones handed out, up to
+    /// `t_us`, oldest first, each with the newest linear acceleration that
+    /// arrived with it or within 20 ms before it: each once
+    /// ([`Frame::arrivals`](crate::live::receiver::Frame::arrivals)).
+    pub(super) fn hand_out(&mut self, t_us: f64, mut each: impl FnMut(u64, Quat, Option<Vec3>)) {
+        let handed = self.handed_us;
+        // oldest first (the k-th newest for k from the oldest kept down)
+        let mut newest = None;
+        for k in (0..self.len).rev() {
+            let Some((at, q)) = self.nth_newest(k) else {
+                continue;
+            };
+            if handed.is_some_and(|h| at <= h) || us(at) > t_us {
+                continue;
+            }
+            let linear = (0..self.linear_len)
+                .map(|j| self.linear_history[(self.linear_head + HISTORY - 1 - j) % HISTORY])
+                .find(|(a, _)| *a <= at)
+                .filter(|(a, _)| a + LINEAR_WITH_ROTATION_US >= at)
+                .map(|(_, a)| a);
+            each(at, q, linear);
+            newest = Some(at);
+        }
+        if newest.is_some() {
+            self.handed_us = newest;
+        }
     }
 
     /// The earliest arrival after `t_us`, up to `until_us`.
@@ -115,6 +165,41 @@ impl Imu {
             .filter(|a| *a > t_us && *a <= until_us)
             .reduce(f64::min)
     }
+}
+
+/// The longest span between two arrivals that a value is interpolated
+/// across, microseconds: beyond, the tracker was silent (unchanged) and
+/// the older value is held. The resampler's own rule
+/// ([`ResampleOptions::max_gap_s`](crate::resample::ResampleOptions::max_gap_s),
+/// 0.1 s), by which a recording of these samples is read back: the live
+/// frames and the offline ones interpolate alike.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+pub(super) const MAX_SLERP_US: u64 = (crate::math::resample::DEFAULT_MAX_GAP_S * 1e6) as u64;
+
+/// A value and its arrival, microseconds on the host clock.
+type Stamped<T> = (u64, T);
+
+/// From `values` (newest first): the last at or before `t_us`, and the
+/// first after it within [`MAX_SLERP_US`] of that one, if any.
+fn around<T: Copy>(
+    values: impl Iterator<Item = Stamped<T>>,
+    t_us: f64,
+) -> Option<(Stamped<T>, Option<Stamped<T>>)> {
+    let mut after = None;
+    for (at, v) in values {
+        if us(at) <= t_us {
+            let after = after.filter(|&(b, _): &(u64, T)| b > at && b - at <= MAX_SLERP_US);
+            return Some(((at, v), after));
+        }
+        after = Some((at, v));
+    }
+    None
+}
+
+/// Where `t_us` lies between arrivals `a` and `b` (`a < b`), 0 to 1.
+#[allow(clippy::cast_possible_truncation)]
+fn fraction(a: u64, b: u64, t_us: f64) -> f32 {
+    ((t_us - us(a)) / us(b - a)).clamp(0.0, 1.0) as f32
 }
 
 /// How much older than its rotation a linear acceleration may be and

@@ -48,8 +48,13 @@
 //! one-way delay) plus [`SlimeOptions::bundle_jitter_s`]. A tracker sends a
 //! rotation only when it changed (by 1e-4 in some component): a still
 //! tracker sends almost nothing, so silence with a live heartbeat means
-//! "unchanged", and a frame holds each IMU's last value, however old, for
-//! as long as its tracker answers; never into a silence longer than
+//! "unchanged". A frame holds each IMU's value at the frame's time:
+//! slerped between the arrivals around it (trackers sample out of step
+//! with each other: the newest value is up to a frame old, and a lag
+//! times the rate of a turn looks like heading to the heading through the
+//! joints), its acceleration likewise; where nothing came after it within
+//! 100 ms (the resampler's rule), its last value, however old, for as
+//! long as its tracker answers; never into a silence longer than
 //! [`SlimeOptions::stale_after_s`] (a frame made later for a time inside
 //! one, once the tracker is back, leaves it out).
 //!
@@ -62,9 +67,9 @@
 //! **Accelerations.** A tracker that sends its linear acceleration (type
 //! 23 with the rotation, or type 4 on its own, as the firmware does
 //! whether the rotation changed or not) gives the frame its IMU's specific
-//! force: the newest acceleration at or before the frame's time, unless it
-//! is older than the rotation held by more than 20 ms (a tracker that
-//! stopped sending accelerations has none)
+//! force: the acceleration at the frame's time (between the arrivals
+//! around it), unless the last before it is older than the rotation by
+//! more than 20 ms (a tracker that stopped sending accelerations has none)
 //! ([`Frame::acc_sensor`]): the linear acceleration, which the
 //! firmware sends in the sensor's frame with gravity removed (SlimeVR-Server
 //! turns it into the world with the raw rotation), plus gravity, 9.81 m/s²
@@ -127,7 +132,7 @@ use alloc::vec::Vec;
 use core::net::SocketAddr;
 
 use crate::live::LiveError;
-use crate::live::receiver::{BoardState, Frame, Transmit, s_to_us, skip_to_data, us};
+use crate::live::receiver::{Arrival, BoardState, Frame, Transmit, s_to_us, skip_to_data, us};
 use crate::math::rotation::check_quat;
 
 pub mod packet;
@@ -376,7 +381,10 @@ impl SlimeReceiver {
     /// A frame of the right size for [`SlimeReceiver::next_frame`].
     #[must_use]
     pub fn new_frame(&self) -> Frame {
-        Frame::new(self.imus.len())
+        Frame {
+            by_arrival: true,
+            ..Frame::new(self.imus.len())
+        }
     }
 
     /// The receiver's own counters.
@@ -753,8 +761,9 @@ impl SlimeReceiver {
     ///
     /// Frames are due every `1 / rate_hz`, [`SlimeOptions::latency_s`]
     /// behind the host clock, from the first value's arrival on. Each IMU
-    /// whose tracker is live holds its last value that arrived at or
-    /// before the frame's time; the others are absent. A frame in which no
+    /// whose tracker is live holds its value at the frame's time (slerped
+    /// between the arrivals around it; its last, where none came after it
+    /// within 100 ms); the others are absent. A frame in which no
     /// IMU is present is not made.
     ///
     /// # Example
@@ -805,6 +814,23 @@ impl SlimeReceiver {
                 }
             }
             if any {
+                // every sample that arrived up to this frame's time, once
+                // (a frame not made hands none out: the next one does)
+                frame.arrivals.clear();
+                for i in 0..n {
+                    let protocol = self.trackers[self.imus[i].tracker].protocol;
+                    self.imus[i].hand_out(t, |at, q, linear| {
+                        frame.arrivals.push(Arrival {
+                            sensor: i,
+                            t_us: us(at),
+                            glob_from_sensor: q,
+                            acc_sensor: linear.map(|a| specific_force(q, a, protocol)),
+                        });
+                    });
+                }
+                frame.arrivals.sort_unstable_by(|a, b| {
+                    a.t_us.total_cmp(&b.t_us).then(a.sensor.cmp(&b.sensor))
+                });
                 frame.t_us = t;
                 self.frames += 1;
                 return true;

@@ -14,6 +14,13 @@ pub struct LiveArgs {
     /// does what the prompts say (no hardware).
     #[arg(long)]
     pub simulate: Option<usize>,
+    /// With --simulate and --protocol slimevr: the simulated trackers'
+    /// IMUs, 6-axis (no magnetometer: each boots in a heading of its own,
+    /// up to 180 deg from the others, and drifts by up to 0.4 deg/s, as
+    /// most SlimeVR sets) or 9-axis (one shared heading). [default: 6 with
+    /// --heading joints, else 9]
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["6", "9"]))]
+    pub simulate_axes: Option<String>,
     /// The address to listen on for boards (real boards on the network
     /// need 0.0.0.0).
     #[arg(long, default_value = "127.0.0.1")]

@@ -53,6 +53,12 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             "--boards is for real boards: the simulator has its own ten".into(),
         ));
     }
+    if args.simulate_axes.is_some() && !(slimevr && args.simulate.is_some()) {
+        return Err(Failure::Usage(
+            "--simulate-axes is for simulated SlimeVR trackers: --simulate 10 --protocol slimevr"
+                .into(),
+        ));
+    }
     slimevr::check_usage(args, slimevr)?;
     let port = args.port.unwrap_or(if slimevr {
         mimu_calib::live::slimevr::packet::PORT

@@ -3,11 +3,66 @@
 
 use mimu_calib::joints::ShoulderSequence;
 use mimu_calib::live::app::{LiveAngles, LiveApp};
+use mimu_calib::live::sim::SimPerson;
+use mimu_calib::pipeline::Pipeline;
 
 use crate::web::Web;
 
-/// Publishes the application's state at host time `t_s`, as `version`.
-pub fn publish(app: &LiveApp, web: &Web, version: u64, t_s: f64) {
+/// With --simulate: the simulated person's true angles at the time of the
+/// application's last frame, beside its own on the page (`"truth"`), for
+/// a person who compares and for the tests.
+pub struct Truth<'a> {
+    person: &'a SimPerson,
+    pipeline: Pipeline,
+    frame: Vec<mimu_calib::Quat>,
+}
+
+impl<'a> Truth<'a> {
+    /// The truth of `person`: its session's true mountings and body frame,
+    /// on its undrifted orientations.
+    pub fn new(person: &'a SimPerson) -> Option<Self> {
+        let s = person.session();
+        let t = &s.truth;
+        let names = mimu_calib::sim::SEGMENT_NAMES;
+        let sensors: Vec<_> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                (
+                    *n,
+                    mimu_calib::sim::Session::role(i),
+                    t.seg_from_body_n[i],
+                    t.seg_from_sensor[i],
+                )
+            })
+            .collect();
+        let truth = mimu_calib::Calibration::from_offsets(
+            s.config.up_glob.normalize(),
+            t.glob_from_body_n,
+            "pelvis",
+            &sensors,
+        )
+        .ok()?;
+        Some(Self {
+            person,
+            pipeline: Pipeline::for_calibration(truth).ok()?,
+            frame: vec![mimu_calib::Quat::IDENTITY; names.len()],
+        })
+    }
+
+    /// The true angles at host time `t_s`.
+    fn angles_at(&mut self, t_s: f64, shoulder: ShoulderSequence) -> Option<LiveAngles> {
+        for (i, q) in self.frame.iter_mut().enumerate() {
+            *q = self.person.true_orientation(i, t_s * 1e6);
+        }
+        self.pipeline.push(t_s, &self.frame).ok()?;
+        Some(LiveAngles::of(&self.pipeline, shoulder))
+    }
+}
+
+/// Publishes the application's state at host time `t_s`, as `version`
+/// (with the truth beside its angles, simulating).
+pub fn publish(app: &LiveApp, web: &Web, version: u64, t_s: f64, truth: Option<&mut Truth<'_>>) {
     let boards: Vec<serde_json::Value> = app
         .boards_view()
         .map(|(name, state, status, heading)| {
@@ -34,6 +89,12 @@ pub fn publish(app: &LiveApp, web: &Web, version: u64, t_s: f64) {
             "ends_m": body.end_m.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
         })
     });
+    let shown = app.angles();
+    // the truth at the time of the frame the angles are of
+    let truth = match (truth, &shown, app.pipeline().and_then(Pipeline::t_s)) {
+        (Some(truth), Some(a), Some(t)) => truth.angles_at(t, a.shoulder).as_ref().map(angles),
+        _ => None,
+    };
     let (active, file, duration_s) = app.recording();
     let (prompt, countdown, still) = app.prompt();
     let (report, redo) = app.report();
@@ -57,7 +118,9 @@ pub fn publish(app: &LiveApp, web: &Web, version: u64, t_s: f64) {
         "report": report,
         "redo": redo,
         "skeleton": skeleton,
-        "angles": app.angles().as_ref().map(angles),
+        "angles": shown.as_ref().map(angles),
+        "frame_t_s": app.pipeline().and_then(Pipeline::t_s),
+        "truth": truth,
         "recording": {"active": active, "file": file, "duration_s": duration_s},
         "heading": app.heading().name(),
         "heading_status": app.heading_status(),

@@ -21,7 +21,7 @@ use crate::web::Web;
 /// the prompts say.
 pub fn simulated_person() -> SimPerson {
     SimPerson::reactive(Session::generate(&SessionConfig {
-        seed: 42,
+        seed: 6,
         noise_deg: 0.3,
         movement_s: 60.0,
         right_arm_swing_deg: 4.0,
@@ -47,10 +47,12 @@ fn secs<R: Protocol>(host: &Host<R>) -> f64 {
 }
 
 /// Opens a recording at the path asked, else `mimu-recording-<unix
-/// seconds>.csv` here; its phases beside it.
+/// seconds>.csv` here; its phases (and notes) beside it; with the
+/// accelerometer columns where the trackers send accelerations.
 fn open_recording(
     asked: Option<&str>,
     names: &[String],
+    with_acc: bool,
 ) -> Result<(String, Box<dyn RecordSink>), mimu_calib::formats::FileError> {
     let path = asked.map_or_else(
         || {
@@ -62,7 +64,12 @@ fn open_recording(
         str::to_string,
     );
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let recorder = Recorder::create(std::path::Path::new(&path), &names).map_err(|e| {
+    let create = if with_acc {
+        Recorder::create_with_acc
+    } else {
+        Recorder::create
+    };
+    let recorder = create(std::path::Path::new(&path), &names).map_err(|e| {
         mimu_calib::formats::FileError::InFile {
             path: path.clone(),
             error: Box::new(e),
@@ -93,15 +100,18 @@ pub fn run_live<R: Protocol>(
         .map(|m| mimu_calib::Method::from_name(m, forward))
         .transpose()
         .map_err(|e| Failure::Usage(format!("--method: {e}")))?;
+    // the accelerations come from SlimeVR's trackers only
+    let accelerations = args.protocol == WireProtocol::Slimevr;
     let options = LiveOptions {
         method,
         manual: web.is_some(),
         heading: args.heading,
-        // the accelerations come from SlimeVR's trackers only
-        accelerations: args.protocol == WireProtocol::Slimevr,
+        accelerations,
         shoulder: args.shoulder,
         record: args.record.as_ref().map(|p| p.display().to_string()),
-        open: Some(Box::new(open_recording)),
+        open: Some(Box::new(move |asked, names| {
+            open_recording(asked, names, accelerations)
+        })),
     };
     let mut app = LiveApp::new(up_glob, names, options)?;
     let started = app.start(secs(host)).map_err(Failure::from);
@@ -123,6 +133,7 @@ fn run<R: Protocol>(
     let mut published = Instant::now();
     let mut frame = host.new_frame();
     let mut version = 0;
+    let mut truth = person.and_then(super::page::Truth::new);
     while !stop.load(Ordering::SeqCst) {
         app.feed(host, &mut frame, Instant::now() + Duration::from_millis(10))?;
         if let Some(web) = web {
@@ -143,7 +154,7 @@ fn run<R: Protocol>(
         {
             published = Instant::now();
             version += 1;
-            super::page::publish(app, web, version, secs(host));
+            super::page::publish(app, web, version, secs(host), truth.as_mut());
         }
     }
     println!();

@@ -149,12 +149,19 @@ pub fn exec(
     let mut trackers = Vec::new();
     let mut person = None;
     if args.simulate.is_some() {
-        // through the joints: 6-axis trackers, each heading its own and
-        // drifting (from -0.4 to 0.4 deg/s), as SlimeVR's default runs
-        let joints = args.heading == Some(Heading::Joints);
+        // 6-axis trackers (asked, or through the joints): each boots in a
+        // heading of its own, up to 180 deg from the others, and drifts
+        // (from -0.4 to 0.4 deg/s), as SlimeVR's default runs
+        let joints = match args.simulate_axes.as_deref() {
+            Some(axes) => axes == "6",
+            None => args.heading == Some(Heading::Joints),
+        };
         let drift: Vec<(f32, f32)> = if joints {
             (0..names.len())
-                .map(|i| (0.4 - 0.8 * i as f32 / (names.len() - 1).max(1) as f32, 0.0))
+                .map(|i| {
+                    let x = i as f32 / (names.len() - 1).max(1) as f32;
+                    (0.4 - 0.8 * x, sim_boot_heading_deg(i))
+                })
                 .collect()
         } else {
             Vec::new()
@@ -241,4 +248,16 @@ pub fn discover(addr: &str, seconds: f64, stop: &Arc<AtomicBool>) -> Result<(), 
         if heard.len() == 1 { "" } else { "s" }
     );
     Ok(())
+}
+
+/// Simulated 6-axis tracker `i`'s heading at boot, degrees: the pelvis's
+/// 0, the others spread to 180 either way (the same every run).
+pub fn sim_boot_heading_deg(i: usize) -> f32 {
+    if i == 0 {
+        0.0
+    } else {
+        #[allow(clippy::cast_precision_loss)]
+        let x = i as f32;
+        180.0 * (2.3 * x).sin()
+    }
 }
