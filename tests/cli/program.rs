@@ -1274,8 +1274,12 @@ struct Walkthrough {
 /// would: Record, then N-pose when `next` says so (T-pose when it says
 /// so), never a second N-pose; the stages seen, the motion's bars; then
 /// `wait_s` after the calibration the page's angles and the truth's for
-/// `sample_s`; Ctrl-C.
-fn live_walkthrough(axes: &str, extra: &[&str], wait_s: f64, sample_s: f64) -> Walkthrough {
+/// `sample_s`; the last state `end_s` after it; Ctrl-C.
+fn live_walkthrough(
+    axes: &str,
+    extra: &[&str],
+    (wait_s, sample_s, end_s): (f64, f64, f64),
+) -> Walkthrough {
     use std::io::BufRead;
     let dir = scratch(&format!("walk{axes}"));
     let recording = dir.join("walk.csv");
@@ -1392,9 +1396,11 @@ fn live_walkthrough(axes: &str, extra: &[&str], wait_s: f64, sample_s: f64) -> W
     let start = std::time::Instant::now();
     let mut shown = Vec::new();
     let mut last = serde_json::Value::Null;
-    while start.elapsed().as_secs_f64() < wait_s + sample_s {
+    while start.elapsed().as_secs_f64() < end_s.max(wait_s + sample_s) {
         let s = state();
-        if start.elapsed().as_secs_f64() >= wait_s
+        let since = start.elapsed().as_secs_f64();
+        if since >= wait_s
+            && since < wait_s + sample_s
             && let (Some(t), false, false) = (
                 s["frame_t_s"].as_f64(),
                 s["angles"].is_null(),
@@ -1455,8 +1461,9 @@ const BALL_KEYS: [&str; 4] = [
 /// and the motion follows by itself (the bars, no T-pose); calibrated on
 /// the first try, within 30 s of the press. 30 s later the page's knee
 /// and elbow flexion are within 3 deg RMS of the truth, its hip and
-/// shoulder angles within 5; every board's `heading_deg` follows its true
-/// heading relative to the pelvis, `tracking`; the recording holds each
+/// shoulder angles within 5; a minute later every board's `heading_deg`
+/// follows its true heading relative to the pelvis within 3 deg,
+/// `tracking`; the recording holds each
 /// sample once, with its accelerations, the phases (`npose`, `motion`)
 /// and the trackers' 6-axis mode; offline, `mimu calibrate` and `mimu
 /// angles --heading joints` give the page's angles within 0.5 deg RMS.
@@ -1470,7 +1477,9 @@ fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_an
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("send none"), "{}", text(&o));
 
-    let w = live_walkthrough("6", &["--shoulder", "xzy"], 30.0, 8.0);
+    // the angles 30 s after the calibration (issue 31), the headings a
+    // minute after it (issue 19)
+    let w = live_walkthrough("6", &["--shoulder", "xzy"], (30.0, 8.0, 60.0));
     let took = w.calibrated_at_s - w.first_press_s;
     assert!(took < 30.0, "calibrated {took:.1} s after the press");
     let s = &w.last;
@@ -1644,7 +1653,7 @@ fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_an
 #[test]
 fn mimu_live_walkthrough_with_9_axis_slimevr_trackers_takes_the_n_and_t_poses() {
     let _alone = one_at_a_time();
-    let w = live_walkthrough("9", &[], 20.0, 6.0);
+    let w = live_walkthrough("9", &[], (20.0, 6.0, 26.0));
     assert_eq!(w.last["method"], "robust");
     let mut figures = Vec::new();
     for key in FLEXION_KEYS {

@@ -128,7 +128,8 @@ impl core::fmt::Display for LiveAngles {
 }
 
 /// The heading through the joints in a line: how many sensors are
-/// tracked, the largest correction, and those sending no accelerations.
+/// tracked (and still settling), the largest correction, and those
+/// sending no accelerations.
 pub(crate) fn heading_status(
     headings: &[SensorHeading],
     names: &[String],
@@ -142,6 +143,10 @@ pub(crate) fn heading_status(
         .iter()
         .filter(|x| x.rating == Rating::Tracking)
         .count();
+    let settling = headings
+        .iter()
+        .filter(|x| x.rating == Rating::Settling)
+        .count();
     let worst = headings
         .iter()
         .map(|x| x.delta_deg.abs())
@@ -152,7 +157,11 @@ pub(crate) fn heading_status(
         .filter(|(_, m)| **m)
         .map(|(n, _)| n.as_str())
         .collect();
-    let mut line = format!("heading {tracking}/{corrected} tracking, up to {worst:.1} deg");
+    let mut line = format!("heading {tracking}/{corrected} tracking");
+    if settling > 0 {
+        line.push_str(&format!(", {settling} settling (keep moving)"));
+    }
+    line.push_str(&format!(", up to {worst:.1} deg"));
     if !missing.is_empty() {
         line.push_str(&format!(", no accelerations from {}", missing.join(", ")));
     }
