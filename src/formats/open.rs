@@ -68,8 +68,8 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
 }
 
 /// The rate of samples at `times_s` (seconds, in order): one over their
-/// mean interval, pauses left out (intervals over four times the
-/// median), rounded to a whole Hz (at least 1); `None` for fewer than two
+/// mean interval, pauses left out (intervals over four times the mean of
+/// the others, found in three passes), rounded to a whole Hz (at least 1); `None` for fewer than two
 /// distinct times. The one rate estimate of the readers that resample.
 /// The mean, not the median: samples stamped at their arrival come in
 /// bunches (two read at once, then a longer wait), whose median interval
@@ -82,8 +82,11 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
 ///
 /// let times: Vec<f64> = (0..50).map(|k| f64::from(k) * 0.0101).collect();
 /// assert_eq!(rate_hz(&times), Some(99.0));
-/// // bunched arrivals of 100 Hz: 1 us, then 19.999 ms, ...
-/// let bunched: Vec<f64> = (0..100).map(|k| f64::from(k / 2) * 0.02 + f64::from(k % 2) * 1e-6).collect();
+/// // 100 Hz stamped at arrival, read two at a time: every other sample
+/// // 9.999 ms late, so the intervals are 1 us, 19.999 ms, 1 us, ...
+/// let bunched: Vec<f64> = (0..1000)
+///     .map(|k| f64::from(k) * 0.01 + if k % 2 == 0 { 0.009_999 } else { 0.0 })
+///     .collect();
 /// assert_eq!(rate_hz(&bunched), Some(100.0));
 /// assert_eq!(rate_hz(&[1.0]), None);
 /// ```
@@ -97,12 +100,16 @@ pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
     if steps.is_empty() {
         return None;
     }
-    let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
-    let kept: Vec<f64> = steps.into_iter().filter(|d| *d <= 4.0 * median).collect();
     #[allow(clippy::cast_precision_loss)]
-    let step = kept.iter().sum::<f64>() / kept.len().max(1) as f64;
+    let mean_below = |limit: f64| {
+        let kept = steps.iter().filter(|d| **d <= limit);
+        let n = kept.clone().count();
+        (n > 0).then(|| kept.sum::<f64>() / n as f64)
+    };
+    let mut step = mean_below(f64::INFINITY)?;
+    for _ in 0..3 {
+        step = mean_below(4.0 * step).unwrap_or(step);
+    }
     Some((1.0 / step).round().max(1.0))
 }
 

@@ -471,10 +471,21 @@ fn accelerometer_columns_read_back_and_check_the_worlds_up() {
             SetupError::UpMismatch { .. }
         )))
     ));
-    // a file with the columns needs them on every row
+    // a file with the columns may have a sample without its reading (six
+    // fields: a SlimeVR tracker's first rotations, issue 31); frames on
+    // one clock then have no accelerations, and a note says why; a row of
+    // seven or eight fields is refused, named
     let ragged = "t_s,sensor,w,x,y,z,ax,ay,az\n0,a,1,0,0,0,0,0,9.8\n0.01,a,1,0,0,0\n";
+    let r = Recording::read_samples(ragged.as_bytes()).expect("six fields are a sample");
+    assert!(r.acc.is_empty() && r.frames.len() == 2, "{r:?}");
+    assert!(
+        r.notes.iter().any(|n| n.contains("accelerometer reading")),
+        "{:?}",
+        r.notes
+    );
+    let torn = "t_s,sensor,w,x,y,z,ax,ay,az\n0,a,1,0,0,0,0,0,9.8\n0.01,a,1,0,0,0,0\n";
     assert!(matches!(
-        Recording::read_samples(ragged.as_bytes()),
+        Recording::read_samples(torn.as_bytes()),
         Err(FileError::BadCsvLine { line: 3, .. })
     ));
     // and the writer refuses readings that are not one finite vector per sensor
