@@ -493,17 +493,25 @@ impl Plan {
         self.joints.iter().map(|j| j.prior).collect()
     }
 
+    /// Every joint's guesses, each side `v` of sensor `s` taken by `side`.
+    fn priors_by(&self, side: impl Fn(usize, DVec3) -> DVec3) -> Vec<(DVec3, DVec3)> {
+        self.joints
+            .iter()
+            .map(|j| (side(j.parent, j.prior.0), side(j.child, j.prior.1)))
+            .collect()
+    }
+
+    /// `v`'s part along sensor `s`'s up at the N-pose: what no share of a
+    /// heading in its mounting changes.
+    fn vertical_part(&self, s: usize, v: DVec3) -> DVec3 {
+        let u = self.up_in_sensor[s].as_dvec3();
+        u * u.dot(v)
+    }
+
     /// The guesses' vertical parts (along each sensor's up at the N-pose):
     /// what no share of a heading in a mounting changes.
     fn vertical_priors(&self) -> Vec<(DVec3, DVec3)> {
-        let vertical = |s: usize, v: DVec3| {
-            let u = self.up_in_sensor[s].as_dvec3();
-            u * u.dot(v)
-        };
-        self.joints
-            .iter()
-            .map(|j| (vertical(j.parent, j.prior.0), vertical(j.child, j.prior.1)))
-            .collect()
+        self.priors_by(|s, v| self.vertical_part(s, v))
     }
 
     /// The guesses a live corrector starts from: each side's whole guess
@@ -512,31 +520,22 @@ impl Plan {
     /// share changes): a guess turned by an unknown share pulls the first
     /// windows' headings by tens of degrees.
     fn trusted_priors(&self) -> Vec<(DVec3, DVec3)> {
-        let trusted = |s: usize, v: DVec3| {
+        self.priors_by(|s, v| {
             if self.own_mounting[s] || !self.own_headings {
                 v
             } else {
-                let u = self.up_in_sensor[s].as_dvec3();
-                u * u.dot(v)
+                self.vertical_part(s, v)
             }
-        };
-        self.joints
-            .iter()
-            .map(|j| (trusted(j.parent, j.prior.0), trusted(j.child, j.prior.1)))
-            .collect()
+        })
     }
 
     /// The guesses carried into each sensor's own frame: turned about its
     /// up at the N-pose by its mounting's share `shares[s]` (radians).
     fn priors_turned(&self, shares: &[f64]) -> Vec<(DVec3, DVec3)> {
-        let turned = |s: usize, v: DVec3| {
+        self.priors_by(|s, v| {
             let u = self.up_in_sensor[s].as_dvec3();
             glam::DQuat::from_axis_angle(u, shares[s]) * v
-        };
-        self.joints
-            .iter()
-            .map(|j| (turned(j.parent, j.prior.0), turned(j.child, j.prior.1)))
-            .collect()
+        })
     }
 
     /// (H.5): the heading of the world the body's frame was calibrated in,

@@ -306,6 +306,8 @@ impl LiveApp {
             self.states[i] = *state;
             self.shared[i] = *shared;
         }
+        // the modes are learnt here: noted in the recording once known
+        self.note_modes();
         if self.pipeline.is_none() {
             self.choose_method();
             self.session.boards(now_s, &self.states);
@@ -391,7 +393,6 @@ impl LiveApp {
                 }
             }
         }
-        self.note_modes();
         let complete = frame.is_complete();
         let Some(pipeline) = self.pipeline.as_mut() else {
             if complete && self.session.phase().is_some() && self.since_npose.len() < MAX_KEPT {
