@@ -20,7 +20,9 @@ use alloc::vec::Vec;
 
 use glam::Quat;
 
-use crate::apply::simd::{BatchArgs, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel};
+use crate::apply::simd::{
+    BatchArgs, BatchOut, BySample, F1, F4, SimdPath, Wide, batch_kernel, frame_kernel,
+};
 use crate::calib::{Calibration, SensorId};
 use crate::math::rotation::{Fault, check_quat};
 
@@ -76,17 +78,17 @@ impl Kernel for FrameArgs<'_> {
 }
 
 /// What [`batch_kernel`] takes, for [`dispatch`].
-struct BatchRun<'a> {
+struct BatchRun<'a, O> {
     args: BatchArgs<'a>,
     frames: &'a [Quat],
-    body_from_seg: &'a mut [Quat],
+    out: O,
 }
 
-impl Kernel for BatchRun<'_> {
+impl<O: BatchOut> Kernel for BatchRun<'_, O> {
     type Output = Result<(), usize>;
     #[inline(always)]
     fn run<W: Wide>(self, t: W::Token) -> Result<(), usize> {
-        batch_kernel::<W>(t, self.args, self.frames, self.body_from_seg)
+        batch_kernel::<W>(t, self.args, self.frames, self.out)
     }
 }
 
@@ -372,13 +374,53 @@ impl Calibration {
             });
         }
         let run = BatchRun {
-            args: BatchArgs {
-                sensor_from_seg: &self.sensor_from_seg,
-                reference: self.reference,
-                body_from_ref: self.sensors[self.reference].body_from_sensor,
-            },
+            args: self.batch_args(),
             frames,
-            body_from_seg,
+            out: body_from_seg,
+        };
+        dispatch(path, run)?.map_err(|s| bad_sample(frames, s, n))
+    }
+
+    /// What the batch kernel needs of this calibration.
+    fn batch_args(&self) -> BatchArgs<'_> {
+        BatchArgs {
+            sensor_from_seg: &self.sensor_from_seg,
+            reference: self.reference,
+            body_from_ref: self.sensors[self.reference].body_from_sensor,
+        }
+    }
+
+    /// As [`apply_batch`](Calibration::apply_batch), the results component
+    /// by component: sensor `i`'s `body_from_seg` component `k` (x, y, z,
+    /// w) of frame `f` at `out[(i * 4 + k) * stride + f]`, for the
+    /// pipeline's batch, whose joint angles read them in lanes. `frames`
+    /// holds whole frames, at most `stride` of them. On `path`, as
+    /// [`apply_batch_on`](Calibration::apply_batch_on).
+    pub(crate) fn apply_batch_by_sample(
+        &self,
+        path: SimdPath,
+        frames: &[Quat],
+        out: &mut [f32],
+        stride: usize,
+    ) -> Result<(), ApplyError> {
+        let n = self.sensors.len();
+        let n_frames = frames.len() / n;
+        if !frames.len().is_multiple_of(n) || n_frames > stride {
+            return Err(ApplyError::NotWholeFrames {
+                len: frames.len(),
+                n_sensors: n,
+            });
+        }
+        if out.len() != n * 4 * stride {
+            return Err(ApplyError::WrongLength {
+                expected: n * 4 * stride,
+                got: out.len(),
+            });
+        }
+        let run = BatchRun {
+            args: self.batch_args(),
+            frames,
+            out: BySample { out, stride },
         };
         dispatch(path, run)?.map_err(|s| bad_sample(frames, s, n))
     }
@@ -490,5 +532,47 @@ impl Pose {
     #[must_use]
     pub fn body_from_seg_all(&self) -> &[Quat] {
         &self.body_from_seg
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+    use crate::calib::Method;
+    use crate::calib::options::CalibrationOptions;
+    use crate::sim::{Session, SessionConfig};
+
+    #[test]
+    fn by_sample_holds_apply_batchs_results_component_by_component_on_every_path() {
+        let session = Session::generate(&SessionConfig::default());
+        let cal = session
+            .calibrator(CalibrationOptions::default())
+            .unwrap()
+            .finish(Method::Robust)
+            .unwrap();
+        let n = cal.sensors().len();
+        // 37 frames: full groups of every width and a part group
+        let frames = &session.readings[..37 * n];
+        let mut aos = vec![Quat::IDENTITY; frames.len()];
+        cal.apply_batch(frames, &mut aos).unwrap();
+        let stride = 40;
+        for path in SimdPath::ALL.into_iter().filter(|p| p.is_available()) {
+            let mut soa = vec![f32::NAN; n * 4 * stride];
+            cal.apply_batch_by_sample(path, frames, &mut soa, stride)
+                .unwrap();
+            for f in 0..37 {
+                for s in 0..n {
+                    let q = aos[f * n + s];
+                    let got = [0, 1, 2, 3].map(|k| soa[(s * 4 + k) * stride + f]);
+                    let got = Quat::from_xyzw(got[0], got[1], got[2], got[3]);
+                    assert!(
+                        got.abs_diff_eq(q, 1e-6),
+                        "{path}: frame {f} sensor {s}: {got} {q}"
+                    );
+                }
+            }
+            // nothing past the frames given
+            assert!(soa[37..stride].iter().all(|v| v.is_nan()), "{path}");
+        }
     }
 }

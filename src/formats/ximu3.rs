@@ -94,6 +94,19 @@ fn unique_names<'a>(folders: impl Iterator<Item = &'a str> + Clone) -> Vec<Strin
         .collect()
 }
 
+/// A file's first line split into trimmed column names, and the lines
+/// after it.
+fn header_and_rows(text: &str) -> (Vec<&str>, core::str::Lines<'_>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    (header, lines)
+}
+
 fn bad(line: usize, file: &Path, reason: impl ToString) -> FileError {
     FileError::BadCsvLine {
         line,
@@ -158,13 +171,7 @@ pub fn read_ximu3_dir(
     for (_, path) in &folders {
         let file = path.join("Quaternion.csv");
         let text = std::fs::read_to_string(&file).map_err(|e| bad(1, &file, e))?;
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines
-            .next()
-            .unwrap_or("")
-            .split(',')
-            .map(str::trim)
-            .collect();
+        let (header, lines) = header_and_rows(&text);
         if header != ["Timestamp (us)", "W", "X", "Y", "Z"] {
             return Err(bad(1, &file, "the header is not Timestamp (us),W,X,Y,Z"));
         }
@@ -250,13 +257,7 @@ fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(bad(1, file, e)),
     };
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(str::trim)
-        .collect();
+    let (header, lines) = header_and_rows(&text);
     let at = |name: &str| header.iter().position(|h| *h == name);
     let columns = [
         at("Timestamp (us)"),

@@ -23,23 +23,19 @@ use crate::math::rotation::canonical;
 /// `_deg`) and the field it reads.
 type Field<A> = (&'static str, fn(&A) -> f32);
 
+/// A field table: each column's name and its getter, marked to inline
+/// (see [`fill`]).
+macro_rules! fields {
+    ($($name:literal => |$a:ident| $get:expr),* $(,)?) => {
+        [$(($name, #[inline(always)] |$a| $get)),*]
+    };
+}
+
 /// A hip's, a knee's, an elbow's and the lumbar joint's angles.
-const CARDAN: [Field<CardanAngles>; 3] = [
-    (
-        "flexion",
-        #[inline(always)]
-        |a| a.flexion_deg,
-    ),
-    (
-        "abduction",
-        #[inline(always)]
-        |a| a.abduction_deg,
-    ),
-    (
-        "internal_rotation",
-        #[inline(always)]
-        |a| a.internal_rotation_deg,
-    ),
+const CARDAN: [Field<CardanAngles>; 3] = fields![
+    "flexion" => |a| a.flexion_deg,
+    "abduction" => |a| a.abduction_deg,
+    "internal_rotation" => |a| a.internal_rotation_deg,
 ];
 
 /// An elbow with its pronation from the anatomical position
@@ -55,60 +51,24 @@ const ELBOW_ANATOMICAL: [Field<CardanAngles>; 3] = [
 ];
 
 /// A shoulder in ISB's Y-X-Y.
-const SHOULDER: [Field<ShoulderAngles>; 3] = [
-    (
-        "plane_of_elevation",
-        #[inline(always)]
-        |a| a.plane_of_elevation_deg,
-    ),
-    (
-        "elevation",
-        #[inline(always)]
-        |a| a.elevation_deg,
-    ),
-    (
-        "internal_rotation",
-        #[inline(always)]
-        |a| a.internal_rotation_deg,
-    ),
+const SHOULDER: [Field<ShoulderAngles>; 3] = fields![
+    "plane_of_elevation" => |a| a.plane_of_elevation_deg,
+    "elevation" => |a| a.elevation_deg,
+    "internal_rotation" => |a| a.internal_rotation_deg,
 ];
 
 /// A shoulder in X-Z-Y or Z-X-Y.
-const SHOULDER_CARDAN: [Field<ShoulderCardanAngles>; 3] = [
-    (
-        "flexion",
-        #[inline(always)]
-        |a| a.flexion_deg,
-    ),
-    (
-        "abduction",
-        #[inline(always)]
-        |a| a.abduction_deg,
-    ),
-    (
-        "internal_rotation",
-        #[inline(always)]
-        |a| a.internal_rotation_deg,
-    ),
+const SHOULDER_CARDAN: [Field<ShoulderCardanAngles>; 3] = fields![
+    "flexion" => |a| a.flexion_deg,
+    "abduction" => |a| a.abduction_deg,
+    "internal_rotation" => |a| a.internal_rotation_deg,
 ];
 
 /// An ankle.
-const ANKLE: [Field<AnkleAngles>; 3] = [
-    (
-        "dorsiflexion",
-        #[inline(always)]
-        |a| a.dorsiflexion_deg,
-    ),
-    (
-        "inversion",
-        #[inline(always)]
-        |a| a.inversion_deg,
-    ),
-    (
-        "internal_rotation",
-        #[inline(always)]
-        |a| a.internal_rotation_deg,
-    ),
+const ANKLE: [Field<AnkleAngles>; 3] = fields![
+    "dorsiflexion" => |a| a.dorsiflexion_deg,
+    "inversion" => |a| a.inversion_deg,
+    "internal_rotation" => |a| a.internal_rotation_deg,
 ];
 
 /// One column of a joint: its last part, its value, and whether it is in

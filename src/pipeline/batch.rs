@@ -7,13 +7,16 @@ use alloc::vec::Vec;
 
 use glam::Quat;
 
+use crate::apply::error::ApplyError;
+use crate::apply::simd::SimdPath;
 use crate::body::skeleton::Rig;
+use crate::calib::calibration::Calibration;
 
 use super::angles::{AngleSet, Soa};
 
-/// Frames per block: the block's orientations (10 sensors: 10 KiB) and
-/// one joint's relative rotations stay in the first-level cache.
-pub(super) const BLOCK: usize = 64;
+/// Frames per block: the block's orientations (10 sensors: 10 KiB) stay
+/// in the first-level cache.
+pub(super) const BLOCK: usize = 256;
 
 /// Where a segment's orientation in the body frame comes from, each
 /// frame: `body_from_seg[sensor] * offset`, or `offset` alone for a
@@ -26,13 +29,12 @@ enum Source {
     Fixed(Quat),
 }
 
-/// One block's angles to compute: the set, the block's `len` frames of
-/// `n_sensors` (in [`Batch::block`]), and where they go: `columns`, every
-/// column one after another, `n_frames` long, from frame `start`.
+/// One block's angles to compute: the set, the block's `len` frames (put
+/// through [`Batch::apply`]), and where they go: `columns`, every column
+/// one after another, `n_frames` long, from frame `start`.
 pub(super) struct Block<'a> {
     pub(super) set: &'a AngleSet,
     pub(super) len: usize,
-    pub(super) n_sensors: usize,
     pub(super) columns: &'a mut [f32],
     pub(super) n_frames: usize,
     pub(super) start: usize,
@@ -43,9 +45,12 @@ pub(super) struct Block<'a> {
 #[derive(Debug, Clone, Default)]
 pub(super) struct Batch {
     sources: Vec<Source>,
-    body_from_seg: Vec<Quat>,
-    /// Every segment's `body_from_seg` over the block, one component after
-    /// another: `seg[((i * 4) + k) * BLOCK + f]`, k = x, y, z, w.
+    /// Every sensor's `body_from_seg` over the block, one component after
+    /// another, as the hot loop leaves them:
+    /// `sensors[((s * 4) + k) * BLOCK + f]`, k = x, y, z, w.
+    sensors: Vec<f32>,
+    /// The same for the segments without a sensor of their own, by
+    /// segment index (the others' parts unused).
     seg: Vec<f32>,
 }
 
@@ -73,15 +78,20 @@ impl Batch {
             sources.push(source);
         }
         Self {
-            body_from_seg: alloc::vec![Quat::IDENTITY; BLOCK * n_sensors],
+            sensors: alloc::vec![0.0; n_sensors * 4 * BLOCK],
             seg: alloc::vec![0.0; segments.len() * 4 * BLOCK],
             sources,
         }
     }
 
-    /// The block's `body_from_seg`, for the hot loop to fill.
-    pub(super) fn block(&mut self, len: usize, n_sensors: usize) -> &mut [Quat] {
-        &mut self.body_from_seg[..len * n_sensors]
+    /// The hot loop over `frames` (at most [`BLOCK`] whole frames), its
+    /// results left component by component for the angles.
+    pub(super) fn apply(
+        &mut self,
+        calibration: &Calibration,
+        frames: &[Quat],
+    ) -> Result<(), ApplyError> {
+        calibration.apply_batch_by_sample(SimdPath::detected(), frames, &mut self.sensors, BLOCK)
     }
 
     /// Every joint's angles of `block` (its frames filled through
@@ -103,37 +113,44 @@ impl Batch {
         let Block {
             set,
             len,
-            n_sensors,
             columns,
             n_frames,
             start,
         } = block;
-        let frames = &self.body_from_seg[..len * n_sensors];
-        // each segment's orientations, components apart (the frames' AoS
-        // turned SoA once per block), so that each joint's loop reads them
-        // in lanes
+        let sensors = &self.sensors;
+        // the segments without a sensor, components apart, so that each
+        // joint's loop reads them in lanes as it reads the sensors'
         for (i, source) in self.sources.iter().enumerate() {
             let mine = &mut self.seg[i * 4 * BLOCK..(i + 1) * 4 * BLOCK];
             let (x, rest) = mine.split_at_mut(BLOCK);
             let (y, rest) = rest.split_at_mut(BLOCK);
             let (z, w) = rest.split_at_mut(BLOCK);
-            let mut put = |f: usize, q: Quat| (x[f], y[f], z[f], w[f]) = (q.x, q.y, q.z, q.w);
-            // one loop per kind of source, none testing it per frame
             match *source {
-                Source::Sensor(s) => {
-                    for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
-                        put(f, frame[s]);
+                Source::Sensor(_) => {}
+                Source::Rigid(s, o) => {
+                    let [sx, sy, sz, sw] = [0, 1, 2, 3].map(|k| part(sensors, s, k, len));
+                    for f in 0..len {
+                        // the Hamilton product (sx, sy, sz, sw) * o
+                        let (a, b, c, d) = (sx[f], sy[f], sz[f], sw[f]);
+                        w[f] = d * o.w - a * o.x - b * o.y - c * o.z;
+                        x[f] = d * o.x + a * o.w + b * o.z - c * o.y;
+                        y[f] = d * o.y - a * o.z + b * o.w + c * o.x;
+                        z[f] = d * o.z + a * o.y - b * o.x + c * o.w;
                     }
                 }
-                Source::Rigid(s, offset) => {
-                    for (f, frame) in frames.chunks_exact(n_sensors).enumerate() {
-                        put(f, frame[s] * offset);
-                    }
+                Source::Fixed(o) => {
+                    x[..len].fill(o.x);
+                    y[..len].fill(o.y);
+                    z[..len].fill(o.z);
+                    w[..len].fill(o.w);
                 }
-                Source::Fixed(offset) => (0..len).for_each(|f| put(f, offset)),
             }
         }
-        let component = |i: usize, k: usize| &self.seg[(i * 4 + k) * BLOCK..][..len];
+        let (sources, seg) = (&self.sources, &self.seg);
+        let component = |i: usize, k: usize| match sources[i] {
+            Source::Sensor(s) => part(sensors, s, k, len),
+            _ => part(seg, i, k, len),
+        };
         for joint in &set.joints {
             let (p, c) = (joint.parent, joint.child);
             let rel = Soa {
@@ -153,6 +170,12 @@ impl Batch {
             joint.columns_batch(&rel, columns, n_frames, start);
         }
     }
+}
+
+/// Component `k` of segment or sensor `i` over a block's `len` frames.
+#[inline(always)]
+fn part(components: &[f32], i: usize, k: usize, len: usize) -> &[f32] {
+    &components[(i * 4 + k) * BLOCK..][..len]
 }
 
 /// [`Batch::angles`] under AVX2's target features.

@@ -452,7 +452,7 @@ impl Pipeline {
         while start < n_frames {
             let len = batch::BLOCK.min(n_frames - start);
             let block = &glob_from_sensor[start * n..(start + len) * n];
-            if let Err(e) = self.calibration.apply_batch(block, batch.block(len, n)) {
+            if let Err(e) = batch.apply(&self.calibration, block) {
                 // the frames before the bad one, pushed one by one, then it
                 // (whose push names it)
                 self.batch = Some(batch);
@@ -471,7 +471,6 @@ impl Pipeline {
                 batch.angles(batch::Block {
                     set,
                     len,
-                    n_sensors: n,
                     columns: angles_deg,
                     n_frames,
                     start,

@@ -191,6 +191,8 @@ pub(crate) trait Wide: Copy {
     /// Scalars `get(0..LANES)` in the lanes of the samples of the same
     /// indices.
     fn load_scalars(t: Self::Token, get: impl Fn(usize) -> f32) -> Self;
+    /// The lanes in the order of their samples, into `out[..LANES]`.
+    fn store_by_sample(self, out: &mut [f32]);
 }
 
 /// A rotation in every lane.
@@ -389,6 +391,53 @@ pub(crate) struct BatchArgs<'a> {
     pub body_from_ref: Quat,
 }
 
+/// Where [`batch_kernel`] puts each sensor's `body_from_seg` over a group
+/// of frames: frame by frame ([`Quat`]s, as the frames come) or component
+/// by component ([`BySample`]).
+pub(crate) trait BatchOut {
+    /// Sensor `sensor`'s results `body` (lanes `[w, x, y, z]`) for frames
+    /// `f0..f0 + nf` of the batch (`nf <= LANES`), of `n` sensors each.
+    fn put<W: Wide>(&mut self, f0: usize, nf: usize, sensor: usize, n: usize, body: [W; 4]);
+}
+
+impl BatchOut for &mut [Quat] {
+    #[inline(always)]
+    fn put<W: Wide>(&mut self, f0: usize, nf: usize, sensor: usize, n: usize, body: [W; 4]) {
+        let out = &mut self[f0 * n..(f0 + nf) * n];
+        W::store(body, |j, r| {
+            if j < nf {
+                out[j * n + sensor] = r;
+            }
+        });
+    }
+}
+
+/// Results component by component: sensor `i`'s component `k` (x, y, z,
+/// w) of frame `f` at `out[(i * 4 + k) * stride + f]`.
+pub(crate) struct BySample<'a> {
+    /// The components.
+    pub out: &'a mut [f32],
+    /// The frames each component has room for.
+    pub stride: usize,
+}
+
+impl BatchOut for BySample<'_> {
+    #[inline(always)]
+    fn put<W: Wide>(&mut self, f0: usize, nf: usize, sensor: usize, _n: usize, body: [W; 4]) {
+        let [w, x, y, z] = body;
+        for (k, v) in [x, y, z, w].into_iter().enumerate() {
+            let at = (sensor * 4 + k) * self.stride + f0;
+            if nf == W::LANES {
+                v.store_by_sample(&mut self.out[at..at + nf]);
+            } else {
+                let mut lanes = [0.0f32; 16];
+                v.store_by_sample(&mut lanes);
+                self.out[at..at + nf].copy_from_slice(&lanes[..nf]);
+            }
+        }
+    }
+}
+
 /// The kernel of [`Calibration::apply_batch`](crate::Calibration::apply_batch),
 /// lanes across `LANES` frames, sensor by sensor: the offset is one
 /// constant per sensor, the frame constants one load per group. Each group
@@ -400,7 +449,7 @@ pub(crate) fn batch_kernel<W: Wide>(
     t: W::Token,
     args: BatchArgs<'_>,
     frames: &[Quat],
-    body_from_seg: &mut [Quat],
+    mut out: impl BatchOut,
 ) -> Result<(), usize> {
     let lanes = W::LANES;
     let n = args.sensor_from_seg.len();
@@ -411,21 +460,9 @@ pub(crate) fn batch_kernel<W: Wide>(
         let bad = first_bad::<W>(t, group);
         let good = bad.map_or(nf, |s| s / n);
         if good == lanes {
-            batch_group::<W, true>(
-                t,
-                args,
-                group,
-                &mut body_from_seg[f0 * n..(f0 + nf) * n],
-                lanes,
-            );
+            batch_group::<W, true>(t, args, group, &mut out, f0, lanes);
         } else if good > 0 {
-            batch_group::<W, false>(
-                t,
-                args,
-                group,
-                &mut body_from_seg[f0 * n..(f0 + nf) * n],
-                good,
-            );
+            batch_group::<W, false>(t, args, group, &mut out, f0, good);
         }
         if let Some(s) = bad {
             return Err(f0 * n + s);
@@ -434,14 +471,15 @@ pub(crate) fn batch_kernel<W: Wide>(
     Ok(())
 }
 
-/// Frames `0..nf` of `group` (`FULL`: `nf == LANES`), every sample known
-/// to pass the input rule, into `out`.
+/// Frames `0..nf` of `group` (`FULL`: `nf == LANES`), frames `f0..` of the
+/// batch, every sample known to pass the input rule, into `out`.
 #[inline(always)]
 fn batch_group<W: Wide, const FULL: bool>(
     t: W::Token,
     args: BatchArgs<'_>,
     group: &[Quat],
-    out: &mut [Quat],
+    out: &mut impl BatchOut,
+    f0: usize,
     nf: usize,
 ) {
     let n = args.sensor_from_seg.len();
@@ -471,10 +509,6 @@ fn batch_group<W: Wide, const FULL: bool>(
         let n2 = norm2(q);
         let r = mul(g, mul(q, o)); // (3.12), (3.13)
         let body = normalised_canonical(r, inv_sqrt_near_one(t, n2.mul(g_norm2)));
-        W::store(body, |j, r| {
-            if FULL || j < nf {
-                out[j * n + i] = r;
-            }
-        });
+        out.put::<W>(f0, if FULL { W::LANES } else { nf }, i, n, body);
     }
 }

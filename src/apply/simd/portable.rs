@@ -77,4 +77,8 @@ impl Wide for F1 {
     fn load_scalars((): (), get: impl Fn(usize) -> f32) -> Self {
         F1(get(0))
     }
+    #[inline(always)]
+    fn store_by_sample(self, out: &mut [f32]) {
+        out[0] = self.0;
+    }
 }

@@ -83,4 +83,8 @@ impl Wide for F4 {
     fn load_scalars((): (), get: impl Fn(usize) -> f32) -> Self {
         F4(glam::Vec4::new(get(0), get(1), get(2), get(3)))
     }
+    #[inline(always)]
+    fn store_by_sample(self, out: &mut [f32]) {
+        self.0.write_to_slice(out);
+    }
 }

@@ -156,6 +156,17 @@ impl Wide for F8 {
         }
         F8(t, pulp::cast(a))
     }
+    #[inline(always)]
+    fn store_by_sample(self, out: &mut [f32]) {
+        // sample j from the lane that holds it
+        let mut from = [0i32; 8];
+        for lane in 0..8 {
+            from[Self::sample_of_lane(lane)] = lane as i32;
+        }
+        let t = self.0;
+        let v: [f32; 8] = pulp::cast(t.avx2._mm256_permutevar8x32_ps(self.1, pulp::cast(from)));
+        out[..8].copy_from_slice(&v);
+    }
 }
 
 /// Sixteen lanes of AVX-512F. Samples `4p + l` sit in lane `4l + p`.
@@ -289,5 +300,16 @@ impl Wide for F16 {
             *a = get(Self::sample_of_lane(lane));
         }
         F16(t, pulp::cast(a))
+    }
+    #[inline(always)]
+    fn store_by_sample(self, out: &mut [f32]) {
+        // sample j from the lane that holds it
+        let mut from = [0i32; 16];
+        for lane in 0..16 {
+            from[Self::sample_of_lane(lane)] = lane as i32;
+        }
+        let t = self.0;
+        let v: [f32; 16] = pulp::cast(t.avx512f._mm512_permutexvar_ps(pulp::cast(from), self.1));
+        out[..16].copy_from_slice(&v);
     }
 }
