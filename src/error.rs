@@ -75,6 +75,16 @@ pub enum Error {
     File(FileError),
     /// The live system failed: see [`LiveError`](crate::live::LiveError).
     Live(LiveError),
+    /// The VMC performer refused: see [`VmcError`](crate::vmc::VmcError).
+    #[cfg(feature = "vmc")]
+    Vmc(crate::vmc::VmcError),
+}
+
+#[cfg(feature = "vmc")]
+impl From<crate::vmc::VmcError> for Error {
+    fn from(e: crate::vmc::VmcError) -> Self {
+        Self::Vmc(e)
+    }
 }
 
 impl From<Fault> for Error {
@@ -175,6 +185,8 @@ impl fmt::Display for Error {
             Self::World(e) => e.fmt(f),
             Self::File(e) => e.fmt(f),
             Self::Live(e) => e.fmt(f),
+            #[cfg(feature = "vmc")]
+            Self::Vmc(e) => e.fmt(f),
         }
     }
 }
@@ -190,6 +202,8 @@ impl core::error::Error for Error {
             Self::World(e) => e.source(),
             Self::File(e) => e.source(),
             Self::Live(e) => e.source(),
+            #[cfg(feature = "vmc")]
+            Self::Vmc(e) => e.source(),
         }
     }
 }

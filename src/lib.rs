@@ -248,6 +248,9 @@ pub mod pipeline;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+#[cfg(feature = "vmc")]
+#[cfg_attr(docsrs, doc(cfg(feature = "vmc")))]
+pub mod vmc;
 
 pub use apply::simd;
 pub use apply::{ApplyError, Pose};

@@ -243,9 +243,18 @@ pub fn convert_orientation(
     Ok(if m.determinant() > 0.0 {
         canonical(Quat::from_mat3(&m) * q)
     } else {
-        let p = Quat::from_mat3(&-m);
-        canonical(p * q * p.conjugate())
+        carry(m, q)
     })
+}
+
+/// A rotation `r` carried through the mirror `m` (an orthogonal matrix of
+/// determinant -1): `M * R * M^-1`, computed as `P * R * P^-1` with the
+/// rotation `P = -M`; canonical. The frame it turns is mirrored with the
+/// world, as [`convert_orientation`] has it for worlds of other
+/// handedness.
+pub(crate) fn carry(m: Mat3, r: Quat) -> Quat {
+    let p = Quat::from_mat3(&-m);
+    canonical(p * r * p.conjugate())
 }
 
 /// The BNO055's quaternion from its raw registers `QUA_DATA_W`..`QUA_DATA_Z`
