@@ -253,7 +253,17 @@ pub fn convert_orientation(
 /// world, as [`convert_orientation`] has it for worlds of other
 /// handedness.
 pub(crate) fn carry(m: Mat3, r: Quat) -> Quat {
-    let p = Quat::from_mat3(&-m);
+    carry_by(mirror_turn(m), r)
+}
+
+/// The rotation `P = -M` of a mirror `m`, for [`carry_by`].
+pub(crate) fn mirror_turn(m: Mat3) -> Quat {
+    Quat::from_mat3(&-m)
+}
+
+/// [`carry`] with the mirror's rotation `p` ([`mirror_turn`]) found once:
+/// `P * R * P^-1`, canonical.
+pub(crate) fn carry_by(p: Quat, r: Quat) -> Quat {
     canonical(p * r * p.conjugate())
 }
 

@@ -78,7 +78,7 @@ use glam::{Mat3, Quat, Vec3};
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
 use crate::body::skeleton::{Skeleton, SkeletonPose};
-use crate::body::world::carry;
+use crate::body::world::{carry_by, mirror_turn};
 
 pub use bones::{HUMANOID, HumanoidBone};
 pub use error::VmcError;
@@ -170,18 +170,24 @@ pub struct Performer {
     state: CalibrationState,
     start_s: Option<f64>,
     last_status_s: Option<f64>,
+    /// [`UNITY_FROM_SCENE`]'s rotation (`-M`), which carries rotations.
+    unity_turn: Quat,
     /// Each bone's `scene_from_bone` and Unity local rotation, this frame.
     scene_from_bone: Vec<Quat>,
     local: Vec<Quat>,
-    /// The bundles, built once; each frame writes its numbers into them.
-    /// The first holds the root; the last the time and the state.
-    bundles: Vec<OscPacket>,
-    /// Where each bone's message is: (bundle, message).
+    /// The bundles, encoded once by `rosc`; each frame writes its numbers
+    /// into their bytes. The first holds the root; the last the time and
+    /// the state.
+    bundles: Vec<Vec<u8>>,
+    /// Where each bone's rotation is: (bundle, byte).
     bone_at: Vec<(usize, usize)>,
-    /// `/VMC/Ext/OK` and `/VMC/Ext/T` alone.
-    status: OscPacket,
-    out: Vec<Vec<u8>>,
-    status_out: Vec<u8>,
+    /// Where the time's float and the state's four integers are.
+    time_at: (usize, usize),
+    ok_at: (usize, usize),
+    /// `/VMC/Ext/OK` and `/VMC/Ext/T` alone, and where their numbers are.
+    status: Vec<u8>,
+    status_ok_at: usize,
+    status_time_at: usize,
 }
 
 /// A message of `addr` with `args`.
@@ -220,12 +226,6 @@ const IMMEDIATELY: OscTime = OscTime {
     fractional: 1,
 };
 
-/// The size of `packet` encoded, in bytes.
-fn encoded_len(packet: &OscPacket) -> Result<usize, VmcError> {
-    let mut v = Vec::new();
-    rosc::encoder::encode_into(packet, &mut v).map_err(|_| VmcError::Encode)
-}
-
 impl Performer {
     /// A performer for `skeleton`'s segments, by their names (the crate's
     /// presets' names: see [`HUMANOID`]).
@@ -250,21 +250,28 @@ impl Performer {
     pub fn new(skeleton: &Skeleton) -> Result<Self, VmcError> {
         let bones = bones::bones_for(skeleton)?;
         let n = bones.len();
+        let status = OscPacket::Bundle(OscBundle {
+            timetag: IMMEDIATELY,
+            content: alloc::vec![ok(CalibrationState::Uncalibrated), time(0.0)],
+        });
+        let status = encoded(&status)?;
+        let ends = element_ends(&status);
         let mut performer = Self {
             bones,
             state: CalibrationState::Uncalibrated,
             start_s: None,
             last_status_s: None,
+            unity_turn: mirror_turn(UNITY_FROM_SCENE),
             scene_from_bone: alloc::vec![Quat::IDENTITY; n],
             local: alloc::vec![Quat::IDENTITY; n],
             bundles: Vec::new(),
             bone_at: Vec::with_capacity(n),
-            status: OscPacket::Bundle(OscBundle {
-                timetag: IMMEDIATELY,
-                content: alloc::vec![ok(CalibrationState::Uncalibrated), time(0.0)],
-            }),
-            out: Vec::new(),
-            status_out: Vec::new(),
+            time_at: (0, 0),
+            ok_at: (0, 0),
+            // each message's numbers are its last bytes
+            status_ok_at: ends[0] - 16,
+            status_time_at: ends[1] - 4,
+            status,
         };
         performer.lay_out()?;
         Ok(performer)
@@ -290,28 +297,43 @@ impl Performer {
         }
         messages.push(time(0.0));
         messages.push(ok(self.state));
+        let n_messages = messages.len();
         // a bundle: "#bundle\0", the time tag, then each element's size
         // and bytes
         let header = 16;
-        let mut bundles: Vec<OscBundle> = Vec::new();
+        let mut bundles: Vec<Vec<OscPacket>> = Vec::new();
         let mut size = usize::MAX;
-        for (k, m) in messages.into_iter().enumerate() {
-            let len = 4 + encoded_len(&m)?;
+        // (bundle, element) of every message
+        let mut at: Vec<(usize, usize)> = Vec::with_capacity(n_messages);
+        for m in messages {
+            let len = 4 + encoded(&m)?.len();
             if size.saturating_add(len) > MAX_BUNDLE_BYTES {
-                bundles.push(OscBundle {
-                    timetag: IMMEDIATELY,
-                    content: Vec::new(),
-                });
+                bundles.push(Vec::new());
                 size = header;
             }
             size += len;
             let last = bundles.len() - 1;
-            if (1..=self.bones.len()).contains(&k) {
-                self.bone_at.push((last, bundles[last].content.len()));
-            }
-            bundles[last].content.push(m);
+            at.push((last, bundles[last].len()));
+            bundles[last].push(m);
         }
-        self.bundles = bundles.into_iter().map(OscPacket::Bundle).collect();
+        self.bundles = Vec::with_capacity(bundles.len());
+        let mut ends: Vec<Vec<usize>> = Vec::with_capacity(bundles.len());
+        for content in bundles {
+            let bytes = encoded(&OscPacket::Bundle(OscBundle {
+                timetag: IMMEDIATELY,
+                content,
+            }))?;
+            ends.push(element_ends(&bytes));
+            self.bundles.push(bytes);
+        }
+        // each message's numbers are its last bytes: a bone's rotation its
+        // last four floats, the time its one, the state its four integers
+        let end = |k: usize| (at[k].0, ends[at[k].0][at[k].1]);
+        self.bone_at = (1..=self.bones.len())
+            .map(|k| (end(k).0, end(k).1 - 16))
+            .collect();
+        self.time_at = (end(n_messages - 2).0, end(n_messages - 2).1 - 4);
+        self.ok_at = (end(n_messages - 1).0, end(n_messages - 1).1 - 16);
         Ok(())
     }
 
@@ -361,11 +383,9 @@ impl Performer {
     pub fn set_state(&mut self, state: CalibrationState) {
         if state != self.state {
             self.state = state;
-            if let Some(last) = self.bundles.last_mut() {
-                let at = content(last).len() - 1;
-                content(last)[at] = ok(state);
-            }
-            content(&mut self.status)[0] = ok(state);
+            let (b, at) = self.ok_at;
+            put_state(&mut self.bundles[b][at..], state);
+            put_state(&mut self.status[self.status_ok_at..], state);
             // said at once
             self.last_status_s = None;
         }
@@ -414,26 +434,13 @@ impl Performer {
         }
         self.solve(body)?;
         let t = self.since_start(t_s);
-        for (i, &(b, m)) in self.bone_at.iter().enumerate() {
-            let q = self.local[i];
-            set_floats(
-                &mut content(&mut self.bundles[b])[m],
-                4,
-                [q.x, q.y, q.z, q.w],
-            );
+        for (&(b, at), q) in self.bone_at.iter().zip(&self.local) {
+            put_floats(&mut self.bundles[b][at..], [q.x, q.y, q.z, q.w]);
         }
-        if let Some(last) = self.bundles.last_mut() {
-            let at = content(last).len() - 2;
-            set_floats(&mut content(last)[at], 0, [t]);
-        }
-        let n = self.bundles.len();
-        self.out.resize_with(n, Vec::new);
-        for (bundle, out) in self.bundles.iter().zip(&mut self.out) {
-            out.clear();
-            rosc::encoder::encode_into(bundle, out).map_err(|_| VmcError::Encode)?;
-        }
+        let (b, at) = self.time_at;
+        put_floats(&mut self.bundles[b][at..], [t]);
         self.last_status_s = Some(t_s);
-        Ok(&self.out)
+        Ok(&self.bundles)
     }
 
     /// The state and the time alone, at `t_s`, when no frame or status
@@ -458,10 +465,8 @@ impl Performer {
         }
         self.last_status_s = Some(t_s);
         let t = self.since_start(t_s);
-        set_floats(&mut content(&mut self.status)[1], 0, [t]);
-        self.status_out.clear();
-        rosc::encoder::encode_into(&self.status, &mut self.status_out).ok()?;
-        Some(&self.status_out)
+        put_floats(&mut self.status[self.status_time_at..], [t]);
+        Some(&self.status)
     }
 
     /// Each bone's local rotation (Unity's frame, the T-pose at identity)
@@ -493,7 +498,7 @@ impl Performer {
             };
             self.scene_from_bone[i] = scene_from_bone;
             // local = parent^-1 * bone, carried into Unity's frame
-            self.local[i] = carry(UNITY_FROM_SCENE, parent.conjugate() * scene_from_bone);
+            self.local[i] = carry_by(self.unity_turn, parent.conjugate() * scene_from_bone);
         }
         Ok(())
     }
@@ -504,21 +509,40 @@ fn time(t: f32) -> OscPacket {
     message("/VMC/Ext/T", alloc::vec![OscType::Float(t)])
 }
 
-/// The messages of a bundle built here.
-fn content(bundle: &mut OscPacket) -> &mut Vec<OscPacket> {
-    match bundle {
-        OscPacket::Bundle(b) => &mut b.content,
-        // every packet kept here is a bundle
-        OscPacket::Message(_) => unreachable!("a bundle"),
+/// `packet` encoded by `rosc`.
+fn encoded(packet: &OscPacket) -> Result<Vec<u8>, VmcError> {
+    let mut v = Vec::new();
+    rosc::encoder::encode_into(packet, &mut v).map_err(|_| VmcError::Encode)?;
+    Ok(v)
+}
+
+/// Where each element of an encoded bundle ends (OSC 1.0: a 16-byte
+/// header, then each element's size, big-endian, and its bytes).
+fn element_ends(bundle: &[u8]) -> Vec<usize> {
+    let mut ends = Vec::new();
+    let mut at = 16;
+    while let Some(size) = bundle.get(at..at + 4) {
+        let size = u32::from_be_bytes([size[0], size[1], size[2], size[3]]) as usize;
+        at += 4 + size;
+        ends.push(at);
+    }
+    ends
+}
+
+/// `values` as OSC floats (big-endian) at the start of `bytes`.
+fn put_floats<const N: usize>(bytes: &mut [u8], values: [f32; N]) {
+    for (chunk, v) in bytes.chunks_exact_mut(4).zip(values) {
+        chunk.copy_from_slice(&v.to_be_bytes());
     }
 }
 
-/// `values` into the float arguments of `message` from argument `from`,
-/// in place (no allocation).
-fn set_floats<const N: usize>(message: &mut OscPacket, from: usize, values: [f32; N]) {
-    if let OscPacket::Message(m) = message {
-        for (arg, v) in m.args[from..].iter_mut().zip(values) {
-            *arg = OscType::Float(v);
-        }
+/// `/VMC/Ext/OK`'s four integers for `state`, at the start of `bytes`.
+fn put_state(bytes: &mut [u8], state: CalibrationState) {
+    let tracking = i32::from(state == CalibrationState::Calibrated);
+    for (chunk, v) in bytes
+        .chunks_exact_mut(4)
+        .zip([1, state as i32, 0, tracking])
+    {
+        chunk.copy_from_slice(&v.to_be_bytes());
     }
 }

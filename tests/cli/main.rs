@@ -8,3 +8,4 @@ mod common;
 mod layout;
 mod mvn;
 mod program;
+mod vmc;

@@ -13,7 +13,7 @@ use std::sync::{Mutex, MutexGuard};
 /// those that keep both cores busy (the heading over a whole walk), so
 /// that the one never runs beside the other: on two cores a busy
 /// neighbour made a real-time tracker late and its N-pose window moved.
-fn one_at_a_time() -> MutexGuard<'static, ()> {
+pub(crate) fn one_at_a_time() -> MutexGuard<'static, ()> {
     static LOCK: Mutex<()> = Mutex::new(());
     LOCK.lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -28,7 +28,7 @@ pub(crate) fn mimu(args: &[&str]) -> Output {
 
 /// `mimu` with `args`, killed (and the test failed) if it is still running
 /// after `seconds`: for commands that would run on if a check regressed.
-fn mimu_within(args: &[&str], seconds: u64) -> Output {
+pub(crate) fn mimu_within(args: &[&str], seconds: u64) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_mimu"))
         .args(args)
         .stdout(std::process::Stdio::piped())
@@ -55,7 +55,7 @@ pub(crate) fn text(o: &Output) -> String {
     )
 }
 
-fn data(p: &str) -> String {
+pub(crate) fn data(p: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
         .join(p)
@@ -63,7 +63,7 @@ fn data(p: &str) -> String {
         .to_string()
 }
 
-fn scratch(name: &str) -> PathBuf {
+pub(crate) fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mimu-cli-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
@@ -1479,7 +1479,12 @@ fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_an
 
     // the angles 30 s after the calibration (issue 31), the headings a
     // minute after it (issue 19)
-    let w = live_walkthrough("6", &["--shoulder", "xzy"], (30.0, 8.0, 60.0));
+    // a marionette reads the pose over VMC all along (issue 32)
+    let marionette = crate::vmc::Marionette::start();
+    let to = marionette.addr();
+    let w = live_walkthrough("6", &["--shoulder", "xzy", "--vmc", &to], (30.0, 8.0, 60.0));
+    let rate = crate::vmc::check_live(&marionette.received(), &crate::vmc::TEN_LINK_BONES);
+    eprintln!("6-axis walkthrough over VMC: {rate:.1} calibrated frames/s");
     let took = w.calibrated_at_s - w.first_press_s;
     assert!(took < 30.0, "calibrated {took:.1} s after the press");
     let s = &w.last;
@@ -1653,7 +1658,10 @@ fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_an
 #[test]
 fn mimu_live_walkthrough_with_9_axis_slimevr_trackers_takes_the_n_and_t_poses() {
     let _alone = one_at_a_time();
-    let w = live_walkthrough("9", &[], (20.0, 6.0, 26.0));
+    let marionette = crate::vmc::Marionette::start();
+    let w = live_walkthrough("9", &["--vmc", &marionette.addr()], (20.0, 6.0, 26.0));
+    let rate = crate::vmc::check_live(&marionette.received(), &crate::vmc::TEN_LINK_BONES);
+    eprintln!("9-axis walkthrough over VMC: {rate:.1} calibrated frames/s");
     assert_eq!(w.last["method"], "robust");
     let mut figures = Vec::new();
     for key in FLEXION_KEYS {

@@ -23,6 +23,7 @@ mod convert;
 mod input;
 mod live;
 mod report;
+mod vmc;
 mod web;
 
 use std::process::ExitCode;
@@ -50,6 +51,7 @@ enum Command {
     /// The live system: boards on UDP, the guided calibration, joint
     /// angles; with --web, the paper's visualiser as a web page.
     Live(live::LiveArgs),
+    Vmc(vmc::Args),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Convert(args) => convert::exec(&args),
         Command::Report(args) => report::exec(&args),
         Command::Live(args) => live::exec(&args),
+        Command::Vmc(args) => vmc::exec(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -106,7 +109,8 @@ input_failure!(
     mimu_calib::live::LiveError,
     mimu_calib::heading::HeadingError,
     mimu_calib::pipeline::PipelineError,
-    mimu_calib::live::app::AppError
+    mimu_calib::live::app::AppError,
+    mimu_calib::vmc::VmcError
 );
 
 impl From<std::io::Error> for Failure {

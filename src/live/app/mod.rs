@@ -40,11 +40,15 @@
 //! ```
 
 mod error;
+mod options;
 mod record;
 mod view;
+#[cfg(feature = "vmc")]
+mod vmc;
 
 pub use crate::pipeline::Heading;
 pub use error::AppError;
+pub use options::LiveOptions;
 use record::Recording;
 pub use record::{OpenRecording, RecordSink};
 pub use view::LiveAngles;
@@ -58,7 +62,6 @@ use alloc::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::body::heading::{CalibratedAt, HeadingOptions, SensorHeading};
-use crate::body::joints::ShoulderSequence;
 use crate::body::skeleton::{Skeleton, SkeletonPose};
 use crate::calib::phase::Phase;
 use crate::calib::report::HingeProgress;
@@ -68,63 +71,6 @@ use crate::formats::recording::PhaseMark;
 use crate::live::receiver::{BoardState, BoardStatus, Frame};
 use crate::live::session::{GuidedSession, Restart, SessionEvent, SessionOptions};
 use crate::pipeline::Pipeline;
-
-/// How the live application runs.
-pub struct LiveOptions {
-    /// The person presses the buttons (the page's N-pose and T-pose);
-    /// else the session prompts by itself and the recording (if a path is
-    /// given) starts with the application.
-    pub manual: bool,
-    /// The headings, as asked; `None`: decided at the calibration (through
-    /// the joints where the sensors do not share a heading and send
-    /// accelerations).
-    pub heading: Option<Heading>,
-    /// Whether the sensors send accelerations (SlimeVR's trackers do, the
-    /// crate's own boards do not), which the heading through the joints
-    /// needs; and whether they say if they share the world's heading.
-    pub accelerations: bool,
-    /// The shoulders' sequence of [`LiveApp::angles`].
-    pub shoulder: ShoulderSequence,
-    /// The calibration method; `None`: decided from the sensors, said on
-    /// the page and in the terminal: [`Method::Functional`] (N-pose, then
-    /// the motion) when a board says it is 6-axis (SlimeVR's sensor info),
-    /// else [`Method::Robust`] (N-pose, then T-pose), going on with the
-    /// functional method's motion if the arms' headings then disagree
-    /// ([`SessionOptions::functional_fallback`]).
-    pub method: Option<Method>,
-    /// The path to record to, if asked ([`LiveOptions::open`] opens it).
-    pub record: Option<String>,
-    /// How recordings are opened; `None`: recording is refused.
-    pub open: Option<OpenRecording>,
-}
-
-impl Default for LiveOptions {
-    fn default() -> Self {
-        Self {
-            manual: false,
-            heading: None,
-            accelerations: false,
-            shoulder: ShoulderSequence::Isb,
-            method: None,
-            record: None,
-            open: None,
-        }
-    }
-}
-
-impl core::fmt::Debug for LiveOptions {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_struct("LiveOptions")
-            .field("manual", &self.manual)
-            .field("heading", &self.heading)
-            .field("accelerations", &self.accelerations)
-            .field("shoulder", &self.shoulder)
-            .field("method", &self.method)
-            .field("record", &self.record)
-            .field("open", &self.open.as_ref().map(|_| "..."))
-            .finish()
-    }
-}
 
 /// A person's button.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,6 +132,8 @@ pub struct LiveApp {
     acc: Vec<Vec3>,
     no_acc: Vec<bool>,
     events: VecDeque<LiveEvent>,
+    #[cfg(feature = "vmc")]
+    vmc: Option<vmc::VmcOut>,
 }
 
 impl core::fmt::Debug for LiveApp {
@@ -262,6 +210,8 @@ impl LiveApp {
             acc: Vec::new(),
             no_acc: Vec::new(),
             events: VecDeque::new(),
+            #[cfg(feature = "vmc")]
+            vmc: None,
             names,
             options,
         })
@@ -313,6 +263,78 @@ impl LiveApp {
             self.session.boards(now_s, &self.states);
         }
         self.drain_session();
+        #[cfg(feature = "vmc")]
+        {
+            let stage = self.stage();
+            if let Some(v) = self.vmc.as_mut() {
+                v.idle(now_s, stage);
+            }
+        }
+    }
+
+    /// Sends the pose over the VMC protocol from now on
+    /// ([`crate::vmc`]): every calibrated frame's body as one frame's
+    /// bundles, and the calibration state once a second before; the shell
+    /// sends what [`drain_vmc`](Self::drain_vmc) gives.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::app::{LiveApp, LiveOptions};
+    /// use mimu_calib::live::receiver::BoardState;
+    ///
+    /// let names: Vec<String> = ["pelvis", "thorax"].iter().map(|s| s.to_string()).collect();
+    /// let mut app = LiveApp::new(mimu_calib::Vec3::Y, names, LiveOptions::default())?;
+    /// app.enable_vmc();
+    /// app.boards(0.0, &[(BoardState::Live, None), (BoardState::Live, None)]);
+    /// let mut sent = Vec::new();
+    /// app.drain_vmc(|bundle| sent.push(bundle.to_vec()));
+    /// assert_eq!(sent.len(), 1, "the state, before the calibration");
+    /// assert!(sent[0].starts_with(b"#bundle\0"));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[cfg(feature = "vmc")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "vmc")))]
+    pub fn enable_vmc(&mut self) {
+        let skeleton = self
+            .pipeline
+            .as_ref()
+            .map_or_else(Skeleton::paper_ten_link, |p| p.skeleton().clone());
+        // the ten-link model and the pipeline's skeleton have a pelvis
+        self.vmc = vmc::VmcOut::new(&skeleton).ok();
+    }
+
+    /// Every VMC bundle made since the last call, to `send` (one datagram
+    /// each, oldest first), if VMC is on ([`enable_vmc`](Self::enable_vmc));
+    /// the oldest are dropped when more than a quarter of a second waits.
+    ///
+    /// # Example
+    ///
+    /// See [`enable_vmc`](Self::enable_vmc).
+    #[cfg(feature = "vmc")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "vmc")))]
+    pub fn drain_vmc(&mut self, send: impl FnMut(&[u8])) {
+        if let Some(v) = self.vmc.as_mut() {
+            v.drain(send);
+        }
+    }
+
+    /// How many VMC bundles were dropped because none were taken in time.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// # use mimu_calib::live::app::{LiveApp, LiveOptions};
+    /// # let mut app = LiveApp::new(mimu_calib::Vec3::Y, vec!["pelvis".into()], LiveOptions::default())?;
+    /// app.enable_vmc();
+    /// assert_eq!(app.vmc_dropped(), 0);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[cfg(feature = "vmc")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "vmc")))]
+    #[must_use]
+    pub fn vmc_dropped(&self) -> u64 {
+        self.vmc.as_ref().map_or(0, vmc::VmcOut::dropped)
     }
 
     /// Not asked: the functional method when a board says it is 6-axis,
@@ -418,6 +440,10 @@ impl LiveApp {
             pipeline.push_with_acc(t_s, &frame.glob_from_sensor, &self.acc)?;
         } else {
             pipeline.push(t_s, &frame.glob_from_sensor)?;
+        }
+        #[cfg(feature = "vmc")]
+        if let Some(v) = self.vmc.as_mut() {
+            v.frame(t_s, pipeline.skeleton(), pipeline.body());
         }
         Ok(())
     }

@@ -97,6 +97,12 @@ pub struct LiveArgs {
     /// forward: +x, -x, +y, -y, +z or -z.
     #[arg(long, allow_hyphen_values = true)]
     pub forward: Option<String>,
+    /// Send the pose over the VMC protocol to the marionette at HOST:PORT
+    /// (VSeeFace, VMagicMirror, Warudo, Virtual Motion Capture, the engine
+    /// plug-ins; the port 39539 where left out): every calibrated frame,
+    /// and the calibration state before.
+    #[arg(long, value_name = "HOST:PORT")]
+    pub vmc: Option<String>,
 }
 
 /// What the boards speak.

@@ -84,6 +84,9 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     if let Some(web) = &args.web {
         address(web, "web")?;
     }
+    if let Some(vmc) = &args.vmc {
+        crate::vmc::target(vmc, "--vmc")?;
+    }
     if slimevr {
         if let Some(seconds) = args.discover {
             return slimevr::discover(&addr, seconds, &stop);

@@ -114,21 +114,51 @@ pub fn run_live<R: Protocol>(
         })),
     };
     let mut app = LiveApp::new(up_glob, names, options)?;
+    let mut vmc = match &args.vmc {
+        Some(to) => {
+            app.enable_vmc();
+            Some(crate::vmc::Sender::open(crate::vmc::target(to, "--vmc")?)?)
+        }
+        None => None,
+    };
     let started = app.start(secs(host)).map_err(Failure::from);
-    let result = started.and_then(|()| run(&mut app, host, web.as_ref(), person.as_deref(), stop));
+    let result = started.and_then(|()| {
+        let shell = Shell {
+            web: web.as_ref(),
+            person: person.as_deref(),
+            vmc: vmc.as_mut(),
+        };
+        run(&mut app, host, shell, stop)
+    });
     let closed = app.close_recording(secs(host));
     say(&mut app, host, person.as_deref());
     stop.store(true, Ordering::SeqCst);
+    if let Some(sender) = vmc {
+        let (to, behind) = (sender.to(), sender.behind);
+        let (sent, failed) = sender.finish();
+        println!("VMC: {sent} datagrams sent to {to}, {failed} refused, {behind} dropped behind");
+    }
     result.and(closed.map_err(Failure::from))
+}
+
+/// What the loop serves besides the terminal.
+struct Shell<'a> {
+    web: Option<&'a Web>,
+    person: Option<&'a SimPerson>,
+    vmc: Option<&'a mut crate::vmc::Sender>,
 }
 
 fn run<R: Protocol>(
     app: &mut LiveApp,
     host: &mut Host<R>,
-    web: Option<&Web>,
-    person: Option<&SimPerson>,
+    shell: Shell<'_>,
     stop: &AtomicBool,
 ) -> Result<(), Failure> {
+    let Shell {
+        web,
+        person,
+        mut vmc,
+    } = shell;
     let mut shown = Instant::now();
     let mut published = Instant::now();
     let mut frame = host.new_frame();
@@ -136,6 +166,9 @@ fn run<R: Protocol>(
     let mut truth = person.and_then(super::page::Truth::new);
     while !stop.load(Ordering::SeqCst) {
         app.feed(host, &mut frame, Instant::now() + Duration::from_millis(10))?;
+        if let Some(sender) = vmc.as_deref_mut() {
+            app.drain_vmc(|bundle| sender.send(bundle));
+        }
         if let Some(web) = web {
             for (action, answer) in web.actions.try_iter() {
                 let _ = answer.send(app.act(action, secs(host)));
