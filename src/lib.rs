@@ -216,6 +216,8 @@
 //! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
 //! - `xml`: OpenSense's `myIMUMappings.xml` for Xsens exports,
 //!   `formats::xsens::read_imu_mappings` (needs `std`, adds quick-xml).
+//! - `vmc`: poses out over the VMC protocol, [`vmc`] (OSC bundles with
+//!   `rosc`; `no_std`).
 //! - `cli`: the `mimu` program (command line and live web page: clap,
 //!   indicatif, `tiny_http`, ctrlc); the library itself does not use it.
 //!

@@ -79,6 +79,7 @@ fn every_subcommand_has_help() {
         vec!["convert", "--help"],
         vec!["report", "--help"],
         vec!["live", "--help"],
+        vec!["vmc", "--help"],
     ] {
         let o = mimu(&sub);
         assert!(o.status.success(), "{sub:?}: {}", text(&o));
