@@ -216,6 +216,8 @@
 //! - `auth`: authenticated wire packets (HMAC-SHA-256), [`live::wire::Key`].
 //! - `xml`: OpenSense's `myIMUMappings.xml` for Xsens exports,
 //!   `formats::xsens::read_imu_mappings` (needs `std`, adds quick-xml).
+//! - `fusion`: orientations from raw gyroscope, accelerometer and
+//!   magnetometer samples with VQF, [`fusion`] (`vqf-rs`; `no_std`).
 //! - `vmc`: poses out over the VMC protocol, [`vmc`] (OSC bundles with
 //!   `rosc`; `no_std`).
 //! - `cli`: the `mimu` program (command line and live web page: clap,
@@ -244,6 +246,9 @@ mod body;
 mod calib;
 mod error;
 pub mod formats;
+#[cfg(feature = "fusion")]
+#[cfg_attr(docsrs, doc(cfg(feature = "fusion")))]
+pub mod fusion;
 pub mod live;
 mod math;
 pub mod pipeline;

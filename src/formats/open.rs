@@ -92,25 +92,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> FileError + '_ {
 /// ```
 #[must_use]
 pub fn rate_hz(times_s: &[f64]) -> Option<f64> {
-    let steps: Vec<f64> = times_s
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .filter(|d| d.is_finite() && *d > 0.0)
-        .collect();
-    if steps.is_empty() {
-        return None;
-    }
-    #[allow(clippy::cast_precision_loss)]
-    let mean_below = |limit: f64| {
-        let kept = steps.iter().filter(|d| **d <= limit);
-        let n = kept.clone().count();
-        (n > 0).then(|| kept.sum::<f64>() / n as f64)
-    };
-    let mut step = mean_below(f64::INFINITY)?;
-    for _ in 0..3 {
-        step = mean_below(4.0 * step).unwrap_or(step);
-    }
-    Some((1.0 / step).round().max(1.0))
+    crate::math::resample::mean_rate_hz(times_s).map(|r| r.round().max(1.0))
 }
 
 /// Reads the recording at `path`, whatever its layout (see the

@@ -9,6 +9,7 @@
 //! backwards, so that a change of the clock estimate never reorders them).
 
 use alloc::collections::VecDeque;
+use alloc::vec::Vec;
 
 use glam::Quat;
 
@@ -34,6 +35,50 @@ pub struct ResampleOptions {
 /// [`ResampleOptions::max_gap_s`]'s default, seconds: the longest gap
 /// interpolated across (the SlimeVR frames' too).
 pub const DEFAULT_MAX_GAP_S: f64 = 0.1;
+
+/// The rate of samples at `times_s` (seconds, in order), Hz: one over
+/// their mean interval, pauses left out (intervals over four times the
+/// mean of the others, found in three passes); `None` for fewer than two
+/// distinct times. The mean, not the median: samples stamped at their
+/// arrival come in bunches (two read at once, then a longer wait), whose
+/// median interval is off, and so is jitter's. Not rounded:
+/// [`formats::open::rate_hz`](crate::formats::open::rate_hz) rounds it to
+/// a whole Hz for the readers; a filter at a fixed rate takes it as it is.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::resample::mean_rate_hz;
+///
+/// // 285.7 Hz (BROAD's), with 0.1 ms of jitter
+/// let times: Vec<f64> = (0..1000)
+///     .map(|k| f64::from(k) / 285.714 + [0.0, 1e-4, -1e-4][k as usize % 3])
+///     .collect();
+/// assert!((mean_rate_hz(&times).unwrap() - 285.714).abs() < 0.05);
+/// assert_eq!(mean_rate_hz(&[1.0, 1.0]), None);
+/// ```
+#[must_use]
+pub fn mean_rate_hz(times_s: &[f64]) -> Option<f64> {
+    let steps: Vec<f64> = times_s
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    if steps.is_empty() {
+        return None;
+    }
+    #[allow(clippy::cast_precision_loss)]
+    let mean_below = |limit: f64| {
+        let kept = steps.iter().filter(|d| **d <= limit);
+        let n = kept.clone().count();
+        (n > 0).then(|| kept.sum::<f64>() / n as f64)
+    };
+    let mut step = mean_below(f64::INFINITY)?;
+    for _ in 0..3 {
+        step = mean_below(4.0 * step).unwrap_or(step);
+    }
+    Some(1.0 / step)
+}
 
 impl Default for ResampleOptions {
     fn default() -> Self {
