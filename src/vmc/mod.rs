@@ -23,7 +23,8 @@
 //!   The arms' N-pose is then a turn of 90 degrees about the forward axis;
 //! - `/VMC/Ext/T`: seconds since the first frame;
 //! - `/VMC/Ext/OK` in its v2.7 form: loaded (1), the [`CalibrationState`],
-//!   the calibration mode (0, normal) and the tracking state (1, good),
+//!   the calibration mode (0, normal) and the tracking state (1, good,
+//!   once calibrated),
 //!   so that a marionette knows when the pose is real.
 //!
 //! Before the calibration there is no pose: [`Performer::status`] gives
@@ -206,18 +207,20 @@ fn transform(addr: &str, name: &str, p: Vec3, q: Quat) -> OscPacket {
     message(addr, args)
 }
 
-/// `/VMC/Ext/OK` for `state`, v2.7's four integers.
+/// `/VMC/Ext/OK`'s four integers (v2.7) for `state`: loaded, the
+/// calibration state, the mode (normal), tracking (good once calibrated).
+fn ok_args(state: CalibrationState) -> [i32; 4] {
+    [
+        1,
+        state as i32,
+        0,
+        i32::from(state == CalibrationState::Calibrated),
+    ]
+}
+
+/// `/VMC/Ext/OK` for `state`.
 fn ok(state: CalibrationState) -> OscPacket {
-    let tracking = i32::from(state == CalibrationState::Calibrated);
-    message(
-        "/VMC/Ext/OK",
-        alloc::vec![
-            OscType::Int(1),
-            OscType::Int(state as i32),
-            OscType::Int(0),
-            OscType::Int(tracking),
-        ],
-    )
+    message("/VMC/Ext/OK", ok_args(state).map(OscType::Int).to_vec())
 }
 
 /// "Immediately", OSC's time tag 1.
@@ -416,8 +419,8 @@ impl Performer {
     }
 
     /// The bundles for one frame at `t_s` (seconds, any epoch): every bone
-    /// of `body`, the root, the time and the state. Allocation-free after
-    /// the first call.
+    /// of `body`, the root, the time and the state. Allocation-free: the
+    /// frame's numbers are written into bundles encoded once.
     ///
     /// # Errors
     ///
@@ -538,11 +541,7 @@ fn put_floats<const N: usize>(bytes: &mut [u8], values: [f32; N]) {
 
 /// `/VMC/Ext/OK`'s four integers for `state`, at the start of `bytes`.
 fn put_state(bytes: &mut [u8], state: CalibrationState) {
-    let tracking = i32::from(state == CalibrationState::Calibrated);
-    for (chunk, v) in bytes
-        .chunks_exact_mut(4)
-        .zip([1, state as i32, 0, tracking])
-    {
+    for (chunk, v) in bytes.chunks_exact_mut(4).zip(ok_args(state)) {
         chunk.copy_from_slice(&v.to_be_bytes());
     }
 }
