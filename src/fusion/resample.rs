@@ -118,7 +118,7 @@ fn linear(times: &[f64], values: &[DVec3], at: usize, t: f64, max_gap_s: f64) ->
 ///
 /// # Errors
 ///
-/// As [`check`]: a value or time not finite, a time that goes back, each
+/// As [`Fusion::update`](super::Fusion::update): a value or time not finite, a time that goes back, each
 /// naming the sensor and the time; [`FusionError::NoSamples`];
 /// [`FusionError::BadRate`] for a rate that is not finite and positive
 /// (or none found: every sample at one time).

@@ -269,27 +269,13 @@ fn angles_take_own_headings_through_the_joints_by_themselves() {
 fn angles_and_bvh_take_the_heading_through_the_joints() {
     let _alone = one_at_a_time();
     let dir = scratch("heading");
-    let cal = dir.join("cal.json");
-    let cal = cal.to_str().expect("utf-8");
-    let walk = data("opensense_walk");
-    let o = mimu(&[
-        "calibrate",
-        &walk,
-        "--method",
-        "static",
-        "--forward",
-        "+z",
-        "--npose",
-        "0:1",
-        "-o",
-        cal,
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let (cal, walk) = crate::vmc::calibrated_walk(&dir);
+    let (cal, walk) = (cal.as_str(), walk.as_str());
     let mot = dir.join("walk.mot");
     let o = mimu(&[
         "angles",
         cal,
-        &walk,
+        walk,
         "--heading",
         "joints",
         "-o",
@@ -307,7 +293,7 @@ fn angles_and_bvh_take_the_heading_through_the_joints() {
     let o = mimu(&[
         "bvh",
         cal,
-        &walk,
+        walk,
         "--heading",
         "joints",
         "-o",
@@ -316,7 +302,7 @@ fn angles_and_bvh_take_the_heading_through_the_joints() {
     assert!(o.status.success(), "{}", text(&o));
     // the same columns as without it
     let plain = dir.join("plain.mot");
-    let o = mimu(&["angles", cal, &walk, "-o", plain.to_str().expect("utf-8")]);
+    let o = mimu(&["angles", cal, walk, "-o", plain.to_str().expect("utf-8")]);
     assert!(o.status.success(), "{}", text(&o));
     let header = |p: &PathBuf| {
         std::fs::read_to_string(p)

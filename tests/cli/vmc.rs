@@ -194,14 +194,10 @@ fn mimu_live_sends_every_bone_of_every_calibrated_frame_and_the_state_before() {
     eprintln!("mimu live --vmc: {rate:.1} calibrated frames/s");
 }
 
-/// `mimu vmc` replays OpenSense's walk in real time, at 1x and 4x (both
-/// at once: they sleep between frames): every frame arrives, each within
-/// 5 ms of its time in the recording (at the speed asked) from the first.
-#[test]
-fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
-    let dir = scratch("vmc");
-    let cal = dir.join("cal.json");
-    let cal = cal.to_str().expect("utf-8");
+/// OpenSense's walk calibrated in `dir` (the static method, its standing
+/// start): the calibration's path and the walk's.
+pub(crate) fn calibrated_walk(dir: &std::path::Path) -> (String, String) {
+    let cal = dir.join("cal.json").display().to_string();
     let walk = data("opensense_walk");
     let o = mimu(&[
         "calibrate",
@@ -213,9 +209,20 @@ fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
         "--npose",
         "0:1",
         "-o",
-        cal,
+        &cal,
     ]);
     assert!(o.status.success(), "{}", text(&o));
+    (cal, walk)
+}
+
+/// `mimu vmc` replays OpenSense's walk in real time, at 1x and 4x (both
+/// at once: they sleep between frames): every frame arrives, each within
+/// 5 ms of its time in the recording (at the speed asked) from the first.
+#[test]
+fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
+    let dir = scratch("vmc");
+    let (cal, walk) = calibrated_walk(&dir);
+    let (cal, walk) = (cal.as_str(), walk.as_str());
     let runs: Vec<(f64, Marionette, std::process::Child)> = [1.0, 4.0]
         .into_iter()
         .map(|speed| {
@@ -224,7 +231,7 @@ fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
                 .args([
                     "vmc",
                     cal,
-                    &walk,
+                    walk,
                     "--to",
                     &m.addr(),
                     "--speed",
@@ -281,22 +288,8 @@ fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
 #[test]
 fn vmc_addresses_are_checked_first_and_a_missing_marionette_is_said_once() {
     let dir = scratch("vmc_bad");
-    let cal = dir.join("cal.json");
-    let cal = cal.to_str().expect("utf-8");
-    let walk = data("opensense_walk");
-    let o = mimu(&[
-        "calibrate",
-        &walk,
-        "--method",
-        "static",
-        "--forward",
-        "+z",
-        "--npose",
-        "0:1",
-        "-o",
-        cal,
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let (cal, walk) = calibrated_walk(&dir);
+    let (cal, walk) = (cal.as_str(), walk.as_str());
     for args in [
         vec![
             "live",
@@ -305,8 +298,8 @@ fn vmc_addresses_are_checked_first_and_a_missing_marionette_is_said_once() {
             "--vmc",
             "no-such-host.invalid:39539",
         ],
-        vec!["vmc", cal, &walk, "--to", "no-such-host.invalid"],
-        vec!["vmc", cal, &walk, "--to", "127.0.0.1:1", "--speed", "0"],
+        vec!["vmc", cal, walk, "--to", "no-such-host.invalid"],
+        vec!["vmc", cal, walk, "--to", "127.0.0.1:1", "--speed", "0"],
     ] {
         let o = mimu_within(&args, 20);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
@@ -322,7 +315,7 @@ fn vmc_addresses_are_checked_first_and_a_missing_marionette_is_said_once() {
     drop(closed);
     let started = Instant::now();
     let to = format!("127.0.0.1:{port}");
-    let o = mimu_within(&["vmc", cal, &walk, "--to", &to, "--speed", "100"], 30);
+    let o = mimu_within(&["vmc", cal, walk, "--to", &to, "--speed", "100"], 30);
     assert!(o.status.success(), "{}", text(&o));
     let said = text(&o);
     assert!(said.matches("cannot send").count() <= 1, "{said}");
@@ -337,7 +330,7 @@ fn vmc_addresses_are_checked_first_and_a_missing_marionette_is_said_once() {
         &[
             "vmc",
             cal,
-            &walk,
+            walk,
             "--to",
             "192.0.2.1:39539",
             "--speed",
