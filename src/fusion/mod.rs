@@ -122,6 +122,46 @@ fn array(v: DVec3) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
+/// One sample checked, as every path into the filter checks it: its time
+/// finite and not before `last_s`, then the gyroscope's, the
+/// accelerometer's (`gyr_acc`) and the magnetometer's values finite.
+pub(crate) fn check_sample(
+    sensor: &str,
+    t_s: f64,
+    last_s: Option<f64>,
+    gyr_acc: [DVec3; 2],
+    mag: Option<DVec3>,
+) -> Result<(), FusionError> {
+    let bad = |what: &'static str| FusionError::NotFinite {
+        sensor: String::from(sensor),
+        t_s,
+        what,
+    };
+    if !t_s.is_finite() {
+        return Err(bad("time"));
+    }
+    if let Some(last) = last_s
+        && t_s < last
+    {
+        return Err(FusionError::TimeBack {
+            sensor: String::from(sensor),
+            t_s,
+            last_s: last,
+        });
+    }
+    let [gyr, acc] = gyr_acc;
+    if !gyr.is_finite() {
+        return Err(bad("gyroscope"));
+    }
+    if !acc.is_finite() {
+        return Err(bad("accelerometer"));
+    }
+    if mag.is_some_and(|m| !m.is_finite()) {
+        return Err(bad("magnetometer"));
+    }
+    Ok(())
+}
+
 impl Fusion {
     /// A filter for sensor `sensor` (named in errors) sampled at `rate_hz`.
     ///
@@ -213,32 +253,7 @@ impl Fusion {
         acc_m_s2: DVec3,
         mag: Option<DVec3>,
     ) -> Result<(), FusionError> {
-        let bad = |what: &'static str| FusionError::NotFinite {
-            sensor: self.sensor.clone(),
-            t_s,
-            what,
-        };
-        if !t_s.is_finite() {
-            return Err(bad("time"));
-        }
-        if let Some(last) = self.last_t_s
-            && t_s < last
-        {
-            return Err(FusionError::TimeBack {
-                sensor: self.sensor.clone(),
-                t_s,
-                last_s: last,
-            });
-        }
-        if !gyr_rad_s.is_finite() {
-            return Err(bad("gyroscope"));
-        }
-        if !acc_m_s2.is_finite() {
-            return Err(bad("accelerometer"));
-        }
-        if mag.is_some_and(|m| !m.is_finite()) {
-            return Err(bad("magnetometer"));
-        }
+        check_sample(&self.sensor, t_s, self.last_t_s, [gyr_rad_s, acc_m_s2], mag)?;
         self.step(t_s, gyr_rad_s, acc_m_s2, mag);
         Ok(())
     }

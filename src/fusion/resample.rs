@@ -6,7 +6,7 @@ use alloc::vec::Vec;
 
 use glam::{DQuat, DVec3};
 
-use super::{Fusion, FusionError, FusionOptions};
+use super::{Fusion, FusionError, FusionOptions, check_sample};
 use crate::math::resample::{DEFAULT_MAX_GAP_S, mean_rate_hz};
 
 /// One raw sample of one sensor.
@@ -60,32 +60,7 @@ pub struct FuseReport {
 fn check(sensor: &str, samples: &[RawSample]) -> Result<(), FusionError> {
     let mut last: Option<f64> = None;
     for s in samples {
-        let bad = |what| FusionError::NotFinite {
-            sensor: String::from(sensor),
-            t_s: s.t_s,
-            what,
-        };
-        if !s.t_s.is_finite() {
-            return Err(bad("time"));
-        }
-        if let Some(l) = last
-            && s.t_s < l
-        {
-            return Err(FusionError::TimeBack {
-                sensor: String::from(sensor),
-                t_s: s.t_s,
-                last_s: l,
-            });
-        }
-        if !s.gyr_rad_s.is_finite() {
-            return Err(bad("gyroscope"));
-        }
-        if !s.acc_m_s2.is_finite() {
-            return Err(bad("accelerometer"));
-        }
-        if s.mag.is_some_and(|m| !m.is_finite()) {
-            return Err(bad("magnetometer"));
-        }
+        check_sample(sensor, s.t_s, last, [s.gyr_rad_s, s.acc_m_s2], s.mag)?;
         last = Some(s.t_s);
     }
     Ok(())
