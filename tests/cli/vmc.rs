@@ -218,8 +218,12 @@ pub(crate) fn calibrated_walk(dir: &std::path::Path) -> (String, String) {
 /// `mimu vmc` replays OpenSense's walk in real time, at 1x and 4x (both
 /// at once: they sleep between frames): every frame arrives, each within
 /// 5 ms of its time in the recording (at the speed asked) from the first.
+/// Alone, as the real-time live tests run.
 #[test]
 fn mimu_vmc_replays_the_walk_each_frame_within_5_ms_of_its_recorded_time() {
+    // not beside the live tests: on two busy cores a replay (or the
+    // marionette's thread) woke 60 ms late in CI
+    let _alone = one_at_a_time();
     let dir = scratch("vmc");
     let (cal, walk) = calibrated_walk(&dir);
     let (cal, walk) = (cal.as_str(), walk.as_str());
