@@ -4,6 +4,7 @@ use std::path::Path;
 
 use mimu_calib::Vec3;
 use mimu_calib::formats::open::{OpenOptions, open};
+use mimu_calib::formats::recording::OrientationSource;
 use mimu_calib::formats::recording::{Recording as Rec, RecordingFault};
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray3};
@@ -37,6 +38,8 @@ pub(crate) struct Arrays {
     t: PyOnceLock<Py<PyArray1<f64>>>,
     quat: PyOnceLock<Py<PyArray3<f64>>>,
     acc: PyOnceLock<Option<Py<PyArray3<f64>>>>,
+    gyr: PyOnceLock<Option<Py<PyArray3<f64>>>>,
+    mag: PyOnceLock<Option<Py<PyArray3<f64>>>>,
 }
 
 impl Default for Arrays {
@@ -45,6 +48,8 @@ impl Default for Arrays {
             t: PyOnceLock::new(),
             quat: PyOnceLock::new(),
             acc: PyOnceLock::new(),
+            gyr: PyOnceLock::new(),
+            mag: PyOnceLock::new(),
         }
     }
 }
@@ -132,12 +137,21 @@ impl Recording {
 
     /// The accelerometers as a new array, if any.
     fn acc_array<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<f64>>> {
-        if self.inner.acc.is_empty() {
+        self.readings_array(py, &self.inner.acc)
+    }
+
+    /// A group of raw readings (one per frame, or none) as (N, S, 3).
+    fn readings_array<'py>(
+        &self,
+        py: Python<'py>,
+        group: &[Vec<Vec3>],
+    ) -> Option<Bound<'py, PyArray3<f64>>> {
+        if group.is_empty() {
             return None;
         }
-        let (n, s) = (self.inner.acc.len(), self.inner.sensors.len());
+        let (n, s) = (group.len(), self.inner.sensors.len());
         let mut out = Array3::<f64>::zeros((n, s, 3));
-        for (k, frame) in self.inner.acc.iter().enumerate() {
+        for (k, frame) in group.iter().enumerate() {
             for (i, a) in frame.iter().enumerate() {
                 for (c, v) in [a.x, a.y, a.z].into_iter().enumerate() {
                     out[[k, i, c]] = f64::from(v);
@@ -186,6 +200,30 @@ impl Recording {
     fn acc<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f64>>>> {
         let a = self.arrays.acc.get_or_try_init(py, || {
             self.acc_array(py)
+                .map(|a| read_only(a).map(Bound::unbind))
+                .transpose()
+        })?;
+        Ok(a.as_ref().map(|a| a.bind(py).clone()))
+    }
+
+    /// Every sensor's gyroscope (angular rate in its own frame, rad/s):
+    /// (N, S, 3) float64, or None when the recording has none; read-only.
+    #[getter]
+    fn gyr<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f64>>>> {
+        let a = self.arrays.gyr.get_or_try_init(py, || {
+            self.readings_array(py, &self.inner.gyr)
+                .map(|a| read_only(a).map(Bound::unbind))
+                .transpose()
+        })?;
+        Ok(a.as_ref().map(|a| a.bind(py).clone()))
+    }
+
+    /// Every sensor's magnetometer (its own frame, the file's unit):
+    /// (N, S, 3) float64, or None when the recording has none; read-only.
+    #[getter]
+    fn mag<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f64>>>> {
+        let a = self.arrays.mag.get_or_try_init(py, || {
+            self.readings_array(py, &self.inner.mag)
                 .map(|a| read_only(a).map(Bound::unbind))
                 .transpose()
         })?;
@@ -365,13 +403,19 @@ impl Recording {
 ///   its own.
 /// - `map`: the old spelling of both: an `.xml` file is `mappings`,
 ///   anything else `segments`.
+/// - `orientation`: where the orientations come from: "recorded" (the
+///   file's own), "vqf6d" or "vqf9d" (VQF on its raw gyroscope,
+///   accelerometer and magnetometer samples); default recorded where
+///   there are some, else vqf9d with a magnetometer, else vqf6d (said in
+///   `notes`).
 #[pyfunction]
-#[pyo3(signature = (path, map=None, *, mappings=None, segments=None))]
+#[pyo3(signature = (path, map=None, *, mappings=None, segments=None, orientation=None))]
 pub(crate) fn read(
     path: &str,
     map: Option<&str>,
     mappings: Option<&str>,
     segments: Option<&str>,
+    orientation: Option<&str>,
 ) -> PyResult<Recording> {
     let old_xml = map.filter(|m| m.to_ascii_lowercase().ends_with(".xml"));
     let (mappings, segments) = match (map, old_xml) {
@@ -390,10 +434,14 @@ pub(crate) fn read(
         (Some(m), None) => (mappings, Some(m)),
     };
     let p = Path::new(path);
-    let options = match mappings {
+    let mut options = match mappings {
         Some(x) => OpenOptions::with_mappings(x),
         None => OpenOptions::default(),
     };
+    options.orientation = orientation
+        .map(str::parse::<OrientationSource>)
+        .transpose()
+        .map_err(|e| BadOption::new_err(e.to_string()))?;
     std::fs::metadata(p).map_err(|e| FileError::new_err(format!("{path}: {e}")))?;
     let inner = open(p, &options).map_err(py_err)?;
     let map = match segments {

@@ -145,6 +145,24 @@ def test_the_ximu3_log_calibrates_as_the_program_does(mimu_bin, tmp_path):
     assert ours == theirs
 
 
+def test_raw_samples_read_through_vqf_as_the_program_converts_them(mimu_bin, tmp_path):
+    broad = os.path.join(DATA, "broad", "30_disturbed_stationary_magnet_C_25s.csv")
+    rec = mimu_calib.read(broad)  # raw only: vqf9d by default, said
+    assert any(n.startswith("orientation: vqf9d (the default") for n in rec.notes)
+    assert rec.gyr.shape == rec.acc.shape == rec.mag.shape == (len(rec), 1, 3)
+    six = mimu_calib.read(broad, orientation="vqf6d")
+    assert not np.allclose(six.quat, rec.quat)
+    out = tmp_path / "fused.csv"
+    subprocess.run([mimu_bin, "convert", broad, str(out), "--orientation", "vqf9d"], check=True)
+    back = mimu_calib.read(str(out))  # now recorded: the program's numbers exactly
+    np.testing.assert_array_equal(back.quat, rec.quat)
+    np.testing.assert_array_equal(back.gyr, rec.gyr)
+    with pytest.raises(mimu_calib.BadOption):
+        mimu_calib.read(broad, orientation="madgwick")
+    with pytest.raises(mimu_calib.FileError):
+        mimu_calib.read(broad, orientation="recorded")
+
+
 # ---- apply against scipy --------------------------------------------------
 
 

@@ -118,6 +118,32 @@ pub enum FileError {
     NoRate,
     /// A folder that is no recording this crate reads.
     UnknownLayout,
+    /// The orientations asked for
+    /// ([`OrientationSource`](crate::formats::recording::OrientationSource))
+    /// cannot be had from this recording: recorded ones where it has
+    /// only raw samples, VQF's without a gyroscope and accelerometer (or,
+    /// for 9D, a magnetometer), VQF's in a build without the feature
+    /// `fusion`.
+    OrientationUnavailable {
+        /// The source asked for, by its name (`recorded`, `vqf6d`,
+        /// `vqf9d`).
+        asked: String,
+        /// Why not, and what would do.
+        reason: String,
+    },
+    /// What the orientation filter refused in a recording's raw samples
+    /// (serialized, not deserialized: its names are the crate's own).
+    #[cfg(feature = "fusion")]
+    #[cfg_attr(feature = "serde", serde(skip_deserializing))]
+    #[cfg_attr(docsrs, doc(cfg(feature = "fusion")))]
+    Fusion(crate::fusion::FusionError),
+}
+
+#[cfg(feature = "fusion")]
+impl From<crate::fusion::FusionError> for FileError {
+    fn from(e: crate::fusion::FusionError) -> Self {
+        Self::Fusion(e)
+    }
 }
 
 #[cfg(feature = "std")]
@@ -187,8 +213,13 @@ impl fmt::Display for FileError {
             Self::NoFrames => f.write_str("no complete frames"),
             Self::NoRate => f.write_str("no file says its update rate"),
             Self::UnknownLayout => f.write_str(
-                "neither myIMUMappings.xml (Xsens) nor device folders with Quaternion.csv (x-IMU3)",
+                "neither myIMUMappings.xml (Xsens) nor device folders with Quaternion.csv or Inertial.csv (x-IMU3)",
             ),
+            Self::OrientationUnavailable { asked, reason } => {
+                write!(f, "no {asked} orientations: {reason}")
+            }
+            #[cfg(feature = "fusion")]
+            Self::Fusion(e) => write!(f, "fusing the raw samples: {e}"),
         }
     }
 }
@@ -227,6 +258,8 @@ impl core::error::Error for FileError {
             #[cfg(feature = "std")]
             Self::Io { source, .. } => source.as_source(),
             Self::InFile { error, .. } => Some(error.as_ref()),
+            #[cfg(feature = "fusion")]
+            Self::Fusion(e) => Some(e),
             _ => None,
         }
     }

@@ -9,7 +9,7 @@
 //! | `mvnx` | Xsens MVN's MVNX export: sensor and segment orientations, MVN's model poses; feature `xml` | in and out |
 //! | `error` | [`FileError`], what goes wrong reading or writing, with the `io::Error` kept | in and out |
 //! | `open` | any supported recording by its path: the layout detected, the file named in every error; feature `csv` | in |
-//! | `recording` | recordings of named sensors' orientations (and optionally accelerations), feature `std`; in the crate's CSV, `t_s,sensor,w,x,y,z`, both layouts, and streamed to disk as they arrive, feature `csv` | in and out |
+//! | `recording` | recordings of named sensors' orientations (and optionally their raw accelerometer, gyroscope and magnetometer samples), feature `std`; in the crate's CSV, `t_s,sensor,w,x,y,z`, both layouts, and streamed to disk as they arrive, feature `csv` | in and out |
 //! | `sto` | OpenSim orientation tables (`.sto`, OpenSense's input), feature `std` | in and out |
 //! | `ximu3` | x-io x-IMU3 logs in their folder-per-device layout, resampled onto one clock; feature `std` | in |
 //! | [`FORMATS`] | the table of recording files by extension (what each holds, whether it is read and written), which `open`, `save`, `mimu convert` and the Python package read; feature `csv` | |
@@ -110,7 +110,7 @@ impl FileFormat {
 pub const FORMATS: &[FileFormat] = &[
     FileFormat {
         extension: "csv",
-        holds: "the crate's recording (t_s,sensor,w,x,y,z; accelerations optional), its phases beside it",
+        holds: "the crate's recording (t_s,sensor,w,x,y,z; accelerometer, gyroscope and magnetometer optional, or raw samples alone), its phases beside it",
         read: Some(open::open_csv),
         write: Some(open::save_csv),
     },

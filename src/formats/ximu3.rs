@@ -16,10 +16,19 @@
 //! [`Recording::read_samples_resampled`] does, times in seconds from the
 //! first sample of any device.
 //!
-//! Where every device also has `Inertial.csv` (`Timestamp (us)`, gyroscope,
-//! `Accelerometer X (g)`, `Y`, `Z`), the accelerometer readings come too,
-//! interpolated onto the same clock ([`Recording::acc`]), so that the
-//! calibration can check the world's up against gravity.
+//! Where every device also has `Inertial.csv` (`Timestamp (us)`,
+//! `Gyroscope X (deg/s)`, ..., `Accelerometer X (g)`, ...), the
+//! accelerometer and gyroscope readings come too, in m/s^2 and rad/s,
+//! interpolated onto the same clock ([`Recording::acc`], [`Recording::gyr`]),
+//! so that the calibration can check the world's up against gravity; and
+//! where every device has `Magnetometer.csv` (`X (a.u.)`, ...), its
+//! readings ([`Recording::mag`]).
+//!
+//! A log of raw samples (no `Quaternion.csv`, or
+//! [`OpenOptions::orientation`](crate::formats::open::OpenOptions::orientation)
+//! `vqf6d`/`vqf9d`) gets its orientations from VQF (feature `fusion`),
+//! each device's at its inertial samples' times, the magnetometer's joined
+//! to the first inertial sample at or after each of its own.
 
 use std::path::Path;
 use std::string::{String, ToString};
@@ -28,7 +37,11 @@ use std::vec::Vec;
 use glam::{Quat, Vec3};
 
 use crate::formats::FileError;
-use crate::formats::recording::{Recording, repeated_name};
+#[cfg(feature = "fusion")]
+use crate::formats::recording::fuse_rows;
+use crate::formats::recording::{
+    Holds, OrientationSource, Orienting, RawRow, Recording, choose, fused_note, repeated_name,
+};
 use crate::math::resample::{Pushed, ResampleOptions, Resampler};
 use crate::math::rotation::check_recorded_quat;
 
@@ -146,6 +159,39 @@ pub fn read_ximu3_dir(
     rate_hz: f64,
     options: ResampleOptions,
 ) -> Result<Recording, FileError> {
+    read_ximu3(dir, rate_hz, options, &Orienting::default())
+}
+
+/// Quaternions as read: each one's file line, time (us) and value.
+type Quats = Vec<(usize, f64, Quat)>;
+
+/// Inertial samples as read: each one's file line, time (us), gyroscope
+/// (rad/s) and accelerometer (m/s^2).
+type Inertial = Vec<(usize, f64, Vec3, Vec3)>;
+
+/// A file's rows as read: each one's line, time (us) and `N` columns.
+type Columns<const N: usize> = Vec<(usize, f64, [f32; N])>;
+
+/// One device's files, as read: its quaternions (file line, time in
+/// microseconds, `glob_from_sensor`), its inertial samples (line, time,
+/// gyroscope in rad/s, accelerometer in m/s^2) and its magnetometer's
+/// (time, field), each where the device has the file.
+#[derive(Default)]
+struct Device {
+    quat: Option<Quats>,
+    inertial: Option<Inertial>,
+    mag: Option<Vec<(f64, Vec3)>>,
+}
+
+/// As [`read_ximu3_dir`], the orientations from where `orienting` says
+/// (recorded: `Quaternion.csv`; VQF: `Inertial.csv` and
+/// `Magnetometer.csv`).
+pub(crate) fn read_ximu3(
+    dir: &Path,
+    rate_hz: f64,
+    options: ResampleOptions,
+    orienting: &Orienting,
+) -> Result<Recording, FileError> {
     let io = |e: std::io::Error| FileError::io(std::format!("{}: {e}", dir.display()), e);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(bad(
@@ -165,46 +211,69 @@ pub fn read_ximu3_dir(
         capacity: usize::MAX,
         ..options
     };
-    let mut rec = Recording::default();
-    let mut streams = Vec::with_capacity(folders.len());
-    let mut acc = Vec::with_capacity(folders.len());
+    let mut rec = Recording {
+        sensors: unique_names(folders.iter().map(|(folder, _)| folder.as_str())),
+        ..Recording::default()
+    };
+    if let Some((j, k)) = repeated_name(rec.sensors.iter().map(String::as_str)) {
+        return Err(FileError::DuplicateSensor {
+            name: std::format!(
+                "{} (folders {:?} and {:?})",
+                rec.sensors[k],
+                folders[j].0,
+                folders[k].0
+            ),
+        });
+    }
+    let mut devices = Vec::with_capacity(folders.len());
     for (_, path) in &folders {
-        let file = path.join("Quaternion.csv");
-        let text = std::fs::read_to_string(&file).map_err(|e| bad(1, &file, e))?;
-        let (header, lines) = header_and_rows(&text);
-        if header != ["Timestamp (us)", "W", "X", "Y", "Z"] {
-            return Err(bad(1, &file, "the header is not Timestamp (us),W,X,Y,Z"));
+        let quat = path.join("Quaternion.csv");
+        let inertial = path.join("Inertial.csv");
+        let device = Device {
+            quat: quat
+                .is_file()
+                .then(|| read_quaternions(&quat))
+                .transpose()?,
+            inertial: read_inertial(&inertial)?,
+            mag: read_magnetometer(&path.join("Magnetometer.csv"))?,
+        };
+        if device.quat.is_none() && device.inertial.is_none() {
+            return Err(bad(1, &quat, "no Quaternion.csv nor Inertial.csv"));
         }
+        devices.push(device);
+    }
+    let holds = Holds {
+        orientation: devices.iter().all(|d| d.quat.is_some()),
+        gyr_and_acc: devices.iter().all(|d| d.inertial.is_some()),
+        mag: devices.iter().all(|d| d.mag.is_some()),
+    };
+    let (source, note) = choose(orienting.asked, holds).map_err(|e| match e {
+        FileError::OrientationUnavailable { asked, reason } => FileError::OrientationUnavailable {
+            asked,
+            reason: reason
+                .replace("(w,x,y,z)", "(Quaternion.csv)")
+                .replace("(gx,gy,gz and ax,ay,az)", "(Inertial.csv)")
+                .replace("(mx,my,mz)", "(Magnetometer.csv)"),
+        },
+        e => e,
+    })?;
+    rec.notes.extend(note);
+    let mut streams = Vec::with_capacity(devices.len());
+    let mut said = Vec::new();
+    for ((_, path), (device, name)) in folders.iter().zip(devices.iter().zip(&rec.sensors)) {
+        let file;
+        let samples: Quats = if source.fuses() {
+            file = path.join("Inertial.csv");
+            let (quats, sentence) = fuse_device(name, device, source, orienting, &file)?;
+            said.push(sentence);
+            quats
+        } else {
+            file = path.join("Quaternion.csv");
+            device.quat.clone().unwrap_or_default()
+        };
         let mut stream = Resampler::new(options);
-        for (k, row) in lines.enumerate() {
-            let line = k + 2;
-            if row.trim().is_empty() {
-                continue;
-            }
-            let f: Vec<&str> = row.split(',').map(str::trim).collect();
-            if f.len() != 5 {
-                return Err(bad(
-                    line,
-                    &file,
-                    std::format!("{} fields, expected 5", f.len()),
-                ));
-            }
-            let t: u64 = f[0]
-                .parse()
-                .map_err(|_| bad(line, &file, "the timestamp is not a whole number"))?;
-            let mut v = [0f32; 4];
-            for (slot, x) in v.iter_mut().zip(&f[1..]) {
-                *slot = x
-                    .parse()
-                    .map_err(|_| bad(line, &file, std::format!("{x:?} is not a number")))?;
-            }
-            // the crate's one rule, with the file's line in the error
-            let q =
-                check_recorded_quat(Quat::from_xyzw(v[1], v[2], v[3], v[0])).map_err(|fault| {
-                    bad(line, &file, std::format!("the quaternion W,X,Y,Z: {fault}"))
-                })?;
-            #[allow(clippy::cast_precision_loss)]
-            match stream.push(t as f64, q) {
+        for (line, t, q) in samples {
+            match stream.push(t, q) {
                 Pushed::Accepted | Pushed::Reordered => {}
                 Pushed::Duplicate => {
                     return Err(bad(line, &file, std::format!("timestamp {t} twice")));
@@ -222,36 +291,123 @@ pub fn read_ximu3_dir(
             return Err(bad(1, &file, "no samples after the header"));
         }
         streams.push(stream);
-        acc.push(read_accelerometer(&path.join("Inertial.csv"))?);
     }
-    rec.sensors = unique_names(folders.iter().map(|(folder, _)| folder.as_str()));
-    if let Some((j, k)) = repeated_name(rec.sensors.iter().map(String::as_str)) {
-        return Err(FileError::DuplicateSensor {
-            name: std::format!(
-                "{} (folders {:?} and {:?})",
-                rec.sensors[k],
-                folders[j].0,
-                folders[k].0
-            ),
-        });
+    if source.fuses() {
+        rec.notes.push(fused_note(source, &said));
     }
-    // accelerations only where every device has them
-    if acc.iter().any(Option::is_none) {
-        acc.clear();
+    // each group of readings only where every device has it
+    let mut raw: [Vec<Vec<(f64, Vec3)>>; 3] = Default::default();
+    for d in &devices {
+        if let Some(inertial) = &d.inertial {
+            raw[0].push(inertial.iter().map(|s| (s.1, s.3)).collect());
+            raw[1].push(inertial.iter().map(|s| (s.1, s.2)).collect());
+        }
+        if let Some(mag) = &d.mag {
+            raw[2].push(mag.clone());
+        }
     }
-    let mut acc: Vec<Vec<(f64, Vec3)>> = acc.into_iter().flatten().collect();
     let t0 = streams
         .iter()
         .filter_map(Resampler::oldest_us)
         .fold(f64::INFINITY, f64::min);
-    rec.resample_into_frames(&streams, &mut acc, rate_hz, t0)?;
+    rec.resample_into_frames(&streams, &mut raw, rate_hz, t0)?;
     Ok(rec)
 }
 
-/// A device's accelerometer readings from its `Inertial.csv` (timestamp in
-/// microseconds, `Accelerometer X (g)`, `Y`, `Z` found by name); `None`
-/// where the device has no such file.
-fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError> {
+/// A device's orientations from its inertial samples (and magnetometer's,
+/// each joined to the first inertial sample at or after it), at the
+/// inertial samples' times and lines.
+#[cfg_attr(
+    not(feature = "fusion"),
+    allow(unused_variables, clippy::unnecessary_wraps)
+)]
+fn fuse_device(
+    name: &str,
+    device: &Device,
+    source: OrientationSource,
+    orienting: &Orienting,
+    file: &Path,
+) -> Result<(Quats, String), FileError> {
+    let inertial = device.inertial.as_deref().unwrap_or_default();
+    let mut rows: Vec<RawRow> = inertial
+        .iter()
+        .map(|&(_, t, gyr, acc)| (t / 1e6, Some(gyr), Some(acc), None))
+        .collect();
+    for &(t, m) in device.mag.as_deref().unwrap_or_default() {
+        let k = inertial.partition_point(|s| s.1 < t);
+        if let Some(row) = rows.get_mut(k) {
+            row.3 = Some(m);
+        }
+    }
+    #[cfg(feature = "fusion")]
+    {
+        let (quats, said) = fuse_rows(name, &rows, source, &orienting.fusion, |k, reason| {
+            bad(inertial.get(k).map_or(1, |s| s.0), file, reason)
+        })?;
+        Ok((
+            inertial
+                .iter()
+                .zip(quats)
+                .map(|(s, q)| (s.0, s.1, q))
+                .collect(),
+            said,
+        ))
+    }
+    #[cfg(not(feature = "fusion"))]
+    {
+        // `choose` refuses a fusing source without the feature
+        drop(rows);
+        Ok((Vec::new(), String::new()))
+    }
+}
+
+/// A device's `Quaternion.csv`: each row's line, timestamp (us) and
+/// quaternion, checked.
+fn read_quaternions(file: &Path) -> Result<Quats, FileError> {
+    let text = std::fs::read_to_string(file).map_err(|e| bad(1, file, e))?;
+    let (header, lines) = header_and_rows(&text);
+    if header != ["Timestamp (us)", "W", "X", "Y", "Z"] {
+        return Err(bad(1, file, "the header is not Timestamp (us),W,X,Y,Z"));
+    }
+    let mut out = Vec::new();
+    for (k, row) in lines.enumerate() {
+        let line = k + 2;
+        if row.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = row.split(',').map(str::trim).collect();
+        if f.len() != 5 {
+            return Err(bad(
+                line,
+                file,
+                std::format!("{} fields, expected 5", f.len()),
+            ));
+        }
+        let t: u64 = f[0]
+            .parse()
+            .map_err(|_| bad(line, file, "the timestamp is not a whole number"))?;
+        let mut v = [0f32; 4];
+        for (slot, x) in v.iter_mut().zip(&f[1..]) {
+            *slot = x
+                .parse()
+                .map_err(|_| bad(line, file, std::format!("{x:?} is not a number")))?;
+        }
+        // the crate's one rule, with the file's line in the error
+        let q = check_recorded_quat(Quat::from_xyzw(v[1], v[2], v[3], v[0]))
+            .map_err(|fault| bad(line, file, std::format!("the quaternion W,X,Y,Z: {fault}")))?;
+        #[allow(clippy::cast_precision_loss)]
+        out.push((line, t as f64, q));
+    }
+    Ok(out)
+}
+
+/// The rows of a device's file `file` (`None` where there is none): each
+/// row's line, timestamp (us, from `Timestamp (us)`) and the columns
+/// `names` (found by name), finite numbers.
+fn read_columns<const N: usize>(
+    file: &Path,
+    names: [&str; N],
+) -> Result<Option<Columns<N>>, FileError> {
     let text = match std::fs::read_to_string(file) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -259,19 +415,13 @@ fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError
     };
     let (header, lines) = header_and_rows(&text);
     let at = |name: &str| header.iter().position(|h| *h == name);
-    let columns = [
-        at("Timestamp (us)"),
-        at("Accelerometer X (g)"),
-        at("Accelerometer Y (g)"),
-        at("Accelerometer Z (g)"),
-    ];
-    let [Some(t_at), Some(x_at), Some(y_at), Some(z_at)] = columns else {
-        return Err(bad(
-            1,
-            file,
-            "the header lacks Timestamp (us) or Accelerometer X/Y/Z (g)",
-        ));
+    let Some(t_at) = at("Timestamp (us)") else {
+        return Err(bad(1, file, "the header lacks Timestamp (us)"));
     };
+    let mut columns = [0usize; N];
+    for (slot, name) in columns.iter_mut().zip(names) {
+        *slot = at(name).ok_or_else(|| bad(1, file, std::format!("the header lacks {name}")))?;
+    }
     let mut out = Vec::new();
     for (k, row) in lines.enumerate() {
         let line = k + 2;
@@ -289,8 +439,8 @@ fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError
         let t: u64 = f[t_at]
             .parse()
             .map_err(|_| bad(line, file, "the timestamp is not a whole number"))?;
-        let mut a = [0f32; 3];
-        for (slot, i) in a.iter_mut().zip([x_at, y_at, z_at]) {
+        let mut v = [0f32; N];
+        for (slot, &i) in v.iter_mut().zip(&columns) {
             *slot = f[i]
                 .parse()
                 .ok()
@@ -304,7 +454,43 @@ fn read_accelerometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError
                 })?;
         }
         #[allow(clippy::cast_precision_loss)]
-        out.push((t as f64, Vec3::from_array(a)));
+        out.push((line, t as f64, v));
     }
     Ok(Some(out))
+}
+
+/// Standard gravity, m/s^2 per g: x-IMU3's accelerometer is in g.
+const G_M_S2: f32 = 9.806_65;
+
+/// A device's `Inertial.csv` (gyroscope in deg/s, accelerometer in g,
+/// found by name): each row's line, time (us), gyroscope (rad/s) and
+/// accelerometer (m/s^2); `None` where the device has no such file.
+fn read_inertial(file: &Path) -> Result<Option<Inertial>, FileError> {
+    let names = [
+        "Gyroscope X (deg/s)",
+        "Gyroscope Y (deg/s)",
+        "Gyroscope Z (deg/s)",
+        "Accelerometer X (g)",
+        "Accelerometer Y (g)",
+        "Accelerometer Z (g)",
+    ];
+    Ok(read_columns(file, names)?.map(|rows| {
+        rows.into_iter()
+            .map(|(line, t, v)| {
+                let gyr = Vec3::new(v[0], v[1], v[2]) * core::f32::consts::PI / 180.0;
+                (line, t, gyr, Vec3::new(v[3], v[4], v[5]) * G_M_S2)
+            })
+            .collect()
+    }))
+}
+
+/// A device's `Magnetometer.csv` (`X (a.u.)`, `Y`, `Z`): each row's time
+/// (us) and field; `None` where the device has no such file.
+fn read_magnetometer(file: &Path) -> Result<Option<Vec<(f64, Vec3)>>, FileError> {
+    let names = ["X (a.u.)", "Y (a.u.)", "Z (a.u.)"];
+    Ok(read_columns(file, names)?.map(|rows| {
+        rows.into_iter()
+            .map(|(_, t, v)| (t, Vec3::from_array(v)))
+            .collect()
+    }))
 }

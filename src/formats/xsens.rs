@@ -16,7 +16,7 @@
 //! (which wraps at 65536) and the rate.
 
 use std::io::{BufRead, Read};
-#[cfg(feature = "xml")]
+#[cfg(any(feature = "xml", all(feature = "fusion", feature = "csv")))]
 use std::string::String;
 use std::string::ToString;
 use std::vec::Vec;
@@ -24,6 +24,10 @@ use std::vec::Vec;
 use glam::{Mat3, Quat, Vec3};
 
 use crate::formats::FileError;
+#[cfg(feature = "csv")]
+use crate::formats::recording::Holds;
+#[cfg(all(feature = "fusion", feature = "csv"))]
+use crate::formats::recording::{OrientationSource, RawRow, fuse_rows};
 use crate::formats::recording::{Recording, repeated_name};
 use crate::math::rotation::{canonical, check_recorded_quat};
 
@@ -41,15 +45,28 @@ pub struct XsensText {
     pub rate_hz: Option<f64>,
     /// Every row's packet counter, unwrapped (it counts on past 65535).
     pub packet_counter: Vec<u64>,
-    /// Every row's `glob_from_sensor`.
+    /// Every row's `glob_from_sensor`; empty for a file of raw samples
+    /// only (no orientation columns), whose orientations come from VQF
+    /// ([`formats::open`](crate::formats::open::open)).
     pub glob_from_sensor: Vec<Quat>,
     /// Every row's specific force (`Acc_X`, `Acc_Y`, `Acc_Z`, m/s²), where
     /// the file has it.
     pub acc: Vec<Option<Vec3>>,
+    /// Every row's angular rate (`Gyr_X`, `Gyr_Y`, `Gyr_Z`, rad/s), where
+    /// the file has it.
+    pub gyr: Vec<Option<Vec3>>,
+    /// Every row's magnetic field (`Mag_X`, `Mag_Y`, `Mag_Z`, arbitrary
+    /// units), where the file has it.
+    pub mag: Vec<Option<Vec3>>,
 }
 
+/// Where a row's values are: its width, the counter, the orientation
+/// (none for raw samples only), the accelerometer, gyroscope and
+/// magnetometer.
+type Layout = (usize, usize, Option<Columns>, [Option<[usize; 3]>; 3]);
+
 /// Where the orientation is in a row.
-enum Orientation {
+enum Columns {
     Quat([usize; 4]),
     /// `Mat[r][c]` at `[r][c]` (0-based).
     Matrix([[usize; 3]; 3]),
@@ -81,7 +98,7 @@ enum Orientation {
 pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
     let reader = std::io::BufReader::new(input);
     let mut out = XsensText::default();
-    let mut columns: Option<(usize, usize, Orientation, Option<[usize; 3]>)> = None;
+    let mut columns: Option<Layout> = None;
     let mut last_raw: Option<u64> = None;
     let mut wraps = 0u64;
     for (k, text) in reader.lines().enumerate() {
@@ -111,33 +128,42 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
             continue;
         }
         let fields: Vec<&str> = text.split('\t').collect();
-        let Some((width, counter, orientation, acc)) = &columns else {
+        let Some((width, counter, orientation, raw)) = &columns else {
             let at = |name: &str| fields.iter().position(|f| f.trim() == name);
             let counter =
                 at("PacketCounter").ok_or_else(|| bad(line, "no PacketCounter column"))?;
             let quat = ["Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3"].map(at);
-            let orientation = if let [Some(w), Some(x), Some(y), Some(z)] = quat {
-                Orientation::Quat([w, x, y, z])
-            } else {
-                let mut m = [[0usize; 3]; 3];
-                for (r, row) in m.iter_mut().enumerate() {
-                    for (c, slot) in row.iter_mut().enumerate() {
-                        *slot =
-                            at(&std::format!("Mat[{}][{}]", r + 1, c + 1)).ok_or_else(|| {
-                                bad(
-                                    line,
-                                    "no orientation columns (Quat_q0..Quat_q3 or Mat[r][c])",
-                                )
-                            })?;
-                    }
-                }
-                Orientation::Matrix(m)
-            };
-            let acc = match ["Acc_X", "Acc_Y", "Acc_Z"].map(at) {
+            let triple = |names: [&str; 3]| match names.map(at) {
                 [Some(x), Some(y), Some(z)] => Some([x, y, z]),
                 _ => None,
             };
-            columns = Some((fields.len(), counter, orientation, acc));
+            let raw = [
+                triple(["Acc_X", "Acc_Y", "Acc_Z"]),
+                triple(["Gyr_X", "Gyr_Y", "Gyr_Z"]),
+                triple(["Mag_X", "Mag_Y", "Mag_Z"]),
+            ];
+            let mut m = [[None; 3]; 3];
+            for (r, row) in m.iter_mut().enumerate() {
+                for (c, slot) in row.iter_mut().enumerate() {
+                    *slot = at(&std::format!("Mat[{}][{}]", r + 1, c + 1));
+                }
+            }
+            let orientation = if let [Some(w), Some(x), Some(y), Some(z)] = quat {
+                Some(Columns::Quat([w, x, y, z]))
+            } else if m.iter().flatten().all(Option::is_some) {
+                Some(Columns::Matrix(
+                    m.map(|row| row.map(Option::unwrap_or_default)),
+                ))
+            } else if raw[0].is_some() && raw[1].is_some() {
+                // raw samples only: fused on opening
+                None
+            } else {
+                return Err(bad(
+                    line,
+                    "no orientation columns (Quat_q0..Quat_q3 or Mat[r][c]) nor raw ones                      (Acc_X..Z with Gyr_X..Z)",
+                ));
+            };
+            columns = Some((fields.len(), counter, orientation, raw));
             continue;
         };
         if fields.len() != *width {
@@ -160,38 +186,39 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
                 Err(bad(line, std::format!("field {} is not finite", i + 1)))
             }
         };
-        let raw: u64 = fields[*counter]
+        let count: u64 = fields[*counter]
             .trim()
             .parse()
             .map_err(|_| bad(line, "the PacketCounter is not a whole number"))?;
-        if raw > 65_535 {
+        if count > 65_535 {
             return Err(bad(
                 line,
-                std::format!("PacketCounter {raw} is above 65535: not a 16-bit counter"),
+                std::format!("PacketCounter {count} is above 65535: not a 16-bit counter"),
             ));
         }
         // 16 bits that wrap: a step back of more than half the range is a wrap
         if let Some(last) = last_raw {
-            if raw < last && last - raw > 32_768 {
+            if count < last && last - count > 32_768 {
                 wraps += 1;
-            } else if raw <= last {
+            } else if count <= last {
                 return Err(bad(
                     line,
-                    std::format!("PacketCounter {raw} does not increase from {last}"),
+                    std::format!("PacketCounter {count} does not increase from {last}"),
                 ));
             }
         }
-        last_raw = Some(raw);
-        out.packet_counter.push(raw + wraps * 65_536);
+        last_raw = Some(count);
+        out.packet_counter.push(count + wraps * 65_536);
         let q = match orientation {
-            Orientation::Quat([w, x, y, z]) => {
+            None => None,
+            Some(Columns::Quat([w, x, y, z])) => {
                 let q = Quat::from_xyzw(number(*x)?, number(*y)?, number(*z)?, number(*w)?);
                 // the crate's one rule: finite, unit, then normalised
-                check_recorded_quat(q).map_err(|fault| {
+                Some(check_recorded_quat(q).map_err(|fault| {
                     bad(line, std::format!("the quaternion Quat_q0..q3: {fault}"))
-                })?
+                })?)
             }
-            Orientation::Matrix(m) => {
+            Some(Columns::Matrix(m)) => {
                 let mut cols = [Vec3::ZERO; 3];
                 for (c, col) in cols.iter_mut().enumerate() {
                     *col = Vec3::new(number(m[0][c])?, number(m[1][c])?, number(m[2][c])?);
@@ -201,14 +228,20 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
                 if !(orthonormal && mat.determinant() > 0.0) {
                     return Err(bad(line, "the rotation matrix is not a rotation"));
                 }
-                Quat::from_mat3(&mat).normalize()
+                Some(Quat::from_mat3(&mat).normalize())
             }
         };
-        out.glob_from_sensor.push(canonical(q));
-        out.acc.push(match acc {
-            Some([x, y, z]) => Some(Vec3::new(number(*x)?, number(*y)?, number(*z)?)),
-            None => None,
-        });
+        out.glob_from_sensor.extend(q.map(canonical));
+        let [acc, gyr, mag] = raw;
+        for (out, at) in [&mut out.acc, &mut out.gyr, &mut out.mag]
+            .into_iter()
+            .zip([acc, gyr, mag])
+        {
+            out.push(match at {
+                Some([x, y, z]) => Some(Vec3::new(number(*x)?, number(*y)?, number(*z)?)),
+                None => None,
+            });
+        }
     }
     if columns.is_none() {
         return Err(bad(1, "no column line: not an Xsens text export"));
@@ -225,7 +258,8 @@ pub fn read_xsens_txt(input: impl Read) -> Result<XsensText, FileError> {
 ///
 /// [`FileError::BadCsvLine`] (line 1) for a rate that is not positive and
 /// finite, or no sensors; [`FileError::DuplicateSensor`] for a name given
-/// twice (or empty).
+/// twice (or empty); [`FileError::OrientationUnavailable`] for an export
+/// without orientations (raw samples only, which [`formats::open`](crate::formats::open::open) fuses).
 ///
 /// # Example
 ///
@@ -254,6 +288,18 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
             name: sensors[k].0.to_string(),
         });
     }
+    if let Some((name, _)) = sensors
+        .iter()
+        .find(|(_, x)| x.glob_from_sensor.len() != x.packet_counter.len())
+    {
+        return Err(FileError::OrientationUnavailable {
+            asked: "recorded".into(),
+            reason: std::format!(
+                "{name:?}'s export has no orientations (Quat_q0..q3 or Mat[r][c]), only raw \
+                 samples: read it with the orientation vqf6d or vqf9d (formats::open)"
+            ),
+        });
+    }
     let mut rec = Recording {
         sensors: sensors.iter().map(|(n, _)| (*n).to_string()).collect(),
         ..Recording::default()
@@ -265,34 +311,96 @@ pub fn combine(sensors: &[(&str, XsensText)], rate_hz: f64) -> Result<Recording,
         .iter()
         .flat_map(|(_, x)| x.packet_counter.iter().copied())
         .collect();
-    // accelerations only where every row of every file has them
-    let with_acc = sensors
-        .iter()
-        .all(|(_, x)| x.acc.iter().all(Option::is_some));
+    // each group of readings only where every row of every file has it
+    let with: [bool; 3] = core::array::from_fn(|g| {
+        sensors
+            .iter()
+            .all(|(_, x)| groups(x)[g].iter().all(Option::is_some))
+    });
     for counter in all {
         let mut frame = Vec::with_capacity(sensors.len());
-        let mut acc = Vec::new();
+        let mut raw: [Vec<Vec3>; 3] = Default::default();
         for (i, (_, x)) in sensors.iter().enumerate() {
             while at[i] < x.packet_counter.len() && x.packet_counter[at[i]] < counter {
                 at[i] += 1;
             }
             if x.packet_counter.get(at[i]) == Some(&counter) {
                 frame.push(x.glob_from_sensor[at[i]]);
-                acc.extend(x.acc.get(at[i]).copied().flatten());
+                for (out, group) in raw.iter_mut().zip(groups(x)) {
+                    out.extend(group.get(at[i]).copied().flatten());
+                }
             }
         }
         if frame.len() == sensors.len() {
             let first = *first.get_or_insert(counter);
             #[allow(clippy::cast_precision_loss)]
             rec.frames.push(((counter - first) as f64 / rate_hz, frame));
-            if with_acc {
-                rec.acc.push(acc);
+            for ((out, group), with) in rec.raw_mut().into_iter().zip(raw).zip(with) {
+                if with {
+                    out.push(group);
+                }
             }
         } else {
             rec.dropped_frames += 1;
         }
     }
     Ok(rec)
+}
+
+/// An export's raw groups: accelerometer, gyroscope, magnetometer.
+fn groups(x: &XsensText) -> [&Vec<Option<Vec3>>; 3] {
+    [&x.acc, &x.gyr, &x.mag]
+}
+
+/// What `files` hold, for the choice of their orientations: orientations
+/// in every one, a gyroscope and accelerometer in every row, a
+/// magnetometer in every row.
+#[cfg(feature = "csv")]
+pub(crate) fn holds(files: &[(&str, XsensText)]) -> Holds {
+    let every = |g: fn(&XsensText) -> &Vec<Option<Vec3>>| {
+        files.iter().all(|(_, x)| g(x).iter().all(Option::is_some))
+    };
+    Holds {
+        orientation: files
+            .iter()
+            .all(|(_, x)| x.glob_from_sensor.len() == x.packet_counter.len()),
+        gyr_and_acc: every(|x| &x.gyr) && every(|x| &x.acc),
+        mag: every(|x| &x.mag),
+    }
+}
+
+/// Fills `x`'s orientations from its raw samples with VQF, at the times
+/// its packet counters give at `rate_hz`; the sentence of what the filter
+/// did.
+#[cfg(all(feature = "fusion", feature = "csv"))]
+pub(crate) fn fuse_text(
+    name: &str,
+    x: &mut XsensText,
+    rate_hz: f64,
+    source: OrientationSource,
+    options: &crate::fusion::FusionOptions,
+) -> Result<String, FileError> {
+    let first = x.packet_counter.first().copied().unwrap_or(0);
+    #[allow(clippy::cast_precision_loss)]
+    let rows: Vec<RawRow> = (0..x.packet_counter.len())
+        .map(|k| {
+            (
+                (x.packet_counter[k] - first) as f64 / rate_hz,
+                x.gyr[k],
+                x.acc[k],
+                x.mag[k],
+            )
+        })
+        .collect();
+    let counters = x.packet_counter.clone();
+    let (quats, said) = fuse_rows(name, &rows, source, options, |k, reason| {
+        bad(
+            0,
+            std::format!("PacketCounter {}: {reason}", counters.get(k).unwrap_or(&0)),
+        )
+    })?;
+    x.glob_from_sensor = quats;
+    Ok(said)
 }
 
 /// What OpenSense's `myIMUMappings.xml` says: the files' common prefix and

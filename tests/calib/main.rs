@@ -12,6 +12,7 @@ mod functional;
 mod known_answer;
 mod own_heading;
 mod properties;
+mod raw_fusion;
 mod saved;
 mod serde_round_trip;
 mod simulator;

@@ -24,7 +24,7 @@ type Frames = Vec<(f64, Vec<Quat>)>;
 /// A walk as people walk it: a minute with turns, 3-DoF hips, knees that
 /// ab/adduct and rotate 2 to 4 deg with the gait (out of step with their
 /// flexion: no fixed axis), toes out 2 to 6 deg, noise.
-fn walk(seed: u64) -> Session {
+pub(super) fn walk(seed: u64) -> Session {
     #[allow(clippy::cast_precision_loss)]
     let jitter = (seed % 7) as f32 / 6.0; // 0 to 1, per seed
     Session::generate(&SessionConfig {
@@ -47,7 +47,7 @@ fn walk(seed: u64) -> Session {
 
 /// The 6-axis drift: own offsets uniform to 180 deg, rates to 0.4 deg/s
 /// and a random walk.
-fn own_headings(seed: u64) -> HeadingDrift {
+pub(super) fn own_headings(seed: u64) -> HeadingDrift {
     HeadingDrift {
         seed: seed ^ 0x6A,
         max_rate_deg_s: 0.4,
@@ -57,7 +57,7 @@ fn own_headings(seed: u64) -> HeadingDrift {
 }
 
 /// `session` with its readings turned by `drift`.
-fn drifted(session: &Session, drift: &HeadingDrift) -> Session {
+pub(super) fn drifted(session: &Session, drift: &HeadingDrift) -> Session {
     let mut s = session.clone();
     s.readings = session.drifted(drift).readings;
     s
@@ -65,7 +65,7 @@ fn drifted(session: &Session, drift: &HeadingDrift) -> Session {
 
 /// The functional calibration of `s`: both knees (and elbows, when asked)
 /// the hinges, its walk the motion.
-fn functional(s: &Session, elbows: bool) -> Result<Calibration, mimu_calib::Error> {
+pub(super) fn functional(s: &Session, elbows: bool) -> Result<Calibration, mimu_calib::Error> {
     let mut cal = s.calibrator(CalibrationOptions::default())?;
     cal.add_hinge("r_thigh", "r_shank", Hinge::Knee)?;
     cal.add_hinge("l_thigh", "l_shank", Hinge::Knee)?;
@@ -121,14 +121,14 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
     v[k]
 }
 
-fn rig(calibration: &Calibration) -> Rig {
+pub(super) fn rig(calibration: &Calibration) -> Rig {
     let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
     Skeleton::paper_ten_link()
         .bind(calibration, &pairs)
         .expect("the ten-link sensors")
 }
 
-fn frames_of(session: &Session) -> Frames {
+pub(super) fn frames_of(session: &Session) -> Frames {
     let rate = f64::from(session.config.rate_hz);
     session
         .readings
@@ -140,7 +140,7 @@ fn frames_of(session: &Session) -> Frames {
 
 /// The true joint angles of `session` (its true mountings and body frame
 /// on its undrifted readings).
-fn true_angles(session: &Session) -> AngleTable {
+pub(super) fn true_angles(session: &Session) -> AngleTable {
     let t = &session.truth;
     let sensors: Vec<_> = SEGMENT_NAMES
         .iter()
@@ -167,7 +167,7 @@ fn true_angles(session: &Session) -> AngleTable {
 
 /// The joint angles of `readings` (a drifted session) by `calibration`,
 /// with the heading through the joints, calibrated at the N-pose's middle.
-fn corrected_angles(readings: &Session, calibration: &Calibration) -> AngleTable {
+pub(super) fn corrected_angles(readings: &Session, calibration: &Calibration) -> AngleTable {
     let rig = rig(calibration);
     let rate = f64::from(readings.config.rate_hz);
     let n = &readings.phases.npose;
@@ -187,7 +187,7 @@ fn corrected_angles(readings: &Session, calibration: &Calibration) -> AngleTable
 }
 
 /// A column's values from `from_s` on.
-fn column(t: &AngleTable, name: &str, from_s: f64) -> Vec<f64> {
+pub(super) fn column(t: &AngleTable, name: &str, from_s: f64) -> Vec<f64> {
     let c = t
         .columns
         .iter()
@@ -200,7 +200,7 @@ fn column(t: &AngleTable, name: &str, from_s: f64) -> Vec<f64> {
         .collect()
 }
 
-fn rms(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn rms(a: &[f64], b: &[f64]) -> f64 {
     let s: f64 = a
         .iter()
         .zip(b)
@@ -228,9 +228,9 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 /// The figures of one session's angles against the truth: per column of
 /// `flexion` the correlation, per column of `rms_columns` the RMS, from
 /// 10 s into the walk (the corrector has settled).
-struct AngleFigures {
-    correlations: Vec<(String, f64)>,
-    rms: Vec<(String, f64)>,
+pub(super) struct AngleFigures {
+    pub(super) correlations: Vec<(String, f64)>,
+    pub(super) rms: Vec<(String, f64)>,
 }
 
 const FLEXION: [&str; 4] = [
@@ -240,7 +240,7 @@ const FLEXION: [&str; 4] = [
     "l_elbow_flexion_deg",
 ];
 
-const BALL: [&str; 8] = [
+pub(super) const BALL: [&str; 8] = [
     "r_shoulder_elevation_deg",
     "l_shoulder_elevation_deg",
     "r_hip_flexion_deg",
@@ -251,7 +251,7 @@ const BALL: [&str; 8] = [
     "l_hip_internal_rotation_deg",
 ];
 
-fn figures(truth: &AngleTable, got: &AngleTable, from_s: f64) -> AngleFigures {
+pub(super) fn figures(truth: &AngleTable, got: &AngleTable, from_s: f64) -> AngleFigures {
     AngleFigures {
         correlations: FLEXION
             .iter()
@@ -276,7 +276,7 @@ fn figures(truth: &AngleTable, got: &AngleTable, from_s: f64) -> AngleFigures {
 }
 
 /// The time 10 s into the walk.
-fn settled_s(s: &Session) -> f64 {
+pub(super) fn settled_s(s: &Session) -> f64 {
     f64::from(s.phases.movement.start as f32 / s.config.rate_hz) + 10.0
 }
 

@@ -8,4 +8,5 @@ mod common;
 mod layout;
 mod mvn;
 mod program;
+mod raw;
 mod vmc;

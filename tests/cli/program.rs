@@ -1168,12 +1168,12 @@ fn mimu_live_records_ten_slimevr_trackers_as_sent_and_the_recording_calibrates_t
         assert!(
             sent[i]
                 .iter()
-                .any(|(_, q)| bits(*q) == bits(s.glob_from_sensor)),
+                .any(|(_, q)| Some(bits(*q)) == s.glob_from_sensor.map(bits)),
             "{} at {} holds a value never sent",
             s.sensor,
             s.t_s
         );
-        per_sensor[i].push((s.t_s, bits(s.glob_from_sensor)));
+        per_sensor[i].push((s.t_s, bits(s.glob_from_sensor.expect("an orientation"))));
     }
     for (i, samples) in per_sensor.iter().enumerate() {
         let repeats = samples.windows(2).filter(|w| w[0].1 == w[1].1).count();
@@ -1550,7 +1550,7 @@ fn mimu_live_walkthrough_with_6_axis_slimevr_trackers_calibrates_functionally_an
     let (mut n, mut with_acc) = (0usize, 0usize);
     for row in rows {
         let r = row.expect("a good row");
-        let q = r.glob_from_sensor;
+        let q = r.glob_from_sensor.expect("an orientation");
         let bits = [q.x.to_bits(), q.y.to_bits(), q.z.to_bits(), q.w.to_bits()];
         if let Some((t, b)) = last.get(&r.sensor) {
             assert!(r.t_s > *t, "{} goes back at {}", r.sensor, r.t_s);

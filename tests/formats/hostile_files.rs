@@ -62,9 +62,18 @@ fn assert_valid(rec: &Recording, what: &str) {
             );
         }
     }
-    assert!(rec.acc.is_empty() || rec.acc.len() == rec.frames.len());
-    for a in rec.acc.iter().flatten() {
-        assert!(a.is_finite(), "{what}: accelerometer reading {a:?}");
+    for (group, readings) in [("acc", &rec.acc), ("gyr", &rec.gyr), ("mag", &rec.mag)] {
+        assert!(readings.is_empty() || readings.len() == rec.frames.len());
+        for frame in readings {
+            assert_eq!(
+                frame.len(),
+                rec.sensors.len(),
+                "{what}: a {group} frame's width"
+            );
+            for a in frame {
+                assert!(a.is_finite(), "{what}: {group} reading {a:?}");
+            }
+        }
     }
 }
 
@@ -609,8 +618,14 @@ fn fuzzed_xsens_exports_are_refused_or_valid_and_combine_validly() {
         .map(|e| e.expect("entry").path())
         .collect();
     files.sort();
-    let seeds: Vec<Vec<u8>> = files.iter().take(2).map(|f| head(f, 16)).collect();
+    let mut seeds: Vec<Vec<u8>> = files.iter().take(2).map(|f| head(f, 16)).collect();
     let other = read_xsens_txt(&seeds[1][..]).expect("a real export");
+    // raw samples only (issue 33): no orientation columns
+    seeds.push(
+        b"// Update Rate: 100.0Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\tGyr_X\tGyr_Y\tGyr_Z\tMag_X\tMag_Y\tMag_Z\n\
+          1\t0\t0\t9.81\t0.01\t0\t0\t0\t0.4\t-0.8\n2\t0\t0.1\t9.8\t0\t0.02\t0\t0\t0.4\t-0.8\n"
+            .to_vec(),
+    );
     let (cases, accepted) = fuzz("read_xsens_txt", &seeds, |b| match read_xsens_txt(b) {
         Ok(x) => {
             assert!(x.rate_hz.is_none_or(|h| h.is_finite() && h > 0.0));
@@ -618,8 +633,15 @@ fn fuzzed_xsens_exports_are_refused_or_valid_and_combine_validly() {
             for q in &x.glob_from_sensor {
                 assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-5, "{q:?}");
             }
-            let r = combine(&[("a", x), ("b", other.clone())], 100.0).expect("combines");
-            assert_valid(&r, "combine");
+            for v in x.acc.iter().chain(&x.gyr).chain(&x.mag).flatten() {
+                assert!(v.is_finite(), "{v:?}");
+            }
+            let raw_only = x.glob_from_sensor.is_empty() && !x.packet_counter.is_empty();
+            match combine(&[("a", x), ("b", other.clone())], 100.0) {
+                Ok(r) => assert_valid(&r, "combine"),
+                // raw samples only: refused by name, never framed
+                Err(e) => assert!(raw_only, "combine refused {e}"),
+            }
             true
         }
         Err(_) => false,
@@ -683,6 +705,69 @@ fn fuzzed_ximu3_folders_are_refused_or_valid() {
         match read_ximu3_dir(&dir, 100.0, ResampleOptions::default()) {
             Ok(r) => {
                 assert_valid(&r, "read_ximu3_dir");
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(cases > 50 && accepted > 0, "{accepted} of {cases}");
+}
+
+/// Raw samples (issue 33) through `open`'s fusion, fuzzed: the crate's CSV
+/// of raw groups, and an x-IMU3 folder of `Inertial.csv` and
+/// `Magnetometer.csv` without quaternions. What is accepted is valid, with
+/// finite raw readings.
+#[test]
+fn fuzzed_raw_sample_files_through_vqf_are_refused_or_valid() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    let dir = scratch("raw_fuzz");
+    let path = dir.join("raw.csv");
+    let seeds = [
+        head(&data("broad/30_disturbed_stationary_magnet_C_25s.csv"), 40),
+        b"t_s,sensor,w,x,y,z,gx,gy,gz,mx,my,mz\n0,a,1,0,0,0,0,0,0.1,0,20,-40\n0.01,a,1,0,0,0,0,0,0.1,,,\n".to_vec(),
+        b"t_s,sensor,ax,ay,az,gx,gy,gz\n0,a,0,0,9.8,0,0,0.1\n0,b,0,9.8,0,0,0,0\n0.01,a,0,0,9.8,0,0,0.1\n0.01,b,0,9.8,0,0,0,0\n".to_vec(),
+    ];
+    let (cases, accepted) = fuzz("open raw csv", &seeds, |b| {
+        std::fs::write(&path, b).expect("written");
+        match open(&path, &OpenOptions::default()) {
+            Ok(r) => {
+                assert_valid(&r, "open raw csv");
+                true
+            }
+            Err(_) => false,
+        }
+    });
+    assert!(cases > 50 && accepted > 0, "{accepted} of {cases}");
+}
+
+#[test]
+fn fuzzed_raw_ximu3_folders_through_vqf_are_refused_or_valid() {
+    use mimu_calib::formats::open::{OpenOptions, open};
+    let src = data("ximu3/logged_lower_body");
+    let mut devices: Vec<PathBuf> = std::fs::read_dir(&src)
+        .expect("log")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    devices.sort();
+    let dir = scratch("ximu3_raw_fuzz");
+    let names: Vec<String> = devices
+        .iter()
+        .take(2)
+        .map(|d| d.file_name().expect("name").to_string_lossy().into_owned())
+        .collect();
+    for (d, name) in devices.iter().zip(&names) {
+        std::fs::create_dir_all(dir.join(name)).expect("folder");
+        for f in ["Inertial.csv", "Magnetometer.csv"] {
+            std::fs::write(dir.join(name).join(f), head(&d.join(f), 30)).expect("written");
+        }
+    }
+    let target = dir.join(&names[0]).join("Inertial.csv");
+    let seeds = [std::fs::read(&target).expect("seed")];
+    let (cases, accepted) = fuzz("open raw x-IMU3", &seeds, |b| {
+        std::fs::write(&target, b).expect("written");
+        match open(&dir, &OpenOptions::default()) {
+            Ok(r) => {
+                assert_valid(&r, "open raw x-IMU3");
                 true
             }
             Err(_) => false,

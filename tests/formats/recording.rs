@@ -333,7 +333,10 @@ fn separate_sensor_clocks_resample_onto_one_clock_between_raw_neighbours() {
             .iter()
             .position(|s| *s == row.sensor)
             .expect("known");
-        raw[i].push((row.t_s, row.glob_from_sensor.normalize()));
+        raw[i].push((
+            row.t_s,
+            row.glob_from_sensor.expect("an orientation").normalize(),
+        ));
     }
     let deg = common::angle_deg; // in f64: f32's acos is too coarse for small angles
     for (t, frame) in &r.frames {
@@ -601,9 +604,9 @@ fn the_ximu3_folders_bring_their_accelerometers_and_confirm_z_up() {
     )
     .expect("reads");
     assert_eq!(r.acc.len(), r.frames.len());
-    // still: about 1 g
+    // still: about 1 g, in m/s^2
     let g = r.acc[0][0].length();
-    assert!((g - 1.0).abs() < 0.05, "{g} g");
+    assert!((g - 9.81).abs() < 0.5, "{g} m/s^2");
     let calibrate = |up: Vec3| {
         let mut cal = Calibrator::new(up, CalibrationOptions::default());
         for name in &r.sensors {

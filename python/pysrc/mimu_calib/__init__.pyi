@@ -64,6 +64,12 @@ class Recording:
     def acc(self) -> Optional[npt.NDArray[np.float64]]:
         """(N, S, 3) specific force in each sensor's frame, or None; read-only, the same array each time."""
     @property
+    def gyr(self) -> Optional[npt.NDArray[np.float64]]:
+        """(N, S, 3) angular rate in each sensor's frame, rad/s, or None; read-only."""
+    @property
+    def mag(self) -> Optional[npt.NDArray[np.float64]]:
+        """(N, S, 3) magnetic field in each sensor's frame (the file's unit), or None; read-only."""
+    @property
     def source(self) -> Optional[str]:
         """The file it was read from."""
     @property
@@ -131,6 +137,7 @@ def read(
     *,
     mappings: Optional[str] = None,
     segments: Optional[str] = None,
+    orientation: Optional[str] = None,
 ) -> Recording:
     """Any recording the crate reads (.csv, .sto, .mvnx, Xsens or x-IMU3 folders)."""
 

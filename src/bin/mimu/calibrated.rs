@@ -10,6 +10,7 @@ use mimu_calib::pipeline::{Heading, Pipeline};
 use mimu_calib::skeleton::Rig;
 use mimu_calib::{Calibration, SensorHeadings};
 
+pub use crate::input::named;
 use crate::{Failure, io_at};
 
 pub fn load_calibration(path: &Path) -> Result<Calibration, Failure> {
@@ -96,16 +97,6 @@ impl CalibratedArgs {
         )?;
         Ok((calibration, rig, height, recording))
     }
-}
-
-/// A clap parser for one of the library's options: its names listed in
-/// the help, each parsed by the option's own `FromStr`.
-pub fn named<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
-where
-    T: std::str::FromStr<Err = mimu_calib::UnknownName> + Clone + Send + Sync + 'static,
-{
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
 /// The corrector's options for `input`: the defaults, with the time of

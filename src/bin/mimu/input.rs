@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mimu_calib::formats::open::{OpenOptions, open};
-use mimu_calib::formats::recording::Recording;
+use mimu_calib::formats::recording::{OrientationSource, Recording};
 
 use crate::{Failure, io_at};
 
@@ -23,13 +23,24 @@ pub struct RecordingArgs {
     /// the pelvis is the reference, those on the upper arms the arms.
     #[arg(long)]
     pub map: Option<PathBuf>,
+    /// Where the orientations come from: `recorded` (the file's own),
+    /// `vqf6d` (VQF from the gyroscope and accelerometer: each sensor's
+    /// heading its own) or `vqf9d` (with the magnetometer: east-north-up,
+    /// `--world enu`). Default: recorded where the file has orientations,
+    /// else vqf9d with a magnetometer, else vqf6d (said on stderr).
+    #[arg(long, value_name = "SOURCE", value_parser = named::<OrientationSource>(&OrientationSource::NAMES))]
+    pub orientation: Option<OrientationSource>,
 }
 
 impl RecordingArgs {
     /// The recording, read ([`read_recording`]), named by the mapping
     /// file if `--map` is one.
     pub fn read(&self) -> Result<Recording, Failure> {
-        read_recording(&self.input, self.map.as_deref().filter(|m| is_xml(m)))
+        read_recording(
+            &self.input,
+            self.map.as_deref().filter(|m| is_xml(m)),
+            self.orientation,
+        )
     }
 
     /// The `sensor,segment` map, if `--map` is one.
@@ -47,13 +58,18 @@ pub fn is_xml(path: &Path) -> bool {
 /// Reads a recording in any supported layout
 /// ([`mimu_calib::formats::open`]), saying on stderr what the reading did
 /// (frames dropped, resampled, names by device id, a torn last line).
-pub fn read_recording(path: &Path, xml: Option<&Path>) -> Result<Recording, Failure> {
+pub fn read_recording(
+    path: &Path,
+    xml: Option<&Path>,
+    orientation: Option<OrientationSource>,
+) -> Result<Recording, Failure> {
     // a path that is not there is bad input, named, as for any file
     std::fs::metadata(path).map_err(io_at(path))?;
-    let options = match xml {
+    let mut options = match xml {
         Some(xml) => OpenOptions::with_mappings(xml),
         None => OpenOptions::default(),
     };
+    options.orientation = orientation;
     let recording = open(path, &options).map_err(|e| Failure::Input(e.to_string()))?;
     for note in &recording.notes {
         eprintln!("note: {note}");
@@ -102,4 +118,14 @@ pub fn extension(path: &Path) -> String {
 pub fn window(text: &str, what: &str) -> Result<(f64, f64), Failure> {
     mimu_calib::formats::recording::parse_window(text, what)
         .map_err(|_| Failure::Usage(format!("--{what} takes START:END in seconds, not {text:?}")))
+}
+
+/// A clap parser for one of the library's options: its names listed in
+/// the help, each parsed by the option's own `FromStr`.
+pub fn named<T>(names: &'static [&'static str]) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = mimu_calib::UnknownName> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }

@@ -1,5 +1,5 @@
 //! The crate's CSV (feature `csv`): samples `t_s,sensor,w,x,y,z` (then
-//! `ax,ay,az`) and phases `t_start_s,t_end_s,phase`, written and read back
+//! `ax,ay,az`, `gx,gy,gz`, `mx,my,mz`) and phases `t_start_s,t_end_s,phase`, written and read back
 //! ([`Recording::write_samples`], [`Recording::read_samples`], ...), row by
 //! row ([`SampleReader`]), and streamed to disk ([`Recorder`]).
 
@@ -13,9 +13,12 @@ use glam::{Quat, Vec3};
 use super::*;
 use crate::formats::FileError;
 
-/// A frame being read: its time, every sensor's sample and accelerometer
-/// reading so far, and its last line.
-pub(crate) type Held = (f64, Vec<Option<(Quat, Option<Vec3>)>>, usize);
+/// A frame being read: its time, every sensor's sample and raw readings
+/// (accelerometer, gyroscope, magnetometer) so far, and its last line.
+pub(crate) type Held = (f64, Vec<Option<(Quat, [Option<Vec3>; 3])>>, usize);
+
+/// Each raw group's name in a note.
+const RAW_WORDS: [&str; 3] = ["accelerometer", "gyroscope", "magnetometer"];
 
 /// How to read a recording whose frames are not all complete.
 pub(crate) const DROP_HINT: &str = "Incomplete::Drop reads past incomplete frames";
@@ -43,22 +46,30 @@ pub(crate) fn write_sample<W: Write>(
     q: Quat,
     acc: Option<Vec3>,
 ) -> Result<(), FileError> {
-    let (t, qw, qx, qy, qz) = (
-        t.to_string(),
-        q.w.to_string(),
-        q.x.to_string(),
-        q.y.to_string(),
-        q.z.to_string(),
-    );
-    let head = [t.as_str(), name, &qw, &qx, &qy, &qz];
     match acc {
-        None => w.write_record(head),
-        Some(a) => {
-            let (ax, ay, az) = (a.x.to_string(), a.y.to_string(), a.z.to_string());
-            w.write_record(head.iter().copied().chain([ax.as_str(), &ay, &az]))
+        Some(a) => write_sample_raw(w, t, name, q, &[Some(a)]),
+        None => write_sample_raw(w, t, name, q, &[]),
+    }
+}
+
+/// A row: time, name, orientation, then each raw group of `raw` in turn
+/// (a group's fields empty where `None`).
+pub(crate) fn write_sample_raw<W: Write>(
+    w: &mut csv::Writer<W>,
+    t: f64,
+    name: &str,
+    q: Quat,
+    raw: &[Option<Vec3>],
+) -> Result<(), FileError> {
+    let mut fields: Vec<String> = std::vec![t.to_string(), name.to_string()];
+    fields.extend([q.w, q.x, q.y, q.z].map(|v| v.to_string()));
+    for r in raw {
+        match r {
+            Some(a) => fields.extend([a.x, a.y, a.z].map(|v| v.to_string())),
+            None => fields.extend([String::new(), String::new(), String::new()]),
         }
     }
-    .map_err(csv_io)
+    w.write_record(&fields).map_err(csv_io)
 }
 
 pub(crate) fn write_phase<W: Write>(
@@ -78,9 +89,10 @@ pub(crate) fn phase_name(p: Option<Phase>) -> &'static str {
 }
 
 impl Recording {
-    /// Writes the samples, `t_s,sensor,w,x,y,z` (then `ax,ay,az` where the
-    /// recording has accelerometer readings), after [`Recording::check`]:
-    /// it writes nothing its reader would refuse.
+    /// Writes the samples, `t_s,sensor,w,x,y,z`, then `ax,ay,az`,
+    /// `gx,gy,gz` and `mx,my,mz` where the recording has accelerometer,
+    /// gyroscope and magnetometer readings, after [`Recording::check`]: it
+    /// writes nothing its reader would refuse.
     ///
     /// # Errors
     ///
@@ -101,15 +113,21 @@ impl Recording {
     pub fn write_samples(&self, out: impl Write) -> Result<(), FileError> {
         self.check()?;
         let mut w = csv::Writer::from_writer(out);
-        if self.acc.is_empty() {
-            w.write_record(SAMPLES_HEADER).map_err(csv_io)?;
-        } else {
-            w.write_record(SAMPLES_ACC_HEADER).map_err(csv_io)?;
-        }
+        let groups: Vec<&Vec<Vec<Vec3>>> = self
+            .raw()
+            .into_iter()
+            .map(|(_, g)| g)
+            .filter(|g| !g.is_empty())
+            .collect();
+        let has = self.raw().map(|(_, g)| !g.is_empty());
+        let layout = Layout::with([true, has[0], has[1], has[2]]);
+        w.write_record(layout.header()).map_err(csv_io)?;
+        let mut raw = Vec::with_capacity(groups.len());
         for (k, (t, frame)) in self.frames.iter().enumerate() {
             for (i, (name, q)) in self.sensors.iter().zip(frame).enumerate() {
-                let acc = self.acc.get(k).map(|a| a[i]);
-                write_sample(&mut w, *t, name, *q, acc)?;
+                raw.clear();
+                raw.extend(groups.iter().map(|g| Some(g[k][i])));
+                write_sample_raw(&mut w, *t, name, *q, &raw)?;
             }
         }
         w.flush().map_err(FileError::from)
@@ -193,22 +211,31 @@ impl Recording {
     /// # Ok::<(), mimu_calib::Error>(())
     /// ```
     pub fn read_samples_with(input: impl Read, incomplete: Incomplete) -> Result<Self, FileError> {
+        let mut rows = SampleReader::new(input)?;
+        refuse_raw_only(&rows)?;
+        Self::frames_from_rows(&mut rows, SampleReader::torn_line, incomplete)
+    }
+
+    /// Frames from samples that share timestamps ([`Recording::read_samples_with`]),
+    /// from any source of rows; `torn` says, once they are read, which line
+    /// was torn. A row without an orientation is refused.
+    pub(crate) fn frames_from_rows<I: Iterator<Item = Result<Sample, FileError>>>(
+        rows: &mut I,
+        torn: impl FnOnce(&I) -> Option<usize>,
+        incomplete: Incomplete,
+    ) -> Result<Self, FileError> {
         let drop = incomplete == Incomplete::Drop;
         let mut rec = Self::default();
-        let mut rows = SampleReader::new(input)?;
         let mut index: HashMap<String, usize> = HashMap::new();
         // Frames being read: their time, samples and last line. Refusing,
         // one is held; dropping, all are (a later name may complete none).
         let mut held: Vec<Held> = Vec::new();
         let mut first_frame = true;
         for row in rows.by_ref() {
-            let Sample {
-                line,
-                t_s: t,
-                sensor: name,
-                glob_from_sensor: q,
-                acc_sensor,
-            } = row?;
+            let row = row?;
+            let (line, t, q) = (row.line, row.t_s, oriented(&row)?);
+            let raw = [row.acc_sensor, row.gyr_rad_s, row.mag_sensor];
+            let name = row.sensor;
             let new_frame = match held.last() {
                 None => true,
                 Some((ct, _, _)) => {
@@ -253,11 +280,11 @@ impl Recording {
             if slots.len() <= i {
                 slots.resize(i + 1, None);
             }
-            if slots[i].replace((q, acc_sensor)).is_some() {
+            if slots[i].replace((q, raw)).is_some() {
                 return Err(bad(line, format_args!("sensor {name:?} twice at time {t}")));
             }
         }
-        rec.torn_line = rows.torn_line();
+        rec.torn_line = torn(rows);
         let n = rec.sensors.len();
         // The frame being written when the file was cut is dropped whole;
         // a complete frame before a torn first row of the next is kept. In
@@ -281,15 +308,20 @@ impl Recording {
         if rec.frames.is_empty() && rec.torn_line.is_some() && !drop {
             rec.sensors.clear();
         }
-        // the accelerations are one per frame or none
-        if !rec.acc.is_empty() && rec.acc.len() != rec.frames.len() {
-            let lacking = rec.frames.len() - rec.acc.len();
-            rec.acc.clear();
-            rec.notes.push(std::format!(
-                "{lacking} frames lack a sensor's accelerometer reading: the accelerations are \
-                 not used"
-            ));
+        // each group of readings is one per frame or none
+        let frames = rec.frames.len();
+        let mut notes = Vec::new();
+        for (group, word) in rec.raw_mut().into_iter().zip(RAW_WORDS) {
+            if !group.is_empty() && group.len() != frames {
+                let lacking = frames - group.len();
+                group.clear();
+                notes.push(std::format!(
+                    "{lacking} frames lack a sensor's {word} reading: the {word} readings are \
+                     not used"
+                ));
+            }
         }
+        rec.notes.extend(notes);
         Ok(rec)
     }
 
@@ -330,6 +362,22 @@ impl Recording {
         rate_hz: f64,
         options: crate::math::resample::ResampleOptions,
     ) -> Result<Self, FileError> {
+        let mut rows = SampleReader::new(input)?;
+        refuse_raw_only(&rows)?;
+        let layout = rows.layout();
+        Self::resampled_from_rows(&mut rows, SampleReader::torn_line, layout, rate_hz, options)
+    }
+
+    /// Frames from samples on their own clocks
+    /// ([`Recording::read_samples_resampled`]), from any source of rows
+    /// of `layout`; `torn` as for [`Recording::frames_from_rows`].
+    pub(crate) fn resampled_from_rows<I: Iterator<Item = Result<Sample, FileError>>>(
+        rows: &mut I,
+        torn: impl FnOnce(&I) -> Option<usize>,
+        layout: Layout,
+        rate_hz: f64,
+        options: crate::math::resample::ResampleOptions,
+    ) -> Result<Self, FileError> {
         use crate::math::resample::{Pushed, Resampler};
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(bad(
@@ -344,28 +392,30 @@ impl Recording {
         let mut rec = Self::default();
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut streams: Vec<Resampler> = Vec::new();
-        let mut acc: Vec<Vec<(f64, Vec3)>> = Vec::new();
-        let mut rows = SampleReader::new(input)?;
+        let mut raw: [Vec<Vec<(f64, Vec3)>>; 3] = Default::default();
         for row in rows.by_ref() {
+            let row = row?;
+            let glob_from_sensor = oriented(&row)?;
             let Sample {
-                line,
-                t_s,
-                sensor,
-                glob_from_sensor,
-                acc_sensor,
-            } = row?;
+                line, t_s, sensor, ..
+            } = row;
             let i = match index.get(&sensor) {
                 Some(&i) => i,
                 None => {
                     index.insert(sensor.clone(), streams.len());
                     rec.sensors.push(sensor.clone());
                     streams.push(Resampler::new(options));
-                    acc.push(Vec::new());
+                    for group in &mut raw {
+                        group.push(Vec::new());
+                    }
                     streams.len() - 1
                 }
             };
-            if let Some(a) = acc_sensor {
-                acc[i].push((t_s * 1e6, a));
+            let readings = [row.acc_sensor, row.gyr_rad_s, row.mag_sensor];
+            for (group, reading) in raw.iter_mut().zip(readings) {
+                if let Some(a) = reading {
+                    group[i].push((t_s * 1e6, a));
+                }
             }
             // the resampler's clock is in microseconds
             match streams[i].push(t_s * 1e6, glob_from_sensor) {
@@ -386,24 +436,28 @@ impl Recording {
                 }
             }
         }
-        rec.torn_line = rows.torn_line();
-        if !rows.has_acc() {
-            acc.clear();
+        rec.torn_line = torn(rows);
+        for (g, group) in raw.iter_mut().enumerate() {
+            if !layout.has_raw(g) {
+                group.clear();
+            }
         }
-        rec.resample_into_frames(&streams, &mut acc, rate_hz, 0.0)?;
+        rec.resample_into_frames(&streams, &mut raw, rate_hz, 0.0)?;
         Ok(rec)
     }
 
-    /// Adds a frame being read (its accelerometer readings too, where the
-    /// file has them).
+    /// Adds a frame being read (its raw readings too, where every sensor
+    /// has them).
     fn push_frame(&mut self, (t, slots, line): Held) -> Result<(), FileError> {
         let mut frame = Vec::with_capacity(self.sensors.len());
-        let mut acc = Vec::new();
+        let mut raw: [Vec<Vec3>; 3] = Default::default();
         for (i, name) in self.sensors.iter().enumerate() {
             match slots.get(i).copied().flatten() {
-                Some((q, a)) => {
+                Some((q, readings)) => {
                     frame.push(q);
-                    acc.extend(a);
+                    for (group, r) in raw.iter_mut().zip(readings) {
+                        group.extend(r);
+                    }
                 }
                 // an incomplete frame is named by its last line
                 None => {
@@ -415,9 +469,12 @@ impl Recording {
             }
         }
         // a frame lacking a sensor's reading has none (the readings are
-        // one per sensor in every frame, or none: see `read_samples_with`)
-        if acc.len() == self.sensors.len() {
-            self.acc.push(acc);
+        // one per sensor in every frame, or none: see `frames_from_rows`)
+        let n = self.sensors.len();
+        for (out, group) in self.raw_mut().into_iter().zip(raw) {
+            if group.len() == n {
+                out.push(group);
+            }
         }
         self.frames.push((t, frame));
         Ok(())
@@ -471,4 +528,35 @@ impl Recording {
         self.phases = phases;
         Ok(())
     }
+}
+
+/// A row's orientation, or the error that it has none.
+fn oriented(row: &Sample) -> Result<Quat, FileError> {
+    row.glob_from_sensor.ok_or_else(|| {
+        bad(
+            row.line,
+            format_args!(
+                "the sample of {:?} at {} has no orientation (w,x,y,z); its raw samples are \
+                 fused with the orientation vqf6d or vqf9d (formats::open)",
+                row.sensor, row.t_s
+            ),
+        )
+    })
+}
+
+/// [`FileError::OrientationUnavailable`] for a file of raw samples only,
+/// which the readers without fusion cannot frame.
+fn refuse_raw_only<R: Read>(rows: &SampleReader<R>) -> Result<(), FileError> {
+    if rows.has_orientation() {
+        return Ok(());
+    }
+    choose(
+        Some(OrientationSource::Recorded),
+        Holds {
+            orientation: false,
+            gyr_and_acc: rows.has_gyr() && rows.has_acc(),
+            mag: rows.has_mag(),
+        },
+    )
+    .map(|_| ())
 }

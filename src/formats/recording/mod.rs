@@ -4,11 +4,14 @@
 //! calibration session beside them, `t_start_s,t_end_s,phase`, so that a
 //! session can be calibrated again offline.
 //!
-//! Where the sensors' accelerometers were recorded too, three more columns
-//! hold each sample's specific force in the sensor's frame (any unit; only
-//! its direction is used): `t_s,sensor,w,x,y,z,ax,ay,az`. Then every row
-//! has them, and the calibration checks the world's up against gravity
-//! ([`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)).
+//! Raw samples come in groups of columns after the orientation's, any of
+//! them, in this order: `ax,ay,az` (the accelerometer's specific force in
+//! the sensor's frame, m/s^2; the calibration checks the world's up
+//! against it, [`Calibrator::push_with_acc`](crate::Calibrator::push_with_acc)),
+//! `gx,gy,gz` (the gyroscope, rad/s), `mx,my,mz` (the magnetometer, any
+//! unit): `t_s,sensor,w,x,y,z,ax,ay,az,gx,gy,gz,mx,my,mz`. A file may have
+//! raw groups without `w,x,y,z`; its orientations then come from VQF
+//! ([`OrientationSource`], through [`formats::open`](crate::formats::open::open)).
 //!
 //! Two layouts are read:
 //! - **shared timestamps**: every sensor has a row at each frame's `t_s`
@@ -37,10 +40,15 @@ use crate::math::rotation::check_recorded_quat;
 
 #[cfg(feature = "csv")]
 mod csv_file;
+mod orient;
 pub use crate::across::calibrate::{
     CalibrateSpec, Calibrated, NPoseWindow, SpecError, SpecRequest, WorldUp, parse_window,
 };
 pub use crate::across::heading::HeadingSummary;
+pub use orient::OrientationSource;
+#[cfg(feature = "fusion")]
+pub(crate) use orient::fuse_rows;
+pub(crate) use orient::{Holds, Orienting, RawRow, choose, fused_note};
 #[cfg(feature = "csv")]
 mod recorder;
 #[cfg(feature = "csv")]
@@ -50,6 +58,8 @@ mod rows;
 pub(crate) use csv_file::*;
 #[cfg(feature = "csv")]
 pub use recorder::Recorder;
+#[cfg(feature = "csv")]
+pub(crate) use rows::Layout;
 #[cfg(feature = "csv")]
 use rows::*;
 #[cfg(feature = "csv")]
@@ -105,6 +115,12 @@ pub struct Recording {
     /// sensor's frame, any unit), in the order of `sensors`, where the
     /// recording has them: then one entry per frame; otherwise empty.
     pub acc: Vec<Vec<Vec3>>,
+    /// Every frame's gyroscope readings (angular rate in each sensor's
+    /// frame, rad/s), as `acc` is: one entry per frame, or empty.
+    pub gyr: Vec<Vec<Vec3>>,
+    /// Every frame's magnetometer readings (each sensor's frame, any
+    /// unit), as `acc` is: one entry per frame, or empty.
+    pub mag: Vec<Vec<Vec3>>,
     /// The phases, if any.
     pub phases: Vec<PhaseMark>,
     /// The line dropped on reading because the file ends inside it (a
@@ -254,7 +270,28 @@ pub enum RecordingFault {
         /// How many frames of accelerations there are.
         got: usize,
     },
+    /// As [`RecordingFault::Acc`], for the gyroscope (`group` `gyr`) or
+    /// the magnetometer (`mag`).
+    Raw {
+        /// `gyr` or `mag`.
+        group: &'static str,
+        /// The frame, by index.
+        frame: usize,
+        /// The sensor, by index.
+        sensor: usize,
+    },
+    /// As [`RecordingFault::AccFrames`], for the gyroscope (`gyr`) or
+    /// the magnetometer (`mag`).
+    RawFrames {
+        /// `gyr` or `mag`.
+        group: &'static str,
+        /// How many frames of readings there are.
+        got: usize,
+    },
 }
+
+/// The readers' name for each group of raw readings: `acc`, `gyr`, `mag`.
+pub(crate) const RAW_GROUPS: [&str; 3] = ["acc", "gyr", "mag"];
 
 impl Recording {
     /// Checks that [`Recording::read_samples`] will read back what
@@ -328,6 +365,20 @@ impl Recording {
                     self.frames.len()
                 ),
             ),
+            RecordingFault::Raw { group, frame, .. } => bad(
+                line(frame, 0),
+                format_args!(
+                    "the {group} readings of the frame at {} are not one finite vector per sensor",
+                    self.frames[frame].0
+                ),
+            ),
+            RecordingFault::RawFrames { group, got } => bad(
+                line(self.frames.len().min(got), 0),
+                format_args!(
+                    "{got} frames of {group} readings for {} frames",
+                    self.frames.len()
+                ),
+            ),
         })
     }
 
@@ -375,30 +426,56 @@ impl Recording {
                     fault,
                 });
             }
-            if let Some(acc) = self.acc.get(frame)
-                && let Some(sensor) = (acc.len() != samples.len())
-                    .then_some(0)
-                    .or_else(|| acc.iter().position(|a| !a.is_finite()))
-            {
-                return Some(RecordingFault::Acc { frame, sensor });
+            for (group, readings) in self.raw() {
+                if let Some(r) = readings.get(frame)
+                    && let Some(sensor) = (r.len() != samples.len())
+                        .then_some(0)
+                        .or_else(|| r.iter().position(|a| !a.is_finite()))
+                {
+                    return Some(match group {
+                        "acc" => RecordingFault::Acc { frame, sensor },
+                        _ => RecordingFault::Raw {
+                            group,
+                            frame,
+                            sensor,
+                        },
+                    });
+                }
             }
             previous_s = Some(*t_s);
         }
-        (!self.acc.is_empty() && self.acc.len() != self.frames.len()).then_some(
-            RecordingFault::AccFrames {
-                got: self.acc.len(),
-            },
-        )
+        self.raw().into_iter().find_map(|(group, readings)| {
+            let got = readings.len();
+            (got != 0 && got != self.frames.len()).then_some(match group {
+                "acc" => RecordingFault::AccFrames { got },
+                _ => RecordingFault::RawFrames { group, got },
+            })
+        })
+    }
+
+    /// The raw readings, each group by its name ([`RAW_GROUPS`]).
+    pub(crate) fn raw(&self) -> [(&'static str, &Vec<Vec<Vec3>>); 3] {
+        [
+            (RAW_GROUPS[0], &self.acc),
+            (RAW_GROUPS[1], &self.gyr),
+            (RAW_GROUPS[2], &self.mag),
+        ]
+    }
+
+    /// The raw readings, mutable, in the order of [`RAW_GROUPS`].
+    pub(crate) fn raw_mut(&mut self) -> [&mut Vec<Vec<Vec3>>; 3] {
+        [&mut self.acc, &mut self.gyr, &mut self.mag]
     }
 
     /// Frames at `rate_hz` from every sensor's resampler (their clock in
     /// microseconds), from the time all have begun to the time the first
     /// ends; frame times in seconds from `t0_us`. A frame in which a sensor
-    /// has no value is dropped and counted. `acc` is empty, or every
-    /// sensor's accelerometer readings (time in microseconds, any order):
-    /// each is interpolated linearly between the readings either side of
-    /// the frame's time (the orientation's neighbours, so within its gap
-    /// rule).
+    /// has no value is dropped and counted. Each of `raw` (accelerometer,
+    /// gyroscope, magnetometer, [`RAW_GROUPS`]) is empty, or every
+    /// sensor's readings (time in microseconds, any order): each is
+    /// interpolated linearly between the readings either side of the
+    /// frame's time (the orientation's neighbours, so within its gap
+    /// rule); a group that some sensor lacks is left out.
     ///
     /// The work is bounded by the input's size: a span that would make more
     /// than [`MAX_FRAMES_PER_SAMPLE`] frames per sample read (plus 100 000)
@@ -406,14 +483,18 @@ impl Recording {
     pub(crate) fn resample_into_frames(
         &mut self,
         streams: &[crate::math::resample::Resampler],
-        acc: &mut [Vec<(f64, Vec3)>],
+        raw: &mut [Vec<Vec<(f64, Vec3)>>; 3],
         rate_hz: f64,
         t0_us: f64,
     ) -> Result<(), FileError> {
-        for a in acc.iter_mut() {
-            a.sort_by(|p, q| p.0.total_cmp(&q.0));
+        for group in raw.iter_mut() {
+            for a in group.iter_mut() {
+                a.sort_by(|p, q| p.0.total_cmp(&q.0));
+            }
+            if group.len() != streams.len() || group.iter().any(Vec::is_empty) {
+                group.clear();
+            }
         }
-        let with_acc = !acc.is_empty() && acc.iter().all(|a| !a.is_empty());
         use crate::math::resample::Resampler;
         let start = streams
             .iter()
@@ -455,8 +536,10 @@ impl Recording {
             }
             if complete {
                 self.frames.push(((t - t0_us) / 1e6, frame.clone()));
-                if with_acc {
-                    self.acc.push(acc.iter().map(|a| lerp_at(a, t)).collect());
+                for (out, group) in self.raw_mut().into_iter().zip(raw.iter()) {
+                    if !group.is_empty() {
+                        out.push(group.iter().map(|a| lerp_at(a, t)).collect());
+                    }
                 }
             } else {
                 self.dropped_frames += 1;
@@ -495,8 +578,8 @@ impl Recording {
 
     /// This recording with its sensors in `calibration`'s order, matched
     /// by name: what [`Calibration::apply`](crate::Calibration::apply)
-    /// takes, frame by frame. The accelerometer readings, phases and counts
-    /// come along.
+    /// takes, frame by frame. The raw readings, phases and counts come
+    /// along.
     ///
     /// # Errors
     ///
@@ -529,14 +612,18 @@ impl Recording {
             .collect();
         let order = self.order_of(&names)?;
         let pick = |v: &Vec<Quat>| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        let pick_raw = |group: &Vec<Vec<Vec3>>| -> Vec<Vec<Vec3>> {
+            group
+                .iter()
+                .map(|a| order.iter().map(|&i| a[i]).collect())
+                .collect()
+        };
         Ok(Recording {
             sensors: names.iter().map(|n| (*n).to_string()).collect(),
             frames: self.frames.iter().map(|(t, f)| (*t, pick(f))).collect(),
-            acc: self
-                .acc
-                .iter()
-                .map(|a| order.iter().map(|&i| a[i]).collect())
-                .collect(),
+            acc: pick_raw(&self.acc),
+            gyr: pick_raw(&self.gyr),
+            mag: pick_raw(&self.mag),
             phases: self.phases.clone(),
             torn_line: self.torn_line,
             dropped_frames: self.dropped_frames,
