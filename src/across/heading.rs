@@ -7,7 +7,9 @@ use std::vec::Vec;
 
 use glam::Vec3;
 
-use crate::body::heading::{HeadingError, HeadingOptions, SensorHeading, correct_frames};
+use crate::body::heading::{
+    HeadingError, HeadingOptions, SensorHeading, correct_frames_with_rates,
+};
 use crate::calib::Calibration;
 use crate::error::Error;
 use crate::formats::recording::Recording;
@@ -36,8 +38,10 @@ impl Recording {
     /// the end and how far its heading moved.
     ///
     /// Accelerations may be in any unit: a recording whose specific force
-    /// is about 1 on average (in g, as x-io's) is scaled to m/s² for the
-    /// options' thresholds.
+    /// is about 1 on average (in g) is scaled to m/s² for the options'
+    /// thresholds. Where the recording has its gyroscopes' rates
+    /// ([`Recording::gyr`]), they give the orientations' derivatives
+    /// ([`heading::correct_frames_with_rates`](crate::heading::correct_frames_with_rates)).
     ///
     /// # Errors
     ///
@@ -94,7 +98,15 @@ impl Recording {
         } else {
             &matched.acc
         };
-        let corrected = correct_frames(calibration, rig, options, &matched.frames, acc)?;
+        // the recorded gyroscopes' rates where there are some
+        let corrected = correct_frames_with_rates(
+            calibration,
+            rig,
+            options,
+            &matched.frames,
+            acc,
+            &matched.gyr,
+        )?;
         let n = corrected.headings.len();
         let mut max_drift_deg = vec![0.0_f32; n];
         for frame in corrected.delta_deg.chunks_exact(n.max(1)) {
@@ -105,7 +117,8 @@ impl Recording {
         let worst = max_drift_deg.iter().copied().fold(0.0_f32, f32::max);
         matched.frames = corrected.frames;
         matched.notes.push(format!(
-            "heading through the joints: every sensor's heading taken out, relative to the reference (it moved up to {worst:.1} deg from the calibration's)"
+            "heading through the joints{}: every sensor's heading taken out, relative to the reference (it moved up to {worst:.1} deg from the calibration's)",
+            if matched.gyr.is_empty() { "" } else { " (with the recorded gyroscopes' rates)" }
         ));
         Ok((
             matched,

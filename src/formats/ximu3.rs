@@ -361,44 +361,19 @@ fn fuse_device(
     }
 }
 
-/// A device's `Quaternion.csv`: each row's line, timestamp (us) and
-/// quaternion, checked.
+/// A device's `Quaternion.csv` (`Timestamp (us),W,X,Y,Z`): each row's
+/// line, timestamp (us) and quaternion, checked by the crate's rule.
 fn read_quaternions(file: &Path) -> Result<Quats, FileError> {
-    let text = std::fs::read_to_string(file).map_err(|e| bad(1, file, e))?;
-    let (header, lines) = header_and_rows(&text);
-    if header != ["Timestamp (us)", "W", "X", "Y", "Z"] {
-        return Err(bad(1, file, "the header is not Timestamp (us),W,X,Y,Z"));
-    }
-    let mut out = Vec::new();
-    for (k, row) in lines.enumerate() {
-        let line = k + 2;
-        if row.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = row.split(',').map(str::trim).collect();
-        if f.len() != 5 {
-            return Err(bad(
-                line,
-                file,
-                std::format!("{} fields, expected 5", f.len()),
-            ));
-        }
-        let t: u64 = f[0]
-            .parse()
-            .map_err(|_| bad(line, file, "the timestamp is not a whole number"))?;
-        let mut v = [0f32; 4];
-        for (slot, x) in v.iter_mut().zip(&f[1..]) {
-            *slot = x
-                .parse()
-                .map_err(|_| bad(line, file, std::format!("{x:?} is not a number")))?;
-        }
-        // the crate's one rule, with the file's line in the error
-        let q = check_recorded_quat(Quat::from_xyzw(v[1], v[2], v[3], v[0]))
-            .map_err(|fault| bad(line, file, std::format!("the quaternion W,X,Y,Z: {fault}")))?;
-        #[allow(clippy::cast_precision_loss)]
-        out.push((line, t as f64, q));
-    }
-    Ok(out)
+    let rows = read_columns(file, ["W", "X", "Y", "Z"])?.unwrap_or_default();
+    rows.into_iter()
+        .map(|(line, t, [w, x, y, z])| {
+            // the crate's one rule, with the file's line in the error
+            let q = check_recorded_quat(Quat::from_xyzw(x, y, z, w)).map_err(|fault| {
+                bad(line, file, std::format!("the quaternion W,X,Y,Z: {fault}"))
+            })?;
+            Ok((line, t, q))
+        })
+        .collect()
 }
 
 /// The rows of a device's file `file` (`None` where there is none): each

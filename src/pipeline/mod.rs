@@ -339,7 +339,7 @@ impl Pipeline {
     ///
     /// See the [module docs](self).
     pub fn push(&mut self, t_s: f64, glob_from_sensor: &[Quat]) -> Result<(), PipelineError> {
-        self.take(t_s, glob_from_sensor, None)
+        self.take(t_s, glob_from_sensor, None, None)
     }
 
     /// One frame with every sensor's specific force in its own frame
@@ -362,7 +362,44 @@ impl Pipeline {
         glob_from_sensor: &[Quat],
         acc_sensor: &[Vec3],
     ) -> Result<(), PipelineError> {
-        self.take(t_s, glob_from_sensor, Some(acc_sensor))
+        self.take(t_s, glob_from_sensor, Some(acc_sensor), None)
+    }
+
+    /// As [`Pipeline::push_with_acc`], with every sensor's gyroscope rate
+    /// too (`gyr_rad_s`, rad/s, its own frame, the calibration's order):
+    /// the heading through the joints then takes the orientations'
+    /// derivatives from the rates ([`HeadingCorrector::correct_with_rates`]);
+    /// without the heading correction, the accelerations and rates are
+    /// not used.
+    ///
+    /// # Errors
+    ///
+    /// As [`Pipeline::push_with_acc`]; [`PipelineError::Heading`] for
+    /// rates of another count or not finite.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig}};
+    /// use mimu_calib::{heading::HeadingOptions, pipeline::{Pipeline, PipelineError}};
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let mut p = Pipeline::for_calibration(calibration)?.with_heading(HeadingOptions::default())?;
+    /// let rates = [Vec3::ZERO; 10];
+    /// p.push_with_rates(0.0, session.frame(0), &session.specific_force(0), &rates)?;
+    /// let e = p.push_with_rates(0.01, session.frame(1), &session.specific_force(1), &rates[..9]);
+    /// assert!(matches!(e, Err(PipelineError::Heading(_))));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn push_with_rates(
+        &mut self,
+        t_s: f64,
+        glob_from_sensor: &[Quat],
+        acc_sensor: &[Vec3],
+        gyr_rad_s: &[Vec3],
+    ) -> Result<(), PipelineError> {
+        self.take(t_s, glob_from_sensor, Some(acc_sensor), Some(gyr_rad_s))
     }
 
     /// Many frames at once: `t_s[f]` and the `n` quaternions of frame `f`
@@ -439,7 +476,7 @@ impl Pipeline {
         let frame = |f: usize| &glob_from_sensor[f * n..(f + 1) * n];
         if self.corrector.is_some() || self.angles.is_none() {
             for (f, &t) in t_s.iter().enumerate() {
-                self.take(t, frame(f), None)?;
+                self.take(t, frame(f), None, None)?;
                 self.copy_angles(angles_deg, n_frames, f);
             }
             return Ok(());
@@ -462,7 +499,7 @@ impl Pipeline {
                     _ => 0,
                 };
                 for (f, &t) in t_s.iter().enumerate().skip(start).take(bad + 1) {
-                    self.take(t, frame(f), None)?;
+                    self.take(t, frame(f), None, None)?;
                     self.copy_angles(angles_deg, n_frames, f);
                 }
                 return Err(self.calibration.named(e).into());
@@ -481,7 +518,7 @@ impl Pipeline {
         self.batch = Some(batch);
         // the last frame through the whole path: the pose, the skeleton
         self.frames += last;
-        self.take(t_s[last], frame(last), None)
+        self.take(t_s[last], frame(last), None, None)
     }
 
     /// This frame's angles into column-major `angles_deg` at frame `f`.
@@ -496,14 +533,18 @@ impl Pipeline {
         t_s: f64,
         frame: &[Quat],
         acc: Option<&[Vec3]>,
+        gyr: Option<&[Vec3]>,
     ) -> Result<(), PipelineError> {
         let input = match self.corrector.as_mut() {
             None => frame,
             Some(c) => {
                 self.corrected.resize(frame.len(), Quat::IDENTITY);
-                match acc {
-                    Some(acc) => c.correct(t_s, frame, acc, &mut self.corrected)?,
-                    None => c.correct_held(t_s, frame, &mut self.corrected)?,
+                match (acc, gyr) {
+                    (Some(acc), Some(gyr)) => {
+                        c.correct_with_rates(t_s, frame, acc, gyr, &mut self.corrected)?;
+                    }
+                    (Some(acc), None) => c.correct(t_s, frame, acc, &mut self.corrected)?,
+                    (None, _) => c.correct_held(t_s, frame, &mut self.corrected)?,
                 }
                 &self.corrected
             }

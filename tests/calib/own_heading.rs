@@ -5,7 +5,7 @@
 //! of every method combined with the heading through the joints.
 
 use mimu_calib::formats::angles::AngleTable;
-use mimu_calib::heading::{CalibratedAt, HeadingOptions, correct_frames};
+use mimu_calib::heading::{CalibratedAt, HeadingOptions, correct_frames_with_rates};
 use mimu_calib::joints::TenLinkAngles;
 use mimu_calib::sim::{
     HeadingDrift, L_SHANK, L_THIGH, N_SEGMENTS, PELVIS, R_SHANK, R_THIGH, SEGMENT_NAMES, Session,
@@ -168,6 +168,16 @@ pub(super) fn true_angles(session: &Session) -> AngleTable {
 /// The joint angles of `readings` (a drifted session) by `calibration`,
 /// with the heading through the joints, calibrated at the N-pose's middle.
 pub(super) fn corrected_angles(readings: &Session, calibration: &Calibration) -> AngleTable {
+    corrected_angles_with_rates(readings, calibration, &[])
+}
+
+/// As [`corrected_angles`], with every frame's gyroscope rates (none:
+/// the orientations' second difference).
+pub(super) fn corrected_angles_with_rates(
+    readings: &Session,
+    calibration: &Calibration,
+    gyr: &[Vec<Vec3>],
+) -> AngleTable {
     let rig = rig(calibration);
     let rate = f64::from(readings.config.rate_hz);
     let n = &readings.phases.npose;
@@ -180,8 +190,9 @@ pub(super) fn corrected_angles(readings: &Session, calibration: &Calibration) ->
     let acc: Vec<Vec<Vec3>> = (0..readings.n_frames())
         .map(|k| readings.specific_force(k))
         .collect();
-    let corrected = correct_frames(calibration, &rig, &options, &frames_of(readings), &acc)
-        .expect("valid frames");
+    let corrected =
+        correct_frames_with_rates(calibration, &rig, &options, &frames_of(readings), &acc, gyr)
+            .expect("valid frames");
     AngleTable::of_frames::<TenLinkAngles>(calibration, &rig, &corrected.frames)
         .expect("valid frames")
 }

@@ -13,7 +13,10 @@ use mimu_calib::glam::DVec3;
 use mimu_calib::sim::{N_SEGMENTS, SEGMENT_NAMES, Session, SessionConfig};
 use mimu_calib::{CalibrationOptions, Method, Quat, SensorHeadings, Vec3};
 
-use super::own_heading::{BALL, corrected_angles, figures, functional, settled_s, true_angles};
+use super::own_heading::{
+    BALL, corrected_angles, corrected_angles_with_rates, drifted, figures, functional,
+    own_headings, settled_s, true_angles,
+};
 use crate::common;
 
 /// A walk (the own-heading tests' walk, z up: VQF's world is z up).
@@ -112,6 +115,36 @@ fn fused(s: &Session, raw: &[Vec<RawSample>], nine_d: bool) -> Session {
     d
 }
 
+/// The angles of `d` (the fused readings) by `calibration`, with the
+/// heading through the joints, against `s`'s truth: knee and elbow flexion
+/// correlate r >= 0.98, the hips' and shoulders' angles within 3 deg RMS
+/// (hip rotation: plus the toes' turning out, which a method that takes the
+/// thighs' heading from the body's holds in it). The figures.
+fn assert_true_angles(
+    seed: u64,
+    s: &Session,
+    d: &Session,
+    calibration: &mimu_calib::Calibration,
+) -> super::own_heading::AngleFigures {
+    let f = figures(
+        &true_angles(s),
+        &corrected_angles(d, calibration),
+        settled_s(s),
+    );
+    for (column, r) in &f.correlations {
+        assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
+    }
+    for (column, rms) in &f.rms[..BALL.len()] {
+        let max = if column.contains("hip_internal_rotation") {
+            3.0 + f64::from(s.config.toe_out_deg)
+        } else {
+            3.0
+        };
+        assert!(*rms <= max, "seed {seed}: {column} {rms:.2} deg RMS");
+    }
+    f
+}
+
 /// 9D: raw samples with biased, noisy gyroscopes through VQF, then the
 /// robust method, give every mounting within 3 deg of what the same
 /// method finds on the session's own readings (and no more than 3 deg
@@ -156,24 +189,7 @@ fn raw_9d_samples_through_vqf_recover_the_true_mountings_and_angles() {
             );
             worst = (worst.0.max(to_recorded), worst.1.max(to_truth));
         }
-        let f = figures(
-            &true_angles(&s),
-            &corrected_angles(&d, &calibration),
-            settled_s(&s),
-        );
-        for (column, r) in &f.correlations {
-            assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
-        }
-        // the N/T methods take the thighs' heading from the body's, so the
-        // toes' turning out in the N-pose is in their hip rotation
-        for (column, rms) in &f.rms[..BALL.len()] {
-            let max = if column.contains("hip_internal_rotation") {
-                3.0 + f64::from(s.config.toe_out_deg)
-            } else {
-                3.0
-            };
-            assert!(*rms <= max, "seed {seed}: {column} {rms:.2} deg RMS");
-        }
+        let f = assert_true_angles(seed, &s, &d, &calibration);
         eprintln!(
             "9D seed {seed}: mountings within {:.2} deg of the recorded readings' ({:.2} of the truth); hips and shoulders RMS max {:.2} deg",
             worst.0,
@@ -194,27 +210,59 @@ fn raw_6d_samples_through_vqf_and_the_heading_through_the_joints_give_the_true_a
         let d = fused(&s, &raw_samples(&s, seed), false);
         let calibration = functional(&d, false).expect("calibrates");
         assert_eq!(calibration.sensor_headings(), SensorHeadings::Own);
-        let f = figures(
-            &true_angles(&s),
-            &corrected_angles(&d, &calibration),
-            settled_s(&s),
-        );
-        for (column, r) in &f.correlations {
-            assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
-        }
-        for (column, rms) in &f.rms[..BALL.len()] {
-            let max = if column.contains("hip_internal_rotation") {
-                3.0 + f64::from(s.config.toe_out_deg)
-            } else {
-                3.0
-            };
-            assert!(*rms <= max, "seed {seed}: {column} {rms:.2} deg RMS");
-        }
+        let f = assert_true_angles(seed, &s, &d, &calibration);
         eprintln!(
             "6D seed {seed}: headings {:?}; flexion r {:.4?}; hips and shoulders RMS max {:.2} deg",
             calibration.sensor_headings(),
             f.correlations.iter().map(|x| x.1).collect::<Vec<_>>(),
             f.rms[..BALL.len()].iter().map(|x| x.1).fold(0.0, f64::max)
+        );
+    }
+}
+
+/// Part 3: the heading through the joints with the gyroscopes' rates (the
+/// walk's true rates with a bias of up to 1 deg/s and 0.3 deg/s of noise)
+/// in place of the orientations' second difference, on 6-axis readings
+/// (own headings, drifting, 0.3 and 1 deg of noise): the angles stay the
+/// true ones, and the worst ball joint's RMS is no more than 0.1 deg above
+/// the difference's.
+#[test]
+fn the_heading_through_the_joints_with_recorded_rates_gives_the_true_angles() {
+    for (seed, noise_deg) in [(0, 0.3), (1, 0.3), (0, 1.0), (1, 1.0)] {
+        let s = Session::generate(&SessionConfig {
+            noise_deg,
+            ..super::own_heading::walk(seed).config
+        });
+        let d = drifted(&s, &own_headings(seed));
+        let calibration = functional(&d, false).expect("calibrates");
+        let raw = raw_samples(&s, seed);
+        let gyr: Vec<Vec<Vec3>> = (0..s.n_frames())
+            .map(|k| raw.iter().map(|r| r[k].gyr_rad_s.as_vec3()).collect())
+            .collect();
+        let truth = true_angles(&s);
+        let from = settled_s(&s);
+        let worst = |f: &super::own_heading::AngleFigures| {
+            f.rms[..BALL.len()].iter().map(|x| x.1).fold(0.0, f64::max)
+        };
+        let without = figures(&truth, &corrected_angles(&d, &calibration), from);
+        let with = figures(
+            &truth,
+            &corrected_angles_with_rates(&d, &calibration, &gyr),
+            from,
+        );
+        for (column, r) in &with.correlations {
+            assert!(*r >= 0.98, "seed {seed}: {column} r = {r:.3}");
+        }
+        assert!(
+            worst(&with) <= worst(&without) + 0.1,
+            "seed {seed}, noise {noise_deg}: {:.2} deg RMS with the rates, {:.2} without",
+            worst(&with),
+            worst(&without)
+        );
+        eprintln!(
+            "rates seed {seed}, noise {noise_deg} deg: worst ball joint {:.2} deg RMS with the rates, {:.2} with the second difference",
+            worst(&with),
+            worst(&without)
         );
     }
 }

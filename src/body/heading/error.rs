@@ -17,6 +17,8 @@ pub enum HeadingInput {
     Output,
     /// The frame's time.
     Time,
+    /// The gyroscopes' rates (of a frame, or of a recording's frames).
+    Rates,
 }
 
 impl HeadingInput {
@@ -26,6 +28,7 @@ impl HeadingInput {
             Self::Accelerations => "accelerations",
             Self::Output => "output",
             Self::Time => "time",
+            Self::Rates => "gyroscope rates",
         }
     }
 }

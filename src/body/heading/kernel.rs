@@ -23,6 +23,11 @@ pub(super) struct Kernel {
     /// The second-derivative weights, per sample squared: the second
     /// difference of `smooth` (sum 0, exact on quadratics).
     second: Vec<f64>,
+    /// The first-derivative weights, per sample: the central difference
+    /// of `smooth` (sum 0, exact on lines), for a signal whose own
+    /// derivative is not sampled (`glob_from_sensor * [w]x`, from a
+    /// gyroscope, whose derivative is the orientation's second).
+    first: Vec<f64>,
 }
 
 impl Kernel {
@@ -64,10 +69,18 @@ impl Kernel {
                 at(i - 1) - 2.0 * at(i) + at(i + 1)
             })
             .collect();
+        let first = (0..smooth.len())
+            .map(|i| {
+                #[allow(clippy::cast_possible_wrap)]
+                let i = i as isize;
+                0.5 * (at(i - 1) - at(i + 1))
+            })
+            .collect();
         Self {
             half,
             smooth,
             second,
+            first,
         }
     }
 
@@ -98,6 +111,9 @@ pub(super) struct Smoother {
     rot: Vec<DMat3>,
     /// Per sensor and slot: the specific force in the sensor's world.
     force: Vec<DVec3>,
+    /// Per sensor and slot: `glob_from_sensor * [w]x`, the orientation's
+    /// derivative from the gyroscope's rate `w`, where there is one.
+    rate: Vec<Option<DMat3>>,
     /// The mean sample interval so far, seconds (0 before two samples).
     dt_s: f64,
     /// The fastest turn between two samples that is motion, rad/s.
@@ -119,6 +135,7 @@ impl Smoother {
             times: vec![0.0; len],
             rot: vec![DMat3::IDENTITY; len * n_sensors],
             force: vec![DVec3::ZERO; len * n_sensors],
+            rate: vec![None; len * n_sensors],
             dt_s: 0.0,
             max_rate_rad_s,
             jump_left: vec![0; n_sensors],
@@ -130,11 +147,12 @@ impl Smoother {
         &self.kernel
     }
 
-    /// Takes one frame (unit quaternions, specific forces, in sensor
-    /// order). A time that does not move forward, or a gap of more than
-    /// five sample intervals, starts the rings again: the kernel spans
-    /// evenly spaced samples only.
-    pub(super) fn push(&mut self, t_s: f64, frame: &[Quat], acc: &[Vec3]) {
+    /// Takes one frame (unit quaternions, specific forces, and where
+    /// there are some the gyroscopes' rates, rad/s, in sensor order). A
+    /// time that does not move forward, or a gap of more than five sample
+    /// intervals, starts the rings again: the kernel spans evenly spaced
+    /// samples only.
+    pub(super) fn push(&mut self, t_s: f64, frame: &[Quat], acc: &[Vec3], gyr: Option<&[Vec3]>) {
         let len = self.kernel.len();
         let mut step = 0.0;
         if self.count > 0 {
@@ -171,6 +189,15 @@ impl Smoother {
             };
             self.rot[i * len + slot] = m;
             self.force[i * len + slot] = m * f.as_dvec3();
+            // d/dt glob_from_sensor = glob_from_sensor [w]x
+            self.rate[i * len + slot] = gyr.and_then(|g| g.get(i)).map(|w| {
+                let w = w.as_dvec3();
+                m * DMat3::from_cols(
+                    DVec3::new(0.0, w.z, -w.y),
+                    DVec3::new(-w.z, 0.0, w.x),
+                    DVec3::new(w.y, -w.x, 0.0),
+                )
+            });
         }
         self.head = (slot + 1) % len;
         self.count = (self.count + 1).min(len);
@@ -183,7 +210,12 @@ impl Smoother {
     }
 
     /// The middle sample's time and every sensor's `U` there, once the
-    /// rings are full; `None` before.
+    /// rings are full; `None` before. The orientation's second derivative
+    /// is the first derivative of the gyroscope's `glob_from_sensor [w]x`
+    /// where every sample in the rings has a rate (one difference, not
+    /// two: a sensor's fusion corrects its orientation in steps, which a
+    /// second difference turns into spikes), else the orientation's
+    /// second difference.
     pub(super) fn centre(&self, out: &mut [U]) -> Option<f64> {
         let len = self.kernel.len();
         if self.count < len || out.len() != self.n_sensors {
@@ -201,12 +233,22 @@ impl Smoother {
         for (i, u) in out.iter_mut().enumerate() {
             let mut force = DVec3::ZERO;
             let mut second = DMat3::ZERO;
+            let mut from_rate = DMat3::ZERO;
+            let mut rated = true;
             for j in 0..len {
                 let slot = i * len + (oldest + j) % len;
                 force += self.kernel.smooth[j] * self.force[slot];
                 second += self.rot[slot] * self.kernel.second[j];
+                match self.rate[slot] {
+                    Some(r) => from_rate += r * self.kernel.first[j],
+                    None => rated = false,
+                }
             }
-            let second = second * (1.0 / (dt * dt));
+            let second = if rated {
+                from_rate * (1.0 / dt)
+            } else {
+                second * (1.0 / (dt * dt))
+            };
             *u = [force, second.x_axis, second.y_axis, second.z_axis];
         }
         Some(mid)
@@ -233,5 +275,54 @@ mod tests {
         assert!((d2 - 3.0).abs() < 1e-9, "{d2}");
         let s: f64 = k.smooth.iter().sum();
         assert!((s - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn first_derivative_weights_are_exact_on_a_line() {
+        let k = Kernel::new(3.0);
+        #[allow(clippy::cast_precision_loss)]
+        let x = |i: usize| i as f64 - k.half as f64 + 0.3;
+        let d: f64 = (0..k.len()).map(|i| k.first[i] * (2.5 * x(i) - 4.0)).sum();
+        assert!((d - 2.5).abs() < 1e-9, "{d}");
+        let s: f64 = k.first.iter().sum();
+        assert!(s.abs() < 1e-12);
+    }
+
+    /// A sensor turning ever faster about a tilted axis (`theta = 2 t^2`):
+    /// the orientation's second derivative from its gyroscope's rate is the
+    /// one from its second difference, within the difference's own error.
+    #[test]
+    fn the_second_derivative_from_the_rate_is_the_orientations_own() {
+        let axis = Vec3::new(0.3, -0.5, 0.8).normalize();
+        let rate_hz = 100.0;
+        let run = |with_rate: bool| {
+            let mut s = Smoother::new(Kernel::new(4.0), 1, 100.0);
+            let mut u = [[DVec3::ZERO; 4]];
+            let mut last = None;
+            for k in 0..200 {
+                let t = f64::from(k) / rate_hz;
+                #[allow(clippy::cast_possible_truncation)]
+                let q = Quat::from_axis_angle(axis, (2.0 * t * t) as f32);
+                #[allow(clippy::cast_possible_truncation)]
+                let w = [axis * (4.0 * t) as f32];
+                s.push(t, &[q], &[Vec3::Z], with_rate.then_some(&w[..]));
+                if let Some(tc) = s.centre(&mut u) {
+                    last = Some((tc, u[0]));
+                }
+            }
+            last.expect("full rings")
+        };
+        let (t1, a) = run(true);
+        let (t2, b) = run(false);
+        assert!((t1 - t2).abs() < 1e-12);
+        for c in 1..4 {
+            let d = (a[c] - b[c]).length();
+            assert!(
+                d < 0.02 * b[c].length().max(1.0),
+                "column {c}: {:?} vs {:?}",
+                a[c],
+                b[c]
+            );
+        }
     }
 }

@@ -161,17 +161,67 @@ impl HeadingCorrector {
         acc: &[Vec3],
         out: &mut [Quat],
     ) -> Result<(), HeadingError> {
+        self.correct_frame(t_s, frame, acc, None, out)
+    }
+
+    /// As [`HeadingCorrector::correct`], with every sensor's gyroscope
+    /// rate too (rad/s, in its frame, sensor order): the orientations'
+    /// second derivative in (H.1) is then the rates' first, one
+    /// difference rather than two (module docs).
+    ///
+    /// # Errors
+    ///
+    /// As [`HeadingCorrector::correct`]; [`HeadingError::WrongLength`] or
+    /// [`HeadingError::NotFinite`] for rates not one finite vector per
+    /// sensor ([`HeadingInput::Rates`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::{CalibrationOptions, Method, Quat, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+    /// use mimu_calib::heading::{HeadingCorrector, HeadingError, HeadingInput, HeadingOptions};
+    /// use mimu_calib::skeleton::Skeleton;
+    ///
+    /// let session = Session::generate(&SessionConfig::default());
+    /// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+    /// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+    /// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+    /// let mut corrector = HeadingCorrector::new(&calibration, &rig, HeadingOptions::default())?;
+    /// let mut out = vec![Quat::IDENTITY; 10];
+    /// let (frame, acc) = (session.frame(0), session.specific_force(0));
+    /// corrector.correct_with_rates(0.0, frame, &acc, &[Vec3::ZERO; 10], &mut out)?;
+    /// let e = corrector.correct_with_rates(0.01, frame, &acc, &[Vec3::ZERO; 9], &mut out).unwrap_err();
+    /// assert!(matches!(e, HeadingError::WrongLength { what: HeadingInput::Rates, .. }));
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    pub fn correct_with_rates(
+        &mut self,
+        t_s: f64,
+        frame: &[Quat],
+        acc: &[Vec3],
+        gyr_rad_s: &[Vec3],
+        out: &mut [Quat],
+    ) -> Result<(), HeadingError> {
+        self.plan.check_rates(0, gyr_rad_s)?;
+        self.correct_frame(t_s, frame, acc, Some(gyr_rad_s), out)
+    }
+
+    /// [`HeadingCorrector::correct`], with the rates where there are some.
+    fn correct_frame(
+        &mut self,
+        t_s: f64,
+        frame: &[Quat],
+        acc: &[Vec3],
+        gyr: Option<&[Vec3]>,
+        out: &mut [Quat],
+    ) -> Result<(), HeadingError> {
         self.plan.check_frame(0, t_s, frame, acc)?;
         self.check_output(out)?;
         self.first_s.get_or_insert(t_s);
-        if self.windows.push(
-            &self.plan,
-            self.options.window_s,
-            t_s,
-            frame,
-            acc,
-            &mut self.closed,
-        ) {
+        if self
+            .windows
+            .push(&self.plan, t_s, frame, acc, gyr, &mut self.closed)
+        {
             self.close_window();
         }
         self.write(t_s, frame, out);

@@ -40,7 +40,12 @@
 //! then the whole guesses carried into each sensor's own frame by the
 //! shares that fit found ((H.5)). The smoothing applies one Gaussian to the specific
 //! force and its second difference to the orientation, so that (H.1) holds
-//! for the smoothed signals exactly as for the raw ones. The estimates of
+//! for the smoothed signals exactly as for the raw ones; where the
+//! gyroscopes' rates `w` are given
+//! ([`correct_frames_with_rates`], [`HeadingCorrector::correct_with_rates`]),
+//! its central difference to `glob_from_sensor [w]x` instead
+//! (`d/dt glob_from_sensor = glob_from_sensor [w]x`: one difference, not
+//! two). The estimates of
 //! one-second windows feed a Kalman filter of heading and drift rate per
 //! joint (live), smoothed both ways in time offline; the headings add up
 //! along the skeleton from the reference (pelvis), whose own heading is the
@@ -115,7 +120,7 @@ use joint::{
 };
 use kernel::{Kernel, Smoother};
 pub use live::HeadingCorrector;
-pub use offline::{CorrectedFrames, correct_frames};
+pub use offline::{CorrectedFrames, correct_frames, correct_frames_with_rates};
 use track::Noise;
 
 /// Which readings the calibration's mountings came from, and so what share
@@ -632,6 +637,24 @@ impl Plan {
         Ok(())
     }
 
+    /// Frame `k`'s gyroscope rates: one finite vector per sensor.
+    fn check_rates(&self, k: usize, gyr: &[Vec3]) -> Result<(), HeadingError> {
+        if gyr.len() != self.n_sensors {
+            return Err(HeadingError::WrongLength {
+                what: HeadingInput::Rates,
+                expected: self.n_sensors,
+                got: gyr.len(),
+            });
+        }
+        if !gyr.iter().all(|w| w.is_finite()) {
+            return Err(HeadingError::NotFinite {
+                frame: k,
+                what: HeadingInput::Rates,
+            });
+        }
+        Ok(())
+    }
+
     fn check_frame(
         &self,
         k: usize,
@@ -663,6 +686,8 @@ impl Plan {
 struct Windows {
     smoother: Smoother,
     u: Vec<U>,
+    /// The windows' length, seconds.
+    window_s: f64,
 
     open: Vec<WindowStats>,
     start_s: Option<f64>,
@@ -677,6 +702,7 @@ impl Windows {
                 options.max_angular_rate_deg_s.to_radians(),
             ),
             u: vec![[DVec3::ZERO; 4]; plan.n_sensors],
+            window_s: options.window_s,
             open: vec![WindowStats::default(); plan.joints.len()],
             start_s: None,
         }
@@ -687,13 +713,14 @@ impl Windows {
     fn push(
         &mut self,
         plan: &Plan,
-        window_s: f64,
         t_s: f64,
         frame: &[Quat],
         acc: &[Vec3],
+        gyr: Option<&[Vec3]>,
         closed: &mut [WindowStats],
     ) -> bool {
-        self.smoother.push(t_s, frame, acc);
+        self.smoother.push(t_s, frame, acc, gyr);
+        let window_s = self.window_s;
         let Some(tc) = self.smoother.centre(&mut self.u) else {
             return false;
         };

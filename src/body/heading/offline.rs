@@ -72,7 +72,56 @@ pub fn correct_frames(
     frames: &[(f64, Vec<Quat>)],
     acc: &[Vec<Vec3>],
 ) -> Result<CorrectedFrames, HeadingError> {
+    correct_frames_with_rates(calibration, rig, options, frames, acc, &[])
+}
+
+/// As [`correct_frames`], with every frame's gyroscope rates too (rad/s,
+/// each sensor's frame, sensor order; empty for none, as
+/// [`correct_frames`] has it): the orientations' second derivative in
+/// (H.1) is then the rates' first (one difference, not two; the
+/// [module docs](super)).
+///
+/// # Errors
+///
+/// As [`correct_frames`]; [`HeadingError::WrongLength`] for rates not one
+/// entry per frame ([`HeadingInput::Rates`], counting frames) or a frame's
+/// not one per sensor; [`HeadingError::NotFinite`] for one that is not
+/// finite.
+///
+/// # Example
+///
+/// ```
+/// use mimu_calib::{CalibrationOptions, Method, Vec3, sim::{Session, SessionConfig, SEGMENT_NAMES}};
+/// use mimu_calib::heading::{HeadingError, HeadingInput, HeadingOptions, correct_frames_with_rates};
+/// use mimu_calib::skeleton::Skeleton;
+///
+/// let session = Session::generate(&SessionConfig::default());
+/// let calibration = session.calibrator(CalibrationOptions::default())?.finish(Method::Robust)?;
+/// let pairs: Vec<(&str, &str)> = SEGMENT_NAMES.iter().map(|n| (*n, *n)).collect();
+/// let rig = Skeleton::paper_ten_link().bind(&calibration, &pairs)?;
+/// let frames: Vec<_> = (0..3).map(|k| (k as f64 / 100.0, session.frame(k).to_vec())).collect();
+/// let acc: Vec<_> = (0..3).map(|k| session.specific_force(k)).collect();
+/// let gyr = vec![vec![Vec3::ZERO; 10]; 2]; // a frame short
+/// let e = correct_frames_with_rates(&calibration, &rig, &HeadingOptions::default(), &frames, &acc, &gyr);
+/// assert!(matches!(e, Err(HeadingError::WrongLength { what: HeadingInput::Rates, .. })));
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+pub fn correct_frames_with_rates(
+    calibration: &Calibration,
+    rig: &Rig,
+    options: &HeadingOptions,
+    frames: &[(f64, Vec<Quat>)],
+    acc: &[Vec<Vec3>],
+    gyr: &[Vec<Vec3>],
+) -> Result<CorrectedFrames, HeadingError> {
     options.check()?;
+    if !gyr.is_empty() && gyr.len() != frames.len() {
+        return Err(HeadingError::WrongLength {
+            what: HeadingInput::Rates,
+            expected: frames.len(),
+            got: gyr.len(),
+        });
+    }
     if acc.is_empty() && !frames.is_empty() {
         return Err(HeadingError::NoAccelerometers);
     }
@@ -92,7 +141,11 @@ pub fn correct_frames(
     let mut all: Vec<Vec<WindowStats>> = vec![Vec::new(); n_joints];
     for (k, ((t, frame), a)) in frames.iter().zip(acc).enumerate() {
         plan.check_frame(k, *t, frame, a)?;
-        if windows.push(&plan, options.window_s, *t, frame, a, &mut closed) {
+        let rates = gyr.get(k).map(Vec::as_slice);
+        if let Some(w) = rates {
+            plan.check_rates(k, w)?;
+        }
+        if windows.push(&plan, *t, frame, a, rates, &mut closed) {
             for (w, c) in all.iter_mut().zip(&closed) {
                 w.push(*c);
             }
