@@ -5,7 +5,9 @@
 //! `fuse` resamples); and `vqf-rs` alone, as the port's own figure, with
 //! and without each sample's quaternion taken out. For the official C++
 //! through its Python batch call on the same samples, see the note in
-//! `tools/vqf_reference.py`'s header.
+//! `tools/vqf_reference.py`'s header. And the whole path from a file:
+//! `formats::open` of the excerpt as the crate's CSV of raw samples
+//! (parsing, checks, VQF 9D, framing), per sample.
 //!
 //! ```text
 //! cargo bench --bench fusion
@@ -14,6 +16,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use mimu_calib::formats::open::{OpenOptions, open};
+use mimu_calib::formats::recording::OrientationSource;
 use mimu_calib::fusion::{FusionOptions, RawSample, fuse};
 use mimu_calib::glam::DVec3;
 
@@ -92,6 +96,12 @@ fn bench(c: &mut Criterion) {
             }
             black_box(v.quat_9d())
         });
+    });
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/broad/30_disturbed_stationary_magnet_C_25s.csv");
+    let open_options = OpenOptions::with_orientation(OrientationSource::Vqf9d);
+    g.bench_function("formats::open, raw CSV through VQF 9D", |b| {
+        b.iter(|| black_box(open(&path, &open_options).expect("opens").frames.len()));
     });
     g.finish();
 }

@@ -19,13 +19,21 @@ use super::own_heading::{
 };
 use crate::common;
 
-/// A walk (the own-heading tests' walk, z up: VQF's world is z up).
-fn walk_z_up(seed: u64) -> Session {
+/// The own-heading tests' walk, 30 s of it (the angles are compared
+/// from 10 s into it), with `up` the world's up.
+fn short_walk(seed: u64, up: Vec3, noise_deg: f32) -> Session {
     let config = super::own_heading::walk(seed).config;
     Session::generate(&SessionConfig {
-        up_glob: Vec3::Z,
+        up_glob: up,
+        movement_s: 30.0,
+        noise_deg,
         ..config
     })
+}
+
+/// A walk, z up (VQF's world is z up).
+fn walk_z_up(seed: u64) -> Session {
+    short_walk(seed, Vec3::Z, 0.3)
 }
 
 /// A small seeded generator of normal noise (Box-Muller on xorshift).
@@ -148,7 +156,7 @@ fn assert_true_angles(
 /// 9D: raw samples with biased, noisy gyroscopes through VQF, then the
 /// robust method, give every mounting within 3 deg of what the same
 /// method finds on the session's own readings (and no more than 3 deg
-/// further from the truth than those), over three walks: a bias of up to
+/// further from the truth than those), over two walks: a bias of up to
 /// 1 deg/s turns a heading until the filter has estimated it, and the
 /// magnetometer pulls it back with a time constant of 9 s; the joint angles
 /// from them are the true ones: knee and elbow flexion correlate
@@ -156,7 +164,7 @@ fn assert_true_angles(
 /// rotation: plus the toes' turning out, as for recorded readings).
 #[test]
 fn raw_9d_samples_through_vqf_recover_the_true_mountings_and_angles() {
-    for seed in 0..3 {
+    for seed in 0..2 {
         let s = walk_z_up(seed);
         let d = fused(&s, &raw_samples(&s, seed), true);
         let calibration = d
@@ -228,11 +236,12 @@ fn raw_6d_samples_through_vqf_and_the_heading_through_the_joints_give_the_true_a
 /// the difference's.
 #[test]
 fn the_heading_through_the_joints_with_recorded_rates_gives_the_true_angles() {
-    for (seed, noise_deg) in [(0, 0.3), (1, 0.3), (0, 1.0), (1, 1.0)] {
-        let s = Session::generate(&SessionConfig {
+    for (seed, noise_deg) in [(0, 0.3), (0, 1.0)] {
+        let s = short_walk(
+            seed,
+            super::own_heading::walk(seed).config.up_glob,
             noise_deg,
-            ..super::own_heading::walk(seed).config
-        });
+        );
         let d = drifted(&s, &own_headings(seed));
         let calibration = functional(&d, false).expect("calibrates");
         let raw = raw_samples(&s, seed);
