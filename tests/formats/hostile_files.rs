@@ -670,16 +670,16 @@ fn fuzzed_imu_mappings_are_refused_or_valid() {
     assert!(cases > 100 && accepted > 0, "{accepted} of {cases}");
 }
 
-#[test]
-fn fuzzed_ximu3_folders_are_refused_or_valid() {
-    let src = data("ximu3/logged_lower_body");
-    let mut devices: Vec<PathBuf> = std::fs::read_dir(&src)
+/// A scratch x-IMU3 log `name` of the shipped log's first two devices,
+/// `files` of each cut to 30 rows; the folder and the device folders'
+/// names.
+fn ximu3_fuzz_folder(name: &str, files: &[&str]) -> (PathBuf, Vec<String>) {
+    let mut devices: Vec<PathBuf> = std::fs::read_dir(data("ximu3/logged_lower_body"))
         .expect("log")
         .map(|e| e.expect("entry").path())
         .collect();
     devices.sort();
-    let dir = scratch("ximu3_fuzz");
-    // two devices, 30 rows each; the first device's Quaternion.csv mutated
+    let dir = scratch(name);
     let names: Vec<String> = devices
         .iter()
         .take(2)
@@ -687,17 +687,17 @@ fn fuzzed_ximu3_folders_are_refused_or_valid() {
         .collect();
     for (d, name) in devices.iter().zip(&names) {
         std::fs::create_dir_all(dir.join(name)).expect("folder");
-        std::fs::write(
-            dir.join(name).join("Quaternion.csv"),
-            head(&d.join("Quaternion.csv"), 30),
-        )
-        .expect("written");
-        std::fs::write(
-            dir.join(name).join("Inertial.csv"),
-            head(&d.join("Inertial.csv"), 30),
-        )
-        .expect("written");
+        for f in files {
+            std::fs::write(dir.join(name).join(f), head(&d.join(f), 30)).expect("written");
+        }
     }
+    (dir, names)
+}
+
+#[test]
+fn fuzzed_ximu3_folders_are_refused_or_valid() {
+    // two devices, 30 rows each; the first device's Quaternion.csv mutated
+    let (dir, names) = ximu3_fuzz_folder("ximu3_fuzz", &["Quaternion.csv", "Inertial.csv"]);
     let target = dir.join(&names[0]).join("Quaternion.csv");
     let seeds = [std::fs::read(&target).expect("seed")];
     let (cases, accepted) = fuzz("read_ximu3_dir", &seeds, |b| {
@@ -743,24 +743,8 @@ fn fuzzed_raw_sample_files_through_vqf_are_refused_or_valid() {
 #[test]
 fn fuzzed_raw_ximu3_folders_through_vqf_are_refused_or_valid() {
     use mimu_calib::formats::open::{OpenOptions, open};
-    let src = data("ximu3/logged_lower_body");
-    let mut devices: Vec<PathBuf> = std::fs::read_dir(&src)
-        .expect("log")
-        .map(|e| e.expect("entry").path())
-        .collect();
-    devices.sort();
-    let dir = scratch("ximu3_raw_fuzz");
-    let names: Vec<String> = devices
-        .iter()
-        .take(2)
-        .map(|d| d.file_name().expect("name").to_string_lossy().into_owned())
-        .collect();
-    for (d, name) in devices.iter().zip(&names) {
-        std::fs::create_dir_all(dir.join(name)).expect("folder");
-        for f in ["Inertial.csv", "Magnetometer.csv"] {
-            std::fs::write(dir.join(name).join(f), head(&d.join(f), 30)).expect("written");
-        }
-    }
+    // two devices, 30 rows each, no quaternions; the first's Inertial.csv mutated
+    let (dir, names) = ximu3_fuzz_folder("ximu3_raw_fuzz", &["Inertial.csv", "Magnetometer.csv"]);
     let target = dir.join(&names[0]).join("Inertial.csv");
     let seeds = [std::fs::read(&target).expect("seed")];
     let (cases, accepted) = fuzz("open raw x-IMU3", &seeds, |b| {
