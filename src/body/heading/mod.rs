@@ -639,20 +639,7 @@ impl Plan {
 
     /// Frame `k`'s gyroscope rates: one finite vector per sensor.
     fn check_rates(&self, k: usize, gyr: &[Vec3]) -> Result<(), HeadingError> {
-        if gyr.len() != self.n_sensors {
-            return Err(HeadingError::WrongLength {
-                what: HeadingInput::Rates,
-                expected: self.n_sensors,
-                got: gyr.len(),
-            });
-        }
-        if !gyr.iter().all(|w| w.is_finite()) {
-            return Err(HeadingError::NotFinite {
-                frame: k,
-                what: HeadingInput::Rates,
-            });
-        }
-        Ok(())
+        self.check_vectors(k, gyr, HeadingInput::Rates)
     }
 
     fn check_frame(
@@ -663,19 +650,20 @@ impl Plan {
         acc: &[Vec3],
     ) -> Result<(), HeadingError> {
         self.check_readings(k, t_s, frame)?;
-        let n = self.n_sensors;
-        if acc.len() != n {
+        self.check_vectors(k, acc, HeadingInput::Accelerations)
+    }
+
+    /// Frame `k`'s vectors of input `what`: one finite vector per sensor.
+    fn check_vectors(&self, k: usize, v: &[Vec3], what: HeadingInput) -> Result<(), HeadingError> {
+        if v.len() != self.n_sensors {
             return Err(HeadingError::WrongLength {
-                what: HeadingInput::Accelerations,
-                expected: n,
-                got: acc.len(),
+                what,
+                expected: self.n_sensors,
+                got: v.len(),
             });
         }
-        if !acc.iter().all(|a| a.is_finite()) {
-            return Err(HeadingError::NotFinite {
-                frame: k,
-                what: HeadingInput::Accelerations,
-            });
+        if !v.iter().all(|a| a.is_finite()) {
+            return Err(HeadingError::NotFinite { frame: k, what });
         }
         Ok(())
     }
