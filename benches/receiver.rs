@@ -1,7 +1,8 @@
 //! The sans-IO receiver: packets decoded, checked, admitted and assembled
 //! into frames on one core, with the HMAC tag off and on (issue 9's target:
-//! at least 1 M packets/s), and the decoder alone; and SlimeVR's receiver
-//! (issue 18's target: at least 1 M packets/s).
+//! at least 1 M packets/s), raw 9-axis samples fused on the host (feature
+//! `fusion`: one VQF per board), and the decoder alone; and SlimeVR's
+//! receiver (issue 18's target: at least 1 M packets/s).
 //!
 //! ```text
 //! cargo bench --bench receiver
@@ -11,10 +12,10 @@ use std::hint::black_box;
 use std::net::SocketAddr;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use mimu_calib::Quat;
 use mimu_calib::live::receiver::{Handled, Receiver, ReceiverOptions};
 use mimu_calib::live::sim::SimBoard;
-use mimu_calib::live::wire::{Key, MAX_PACKET, Packet};
+use mimu_calib::live::wire::{Key, MAX_PACKET, Packet, RawReading};
+use mimu_calib::{Quat, Vec3};
 
 const BOARDS: usize = 10;
 const PACKETS: usize = 10_000; // 1000 samples of each board: 10 s at 100 Hz
@@ -23,9 +24,25 @@ fn addr(i: usize) -> SocketAddr {
     SocketAddr::from(([127, 0, 0, 1], 40_000 + u16::try_from(i).unwrap_or(0)))
 }
 
+/// Sample `k` of a board turning about y at 0.1 rad/s: its orientation,
+/// or with `raw` its raw 9-axis reading.
+fn encode(b: &mut SimBoard, t_us: f64, k: u64, raw: bool, buf: &mut [u8]) -> usize {
+    let q = Quat::from_rotation_y(0.001 * k as f32);
+    if !raw {
+        return b.sample(t_us, q, buf);
+    }
+    let reading = RawReading {
+        acc_m_s2: q.inverse() * Vec3::new(0.0, 0.0, 9.81),
+        gyr_rad_s: Vec3::new(0.0, 0.1, 0.0),
+        mag_ut: Some(q.inverse() * Vec3::new(0.0, 20.0, -40.0)),
+    };
+    b.raw_sample(t_us, &reading, buf)
+}
+
 /// A receiver whose boards are bound and whose clocks are established, and
-/// the next `PACKETS` sample packets of its boards, in arrival order.
-fn setup(key: Option<&Key>) -> (Receiver, Vec<(Vec<u8>, usize, u64)>) {
+/// the next `PACKETS` sample packets of its boards (raw 9-axis ones with
+/// `raw`), in arrival order.
+fn setup(key: Option<&Key>, raw: bool) -> (Receiver, Vec<(Vec<u8>, usize, u64)>) {
     let ids: Vec<u16> = (0..BOARDS as u16).collect();
     let options = ReceiverOptions {
         key: key.cloned(),
@@ -48,7 +65,7 @@ fn setup(key: Option<&Key>) -> (Receiver, Vec<(Vec<u8>, usize, u64)>) {
     for k in 0..300u64 {
         now = k * 10_000;
         for (i, b) in boards.iter_mut().enumerate() {
-            let n = b.sample(now as f64, Quat::IDENTITY, &mut buf);
+            let n = encode(b, now as f64, 0, raw, &mut buf);
             rx.handle(&buf[..n], addr(i), now + 300);
         }
         while let Some(t) = rx.poll_transmit(now + 400, &mut buf) {
@@ -69,8 +86,7 @@ fn setup(key: Option<&Key>) -> (Receiver, Vec<(Vec<u8>, usize, u64)>) {
     for k in 0..(PACKETS / BOARDS) as u64 {
         let t = now + 10_000 * (k + 1);
         for (i, b) in boards.iter_mut().enumerate() {
-            let q = Quat::from_rotation_y(0.001 * k as f32);
-            let n = b.sample(t as f64, q, &mut buf);
+            let n = encode(b, t as f64, k, raw, &mut buf);
             packets.push((buf[..n].to_vec(), i, t + 300));
         }
     }
@@ -96,8 +112,8 @@ fn run(rx: &mut Receiver, packets: &[(Vec<u8>, usize, u64)]) -> u64 {
 
 /// The benchmark measures the accept path: check once that every packet is
 /// used and the frames come.
-fn check(key: Option<&Key>) {
-    let (mut rx, packets) = setup(key);
+fn check(key: Option<&Key>, raw: bool) {
+    let (mut rx, packets) = setup(key, raw);
     let mut used = 0;
     for (bytes, i, now) in &packets {
         used += usize::from(matches!(
@@ -121,24 +137,26 @@ fn check(key: Option<&Key>) {
 
 fn receiver(c: &mut Criterion) {
     let key = Key::new(&[7u8; 32]).expect("32 bytes");
-    check(None);
-    check(Some(&key));
+    check(None, false);
+    check(Some(&key), false);
+    check(None, true);
     let mut g = c.benchmark_group("receiver");
     g.throughput(Throughput::Elements(PACKETS as u64));
-    for (name, k) in [
-        ("handle+frames, no tag", None),
-        ("handle+frames, HMAC tag", Some(&key)),
+    for (name, k, raw) in [
+        ("handle+frames, no tag", None, false),
+        ("handle+frames, HMAC tag", Some(&key), false),
+        ("handle+frames, raw 9-axis fused by VQF", None, true),
     ] {
         g.bench_function(name, |b| {
             b.iter_batched(
-                || setup(k),
+                || setup(k, raw),
                 |(mut rx, packets)| black_box(run(&mut rx, &packets)),
                 BatchSize::LargeInput,
             );
         });
     }
-    let (_, plain) = setup(None);
-    let (_, tagged) = setup(Some(&key));
+    let (_, plain) = setup(None, false);
+    let (_, tagged) = setup(Some(&key), false);
     for (name, packets, k) in [
         ("decode, no tag", &plain, None),
         ("decode, HMAC tag", &tagged, Some(&key)),

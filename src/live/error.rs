@@ -77,7 +77,7 @@ pub enum PacketFault {
         /// The flags byte.
         flags: u8,
     },
-    /// An unknown quaternion encoding.
+    /// An unknown encoding of a sample (kind 1) or a raw sample (kind 5).
     UnknownEncoding {
         /// The encoding byte.
         encoding: u8,

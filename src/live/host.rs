@@ -142,6 +142,10 @@ impl Protocol for Receiver {
     fn board_status(&self, index: usize, now_us: u64) -> Result<BoardStatus, LiveError> {
         self.status(index, now_us)
     }
+
+    fn heading_shared(&self, index: usize, _now_us: u64) -> Option<bool> {
+        Receiver::heading_shared(self, index)
+    }
 }
 
 impl Protocol for SlimeReceiver {

@@ -11,9 +11,12 @@ use std::time::{Duration, Instant};
 
 use glam::Quat;
 
-use crate::calib::phase::Phase;
 use crate::live::LiveError;
-use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload};
+use crate::live::wire::{Body, Key, MAX_PACKET, Packet, Payload, RawPayload, RawReading};
+
+mod person;
+
+pub use person::SimPerson;
 
 /// One simulated board, sans-IO: its clock reads
 /// `offset_us + host_us * (1 + drift_ppm 1e-6)` at host time `host_us`.
@@ -112,6 +115,33 @@ impl SimBoard {
         n
     }
 
+    /// The raw sample `reading` taken at host time `host_us` (the BNO055's
+    /// registers, wire kind 5: 9-axis with a magnetometer, else 6-axis),
+    /// encoded into `buf`; returns its length. The sample number advances.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Vec3;
+    /// use mimu_calib::live::{sim::SimBoard, wire::{Body, MAX_PACKET, Packet, RawReading}};
+    ///
+    /// let mut b = SimBoard::new(0, 1, 0.0, 0.0);
+    /// let mut buf = [0u8; MAX_PACKET];
+    /// let still = RawReading { acc_m_s2: Vec3::Z * 9.81, gyr_rad_s: Vec3::ZERO, mag_ut: None };
+    /// let n = b.raw_sample(10_000.0, &still, &mut buf);
+    /// let body = Packet::decode(&buf[..n], None).map(|d| d.packet.body);
+    /// assert!(matches!(body, Ok(Body::RawSample { device_time_us: 10_000, .. })));
+    /// ```
+    pub fn raw_sample(&mut self, host_us: f64, reading: &RawReading, buf: &mut [u8]) -> usize {
+        let body = Body::RawSample {
+            device_time_us: self.device_us(host_us),
+            payload: RawPayload::bno055_from(reading),
+        };
+        let n = self.encode(self.seq, body, buf);
+        self.seq = self.seq.wrapping_add(1);
+        n
+    }
+
     /// A hello at host time `host_us`, into `buf`; returns its length.
     pub fn hello(&self, host_us: f64, rate_hz: u16, buf: &mut [u8]) -> usize {
         let body = Body::Hello {
@@ -164,6 +194,13 @@ pub struct BoardSim {
     pub lose_every: u32,
     /// The pre-shared key, if its packets carry a tag.
     pub key: Option<Key>,
+    /// What it sends: orientations (`None`, the BNO055's fusion), or raw
+    /// samples (wire kind 5) with a magnetometer (`Some(true)`, 9-axis)
+    /// or without (`Some(false)`, 6-axis), its gyroscope biased by
+    /// [`BoardSim::gyr_bias_deg_s`].
+    pub raw: Option<bool>,
+    /// Its raw gyroscope's bias, deg/s, about an axis of its own.
+    pub gyr_bias_deg_s: f32,
 }
 
 impl BoardSim {
@@ -187,255 +224,9 @@ impl BoardSim {
             jitter_ms: 1.0,
             lose_every: 97,
             key,
+            raw: None,
+            gyr_bias_deg_s: 0.5,
         }
-    }
-}
-
-/// What a simulated person does.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Activity {
-    /// The session's own timeline, from a host time.
-    Script { start_us: f64 },
-    /// What was asked last, since a host time.
-    Asked { phase: Phase, since_us: f64 },
-    /// Moves freely (the session's movement), since a host time.
-    Free { since_us: f64 },
-}
-
-/// A simulated person wearing the sensors of a simulated
-/// [`Session`](crate::sim::Session), shared by the simulated boards:
-/// either playing the session's own timeline, or doing what the prompts
-/// of a [guided session](super::session) ask, so that a UI can be tried
-/// without hardware.
-#[derive(Debug)]
-pub struct SimPerson {
-    session: crate::sim::Session,
-    activity: std::sync::Mutex<Activity>,
-    /// Per sensor: its heading's drift, (rad/s, rad at host time 0).
-    drift: std::vec::Vec<(f64, f64)>,
-}
-
-impl SimPerson {
-    /// A person who plays `session` as recorded, from host time
-    /// `start_us`.
-    #[must_use]
-    pub fn scripted(session: crate::sim::Session, start_us: f64) -> Self {
-        Self {
-            session,
-            activity: std::sync::Mutex::new(Activity::Script { start_us }),
-            drift: std::vec::Vec::new(),
-        }
-    }
-
-    /// A person who stands in the N-pose until asked to do something else.
-    #[must_use]
-    pub fn reactive(session: crate::sim::Session) -> Self {
-        Self {
-            session,
-            activity: std::sync::Mutex::new(Activity::Asked {
-                phase: Phase::NPose,
-                since_us: 0.0,
-            }),
-            drift: std::vec::Vec::new(),
-        }
-    }
-
-    /// The same person, each sensor's orientation reported in a heading
-    /// of its own that drifts, as a 6-axis IMU's does: sensor `i`'s
-    /// reading turned about the world's up by `offset_deg + rate_deg_s *
-    /// t` (`drift[i] = (rate_deg_s, offset_deg)`, `t` host seconds).
-    /// Sensors past `drift` do not drift. The linear accelerations, in the
-    /// sensors' own frames, are unchanged.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::live::sim::SimPerson;
-    /// use mimu_calib::sim::{Session, SessionConfig};
-    ///
-    /// let session = Session::generate(&SessionConfig::default());
-    /// let up = session.config.up_glob.normalize();
-    /// let person = SimPerson::reactive(session).drifting(&[(0.5, 10.0)]);
-    /// let (at_0, at_2) = (person.orientation(0, 0.0), person.orientation(0, 2e6));
-    /// // 10 deg from the start, 11 two seconds on, about the vertical
-    /// let turn = at_2 * at_0.inverse();
-    /// let (axis, angle) = turn.to_axis_angle();
-    /// assert!((angle.to_degrees() - 1.0).abs() < 1e-3 && axis.dot(up) > 0.999);
-    /// ```
-    #[must_use]
-    pub fn drifting(mut self, drift: &[(f32, f32)]) -> Self {
-        self.drift = drift
-            .iter()
-            .map(|&(rate, offset)| (f64::from(rate).to_radians(), f64::from(offset).to_radians()))
-            .collect();
-        self
-    }
-
-    /// The session the person is made of (its truth among it).
-    #[must_use]
-    pub fn session(&self) -> &crate::sim::Session {
-        &self.session
-    }
-
-    fn set(&self, a: Activity) {
-        if let Ok(mut g) = self.activity.lock() {
-            *g = a;
-        }
-    }
-
-    /// The person hears a prompt for `phase` at host time `host_us`. A
-    /// raise flows into the T-pose by itself, so a T-pose prompt during the
-    /// raise changes nothing.
-    pub fn hear(&self, phase: Phase, host_us: f64) {
-        let raising = matches!(
-            self.activity.lock().map(|g| *g),
-            Ok(Activity::Asked {
-                phase: Phase::Raise,
-                ..
-            })
-        );
-        if !(phase == Phase::TPose && raising) {
-            self.set(Activity::Asked {
-                phase,
-                since_us: host_us,
-            });
-        }
-    }
-
-    /// The person moves freely from host time `host_us` on.
-    pub fn move_freely(&self, host_us: f64) {
-        self.set(Activity::Free { since_us: host_us });
-    }
-
-    /// Sensor `sensor`'s `glob_from_sensor` at host time `host_us`: the
-    /// session's frames around it, slerped, in its drifting heading
-    /// ([`SimPerson::drifting`]).
-    #[must_use]
-    pub fn orientation(&self, sensor: usize, host_us: f64) -> Quat {
-        let q = self.true_orientation(sensor, host_us);
-        match self.drift.get(sensor) {
-            #[allow(clippy::cast_possible_truncation)]
-            Some(&(rate, offset)) => {
-                let up = self.session.config.up_glob.normalize();
-                Quat::from_axis_angle(up, (offset + rate * host_us * 1e-6) as f32) * q
-            }
-            None => q,
-        }
-    }
-
-    /// Sensor `sensor`'s true `glob_from_sensor` at host time `host_us`, in
-    /// the session's own world (no drift): the session's frames around
-    /// it, slerped. With the session's truth
-    /// ([`Session::truth`](crate::sim::Session::truth)), the true angles
-    /// of what the boards send.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::live::sim::SimPerson;
-    /// use mimu_calib::sim::{Session, SessionConfig};
-    ///
-    /// let person = SimPerson::reactive(Session::generate(&SessionConfig::default())).drifting(&[(1.0, 30.0)]);
-    /// let (truth, reported) = (person.true_orientation(0, 0.0), person.orientation(0, 0.0));
-    /// assert!((truth.angle_between(reported).to_degrees() - 30.0).abs() < 1e-3);
-    /// ```
-    #[must_use]
-    pub fn true_orientation(&self, sensor: usize, host_us: f64) -> Quat {
-        let (k0, k1, f) = self.between(host_us);
-        let at = |k: usize| {
-            self.session
-                .frame(k)
-                .get(sensor)
-                .copied()
-                .unwrap_or(Quat::IDENTITY)
-        };
-        let (q0, q1) = (at(k0), at(k1));
-        let q1 = if q0.dot(q1) < 0.0 { -q1 } else { q1 };
-        q0.slerp(q1, f).normalize()
-    }
-
-    /// Sensor `sensor`'s linear acceleration at host time `host_us`, m/s²
-    /// in its own frame, gravity removed (the session's specific force
-    /// less gravity along the up of the orientation it reports), as
-    /// SlimeVR firmware sends it.
-    #[must_use]
-    pub fn linear_acceleration(&self, sensor: usize, host_us: f64) -> glam::Vec3 {
-        let s = &self.session;
-        let (k0, k1, f) = self.between(host_us);
-        // the firmware takes gravity out along its own fusion's up: the
-        // orientation it reports
-        let linear = |k: usize| {
-            let (Some(force), Some(q)) = (
-                s.specific_force(k).get(sensor).copied(),
-                s.frame(k).get(sensor).copied(),
-            ) else {
-                return glam::Vec3::ZERO;
-            };
-            force - q.inverse() * (crate::sim::GRAVITY_M_S2 * s.config.up_glob.normalize())
-        };
-        linear(k0).lerp(linear(k1), f)
-    }
-
-    /// The session's frame the person is at, at host time `host_us` (the
-    /// one at or before it: [`SimPerson::orientation`] is between it and
-    /// the next), for a test or a page that shows the truth.
-    ///
-    /// # Example
-    ///
-    /// ```
-    /// use mimu_calib::Phase;
-    /// use mimu_calib::live::sim::SimPerson;
-    /// use mimu_calib::sim::{Session, SessionConfig};
-    ///
-    /// let person = SimPerson::reactive(Session::generate(&SessionConfig::default()));
-    /// let npose = person.session().phases.npose.clone();
-    /// assert!(npose.contains(&person.frame_index(0.0)));
-    /// person.hear(Phase::Motion, 1e6);
-    /// assert_eq!(person.frame_index(1.5e6), person.session().phases.movement.start + 50);
-    /// ```
-    #[must_use]
-    pub fn frame_index(&self, host_us: f64) -> usize {
-        self.between(host_us).0
-    }
-
-    /// Where the person is between the session's frames at host time
-    /// `host_us`: the frame at or before it, the next, and how far
-    /// between them (0 to 1). A person moves between a session's samples
-    /// too: trackers that sample out of step with its grid see it in
-    /// between, as real ones do.
-    fn between(&self, host_us: f64) -> (usize, usize, f32) {
-        let s = &self.session;
-        let p = &s.phases;
-        let rate = f64::from(s.config.rate_hz);
-        // a hair over, so that a time on the session's grid is its sample
-        let x = |since: f64| (host_us - since).max(0.0) * 1e-6 * rate + 1e-6;
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let whole = |x: f64| x as usize;
-        let cycle = |r: &core::ops::Range<usize>, j: usize| r.start + j % r.len().max(1);
-        let activity = self
-            .activity
-            .lock()
-            .map_or(Activity::Free { since_us: 0.0 }, |g| *g);
-        let at = |j: usize| match activity {
-            Activity::Script { .. } => j.min(s.n_frames().saturating_sub(1)),
-            Activity::Asked { phase, .. } => match phase {
-                Phase::NPose => cycle(&p.npose, j),
-                Phase::Raise if j < p.raise.len() => p.raise.start + j,
-                Phase::Raise => cycle(&p.tpose, j - p.raise.len()),
-                Phase::TPose => cycle(&p.tpose, j),
-                Phase::Motion => cycle(&p.movement, j),
-            },
-            Activity::Free { .. } => cycle(&p.movement, j),
-        };
-        let since = match activity {
-            Activity::Script { start_us } => start_us,
-            Activity::Asked { since_us, .. } | Activity::Free { since_us } => since_us,
-        };
-        let x = x(since);
-        let j = whole(x);
-        #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
-        let f = (x - j as f64) as f32;
-        (at(j), at(j + 1), f)
     }
 }
 
@@ -457,13 +248,48 @@ pub fn spawn_simulated_boards(
     key: Option<&Key>,
     stop: &Arc<AtomicBool>,
 ) -> Result<alloc::vec::Vec<std::thread::JoinHandle<u64>>, LiveError> {
+    spawn_simulated_boards_as(host, person, &|i| BoardSim::typical(i, key.cloned()), stop)
+}
+
+/// [`spawn_simulated_boards`] with board `i` (in the host's order) as
+/// `board(i)` says: what `mimu live --simulate 10 --simulate-axes 6` runs,
+/// [typical](BoardSim::typical) boards sending raw samples.
+///
+/// # Errors
+///
+/// As [`spawn_simulated_board`].
+///
+/// # Example
+///
+/// ```no_run
+/// use std::sync::{Arc, atomic::AtomicBool};
+/// use mimu_calib::live::{host::Host, receiver::ReceiverOptions};
+/// use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_boards_as};
+/// use mimu_calib::sim::{Session, SessionConfig};
+///
+/// let host = Host::bind("127.0.0.1:0", &[0, 1], ReceiverOptions::default())?;
+/// let person = Arc::new(SimPerson::reactive(Session::generate(&SessionConfig::default())));
+/// let stop = Arc::new(AtomicBool::new(false));
+/// // 6-axis raw boards, fused on the host
+/// let raw = |i| BoardSim { raw: Some(false), ..BoardSim::typical(i, None) };
+/// let boards = spawn_simulated_boards_as(&host, &person, &raw, &stop)?;
+/// # let _ = boards;
+/// # Ok::<(), mimu_calib::Error>(())
+/// ```
+#[cfg(feature = "std")]
+pub fn spawn_simulated_boards_as(
+    host: &crate::live::host::Host,
+    person: &Arc<SimPerson>,
+    board: &dyn Fn(u16) -> BoardSim,
+    stop: &Arc<AtomicBool>,
+) -> Result<alloc::vec::Vec<std::thread::JoinHandle<u64>>, LiveError> {
     let addr = host.local_addr()?;
     host.receiver()
         .board_ids()
         .into_iter()
         .enumerate()
         .map(|(i, id)| {
-            let sim = BoardSim::typical(u16::try_from(i).unwrap_or(u16::MAX), key.cloned());
+            let sim = board(u16::try_from(i).unwrap_or(u16::MAX));
             let (person, stop) = (Arc::clone(person), Arc::clone(stop));
             spawn_simulated_board(id, person, sim, addr, host.epoch(), Duration::ZERO, stop)
         })
@@ -472,8 +298,9 @@ pub fn spawn_simulated_boards(
 
 /// Starts a simulated board on the loopback interface: it samples sensor
 /// `sensor` of `person` at the session's rate, in real time from
-/// `start_after` past `epoch` (the host's clock), sending samples (BNO055
-/// raw payloads) to `host` and answering clock requests, until `stop` is
+/// `start_after` past `epoch` (the host's clock), sending samples (the
+/// BNO055's orientation registers, or with [`BoardSim::raw`] its raw
+/// samples) to `host` and answering clock requests, until `stop` is
 /// set (or, for a scripted person, the session ends). Returns the thread,
 /// which returns the number of samples it did not send.
 ///
@@ -497,16 +324,16 @@ pub fn spawn_simulated_board(
         board.key = sim.key.clone();
         let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
         let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
-        let scripted = matches!(
-            person.activity.lock().map(|g| *g),
-            Ok(Activity::Script { .. })
-        );
+        let scripted = person.is_scripted();
         let frames = person.session().n_frames();
         let start = epoch + start_after;
         let mut lost = 0u64;
         let mut buf = [0u8; MAX_PACKET + 1];
         let mut out = [0u8; MAX_PACKET];
         let mut jitter_state = u64::from(sensor) * 0x9E37_79B9 + 1;
+        // the raw gyroscope's bias, about an axis of the board's own
+        let bias = glam::Vec3::new(1.0, f32::from(sensor % 3) - 1.0, 0.5).normalize()
+            * sim.gyr_bias_deg_s.to_radians();
         // Announce itself.
         let n = board.hello(host_us(Instant::now()), 100, &mut out);
         let _ = socket.send_to(&out[..n], host);
@@ -532,14 +359,25 @@ pub fn spawn_simulated_board(
                 }
             }
             let t = host_us(due);
-            let q = person.orientation(usize::from(sensor), t);
             if sim.lose_every > 0 && board.seq % sim.lose_every == sim.lose_every / 2 {
                 lost += 1;
                 board.seq = board.seq.wrapping_add(1);
                 continue;
             }
             // stamped at its nominal moment, as a sensor's sample clock would
-            let len = board.sample(t, q, &mut out);
+            let len = match sim.raw {
+                None => board.sample(t, person.orientation(usize::from(sensor), t), &mut out),
+                Some(magnetometer) => {
+                    let mut r = person.raw_reading(
+                        usize::from(sensor),
+                        t,
+                        period.as_secs_f64() * 1e6,
+                        magnetometer,
+                    );
+                    r.gyr_rad_s += bias;
+                    board.raw_sample(t, &r, &mut out)
+                }
+            };
             // network jitter: a short random wait before sending
             jitter_state ^= jitter_state << 13;
             jitter_state ^= jitter_state >> 7;
@@ -872,10 +710,7 @@ pub fn spawn_simulated_tracker(
         let mut tracker = SimTracker::new(sim.mac, &ids, 5, sim.magnetometer);
         let host_us = |at: Instant| at.duration_since(epoch).as_secs_f64() * 1e6;
         let period = Duration::from_secs_f64(1.0 / f64::from(person.session().config.rate_hz));
-        let scripted = matches!(
-            person.activity.lock().map(|g| *g),
-            Ok(Activity::Script { .. })
-        );
+        let scripted = person.is_scripted();
         let frames = person.session().n_frames();
         let start = epoch + start_after;
         let mut sent = SentRotations::new();

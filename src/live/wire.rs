@@ -1,6 +1,7 @@
 //! The UDP wire format between sensor boards and the host, version 2: one
-//! sensor sample per packet, the clock-synchronisation exchange, and a
-//! board's hello at power-up. `no_std`, no allocation: boards encode with
+//! sensor sample per packet (an orientation, or the raw gyroscope,
+//! accelerometer and magnetometer samples that the host fuses), the
+//! clock-synchronisation exchange, and a board's hello at power-up. `no_std`, no allocation: boards encode with
 //! it too, and C firmware can implement it from the table below (the test
 //! vectors in `tests/live/wire.rs` give packets and their exact bytes).
 //!
@@ -11,15 +12,16 @@
 //! offset size  field
 //! 0      2     magic "MC" (0x4d 0x43)
 //! 2      1     version (2)
-//! 3      1     kind: 1 sample, 2 sync request, 3 sync response, 4 hello
+//! 3      1     kind: 1 sample, 2 sync request, 3 sync response, 4 hello,
+//!              5 raw sample
 //! 4      1     flags: bit 0 set = authenticated (a tag follows the body);
 //!              the other bits are 0
 //! 5      1     reserved, 0
 //! 6      2     board id (u16)
 //! 8      4     boot id (u32): random at the board's power-up, never 0
-//! 12     4     sequence (u32): kind 1, the sample's number since boot
-//!              (+1 per sample, wraps); kinds 2 and 3, the request id;
-//!              kind 4, the hello's number since boot
+//! 12     4     sequence (u32): kinds 1 and 5, the sample's number since
+//!              boot (+1 per sample, wraps); kinds 2 and 3, the request
+//!              id; kind 4, the hello's number since boot
 //! 16     ...   body:
 //!   kind 1, sample (17 or 25 bytes)
 //!   +0   8     device time of the sample, microseconds (u64)
@@ -34,6 +36,19 @@
 //!   kind 4, hello, board -> host (10 bytes)
 //!   +0   2     the board's nominal sample rate, Hz (u16)
 //!   +2   8     device time, microseconds (u64)
+//!   kind 5, raw sample, board -> host (21, 27, 33 or 45 bytes)
+//!   +0   8     device time of the sample, microseconds (u64)
+//!   +8   1     encoding, and what follows, each a vector x y z in the
+//!              sensor's frame:
+//!              0  BNO055 registers 0x08-0x19 as read (i16 x 9):
+//!                 accelerometer (1 LSB = 0.01 m/s^2), magnetometer
+//!                 (1 LSB = 1/16 uT), gyroscope (1 LSB = 1/16 deg/s)
+//!              1  f32 x 9: accelerometer m/s^2, magnetometer uT,
+//!                 gyroscope rad/s
+//!              2  6-axis, i16 x 6: accelerometer, gyroscope (the
+//!                 BNO055's scales)
+//!              3  6-axis, f32 x 6: accelerometer m/s^2, gyroscope rad/s
+//!   +9   12-36 the vectors
 //! then   16    if authenticated: HMAC-SHA-256 of every byte before it,
 //!              keyed with the pre-shared key, truncated to its first 16
 //! last   4     CRC-32C (Castagnoli, as in iSCSI and ext4) of every byte
@@ -48,15 +63,23 @@
 //! version 1 packet is [`PacketFault::UnsupportedVersion`] naming it), the
 //! CRC (so a flipped bit is [`PacketFault::BadChecksum`], never another
 //! valid packet), the kind, the flags, the size, the encoding, the boot id,
-//! and the tag when there is one. The quaternion itself is checked where it
-//! is used.
+//! and the tag when there is one. The quaternion and the raw samples
+//! themselves are checked where they are used.
+//!
+//! A board sends one sample kind per boot, kind 1 or kind 5, with one
+//! sequence of numbers. Raw samples (kind 5) are fused on the host, one
+//! VQF filter per board ([`receiver`](super::receiver), feature `fusion`):
+//! the paper's ESP32 with its BNO055 in AMG mode, or any board without
+//! fusion of its own, streams its samples as read, at a steady rate
+//! stamped by its own clock. Its accelerometer reads the specific force
+//! (+9.81 m/s^2 upward at rest), as every accelerometer does.
 //!
 //! The tag (feature `auth`) protects integrity and authenticity: without the
 //! key nobody can make a packet the host accepts. With the sequence window
 //! of [`receiver`](super::receiver) it also stops replays. It does not hide
 //! anything: packets travel in clear.
 
-use glam::Quat;
+use glam::{Quat, Vec3};
 
 use crate::live::LiveError;
 
@@ -76,8 +99,8 @@ pub const TAG_LEN: usize = 16;
 pub const CRC_LEN: usize = 4;
 
 /// The largest packet, in bytes: a buffer this long takes any of them
-/// (an authenticated `f32` sample).
-pub const MAX_PACKET: usize = HEADER_LEN + 25 + TAG_LEN + CRC_LEN;
+/// (an authenticated 9-axis `f32` raw sample).
+pub const MAX_PACKET: usize = HEADER_LEN + 45 + TAG_LEN + CRC_LEN;
 
 /// The flag bit that says a tag follows the body.
 const FLAG_AUTHENTICATED: u8 = 1;
@@ -249,6 +272,194 @@ impl Payload {
     }
 }
 
+/// The BNO055's scales, as its registers hold the raw samples (unit
+/// selection at power-up: m/s^2, deg/s): LSB per m/s^2.
+const BNO055_ACC_LSB: f32 = 100.0;
+/// LSB per uT.
+const BNO055_MAG_LSB: f32 = 16.0;
+/// LSB per deg/s.
+const BNO055_GYR_LSB: f32 = 16.0;
+
+/// How a raw sample's vectors travel (kind 5): each `[x, y, z]` in the
+/// sensor's frame, in the order of the [module docs](self)' table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum RawPayload {
+    /// Encoding 0: the BNO055's registers 0x08-0x19 as read, accelerometer
+    /// (1 LSB = 0.01 m/s^2), magnetometer (1/16 uT), gyroscope (1/16
+    /// deg/s): one burst read, copied as it is.
+    Bno055([i16; 9]),
+    /// Encoding 1: accelerometer m/s^2, magnetometer uT, gyroscope rad/s.
+    F32([f32; 9]),
+    /// Encoding 2, 6-axis: accelerometer and gyroscope at the BNO055's
+    /// scales.
+    Bno055SixAxis([i16; 6]),
+    /// Encoding 3, 6-axis: accelerometer m/s^2, gyroscope rad/s.
+    F32SixAxis([f32; 6]),
+}
+
+/// One raw sample in SI units, as [`RawPayload::reading`] gives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RawReading {
+    /// The specific force in the sensor's frame, m/s^2 (+9.81 upward at
+    /// rest).
+    pub acc_m_s2: Vec3,
+    /// The angular rate in the sensor's frame, rad/s.
+    pub gyr_rad_s: Vec3,
+    /// The magnetic field in the sensor's frame, uT; `None` from a 6-axis
+    /// board.
+    pub mag_ut: Option<Vec3>,
+}
+
+impl RawReading {
+    /// Whether every value is finite (what the receiver checks before its
+    /// filter: a NaN would corrupt it for good).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Vec3;
+    /// use mimu_calib::live::wire::RawReading;
+    ///
+    /// let r = RawReading { acc_m_s2: Vec3::Z * 9.81, gyr_rad_s: Vec3::ZERO, mag_ut: None };
+    /// assert!(r.is_finite());
+    /// assert!(!RawReading { mag_ut: Some(Vec3::NAN), ..r }.is_finite());
+    /// ```
+    #[must_use]
+    pub fn is_finite(&self) -> bool {
+        self.acc_m_s2.is_finite()
+            && self.gyr_rad_s.is_finite()
+            && self.mag_ut.is_none_or(Vec3::is_finite)
+    }
+}
+
+fn vec3(v: &[f32]) -> Vec3 {
+    Vec3::new(v[0], v[1], v[2])
+}
+
+impl RawPayload {
+    /// The sample in SI units (unchecked: see [`RawReading::is_finite`]).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Vec3;
+    /// use mimu_calib::live::wire::RawPayload;
+    ///
+    /// // 9.81 m/s^2 up z, 40 uT down z, 1 deg/s about x
+    /// let r = RawPayload::Bno055([0, 0, 981, 0, 0, -640, 16, 0, 0]).reading();
+    /// assert_eq!(r.acc_m_s2, Vec3::new(0.0, 0.0, 9.81));
+    /// assert_eq!(r.mag_ut, Some(Vec3::new(0.0, 0.0, -40.0)));
+    /// assert!((r.gyr_rad_s.x - 1f32.to_radians()).abs() < 1e-9);
+    /// ```
+    #[must_use]
+    pub fn reading(&self) -> RawReading {
+        let scaled = |v: &[i16], lsb: f32| {
+            Vec3::new(f32::from(v[0]), f32::from(v[1]), f32::from(v[2])) / lsb
+        };
+        let deg = |v: Vec3| v * (core::f32::consts::PI / 180.0);
+        match self {
+            Self::Bno055(v) => RawReading {
+                acc_m_s2: scaled(&v[0..3], BNO055_ACC_LSB),
+                mag_ut: Some(scaled(&v[3..6], BNO055_MAG_LSB)),
+                gyr_rad_s: deg(scaled(&v[6..9], BNO055_GYR_LSB)),
+            },
+            Self::F32(v) => RawReading {
+                acc_m_s2: vec3(&v[0..3]),
+                mag_ut: Some(vec3(&v[3..6])),
+                gyr_rad_s: vec3(&v[6..9]),
+            },
+            Self::Bno055SixAxis(v) => RawReading {
+                acc_m_s2: scaled(&v[0..3], BNO055_ACC_LSB),
+                gyr_rad_s: deg(scaled(&v[3..6], BNO055_GYR_LSB)),
+                mag_ut: None,
+            },
+            Self::F32SixAxis(v) => RawReading {
+                acc_m_s2: vec3(&v[0..3]),
+                gyr_rad_s: vec3(&v[3..6]),
+                mag_ut: None,
+            },
+        }
+    }
+
+    /// The BNO055's registers nearest to `reading` (6-axis without a
+    /// magnetometer), saturating at the registers' range (about +-327
+    /// m/s^2, +-2048 deg/s, +-2048 uT): what a board in AMG mode sends.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Vec3;
+    /// use mimu_calib::live::wire::{RawPayload, RawReading};
+    ///
+    /// let r = RawReading { acc_m_s2: Vec3::new(0.0, 0.0, 9.81), gyr_rad_s: Vec3::ZERO, mag_ut: None };
+    /// assert_eq!(RawPayload::bno055_from(&r), RawPayload::Bno055SixAxis([0, 0, 981, 0, 0, 0]));
+    /// ```
+    #[must_use]
+    pub fn bno055_from(reading: &RawReading) -> Self {
+        #[allow(clippy::cast_possible_truncation)]
+        let regs = |v: Vec3, lsb: f32| {
+            v.to_array()
+                .map(|c| crate::math::round(c * lsb).clamp(-32768.0, 32767.0) as i16)
+        };
+        let acc = regs(reading.acc_m_s2, BNO055_ACC_LSB);
+        let gyr = regs(
+            reading.gyr_rad_s * (180.0 / core::f32::consts::PI),
+            BNO055_GYR_LSB,
+        );
+        match reading.mag_ut {
+            Some(m) => {
+                let mag = regs(m, BNO055_MAG_LSB);
+                Self::Bno055([
+                    acc[0], acc[1], acc[2], mag[0], mag[1], mag[2], gyr[0], gyr[1], gyr[2],
+                ])
+            }
+            None => Self::Bno055SixAxis([acc[0], acc[1], acc[2], gyr[0], gyr[1], gyr[2]]),
+        }
+    }
+
+    /// `reading` as `f32` (6-axis without a magnetometer), exactly.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::Vec3;
+    /// use mimu_calib::live::wire::{RawPayload, RawReading};
+    ///
+    /// let r = RawReading { acc_m_s2: Vec3::Z, gyr_rad_s: Vec3::X, mag_ut: Some(Vec3::Y) };
+    /// assert_eq!(RawPayload::f32_from(&r).reading(), r);
+    /// ```
+    #[must_use]
+    pub fn f32_from(reading: &RawReading) -> Self {
+        let [a, g] = [reading.acc_m_s2, reading.gyr_rad_s].map(|v| v.to_array());
+        match reading.mag_ut {
+            Some(m) => Self::F32([a[0], a[1], a[2], m.x, m.y, m.z, g[0], g[1], g[2]]),
+            None => Self::F32SixAxis([a[0], a[1], a[2], g[0], g[1], g[2]]),
+        }
+    }
+
+    const fn encoding(&self) -> u8 {
+        match self {
+            Self::Bno055(_) => 0,
+            Self::F32(_) => 1,
+            Self::Bno055SixAxis(_) => 2,
+            Self::F32SixAxis(_) => 3,
+        }
+    }
+
+    /// The body's length with this encoding (time and encoding byte too).
+    const fn body_len(encoding: u8) -> Option<usize> {
+        match encoding {
+            0 => Some(9 + 18),
+            1 => Some(9 + 36),
+            2 => Some(9 + 12),
+            3 => Some(9 + 24),
+            _ => None,
+        }
+    }
+}
+
 /// What a packet carries, by kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -281,6 +492,14 @@ pub enum Body {
         rate_hz: u16,
         /// The board's clock, microseconds.
         device_time_us: u64,
+    },
+    /// Kind 5: one raw sample (gyroscope, accelerometer, magnetometer), at
+    /// a device time; the host fuses it into `glob_from_sensor`.
+    RawSample {
+        /// The board's clock at the sample, microseconds.
+        device_time_us: u64,
+        /// The vectors.
+        payload: RawPayload,
     },
 }
 
@@ -330,7 +549,7 @@ impl core::fmt::Display for PacketFault {
             Self::UnknownKind { kind } => write!(f, "unknown packet kind {kind}"),
             Self::UnknownFlags { flags } => write!(f, "unknown flags {flags:#04x}"),
             Self::UnknownEncoding { encoding } => {
-                write!(f, "unknown quaternion encoding {encoding}")
+                write!(f, "unknown sample encoding {encoding}")
             }
             Self::ZeroBootId => f.write_str("boot id 0 from a board"),
             Self::KeyNeeded => f.write_str("an authenticated packet, and no key to check it"),
@@ -346,6 +565,7 @@ impl Body {
             Self::SyncRequest { .. } => 2,
             Self::SyncResponse { .. } => 3,
             Self::Hello { .. } => 4,
+            Self::RawSample { .. } => 5,
         }
     }
 
@@ -362,6 +582,10 @@ impl Body {
             Self::SyncRequest { .. } => 8,
             Self::SyncResponse { .. } => 24,
             Self::Hello { .. } => 10,
+            Self::RawSample { payload, .. } => match RawPayload::body_len(payload.encoding()) {
+                Some(n) => n,
+                None => 0,
+            },
         }
     }
 }
@@ -460,6 +684,23 @@ impl Packet {
                 w.bytes(&rate_hz.to_le_bytes());
                 w.bytes(&device_time_us.to_le_bytes());
             }
+            Body::RawSample {
+                device_time_us,
+                payload,
+            } => {
+                w.bytes(&device_time_us.to_le_bytes());
+                w.bytes(&[payload.encoding()]);
+                match payload {
+                    RawPayload::Bno055(v) => v.iter().for_each(|c| w.bytes(&c.to_le_bytes())),
+                    RawPayload::Bno055SixAxis(v) => {
+                        v.iter().for_each(|c| w.bytes(&c.to_le_bytes()));
+                    }
+                    RawPayload::F32(v) => v.iter().for_each(|c| w.bytes(&c.to_le_bytes())),
+                    RawPayload::F32SixAxis(v) => {
+                        v.iter().for_each(|c| w.bytes(&c.to_le_bytes()));
+                    }
+                }
+            }
         }
         if let Some(key) = key {
             let tag = key.tag(&w.buf[..w.at]);
@@ -529,6 +770,14 @@ impl Packet {
             2 => 8,
             3 => 24,
             4 => 10,
+            5 => match bytes.get(HEADER_LEN + 8) {
+                Some(&encoding) => match RawPayload::body_len(encoding) {
+                    Some(n) => n,
+                    None => return Err(PacketFault::UnknownEncoding { encoding }),
+                },
+                // the shortest, for the size's fault
+                None => 21,
+            },
             kind => return Err(PacketFault::UnknownKind { kind }),
         };
         let expected = HEADER_LEN + body_len + if authenticated { TAG_LEN } else { 0 } + CRC_LEN;
@@ -575,10 +824,23 @@ impl Packet {
                 device_receive_us: r.u64(),
                 device_send_us: r.u64(),
             },
-            _ => Body::Hello {
+            4 => Body::Hello {
                 rate_hz: r.u16(),
                 device_time_us: r.u64(),
             },
+            _ => {
+                let device_time_us = r.u64();
+                let payload = match r.u8() {
+                    0 => RawPayload::Bno055(core::array::from_fn(|_| r.i16())),
+                    1 => RawPayload::F32(core::array::from_fn(|_| r.f32())),
+                    2 => RawPayload::Bno055SixAxis(core::array::from_fn(|_| r.i16())),
+                    _ => RawPayload::F32SixAxis(core::array::from_fn(|_| r.f32())),
+                };
+                Body::RawSample {
+                    device_time_us,
+                    payload,
+                }
+            }
         };
         Ok(Decoded {
             packet: Self {

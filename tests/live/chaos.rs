@@ -148,6 +148,7 @@ fn through_a_lossy_reordering_corrupting_spoofing_proxy_the_host_calibrates_to_t
                 jitter_ms: 0.3,
                 lose_every: 0,
                 key: None,
+                ..BoardSim::default()
             };
             spawn_simulated_board(
                 u16::try_from(i).expect("ten"),

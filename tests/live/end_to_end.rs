@@ -47,6 +47,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
                 jitter_ms: 0.5,
                 lose_every: if i % 3 == 0 { 41 } else { 0 },
                 key: None,
+                ..BoardSim::default()
             };
             let id = u16::try_from(i).expect("ten");
             spawn_simulated_board(
@@ -159,4 +160,128 @@ fn a_port_in_use_is_a_live_io_error_with_its_source() {
     let umbrella = mimu_calib::Error::from(e.clone());
     assert_eq!(umbrella.to_string(), e.to_string());
     assert!(core::error::Error::source(&umbrella).is_some());
+}
+
+/// Ten raw 9-axis boards (wire kind 5, the BNO055's registers, a gyroscope
+/// bias of 0.5 deg/s each) over loopback, fused on the host: each board's
+/// value, against the person's true orientation, is one constant turn
+/// (VQF's east-north-up from the simulator's y-up world) through the walk.
+#[test]
+fn raw_boards_over_loopback_are_fused_on_the_host_into_their_true_orientations() {
+    use mimu_calib::Vec3;
+    let session = Session::generate(&SessionConfig {
+        seed: 5,
+        noise_deg: 0.0,
+        npose_s: 1.5,
+        raise_s: 1.2,
+        tpose_s: 1.5,
+        movement_s: 4.0,
+        ..SessionConfig::default()
+    });
+    let up = session.config.up_glob.normalize();
+    let ids: Vec<u16> = (0..N_SEGMENTS as u16).collect();
+    let mut host =
+        Host::bind("127.0.0.1:0", &ids, ReceiverOptions::default()).expect("a loopback port");
+    let stop = Arc::new(AtomicBool::new(false));
+    let start_after = Duration::from_millis(500);
+    let person = Arc::new(SimPerson::scripted(
+        session.clone(),
+        start_after.as_secs_f64() * 1e6,
+    ));
+    let boards: Vec<_> = (0..N_SEGMENTS)
+        .map(|i| {
+            let sim = BoardSim {
+                offset_s: 700.0 * (i as f64 + 1.0),
+                drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
+                jitter_ms: 0.5,
+                lose_every: if i % 3 == 0 { 41 } else { 0 },
+                raw: Some(true),
+                gyr_bias_deg_s: 0.5,
+                key: None,
+            };
+            spawn_simulated_board(
+                u16::try_from(i).expect("ten"),
+                Arc::clone(&person),
+                sim,
+                host.local_addr().expect("bound"),
+                host.epoch(),
+                start_after,
+                Arc::clone(&stop),
+            )
+            .expect("a loopback port")
+        })
+        .collect();
+    let duration = start_after + Duration::from_secs_f64(session.n_frames() as f64 / 100.0 + 0.3);
+    let end = host.epoch() + duration;
+    // per board: (host s, fused * true^-1), and whether rates came along
+    let mut turns: Vec<Vec<(f64, Quat)>> = vec![Vec::new(); N_SEGMENTS];
+    let mut with_rates = 0usize;
+    let mut frame = host.new_frame();
+    while Instant::now() < end {
+        host.poll_until(Instant::now() + Duration::from_millis(5))
+            .expect("socket");
+        while host.next_frame(&mut frame) {
+            for i in 0..N_SEGMENTS {
+                if frame.present[i] {
+                    let truth = person.true_orientation(i, frame.t_us);
+                    turns[i].push((frame.t_s(), frame.glob_from_sensor[i] * truth.inverse()));
+                    with_rates += usize::from(frame.gyr_sensor[i].is_some());
+                }
+            }
+        }
+    }
+    for b in boards {
+        b.join().expect("board thread");
+    }
+    let total: usize = turns.iter().map(Vec::len).sum();
+    assert!(
+        with_rates * 100 >= total * 99,
+        "{with_rates} of {total} with rates"
+    );
+    let settled_s = start_after.as_secs_f64() + 3.0;
+    let mut references = Vec::new();
+    for i in 0..N_SEGMENTS {
+        let st = host.status(i).expect("board");
+        assert_eq!(host.receiver().heading_shared(i), Some(true));
+        assert_eq!(
+            (
+                st.counters.invalid,
+                st.counters.mixed_kinds,
+                st.counters.fusion_restarts
+            ),
+            (0, 0, 0),
+            "board {i}: {st:?}"
+        );
+        let late: Vec<Quat> = turns[i]
+            .iter()
+            .filter(|(t, _)| *t >= settled_s)
+            .map(|(_, q)| *q)
+            .collect();
+        assert!(late.len() > 300, "board {i}: {} values", late.len());
+        let reference = late[late.len() / 2];
+        // VQF's up is the simulator's
+        let up_vqf = reference * up;
+        assert!(
+            up_vqf.angle_between(Vec3::Z).to_degrees() < 2.0,
+            "board {i}: up {up_vqf}"
+        );
+        let rms = (late
+            .iter()
+            .map(|q| f64::from(q.angle_between(reference)).powi(2))
+            .sum::<f64>()
+            / late.len() as f64)
+            .sqrt()
+            .to_degrees();
+        println!("board {i}: fused within {rms:.2} deg RMS of one turn from the truth");
+        assert!(rms < 1.5, "board {i}: {rms:.2} deg RMS");
+        references.push(reference);
+    }
+    // and the turn is one for all: the magnetic heading is shared
+    for (i, r) in references.iter().enumerate() {
+        let apart = r.angle_between(references[0]).to_degrees();
+        assert!(
+            apart < 2.0,
+            "board {i}: {apart:.2} deg from board 0's world"
+        );
+    }
 }

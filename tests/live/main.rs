@@ -12,6 +12,7 @@ mod clock;
 mod crash;
 mod end_to_end;
 mod net;
+mod raw_boards;
 mod receiver;
 mod session;
 mod slimevr;

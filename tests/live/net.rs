@@ -17,7 +17,7 @@ use std::net::SocketAddr;
 
 use mimu_calib::live::receiver::{BoardState, Frame, Receiver, ReceiverOptions};
 use mimu_calib::live::sim::SimBoard;
-use mimu_calib::live::wire::{Key, MAX_PACKET};
+use mimu_calib::live::wire::{Key, MAX_PACKET, RawReading};
 use mimu_calib::{Quat, Vec3};
 
 pub const OMEGA: f64 = 10.0; // rad/s
@@ -25,6 +25,30 @@ pub const OMEGA: f64 = 10.0; // rad/s
 pub fn truth(board: usize, host_us: f64) -> Quat {
     let axis = Vec3::new(0.2 + board as f32 * 0.1, 1.0, -0.3).normalize();
     Quat::from_axis_angle(axis, (OMEGA * host_us / 1e6) as f32) * Quat::from_rotation_x(0.5)
+}
+
+/// Gravity and the field in the truth's world (z up, y north: east-north-up,
+/// VQF's 9D world), m/s^2 and uT.
+pub const GRAVITY: Vec3 = Vec3::new(0.0, 0.0, 9.81);
+pub const FIELD: Vec3 = Vec3::new(0.0, 20.0, -40.0);
+
+/// Board `i`'s angular rate in its own frame, rad/s: the truth turns at
+/// `OMEGA` about a fixed axis of the world.
+pub fn truth_rate(board: usize, host_us: f64) -> Vec3 {
+    let axis = Vec3::new(0.2 + board as f32 * 0.1, 1.0, -0.3).normalize();
+    truth(board, host_us).inverse() * (axis * OMEGA as f32)
+}
+
+/// What board `i`'s raw IMU reads at host time `host_us`: its rate, the
+/// specific force of a sensor turning in place (gravity), and the field;
+/// without the magnetometer when `nine_d` is false.
+pub fn raw_truth(board: usize, host_us: f64, nine_d: bool) -> RawReading {
+    let q = truth(board, host_us);
+    RawReading {
+        acc_m_s2: q.inverse() * GRAVITY,
+        gyr_rad_s: truth_rate(board, host_us),
+        mag_ut: nine_d.then(|| q.inverse() * FIELD),
+    }
 }
 
 pub fn addr(port: u16) -> SocketAddr {
@@ -76,6 +100,9 @@ pub struct Net {
     pub late_answer: Option<(usize, u64, u64)>,
     /// Extra one-way delay on every packet, µs.
     pub extra_delay: u64,
+    /// The boards send raw samples of their truth (wire kind 5), with a
+    /// magnetometer (`Some(true)`) or without; `None`: orientations.
+    pub raw: Option<bool>,
 }
 
 impl Net {
@@ -109,6 +136,7 @@ impl Net {
             step_after_answer: None,
             late_answer: None,
             extra_delay: 0,
+            raw: None,
         }
     }
 
@@ -233,7 +261,14 @@ impl Net {
                 while self.sims[i].on && self.sims[i].next_us <= self.now as f64 {
                     let t = self.sims[i].next_us;
                     self.sims[i].next_us += self.sims[i].period_us;
-                    let n = self.sims[i].board.sample(t, truth(i, t), &mut buf);
+                    let n = match self.raw {
+                        None => self.sims[i].board.sample(t, truth(i, t), &mut buf),
+                        Some(nine_d) => {
+                            self.sims[i]
+                                .board
+                                .raw_sample(t, &raw_truth(i, t, nine_d), &mut buf)
+                        }
+                    };
                     let from = self.sims[i].addr;
                     for (bytes, extra) in (self.fault)(self.now, i, buf[..n].to_vec()) {
                         self.send_to_host(bytes, from, extra);

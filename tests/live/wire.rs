@@ -1,9 +1,13 @@
 //! The wire format, version 2: test vectors (packets and their exact
 //! bytes, made by an independent Python encoder with its own bitwise
-//! CRC-32C and the standard library's HMAC), round trips, and refusal of
-//! every damaged packet: every single-bit flip, every cut, every pad.
+//! CRC-32C and the standard library's HMAC: `tools/wire_vectors.py` makes
+//! the raw samples', kind 5), round trips, and refusal of every damaged
+//! packet: every single-bit flip, every cut, every pad.
 
-use mimu_calib::live::wire::{Body, Key, MAX_PACKET, Packet, PacketFault, Payload, crc32c};
+use mimu_calib::Vec3;
+use mimu_calib::live::wire::{
+    Body, Key, MAX_PACKET, Packet, PacketFault, Payload, RawPayload, crc32c,
+};
 use proptest::prelude::*;
 
 fn hex(s: &str) -> Vec<u8> {
@@ -16,6 +20,14 @@ fn hex(s: &str) -> Vec<u8> {
 fn key() -> Key {
     let bytes: Vec<u8> = (0u8..32).collect();
     Key::new(&bytes).expect("32 bytes")
+}
+
+/// The vector named `name`.
+fn vector(name: &str) -> (&'static str, Packet, bool, Vec<u8>) {
+    vectors()
+        .into_iter()
+        .find(|v| v.0 == name)
+        .expect("a vector of that name")
 }
 
 /// (name, packet, key?, exact bytes).
@@ -39,7 +51,80 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
             device_send_us: 9_000_150,
         },
     };
+    let raw_f32 = Packet {
+        board: 4,
+        boot: 0x0bad_cafe,
+        seq: 1001,
+        body: Body::RawSample {
+            device_time_us: 2_010_000,
+            payload: RawPayload::F32([0.0, -9.75, 0.5, 12.0, -3.5, 40.25, 0.125, -1.0, 2.0]),
+        },
+    };
     vec![
+        (
+            "raw_bno055",
+            Packet {
+                board: 4,
+                boot: 0x0bad_cafe,
+                seq: 1000,
+                body: Body::RawSample {
+                    device_time_us: 2_000_000,
+                    payload: RawPayload::Bno055([0, 0, 981, 0, 320, -640, 16, 0, -40]),
+                },
+            },
+            false,
+            hex(
+                "4d43020500000400fecaad0be803000080841e00000000000000000000d5030000400180fd10000000d8ffe569a5af",
+            ),
+        ),
+        (
+            "raw_f32",
+            raw_f32,
+            false,
+            hex(
+                "4d43020500000400fecaad0be903000090ab1e0000000000010000000000001cc10000003f00004041000060c0000021420000003e000080bf000000408fa497b6",
+            ),
+        ),
+        (
+            "raw_bno055_6_axis",
+            Packet {
+                board: 9,
+                boot: 1,
+                seq: u32::MAX,
+                body: Body::RawSample {
+                    device_time_us: 1 << 40,
+                    payload: RawPayload::Bno055SixAxis([-32768, 32767, 981, 1, -1, 0]),
+                },
+            },
+            false,
+            hex(
+                "4d4302050000090001000000ffffffff0000000000010000020080ff7fd5030100ffff000034e4fbf8",
+            ),
+        ),
+        (
+            "raw_f32_6_axis",
+            Packet {
+                board: 9,
+                boot: 1,
+                seq: 7,
+                body: Body::RawSample {
+                    device_time_us: 123,
+                    payload: RawPayload::F32SixAxis([0.25, 0.0, 9.5, -0.5, 0.0, 21.0]),
+                },
+            },
+            false,
+            hex(
+                "4d4302050000090001000000070000007b00000000000000030000803e0000000000001841000000bf000000000000a8417dfa081f",
+            ),
+        ),
+        (
+            "raw_f32_authenticated",
+            raw_f32,
+            true,
+            hex(
+                "4d43020501000400fecaad0be903000090ab1e0000000000010000000000001cc10000003f00004041000060c0000021420000003e000080bf0000004018a7e3a2172d266ac4981a1a63bcc0abe0e52c6f",
+            ),
+        ),
         (
             "sample_raw",
             sample_raw,
@@ -117,6 +202,22 @@ fn vectors() -> Vec<(&'static str, Packet, bool, Vec<u8>)> {
 }
 
 #[test]
+fn the_bno055_raw_vector_reads_in_si_units_by_the_datasheet_scales() {
+    // registers 0x08-0x19: acc 1 LSB = 0.01 m/s^2, mag 1/16 uT, gyro 1/16
+    // deg/s (BNO055 datasheet, tables 3-17, 3-19, 3-22)
+    let (_, p, _, _) = vector("raw_bno055");
+    let Body::RawSample { payload, .. } = p.body else {
+        panic!("a raw sample")
+    };
+    let r = payload.reading();
+    assert_eq!(r.acc_m_s2, Vec3::new(0.0, 0.0, 9.81));
+    assert_eq!(r.mag_ut, Some(Vec3::new(0.0, 20.0, -40.0)));
+    let deg = r.gyr_rad_s * (180.0 / std::f32::consts::PI);
+    assert!((deg - Vec3::new(1.0, 0.0, -2.5)).length() < 1e-5, "{deg}");
+    assert_eq!(MAX_PACKET, 81); // the authenticated 9-axis f32 raw sample
+}
+
+#[test]
 fn crc32c_matches_its_published_check_value() {
     assert_eq!(crc32c(b"123456789"), 0xe306_9283); // RFC 3720 B.4 / the CRC catalogue
     assert_eq!(crc32c(b""), 0);
@@ -150,7 +251,10 @@ fn every_single_bit_flip_of_every_vector_is_refused() {
             flips += 1;
         }
     }
-    assert_eq!(flips, (37 + 45 + 28 + 44 + 30 + 53 + 60) * 8);
+    assert_eq!(
+        flips,
+        (47 + 65 + 41 + 53 + 81 + 37 + 45 + 28 + 44 + 30 + 53 + 60) * 8
+    );
 }
 
 #[test]
@@ -180,7 +284,7 @@ fn version_1_and_foreign_packets_are_refused_by_name() {
 
 #[test]
 fn an_authenticated_packet_needs_the_key_and_the_right_one() {
-    let (_, _, _, bytes) = vectors().remove(5);
+    let (_, _, _, bytes) = vector("sample_raw_authenticated");
     assert_eq!(Packet::decode(&bytes, None), Err(PacketFault::KeyNeeded));
     let other = Key::new(&[9u8; 32]).expect("32 bytes");
     assert_eq!(
@@ -209,7 +313,7 @@ fn boot_id_zero_flags_and_encodings_are_checked_after_the_crc() {
         b[n - 4..].copy_from_slice(&crc);
         b
     };
-    let (_, _, _, sample) = vectors().remove(0);
+    let (_, _, _, sample) = vector("sample_raw");
     let mut zero_boot = sample.clone();
     zero_boot[8..12].copy_from_slice(&[0; 4]);
     assert_eq!(
@@ -234,6 +338,23 @@ fn boot_id_zero_flags_and_encodings_are_checked_after_the_crc() {
         Packet::decode(&fix(encoding), None),
         Err(PacketFault::UnknownEncoding { encoding: 5 })
     );
+    // a raw sample's encodings are 0 to 3, each with its own size
+    let (_, _, _, raw) = vector("raw_bno055");
+    let mut encoding = raw.clone();
+    encoding[24] = 4;
+    assert_eq!(
+        Packet::decode(&fix(encoding), None),
+        Err(PacketFault::UnknownEncoding { encoding: 4 })
+    );
+    let mut six_axis = raw;
+    six_axis[24] = 2; // 9 registers' bytes where 6 belong
+    assert_eq!(
+        Packet::decode(&fix(six_axis), None),
+        Err(PacketFault::Oversized {
+            expected: 41,
+            got: 47
+        })
+    );
 }
 
 fn packet() -> impl Strategy<Value = Packet> {
@@ -255,6 +376,22 @@ fn packet() -> impl Strategy<Value = Packet> {
         (any::<u16>(), any::<u64>()).prop_map(|(r, t)| Body::Hello {
             rate_hz: r,
             device_time_us: t
+        }),
+        (any::<u64>(), any::<[i16; 9]>()).prop_map(|(t, v)| Body::RawSample {
+            device_time_us: t,
+            payload: RawPayload::Bno055(v)
+        }),
+        (any::<u64>(), any::<[u32; 9]>()).prop_map(|(t, v)| Body::RawSample {
+            device_time_us: t,
+            payload: RawPayload::F32(v.map(f32::from_bits))
+        }),
+        (any::<u64>(), any::<[i16; 6]>()).prop_map(|(t, v)| Body::RawSample {
+            device_time_us: t,
+            payload: RawPayload::Bno055SixAxis(v)
+        }),
+        (any::<u64>(), any::<[u32; 6]>()).prop_map(|(t, v)| Body::RawSample {
+            device_time_us: t,
+            payload: RawPayload::F32SixAxis(v.map(f32::from_bits))
         }),
     ];
     (any::<u16>(), 1u32.., any::<u32>(), body).prop_map(|(board, boot, seq, body)| Packet {

@@ -131,6 +131,10 @@ pub struct LiveApp {
     hinges: Vec<HingeProgress>,
     acc: Vec<Vec3>,
     no_acc: Vec<bool>,
+    /// The frame's rates, where every sensor sent one (raw boards).
+    gyr: Vec<Vec3>,
+    /// The last complete frame had every sensor's acceleration.
+    frames_acc: bool,
     events: VecDeque<LiveEvent>,
     #[cfg(feature = "vmc")]
     vmc: Option<vmc::VmcOut>,
@@ -209,6 +213,8 @@ impl LiveApp {
             hinges: Vec::new(),
             acc: Vec::new(),
             no_acc: Vec::new(),
+            gyr: Vec::new(),
+            frames_acc: false,
             events: VecDeque::new(),
             #[cfg(feature = "vmc")]
             vmc: None,
@@ -392,7 +398,8 @@ impl LiveApp {
     /// One frame from the receiver, at `t_s`: recorded if a recording is
     /// on; into the calibration until it is made, then through the
     /// pipeline (complete frames only), with the accelerations where every
-    /// sensor sent one.
+    /// sensor sent one, and the angular rates too where every sensor sent
+    /// those (raw boards: [`Pipeline::push_with_rates`](crate::pipeline::Pipeline::push_with_rates)).
     ///
     /// # Errors
     ///
@@ -403,19 +410,12 @@ impl LiveApp {
     /// See `examples/live_app.rs`.
     pub fn frame(&mut self, t_s: f64, frame: &Frame) -> Result<(), AppError> {
         if let Some(r) = self.recording.as_mut() {
-            if !frame.by_arrival {
-                r.sink.frame(t_s, &frame.glob_from_sensor, &frame.present)?;
-            } else {
-                // each sample once, at its arrival (SlimeVR's frames hold
-                // values interpolated at their times)
-                let n = frame.glob_from_sensor.len();
-                for a in &frame.arrivals {
-                    r.sink
-                        .sample(a.t_us * 1e-6, a.sensor, n, a.glob_from_sensor, a.acc_sensor)?;
-                }
-            }
+            r.frame(t_s, frame)?;
         }
         let complete = frame.is_complete();
+        if complete {
+            self.frames_acc = frame.acc_sensor.iter().all(Option::is_some);
+        }
         let Some(pipeline) = self.pipeline.as_mut() else {
             if complete && self.session.phase().is_some() && self.since_npose.len() < MAX_KEPT {
                 let acc: Option<Vec<Vec3>> = frame.acc_sensor.iter().copied().collect();
@@ -437,7 +437,15 @@ impl LiveApp {
             self.acc[i] = a.unwrap_or(Vec3::ZERO);
         }
         if frame.acc_sensor.len() == n && !self.no_acc.iter().any(|x| *x) {
-            pipeline.push_with_acc(t_s, &frame.glob_from_sensor, &self.acc)?;
+            self.gyr.clear();
+            self.gyr
+                .extend(frame.gyr_sensor.iter().take(n).map_while(|g| *g));
+            if self.gyr.len() == n {
+                // raw boards' rates: derivatives without differencing
+                pipeline.push_with_rates(t_s, &frame.glob_from_sensor, &self.acc, &self.gyr)?;
+            } else {
+                pipeline.push_with_acc(t_s, &frame.glob_from_sensor, &self.acc)?;
+            }
         } else {
             pipeline.push(t_s, &frame.glob_from_sensor)?;
         }
@@ -725,9 +733,11 @@ impl LiveApp {
         // they send the accelerations it needs
         let six_axis = self.shared.contains(&Some(false));
         let own = six_axis || cal.sensor_headings() == SensorHeadings::Own;
+        // as the options say, or as the frames show (raw boards)
+        let accelerations = self.options.accelerations || self.frames_acc;
         self.heading = match self.options.heading {
             Some(h) => h,
-            None if own && self.options.accelerations => {
+            None if own && accelerations => {
                 self.events.push_back(LiveEvent::Printed(
                     "note: the sensors each have their own heading (6-axis): taking them \
                      through the joints (--heading joints); --heading as-is keeps them"
@@ -738,12 +748,9 @@ impl LiveApp {
             None => Heading::AsIs,
         };
         let mut report = cal.report().to_string();
-        if let Some(note) = view::heading_note(
-            &self.names,
-            &self.shared,
-            self.options.accelerations,
-            self.heading,
-        ) {
+        if let Some(note) =
+            view::heading_note(&self.names, &self.shared, accelerations, self.heading)
+        {
             report.push_str(&note);
         }
         self.events

@@ -19,8 +19,10 @@ pub struct LiveOptions {
     /// accelerations).
     pub heading: Option<Heading>,
     /// Whether the sensors send accelerations (SlimeVR's trackers do, the
-    /// crate's own boards do not), which the heading through the joints
-    /// needs; and whether they say if they share the world's heading.
+    /// crate's boards of orientations do not), which the heading through
+    /// the joints needs; and whether they say if they share the world's
+    /// heading. Frames that carry every sensor's acceleration (the crate's
+    /// raw boards) count as saying so too.
     pub accelerations: bool,
     /// The shoulders' sequence of [`LiveApp::angles`](super::LiveApp::angles).
     pub shoulder: ShoulderSequence,

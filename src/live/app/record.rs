@@ -171,6 +171,28 @@ impl Recording {
         Ok(())
     }
 
+    /// One frame of the receiver's, at `t_s`: its present values; or,
+    /// from a protocol that stamps values by their arrival (SlimeVR's,
+    /// whose frames hold values interpolated at their times), each sample
+    /// once, at its arrival.
+    pub(super) fn frame(
+        &mut self,
+        t_s: f64,
+        frame: &crate::live::receiver::Frame,
+    ) -> Result<(), FileError> {
+        if !frame.by_arrival {
+            return self
+                .sink
+                .frame(t_s, &frame.glob_from_sensor, &frame.present);
+        }
+        let n = frame.glob_from_sensor.len();
+        for a in &frame.arrivals {
+            self.sink
+                .sample(a.t_us * 1e-6, a.sensor, n, a.glob_from_sensor, a.acc_sensor)?;
+        }
+        Ok(())
+    }
+
     /// Closes it at `now_s`: its whole span marked, everything written;
     /// its path and how long it was.
     pub(super) fn close(mut self, now_s: f64) -> Result<(String, f64), FileError> {

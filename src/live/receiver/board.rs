@@ -347,6 +347,11 @@ pub(crate) struct Board {
     pub(crate) rate_hz: f64,
     pub(crate) counters: BoardCounters,
     pub(crate) timing: Timing,
+    /// The sample kind this boot sends (1 orientations, 5 raw), once known.
+    pub(crate) kind: Option<u8>,
+    /// The filter of a raw board.
+    #[cfg(feature = "fusion")]
+    pub(crate) raw: super::raw::RawStage,
 }
 
 impl Board {
@@ -373,6 +378,9 @@ impl Board {
             rate_hz: 0.0,
             counters: BoardCounters::default(),
             timing: Timing::default(),
+            kind: None,
+            #[cfg(feature = "fusion")]
+            raw: super::raw::RawStage::new(),
         }
     }
 
@@ -389,6 +397,11 @@ impl Board {
         self.samples.clear();
         self.window = SeqWindow::default();
         self.timing = Timing::default();
+        self.kind = None;
+        #[cfg(feature = "fusion")]
+        {
+            self.raw = super::raw::RawStage::new();
+        }
         self.outstanding = [None; OUTSTANDING];
         self.pending = [None; CANDIDATES];
         self.next_sync_us = now_us;

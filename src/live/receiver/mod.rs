@@ -66,15 +66,14 @@
 use alloc::vec::Vec;
 use core::net::SocketAddr;
 
-use glam::Quat;
-
 use crate::live::LiveError;
-use crate::live::clock::{Exchange, MAX_TIME_US, Update};
+use crate::live::clock::{Exchange, Update};
 use crate::live::wire::{Body, Decoded, MAX_PACKET, Packet, PacketFault};
-use crate::math::resample::Pushed;
-use crate::math::rotation::check_quat;
 
 mod board;
+#[cfg(feature = "fusion")]
+mod raw;
+mod sample;
 mod types;
 
 use board::*;
@@ -82,7 +81,17 @@ pub use types::{
     Arrival, BoardCounters, BoardState, BoardStatus, Frame, Handled, REORDER_WINDOW,
     ReceiverCounters, ReceiverOptions, Refusal, Transmit,
 };
-pub(crate) use types::{s_to_us, skip_to_data, us};
+pub(crate) use types::{Value, s_to_us, skip_to_data, us};
+
+#[cfg(feature = "fusion")]
+#[cfg_attr(docsrs, doc(cfg(feature = "fusion")))]
+pub use raw::{HOLD, MAX_FILL_S};
+
+/// The longest gap in a raw board's samples that is filled by
+/// interpolation, seconds (without feature `fusion` no raw sample is
+/// fused).
+#[cfg(not(feature = "fusion"))]
+pub const MAX_FILL_S: f64 = 0.5;
 
 /// The host's protocol logic for a set of boards. See the
 /// [module docs](self).
@@ -129,6 +138,8 @@ impl Receiver {
             && positive(options.stale_after_s)
             && positive(options.max_sample_age_s)
             && options.rebind_silence_s >= 0.0
+            && options.raw_hold_s.is_finite()
+            && options.raw_hold_s >= 0.0
             && positive(options.max_clock_bound_us))
         {
             return Err(LiveError::BadRate);
@@ -264,7 +275,19 @@ impl Receiver {
                 packet.boot,
                 packet.seq,
                 device_time_us,
-                payload.quat(),
+                Value::Quat(payload.quat()),
+                now_us,
+            ),
+            Body::RawSample {
+                device_time_us,
+                payload,
+            } => self.sample(
+                i,
+                from,
+                packet.boot,
+                packet.seq,
+                device_time_us,
+                Value::Raw(payload.reading()),
                 now_us,
             ),
             Body::SyncResponse {
@@ -280,8 +303,15 @@ impl Receiver {
                 device_send_us,
                 now_us,
             ),
-            Body::Hello { .. } => match self.admit(i, from, packet.boot, now_us) {
-                Ok(()) => Handled::Hello(i),
+            Body::Hello { rate_hz, .. } => match self.admit(i, from, packet.boot, now_us) {
+                Ok(()) => {
+                    #[cfg(feature = "fusion")]
+                    {
+                        self.boards[i].raw.hello_rate_hz = Some(rate_hz);
+                    }
+                    let _ = rate_hz;
+                    Handled::Hello(i)
+                }
                 Err(r) => Handled::Refused(r),
             },
             Body::SyncRequest { .. } => {
@@ -348,122 +378,30 @@ impl Receiver {
         Ok(())
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn sample(
-        &mut self,
-        i: usize,
-        from: SocketAddr,
-        boot: u32,
-        seq: u32,
-        device_time_us: u64,
-        q: Quat,
-        now_us: u64,
-    ) -> Handled {
-        if let Err(r) = self.admit(i, from, boot, now_us) {
-            return Handled::Refused(r);
+    /// Whether board `index` reports in a heading shared with the others:
+    /// `Some(true)` for a raw board with a magnetometer (its 9D
+    /// orientation, east-north-up), `Some(false)` for a raw 6-axis board
+    /// (a heading of its own, drifting), `None` for a board of
+    /// orientations (its fusion's, not said) or one not heard yet.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mimu_calib::live::receiver::{Receiver, ReceiverOptions};
+    ///
+    /// let rx = Receiver::new(&[0], ReceiverOptions::default())?;
+    /// assert_eq!(rx.heading_shared(0), None);
+    /// # Ok::<(), mimu_calib::Error>(())
+    /// ```
+    #[must_use]
+    pub fn heading_shared(&self, index: usize) -> Option<bool> {
+        let b = self.boards.get(index)?;
+        #[cfg(feature = "fusion")]
+        if b.kind == Some(5) {
+            return Some(b.raw.nine_d);
         }
-        let max_age_us = self.options.max_sample_age_s * 1e6;
-        // The frames made so far span these host times.
-        let emitted = self
-            .first_frame_us
-            .zip(self.next_frame_us.map(|t| t - 1e6 / self.options.rate_hz));
-        let b = &mut self.boards[i];
-        b.counters.received += 1;
-        // the rate over whole seconds of arrival
-        if now_us.saturating_sub(b.rate_bucket_start_us) >= 1_000_000 {
-            let elapsed = now_us.saturating_sub(b.rate_bucket_start_us);
-            #[allow(clippy::cast_precision_loss)]
-            let rate = if elapsed < 2_000_000 {
-                b.rate_bucket as f64 * 1e6 / elapsed as f64
-            } else {
-                0.0
-            };
-            b.rate_hz = rate;
-            b.rate_bucket_start_us = now_us;
-            b.rate_bucket = 0;
-        }
-        b.rate_bucket += 1;
-        let Ok(q) = check_quat(q) else {
-            b.counters.invalid += 1;
-            b.counters.lost += b.window.record_unusable(seq);
-            return Handled::Refused(Refusal::Invalid);
-        };
-        let in_range = i64::try_from(device_time_us).is_ok_and(|d| d <= MAX_TIME_US);
-        let est = b.clock.estimate().filter(|_| b.clock.is_established());
-        let now = us(now_us);
-        let device = us(device_time_us);
-        let host = b.clock.device_to_host_us(device).unwrap_or(f64::NAN);
-        // From the future (beyond the clock's bound and a millisecond), or
-        // long past: a board's clock cannot say that. Checked before the
-        // sequence number, so that one absurd sample cannot move the window.
-        if let Some(est) = est
-            && (!in_range
-                || !(host <= now + est.bound_at_us(now) + 1000.0)
-                || !(host >= now - max_age_us))
-        {
-            b.counters.bad_time += 1;
-            b.counters.lost += b.window.record_unusable(seq);
-            // a board's clock that says the impossible may have stepped:
-            // ask at once (the spacing of requests still applies)
-            b.next_sync_us = b.next_sync_us.min(now_us);
-            return Handled::Refused(Refusal::BadTime);
-        }
-        let reordered = match b.window.check(seq) {
-            SeqCheck::Duplicate => {
-                b.counters.duplicates += 1;
-                return Handled::Refused(Refusal::Duplicate);
-            }
-            SeqCheck::TooOld => {
-                b.counters.too_old += 1;
-                return Handled::Refused(Refusal::TooOld);
-            }
-            SeqCheck::New { lost, reordered } => {
-                b.counters.lost += lost;
-                reordered
-            }
-        };
-        if !reordered && b.timing.sample(seq, device) {
-            // A step between exchanges: the clock's window and the kept
-            // samples are of another timeline. The board is out of frames
-            // until its clock is established again; ask at once.
-            b.counters.timing_steps += 1;
-            b.counters.clock_steps += 1;
-            b.clock.reset();
-            b.samples.clear();
-            b.timing.restart(seq, device);
-            b.next_sync_us = b.next_sync_us.min(now_us);
-        }
-        b.last_sample_us = Some(now_us);
-        if est.is_none() {
-            b.counters.before_sync += 1;
-            return Handled::Refused(Refusal::BeforeSync);
-        }
-        if emitted.is_some_and(|(first, last)| host >= first && host < last) {
-            b.counters.late += 1;
-        }
-        match b.samples.push_unit(device, q) {
-            Pushed::Accepted | Pushed::Reordered => {}
-            Pushed::Duplicate => {
-                b.counters.duplicates += 1;
-                return Handled::Refused(Refusal::Duplicate);
-            }
-            Pushed::OutOfOrder => {
-                b.counters.too_old += 1;
-                return Handled::Refused(Refusal::TooOld);
-            }
-            Pushed::Invalid => {
-                b.counters.invalid += 1;
-                return Handled::Refused(Refusal::Invalid);
-            }
-        }
-        if reordered {
-            b.counters.reordered += 1;
-        }
-        if b.samples.overflowed > b.counters.overflowed {
-            b.counters.overflowed = b.samples.overflowed;
-            b.overflowed_at_us = Some(now_us);
-        }
-        Handled::Sample(i)
+        let _ = b;
+        None
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -530,6 +468,8 @@ impl Receiver {
                 // another timeline.
                 b.counters.clock_steps += 1;
                 b.samples.clear();
+                #[cfg(feature = "fusion")]
+                b.raw.forget_frames();
                 b.window = SeqWindow::default();
                 b.timing = Timing::default();
             }
@@ -716,6 +656,12 @@ impl Receiver {
         let hold_us = self.options.resample.max_hold_s * 1e6;
         let stale_us = self.options.stale_after_s * 1e6;
         let now = us(now_us);
+        #[cfg(feature = "fusion")]
+        for i in 0..self.boards.len() {
+            self.release_raw(i, now_us);
+        }
+        let sized = frame.acc_sensor.len() == self.boards.len()
+            && frame.gyr_sensor.len() == self.boards.len();
         loop {
             // Start at the earliest time any usable board has data for.
             if self.next_frame_us.is_none() {
@@ -747,6 +693,10 @@ impl Receiver {
             for (i, b) in self.boards.iter_mut().enumerate() {
                 frame.present[i] = false;
                 frame.time_bound_us[i] = f64::INFINITY;
+                if sized {
+                    frame.acc_sensor[i] = None;
+                    frame.gyr_sensor[i] = None;
+                }
                 let Some(est) = b.usable_clock(t, max_bound) else {
                     continue;
                 };
@@ -756,6 +706,14 @@ impl Receiver {
                     frame.present[i] = true;
                     frame.time_bound_us[i] = est.bound_at_us(t) + b.timing.widening_us() + held_us;
                     any = true;
+                    #[cfg(feature = "fusion")]
+                    if sized
+                        && b.kind == Some(5)
+                        && let Some((acc, gyr)) = b.raw.vectors_at(device_t, hold_us)
+                    {
+                        frame.acc_sensor[i] = Some(acc);
+                        frame.gyr_sensor[i] = Some(gyr);
+                    }
                 }
                 // What no later frame needs (a little slack for the estimate
                 // moving within its bound).

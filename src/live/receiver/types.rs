@@ -44,6 +44,13 @@ pub struct ReceiverOptions {
     /// How long a refused source keeps a board's state at
     /// [`BoardState::SourceRefused`], seconds (default 2).
     pub refused_shown_s: f64,
+    /// How long a raw board's samples wait for a late one before its gap
+    /// is filled, seconds (default 0.03: within the frames' latency).
+    pub raw_hold_s: f64,
+    /// The filter of raw boards (feature `fusion`).
+    #[cfg(feature = "fusion")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "fusion")))]
+    pub fusion: crate::fusion::FusionOptions,
     /// The pre-shared key: when set, every packet must carry a valid tag.
     pub key: Option<Key>,
     /// Seeds the request ids, which a forger would have to guess.
@@ -64,6 +71,9 @@ impl Default for ReceiverOptions {
             max_sample_age_s: 2.0,
             rebind_silence_s: 0.5,
             refused_shown_s: 2.0,
+            raw_hold_s: 0.03,
+            #[cfg(feature = "fusion")]
+            fusion: crate::fusion::FusionOptions::default(),
             key: None,
             seed: 0x6d69_6d75_2d63_616c,
         }
@@ -128,7 +138,8 @@ pub struct BoardCounters {
     /// Samples whose device time is impossible for the board's clock (in
     /// the future, or long past): dropped.
     pub bad_time: u64,
-    /// Samples whose quaternion is not finite and unit: dropped.
+    /// Samples whose quaternion is not finite and unit, or whose raw
+    /// values are not finite: dropped.
     pub invalid: u64,
     /// Samples that arrived before the board's clock was established: not
     /// used.
@@ -160,6 +171,24 @@ pub struct BoardCounters {
     /// Sync exchanges whose round trip was an outlier: kept, but they did
     /// not set the bound.
     pub outlier_exchanges: u64,
+    /// Samples of the other kind than the board sent first this boot
+    /// (orientations from a raw board, or raw samples from one that sends
+    /// orientations): dropped.
+    pub mixed_kinds: u64,
+    /// Raw samples in a build without feature `fusion`: dropped.
+    pub no_fusion: u64,
+    /// Raw samples the filter could not take in order: they arrived after
+    /// it had gone past their number (their gap filled), or had to leave a
+    /// full hold before the board's rate was known. Dropped.
+    pub unfused: u64,
+    /// Raw samples never received whose place in the filter was filled,
+    /// interpolating their neighbours (not counted in `received`; counted
+    /// in `lost` as well, once the sequence window has passed them).
+    pub filled: u64,
+    /// A raw board's filter restarted after a gap too long to fill
+    /// ([`MAX_FILL_S`](super::MAX_FILL_S)): its heading, without a
+    /// magnetometer, starts again.
+    pub fusion_restarts: u64,
 }
 
 /// What [`Receiver::status`](super::Receiver::status) says of one board.
@@ -225,8 +254,15 @@ pub enum Refusal {
     TooOld,
     /// A sample time impossible for the board's clock.
     BadTime,
-    /// A quaternion that is not finite and unit.
+    /// A quaternion that is not finite and unit, or raw values that are
+    /// not finite.
     Invalid,
+    /// A sample of the other kind than the board sends this boot.
+    MixedKinds,
+    /// A raw sample in a build without feature `fusion`.
+    NoFusion,
+    /// A raw sample after the filter had gone past its number.
+    Unfused,
     /// A sample before the board's clock is established.
     BeforeSync,
     /// A sync response to no outstanding request, or with impossible
@@ -277,10 +313,17 @@ pub struct Frame {
     pub time_bound_us: Vec<f64>,
     /// Each present board's specific force in its own frame, m/s² (what a
     /// still accelerometer reads: 9.81 upward), where it sent one with
-    /// this value; `None` otherwise (the crate's own boards send none).
-    /// The heading through the joints needs them
+    /// this value; `None` otherwise. The crate's raw boards (wire kind 5)
+    /// send theirs, interpolated at the value's time; its boards of
+    /// orientations send none. The heading through the joints needs them
     /// ([`heading`](crate::heading)).
     pub acc_sensor: Vec<Option<Vec3>>,
+    /// Each present board's angular rate in its own frame, rad/s, where it
+    /// sent one with this value (the crate's raw boards, interpolated at
+    /// the value's time); `None` otherwise. The heading through the
+    /// joints takes them for the orientations' derivatives
+    /// ([`Pipeline::push_with_rates`](crate::pipeline::Pipeline::push_with_rates)).
+    pub gyr_sensor: Vec<Option<Vec3>>,
     /// Where the protocol stamps each value by its arrival (SlimeVR's,
     /// whose frames hold values interpolated at the frame's time): every
     /// sample that arrived since the frame before, up to this one's time,
@@ -319,6 +362,7 @@ impl Frame {
             present: alloc::vec![false; n],
             time_bound_us: alloc::vec![f64::INFINITY; n],
             acc_sensor: alloc::vec![None; n],
+            gyr_sensor: alloc::vec![None; n],
             // a few per sensor between two frames, allocated once
             arrivals: Vec::with_capacity(4 * n),
             by_arrival: false,
@@ -351,6 +395,22 @@ impl Frame {
     #[must_use]
     pub fn n_present(&self) -> usize {
         self.present.iter().filter(|&&p| p).count()
+    }
+}
+
+/// A sample's value as it came: an orientation (kind 1) or raw (kind 5).
+#[derive(Clone, Copy)]
+pub(crate) enum Value {
+    Quat(Quat),
+    Raw(crate::live::wire::RawReading),
+}
+
+impl Value {
+    pub(crate) const fn kind(&self) -> u8 {
+        match self {
+            Self::Quat(_) => 1,
+            Self::Raw(_) => 5,
+        }
     }
 }
 

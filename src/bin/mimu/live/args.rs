@@ -14,11 +14,15 @@ pub struct LiveArgs {
     /// does what the prompts say (no hardware).
     #[arg(long)]
     pub simulate: Option<usize>,
-    /// With --simulate and --protocol slimevr: the simulated trackers'
-    /// IMUs, 6-axis (no magnetometer: each boots in a heading of its own,
-    /// up to 180 deg from the others, and drifts by up to 0.4 deg/s, as
-    /// most SlimeVR sets) or 9-axis (one shared heading). [default: 6 with
-    /// --heading joints, else 9]
+    /// With --simulate: the simulated sensors' IMUs. With --protocol
+    /// slimevr, the trackers', 6-axis (no magnetometer: each boots in a
+    /// heading of its own, up to 180 deg from the others, and drifts by up
+    /// to 0.4 deg/s, as most SlimeVR sets) or 9-axis (one shared heading)
+    /// [default: 6 with --heading joints, else 9]. With the crate's boards,
+    /// they then send raw samples (wire kind 5: the BNO055's registers in
+    /// AMG mode, a gyroscope bias of 0.5 deg/s), fused on the host by VQF,
+    /// 9-axis with the magnetometer or 6-axis without [default: the
+    /// BNO055's own orientations]
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["6", "9"]))]
     pub simulate_axes: Option<String>,
     /// The address to listen on for boards (real boards on the network
@@ -70,8 +74,8 @@ pub struct LiveArgs {
     /// The sensors' headings: as-is, or through the joints (6-axis
     /// trackers, each with a heading of its own that drifts: estimated
     /// from the joint centres' accelerations and taken out, live). Needs
-    /// the IMUs' accelerations: SlimeVR trackers only (the crate's own
-    /// boards send none). With --simulate, the simulated trackers run
+    /// the IMUs' accelerations: SlimeVR trackers, or the crate's boards
+    /// sending raw samples (its boards of orientations send none). With --simulate, the simulated trackers run
     /// 6-axis, each heading drifting by up to 0.4 deg/s. [default: joints
     /// where trackers report 6-axis orientations or the calibration says
     /// its sensors each have their own heading (said when calibrated),

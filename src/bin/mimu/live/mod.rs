@@ -25,7 +25,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use mimu_calib::Vec3;
 use mimu_calib::live::host::{Host, read_key_file};
 use mimu_calib::live::receiver::ReceiverOptions;
-use mimu_calib::live::sim::spawn_simulated_boards;
+use mimu_calib::live::sim::{BoardSim, spawn_simulated_boards_as};
 
 pub use args::{LiveArgs, WireProtocol};
 use boards::{board_ids, fail, ten_link_names};
@@ -53,10 +53,9 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
             "--boards is for real boards: the simulator has its own ten".into(),
         ));
     }
-    if args.simulate_axes.is_some() && !(slimevr && args.simulate.is_some()) {
+    if args.simulate_axes.is_some() && args.simulate.is_none() {
         return Err(Failure::Usage(
-            "--simulate-axes is for simulated SlimeVR trackers: --simulate 10 --protocol slimevr"
-                .into(),
+            "--simulate-axes is for simulated sensors: --simulate 10".into(),
         ));
     }
     slimevr::check_usage(args, slimevr)?;
@@ -115,17 +114,28 @@ pub fn exec(args: &LiveArgs) -> Result<(), Failure> {
     let web = serve_web(args, &stop)?;
     let mut boards = Vec::new();
     let mut person = None;
+    // raw simulated boards: with a magnetometer or without
+    let raw = args.simulate_axes.as_deref().map(|a| a == "9");
     if args.simulate.is_some() {
         let p = Arc::new(simulated_person());
-        boards = spawn_simulated_boards(&host, &p, key.as_ref(), &stop)?;
+        let board = |i: u16| BoardSim {
+            raw,
+            ..BoardSim::typical(i, key.clone())
+        };
+        boards = spawn_simulated_boards_as(&host, &p, &board, &stop)?;
         person = Some(p);
+        let sent = match raw {
+            None => "orientations",
+            Some(true) => "raw 9-axis samples, fused here by VQF",
+            Some(false) => "raw 6-axis samples, fused here by VQF",
+        };
         println!(
-            "{} simulated boards started (own clocks, drift, jitter, 1% loss)",
+            "{} simulated boards started (own clocks, drift, jitter, 1% loss; {sent})",
             names.len()
         );
     }
-    // The simulator's world is y-up; the BNO055's is z-up.
-    let up_glob = if args.simulate.is_some() {
+    // The simulator's world is y-up; the BNO055's and VQF's are z-up.
+    let up_glob = if args.simulate.is_some() && raw.is_none() {
         Vec3::Y
     } else {
         Vec3::Z

@@ -1,0 +1,287 @@
+//! Raw boards (wire kind 5) through the sans-IO receiver: their samples
+//! fused on the host by one VQF per board, under the network's faults.
+//! The truth: board `i` turns at 10 rad/s in place (see `net`), its IMU
+//! reading the truth's rate, gravity and (9-axis) the field, as the BNO055's
+//! registers; VQF's 9D world is the truth's (east-north-up).
+
+#![allow(clippy::cast_precision_loss, clippy::cast_possible_truncation)]
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use mimu_calib::Vec3;
+use mimu_calib::live::receiver::{BoardState, MAX_FILL_S, ReceiverOptions};
+
+use crate::net::{GRAVITY, Net, OMEGA, truth, truth_rate};
+
+/// A network of `n` raw boards.
+fn raw_net(n: usize, nine_d: bool) -> Net {
+    let mut net = Net::new(n, ReceiverOptions::default());
+    net.raw = Some(nine_d);
+    net
+}
+
+/// The largest error of board `i`'s values against its truth, rad, in the
+/// frames after `from_us`, less what each value's clock bound allows: the
+/// fusion's own error.
+fn fusion_error(net: &Net, i: usize, from_us: f64) -> f64 {
+    net.frames
+        .iter()
+        .filter(|f| f.t_us >= from_us && f.present[i])
+        .map(|f| {
+            let err = f64::from(f.glob_from_sensor[i].angle_between(truth(i, f.t_us)));
+            (err - OMEGA * f.time_bound_us[i] * 1e-6).max(0.0)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The tilt's largest error (the angle between the true and the fused up
+/// in the sensor's frame), deg, after `from_us`: what 6D gets right.
+fn tilt_error_deg(net: &Net, i: usize, from_us: f64) -> f32 {
+    net.frames
+        .iter()
+        .filter(|f| f.t_us >= from_us && f.present[i])
+        .map(|f| {
+            let up_fused = f.glob_from_sensor[i].inverse() * Vec3::Z;
+            let up_true = truth(i, f.t_us).inverse() * Vec3::Z;
+            up_fused.angle_between(up_true).to_degrees()
+        })
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn raw_9_axis_boards_give_their_true_orientations_with_accelerations_and_rates() {
+    let mut net = raw_net(3, true);
+    net.run(6_000_000);
+    net.check_healthy(&[0, 1, 2]);
+    for i in 0..3 {
+        let c = net.rx.status(i, net.now).expect("board").counters;
+        assert_eq!(
+            (c.lost, c.filled, c.unfused, c.fusion_restarts, c.invalid),
+            (0, 0, 0, 0, 0),
+            "{c:?}"
+        );
+        assert_eq!(net.rx.heading_shared(i), Some(true));
+        // VQF's 9D heading has settled after 3 s
+        let err = fusion_error(&net, i, 3e6).to_degrees();
+        println!("board {i}: 9D within {err:.3} deg of the truth after 3 s");
+        assert!(err < 1.0, "board {i}: {err:.3} deg");
+    }
+    // each value comes with its board's specific force and rate, at its time
+    let f = net.frames.last().expect("frames");
+    for i in 0..3 {
+        let acc = f.acc_sensor[i].expect("a raw board's acceleration");
+        let gyr = f.gyr_sensor[i].expect("a raw board's rate");
+        let q = truth(i, f.t_us);
+        assert!((q * acc - GRAVITY).length() < 0.3, "board {i}: {acc}");
+        // the BNO055's 1/16 deg/s, and the value's time within its bound
+        let rate = truth_rate(i, f.t_us);
+        assert!(
+            (gyr - rate).length() < 0.01 * OMEGA as f32,
+            "board {i}: {gyr} vs {rate}"
+        );
+    }
+}
+
+#[test]
+fn raw_6_axis_boards_get_the_true_tilt_and_say_their_heading_is_their_own() {
+    let mut net = raw_net(2, false);
+    net.run(4_000_000);
+    net.check_healthy(&[0, 1]);
+    for i in 0..2 {
+        assert_eq!(net.rx.heading_shared(i), Some(false));
+        let tilt = tilt_error_deg(&net, i, 1e6);
+        println!("board {i}: 6D tilt within {tilt:.3} deg after 1 s");
+        assert!(tilt < 1.0, "board {i}: {tilt:.3} deg");
+    }
+}
+
+#[test]
+fn lost_raw_samples_are_filled_counted_and_the_orientation_holds() {
+    let mut net = raw_net(2, true);
+    let dropped = Rc::new(Cell::new(0u64));
+    let count = Rc::clone(&dropped);
+    let mut k = 0u64;
+    net.fault = Box::new(move |now, i, b| {
+        if i == 0 && now < 5_500_000 {
+            k += 1;
+            // every 10th sample of board 0, and a run of 3 every 100
+            if k > 1 && (k.is_multiple_of(10) || k % 100 < 3) {
+                count.set(count.get() + 1);
+                return vec![];
+            }
+        }
+        vec![(b, 0)]
+    });
+    net.run(6_000_000);
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    // every sample dropped is filled; the sequence window has counted as
+    // lost all but those among the last 128 numbers
+    assert_eq!(c.filled, dropped.get(), "{c:?}");
+    assert!(c.lost <= c.filled && c.lost + 16 >= c.filled, "{c:?}");
+    assert_eq!((c.unfused, c.fusion_restarts), (0, 0), "{c:?}");
+    let err = fusion_error(&net, 0, 3e6).to_degrees();
+    println!(
+        "board 0, {} of {} samples lost: within {err:.3} deg",
+        c.lost,
+        c.received + c.lost
+    );
+    assert!(err < 1.0, "{err:.3} deg");
+}
+
+#[test]
+fn reordered_raw_samples_are_put_back_in_order_within_the_hold_and_dropped_after() {
+    let mut net = raw_net(2, true);
+    let late = Rc::new(Cell::new((0u64, 0u64)));
+    let count = Rc::clone(&late);
+    let mut k = 0u64;
+    net.fault = Box::new(move |now, i, b| {
+        if i == 0 && now > 500_000 && now < 5_500_000 {
+            k += 1;
+            // every 7th 15 ms late (within the 30 ms hold), every 50th
+            // 80 ms late (after it)
+            let (within, after) = count.get();
+            if k.is_multiple_of(50) {
+                count.set((within, after + 1));
+                return vec![(b, 80_000)];
+            }
+            if k.is_multiple_of(7) {
+                count.set((within + 1, after));
+                return vec![(b, 15_000)];
+            }
+        }
+        vec![(b, 0)]
+    });
+    net.run(6_000_000);
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    let (within, after) = late.get();
+    // every one after the hold: its place filled, itself dropped; those
+    // within it are used
+    assert_eq!(c.unfused, after, "{c:?}");
+    assert_eq!(c.filled, after, "{c:?}");
+    // (one 15 ms late arrives in order when the sample after it is one of
+    // the 80 ms late)
+    assert!(
+        c.reordered + after >= within && c.reordered <= within,
+        "{c:?} {within}"
+    );
+    assert_eq!((c.lost, c.fusion_restarts), (0, 0), "{c:?}");
+    let err = fusion_error(&net, 0, 3e6).to_degrees();
+    println!("board 0, {within} reordered and {after} too late: within {err:.3} deg");
+    assert!(err < 1.0, "{err:.3} deg");
+}
+
+#[test]
+fn a_gap_longer_than_the_fill_restarts_the_filter_and_it_comes_back() {
+    let mut net = raw_net(2, true);
+    net.fault = Box::new(move |now, i, b| {
+        // board 0 silent from 2 s to 2.8 s
+        if i == 0 && (2_000_000..2_800_000).contains(&now) {
+            return vec![];
+        }
+        vec![(b, 0)]
+    });
+    const { assert!(0.8 > MAX_FILL_S) };
+    net.run(7_000_000);
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.status(0, net.now).expect("board").counters;
+    assert_eq!(c.fusion_restarts, 1, "{c:?}");
+    assert_eq!(c.filled, 0, "{c:?}");
+    let err = fusion_error(&net, 0, 6e6).to_degrees();
+    println!("board 0 after its restart: within {err:.3} deg");
+    assert!(err < 1.0, "{err:.3} deg");
+}
+
+#[test]
+fn a_rebooted_raw_board_gets_a_new_filter_and_comes_back() {
+    let mut net = raw_net(2, true);
+    net.run(3_000_000);
+    net.sims[0].board.reboot(0x7777, 5e9);
+    net.run(8_000_000);
+    net.check_healthy(&[0, 1]);
+    let st = net.rx.status(0, net.now).expect("board");
+    assert_eq!(st.counters.reboots, 1, "{st:?}");
+    assert_eq!(st.state, BoardState::Live);
+    let err = fusion_error(&net, 0, 7e6).to_degrees();
+    assert!(err < 1.0, "{err:.3} deg");
+}
+
+#[test]
+fn bit_flipped_raw_samples_are_corrupted_and_counted_lost() {
+    let mut net = raw_net(2, true);
+    let flipped = Rc::new(Cell::new(0u64));
+    let count = Rc::clone(&flipped);
+    let mut k = 0u64;
+    net.fault = Box::new(move |now, i, mut b| {
+        if i == 0 && now < 3_000_000 {
+            k += 1;
+            if k.is_multiple_of(11) {
+                let bit = (k * 29) as usize % (b.len() * 8);
+                b[bit / 8] ^= 1 << (bit % 8);
+                count.set(count.get() + 1);
+            }
+        }
+        vec![(b, 0)]
+    });
+    net.run(5_000_000);
+    net.check_healthy(&[0, 1]);
+    let c = net.rx.counters();
+    assert_eq!(c.corrupted + c.foreign, flipped.get(), "{c:?}");
+    let b = net.rx.status(0, net.now).expect("board").counters;
+    assert_eq!(b.lost, flipped.get(), "{b:?}");
+    assert!(b.filled >= b.lost, "{b:?}");
+    let err = fusion_error(&net, 0, 4e6).to_degrees();
+    assert!(err < 1.0, "{err:.3} deg");
+}
+
+#[test]
+fn non_finite_raw_values_and_mixed_kinds_are_refused_and_counted_exactly() {
+    use mimu_calib::live::receiver::{Handled, Refusal};
+    use mimu_calib::live::wire::{Body, MAX_PACKET, Packet, Payload, RawPayload};
+    let mut net = raw_net(1, true);
+    net.run(2_000_000);
+    let before = net.rx.status(0, net.now).expect("board").counters;
+    let (boot, from) = (net.sims[0].board.boot, net.sims[0].addr);
+    let device = net.sims[0].board.device_us(net.now as f64);
+    let mut buf = [0u8; MAX_PACKET];
+    let mut send = |net: &mut Net, seq: u32, body: Body| {
+        let p = Packet {
+            board: 0,
+            boot,
+            seq,
+            body,
+        };
+        let n = p.encode(&mut buf, None).expect("fits");
+        net.rx.handle(&buf[..n], from, net.now)
+    };
+    let seq = net.sims[0].board.seq;
+    let mut nan = [0.0f32; 9];
+    nan[7] = f32::NAN; // the gyroscope's y
+    let raw_nan = Body::RawSample {
+        device_time_us: device,
+        payload: RawPayload::F32(nan),
+    };
+    assert_eq!(
+        send(&mut net, seq + 1000, raw_nan),
+        Handled::Refused(Refusal::Invalid)
+    );
+    let quat = Body::Sample {
+        device_time_us: device,
+        payload: Payload::F32([1.0, 0.0, 0.0, 0.0]),
+    };
+    assert_eq!(
+        send(&mut net, seq + 1001, quat),
+        Handled::Refused(Refusal::MixedKinds)
+    );
+    let after = net.rx.status(0, net.now).expect("board").counters;
+    assert_eq!(after.invalid - before.invalid, 1);
+    assert_eq!(after.mixed_kinds - before.mixed_kinds, 1);
+    assert_eq!(after.received - before.received, 2);
+    // and the board goes on
+    net.run(3_000_000);
+    net.check_healthy(&[0]);
+    let err = fusion_error(&net, 0, 2.5e6).to_degrees();
+    assert!(err < 1.0, "{err:.3} deg");
+}
