@@ -18,6 +18,42 @@ use mimu_calib::live::sim::{BoardSim, SimPerson, spawn_simulated_board};
 use mimu_calib::sim::{N_SEGMENTS, Session, SessionConfig};
 use std::sync::atomic::AtomicBool;
 
+/// Ten simulated boards worn by `person`, from `start_after`, each with
+/// its own clock offset and drift, jitter, and every 41st sample of every
+/// third board lost; sending raw samples (`raw`: with a magnetometer or
+/// without) with a gyroscope bias of 0.5 deg/s, or orientations.
+fn spawn_boards(
+    host: &Host,
+    person: &Arc<SimPerson>,
+    start_after: Duration,
+    stop: &Arc<AtomicBool>,
+    raw: Option<bool>,
+) -> Vec<std::thread::JoinHandle<u64>> {
+    (0..N_SEGMENTS)
+        .map(|i| {
+            let sim = BoardSim {
+                offset_s: 1000.0 * (i as f64 + 1.0),
+                drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
+                jitter_ms: 0.5,
+                lose_every: if i % 3 == 0 { 41 } else { 0 },
+                key: None,
+                raw,
+                gyr_bias_deg_s: 0.5,
+            };
+            spawn_simulated_board(
+                u16::try_from(i).expect("ten"),
+                Arc::clone(person),
+                sim,
+                host.local_addr().expect("bound"),
+                host.epoch(),
+                start_after,
+                Arc::clone(stop),
+            )
+            .expect("a loopback port")
+        })
+        .collect()
+}
+
 #[test]
 fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
     let session = Session::generate(&SessionConfig {
@@ -39,29 +75,7 @@ fn ten_boards_over_loopback_calibrate_to_the_simulators_truth() {
         start_after.as_secs_f64() * 1e6,
     ));
     let session = person.session();
-    let boards: Vec<_> = (0..N_SEGMENTS)
-        .map(|i| {
-            let sim = BoardSim {
-                offset_s: 1000.0 * (i as f64 + 1.0),
-                drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
-                jitter_ms: 0.5,
-                lose_every: if i % 3 == 0 { 41 } else { 0 },
-                key: None,
-                ..BoardSim::default()
-            };
-            let id = u16::try_from(i).expect("ten");
-            spawn_simulated_board(
-                id,
-                Arc::clone(&person),
-                sim,
-                host.local_addr().expect("bound"),
-                host.epoch(),
-                start_after,
-                Arc::clone(&stop),
-            )
-            .expect("a loopback port")
-        })
-        .collect();
+    let boards = spawn_boards(&host, &person, start_after, &stop, None);
 
     let duration = start_after + Duration::from_secs_f64(session.n_frames() as f64 / 100.0 + 0.3);
     let end = host.epoch() + duration;
@@ -188,29 +202,7 @@ fn raw_boards_over_loopback_are_fused_on_the_host_into_their_true_orientations()
         session.clone(),
         start_after.as_secs_f64() * 1e6,
     ));
-    let boards: Vec<_> = (0..N_SEGMENTS)
-        .map(|i| {
-            let sim = BoardSim {
-                offset_s: 700.0 * (i as f64 + 1.0),
-                drift_ppm: if i % 2 == 0 { 30.0 } else { -20.0 },
-                jitter_ms: 0.5,
-                lose_every: if i % 3 == 0 { 41 } else { 0 },
-                raw: Some(true),
-                gyr_bias_deg_s: 0.5,
-                key: None,
-            };
-            spawn_simulated_board(
-                u16::try_from(i).expect("ten"),
-                Arc::clone(&person),
-                sim,
-                host.local_addr().expect("bound"),
-                host.epoch(),
-                start_after,
-                Arc::clone(&stop),
-            )
-            .expect("a loopback port")
-        })
-        .collect();
+    let boards = spawn_boards(&host, &person, start_after, &stop, Some(true));
     let duration = start_after + Duration::from_secs_f64(session.n_frames() as f64 / 100.0 + 0.3);
     let end = host.epoch() + duration;
     // per board: (host s, fused * true^-1), and whether rates came along
