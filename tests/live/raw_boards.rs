@@ -285,3 +285,35 @@ fn non_finite_raw_values_and_mixed_kinds_are_refused_and_counted_exactly() {
     let err = fusion_error(&net, 0, 2.5e6).to_degrees();
     assert!(err < 1.0, "{err:.3} deg");
 }
+
+#[test]
+fn a_board_claiming_a_high_rate_cannot_make_one_gap_cost_more_than_max_fill_steps() {
+    use mimu_calib::live::receiver::{MAX_FILL, Receiver};
+    use mimu_calib::live::sim::SimBoard;
+    use mimu_calib::live::wire::{MAX_PACKET, RawReading};
+    let mut rx = Receiver::new(&[0], ReceiverOptions::default()).expect("valid");
+    let mut board = SimBoard::new(0, 9, 0.0, 0.0);
+    let from = crate::net::addr(40_000);
+    let still = RawReading {
+        acc_m_s2: GRAVITY,
+        gyr_rad_s: Vec3::ZERO,
+        mag_ut: None,
+    };
+    let mut buf = [0u8; MAX_PACKET];
+    // 200 kHz by its sample times: a gap of 10 000 numbers is 50 ms
+    let mut send = |board: &mut SimBoard, k: u64, arrival_us: u64| {
+        let n = board.raw_sample(k as f64 * 5.0, &still, &mut buf);
+        rx.handle(&buf[..n], from, arrival_us);
+    };
+    for k in 0..20 {
+        send(&mut board, k, 1_000 + k);
+    }
+    board.seq += 10_000;
+    send(&mut board, 10_020, 100_000);
+    // its hold over, the gap is given up on
+    let mut frame = rx.new_frame();
+    while rx.next_frame(200_000, &mut frame) {}
+    let c = rx.status(0, 200_000).expect("board").counters;
+    const { assert!(10_000 > MAX_FILL) };
+    assert_eq!((c.filled, c.fusion_restarts), (0, 1), "{c:?}");
+}

@@ -85,7 +85,7 @@ pub(crate) use types::{Value, s_to_us, skip_to_data, us};
 
 #[cfg(feature = "fusion")]
 #[cfg_attr(docsrs, doc(cfg(feature = "fusion")))]
-pub use raw::{HOLD, MAX_FILL_S};
+pub use raw::{HOLD, MAX_FILL, MAX_FILL_S};
 
 /// The longest gap in a raw board's samples that is filled by
 /// interpolation, seconds (without feature `fusion` no raw sample is

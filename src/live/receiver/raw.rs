@@ -7,8 +7,8 @@
 //! [`ReceiverOptions::raw_hold_s`] (or [`HOLD`] of them) for a late one to
 //! arrive; then the gap is filled: each missing sample is the linear
 //! interpolation of its neighbours (counted in `filled`). A gap longer than
-//! [`MAX_FILL_S`] cannot be filled honestly: the filter restarts (counted
-//! in `fusion_restarts`). A sample that arrives after the filter has gone
+//! [`MAX_FILL_S`] (or [`MAX_FILL`] samples) cannot be filled honestly: the
+//! filter restarts (counted in `fusion_restarts`). A sample that arrives after the filter has gone
 //! past its number is dropped (counted in `unfused`).
 //!
 //! The filter's rate is the board's own period, the median interval of its
@@ -28,6 +28,11 @@ pub const HOLD: usize = 16;
 /// The longest gap in a raw board's samples that is filled by
 /// interpolation, seconds; after a longer one the filter restarts.
 pub const MAX_FILL_S: f64 = 0.5;
+
+/// The most samples one gap's fill feeds the filter, whatever the board's
+/// rate: a hostile board claiming a high rate cannot make one packet cost
+/// more than this many filter steps (about 0.25 ms).
+pub const MAX_FILL: u32 = 512;
 
 /// How many recent samples' accelerations and rates are kept for the
 /// frames (0.64 s at 100 Hz, more than a frame's latency and hold).
@@ -225,7 +230,7 @@ impl RawStage {
             let Some(h) = self.held[k] else { break };
             let gap = h.seq.wrapping_sub(next);
             let rate = self.filter.as_ref().map_or(100.0, Fusion::rate_hz);
-            if f64::from(gap) > MAX_FILL_S * rate {
+            if gap > MAX_FILL || f64::from(gap) > MAX_FILL_S * rate {
                 // too long to fill: a new filter from this sample on
                 self.filter = Fusion::new(&format!("board {board}"), rate, options).ok();
                 self.fed = 0;
