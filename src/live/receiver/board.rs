@@ -408,6 +408,15 @@ impl Board {
         self.last_heard_us = Some(now_us);
     }
 
+    /// Counts what the resampler dropped from its full buffer since the
+    /// last look, at host time `now_us` (the state shows it: too fast).
+    pub(crate) fn note_overflow(&mut self, now_us: u64) {
+        if self.samples.overflowed > self.counters.overflowed {
+            self.counters.overflowed = self.samples.overflowed;
+            self.overflowed_at_us = Some(now_us);
+        }
+    }
+
     /// The clock, if it may be used for frames at host time `t_us`.
     pub(crate) fn usable_clock(
         &self,

@@ -102,9 +102,16 @@ impl RawStage {
         }
     }
 
-    /// Whether the board has sent raw samples this boot.
-    pub(crate) fn is_active(&self) -> bool {
-        self.next_seq.is_some()
+    /// Whether samples wait in the hold (else a release has nothing to
+    /// do).
+    pub(crate) fn holds_any(&self) -> bool {
+        self.held.iter().any(Option::is_some)
+    }
+
+    /// Whether the filter waits for the board's rate (only then does a
+    /// release need the measured period).
+    pub(crate) fn needs_rate(&self) -> bool {
+        self.filter.is_none()
     }
 
     /// Takes a sample into the hold; `false` if the filter has gone past

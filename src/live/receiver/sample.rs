@@ -15,7 +15,7 @@ use super::board::SeqCheck;
 use super::raw;
 #[cfg(feature = "fusion")]
 use super::types::s_to_us;
-use super::types::{Handled, Refusal, Value, us};
+use super::types::{BoardCounters, Handled, Refusal, Value, us};
 
 impl Receiver {
     #[allow(clippy::too_many_arguments)]
@@ -170,28 +170,13 @@ impl Receiver {
         if late {
             b.counters.late += 1;
         }
-        match b.samples.push_unit(device, q) {
-            Pushed::Accepted | Pushed::Reordered => {}
-            Pushed::Duplicate => {
-                b.counters.duplicates += 1;
-                return Handled::Refused(Refusal::Duplicate);
-            }
-            Pushed::OutOfOrder => {
-                b.counters.too_old += 1;
-                return Handled::Refused(Refusal::TooOld);
-            }
-            Pushed::Invalid => {
-                b.counters.invalid += 1;
-                return Handled::Refused(Refusal::Invalid);
-            }
+        if let Err(r) = counted(b.samples.push_unit(device, q), &mut b.counters) {
+            return Handled::Refused(r);
         }
         if reordered {
             b.counters.reordered += 1;
         }
-        if b.samples.overflowed > b.counters.overflowed {
-            b.counters.overflowed = b.samples.overflowed;
-            b.overflowed_at_us = Some(now_us);
-        }
+        b.note_overflow(now_us);
         Handled::Sample(i)
     }
 
@@ -201,10 +186,11 @@ impl Receiver {
     pub(super) fn release_raw(&mut self, i: usize, now_us: u64) {
         let hold_us = s_to_us(self.options.raw_hold_s);
         let b = &mut self.boards[i];
-        if !b.raw.is_active() {
+        if !b.raw.holds_any() {
             return;
         }
-        let period = b.timing.period_us();
+        // the median of the board's intervals, only while it is needed
+        let period = b.raw.needs_rate().then(|| b.timing.period_us()).flatten();
         let (samples, counters) = (&mut b.samples, &mut b.counters);
         let tally = b.raw.release(
             now_us,
@@ -216,20 +202,33 @@ impl Receiver {
                 if !r.to_frames {
                     return;
                 }
-                match samples.push_unit(r.device_us, r.glob_from_sensor) {
-                    Pushed::Accepted | Pushed::Reordered => {}
-                    Pushed::Duplicate => counters.duplicates += 1,
-                    Pushed::OutOfOrder => counters.too_old += 1,
-                    Pushed::Invalid => counters.invalid += 1,
-                }
+                // a refusal is counted; the sample was the filter's anyway
+                let _ = counted(samples.push_unit(r.device_us, r.glob_from_sensor), counters);
             },
         );
         b.counters.filled += tally.filled;
         b.counters.fusion_restarts += tally.restarts;
         b.counters.unfused += tally.unfused;
-        if b.samples.overflowed > b.counters.overflowed {
-            b.counters.overflowed = b.samples.overflowed;
-            b.overflowed_at_us = Some(now_us);
+        b.note_overflow(now_us);
+    }
+}
+
+/// The resampler's answer to a push, counted in the board's reasons: the
+/// refusal where it did not take the sample.
+fn counted(pushed: Pushed, counters: &mut BoardCounters) -> Result<(), Refusal> {
+    match pushed {
+        Pushed::Accepted | Pushed::Reordered => Ok(()),
+        Pushed::Duplicate => {
+            counters.duplicates += 1;
+            Err(Refusal::Duplicate)
+        }
+        Pushed::OutOfOrder => {
+            counters.too_old += 1;
+            Err(Refusal::TooOld)
+        }
+        Pushed::Invalid => {
+            counters.invalid += 1;
+            Err(Refusal::Invalid)
         }
     }
 }
