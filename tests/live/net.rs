@@ -103,6 +103,10 @@ pub struct Net {
     /// The boards send raw samples of their truth (wire kind 5), with a
     /// magnetometer (`Some(true)`) or without; `None`: orientations.
     pub raw: Option<bool>,
+    /// Board `i`'s raw samples from a recording, (host µs, sample number,
+    /// reading), sent at their times (within the 1 ms tick) in place of
+    /// its own.
+    pub replay: Vec<std::collections::VecDeque<(f64, u32, RawReading)>>,
 }
 
 impl Net {
@@ -137,6 +141,7 @@ impl Net {
             late_answer: None,
             extra_delay: 0,
             raw: None,
+            replay: Vec::new(),
         }
     }
 
@@ -257,6 +262,20 @@ impl Net {
                 }
             }
             // samples
+            for i in 0..self.replay.len().min(self.sims.len()) {
+                while let Some(&(t, seq, r)) = self.replay[i]
+                    .front()
+                    .filter(|(t, ..)| *t <= self.now as f64)
+                {
+                    self.replay[i].pop_front();
+                    self.sims[i].board.seq = seq;
+                    let n = self.sims[i].board.raw_sample(t, &r, &mut buf);
+                    let from = self.sims[i].addr;
+                    for (bytes, extra) in (self.fault)(self.now, i, buf[..n].to_vec()) {
+                        self.send_to_host(bytes, from, extra);
+                    }
+                }
+            }
             for i in 0..self.sims.len() {
                 while self.sims[i].on && self.sims[i].next_us <= self.now as f64 {
                     let t = self.sims[i].next_us;

@@ -317,3 +317,145 @@ fn a_board_claiming_a_high_rate_cannot_make_one_gap_cost_more_than_max_fill_step
     const { assert!(10_000 > MAX_FILL) };
     assert_eq!((c.filled, c.fusion_restarts), (0, 1), "{c:?}");
 }
+
+/// One x-IMU3 device of x-io's lower-body log (`tests/data/ximu3`): its
+/// raw samples (`Inertial.csv`, each magnetometer sample of
+/// `Magnetometer.csv` joined to the first inertial sample at or after it)
+/// and its own quaternions, (device µs, w x y z).
+fn ximu3_device(dir: &std::path::Path) -> (Timed<RawReading9>, Timed<Quat>) {
+    let rows = |file: &str| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(dir.join(file))
+            .expect("the log")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .map(|x| x.trim().parse().expect("a number"))
+                    .collect()
+            })
+            .collect()
+    };
+    let mag = rows("Magnetometer.csv");
+    let mut next_mag = 0;
+    let inertial = rows("Inertial.csv")
+        .into_iter()
+        .map(|r| {
+            let mut m = None;
+            while next_mag < mag.len() && mag[next_mag][0] <= r[0] {
+                let v = &mag[next_mag];
+                // x-io's arbitrary units (about 1) to about uT, so that the
+                // BNO055's 1/16 uT steps do not matter (VQF takes any unit)
+                m = Some(Vec3::new(v[1] as f32, v[2] as f32, v[3] as f32) * 50.0);
+                next_mag += 1;
+            }
+            let v = |k: usize| Vec3::new(r[k] as f32, r[k + 1] as f32, r[k + 2] as f32);
+            let reading = RawReading9 {
+                gyr_rad_s: v(1) * std::f32::consts::PI / 180.0,
+                acc_m_s2: v(4) * 9.80665,
+                mag_ut: m,
+            };
+            (r[0], reading)
+        })
+        .collect();
+    let quats = rows("Quaternion.csv")
+        .into_iter()
+        .map(|r| {
+            (
+                r[0],
+                Quat::from_xyzw(r[2] as f32, r[3] as f32, r[4] as f32, r[1] as f32),
+            )
+        })
+        .collect();
+    (inertial, quats)
+}
+
+use mimu_calib::Quat;
+use mimu_calib::live::wire::RawReading as RawReading9;
+
+/// Values at times, µs.
+type Timed<T> = Vec<(f64, T)>;
+
+/// The median interval of `samples`' times.
+fn median_interval<T>(samples: &[(f64, T)]) -> f64 {
+    let mut d: Vec<f64> = samples.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
+/// Real raw samples, not the simulator's: x-io's seven x-IMU3s (18.6 s of
+/// walking) streamed as raw boards, the BNO055's registers at 50 Hz on
+/// their own device times, fused on the host. Against x-io's own fusion
+/// of the same samples, each board's orientation differs by one turn about
+/// the vertical (x-io's north-west-up against VQF's east-north-up), tilted
+/// by what the two filters disagree on: 0.95-2.42 deg RMS, as offline VQF
+/// of the same log (`examples/compare_orientation.rs`: 1.00-2.33).
+#[test]
+fn the_ximu3_logs_raw_samples_fused_on_the_host_agree_with_x_ios_own_orientations() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ximu3/whole_log");
+    let mut dirs: Vec<_> = std::fs::read_dir(&root)
+        .expect("the log")
+        .map(|e| e.expect("an entry").path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let devices: Vec<_> = dirs.iter().map(|d| ximu3_device(d)).collect();
+    let t0 = devices
+        .iter()
+        .map(|(raw, _)| raw[0].0)
+        .fold(f64::INFINITY, f64::min);
+    // host time: the log's, from 0.5 s (the boards' clocks synchronised
+    // by then; the filters run from their first sample)
+    let host = |t: f64| t - t0 + 500_000.0;
+    let mut net = Net::new(devices.len(), ReceiverOptions::default());
+    for (i, (raw, _)) in devices.iter().enumerate() {
+        net.sims[i].next_us = f64::INFINITY; // no samples of its own
+        // numbered as a board counts its samples: the log's 40 ms gaps
+        // (packets x-io's host lost) are numbers missing
+        let (first, period) = (raw[0].0, median_interval(raw));
+        net.replay.push(
+            raw.iter()
+                .map(|(t, r)| (host(*t), ((t - first) / period).round() as u32, *r))
+                .collect(),
+        );
+    }
+    let end = devices
+        .iter()
+        .map(|(raw, _)| host(raw.last().expect("samples").0))
+        .fold(0.0, f64::max);
+    net.run(end as u64 + 200_000);
+    for (i, (dir, (_, quats))) in dirs.iter().zip(&devices).enumerate() {
+        let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("?");
+        let c = net.rx.status(i, net.now).expect("board").counters;
+        assert_eq!(
+            (c.invalid, c.unfused, c.fusion_restarts),
+            (0, 0, 0),
+            "{name}: {c:?}"
+        );
+        // the log's own gaps, filled
+        assert!(c.filled > 0, "{name}: {c:?}");
+        assert_eq!(net.rx.heading_shared(i), Some(true), "{name}");
+        // x-io's own orientation at each frame's time, slerped
+        let tilts: Vec<f64> = net
+            .frames
+            .iter()
+            .filter(|f| f.present[i] && f.t_us >= host(t0) + 2e6)
+            .filter_map(|f| {
+                let k = quats.partition_point(|(t, _)| host(*t) < f.t_us);
+                let ((ta, a), (tb, b)) = (quats.get(k.checked_sub(1)?)?, quats.get(k)?);
+                let along = ((f.t_us - host(*ta)) / (tb - ta)) as f32;
+                let own = a.slerp(*b, along);
+                let turn = f.glob_from_sensor[i] * own.inverse();
+                Some(f64::from(
+                    (turn * Vec3::Z).angle_between(Vec3::Z).to_degrees(),
+                ))
+            })
+            .collect();
+        assert!(tilts.len() > 500, "{name}: {} frames", tilts.len());
+        let rms = (tilts.iter().map(|x| x * x).sum::<f64>() / tilts.len() as f64).sqrt();
+        println!(
+            "{name}: tilt from x-io's own {rms:.2} deg RMS over {} frames",
+            tilts.len()
+        );
+        assert!(rms < 3.0, "{name}: {rms:.2} deg RMS");
+    }
+}
