@@ -142,6 +142,18 @@ impl SimBoard {
         n
     }
 
+    /// [`SimBoard::raw_sample`] as `f32` in SI units (wire encodings 1 and
+    /// 3): no register's range clips it.
+    pub fn raw_sample_f32(&mut self, host_us: f64, reading: &RawReading, buf: &mut [u8]) -> usize {
+        let body = Body::RawSample {
+            device_time_us: self.device_us(host_us),
+            payload: RawPayload::f32_from(reading),
+        };
+        let n = self.encode(self.seq, body, buf);
+        self.seq = self.seq.wrapping_add(1);
+        n
+    }
+
     /// A hello at host time `host_us`, into `buf`; returns its length.
     pub fn hello(&self, host_us: f64, rate_hz: u16, buf: &mut [u8]) -> usize {
         let body = Body::Hello {
@@ -300,7 +312,9 @@ pub fn spawn_simulated_boards_as(
 /// `sensor` of `person` at the session's rate, in real time from
 /// `start_after` past `epoch` (the host's clock), sending samples (the
 /// BNO055's orientation registers, or with [`BoardSim::raw`] its raw
-/// samples) to `host` and answering clock requests, until `stop` is
+/// samples as `f32`: the simulated person jumps where its motion loops
+/// and its phases change, faster than a BNO055's 2000 deg/s range, which
+/// its registers would clip for good in a 6-axis heading) to `host` and answering clock requests, until `stop` is
 /// set (or, for a scripted person, the session ends). Returns the thread,
 /// which returns the number of samples it did not send.
 ///
@@ -375,7 +389,7 @@ pub fn spawn_simulated_board(
                         magnetometer,
                     );
                     r.gyr_rad_s += bias;
-                    board.raw_sample(t, &r, &mut out)
+                    board.raw_sample_f32(t, &r, &mut out)
                 }
             };
             // network jitter: a short random wait before sending

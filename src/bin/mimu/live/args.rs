@@ -19,8 +19,8 @@ pub struct LiveArgs {
     /// heading of its own, up to 180 deg from the others, and drifts by up
     /// to 0.4 deg/s, as most SlimeVR sets) or 9-axis (one shared heading)
     /// [default: 6 with --heading joints, else 9]. With the crate's boards,
-    /// they then send raw samples (wire kind 5: the BNO055's registers in
-    /// AMG mode, a gyroscope bias of 0.5 deg/s), fused on the host by VQF,
+    /// they then send raw samples (wire kind 5, f32; a gyroscope bias of
+    /// 0.5 deg/s), fused on the host by VQF,
     /// 9-axis with the magnetometer or 6-axis without [default: the
     /// BNO055's own orientations]
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["6", "9"]))]
